@@ -1,0 +1,236 @@
+#!/usr/bin/env python3
+"""Write the STEP fixtures in models/ with cadquery (OpenCASCADE), plus their areas and welds.
+
+Each fixture is one face exported as STEP (millimetres, as cadquery writes it).
+`models/areas.json` holds the face area computed by OpenCASCADE, so the Rust tests can
+compare mesh areas without Python.  Weld files are written as CSV, every weld projected onto
+the face by OpenCASCADE so that it lies on the surface.
+
+Run:  python scripts/make_models.py   (from the repository root)
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import cadquery as cq
+from OCP.BRep import BRep_Tool
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+from OCP.BRepLib import BRepLib
+from OCP.GCE2d import GCE2d_MakeSegment
+from OCP.Geom2d import Geom2d_BSplineCurve
+from OCP.GeomAPI import GeomAPI_PointsToBSplineSurface, GeomAPI_ProjectPointOnSurf
+from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.TColgp import TColgp_Array1OfPnt2d, TColgp_Array2OfPnt
+from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal
+from OCP.ShapeFix import ShapeFix_Face
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+MODELS = os.path.join(os.path.dirname(HERE), "models")
+
+
+def semi_annulus():
+    """The paper's Fig. 5 face: flat half annulus, radii 11 and 31, y >= 0."""
+    r1, r2 = 11.0, 31.0
+    w = (
+        cq.Workplane("XY")
+        .moveTo(r1, 0)
+        .lineTo(r2, 0)
+        .threePointArc((0, r2), (-r2, 0))
+        .lineTo(-r1, 0)
+        .threePointArc((0, r1), (r1, 0))
+        .close()
+    )
+    return cq.Face.makeFromWires(w.wires().val())
+
+
+def bspline_surface(nu=7, nv=6, lx=200.0, ly=120.0, amp=12.0):
+    pts = TColgp_Array2OfPnt(1, nu, 1, nv)
+    for i in range(nu):
+        for j in range(nv):
+            x = lx * i / (nu - 1)
+            y = ly * j / (nv - 1)
+            z = amp * math.sin(math.pi * i / (nu - 1)) * math.sin(math.pi * j / (nv - 1)) + 0.03 * x
+            pts.SetValue(i + 1, j + 1, gp_Pnt(x, y, z))
+    return GeomAPI_PointsToBSplineSurface(pts, 3, 3).Surface()
+
+
+def bspline_panel():
+    """Doubly curved B-spline panel, 200 x 120 mm footprint, its natural 4-sided boundary."""
+    surf = bspline_surface()
+    u0, u1, v0, v1 = surf.Bounds()
+    return cq.Face(BRepBuilderAPI_MakeFace(surf, u0, u1, v0, v1, 1e-7).Face())
+
+
+def trimmed_bspline():
+    """A B-spline surface trimmed to a curved 4-sided region whose sides are not (u,v) iso-lines."""
+    surf = bspline_surface()
+    u0, u1, v0, v1 = surf.Bounds()
+
+    def uv(a, b):
+        return gp_Pnt2d(u0 + a * (u1 - u0), v0 + b * (v1 - v0))
+
+    corners = [uv(0.12, 0.18), uv(0.85, 0.08), uv(0.9, 0.86), uv(0.2, 0.78)]
+    bulges = [(0.0, -0.06), (0.05, 0.0), (0.0, 0.05), (-0.07, 0.0)]
+    wire = BRepBuilderAPI_MakeWire()
+    for k in range(4):
+        a, b = corners[k], corners[(k + 1) % 4]
+        mid = gp_Pnt2d(
+            0.5 * (a.X() + b.X()) + bulges[k][0] * (u1 - u0),
+            0.5 * (a.Y() + b.Y()) + bulges[k][1] * (v1 - v0),
+        )
+        poles = TColgp_Array1OfPnt2d(1, 3)
+        poles.SetValue(1, a)
+        poles.SetValue(2, mid)
+        poles.SetValue(3, b)
+        knots = TColStd_Array1OfReal(1, 2)
+        knots.SetValue(1, 0.0)
+        knots.SetValue(2, 1.0)
+        mults = TColStd_Array1OfInteger(1, 2)
+        mults.SetValue(1, 3)
+        mults.SetValue(2, 3)
+        c2d = Geom2d_BSplineCurve(poles, knots, mults, 2)
+        edge = BRepBuilderAPI_MakeEdge(c2d, surf).Edge()
+        BRepLib.BuildCurves3d_s(edge, 1e-7)
+        wire.Add(edge)
+    face = BRepBuilderAPI_MakeFace(surf, wire.Wire(), True).Face()
+    fix = ShapeFix_Face(face)
+    fix.Perform()
+    return cq.Face(fix.Face())
+
+
+def six_edges():
+    """Planar face with 6 edges: 4 clear corners and 2 nearly straight vertices (172 and 175 deg)."""
+    pts = [(0, 0), (55, -3.5), (120, 0), (120, 70), (60, 72.6), (0, 70)]
+    w = cq.Workplane("XY").polyline(pts).close()
+    return cq.Face.makeFromWires(w.wires().val())
+
+
+def three_sided():
+    """Quarter disk of radius 50: three corners (two lines and an arc)."""
+    r = 50.0
+    w = (
+        cq.Workplane("XY")
+        .moveTo(0, 0)
+        .lineTo(r, 0)
+        .threePointArc((r * math.cos(math.pi / 4), r * math.sin(math.pi / 4)), (0, r))
+        .close()
+    )
+    return cq.Face.makeFromWires(w.wires().val())
+
+
+def cylinder_faces(radius, height, angle_deg):
+    solid = cq.Solid.makeCylinder(radius, height, angleDegrees=angle_deg)
+    return [f for f in solid.Faces() if f.geomType() == "CYLINDER"]
+
+
+def quarter_cylinder():
+    """The paper's Fig. 7 bearing wall: radius 40, 90 deg, height 60."""
+    return cylinder_faces(40.0, 60.0, 90.0)[0]
+
+
+def full_cylinder():
+    """Lateral face of a full cylinder, radius 25, height 80: its loop is circle, seam, circle, seam."""
+    return cylinder_faces(25.0, 80.0, 360.0)[0]
+
+
+def cone_sector():
+    """A 120 deg sector of a conical frustum, radii 40 and 20, height 50."""
+    solid = cq.Solid.makeCone(40.0, 20.0, 50.0, angleDegrees=120.0)
+    return [f for f in solid.Faces() if f.geomType() == "CONE"][0]
+
+
+def plate_with_hole():
+    """100 x 80 plate with a hole of radius 10: not mappable."""
+    return cq.Workplane("XY").rect(100, 80).extrude(1).faces("<Z").workplane().hole(20).faces("<Z").val()
+
+
+def project(face, pts):
+    """Project points onto the face's surface with OpenCASCADE."""
+    surf = BRep_Tool.Surface_s(face.wrapped)
+    out = []
+    for p in pts:
+        proj = GeomAPI_ProjectPointOnSurf(gp_Pnt(*p), surf)
+        q = proj.NearestPoint()
+        out.append((q.X(), q.Y(), q.Z()))
+    return out
+
+
+def write_welds(name, rows):
+    path = os.path.join(MODELS, name)
+    with open(path, "w", newline="") as f:
+        f.write("# welds: id, x, y, z in mm (written by scripts/make_models.py)\n")
+        w = csv.writer(f)
+        w.writerow(["id", "x", "y", "z"])
+        for wid, (x, y, z) in rows:
+            w.writerow([wid, f"{x:.9f}", f"{y:.9f}", f"{z:.9f}"])
+
+
+def welds_for(name, face):
+    if name == "semi_annulus":
+        polar = [(13.5, 20), (17, 50), (21, 80), (21.4, 110), (25, 140), (28.5, 165)]
+        pts = [(r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), 0.0) for r, a in polar]
+        return [(f"W{i + 1}", p) for i, p in enumerate(pts)]
+    if name == "bspline_panel":
+        # a weld line along a flange-like strip at 40 mm pitch, plus two isolated welds
+        pts = [(20 + 40 * k, 18.0, 0.0) for k in range(5)] + [(70, 80, 0), (150, 95, 0)]
+        pts = [(x, y, 20.0) for x, y, _ in pts]
+        return [(f"S{i + 1}", p) for i, p in enumerate(project(face, pts))]
+    if name == "trimmed_bspline":
+        pts = [(60, 40, 20), (100, 60, 20), (140, 75, 20), (80, 80, 20)]
+        return [(f"T{i + 1}", p) for i, p in enumerate(project(face, pts))]
+    if name == "six_edges":
+        return [(f"H{i + 1}", (15 + 30 * k, 10.0, 0.0)) for i, k in enumerate(range(4))] + [("H5", (60, 45, 0))]
+    if name == "quarter_cylinder":
+        # the paper's Fig. 7: three radial load points on the wall
+        pts = []
+        for a, z in [(20, 15), (45, 30), (70, 42)]:
+            pts.append((40 * math.cos(math.radians(a)), 40 * math.sin(math.radians(a)), z))
+        return [(f"L{i + 1}", p) for i, p in enumerate(pts)]
+    if name == "full_cylinder":
+        pts = [(25 * math.cos(math.radians(a)), 25 * math.sin(math.radians(a)), z) for a, z in [(30, 20), (150, 40), (260, 60)]]
+        return [(f"C{i + 1}", p) for i, p in enumerate(pts)]
+    if name == "cone_sector":
+        pts = []
+        for a, z in [(20, 10), (60, 25), (100, 40)]:
+            r = 40 - 20 * z / 50
+            pts.append((r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), z))
+        return [(f"K{i + 1}", p) for i, p in enumerate(pts)]
+    return []
+
+
+FIXTURES = {
+    "semi_annulus": semi_annulus,
+    "bspline_panel": bspline_panel,
+    "trimmed_bspline": trimmed_bspline,
+    "six_edges": six_edges,
+    "three_sided": three_sided,
+    "quarter_cylinder": quarter_cylinder,
+    "full_cylinder": full_cylinder,
+    "cone_sector": cone_sector,
+    "plate_with_hole": plate_with_hole,
+}
+
+
+def main():
+    os.makedirs(MODELS, exist_ok=True)
+    areas = {}
+    for name, make in FIXTURES.items():
+        face = make()
+        if not face.isValid():
+            sys.exit(f"{name}: OpenCASCADE says the face is not valid")
+        cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))
+        bb = face.BoundingBox()
+        areas[name] = {"area": face.Area(), "diagonal": bb.DiagonalLength, "edges": len(face.Edges())}
+        welds = welds_for(name, face)
+        if welds:
+            write_welds(f"{name}_welds.csv", welds)
+        print(f"{name}: area {face.Area():.6f}, {len(face.Edges())} edges, {len(welds)} welds")
+    with open(os.path.join(MODELS, "areas.json"), "w") as f:
+        json.dump(areas, f, indent=2, sort_keys=True)
+        f.write("\n")
+
+
+if __name__ == "__main__":
+    main()

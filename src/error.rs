@@ -1,0 +1,54 @@
+//! The one error type: every variant names the culprit (file, line, face, weld).
+
+use std::path::PathBuf;
+
+/// Unusable input. Non-convergence and unmet constraints are data in the report, not errors.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {what}", path.display())]
+    Step { path: PathBuf, what: String },
+    #[error("{}: {face}: {what}", path.display())]
+    Face {
+        path: PathBuf,
+        face: String,
+        what: String,
+    },
+    #[error("{face}: {what}")]
+    Unmappable { face: String, what: String },
+    #[error("{}:{line}: {what}", path.display())]
+    WeldFile {
+        path: PathBuf,
+        line: usize,
+        what: String,
+    },
+    #[error("{face}: weld {weld}: {what}")]
+    Weld {
+        face: String,
+        weld: String,
+        what: String,
+    },
+    #[error("{0}")]
+    Options(String),
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// Exit code: 3 for a face that cannot be meshed, 2 for bad arguments or input.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Unmappable { .. } => 3,
+            _ => 2,
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,106 @@
+//! Boundary-blended TFI (eqns 20-21, the "intersection of lines" form of design.md).
+
+use crate::coons::Coons;
+use crate::geom::FaceSurface;
+use crate::model::Face;
+use glam::{DVec2, DVec3};
+
+/// Node parameters on the four sides: `p`, `q` have m+1 entries, `r`, `s` have n+1.
+#[derive(Clone, Debug)]
+pub struct SideParams {
+    pub p: Vec<f64>,
+    pub q: Vec<f64>,
+    pub r: Vec<f64>,
+    pub s: Vec<f64>,
+}
+
+/// A structured grid of (m+1) × (n+1) nodes, row-major with i along s fastest.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    pub m: usize,
+    pub n: usize,
+    pub st: Vec<DVec2>,
+    pub uv: Vec<DVec2>,
+    pub xyz: Vec<DVec3>,
+}
+
+impl Grid {
+    #[inline]
+    pub fn idx(&self, i: usize, j: usize) -> usize {
+        j * (self.m + 1) + i
+    }
+}
+
+/// The blended Coons parameters of node (i, j), eqn 21:
+/// `s = (u1 + v1 (u2 − u1)) / (1 − (u2 − u1)(v2 − v1))`, `t = v1 + s (v2 − v1)`.
+#[inline]
+pub fn blended_st(u1: f64, u2: f64, v1: f64, v2: f64) -> DVec2 {
+    let du = u2 - u1;
+    let dv = v2 - v1;
+    let s = (u1 + v1 * du) / (1.0 - du * dv);
+    DVec2::new(s, v1 + s * dv)
+}
+
+/// Build the grid; boundary nodes are evaluated exactly on their CAD curves, interior nodes by
+/// E(s,t) mapped through the surface.
+pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<&Face>) -> Grid {
+    let m = sp.p.len() - 1;
+    let n = sp.r.len() - 1;
+    let count = (m + 1) * (n + 1);
+    let mut st = Vec::with_capacity(count);
+    let mut uv = Vec::with_capacity(count);
+    let mut xyz = Vec::with_capacity(count);
+    for j in 0..=n {
+        for i in 0..=m {
+            let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
+            let c = if j == 0 {
+                DVec2::new(u1, 0.0)
+            } else if j == n {
+                DVec2::new(u2, 1.0)
+            } else if i == 0 {
+                DVec2::new(0.0, v1)
+            } else if i == m {
+                DVec2::new(1.0, v2)
+            } else {
+                blended_st(u1, u2, v1, v2)
+            };
+            let (w, p) = if j == 0 {
+                coons.p.exact_at(u1, surf, face)
+            } else if j == n {
+                coons.q.exact_at(u2, surf, face)
+            } else if i == 0 {
+                coons.r.exact_at(v1, surf, face)
+            } else if i == m {
+                coons.s.exact_at(v2, surf, face)
+            } else {
+                let w = coons.eval(c.x, c.y);
+                (w, surf.eval(w))
+            };
+            st.push(c);
+            uv.push(w);
+            xyz.push(p);
+        }
+    }
+    Grid { m, n, st, uv, xyz }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blending_reproduces_the_boundary() {
+        // on the sides the blended parameters are the side's own
+        let st = blended_st(0.3, 0.4, 0.0, 0.0);
+        assert!((st - DVec2::new(0.3, 0.0)).length() < 1e-15);
+        let st = blended_st(0.3, 0.4, 1.0, 1.0);
+        assert!((st - DVec2::new(0.4, 1.0)).length() < 1e-15);
+        let st = blended_st(0.0, 0.0, 0.2, 0.6);
+        assert!((st - DVec2::new(0.0, 0.2)).length() < 1e-15);
+        let st = blended_st(1.0, 1.0, 0.2, 0.6);
+        assert!((st - DVec2::new(1.0, 0.6)).length() < 1e-15);
+        // equal parameters on opposite sides give the plain (s, t)
+        let st = blended_st(0.25, 0.25, 0.7, 0.7);
+        assert!((st - DVec2::new(0.25, 0.7)).length() < 1e-15);
+    }
+}

@@ -1,0 +1,322 @@
+//! Thin CLI: arguments → options → pipeline → files and report.
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
+use weldmap::sides::{analyse, Sides};
+use weldmap::{export, step, welds, Error, QuadMesh};
+
+#[derive(Parser)]
+#[command(name = "weldmap", version, about = "Structured quad meshes of CAD faces whose grid lines pass through spot welds")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the faces of a STEP file: surface, loops, corners, sides, and whether each is mappable.
+    Inspect {
+        /// STEP file (AP203/AP214/AP242 as OpenCASCADE writes it).
+        file: PathBuf,
+    },
+    /// Mesh faces of a STEP file with structured quads.
+    Mesh(MeshArgs),
+}
+
+#[derive(clap::Args)]
+struct MeshArgs {
+    /// STEP file.
+    file: PathBuf,
+    /// Weld CSV (header with x,y,z and optional id).
+    #[arg(long)]
+    welds: Option<PathBuf>,
+    /// Target element size, in model units (mm for cadquery files).
+    #[arg(long, conflicts_with = "counts")]
+    size: Option<f64>,
+    /// Element counts M,N along the P/Q and R/S pairs of sides.
+    #[arg(long, value_parser = parse_counts)]
+    counts: Option<(usize, usize)>,
+    /// Mesh only these faces (0-based index as `inspect` lists them); repeatable.
+    #[arg(long = "face")]
+    faces: Vec<usize>,
+    /// Corner vertex indices i,j,k,l (or i,j,k) of the outer loop.
+    #[arg(long, value_delimiter = ',')]
+    corners: Option<Vec<usize>>,
+    /// constrained (default with --welds), snap (nearest-node baseline) or plain (welds ignored).
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// Soft points closer than this merge (default 0.5 × size).
+    #[arg(long)]
+    merge_tol: Option<f64>,
+    /// Welds farther than this from the face are refused (default 0.5 × size).
+    #[arg(long)]
+    weld_tol: Option<f64>,
+    /// Skip bad welds with a warning instead of failing.
+    #[arg(long)]
+    skip_bad_welds: bool,
+    /// Refuse meshes with more nodes than this.
+    #[arg(long, default_value_t = 20_000_000)]
+    max_nodes: usize,
+    /// Output file(s); the format follows the extension (.obj). Repeatable.
+    #[arg(short, long = "output", required = true)]
+    output: Vec<PathBuf>,
+    /// JSON report.
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+fn parse_counts(s: &str) -> Result<(usize, usize), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 2 {
+        return Err(format!("expected M,N, got '{s}'"));
+    }
+    let p = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{x}' is not a whole number"))
+    };
+    let (m, n) = (p(parts[0])?, p(parts[1])?);
+    if m == 0 || n == 0 {
+        return Err(format!("counts must be at least 1, got {m},{n}"));
+    }
+    if m > 100_000 || n > 100_000 {
+        return Err(format!("counts above 100000 per side are not sensible, got {m},{n}"));
+    }
+    Ok((m, n))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let res = match cli.command {
+        Command::Inspect { file } => inspect(&file),
+        Command::Mesh(args) => mesh(args),
+    };
+    match res {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("weldmap: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
+    let model = step::read(file)?;
+    println!(
+        "{}: {} face(s), length unit {} mm",
+        file.display(),
+        model.faces.len() + model.dropped.len(),
+        model.mm_per_unit
+    );
+    for d in &model.dropped {
+        println!(
+            "face {} (STEP #{}): NOT CONVERTED: {}",
+            d.index,
+            d.step_id.map(|i| i.to_string()).unwrap_or("?".into()),
+            d.reason
+        );
+    }
+    for face in &model.faces {
+        let an = analyse(face, None);
+        println!(
+            "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
+            face.label(),
+            face.kind,
+            face.loops.len(),
+            an.outer.edges.len(),
+            an.size
+        );
+        let n = an.outer.pts.len();
+        for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
+            let p = an.outer.pts[vi % n.max(1)].p;
+            println!(
+                "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
+                p.x, p.y, p.z, an.angles[k]
+            );
+        }
+        match &an.sides {
+            Ok(Sides::Four { corners, p, q, r, s }) => {
+                println!("  corners {corners:?}: 4 sides, mappable");
+                for (name, c) in [("P (bottom)", p), ("S (right)", s), ("Q (top)", q), ("R (left)", r)] {
+                    println!("    side {name}: length {:.4}", c.length());
+                }
+            }
+            Ok(Sides::Three { corners, sides }) => {
+                println!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
+                for (k, c) in sides.iter().enumerate() {
+                    println!("    side {k}: length {:.4}", c.length());
+                }
+            }
+            Err(why) => println!("  not mappable: {why}"),
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
+    for o in &a.output {
+        export::Format::from_path(o)?;
+    }
+    for (name, v) in [("--merge-tol", a.merge_tol), ("--weld-tol", a.weld_tol)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::Options(format!("{name} must be a non-negative number, got {v}")));
+            }
+        }
+    }
+    if a.size.is_none() && a.counts.is_none() {
+        return Err(Error::Options("give --size S or --counts M,N".into()));
+    }
+    if let Some(s) = a.size {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Error::Options(format!("--size must be a positive number, got {s}")));
+        }
+    }
+    let weld_list = match &a.welds {
+        Some(p) => welds::read(p)?,
+        None => Vec::new(),
+    };
+    let method = a.method.unwrap_or(if a.welds.is_some() {
+        Method::Constrained
+    } else {
+        Method::Plain
+    });
+    let model = step::read(&a.file)?;
+    let opts = MeshOptions {
+        size: a.size,
+        counts: a.counts,
+        corners: a.corners.clone(),
+        method,
+        merge_tol: a.merge_tol,
+        weld_tol: a.weld_tol,
+        skip_bad_welds: a.skip_bad_welds,
+        max_nodes: a.max_nodes,
+    };
+    let total = model.faces.len() + model.dropped.len();
+    for &f in &a.faces {
+        if f >= total {
+            return Err(Error::Options(format!(
+                "{}: --face {f} does not exist (the file has {total} faces, 0..{})",
+                a.file.display(),
+                total.saturating_sub(1)
+            )));
+        }
+        if let Some(d) = model.dropped.iter().find(|d| d.index == f) {
+            return Err(Error::Face {
+                path: a.file.clone(),
+                face: format!("face {} (STEP #{})", f, d.step_id.unwrap_or(0)),
+                what: format!("not converted: {}", d.reason),
+            });
+        }
+    }
+    let selected: Vec<_> = model
+        .faces
+        .iter()
+        .filter(|f| a.faces.is_empty() || a.faces.contains(&f.index))
+        .collect();
+    if selected.is_empty() {
+        return Err(Error::Step {
+            path: a.file.clone(),
+            what: "no face could be converted: nothing to mesh".into(),
+        });
+    }
+    let mut all = QuadMesh::default();
+    let mut reports: Vec<FaceReport> = Vec::new();
+    for face in selected {
+        let (m, mut rep) = mesh_face(face, &weld_list, &opts)?;
+        let offset = all.nodes.len();
+        for w in &mut rep.welds {
+            w.node += offset;
+        }
+        all.append(m);
+        reports.push(rep);
+    }
+    // a weld is honoured by the face it sits on; a weld on none of them is an error
+    if opts.method != Method::Plain {
+        for w in &weld_list {
+            let on_some = reports.iter().any(|r| {
+                r.welds.iter().any(|x| x.id == w.id) || r.skipped_welds.iter().any(|x| x.id == w.id)
+            });
+            if !on_some {
+                return Err(Error::Weld {
+                    face: a.file.display().to_string(),
+                    weld: w.id.clone(),
+                    what: "lies on none of the meshed faces".into(),
+                });
+            }
+        }
+    }
+    export::write_all(&all, &a.output)?;
+    if let Some(r) = &a.report {
+        let json = serde_json::json!({
+            "input": a.file.display().to_string(),
+            "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
+            "method": method,
+            "size": a.size,
+            "counts": a.counts.map(|(m, n)| [m, n]),
+            "nodes": all.nodes.len(),
+            "quads": all.quads.len(),
+            "dropped_faces": model.dropped,
+            "faces": reports,
+        });
+        let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Write {
+            path: r.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        write_atomic(r, text.as_bytes())?;
+    }
+    for d in &model.dropped {
+        eprintln!(
+            "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
+            a.file.display(),
+            d.index,
+            d.step_id.unwrap_or(0),
+            d.reason
+        );
+    }
+    for r in &reports {
+        let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
+        println!(
+            "face {}{}: {} sides, counts {:?}, {} nodes, {} quads, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
+            r.face,
+            r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
+            r.sides,
+            r.counts,
+            r.nodes,
+            r.quads,
+            r.welds.len(),
+            r.merged_groups.len(),
+            max_snap
+        );
+        for w in &r.warnings {
+            eprintln!("weldmap: warning: face {}: {w}", r.face);
+        }
+    }
+    for o in &a.output {
+        println!("wrote {}", o.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> weldmap::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let werr = |source| Error::Write {
+        path: path.into(),
+        source,
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".weldmap-")
+        .tempfile_in(dir)
+        .map_err(werr)?;
+    std::io::Write::write_all(&mut tmp, bytes).map_err(werr)?;
+    tmp.persist(path).map_err(|e| Error::Write {
+        path: path.into(),
+        source: e.error,
+    })?;
+    Ok(())
+}

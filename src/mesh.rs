@@ -1,0 +1,178 @@
+//! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside.
+
+use crate::geom::FaceSurface;
+use crate::grid::Grid;
+use glam::{DVec2, DVec3};
+use std::ops::Range;
+
+/// The nodes and quads of one face within a [`QuadMesh`].
+#[derive(Clone, Debug)]
+pub struct Block {
+    pub face: usize,
+    pub name: String,
+    pub nodes: Range<usize>,
+    pub quads: Range<usize>,
+}
+
+/// A weld that sits on a node.
+#[derive(Clone, Debug)]
+pub struct WeldNode {
+    pub id: String,
+    pub node: usize,
+    /// The weld's projected position on the surface.
+    pub position: DVec3,
+}
+
+/// A quad mesh of one or more faces.
+#[derive(Clone, Debug, Default)]
+pub struct QuadMesh {
+    pub nodes: Vec<DVec3>,
+    pub normals: Vec<DVec3>,
+    pub uv: Vec<DVec2>,
+    pub quads: Vec<[usize; 4]>,
+    pub blocks: Vec<Block>,
+    pub welds: Vec<WeldNode>,
+}
+
+impl QuadMesh {
+    /// Append another mesh (a face's) with its indices shifted.
+    pub fn append(&mut self, other: QuadMesh) {
+        let n0 = self.nodes.len();
+        let q0 = self.quads.len();
+        self.nodes.extend(other.nodes);
+        self.normals.extend(other.normals);
+        self.uv.extend(other.uv);
+        self.quads
+            .extend(other.quads.into_iter().map(|q| q.map(|k| k + n0)));
+        self.blocks.extend(other.blocks.into_iter().map(|b| Block {
+            nodes: b.nodes.start + n0..b.nodes.end + n0,
+            quads: b.quads.start + q0..b.quads.end + q0,
+            ..b
+        }));
+        self.welds.extend(other.welds.into_iter().map(|w| WeldNode {
+            node: w.node + n0,
+            ..w
+        }));
+    }
+
+    /// Corner positions of quad `k`.
+    #[inline]
+    pub fn quad_points(&self, k: usize) -> [DVec3; 4] {
+        self.quads[k].map(|i| self.nodes[i])
+    }
+
+    /// Total area (two triangles per quad, split along the shorter diagonal).
+    pub fn area(&self) -> f64 {
+        (0..self.quads.len())
+            .map(|k| {
+                let [a, b, c, d] = self.quad_points(k);
+                let t1 = 0.5 * ((b - a).cross(c - a).length() + (c - a).cross(d - a).length());
+                let t2 = 0.5 * ((b - a).cross(d - a).length() + (c - b).cross(d - b).length());
+                t1.min(t2)
+            })
+            .sum()
+    }
+}
+
+/// One face's mesh from one or more structured grids. Boundary nodes of the grids that
+/// coincide (a seam, or the spokes of a tri-primitive split) become one node.
+/// `outward` is +1 when the face's outside is the surface normal's side, −1 otherwise.
+pub fn from_grids(
+    face: usize,
+    name: &str,
+    grids: &[Grid],
+    surf: &dyn FaceSurface,
+    outward: f64,
+    tol: f64,
+) -> (QuadMesh, Vec<Vec<usize>>) {
+    // candidates for merging: boundary nodes of every grid
+    let mut cands: Vec<(usize, usize)> = Vec::new(); // (grid, local index)
+    for (g, grid) in grids.iter().enumerate() {
+        let (m, n) = (grid.m, grid.n);
+        for j in 0..=n {
+            for i in 0..=m {
+                if i == 0 || j == 0 || i == m || j == n {
+                    cands.push((g, grid.idx(i, j)));
+                }
+            }
+        }
+    }
+    let pos = |c: &(usize, usize)| grids[c.0].xyz[c.1];
+    cands.sort_by(|a, b| pos(a).x.total_cmp(&pos(b).x));
+    // union-find over coincident candidates; each group's representative is its smallest
+    // (grid, index), which every later node of the group maps to
+    let mut parent: Vec<usize> = (0..cands.len()).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for k in 0..cands.len() {
+        let pk = pos(&cands[k]);
+        let mut j = k;
+        while j > 0 {
+            j -= 1;
+            let pj = pos(&cands[j]);
+            if pk.x - pj.x > tol {
+                break;
+            }
+            if pj.distance(pk) <= tol {
+                let (a, b) = (find(&mut parent, j), find(&mut parent, k));
+                if a != b {
+                    // keep the root at the smaller (grid, index)
+                    if cands[a] < cands[b] {
+                        parent[b] = a;
+                    } else {
+                        parent[a] = b;
+                    }
+                }
+            }
+        }
+    }
+    let mut rep: std::collections::HashMap<(usize, usize), (usize, usize)> =
+        std::collections::HashMap::new();
+    for k in 0..cands.len() {
+        let r = find(&mut parent, k);
+        if r != k {
+            rep.insert(cands[k], cands[r]);
+        }
+    }
+    let mut mesh = QuadMesh::default();
+    let mut maps: Vec<Vec<usize>> = Vec::with_capacity(grids.len());
+    for (g, grid) in grids.iter().enumerate() {
+        let mut map = vec![usize::MAX; grid.xyz.len()];
+        for l in 0..grid.xyz.len() {
+            map[l] = match rep.get(&(g, l)) {
+                // the representative comes earlier in (grid, index) order, so it has its index
+                Some(&(rg, rl)) if rg < g => maps[rg][rl],
+                Some(&(_, rl)) if rl < l => map[rl],
+                _ => {
+                    mesh.nodes.push(grid.xyz[l]);
+                    mesh.uv.push(grid.uv[l]);
+                    mesh.normals.push(surf.normal(grid.uv[l]) * outward);
+                    mesh.nodes.len() - 1
+                }
+            };
+        }
+        for j in 0..grid.n {
+            for i in 0..grid.m {
+                let a = map[grid.idx(i, j)];
+                let b = map[grid.idx(i + 1, j)];
+                let c = map[grid.idx(i + 1, j + 1)];
+                let d = map[grid.idx(i, j + 1)];
+                mesh.quads
+                    .push(if outward >= 0.0 { [a, b, c, d] } else { [a, d, c, b] });
+            }
+        }
+        maps.push(map);
+    }
+    mesh.blocks.push(Block {
+        face,
+        name: name.to_string(),
+        nodes: 0..mesh.nodes.len(),
+        quads: 0..mesh.quads.len(),
+    });
+    (mesh, maps)
+}

@@ -1,0 +1,634 @@
+//! MeshOptions and mesh_face(): the only place that chains the stages.
+
+use crate::coons::Coons;
+use crate::error::{Error, Result};
+use crate::geom::{project, FaceSurface};
+use crate::grid::{tfi, Grid, SideParams};
+use crate::mesh::{from_grids, QuadMesh, WeldNode};
+use crate::model::Face;
+use crate::param::Chain;
+use crate::seeding::{merge_soft_points, node_params, pair_count, SoftPoint};
+use crate::sides::{analyse, Sides};
+use crate::snap::{snap_nearest, Taken};
+use crate::welds::Weld;
+use glam::{DVec2, DVec3};
+use serde::Serialize;
+
+/// How welds are honoured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// TFI, welds ignored.
+    Plain,
+    /// The paper's Fig. 5 baseline: plain TFI, then each weld takes its nearest free interior node.
+    Snap,
+    /// The paper's method: inverse Coons, soft points, re-seeded boundary, blended TFI, exact snap.
+    Constrained,
+}
+
+/// Options of one meshing run. Lengths are in the model's units (mm for cadquery files).
+#[derive(Clone, Debug)]
+pub struct MeshOptions {
+    /// Target element size.
+    pub size: Option<f64>,
+    /// Element counts (along P/Q, along R/S); overrides `size` for the counts.
+    pub counts: Option<(usize, usize)>,
+    /// Loop vertex indices of the corners (3 or 4).
+    pub corners: Option<Vec<usize>>,
+    pub method: Method,
+    /// Soft points closer than this merge (default 0.5 × size).
+    pub merge_tol: Option<f64>,
+    /// Welds farther than this from the surface are refused (default 0.5 × size).
+    pub weld_tol: Option<f64>,
+    /// Skip (and report) bad welds instead of failing.
+    pub skip_bad_welds: bool,
+    /// Refuse meshes with more nodes than this.
+    pub max_nodes: usize,
+}
+
+impl Default for MeshOptions {
+    fn default() -> Self {
+        MeshOptions {
+            size: None,
+            counts: None,
+            corners: None,
+            method: Method::Plain,
+            merge_tol: None,
+            weld_tol: None,
+            skip_bad_welds: false,
+            max_nodes: 20_000_000,
+        }
+    }
+}
+
+/// What happened to one weld.
+#[derive(Clone, Debug, Serialize)]
+pub struct WeldReport {
+    pub id: String,
+    /// Global 0-based node index (in the written OBJ's vertex order).
+    pub node: usize,
+    /// Distance from the weld to the surface.
+    pub offset: f64,
+    /// Coons (s, t) of the weld.
+    pub st: [f64; 2],
+    /// Newton iterations of the inverse Coons solve.
+    pub iterations: usize,
+    /// true when its soft point merged with another weld's.
+    pub merged: bool,
+    /// How far its node moved to take it (0 for an unmerged constrained weld).
+    pub snap_distance: f64,
+    /// Distance from the weld's surface point to its node in the final mesh.
+    pub node_distance: f64,
+    /// Another weld at the same spot shares this node.
+    pub shared: bool,
+}
+
+/// A weld left out with `--skip-bad-welds`.
+#[derive(Clone, Debug, Serialize)]
+pub struct SkippedWeld {
+    pub id: String,
+    pub reason: String,
+}
+
+/// Per-face result, as in the JSON report.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaceReport {
+    pub face: usize,
+    pub step_id: Option<u64>,
+    pub status: String,
+    pub sides: usize,
+    pub nodes: usize,
+    pub quads: usize,
+    /// Elements along P/Q and along R/S (for a 3-sided face: its three sides).
+    pub counts: Vec<usize>,
+    pub welds: Vec<WeldReport>,
+    pub skipped_welds: Vec<SkippedWeld>,
+    /// Weld ids whose soft points merged, one list per merged group.
+    pub merged_groups: Vec<Vec<String>>,
+    pub warnings: Vec<String>,
+}
+
+/// A weld projected onto the face.
+#[derive(Clone, Debug)]
+struct Placed {
+    weld: usize,
+    uv: DVec2,
+    point: DVec3,
+    offset: f64,
+    st: DVec2,
+    iterations: usize,
+}
+
+fn element_size(opts: &MeshOptions, lens: &[f64]) -> Result<f64> {
+    if let Some(s) = opts.size {
+        if !(s.is_finite() && s > 0.0) {
+            return Err(Error::Options(format!(
+                "--size must be a positive number, got {s}"
+            )));
+        }
+        return Ok(s);
+    }
+    if let Some((m, n)) = opts.counts {
+        if m == 0 || n == 0 {
+            return Err(Error::Options(format!(
+                "--counts must be positive, got {m},{n}"
+            )));
+        }
+        let (a, b) = (lens[0] / m as f64, lens[1] / n as f64);
+        return Ok(0.5 * (a + b));
+    }
+    Err(Error::Options("give --size S or --counts M,N".into()))
+}
+
+/// Mesh one face. Welds are in model units; only those that project onto this face are used.
+pub fn mesh_face(face: &Face, welds: &[Weld], opts: &MeshOptions) -> Result<(QuadMesh, FaceReport)> {
+    let an = analyse(face, opts.corners.as_deref());
+    let sides = an.sides.map_err(|what| Error::Unmappable {
+        face: face.label(),
+        what,
+    })?;
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let outward = if face.orientation { 1.0 } else { -1.0 };
+    let merge_tol_face = 1e-7 * an.size;
+    match sides {
+        Sides::Four { p, q, r, s, .. } => {
+            let lens = [
+                0.5 * (p.length() + q.length()),
+                0.5 * (r.length() + s.length()),
+            ];
+            let size = element_size(opts, &lens)?;
+            let coons = Coons::new(p, q, r, s);
+            mesh_four(face, surf, coons, welds, opts, size, an.size, outward, merge_tol_face)
+        }
+        Sides::Three { sides, .. } => {
+            let lens: Vec<f64> = sides.iter().map(|c| c.length()).collect();
+            let size = element_size(opts, &[lens[0], 0.5 * (lens[1] + lens[2])])?;
+            mesh_three(face, surf, sides, welds, opts, size, an.size, outward, merge_tol_face)
+        }
+    }
+}
+
+fn check_nodes(face: &Face, nodes: usize, opts: &MeshOptions) -> Result<()> {
+    if nodes > opts.max_nodes {
+        return Err(Error::Options(format!(
+            "{}: the mesh would have {nodes} nodes, more than --max-nodes {} (use a larger --size)",
+            face.label(),
+            opts.max_nodes
+        )));
+    }
+    Ok(())
+}
+
+/// Project welds onto the face and find their Coons (s, t); bad ones are errors or skipped.
+fn place_welds(
+    face: &Face,
+    surf: &dyn FaceSurface,
+    coons: &Coons,
+    welds: &[Weld],
+    weld_tol: f64,
+    skip: bool,
+    skipped: &mut Vec<SkippedWeld>,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Placed>> {
+    // seeds: a coarse grid over the face itself, robust on trimmed and periodic faces
+    let nseed = 12;
+    let seeds: Vec<(DVec2, DVec3)> = (0..=nseed)
+        .flat_map(|j| (0..=nseed).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let uv = coons.eval(i as f64 / nseed as f64, j as f64 / nseed as f64);
+            (uv, surf.eval(uv))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (w, weld) in welds.iter().enumerate() {
+        let best = seeds
+            .iter()
+            .min_by(|a, b| {
+                a.1.distance_squared(weld.point)
+                    .total_cmp(&b.1.distance_squared(weld.point))
+            })
+            .map(|s| s.0)
+            .unwrap_or(DVec2::ZERO);
+        let pr = project(surf, weld.point, best);
+        let mut bad = |what: String| -> Result<()> {
+            if skip {
+                warnings.push(format!("weld {} skipped: {what}", weld.id));
+                skipped.push(SkippedWeld {
+                    id: weld.id.clone(),
+                    reason: what,
+                });
+                Ok(())
+            } else {
+                Err(Error::Weld {
+                    face: face.label(),
+                    weld: weld.id.clone(),
+                    what,
+                })
+            }
+        };
+        if !pr.converged && pr.distance > weld_tol {
+            bad(format!(
+                "point inversion did not converge (residual distance {:.3e})",
+                pr.distance
+            ))?;
+            continue;
+        }
+        if pr.distance > weld_tol {
+            bad(format!(
+                "{:.4} from the surface, more than --weld-tol {:.4}",
+                pr.distance, weld_tol
+            ))?;
+            continue;
+        }
+        let inv = coons.inverse(pr.uv);
+        if !inv.converged {
+            bad(format!(
+                "inverse Coons did not converge (residual {:.3e} in (u,v) after {} iterations)",
+                inv.residual, inv.iterations
+            ))?;
+            continue;
+        }
+        let eps = 1e-9;
+        if inv.st.x < -eps || inv.st.y < -eps || inv.st.x > 1.0 + eps || inv.st.y > 1.0 + eps {
+            bad(format!(
+                "outside the face (Coons s = {:.4}, t = {:.4}; {:.4} from the surface)",
+                inv.st.x, inv.st.y, pr.distance
+            ))?;
+            continue;
+        }
+        out.push(Placed {
+            weld: w,
+            uv: pr.uv,
+            point: pr.point,
+            offset: pr.distance,
+            st: inv.st.clamp(DVec2::ZERO, DVec2::ONE),
+            iterations: inv.iterations,
+        });
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn mesh_four(
+    face: &Face,
+    surf: &dyn FaceSurface,
+    coons: Coons,
+    welds: &[Weld],
+    opts: &MeshOptions,
+    size: f64,
+    face_size: f64,
+    outward: f64,
+    dedup_tol: f64,
+) -> Result<(QuadMesh, FaceReport)> {
+    let lp = coons.p.length().max(coons.q.length());
+    let lr = coons.r.length().max(coons.s.length());
+    let mean_s = 0.5 * (coons.p.length() + coons.q.length());
+    let mean_t = 0.5 * (coons.r.length() + coons.s.length());
+    let merge_tol = opts.merge_tol.unwrap_or(0.5 * size);
+    let weld_tol = opts.weld_tol.unwrap_or(0.5 * size);
+    let mut warnings = Vec::new();
+    let mut skipped = Vec::new();
+    let placed = if opts.method == Method::Plain {
+        Vec::new()
+    } else {
+        place_welds(
+            face,
+            surf,
+            &coons,
+            welds,
+            weld_tol,
+            opts.skip_bad_welds,
+            &mut skipped,
+            &mut warnings,
+        )?
+    };
+
+    // soft points (constrained only); welds within a twentieth of an element of a side sit on it
+    let side_tol_s = 0.05 * size / lp.max(f64::MIN_POSITIVE);
+    let side_tol_t = 0.05 * size / lr.max(f64::MIN_POSITIVE);
+    let interior = |x: f64, tol: f64| x > tol && x < 1.0 - tol;
+    let (soft_s, soft_t) = if opts.method == Method::Constrained {
+        let ss: Vec<(f64, usize)> = placed
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| interior(p.st.x, side_tol_s))
+            .map(|(k, p)| (p.st.x, k))
+            .collect();
+        let tt: Vec<(f64, usize)> = placed
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| interior(p.st.y, side_tol_t))
+            .map(|(k, p)| (p.st.y, k))
+            .collect();
+        (
+            merge_soft_points(&ss, lp, merge_tol),
+            merge_soft_points(&tt, lr, merge_tol),
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let count = |mean: f64, given: Option<usize>, soft: &[SoftPoint], warnings: &mut Vec<String>| {
+        let need = soft.len() + 1;
+        match given {
+            Some(c) if c < need => {
+                warnings.push(format!(
+                    "count {c} raised to {need} to give {} soft points their own nodes",
+                    soft.len()
+                ));
+                need
+            }
+            Some(c) => c,
+            None => pair_count(mean, size, soft.len()),
+        }
+    };
+    let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, &mut warnings);
+    let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, &mut warnings);
+    check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
+    let (ps, idx_s) = node_params(m, &soft_s);
+    let (pt, idx_t) = node_params(n, &soft_t);
+    let sp = SideParams {
+        p: ps.clone(),
+        q: ps,
+        r: pt.clone(),
+        s: pt,
+    };
+    let mut grid = tfi(&coons, &sp, surf, Some(face));
+
+    // weld → grid node
+    let mut assigned: Vec<(usize, usize, f64)> = Vec::new(); // (placed index, grid node, moved)
+    let mut merged_flags = vec![false; placed.len()];
+    let mut merged_groups = Vec::new();
+    for soft in [&soft_s, &soft_t] {
+        for g in soft.iter().filter(|g| g.welds.len() > 1) {
+            for &k in &g.welds {
+                merged_flags[k] = true;
+            }
+            merged_groups.push(g.welds.iter().map(|&k| welds[placed[k].weld].id.clone()).collect());
+        }
+    }
+    match opts.method {
+        Method::Plain => {}
+        Method::Constrained => {
+            let index_of = |soft: &[SoftPoint], idx: &[usize], k: usize, x: f64, last: usize| {
+                soft.iter()
+                    .position(|g| g.welds.contains(&k))
+                    .map(|gi| idx[gi + 1])
+                    .unwrap_or(if x < 0.5 { 0 } else { last })
+            };
+            let mut taken: std::collections::HashMap<usize, usize> = Default::default();
+            for (k, pl) in placed.iter().enumerate() {
+                let i = index_of(&soft_s, &idx_s, k, pl.st.x, m);
+                let j = index_of(&soft_t, &idx_t, k, pl.st.y, n);
+                let node = grid.idx(i, j);
+                let on_boundary = i == 0 || j == 0 || i == m || j == n;
+                let moved = grid.xyz[node].distance(pl.point);
+                if let Some(&other) = taken.get(&node) {
+                    // two welds on one node: fine when they are at one spot, else unmet
+                    let d = placed[other].point.distance(pl.point);
+                    if d > 1e-6 * face_size {
+                        warnings.push(format!(
+                            "weld {} shares a node with weld {} ({:.4} apart): its soft points merged in both directions",
+                            welds[pl.weld].id, welds[placed[other].weld].id, d
+                        ));
+                    }
+                    assigned.push((k, node, moved));
+                    continue;
+                }
+                taken.insert(node, k);
+                if !on_boundary {
+                    grid.xyz[node] = pl.point;
+                    grid.uv[node] = pl.uv;
+                }
+                assigned.push((k, node, moved));
+            }
+        }
+        Method::Snap => {
+            let targets: Vec<DVec3> = placed.iter().map(|p| p.point).collect();
+            let interior: Vec<usize> = (1..n)
+                .flat_map(|j| (1..m).map(move |i| (i, j)))
+                .map(|(i, j)| grid.idx(i, j))
+                .collect();
+            for Taken { target, node, distance } in snap_nearest(&grid.xyz, &interior, &targets) {
+                grid.xyz[node] = placed[target].point;
+                grid.uv[node] = placed[target].uv;
+                assigned.push((target, node, distance));
+            }
+        }
+    }
+    let (mut mesh, maps) = from_grids(face.index, &face_name(face), std::slice::from_ref(&grid), surf, outward, dedup_tol);
+    let counts = vec![m, n];
+    let report = finish(face, welds, &placed, &assigned, &maps[0], &mut mesh, merged_flags, merged_groups, skipped, warnings, counts, 4);
+    Ok((mesh, report))
+}
+
+fn face_name(face: &Face) -> String {
+    match face.step_id {
+        Some(id) => format!("face{}_step{}", face.index, id),
+        None => format!("face{}", face.index),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    face: &Face,
+    welds: &[Weld],
+    placed: &[Placed],
+    assigned: &[(usize, usize, f64)],
+    map: &[usize],
+    mesh: &mut QuadMesh,
+    merged_flags: Vec<bool>,
+    merged_groups: Vec<Vec<String>>,
+    skipped: Vec<SkippedWeld>,
+    warnings: Vec<String>,
+    counts: Vec<usize>,
+    sides: usize,
+) -> FaceReport {
+    let mut per_node: std::collections::HashMap<usize, usize> = Default::default();
+    for &(_, node, _) in assigned {
+        *per_node.entry(map[node]).or_default() += 1;
+    }
+    let mut reports = Vec::new();
+    for &(k, node, moved) in assigned {
+        let pl = &placed[k];
+        let gnode = map[node];
+        let id = welds[pl.weld].id.clone();
+        mesh.welds.push(WeldNode {
+            id: id.clone(),
+            node: gnode,
+            position: pl.point,
+        });
+        reports.push(WeldReport {
+            id,
+            node: gnode,
+            offset: pl.offset,
+            st: [pl.st.x, pl.st.y],
+            iterations: pl.iterations,
+            merged: merged_flags.get(k).copied().unwrap_or(false),
+            snap_distance: moved,
+            node_distance: mesh.nodes[gnode].distance(pl.point),
+            shared: per_node.get(&gnode).copied().unwrap_or(0) > 1,
+        });
+    }
+    FaceReport {
+        face: face.index,
+        step_id: face.step_id,
+        status: "ok".into(),
+        sides,
+        nodes: mesh.nodes.len(),
+        quads: mesh.quads.len(),
+        counts,
+        welds: reports,
+        skipped_welds: skipped,
+        merged_groups,
+        warnings,
+    }
+}
+
+/// Even element counts for the three sides of a tri-primitive, satisfying the split's
+/// triangle inequality (each side's count below the sum of the other two).
+pub fn tri_counts(lens: [f64; 3], size: f64) -> [usize; 3] {
+    let mut c = lens.map(|l| {
+        let k = (l / size).round();
+        let k = if k.is_finite() && k >= 2.0 { k as usize } else { 2 };
+        k + (k % 2)
+    });
+    for _ in 0..1000 {
+        let mut ok = true;
+        for k in 0..3 {
+            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+            if c[k] + 2 > c[a] + c[b] {
+                ok = false;
+                if c[a] <= c[b] {
+                    c[a] += 2;
+                } else {
+                    c[b] += 2;
+                }
+            }
+        }
+        if ok {
+            break;
+        }
+    }
+    c
+}
+
+#[allow(clippy::too_many_arguments)]
+fn mesh_three(
+    face: &Face,
+    surf: &dyn FaceSurface,
+    sides: [Chain; 3],
+    welds: &[Weld],
+    opts: &MeshOptions,
+    size: f64,
+    _face_size: f64,
+    outward: f64,
+    dedup_tol: f64,
+) -> Result<(QuadMesh, FaceReport)> {
+    let mut warnings = Vec::new();
+    let lens = [sides[0].length(), sides[1].length(), sides[2].length()];
+    let mut nc = tri_counts(lens, size);
+    if let Some((a, b)) = opts.counts {
+        // --counts M,N on a 3-sided face: M for the first side, N for the other two
+        nc = tri_counts([a as f64, b as f64, b as f64], 1.0);
+    }
+    // spoke counts: c_k = (n_{k-1} + n_{k+1} − n_k) / 2; side k splits at c_{k-1}/n_k
+    let spoke: [usize; 3] = std::array::from_fn(|k| (nc[(k + 2) % 3] + nc[(k + 1) % 3] - nc[k]) / 2);
+    let frac: [f64; 3] = std::array::from_fn(|k| spoke[(k + 2) % 3] as f64 / nc[k] as f64);
+    let total: usize = (0..3).map(|k| (spoke[(k + 2) % 3] + 1) * (spoke[k] + 1)).sum();
+    check_nodes(face, total, opts)?;
+    let split: [(DVec2, DVec3); 3] = std::array::from_fn(|k| sides[k].exact_at(frac[k], surf, Some(face)));
+    let center = (split[0].0 + split[1].0 + split[2].0) / 3.0;
+    let spokes: [Chain; 3] = std::array::from_fn(|k| Chain::uv_line(surf, split[k].0, center, 64));
+    let mut grids: Vec<Grid> = Vec::with_capacity(3);
+    for k in 0..3 {
+        let km1 = (k + 2) % 3;
+        let p = sides[k].sub(0.0, frac[k], surf, Some(face));
+        let r = sides[km1].sub(frac[km1], 1.0, surf, Some(face)).reversed();
+        let q = spokes[km1].clone();
+        let s = spokes[k].clone();
+        let (mk, nk) = (spoke[km1], spoke[k]);
+        let even = |c: usize| (0..=c).map(|i| i as f64 / c as f64).collect::<Vec<_>>();
+        let sp = SideParams {
+            p: even(mk),
+            q: even(mk),
+            r: even(nk),
+            s: even(nk),
+        };
+        let coons = Coons::new(p, q, r, s);
+        grids.push(tfi(&coons, &sp, surf, Some(face)));
+    }
+    let (mut mesh, maps) = from_grids(face.index, &face_name(face), &grids, surf, outward, dedup_tol.max(1e-9));
+    // welds on a 3-sided face: the soft-point method needs one Coons patch, so they are snapped
+    let mut assigned_global = Vec::new();
+    let mut placed_all = Vec::new();
+    let mut skipped = Vec::new();
+    if opts.method != Method::Plain && !welds.is_empty() {
+        if opts.method == Method::Constrained {
+            warnings.push("3-sided face: welds snapped to their nearest interior nodes (tri-primitive split)".into());
+        }
+        let weld_tol = opts.weld_tol.unwrap_or(0.5 * size);
+        for (k, g) in grids.iter().enumerate() {
+            let _ = k;
+            let _ = g;
+        }
+        // project each weld onto the whole face via the patch whose seed is nearest
+        let mut per_patch: Vec<Vec<Placed>> = vec![Vec::new(); 3];
+        for (w, weld) in welds.iter().enumerate() {
+            let mut best: Option<(usize, DVec2, f64)> = None;
+            for (g, grid) in grids.iter().enumerate() {
+                for (i, x) in grid.xyz.iter().enumerate() {
+                    let d = x.distance_squared(weld.point);
+                    if best.is_none_or(|b| d < b.2) {
+                        best = Some((g, grid.uv[i], d));
+                    }
+                }
+            }
+            let Some((g, uv0, _)) = best else { continue };
+            let pr = project(surf, weld.point, uv0);
+            if pr.distance > weld_tol {
+                let what = format!("{:.4} from the surface, more than --weld-tol {:.4}", pr.distance, weld_tol);
+                if opts.skip_bad_welds {
+                    skipped.push(SkippedWeld { id: weld.id.clone(), reason: what });
+                    continue;
+                }
+                return Err(Error::Weld { face: face.label(), weld: weld.id.clone(), what });
+            }
+            per_patch[g].push(Placed { weld: w, uv: pr.uv, point: pr.point, offset: pr.distance, st: DVec2::ZERO, iterations: 0 });
+        }
+        // nearest free interior node over the merged mesh
+        let interior: Vec<usize> = boundary_free_nodes(&mesh);
+        let all: Vec<Placed> = per_patch.into_iter().flatten().collect();
+        let targets: Vec<DVec3> = all.iter().map(|p| p.point).collect();
+        for t in snap_nearest(&mesh.nodes, &interior, &targets) {
+            mesh.nodes[t.node] = all[t.target].point;
+            mesh.uv[t.node] = all[t.target].uv;
+            assigned_global.push((t.target, t.node, t.distance));
+        }
+        placed_all = all;
+    }
+    let identity: Vec<usize> = (0..mesh.nodes.len()).collect();
+    let _ = maps;
+    let counts = nc.to_vec();
+    let nplaced = placed_all.len();
+    let report = finish(face, welds, &placed_all, &assigned_global, &identity, &mut mesh, vec![false; nplaced], vec![], skipped, warnings, counts, 3);
+    Ok((mesh, report))
+}
+
+/// Nodes not on the boundary of the mesh (edges used by one quad only).
+pub fn boundary_free_nodes(mesh: &QuadMesh) -> Vec<usize> {
+    let mut edge_use: std::collections::HashMap<(usize, usize), u32> = Default::default();
+    for q in &mesh.quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *edge_use.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let mut on_boundary = vec![false; mesh.nodes.len()];
+    for (&(a, b), &c) in &edge_use {
+        if c == 1 {
+            on_boundary[a] = true;
+            on_boundary[b] = true;
+        }
+    }
+    (0..mesh.nodes.len()).filter(|&i| !on_boundary[i]).collect()
+}

@@ -1,0 +1,238 @@
+//! Per-element quality in 3D (design.md, "Element quality") and summaries.
+
+use crate::mesh::QuadMesh;
+use glam::{DVec2, DVec3};
+use serde::Serialize;
+
+/// Quality of one quad.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct QuadQuality {
+    /// Paper eqn 22: min/max det J at the 2×2 Gauss points in the mean plane; < 0 = inverted.
+    pub distortion: f64,
+    /// min over the corners of (e1 × e2)·n / (|e1||e2|).
+    pub scaled_jacobian: f64,
+    pub aspect_ratio: f64,
+    pub skew_deg: f64,
+    pub warp_deg: f64,
+    pub taper: f64,
+    pub min_angle_deg: f64,
+    pub max_angle_deg: f64,
+}
+
+/// Unit normal of the quad's mean plane (diagonal cross product), turned to agree with
+/// `reference` when given.
+pub fn mean_normal(q: &[DVec3; 4], reference: Option<DVec3>) -> DVec3 {
+    let n = (q[2] - q[0]).cross(q[3] - q[1]);
+    let n = if n.length() > 0.0 { n.normalize() } else { DVec3::Z };
+    match reference {
+        Some(r) if n.dot(r) < 0.0 => -n,
+        _ => n,
+    }
+}
+
+/// All metrics of one quad; `reference` is the outward surface normal there (orientation).
+pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
+    let n = mean_normal(q, reference);
+    let c = (q[0] + q[1] + q[2] + q[3]) * 0.25;
+    let e1 = {
+        let d = q[1] - q[0] + (q[2] - q[3]);
+        let d = d - n * d.dot(n);
+        if d.length() > 0.0 {
+            d.normalize()
+        } else {
+            n.any_orthonormal_vector()
+        }
+    };
+    let e2 = n.cross(e1);
+    let p: [DVec2; 4] = q.map(|x| DVec2::new((x - c).dot(e1), (x - c).dot(e2)));
+
+    // distortion: det J of the bilinear map at the Gauss points
+    let g = 1.0 / 3f64.sqrt();
+    let mut dets = [0.0; 4];
+    for (k, &(xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].iter().enumerate() {
+        let dxi = 0.25
+            * (-(1.0 - eta) * p[0] + (1.0 - eta) * p[1] + (1.0 + eta) * p[2]
+                - (1.0 + eta) * p[3]);
+        let deta = 0.25
+            * (-(1.0 - xi) * p[0] - (1.0 + xi) * p[1] + (1.0 + xi) * p[2] + (1.0 - xi) * p[3]);
+        dets[k] = dxi.x * deta.y - dxi.y * deta.x;
+    }
+    let dmin = dets.iter().copied().fold(f64::INFINITY, f64::min);
+    let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
+    let distortion = if dmax > 0.0 { dmin / dmax } else { 0.0 };
+
+    // corners: scaled Jacobian and angles
+    let mut sj = f64::INFINITY;
+    let (mut amin, mut amax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut edge_len = [0.0; 4];
+    for i in 0..4 {
+        let a = q[(i + 1) % 4] - q[i];
+        let b = q[(i + 3) % 4] - q[i];
+        edge_len[i] = a.length();
+        let (la, lb) = (a.length(), b.length());
+        let s = if la > 0.0 && lb > 0.0 {
+            a.cross(b).dot(n) / (la * lb)
+        } else {
+            0.0
+        };
+        sj = sj.min(s);
+        let ang = a.cross(b).dot(n).atan2(a.dot(b)).to_degrees();
+        let ang = if ang < 0.0 { ang + 360.0 } else { ang };
+        amin = amin.min(ang);
+        amax = amax.max(ang);
+    }
+    let lmin = edge_len.iter().copied().fold(f64::INFINITY, f64::min);
+    let lmax = edge_len.iter().copied().fold(0.0, f64::max);
+    let aspect_ratio = if lmin > 0.0 { lmax / lmin } else { f64::INFINITY };
+
+    // skew: 90° − the smaller angle between the lines joining opposite edge mid-points
+    let m1 = (q[1] + q[2]) * 0.5 - (q[0] + q[3]) * 0.5;
+    let m2 = (q[2] + q[3]) * 0.5 - (q[0] + q[1]) * 0.5;
+    let skew_deg = if m1.length() > 0.0 && m2.length() > 0.0 {
+        let cosang = (m1.dot(m2) / (m1.length() * m2.length())).abs().min(1.0);
+        90.0 - cosang.acos().to_degrees()
+    } else {
+        90.0
+    };
+
+    // warp: angle between the two triangles' normals, worst of both diagonal splits
+    let tri_angle = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
+        let n1 = (b - a).cross(c - a);
+        let n2 = (c - a).cross(d - a);
+        if n1.length() > 0.0 && n2.length() > 0.0 {
+            (n1.dot(n2) / (n1.length() * n2.length()))
+                .clamp(-1.0, 1.0)
+                .acos()
+                .to_degrees()
+        } else {
+            0.0
+        }
+    };
+    let warp_deg = tri_angle(q[0], q[1], q[2], q[3]).max(tri_angle(q[1], q[2], q[3], q[0]));
+
+    // taper: corner triangle areas against their mean
+    let areas: [f64; 4] = std::array::from_fn(|i| {
+        let a = q[(i + 1) % 4] - q[i];
+        let b = q[(i + 3) % 4] - q[i];
+        0.5 * a.cross(b).dot(n)
+    });
+    let mean_a = areas.iter().sum::<f64>() / 4.0;
+    let taper = if mean_a.abs() > 0.0 {
+        areas
+            .iter()
+            .map(|a| (a / mean_a - 1.0).abs())
+            .fold(0.0, f64::max)
+    } else {
+        f64::INFINITY
+    };
+    QuadQuality {
+        distortion,
+        scaled_jacobian: sj,
+        aspect_ratio,
+        skew_deg,
+        warp_deg,
+        taper,
+        min_angle_deg: amin,
+        max_angle_deg: amax,
+    }
+}
+
+/// Quality of every quad of a mesh, oriented by the mesh's outward normals.
+pub fn mesh_quality(mesh: &QuadMesh) -> Vec<QuadQuality> {
+    (0..mesh.quads.len())
+        .map(|k| {
+            let q = mesh.quad_points(k);
+            let r = mesh.quads[k]
+                .iter()
+                .map(|&i| mesh.normals.get(i).copied().unwrap_or(DVec3::ZERO))
+                .sum::<DVec3>();
+            quad_quality(&q, (r.length() > 0.0).then_some(r))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(pts: [(f64, f64, f64); 4]) -> [DVec3; 4] {
+        pts.map(|(x, y, z)| DVec3::new(x, y, z))
+    }
+
+    #[test]
+    fn unit_square() {
+        let q = quad([(0., 0., 0.), (1., 0., 0.), (1., 1., 0.), (0., 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        assert!((m.distortion - 1.0).abs() < 1e-12);
+        assert!((m.scaled_jacobian - 1.0).abs() < 1e-12);
+        assert!(m.skew_deg.abs() < 1e-12);
+        assert!(m.warp_deg.abs() < 1e-12);
+        assert!(m.taper.abs() < 1e-12);
+        assert!((m.aspect_ratio - 1.0).abs() < 1e-12);
+        assert!((m.min_angle_deg - 90.0).abs() < 1e-12 && (m.max_angle_deg - 90.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn rectangle_two_to_one() {
+        let q = quad([(0., 0., 0.), (2., 0., 0.), (2., 1., 0.), (0., 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        assert!((m.distortion - 1.0).abs() < 1e-12);
+        assert!((m.aspect_ratio - 2.0).abs() < 1e-12);
+        assert!(m.skew_deg.abs() < 1e-12);
+    }
+
+    #[test]
+    fn parallelogram_45_degrees() {
+        let q = quad([(0., 0., 0.), (1., 0., 0.), (2., 1., 0.), (1., 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        // constant Jacobian: D = 1; corner sines are sin 45°
+        assert!((m.distortion - 1.0).abs() < 1e-12);
+        assert!((m.scaled_jacobian - 0.5f64.sqrt()).abs() < 1e-12);
+        assert!((m.min_angle_deg - 45.0).abs() < 1e-9);
+        assert!((m.max_angle_deg - 135.0).abs() < 1e-9);
+        assert!(m.taper.abs() < 1e-12);
+        // mid-point lines: (1.5, 0.5) − (0.5, 0.5) = (1, 0) and (1.5, 1) − (0.5, 0) = (1, 1): 45°
+        assert!((m.skew_deg - 45.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn trapezoid() {
+        // bottom 2, top 1: corner areas 1, 0.5, 0.5, 1 (×½) → mean 0.375, taper = |0.5/0.375 − 1|
+        let q = quad([(0., 0., 0.), (2., 0., 0.), (1.5, 1., 0.), (0.5, 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        assert!((m.taper - (0.5 / 0.375 - 1.0)).abs() < 1e-12);
+        // bilinear map: x_ξ = (3 − η)/4, y_η = 1/2, so det J = (3 − η)/8
+        let g = 1.0 / 3f64.sqrt();
+        assert!((m.distortion - (3.0 - g) / (3.0 + g)).abs() < 1e-12);
+        assert!(m.warp_deg.abs() < 1e-12);
+    }
+
+    #[test]
+    fn warped_quad() {
+        let q = quad([(0., 0., 0.), (1., 0., 0.), (1., 1., 0.2), (0., 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        // split 0-2: normals (0,-0.2,1) and (-0.2,0,1)·… angle = acos(1/1.04)
+        let expect = (1.0f64 / 1.04).acos().to_degrees();
+        let split2 = {
+            let n1 = DVec3::new(1., 0., 0.).cross(DVec3::new(1., 1., 0.2));
+            let n2 = DVec3::new(1., 1., 0.2).cross(DVec3::new(0., 1., 0.));
+            (n1.dot(n2) / (n1.length() * n2.length())).acos().to_degrees()
+        };
+        assert!((split2 - expect).abs() < 1e-9);
+        assert!(m.warp_deg >= expect - 1e-9);
+        assert!(m.warp_deg > 5.0);
+    }
+
+    #[test]
+    fn inverted_quads_are_negative() {
+        // reflected (clockwise seen from the reference normal)
+        let q = quad([(0., 0., 0.), (0., 1., 0.), (1., 1., 0.), (1., 0., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        assert!(m.distortion < 0.0 && m.scaled_jacobian < 0.0);
+        assert!((m.distortion + 1.0).abs() < 1e-12);
+        // bow-tie
+        let q = quad([(0., 0., 0.), (1., 1., 0.), (1., 0., 0.), (0., 1., 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        assert!(m.distortion < 0.0 && m.scaled_jacobian < 0.0);
+    }
+}

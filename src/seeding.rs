@@ -1,0 +1,146 @@
+//! Soft points, merging, element counts (eqn 17) and node parameters per side (eqns 18-19).
+
+/// A group of soft points on one pair of opposite sides, merged into their mean.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoftPoint {
+    /// Coons parameter (normalised arc length) shared by both sides of the pair.
+    pub at: f64,
+    /// Indices of the welds reflected here.
+    pub welds: Vec<usize>,
+}
+
+/// Merge soft points closer than `tol` (3D, measured on the longer side of length `longer`)
+/// into their mean; points within `edge_tol` of 0 or 1 lie on a corner line and are dropped
+/// (their welds sit on the boundary pair's end, which already has a node).
+pub fn merge_soft_points(points: &[(f64, usize)], longer: f64, tol: f64) -> Vec<SoftPoint> {
+    let mut pts: Vec<(f64, usize)> = points.to_vec();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<SoftPoint> = Vec::new();
+    let mut group: Vec<(f64, usize)> = Vec::new();
+    let flush = |group: &mut Vec<(f64, usize)>, out: &mut Vec<SoftPoint>| {
+        if group.is_empty() {
+            return;
+        }
+        let mean = group.iter().map(|g| g.0).sum::<f64>() / group.len() as f64;
+        out.push(SoftPoint {
+            at: mean,
+            welds: group.iter().map(|g| g.1).collect(),
+        });
+        group.clear();
+    };
+    for &(at, w) in &pts {
+        // a group grows while each new point is within tol of the group's first point, so a
+        // long chain of close points does not merge into one line
+        if let Some(first) = group.first() {
+            if (at - first.0) * longer >= tol {
+                flush(&mut group, &mut out);
+            }
+        }
+        group.push((at, w));
+    }
+    flush(&mut group, &mut out);
+    out
+}
+
+/// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
+/// interior soft points, L the mean 3D length of the two sides.
+pub fn pair_count(mean_len: f64, size: f64, n_soft: usize) -> usize {
+    let m = (mean_len / size).round();
+    let m = if m.is_finite() && m >= 1.0 {
+        m as usize
+    } else {
+        1
+    };
+    m.max(n_soft + 1)
+}
+
+/// Apportion `m` elements to the sub-intervals between consecutive breakpoints `0 = b0 < b1 <
+/// ... < 1` in proportion to their lengths, at least one each (largest remainder).
+pub fn apportion(m: usize, breaks: &[f64]) -> Vec<usize> {
+    let k = breaks.len().saturating_sub(1);
+    if k == 0 {
+        return vec![];
+    }
+    let m = m.max(k);
+    let lens: Vec<f64> = breaks.windows(2).map(|w| (w[1] - w[0]).max(0.0)).collect();
+    let total: f64 = lens.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    // one each first, the rest by largest remainder of the ideal share
+    let spare = (m - k) as f64;
+    let ideal: Vec<f64> = lens
+        .iter()
+        .map(|l| (l / total * m as f64 - 1.0).max(0.0))
+        .collect();
+    let ideal_sum: f64 = ideal.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let scaled: Vec<f64> = ideal.iter().map(|x| x / ideal_sum * spare).collect();
+    let mut counts: Vec<usize> = scaled.iter().map(|x| 1 + x.floor() as usize).collect();
+    let mut left = m - counts.iter().sum::<usize>();
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| {
+        let ra = scaled[a] - scaled[a].floor();
+        let rb = scaled[b] - scaled[b].floor();
+        rb.total_cmp(&ra).then(a.cmp(&b))
+    });
+    for &i in order.iter().cycle() {
+        if left == 0 {
+            break;
+        }
+        counts[i] += 1;
+        left -= 1;
+    }
+    counts
+}
+
+/// Node parameters on a pair of sides: the m+1 arc fractions, and the node index of each
+/// breakpoint. Nodes are even by arc length within each sub-interval (eqns 18-19); since both
+/// sides are parameterised by normalised arc length, the fractions serve both.
+pub fn node_params(m: usize, soft: &[SoftPoint]) -> (Vec<f64>, Vec<usize>) {
+    let mut breaks = vec![0.0];
+    breaks.extend(soft.iter().map(|s| s.at));
+    breaks.push(1.0);
+    let counts = apportion(m, &breaks);
+    let mut params = Vec::with_capacity(m + 1);
+    let mut index_of_break = Vec::with_capacity(breaks.len());
+    params.push(0.0);
+    index_of_break.push(0);
+    for (k, &c) in counts.iter().enumerate() {
+        let (a, b) = (breaks[k], breaks[k + 1]);
+        for j in 1..=c {
+            params.push(if j == c { b } else { a + (b - a) * j as f64 / c as f64 });
+        }
+        index_of_break.push(params.len() - 1);
+    }
+    (params, index_of_break)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_follow_eqn_17() {
+        assert_eq!(pair_count(66.0, 5.0, 0), 13);
+        assert_eq!(pair_count(20.0, 5.0, 5), 6);
+        assert_eq!(pair_count(0.1, 5.0, 0), 1);
+    }
+
+    #[test]
+    fn apportion_gives_at_least_one_each_and_sums() {
+        let c = apportion(6, &[0.0, 0.05, 0.1, 0.5, 1.0]);
+        assert_eq!(c.iter().sum::<usize>(), 6);
+        assert!(c.iter().all(|&x| x >= 1));
+        assert_eq!(apportion(4, &[0.0, 0.25, 0.5, 0.75, 1.0]), vec![1, 1, 1, 1]);
+        assert_eq!(apportion(10, &[0.0, 0.5, 1.0]), vec![5, 5]);
+    }
+
+    #[test]
+    fn soft_points_get_nodes() {
+        let soft = merge_soft_points(&[(0.3, 0), (0.71, 1), (0.72, 2)], 100.0, 2.5);
+        assert_eq!(soft.len(), 2);
+        assert_eq!(soft[1].welds, vec![1, 2]);
+        let (params, idx) = node_params(10, &soft);
+        assert_eq!(params.len(), 11);
+        assert_eq!(params[idx[1]], soft[0].at);
+        assert_eq!(params[idx[2]], soft[1].at);
+        assert!(params.windows(2).all(|w| w[1] > w[0]));
+    }
+}

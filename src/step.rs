@@ -1,0 +1,309 @@
+//! STEP text → faces. The only module that touches truck-stepio.
+//!
+//! truck-stepio drops what it cannot convert with a line on stderr, so every face is converted
+//! on its own and a face that does not come back is reported by its STEP id (design.md, traps).
+
+use crate::error::{Error, Result};
+use crate::geom::{v3, TruckCurve, TruckSurface};
+use crate::model::{Edge, Face, LoopEdge};
+use ruststep::ast::{EntityInstance, Name};
+use ruststep::tables::PlaceHolder;
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+use truck_stepio::r#in::{PreferredSurfaceCurveRepresentation, ShellHolder, Table};
+
+/// A face the importer could not convert.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DroppedFace {
+    pub index: usize,
+    pub step_id: Option<u64>,
+    pub reason: String,
+}
+
+/// What a STEP file holds: the faces converted, and the ones that were not.
+pub struct StepModel {
+    pub faces: Vec<Face>,
+    pub dropped: Vec<DroppedFace>,
+    /// Millimetres per model length unit (1 for mm, 25.4 for inch, 1000 for m).
+    pub mm_per_unit: f64,
+}
+
+fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
+    match p {
+        PlaceHolder::Ref(Name::Entity(id)) => Some(*id),
+        _ => None,
+    }
+}
+
+/// Read and convert every face of every shell of a STEP file.
+pub fn read(path: &Path) -> Result<StepModel> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.into(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+/// Convert STEP text; `path` only names the file in errors.
+pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
+    let step_err = |what: String| Error::Step {
+        path: path.into(),
+        what,
+    };
+    if text.trim().is_empty() {
+        return Err(step_err("the file is empty".into()));
+    }
+    if !text.trim_start().starts_with("ISO-10303-21") {
+        return Err(step_err(
+            "not a STEP file (it does not start with ISO-10303-21;)".into(),
+        ));
+    }
+    let exchange = ruststep::parser::parse(text).map_err(|e| {
+        let msg = e.to_string();
+        let first = msg.lines().next().unwrap_or("parse error").trim().to_string();
+        step_err(format!(
+            "not valid STEP (truncated or malformed): {first}"
+        ))
+    })?;
+    let data = exchange
+        .data
+        .first()
+        .ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
+    let mut names: HashMap<u64, String> = HashMap::new();
+    let mut table = Table::default();
+    for inst in &data.entities {
+        let (id, name) = match inst {
+            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
+            EntityInstance::Complex { id, subsuper } => (
+                *id,
+                subsuper
+                    .0
+                    .iter()
+                    .map(|r| r.name.clone())
+                    .collect::<Vec<_>>()
+                    .join("+"),
+            ),
+        };
+        names.insert(id, name);
+        // An entity that does not deserialise stays out of the table; the faces using it are
+        // then reported below by STEP id, so the error itself is not needed here.
+        let _ = table.push_instance(inst);
+    }
+    let mm_per_unit = length_unit_mm(&names, text);
+    // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a
+    // pcurve whose ends it finds by a global search, which takes the long way round on periodic
+    // surfaces. The 3D curve is always written too: use it.
+    for sc in table.surface_curve.values_mut() {
+        sc.master_representation = PreferredSurfaceCurveRepresentation::Curve3D;
+    }
+
+    let mut shell_ids: Vec<u64> = table.shell.keys().copied().collect();
+    shell_ids.sort_unstable();
+    if shell_ids.is_empty() {
+        return Err(step_err(
+            "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh".into(),
+        ));
+    }
+    let mut faces = Vec::new();
+    let mut dropped = Vec::new();
+    let mut index = 0;
+    for sid in shell_ids {
+        let shell = &table.shell[&sid];
+        for f in &shell.cfs_faces {
+            let step_id = entity_ref(f);
+            let single = ShellHolder {
+                label: String::new(),
+                cfs_faces: vec![f.clone()],
+            };
+            let reason = match convert_face(&table, &single, &names, step_id, index) {
+                Ok(face) => {
+                    faces.push(face);
+                    None
+                }
+                Err(reason) => Some(reason),
+            };
+            if let Some(reason) = reason {
+                dropped.push(DroppedFace {
+                    index,
+                    step_id,
+                    reason,
+                });
+            }
+            index += 1;
+        }
+    }
+    Ok(StepModel {
+        faces,
+        dropped,
+        mm_per_unit,
+    })
+}
+
+/// The ADVANCED_FACE behind a face reference (through an ORIENTED_FACE if need be).
+fn face_surface_id(table: &Table, id: u64) -> Option<u64> {
+    if table.face_surface.contains_key(&id) {
+        return Some(id);
+    }
+    table
+        .oriented_face
+        .get(&id)
+        .and_then(|of| entity_ref(&of.face_element))
+}
+
+/// Why a face did not convert: the first entity below it that truck-stepio does not support.
+fn why_dropped(table: &Table, names: &HashMap<u64, String>, face_id: Option<u64>) -> String {
+    let Some(fid) = face_id.and_then(|id| face_surface_id(table, id)) else {
+        return "the face entity could not be read".into();
+    };
+    let fs = &table.face_surface[&fid];
+    if let Some(sid) = entity_ref(&fs.face_geometry) {
+        let name = names.get(&sid).cloned().unwrap_or_default();
+        return format!("surface #{sid} ({name}) is not supported");
+    }
+    "its surface could not be converted".into()
+}
+
+/// Number of oriented edges in each bound of a face, as written in the STEP file.
+fn step_loop_lengths(table: &Table, face_id: Option<u64>) -> Option<Vec<usize>> {
+    let fid = face_surface_id(table, face_id?)?;
+    let fs = table.face_surface.get(&fid)?;
+    fs.bounds
+        .iter()
+        .map(|b| {
+            let bid = entity_ref(b)?;
+            let fb = table.face_bound.get(&bid)?;
+            let lid = entity_ref(&fb.bound)?;
+            Some(table.edge_loop.get(&lid)?.edge_list.len())
+        })
+        .collect()
+}
+
+fn convert_face(
+    table: &Table,
+    single: &ShellHolder,
+    names: &HashMap<u64, String>,
+    step_id: Option<u64>,
+    index: usize,
+) -> std::result::Result<Face, String> {
+    let cs = table
+        .to_compressed_shell(single)
+        .map_err(|e| format!("conversion failed: {e}"))?;
+    let Some(cf) = cs.faces.into_iter().next() else {
+        return Err(why_dropped(table, names, step_id));
+    };
+    if let Some(expected) = step_loop_lengths(table, step_id) {
+        let got: Vec<usize> = cf.boundaries.iter().map(|b| b.len()).collect();
+        if got != expected {
+            return Err(format!(
+                "some of its edges could not be converted (loops of {expected:?} edges, {got:?} converted)"
+            ));
+        }
+    }
+    let kind = step_id
+        .and_then(|id| face_surface_id(table, id))
+        .and_then(|fid| entity_ref(&table.face_surface[&fid].face_geometry))
+        .and_then(|sid| names.get(&sid).cloned())
+        .unwrap_or_else(|| "SURFACE".into());
+    // only B-spline kinds have a real parameter range to stay inside
+    let clamp = ["B_SPLINE", "BEZIER", "RATIONAL", "UNIFORM_SURFACE"]
+        .iter()
+        .any(|k| kind.contains(k));
+    let edges = cs
+        .edges
+        .into_iter()
+        .map(|e| Edge {
+            curve: Arc::new(TruckCurve(e.curve)),
+            vertices: e.vertices,
+        })
+        .collect();
+    let loops = cf
+        .boundaries
+        .iter()
+        .map(|b| {
+            b.iter()
+                .map(|ei| LoopEdge {
+                    edge: ei.index,
+                    forward: ei.orientation,
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Face {
+        index,
+        step_id,
+        kind,
+        surface: Arc::new(TruckSurface::new(cf.surface, clamp)),
+        vertices: cs.vertices.into_iter().map(v3).collect(),
+        edges,
+        loops,
+        orientation: cf.orientation,
+    })
+}
+
+/// Millimetres per length unit from the file's LENGTH_UNIT entity (truck does not apply units).
+fn length_unit_mm(names: &HashMap<u64, String>, text: &str) -> f64 {
+    let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
+    if !has_length_unit {
+        return 1.0;
+    }
+    let upper = text.to_ascii_uppercase();
+    // the LENGTH_UNIT complex entity, e.g. ( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.) )
+    for chunk in upper.split(';') {
+        if !chunk.contains("LENGTH_UNIT") {
+            continue;
+        }
+        if chunk.contains("CONVERSION_BASED_UNIT") {
+            if chunk.contains("'INCH'") {
+                return 25.4;
+            }
+            if chunk.contains("'FOOT'") {
+                return 304.8;
+            }
+            continue;
+        }
+        if let Some(pos) = chunk.find("SI_UNIT(") {
+            let args = &chunk[pos + 8..];
+            let prefix = args.split(',').next().unwrap_or("").trim();
+            return match prefix {
+                ".MILLI." => 1.0,
+                ".CENTI." => 10.0,
+                ".DECI." => 100.0,
+                ".KILO." => 1.0e6,
+                ".MICRO." => 1.0e-3,
+                _ => 1000.0, // `$`: plain metres
+            };
+        }
+    }
+    1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_and_non_step_are_refused() {
+        let p = Path::new("x.step");
+        assert!(parse("", p).unwrap_err().to_string().contains("empty"));
+        assert!(parse("hello", p)
+            .unwrap_err()
+            .to_string()
+            .contains("not a STEP file"));
+    }
+
+    #[test]
+    fn semi_annulus_reads_one_plane_face() {
+        let m = read(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/semi_annulus.step"
+        )))
+        .unwrap();
+        assert_eq!(m.faces.len(), 1);
+        assert!(m.dropped.is_empty());
+        assert_eq!(m.faces[0].kind, "PLANE");
+        assert_eq!(m.faces[0].step_id, Some(17));
+        assert_eq!(m.faces[0].loops[0].len(), 4);
+        assert_eq!(m.mm_per_unit, 1.0);
+    }
+}

@@ -1,0 +1,151 @@
+//! Weld files (CSV of points) → welds.
+
+use crate::error::{Error, Result};
+use glam::DVec3;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A point constraint: a spot weld, load point or fastener centre.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Weld {
+    pub id: String,
+    pub point: DVec3,
+    /// 1-based line in its file.
+    pub line: usize,
+}
+
+/// Read a weld CSV: a header naming at least `x,y,z` (optional `id`), `#` comments, extra
+/// columns ignored. Ids default to W1, W2, … in file order.
+pub fn read(path: &Path) -> Result<Vec<Weld>> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.into(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+/// Parse weld CSV text; `path` only names the file in errors.
+pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
+    let err = |line: usize, what: String| Error::WeldFile {
+        path: path.into(),
+        line,
+        what,
+    };
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let headers = rdr
+        .headers()
+        .map_err(|e| err(1, format!("cannot read the header: {e}")))?
+        .clone();
+    let header_line = rdr.position().line() as usize;
+    if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+        return Err(err(header_line.max(1), "no header line (expected id,x,y,z)".into()));
+    }
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h.trim_start_matches('\u{feff}').eq_ignore_ascii_case(name))
+    };
+    let mut xyz = [0usize; 3];
+    for (k, name) in ["x", "y", "z"].iter().enumerate() {
+        xyz[k] = col(name).ok_or_else(|| {
+            err(
+                header_line.max(1),
+                format!(
+                    "missing column '{name}' in the header (found: {})",
+                    headers.iter().collect::<Vec<_>>().join(",")
+                ),
+            )
+        })?;
+    }
+    let id_col = col("id");
+    let mut welds = Vec::new();
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
+            err(line, format!("malformed CSV: {e}"))
+        })?;
+        let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+        if rec.iter().all(|f| f.is_empty()) {
+            continue;
+        }
+        let mut p = [0.0; 3];
+        for k in 0..3 {
+            let name = ["x", "y", "z"][k];
+            let field = rec
+                .get(xyz[k])
+                .ok_or_else(|| err(line, format!("no value in column '{name}'")))?;
+            let v: f64 = field
+                .parse()
+                .map_err(|_| err(line, format!("'{field}' in column '{name}' is not a number")))?;
+            if !v.is_finite() {
+                return Err(err(
+                    line,
+                    format!("'{field}' in column '{name}' is not a finite number"),
+                ));
+            }
+            p[k] = v;
+        }
+        let id = match id_col.and_then(|c| rec.get(c)).filter(|s| !s.is_empty()) {
+            Some(s) => s.to_string(),
+            None => format!("W{}", welds.len() + 1),
+        };
+        if let Some(first) = seen.get(&id) {
+            return Err(err(
+                line,
+                format!("duplicate weld id '{id}' (first on line {first})"),
+            ));
+        }
+        seen.insert(id.clone(), line);
+        welds.push(Weld {
+            id,
+            point: DVec3::from_array(p),
+            line,
+        });
+    }
+    Ok(welds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(t: &str) -> Result<Vec<Weld>> {
+        parse(t, Path::new("w.csv"))
+    }
+
+    #[test]
+    fn reads_ids_comments_and_extra_columns() {
+        let w = p("# spot welds\nid,x,y,z,dia\nA,1,2,3,6\n# skip\nB,4,5,6,6\n").unwrap();
+        assert_eq!(w.len(), 2);
+        assert_eq!(w[1].id, "B");
+        assert_eq!(w[1].point, DVec3::new(4.0, 5.0, 6.0));
+        assert_eq!(w[1].line, 5);
+    }
+
+    #[test]
+    fn default_ids_in_file_order() {
+        let w = p("z,y,x\n3,2,1\n6,5,4\n").unwrap();
+        assert_eq!(w[0].id, "W1");
+        assert_eq!(w[0].point, DVec3::new(1.0, 2.0, 3.0));
+        assert_eq!(w[1].id, "W2");
+    }
+
+    #[test]
+    fn bad_input_names_the_line() {
+        let e = p("id,x,y\nA,1,2\n").unwrap_err().to_string();
+        assert!(e.contains("w.csv:1") && e.contains("missing column 'z'"), "{e}");
+        let e = p("id,x,y,z\nA,1,2,3\nB,1,oops,3\n").unwrap_err().to_string();
+        assert!(e.contains("w.csv:3") && e.contains("not a number"), "{e}");
+        let e = p("id,x,y,z\nA,1,NaN,3\n").unwrap_err().to_string();
+        assert!(e.contains("w.csv:2") && e.contains("finite"), "{e}");
+        let e = p("id,x,y,z\nA,1,inf,3\n").unwrap_err().to_string();
+        assert!(e.contains("finite"), "{e}");
+        let e = p("id,x,y,z\nA,1,2,3\nA,4,5,6\n").unwrap_err().to_string();
+        assert!(e.contains("w.csv:3") && e.contains("duplicate weld id 'A'"), "{e}");
+    }
+}
