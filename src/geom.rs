@@ -5,8 +5,7 @@
 
 use glam::{DVec2, DVec3};
 use truck_geotrait::{
-    BoundedCurve, ParametricCurve, ParametricSurface3D, SearchNearestParameter,
-    D1, D2,
+    BoundedCurve, ParametricCurve, ParametricSurface3D, SearchNearestParameter, D1, D2,
 };
 use truck_modeling::{Point3, Vector3};
 
@@ -38,6 +37,9 @@ pub struct SurfacePoint {
     pub svv: DVec3,
 }
 
+/// Bounded (u, v) parameter ranges; None where unbounded or periodic.
+pub type ParamBounds = (Option<(f64, f64)>, Option<(f64, f64)>);
+
 /// A parametric surface S(u,v) as the mesher needs it.
 pub trait FaceSurface: Send + Sync {
     fn eval(&self, uv: DVec2) -> DVec3;
@@ -47,7 +49,7 @@ pub trait FaceSurface: Send + Sync {
     /// Periods of u and v where the surface is closed in that direction.
     fn periods(&self) -> (Option<f64>, Option<f64>);
     /// Bounded parameter ranges (None where unbounded or periodic).
-    fn bounds(&self) -> (Option<(f64, f64)>, Option<(f64, f64)>);
+    fn bounds(&self) -> ParamBounds;
     /// A global nearest-point search without a hint (truck's presearch); used only to seed Newton.
     fn global_nearest(&self, p: DVec3) -> Option<DVec2>;
 }
@@ -109,7 +111,7 @@ where
     fn periods(&self) -> (Option<f64>, Option<f64>) {
         (self.surface.u_period(), self.surface.v_period())
     }
-    fn bounds(&self) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+    fn bounds(&self) -> ParamBounds {
         if !self.clamp {
             return (None, None);
         }
@@ -161,7 +163,9 @@ where
                         let db = self.eval(*b).distance_squared(p);
                         da.total_cmp(&db)
                     })?;
-                self.0.search_nearest_parameter(p3(p), best, 100).or(Some(best))
+                self.0
+                    .search_nearest_parameter(p3(p), best, 100)
+                    .or(Some(best))
             })
     }
 }
@@ -210,11 +214,7 @@ pub fn project(surface: &dyn FaceSurface, p: DVec3, hint: DVec2) -> Projection {
         let step = if det > 1e-300 && a > 0.0 {
             DVec2::new(c * f.x - b * f.y, a * f.y - b * f.x) / det
         } else {
-            let (a0, b0, c0) = (
-                sp.su.dot(sp.su),
-                sp.su.dot(sp.sv),
-                sp.sv.dot(sp.sv),
-            );
+            let (a0, b0, c0) = (sp.su.dot(sp.su), sp.su.dot(sp.sv), sp.sv.dot(sp.sv));
             let det0 = a0 * c0 - b0 * b0;
             if det0 <= 1e-300 {
                 break;

@@ -8,7 +8,11 @@ use weldmap::sides::{analyse, Sides};
 use weldmap::{export, step, welds, Error, QuadMesh};
 
 #[derive(Parser)]
-#[command(name = "weldmap", version, about = "Structured quad meshes of CAD faces whose grid lines pass through spot welds")]
+#[command(
+    name = "weldmap",
+    version,
+    about = "Structured quad meshes of CAD faces whose grid lines pass through spot welds"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -22,7 +26,7 @@ enum Command {
         file: PathBuf,
     },
     /// Mesh faces of a STEP file with structured quads.
-    Mesh(MeshArgs),
+    Mesh(Box<MeshArgs>),
 }
 
 #[derive(clap::Args)]
@@ -33,7 +37,7 @@ struct MeshArgs {
     #[arg(long)]
     welds: Option<PathBuf>,
     /// Target element size, in model units (mm for cadquery files).
-    #[arg(long, conflicts_with = "counts")]
+    #[arg(long, conflicts_with = "counts", allow_hyphen_values = true)]
     size: Option<f64>,
     /// Element counts M,N along the P/Q and R/S pairs of sides.
     #[arg(long, value_parser = parse_counts)]
@@ -82,7 +86,9 @@ fn parse_counts(s: &str) -> Result<(usize, usize), String> {
         return Err(format!("counts must be at least 1, got {m},{n}"));
     }
     if m > 100_000 || n > 100_000 {
-        return Err(format!("counts above 100000 per side are not sensible, got {m},{n}"));
+        return Err(format!(
+            "counts above 100000 per side are not sensible, got {m},{n}"
+        ));
     }
     Ok((m, n))
 }
@@ -91,7 +97,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match cli.command {
         Command::Inspect { file } => inspect(&file),
-        Command::Mesh(args) => mesh(args),
+        Command::Mesh(args) => mesh(*args),
     };
     match res {
         Ok(code) => code,
@@ -137,9 +143,20 @@ fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
             );
         }
         match &an.sides {
-            Ok(Sides::Four { corners, p, q, r, s }) => {
+            Ok(Sides::Four {
+                corners,
+                p,
+                q,
+                r,
+                s,
+            }) => {
                 println!("  corners {corners:?}: 4 sides, mappable");
-                for (name, c) in [("P (bottom)", p), ("S (right)", s), ("Q (top)", q), ("R (left)", r)] {
+                for (name, c) in [
+                    ("P (bottom)", p),
+                    ("S (right)", s),
+                    ("Q (top)", q),
+                    ("R (left)", r),
+                ] {
                     println!("    side {name}: length {:.4}", c.length());
                 }
             }
@@ -162,7 +179,9 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     for (name, v) in [("--merge-tol", a.merge_tol), ("--weld-tol", a.weld_tol)] {
         if let Some(v) = v {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::Options(format!("{name} must be a non-negative number, got {v}")));
+                return Err(Error::Options(format!(
+                    "{name} must be a non-negative number, got {v}"
+                )));
             }
         }
     }
@@ -171,7 +190,9 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     }
     if let Some(s) = a.size {
         if !(s.is_finite() && s > 0.0) {
-            return Err(Error::Options(format!("--size must be a positive number, got {s}")));
+            return Err(Error::Options(format!(
+                "--size must be a positive number, got {s}"
+            )));
         }
     }
     let weld_list = match &a.welds {

@@ -162,8 +162,11 @@ pub fn from_grids(
                 let b = map[grid.idx(i + 1, j)];
                 let c = map[grid.idx(i + 1, j + 1)];
                 let d = map[grid.idx(i, j + 1)];
-                mesh.quads
-                    .push(if outward >= 0.0 { [a, b, c, d] } else { [a, d, c, b] });
+                mesh.quads.push(if outward >= 0.0 {
+                    [a, b, c, d]
+                } else {
+                    [a, d, c, b]
+                });
             }
         }
         maps.push(map);

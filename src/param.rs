@@ -316,12 +316,7 @@ impl Chain {
 
     /// The exact boundary point at arc fraction `f`: on the CAD curve when the segment has one,
     /// inverted onto the surface; otherwise the polyline in (u,v) mapped by the surface.
-    pub fn exact_at(
-        &self,
-        f: f64,
-        surf: &dyn FaceSurface,
-        face: Option<&Face>,
-    ) -> (DVec2, DVec3) {
+    pub fn exact_at(&self, f: f64, surf: &dyn FaceSurface, face: Option<&Face>) -> (DVec2, DVec3) {
         let n = self.pts.len();
         if n < 2 {
             let p = self.pts[0];

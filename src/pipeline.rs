@@ -141,7 +141,11 @@ fn element_size(opts: &MeshOptions, lens: &[f64]) -> Result<f64> {
 }
 
 /// Mesh one face. Welds are in model units; only those that project onto this face are used.
-pub fn mesh_face(face: &Face, welds: &[Weld], opts: &MeshOptions) -> Result<(QuadMesh, FaceReport)> {
+pub fn mesh_face(
+    face: &Face,
+    welds: &[Weld],
+    opts: &MeshOptions,
+) -> Result<(QuadMesh, FaceReport)> {
     let an = analyse(face, opts.corners.as_deref());
     let sides = an.sides.map_err(|what| Error::Unmappable {
         face: face.label(),
@@ -158,12 +162,32 @@ pub fn mesh_face(face: &Face, welds: &[Weld], opts: &MeshOptions) -> Result<(Qua
             ];
             let size = element_size(opts, &lens)?;
             let coons = Coons::new(p, q, r, s);
-            mesh_four(face, surf, coons, welds, opts, size, an.size, outward, merge_tol_face)
+            mesh_four(
+                face,
+                surf,
+                coons,
+                welds,
+                opts,
+                size,
+                an.size,
+                outward,
+                merge_tol_face,
+            )
         }
         Sides::Three { sides, .. } => {
             let lens: Vec<f64> = sides.iter().map(|c| c.length()).collect();
             let size = element_size(opts, &[lens[0], 0.5 * (lens[1] + lens[2])])?;
-            mesh_three(face, surf, sides, welds, opts, size, an.size, outward, merge_tol_face)
+            mesh_three(
+                face,
+                surf,
+                sides,
+                welds,
+                opts,
+                size,
+                an.size,
+                outward,
+                merge_tol_face,
+            )
         }
     }
 }
@@ -180,6 +204,7 @@ fn check_nodes(face: &Face, nodes: usize, opts: &MeshOptions) -> Result<()> {
 }
 
 /// Project welds onto the face and find their Coons (s, t); bad ones are errors or skipped.
+#[allow(clippy::too_many_arguments)]
 fn place_welds(
     face: &Face,
     surf: &dyn FaceSurface,
@@ -327,20 +352,21 @@ fn mesh_four(
     } else {
         (Vec::new(), Vec::new())
     };
-    let count = |mean: f64, given: Option<usize>, soft: &[SoftPoint], warnings: &mut Vec<String>| {
-        let need = soft.len() + 1;
-        match given {
-            Some(c) if c < need => {
-                warnings.push(format!(
-                    "count {c} raised to {need} to give {} soft points their own nodes",
-                    soft.len()
-                ));
-                need
+    let count =
+        |mean: f64, given: Option<usize>, soft: &[SoftPoint], warnings: &mut Vec<String>| {
+            let need = soft.len() + 1;
+            match given {
+                Some(c) if c < need => {
+                    warnings.push(format!(
+                        "count {c} raised to {need} to give {} soft points their own nodes",
+                        soft.len()
+                    ));
+                    need
+                }
+                Some(c) => c,
+                None => pair_count(mean, size, soft.len()),
             }
-            Some(c) => c,
-            None => pair_count(mean, size, soft.len()),
-        }
-    };
+        };
     let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, &mut warnings);
     let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, &mut warnings);
     check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
@@ -363,7 +389,9 @@ fn mesh_four(
             for &k in &g.welds {
                 merged_flags[k] = true;
             }
-            merged_groups.push(g.welds.iter().map(|&k| welds[placed[k].weld].id.clone()).collect());
+            let mut members: Vec<usize> = g.welds.iter().map(|&k| placed[k].weld).collect();
+            members.sort_unstable();
+            merged_groups.push(members.into_iter().map(|w| welds[w].id.clone()).collect());
         }
     }
     match opts.method {
@@ -408,16 +436,41 @@ fn mesh_four(
                 .flat_map(|j| (1..m).map(move |i| (i, j)))
                 .map(|(i, j)| grid.idx(i, j))
                 .collect();
-            for Taken { target, node, distance } in snap_nearest(&grid.xyz, &interior, &targets) {
+            for Taken {
+                target,
+                node,
+                distance,
+            } in snap_nearest(&grid.xyz, &interior, &targets)
+            {
                 grid.xyz[node] = placed[target].point;
                 grid.uv[node] = placed[target].uv;
                 assigned.push((target, node, distance));
             }
         }
     }
-    let (mut mesh, maps) = from_grids(face.index, &face_name(face), std::slice::from_ref(&grid), surf, outward, dedup_tol);
+    let (mut mesh, maps) = from_grids(
+        face.index,
+        &face_name(face),
+        std::slice::from_ref(&grid),
+        surf,
+        outward,
+        dedup_tol,
+    );
     let counts = vec![m, n];
-    let report = finish(face, welds, &placed, &assigned, &maps[0], &mut mesh, merged_flags, merged_groups, skipped, warnings, counts, 4);
+    let report = finish(
+        face,
+        welds,
+        &placed,
+        &assigned,
+        &maps[0],
+        &mut mesh,
+        merged_flags,
+        merged_groups,
+        skipped,
+        warnings,
+        counts,
+        4,
+    );
     Ok((mesh, report))
 }
 
@@ -489,7 +542,11 @@ fn finish(
 pub fn tri_counts(lens: [f64; 3], size: f64) -> [usize; 3] {
     let mut c = lens.map(|l| {
         let k = (l / size).round();
-        let k = if k.is_finite() && k >= 2.0 { k as usize } else { 2 };
+        let k = if k.is_finite() && k >= 2.0 {
+            k as usize
+        } else {
+            2
+        };
         k + (k % 2)
     });
     for _ in 0..1000 {
@@ -532,11 +589,15 @@ fn mesh_three(
         nc = tri_counts([a as f64, b as f64, b as f64], 1.0);
     }
     // spoke counts: c_k = (n_{k-1} + n_{k+1} − n_k) / 2; side k splits at c_{k-1}/n_k
-    let spoke: [usize; 3] = std::array::from_fn(|k| (nc[(k + 2) % 3] + nc[(k + 1) % 3] - nc[k]) / 2);
+    let spoke: [usize; 3] =
+        std::array::from_fn(|k| (nc[(k + 2) % 3] + nc[(k + 1) % 3] - nc[k]) / 2);
     let frac: [f64; 3] = std::array::from_fn(|k| spoke[(k + 2) % 3] as f64 / nc[k] as f64);
-    let total: usize = (0..3).map(|k| (spoke[(k + 2) % 3] + 1) * (spoke[k] + 1)).sum();
+    let total: usize = (0..3)
+        .map(|k| (spoke[(k + 2) % 3] + 1) * (spoke[k] + 1))
+        .sum();
     check_nodes(face, total, opts)?;
-    let split: [(DVec2, DVec3); 3] = std::array::from_fn(|k| sides[k].exact_at(frac[k], surf, Some(face)));
+    let split: [(DVec2, DVec3); 3] =
+        std::array::from_fn(|k| sides[k].exact_at(frac[k], surf, Some(face)));
     let center = (split[0].0 + split[1].0 + split[2].0) / 3.0;
     let spokes: [Chain; 3] = std::array::from_fn(|k| Chain::uv_line(surf, split[k].0, center, 64));
     let mut grids: Vec<Grid> = Vec::with_capacity(3);
@@ -557,20 +618,26 @@ fn mesh_three(
         let coons = Coons::new(p, q, r, s);
         grids.push(tfi(&coons, &sp, surf, Some(face)));
     }
-    let (mut mesh, maps) = from_grids(face.index, &face_name(face), &grids, surf, outward, dedup_tol.max(1e-9));
+    let (mut mesh, maps) = from_grids(
+        face.index,
+        &face_name(face),
+        &grids,
+        surf,
+        outward,
+        dedup_tol.max(1e-9),
+    );
     // welds on a 3-sided face: the soft-point method needs one Coons patch, so they are snapped
     let mut assigned_global = Vec::new();
     let mut placed_all = Vec::new();
     let mut skipped = Vec::new();
     if opts.method != Method::Plain && !welds.is_empty() {
         if opts.method == Method::Constrained {
-            warnings.push("3-sided face: welds snapped to their nearest interior nodes (tri-primitive split)".into());
+            warnings.push(
+                "3-sided face: welds snapped to their nearest interior nodes (tri-primitive split)"
+                    .into(),
+            );
         }
         let weld_tol = opts.weld_tol.unwrap_or(0.5 * size);
-        for (k, g) in grids.iter().enumerate() {
-            let _ = k;
-            let _ = g;
-        }
         // project each weld onto the whole face via the patch whose seed is nearest
         let mut per_patch: Vec<Vec<Placed>> = vec![Vec::new(); 3];
         for (w, weld) in welds.iter().enumerate() {
@@ -586,14 +653,31 @@ fn mesh_three(
             let Some((g, uv0, _)) = best else { continue };
             let pr = project(surf, weld.point, uv0);
             if pr.distance > weld_tol {
-                let what = format!("{:.4} from the surface, more than --weld-tol {:.4}", pr.distance, weld_tol);
+                let what = format!(
+                    "{:.4} from the surface, more than --weld-tol {:.4}",
+                    pr.distance, weld_tol
+                );
                 if opts.skip_bad_welds {
-                    skipped.push(SkippedWeld { id: weld.id.clone(), reason: what });
+                    skipped.push(SkippedWeld {
+                        id: weld.id.clone(),
+                        reason: what,
+                    });
                     continue;
                 }
-                return Err(Error::Weld { face: face.label(), weld: weld.id.clone(), what });
+                return Err(Error::Weld {
+                    face: face.label(),
+                    weld: weld.id.clone(),
+                    what,
+                });
             }
-            per_patch[g].push(Placed { weld: w, uv: pr.uv, point: pr.point, offset: pr.distance, st: DVec2::ZERO, iterations: 0 });
+            per_patch[g].push(Placed {
+                weld: w,
+                uv: pr.uv,
+                point: pr.point,
+                offset: pr.distance,
+                st: DVec2::ZERO,
+                iterations: 0,
+            });
         }
         // nearest free interior node over the merged mesh
         let interior: Vec<usize> = boundary_free_nodes(&mesh);
@@ -610,7 +694,20 @@ fn mesh_three(
     let _ = maps;
     let counts = nc.to_vec();
     let nplaced = placed_all.len();
-    let report = finish(face, welds, &placed_all, &assigned_global, &identity, &mut mesh, vec![false; nplaced], vec![], skipped, warnings, counts, 3);
+    let report = finish(
+        face,
+        welds,
+        &placed_all,
+        &assigned_global,
+        &identity,
+        &mut mesh,
+        vec![false; nplaced],
+        vec![],
+        skipped,
+        warnings,
+        counts,
+        3,
+    );
     Ok((mesh, report))
 }
 

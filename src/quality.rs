@@ -23,7 +23,11 @@ pub struct QuadQuality {
 /// `reference` when given.
 pub fn mean_normal(q: &[DVec3; 4], reference: Option<DVec3>) -> DVec3 {
     let n = (q[2] - q[0]).cross(q[3] - q[1]);
-    let n = if n.length() > 0.0 { n.normalize() } else { DVec3::Z };
+    let n = if n.length() > 0.0 {
+        n.normalize()
+    } else {
+        DVec3::Z
+    };
     match reference {
         Some(r) if n.dot(r) < 0.0 => -n,
         _ => n,
@@ -51,10 +55,9 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let mut dets = [0.0; 4];
     for (k, &(xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].iter().enumerate() {
         let dxi = 0.25
-            * (-(1.0 - eta) * p[0] + (1.0 - eta) * p[1] + (1.0 + eta) * p[2]
-                - (1.0 + eta) * p[3]);
-        let deta = 0.25
-            * (-(1.0 - xi) * p[0] - (1.0 + xi) * p[1] + (1.0 + xi) * p[2] + (1.0 - xi) * p[3]);
+            * (-(1.0 - eta) * p[0] + (1.0 - eta) * p[1] + (1.0 + eta) * p[2] - (1.0 + eta) * p[3]);
+        let deta =
+            0.25 * (-(1.0 - xi) * p[0] - (1.0 + xi) * p[1] + (1.0 + xi) * p[2] + (1.0 - xi) * p[3]);
         dets[k] = dxi.x * deta.y - dxi.y * deta.x;
     }
     let dmin = dets.iter().copied().fold(f64::INFINITY, f64::min);
@@ -83,7 +86,11 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     }
     let lmin = edge_len.iter().copied().fold(f64::INFINITY, f64::min);
     let lmax = edge_len.iter().copied().fold(0.0, f64::max);
-    let aspect_ratio = if lmin > 0.0 { lmax / lmin } else { f64::INFINITY };
+    let aspect_ratio = if lmin > 0.0 {
+        lmax / lmin
+    } else {
+        f64::INFINITY
+    };
 
     // skew: 90° − the smaller angle between the lines joining opposite edge mid-points
     let m1 = (q[1] + q[2]) * 0.5 - (q[0] + q[3]) * 0.5;
@@ -216,7 +223,9 @@ mod tests {
         let split2 = {
             let n1 = DVec3::new(1., 0., 0.).cross(DVec3::new(1., 1., 0.2));
             let n2 = DVec3::new(1., 1., 0.2).cross(DVec3::new(0., 1., 0.));
-            (n1.dot(n2) / (n1.length() * n2.length())).acos().to_degrees()
+            (n1.dot(n2) / (n1.length() * n2.length()))
+                .acos()
+                .to_degrees()
         };
         assert!((split2 - expect).abs() < 1e-9);
         assert!(m.warp_deg >= expect - 1e-9);

@@ -105,7 +105,11 @@ pub fn node_params(m: usize, soft: &[SoftPoint]) -> (Vec<f64>, Vec<usize>) {
     for (k, &c) in counts.iter().enumerate() {
         let (a, b) = (breaks[k], breaks[k + 1]);
         for j in 1..=c {
-            params.push(if j == c { b } else { a + (b - a) * j as f64 / c as f64 });
+            params.push(if j == c {
+                b
+            } else {
+                a + (b - a) * j as f64 / c as f64
+            });
         }
         index_of_break.push(params.len() - 1);
     }

@@ -81,7 +81,11 @@ pub fn pick_corners(angles: &[f64]) -> Result<Vec<usize>, String> {
     let nv = angles.len();
     let mut cand: Vec<usize> = (0..nv).filter(|&k| angles[k] < CORNER_MAX_DEG).collect();
     let by_closeness = |v: &mut Vec<usize>| {
-        v.sort_by(|&a, &b| (angles[a] - 90.0).abs().total_cmp(&(angles[b] - 90.0).abs()))
+        v.sort_by(|&a, &b| {
+            (angles[a] - 90.0)
+                .abs()
+                .total_cmp(&(angles[b] - 90.0).abs())
+        })
     };
     if cand.len() == 3 {
         return Ok(cand);
@@ -169,9 +173,21 @@ fn build_sides(
         ));
     }
     if !outer.closes {
-        return Err("the outer loop winds around the periodic surface without a seam, cannot be mapped".into());
+        return Err(
+            "the outer loop winds around the periodic surface without a seam, cannot be mapped"
+                .into(),
+        );
     }
-    if outer.area.abs() <= 1e-12 * (1.0 + outer.pts.iter().map(|p| p.uv.length_squared()).fold(0.0, f64::max)) || size <= 0.0 {
+    if outer.area.abs()
+        <= 1e-12
+            * (1.0
+                + outer
+                    .pts
+                    .iter()
+                    .map(|p| p.uv.length_squared())
+                    .fold(0.0, f64::max))
+        || size <= 0.0
+    {
         return Err("degenerate face (zero area), cannot be mapped".into());
     }
     let dev_tol = 1e-3 * size;
@@ -185,7 +201,10 @@ fn build_sides(
     let cs: Vec<usize> = match corners {
         Some(c) => {
             if c.len() != 4 && c.len() != 3 {
-                return Err(format!("--corners takes 3 or 4 vertex indices, got {}", c.len()));
+                return Err(format!(
+                    "--corners takes 3 or 4 vertex indices, got {}",
+                    c.len()
+                ));
             }
             if let Some(&bad) = c.iter().find(|&&k| k >= nv) {
                 return Err(format!(
@@ -240,7 +259,10 @@ mod tests {
 
     #[test]
     fn four_right_angles_pick_all() {
-        assert_eq!(pick_corners(&[90.0, 90.0, 90.0, 90.0]).unwrap(), vec![0, 1, 2, 3]);
+        assert_eq!(
+            pick_corners(&[90.0, 90.0, 90.0, 90.0]).unwrap(),
+            vec![0, 1, 2, 3]
+        );
     }
 
     #[test]
@@ -252,7 +274,10 @@ mod tests {
     #[test]
     fn three_clear_corners_make_a_triangle() {
         assert_eq!(pick_corners(&[60.0, 60.0, 60.0]).unwrap(), vec![0, 1, 2]);
-        assert_eq!(pick_corners(&[60.0, 180.0, 60.0, 60.0]).unwrap(), vec![0, 2, 3]);
+        assert_eq!(
+            pick_corners(&[60.0, 180.0, 60.0, 60.0]).unwrap(),
+            vec![0, 2, 3]
+        );
     }
 
     #[test]

@@ -61,10 +61,13 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     }
     let exchange = ruststep::parser::parse(text).map_err(|e| {
         let msg = e.to_string();
-        let first = msg.lines().next().unwrap_or("parse error").trim().to_string();
-        step_err(format!(
-            "not valid STEP (truncated or malformed): {first}"
-        ))
+        let first = msg
+            .lines()
+            .next()
+            .unwrap_or("parse error")
+            .trim()
+            .to_string();
+        step_err(format!("not valid STEP (truncated or malformed): {first}"))
     })?;
     let data = exchange
         .data
@@ -285,9 +288,10 @@ mod tests {
     #[test]
     fn empty_and_non_step_are_refused() {
         let p = Path::new("x.step");
-        assert!(parse("", p).unwrap_err().to_string().contains("empty"));
+        assert!(parse("", p).err().unwrap().to_string().contains("empty"));
         assert!(parse("hello", p)
-            .unwrap_err()
+            .err()
+            .unwrap()
             .to_string()
             .contains("not a STEP file"));
     }

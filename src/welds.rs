@@ -31,8 +31,20 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
         line,
         what,
     };
+    // comment lines become blank lines, so byte offsets still give true line numbers
+    let cleaned: String = text
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with('#') {
+                ""
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let text = cleaned.as_str();
     let mut rdr = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .flexible(true)
         .from_reader(text.as_bytes());
@@ -40,9 +52,17 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
         .headers()
         .map_err(|e| err(1, format!("cannot read the header: {e}")))?
         .clone();
-    let header_line = rdr.position().line() as usize;
+    // the header is the first line that is neither blank nor a comment
+    let header_line = text
+        .lines()
+        .position(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|k| k + 1)
+        .unwrap_or(1);
     if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
-        return Err(err(header_line.max(1), "no header line (expected id,x,y,z)".into()));
+        return Err(err(
+            header_line.max(1),
+            "no header line (expected id,x,y,z)".into(),
+        ));
     }
     let col = |name: &str| {
         headers
@@ -62,14 +82,27 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
         })?;
     }
     let id_col = col("id");
+    // csv's line counter skips comment lines; the byte offset does not
+    let line_of = |pos: Option<&csv::Position>| {
+        pos.map(|p| {
+            // a record's position can be taken before the blank lines that precede it
+            let bytes = text.as_bytes();
+            let mut b = (p.byte() as usize).min(bytes.len());
+            while b < bytes.len() && (bytes[b] == b'\n' || bytes[b] == b'\r') {
+                b += 1;
+            }
+            bytes[..b].iter().filter(|&&c| c == b'\n').count() + 1
+        })
+        .unwrap_or(0)
+    };
     let mut welds = Vec::new();
     let mut seen: HashMap<String, usize> = HashMap::new();
     for rec in rdr.records() {
         let rec = rec.map_err(|e| {
-            let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
+            let line = line_of(e.position());
             err(line, format!("malformed CSV: {e}"))
         })?;
-        let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+        let line = line_of(rec.position());
         if rec.iter().all(|f| f.is_empty()) {
             continue;
         }
@@ -79,9 +112,12 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
             let field = rec
                 .get(xyz[k])
                 .ok_or_else(|| err(line, format!("no value in column '{name}'")))?;
-            let v: f64 = field
-                .parse()
-                .map_err(|_| err(line, format!("'{field}' in column '{name}' is not a number")))?;
+            let v: f64 = field.parse().map_err(|_| {
+                err(
+                    line,
+                    format!("'{field}' in column '{name}' is not a number"),
+                )
+            })?;
             if !v.is_finite() {
                 return Err(err(
                     line,
@@ -138,14 +174,22 @@ mod tests {
     #[test]
     fn bad_input_names_the_line() {
         let e = p("id,x,y\nA,1,2\n").unwrap_err().to_string();
-        assert!(e.contains("w.csv:1") && e.contains("missing column 'z'"), "{e}");
-        let e = p("id,x,y,z\nA,1,2,3\nB,1,oops,3\n").unwrap_err().to_string();
+        assert!(
+            e.contains("w.csv:1") && e.contains("missing column 'z'"),
+            "{e}"
+        );
+        let e = p("id,x,y,z\nA,1,2,3\nB,1,oops,3\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("w.csv:3") && e.contains("not a number"), "{e}");
         let e = p("id,x,y,z\nA,1,NaN,3\n").unwrap_err().to_string();
         assert!(e.contains("w.csv:2") && e.contains("finite"), "{e}");
         let e = p("id,x,y,z\nA,1,inf,3\n").unwrap_err().to_string();
         assert!(e.contains("finite"), "{e}");
         let e = p("id,x,y,z\nA,1,2,3\nA,4,5,6\n").unwrap_err().to_string();
-        assert!(e.contains("w.csv:3") && e.contains("duplicate weld id 'A'"), "{e}");
+        assert!(
+            e.contains("w.csv:3") && e.contains("duplicate weld id 'A'"),
+            "{e}"
+        );
     }
 }

@@ -1,0 +1,345 @@
+//! The CLI as a user meets it: exit codes, one-line messages, and no output file on failure.
+
+mod common;
+use common::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(args: &[&str]) -> Run {
+    let out = Command::new(bin()).args(args).output().unwrap();
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+    }
+}
+
+fn tmp() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Run a mesh of the semi-annulus with this weld file text; it must fail with `code`, say
+/// `needle` in one line, and leave no output behind.
+fn refused(welds: &str, extra: &[&str], code: i32, needle: &str) {
+    let d = tmp();
+    let w = write(d.path(), "w.csv", welds);
+    let out = d.path().join("out.obj");
+    let rep = d.path().join("r.json");
+    let step = model("semi_annulus.step");
+    let mut args = vec![
+        "mesh",
+        s(&step),
+        "--welds",
+        s(&w),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+        "--report",
+        s(&rep),
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    assert_eq!(r.code, code, "stderr: {}", r.stderr);
+    assert!(
+        r.stderr.contains(needle),
+        "expected '{needle}' in: {}",
+        r.stderr
+    );
+    assert_eq!(r.stderr.lines().count(), 1, "not one line: {}", r.stderr);
+    assert!(r.stderr.starts_with("weldmap: "), "{}", r.stderr);
+    assert!(!out.exists() && !rep.exists(), "output left behind");
+    let left: Vec<_> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 1, "files left: {left:?}");
+}
+
+#[test]
+fn readme_main_command_works() {
+    let d = tmp();
+    let out = d.path().join("semi_annulus.obj");
+    let r = run(&[
+        "mesh",
+        s(&model("semi_annulus.step")),
+        "--welds",
+        s(&model("semi_annulus_welds.csv")),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stdout.contains("counts [13, 6]"), "{}", r.stdout);
+    assert!(r.stdout.contains("welds honoured 6"), "{}", r.stdout);
+    assert!(out.exists());
+}
+
+#[test]
+fn inspect_and_mesh_work_on_every_fixture() {
+    for name in MAPPABLE {
+        let step = model(&format!("{name}.step"));
+        let r = run(&["inspect", s(&step)]);
+        assert_eq!(r.code, 0, "{name}: {}", r.stderr);
+        assert!(r.stdout.contains("mappable"), "{name}: {}", r.stdout);
+        let d = tmp();
+        let out = d.path().join("m.obj");
+        let rep = d.path().join("r.json");
+        let mut args = vec![
+            "mesh",
+            s(&step),
+            "--size",
+            "5",
+            "-o",
+            s(&out),
+            "--report",
+            s(&rep),
+        ];
+        let wf = weld_file(name);
+        if let Some(w) = &wf {
+            args.extend_from_slice(&["--welds", s(w)]);
+        }
+        let r = run(&args);
+        assert_eq!(r.code, 0, "{name}: {}", r.stderr);
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+        let f = &v["faces"][0];
+        assert_eq!(f["status"], "ok");
+        assert_eq!(f["step_id"], 17);
+        let nw = wf
+            .map(|w| weldmap::welds::read(&w).unwrap().len())
+            .unwrap_or(0);
+        assert_eq!(f["welds"].as_array().unwrap().len(), nw, "{name}");
+        // the report's node index is the OBJ vertex index
+        let text = std::fs::read_to_string(&out).unwrap();
+        let verts: Vec<[f64; 3]> = text
+            .lines()
+            .filter(|l| l.starts_with("v "))
+            .map(|l| {
+                let v: Vec<f64> = l[2..]
+                    .split_whitespace()
+                    .map(|x| x.parse().unwrap())
+                    .collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect();
+        for w in f["welds"].as_array().unwrap() {
+            let node = w["node"].as_u64().unwrap() as usize;
+            assert!(node < verts.len(), "{name}");
+        }
+    }
+}
+
+#[test]
+fn plate_with_hole_exits_3_with_the_face_named() {
+    let d = tmp();
+    let out = d.path().join("m.obj");
+    let r = run(&[
+        "mesh",
+        s(&model("plate_with_hole.step")),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 3);
+    assert_eq!(
+        r.stderr.trim(),
+        "weldmap: face 0 (STEP #17): 1 hole, cannot be mapped"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn bad_weld_files_are_refused_with_file_and_line() {
+    refused("id,x,y\nA,1,2\n", &[], 2, "w.csv:1: missing column 'z'");
+    refused(
+        "id,x,y,z\nA,20,5,0\nB,abc,5,0\n",
+        &[],
+        2,
+        "w.csv:3: 'abc' in column 'x' is not a number",
+    );
+    refused("id,x,y,z\nA,NaN,5,0\n", &[], 2, "not a finite number");
+    refused("id,x,y,z\nA,inf,5,0\n", &[], 2, "not a finite number");
+    refused(
+        "id,x,y,z\nA,20,5,0\nA,20,8,0\n",
+        &[],
+        2,
+        "w.csv:3: duplicate weld id 'A'",
+    );
+}
+
+#[test]
+fn welds_off_or_outside_the_face_are_named() {
+    // 10 above the plane at size 5: farther than --weld-tol 2.5
+    refused(
+        "id,x,y,z\nUP,20,5,10\n",
+        &[],
+        2,
+        "weld UP: 10.0000 from the surface",
+    );
+    // in the hole of the annulus: on the plane, outside the face
+    refused("id,x,y,z\nIN,0,3,0\n", &[], 2, "weld IN: outside the face");
+}
+
+#[test]
+fn skip_bad_welds_warns_and_reports() {
+    let d = tmp();
+    let w = write(d.path(), "w.csv", "id,x,y,z\nOK,0,20,0\nIN,0,3,0\n");
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = run(&[
+        "mesh",
+        s(&model("semi_annulus.step")),
+        "--welds",
+        s(&w),
+        "--size",
+        "5",
+        "--skip-bad-welds",
+        "-o",
+        s(&out),
+        "--report",
+        s(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("weld IN skipped"), "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    assert_eq!(v["faces"][0]["skipped_welds"][0]["id"], "IN");
+    assert_eq!(v["faces"][0]["welds"][0]["id"], "OK");
+}
+
+#[test]
+fn two_welds_at_one_spot_share_a_node() {
+    let d = tmp();
+    let w = write(d.path(), "w.csv", "id,x,y,z\nA,0,20,0\nB,0,20,0\n");
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = run(&[
+        "mesh",
+        s(&model("semi_annulus.step")),
+        "--welds",
+        s(&w),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+        "--report",
+        s(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let ws = v["faces"][0]["welds"].as_array().unwrap();
+    assert_eq!(ws[0]["node"], ws[1]["node"]);
+    assert_eq!(ws[0]["shared"], true);
+}
+
+#[test]
+fn bad_sizes_and_outputs_are_refused() {
+    let step = model("semi_annulus.step");
+    let d = tmp();
+    let out = d.path().join("m.obj");
+    for size in ["0", "-1", "NaN"] {
+        let r = run(&["mesh", s(&step), "--size", size, "-o", s(&out)]);
+        assert_eq!(r.code, 2, "{size}: {}", r.stderr);
+        assert!(
+            r.stderr.contains("--size must be a positive number"),
+            "{}",
+            r.stderr
+        );
+    }
+    let r = run(&["mesh", s(&step), "--size", "0.001", "-o", s(&out)]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("nodes, more than --max-nodes"),
+        "{}",
+        r.stderr
+    );
+    let r = run(&[
+        "mesh",
+        s(&step),
+        "--size",
+        "5",
+        "-o",
+        s(&d.path().join("m.xyz")),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("unknown output format 'xyz'"),
+        "{}",
+        r.stderr
+    );
+    let r = run(&[
+        "mesh",
+        s(&step),
+        "--size",
+        "5",
+        "-o",
+        "/nonexistent/dir/m.obj",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("/nonexistent/dir/m.obj: cannot write"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn bad_step_files_are_refused() {
+    let d = tmp();
+    let out = d.path().join("m.obj");
+    let r = run(&[
+        "mesh",
+        s(&d.path().join("missing.step")),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("missing.step: cannot read"),
+        "{}",
+        r.stderr
+    );
+    let e = write(d.path(), "empty.step", "");
+    let r = run(&["mesh", s(&e), "--size", "5", "-o", s(&out)]);
+    assert!(
+        r.stderr.contains("empty.step: the file is empty"),
+        "{}",
+        r.stderr
+    );
+    let e = write(d.path(), "text.step", "solid cube\nendsolid\n");
+    let r = run(&["mesh", s(&e), "--size", "5", "-o", s(&out)]);
+    assert!(r.stderr.contains("not a STEP file"), "{}", r.stderr);
+    let full = std::fs::read_to_string(model("semi_annulus.step")).unwrap();
+    let e = write(d.path(), "trunc.step", &full[..full.len() / 2]);
+    let r = run(&["mesh", s(&e), "--size", "5", "-o", s(&out)]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("trunc.step: not valid STEP"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists());
+}

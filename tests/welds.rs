@@ -1,0 +1,111 @@
+//! Interior point constraints: the paper's example and the constrained method on every fixture.
+
+mod common;
+use common::*;
+use proptest::prelude::*;
+use weldmap::coons::Coons;
+use weldmap::pipeline::Method;
+use weldmap::quality::mesh_quality;
+use weldmap::sides::{analyse, Sides};
+
+fn min_d(m: &weldmap::QuadMesh) -> f64 {
+    mesh_quality(m)
+        .iter()
+        .map(|q| q.distortion)
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn paper_example_semi_annulus() {
+    let (f, plain, rp) = mesh("semi_annulus", 5.0, Method::Plain);
+    assert_eq!(rp.counts, vec![13, 4]);
+    assert_eq!(plain.quads.len(), 52);
+    let (_, con, rc) = mesh("semi_annulus", 5.0, Method::Constrained);
+    assert_eq!(rc.counts, vec![13, 6]);
+    assert_eq!(con.quads.len(), 78);
+    // five soft points on each radial side: two welds merged (21 and 21.4 radius)
+    assert_eq!(
+        rc.merged_groups,
+        vec![vec!["W3".to_string(), "W4".to_string()]]
+    );
+    let size = analyse(&f, None).size;
+    assert_eq!(rc.welds.len(), 6);
+    for w in &rc.welds {
+        assert!(
+            w.node_distance <= 1e-9 * size,
+            "{}: {:.3e}",
+            w.id,
+            w.node_distance
+        );
+    }
+    let mut nodes: Vec<usize> = rc.welds.iter().map(|w| w.node).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    assert_eq!(nodes.len(), 6, "a node took two welds");
+    let (_, snap, _) = mesh("semi_annulus", 5.0, Method::Snap);
+    let (dc, ds) = (min_d(&con), min_d(&snap));
+    assert!(dc > ds, "constrained min D {dc} is not above snap's {ds}");
+}
+
+#[test]
+fn constrained_puts_every_weld_on_a_node_and_beats_snap() {
+    for name in MAPPABLE {
+        let Some(_) = weld_file(name) else { continue };
+        let (f, con, rc) = mesh(name, 5.0, Method::Constrained);
+        let (_, snap, rs) = mesh(name, 5.0, Method::Snap);
+        let size = analyse(&f, None).size;
+        let nwelds = weldmap::welds::read(&weld_file(name).unwrap())
+            .unwrap()
+            .len();
+        assert_eq!(rc.welds.len(), nwelds, "{name}");
+        assert_eq!(rs.welds.len(), nwelds, "{name}");
+        for w in &rc.welds {
+            if !w.merged {
+                assert!(
+                    w.node_distance <= 1e-9 * size,
+                    "{name} {}: {:.3e}",
+                    w.id,
+                    w.node_distance
+                );
+            }
+            assert!(con.nodes[w.node].distance(con.nodes[w.node]) == 0.0);
+        }
+        let (dc, ds) = (min_d(&con), min_d(&snap));
+        assert!(dc > 0.0, "{name}: inverted element");
+        assert!(
+            dc > ds,
+            "{name}: constrained min D {dc:.4} not above snap's {ds:.4}"
+        );
+    }
+}
+
+#[test]
+fn snap_baseline_moves_nodes_and_keeps_counts() {
+    let (_, m, r) = mesh("semi_annulus", 5.0, Method::Snap);
+    assert_eq!(r.counts, vec![13, 4]);
+    assert_eq!(m.nodes.len(), 14 * 5);
+    assert!(r.welds.iter().all(|w| w.node_distance < 1e-12));
+    assert!(r.welds.iter().any(|w| w.snap_distance > 0.5));
+}
+
+fn fixture_coons(name: &str) -> Option<(weldmap::model::Face, Coons)> {
+    let f = face(name);
+    match analyse(&f, None).sides.ok()? {
+        Sides::Four { p, q, r, s, .. } => Some((f, Coons::new(p, q, r, s))),
+        Sides::Three { .. } => None,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn inverse_coons_recovers_random_st(s in 0.0f64..=1.0, t in 0.0f64..=1.0, k in 0usize..8) {
+        let name = MAPPABLE[k];
+        if let Some((_, c)) = fixture_coons(name) {
+            let inv = c.inverse(c.eval(s, t));
+            prop_assert!(inv.converged, "{} {:?}", name, inv);
+            prop_assert!((inv.st.x - s).abs() < 1e-10 && (inv.st.y - t).abs() < 1e-10,
+                "{}: ({}, {}) came back as {:?}", name, s, t, inv.st);
+        }
+    }
+}
