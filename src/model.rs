@@ -55,3 +55,58 @@ impl Face {
         }
     }
 }
+
+impl Face {
+    /// A face built in code with truck-modeling (its oriented surface and boundary wires).
+    pub fn from_truck(face: &truck_modeling::Face, index: usize) -> Face {
+        use crate::geom::{v3, TruckCurve, TruckSurface};
+        use truck_modeling::Surface;
+        let surface = face.oriented_surface();
+        let clamp = !matches!(surface, Surface::Plane(_) | Surface::RevolutedCurve(_));
+        let kind = match surface {
+            Surface::Plane(_) => "PLANE",
+            Surface::BSplineSurface(_) => "B_SPLINE_SURFACE",
+            Surface::NurbsSurface(_) => "NURBS_SURFACE",
+            Surface::RevolutedCurve(_) => "SURFACE_OF_REVOLUTION",
+        };
+        let mut vertices = Vec::new();
+        let mut ids: std::collections::HashMap<truck_modeling::VertexID, usize> =
+            Default::default();
+        let mut vid = |v: &truck_modeling::Vertex, vertices: &mut Vec<DVec3>| {
+            *ids.entry(v.id()).or_insert_with(|| {
+                vertices.push(v3(v.point()));
+                vertices.len() - 1
+            })
+        };
+        let mut edges = Vec::new();
+        let mut loops = Vec::new();
+        for wire in face.boundaries() {
+            let mut lp = Vec::new();
+            for e in wire.edge_iter() {
+                let (a, b) = (
+                    vid(&e.front(), &mut vertices),
+                    vid(&e.back(), &mut vertices),
+                );
+                edges.push(Edge {
+                    curve: Arc::new(TruckCurve(e.oriented_curve())),
+                    vertices: (a, b),
+                });
+                lp.push(LoopEdge {
+                    edge: edges.len() - 1,
+                    forward: true,
+                });
+            }
+            loops.push(lp);
+        }
+        Face {
+            index,
+            step_id: None,
+            kind: kind.into(),
+            surface: Arc::new(TruckSurface::new(surface, clamp)),
+            vertices,
+            edges,
+            loops,
+            orientation: true,
+        }
+    }
+}

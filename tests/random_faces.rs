@@ -1,0 +1,97 @@
+//! Property tests over random 4-sided faces built with truck-modeling (planar and curved) and
+//! random weld sets: every weld is a node, no element is inverted, boundary nodes stay on the
+//! boundary, node count (m+1)(n+1).
+
+use proptest::prelude::*;
+use truck_modeling::{builder, Point3};
+use weldmap::coons::Coons;
+use weldmap::model::Face;
+use weldmap::pipeline::{boundary_free_nodes, mesh_face, MeshOptions, Method};
+use weldmap::quality::mesh_quality;
+use weldmap::sides::{analyse, Sides};
+use weldmap::welds::Weld;
+
+fn p3(x: f64, y: f64, z: f64) -> Point3 {
+    Point3::new(x, y, z)
+}
+
+/// A planar quad with jittered corners, or a curved ruled B-spline face between two Béziers.
+fn make_face(curved: bool, jit: [f64; 8], bump: f64) -> Face {
+    let (w, h) = (100.0, 70.0);
+    let c = [
+        p3(jit[0], jit[1], 0.0),
+        p3(w + jit[2], jit[3], 0.0),
+        p3(w + jit[4], h + jit[5], 0.0),
+        p3(jit[6], h + jit[7], 0.0),
+    ];
+    let v: Vec<_> = c.iter().map(|&p| builder::vertex(p)).collect();
+    let f = if curved {
+        let mid = |a: Point3, b: Point3, z: f64| p3(0.5 * (a.x + b.x), 0.5 * (a.y + b.y), z);
+        let e0 = builder::bezier(&v[0], &v[1], vec![mid(c[0], c[1], bump)]);
+        let e1 = builder::bezier(&v[3], &v[2], vec![mid(c[3], c[2], -bump)]);
+        builder::homotopy(&e0, &e1)
+    } else {
+        let wire: truck_modeling::Wire = vec![
+            builder::line(&v[0], &v[1]),
+            builder::line(&v[1], &v[2]),
+            builder::line(&v[2], &v[3]),
+            builder::line(&v[3], &v[0]),
+        ]
+        .into();
+        builder::try_attach_plane(&[wire]).unwrap()
+    };
+    Face::from_truck(&f, 0)
+}
+
+fn coons_of(face: &Face) -> Coons {
+    match analyse(face, None).sides.unwrap() {
+        Sides::Four { p, q, r, s, .. } => Coons::new(p, q, r, s),
+        Sides::Three { .. } => panic!("expected four sides"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(48)))]
+    #[test]
+    fn random_faces_honour_random_welds(
+        curved in any::<bool>(),
+        jit in proptest::array::uniform8(-12.0f64..12.0),
+        bump in -20.0f64..20.0,
+        st in proptest::collection::vec((0.03f64..0.97, 0.03f64..0.97), 1..20),
+        size in 4.0f64..9.0,
+    ) {
+        let face = make_face(curved, jit, bump);
+        let coons = coons_of(&face);
+        // welds at least one element size apart, on the surface
+        let mut welds: Vec<Weld> = Vec::new();
+        for (k, &(s, t)) in st.iter().enumerate() {
+            let p = face.surface.eval(coons.eval(s, t));
+            if welds.iter().all(|w| w.point.distance(p) >= size) {
+                welds.push(Weld { id: format!("R{k}"), point: p, line: k + 2 });
+            }
+        }
+        let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
+        let (m, r) = mesh_face(&face, &welds, &opts).unwrap();
+        let scale = analyse(&face, None).size;
+        prop_assert_eq!(r.welds.len(), welds.len());
+        let mut nodes: Vec<usize> = r.welds.iter().map(|w| w.node).collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        prop_assert_eq!(nodes.len(), welds.len(), "a node took two welds");
+        for w in &r.welds {
+            prop_assert!(w.node_distance <= 1e-9 * scale, "weld {} is {:.3e} from its node", w.id, w.node_distance);
+        }
+        let (mm, nn) = (r.counts[0], r.counts[1]);
+        prop_assert_eq!(m.nodes.len(), (mm + 1) * (nn + 1));
+        let worst = mesh_quality(&m).iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
+        prop_assert!(worst > 0.0, "inverted element: scaled Jacobian {}", worst);
+        let interior: std::collections::HashSet<usize> = boundary_free_nodes(&m).into_iter().collect();
+        for (k, p) in m.nodes.iter().enumerate().filter(|(k, _)| !interior.contains(k)) {
+            let d = face.edges.iter().map(|e| {
+                let t = e.curve.nearest_param(*p, None).unwrap();
+                e.curve.eval(t).distance(*p)
+            }).fold(f64::INFINITY, f64::min);
+            prop_assert!(d <= 1e-6 * scale, "boundary node {} is {:.3e} off the boundary", k, d);
+        }
+    }
+}
