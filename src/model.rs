@@ -83,10 +83,7 @@ impl Face {
         for wire in face.boundaries() {
             let mut lp = Vec::new();
             for e in wire.edge_iter() {
-                let (a, b) = (
-                    vid(&e.front(), &mut vertices),
-                    vid(&e.back(), &mut vertices),
-                );
+                let (a, b) = (vid(e.front(), &mut vertices), vid(e.back(), &mut vertices));
                 edges.push(Edge {
                     curve: Arc::new(TruckCurve(e.oriented_curve())),
                     vertices: (a, b),
