@@ -21,6 +21,7 @@ pub mod seeding;
 pub mod sides;
 pub mod snap;
 pub mod step;
+pub mod svg;
 pub mod welds;
 
 pub use error::{Error, Result};

@@ -4,8 +4,9 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
+use weldmap::quality::{mesh_quality, summary, Limits, QualitySummary};
 use weldmap::sides::{analyse, Sides};
-use weldmap::{export, step, welds, Error, QuadMesh};
+use weldmap::{export, step, svg, welds, Error, QuadMesh};
 
 #[derive(Parser)]
 #[command(
@@ -69,6 +70,79 @@ struct MeshArgs {
     /// JSON report.
     #[arg(long)]
     report: Option<PathBuf>,
+    /// Mesh with plain, snap and constrained and print one table side by side.
+    #[arg(long)]
+    compare: bool,
+    /// SVG picture of the mesh coloured by distortion D (three panels with --compare).
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// View direction x,y,z for the picture (default: the mesh's mean normal).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    view: Option<Vec<f64>>,
+    /// Quality limits from a TOML file (keys as in the report's limits object).
+    #[arg(long)]
+    limits: Option<PathBuf>,
+    /// Limit: minimum distortion D (default 0.7).
+    #[arg(long)]
+    min_distortion: Option<f64>,
+    /// Limit: minimum scaled Jacobian (default 0.5).
+    #[arg(long)]
+    min_scaled_jacobian: Option<f64>,
+    /// Limit: maximum aspect ratio (default 5).
+    #[arg(long)]
+    max_aspect: Option<f64>,
+    /// Limit: maximum skew in degrees (default 45).
+    #[arg(long)]
+    max_skew: Option<f64>,
+    /// Limit: maximum warp in degrees (default 15).
+    #[arg(long)]
+    max_warp: Option<f64>,
+    /// Limit: maximum taper (default 0.5).
+    #[arg(long)]
+    max_taper: Option<f64>,
+    /// Limit: minimum interior angle in degrees (default 45).
+    #[arg(long)]
+    min_angle: Option<f64>,
+    /// Limit: maximum interior angle in degrees (default 135).
+    #[arg(long)]
+    max_angle: Option<f64>,
+}
+
+fn limits(a: &MeshArgs) -> weldmap::Result<Limits> {
+    let mut l = match &a.limits {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|source| Error::Read {
+                path: p.clone(),
+                source,
+            })?;
+            toml::from_str::<Limits>(&text).map_err(|e| {
+                Error::Options(format!(
+                    "{}: {}",
+                    p.display(),
+                    e.to_string()
+                        .lines()
+                        .next()
+                        .unwrap_or("invalid limits")
+                        .trim()
+                ))
+            })?
+        }
+        None => Limits::default(),
+    };
+    let set = |dst: &mut f64, v: Option<f64>| {
+        if let Some(v) = v {
+            *dst = v;
+        }
+    };
+    set(&mut l.min_distortion, a.min_distortion);
+    set(&mut l.min_scaled_jacobian, a.min_scaled_jacobian);
+    set(&mut l.max_aspect, a.max_aspect);
+    set(&mut l.max_skew, a.max_skew);
+    set(&mut l.max_warp, a.max_warp);
+    set(&mut l.max_taper, a.max_taper);
+    set(&mut l.min_angle, a.min_angle);
+    set(&mut l.max_angle, a.max_angle);
+    Ok(l)
 }
 
 fn parse_counts(s: &str) -> Result<(usize, usize), String> {
@@ -214,6 +288,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         weld_tol: a.weld_tol,
         skip_bad_welds: a.skip_bad_welds,
         max_nodes: a.max_nodes,
+        limits: limits(&a)?,
     };
     let total = model.faces.len() + model.dropped.len();
     for &f in &a.faces {
@@ -243,51 +318,89 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             what: "no face could be converted: nothing to mesh".into(),
         });
     }
-    let mut all = QuadMesh::default();
-    let mut reports: Vec<FaceReport> = Vec::new();
-    for face in selected {
-        let (m, mut rep) = mesh_face(face, &weld_list, &opts)?;
-        let offset = all.nodes.len();
-        for w in &mut rep.welds {
-            w.node += offset;
-        }
-        all.append(m);
-        reports.push(rep);
+    let methods: Vec<Method> = if a.compare {
+        vec![Method::Plain, Method::Snap, Method::Constrained]
+    } else {
+        vec![method]
+    };
+    let mut runs: Vec<Run> = Vec::new();
+    for &mt in &methods {
+        let o = MeshOptions {
+            method: mt,
+            ..opts.clone()
+        };
+        runs.push(run(&a, &selected, &weld_list, &o)?);
     }
-    // a weld is honoured by the face it sits on; a weld on none of them is an error
-    if opts.method != Method::Plain {
-        for w in &weld_list {
-            let on_some = reports.iter().any(|r| {
-                r.welds.iter().any(|x| x.id == w.id) || r.skipped_welds.iter().any(|x| x.id == w.id)
-            });
-            if !on_some {
-                return Err(Error::Weld {
-                    face: a.file.display().to_string(),
-                    weld: w.id.clone(),
-                    what: "lies on none of the meshed faces".into(),
-                });
-            }
-        }
-    }
-    export::write_all(&all, &a.output)?;
+    // the files hold the mesh of the method asked for (constrained by default with --welds)
+    let main_run = runs
+        .iter()
+        .find(|r| r.method == method)
+        .unwrap_or(&runs[runs.len() - 1]);
+    let all = &main_run.mesh;
+    let reports = &main_run.reports;
+    let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
-        let json = serde_json::json!({
+        let one = |run: &Run| {
+            serde_json::json!({
+                "method": run.method,
+                "nodes": run.mesh.nodes.len(),
+                "quads": run.mesh.quads.len(),
+                "quality": run.summary,
+                "faces": run.reports,
+            })
+        };
+        let mut json = serde_json::json!({
             "input": a.file.display().to_string(),
             "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
             "method": method,
             "size": a.size,
             "counts": a.counts.map(|(m, n)| [m, n]),
+            "limits": opts.limits,
             "nodes": all.nodes.len(),
             "quads": all.quads.len(),
+            "quality": main_run.summary,
             "dropped_faces": model.dropped,
             "faces": reports,
         });
+        if a.compare {
+            json["compare"] = serde_json::Value::Array(runs.iter().map(one).collect());
+        }
         let text = serde_json::to_string_pretty(&json).map_err(|e| Error::Write {
             path: r.clone(),
             source: std::io::Error::other(e),
         })?;
-        write_atomic(r, text.as_bytes())?;
+        extra.push((r.clone(), text.into_bytes()));
     }
+    if let Some(p) = &a.svg {
+        let view = match &a.view {
+            Some(v) if v.len() == 3 => Some(glam::DVec3::new(v[0], v[1], v[2])),
+            Some(v) => {
+                return Err(Error::Options(format!(
+                    "--view takes x,y,z, got {} values",
+                    v.len()
+                )))
+            }
+            None => None,
+        };
+        let quals: Vec<Vec<_>> = runs.iter().map(|r| mesh_quality(&r.mesh)).collect();
+        let panels: Vec<svg::Panel> = runs
+            .iter()
+            .zip(&quals)
+            .filter(|(r, _)| a.compare || r.method == method)
+            .map(|(r, q)| svg::Panel {
+                title: format!("{:?}", r.method).to_lowercase(),
+                mesh: &r.mesh,
+                quality: q,
+            })
+            .collect();
+        let mut buf = Vec::new();
+        svg::write(&panels, view, &mut buf).map_err(|source| Error::Write {
+            path: p.clone(),
+            source,
+        })?;
+        extra.push((p.clone(), buf));
+    }
+    export::write_all(all, &a.output, &extra)?;
     for d in &model.dropped {
         eprintln!(
             "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
@@ -297,7 +410,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             d.reason
         );
     }
-    for r in &reports {
+    for r in reports {
         let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
         println!(
             "face {}{}: {} sides, counts {:?}, {} nodes, {} quads, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
@@ -315,29 +428,124 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             eprintln!("weldmap: warning: face {}: {w}", r.face);
         }
     }
-    for o in &a.output {
+    if reports.len() > 1 || !a.compare {
+        println!("quality ({} elements):", all.quads.len());
+        print!("{}", main_run.summary.table());
+    }
+    if a.compare {
+        print!("{}", compare_table(&runs));
+    }
+    for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
         println!("wrote {}", o.display());
     }
     Ok(ExitCode::SUCCESS)
 }
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> weldmap::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
+/// The meshes and reports of one method over the selected faces.
+struct Run {
+    method: Method,
+    mesh: QuadMesh,
+    reports: Vec<FaceReport>,
+    summary: QualitySummary,
+    /// Largest distance from a weld to its nearest node (plain) or to its node.
+    weld_to_node: f64,
+    /// Largest distance a node moved to take a weld.
+    max_snap: f64,
+}
+
+fn run(
+    a: &MeshArgs,
+    selected: &[&weldmap::model::Face],
+    weld_list: &[welds::Weld],
+    opts: &MeshOptions,
+) -> weldmap::Result<Run> {
+    let mut all = QuadMesh::default();
+    let mut reports: Vec<FaceReport> = Vec::new();
+    for face in selected.iter().copied() {
+        let (m, mut rep) = mesh_face(face, &weld_list, &opts)?;
+        let offset = all.nodes.len();
+        for w in &mut rep.welds {
+            w.node += offset;
+        }
+        all.append(m);
+        reports.push(rep);
+    }
+    // a weld is honoured by the face it sits on; a weld on none of them is an error
+    if opts.method != Method::Plain {
+        for w in weld_list {
+            let on_some = reports.iter().any(|r| {
+                r.welds.iter().any(|x| x.id == w.id) || r.skipped_welds.iter().any(|x| x.id == w.id)
+            });
+            if !on_some {
+                return Err(Error::Weld {
+                    face: a.file.display().to_string(),
+                    weld: w.id.clone(),
+                    what: "lies on none of the meshed faces".into(),
+                });
+            }
+        }
+    }
+    let summary = summary(&mesh_quality(&all), &opts.limits);
+    let max_snap = reports
+        .iter()
+        .flat_map(|r| r.welds.iter().map(|w| w.snap_distance))
+        .fold(0.0, f64::max);
+    let weld_to_node = if opts.method == Method::Plain {
+        weld_list
+            .iter()
+            .map(|w| {
+                all.nodes
+                    .iter()
+                    .map(|n| n.distance(w.point))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    } else {
+        reports
+            .iter()
+            .flat_map(|r| r.welds.iter().map(|w| w.node_distance))
+            .fold(0.0, f64::max)
     };
-    let werr = |source| Error::Write {
-        path: path.into(),
-        source,
+    Ok(Run {
+        method: opts.method,
+        mesh: all,
+        reports,
+        summary,
+        weld_to_node,
+        max_snap,
+    })
+}
+
+fn compare_table(runs: &[Run]) -> String {
+    let mut s = format!("{:<34}", "");
+    for r in runs {
+        s += &format!("{:>14}", format!("{:?}", r.method).to_lowercase());
+    }
+    s += "\n";
+    let row = |name: &str, f: &dyn Fn(&Run) -> String| {
+        let mut line = format!("{name:<34}");
+        for r in runs {
+            line += &format!("{:>14}", f(r));
+        }
+        line + "\n"
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".weldmap-")
-        .tempfile_in(dir)
-        .map_err(werr)?;
-    std::io::Write::write_all(&mut tmp, bytes).map_err(werr)?;
-    tmp.persist(path).map_err(|e| Error::Write {
-        path: path.into(),
-        source: e.error,
-    })?;
-    Ok(())
+    s += &row("elements", &|r| r.mesh.quads.len().to_string());
+    s += &row("min D", &|r| format!("{:.4}", r.summary.distortion.min));
+    s += &row("mean D", &|r| format!("{:.4}", r.summary.distortion.mean));
+    s += &row("worst skew (deg)", &|r| {
+        format!("{:.2}", r.summary.skew_deg.max)
+    });
+    s += &row("worst aspect ratio", &|r| {
+        format!("{:.3}", r.summary.aspect_ratio.max)
+    });
+    s += &row("elements failing any limit", &|r| {
+        r.summary.failing_any.to_string()
+    });
+    s += &row("largest weld-to-node distance", &|r| {
+        format!("{:.3e}", r.weld_to_node)
+    });
+    s += &row("largest node drag onto a weld", &|r| {
+        format!("{:.3e}", r.max_snap)
+    });
+    s
 }

@@ -7,6 +7,7 @@ use crate::grid::{tfi, Grid, SideParams};
 use crate::mesh::{from_grids, QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::param::Chain;
+use crate::quality::{mesh_quality, summary, Limits, QualitySummary};
 use crate::seeding::{merge_soft_points, node_params, pair_count, SoftPoint};
 use crate::sides::{analyse, Sides};
 use crate::snap::{snap_nearest, Taken};
@@ -44,6 +45,8 @@ pub struct MeshOptions {
     pub skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this.
     pub max_nodes: usize,
+    /// Quality limits for the report.
+    pub limits: Limits,
 }
 
 impl Default for MeshOptions {
@@ -57,6 +60,7 @@ impl Default for MeshOptions {
             weld_tol: None,
             skip_bad_welds: false,
             max_nodes: 20_000_000,
+            limits: Limits::default(),
         }
     }
 }
@@ -106,6 +110,8 @@ pub struct FaceReport {
     /// Weld ids whose soft points merged, one list per merged group.
     pub merged_groups: Vec<Vec<String>>,
     pub warnings: Vec<String>,
+    /// Element quality against the limits.
+    pub quality: QualitySummary,
 }
 
 /// A weld projected onto the face.
@@ -154,7 +160,7 @@ pub fn mesh_face(
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let outward = if face.orientation { 1.0 } else { -1.0 };
     let merge_tol_face = 1e-7 * an.size;
-    match sides {
+    let (mesh, mut report) = match sides {
         Sides::Four { p, q, r, s, .. } => {
             let lens = [
                 0.5 * (p.length() + q.length()),
@@ -189,7 +195,9 @@ pub fn mesh_face(
                 merge_tol_face,
             )
         }
-    }
+    }?;
+    report.quality = summary(&mesh_quality(&mesh), &opts.limits);
+    Ok((mesh, report))
 }
 
 fn check_nodes(face: &Face, nodes: usize, opts: &MeshOptions) -> Result<()> {
@@ -534,6 +542,7 @@ fn finish(
         skipped_welds: skipped,
         merged_groups,
         warnings,
+        quality: QualitySummary::default(),
     }
 }
 

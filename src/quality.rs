@@ -245,3 +245,168 @@ mod tests {
         assert!(m.distortion < 0.0 && m.scaled_jacobian < 0.0);
     }
 }
+
+/// Acceptance limits for each metric (design.md defaults); a TOML file may set any of them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    pub min_distortion: f64,
+    pub min_scaled_jacobian: f64,
+    pub max_aspect: f64,
+    pub max_skew: f64,
+    pub max_warp: f64,
+    pub max_taper: f64,
+    pub min_angle: f64,
+    pub max_angle: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            min_distortion: 0.7,
+            min_scaled_jacobian: 0.5,
+            max_aspect: 5.0,
+            max_skew: 45.0,
+            max_warp: 15.0,
+            max_taper: 0.5,
+            min_angle: 45.0,
+            max_angle: 135.0,
+        }
+    }
+}
+
+impl Limits {
+    /// true when the quad meets every limit.
+    pub fn passes(&self, q: &QuadQuality) -> bool {
+        q.distortion >= self.min_distortion
+            && q.scaled_jacobian >= self.min_scaled_jacobian
+            && q.aspect_ratio <= self.max_aspect
+            && q.skew_deg <= self.max_skew
+            && q.warp_deg <= self.max_warp
+            && q.taper <= self.max_taper
+            && q.min_angle_deg >= self.min_angle
+            && q.max_angle_deg <= self.max_angle
+    }
+}
+
+/// Summary of one metric: min, mean, max, the percentile at the worse end, elements failing.
+/// Serialised as `{min, mean, max, p5 | p95, failing}`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MetricSummary {
+    pub min: f64,
+    pub mean: f64,
+    pub max: f64,
+    /// 5th percentile where small is bad, 95th where big is bad.
+    pub percentile: f64,
+    /// Which percentile `percentile` is: 5 or 95.
+    pub percentile_rank: u8,
+    pub failing: usize,
+}
+
+/// Summaries of every metric over a set of quads.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct QualitySummary {
+    pub elements: usize,
+    /// Elements failing at least one limit.
+    pub failing_any: usize,
+    pub distortion: MetricSummary,
+    pub scaled_jacobian: MetricSummary,
+    pub aspect_ratio: MetricSummary,
+    pub skew_deg: MetricSummary,
+    pub warp_deg: MetricSummary,
+    pub taper: MetricSummary,
+    pub min_angle_deg: MetricSummary,
+    pub max_angle_deg: MetricSummary,
+}
+
+impl Serialize for MetricSummary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("MetricSummary", 5)?;
+        st.serialize_field("min", &self.min)?;
+        st.serialize_field("mean", &self.mean)?;
+        st.serialize_field("max", &self.max)?;
+        let key = if self.percentile_rank == 95 {
+            "p95"
+        } else {
+            "p5"
+        };
+        st.serialize_field(key, &self.percentile)?;
+        st.serialize_field("failing", &self.failing)?;
+        st.end()
+    }
+}
+
+fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) -> MetricSummary {
+    if values.is_empty() {
+        return MetricSummary::default();
+    }
+    let failing = values.iter().filter(|&&v| fails(v)).count();
+    let mut v = values;
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let pick = |p: f64| v[((p * (n - 1) as f64).round() as usize).min(n - 1)];
+    MetricSummary {
+        min: v[0],
+        mean: v.iter().sum::<f64>() / n as f64,
+        max: v[n - 1],
+        percentile: if big_is_bad { pick(0.95) } else { pick(0.05) },
+        percentile_rank: if big_is_bad { 95 } else { 5 },
+        failing,
+    }
+}
+
+/// Summarise the quality of `quads` against `limits`.
+pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
+    let col = |f: fn(&QuadQuality) -> f64| quads.iter().map(f).collect::<Vec<_>>();
+    let l = *limits;
+    QualitySummary {
+        elements: quads.len(),
+        failing_any: quads.iter().filter(|q| !l.passes(q)).count(),
+        distortion: summarise(col(|q| q.distortion), false, |v| v < l.min_distortion),
+        scaled_jacobian: summarise(col(|q| q.scaled_jacobian), false, |v| {
+            v < l.min_scaled_jacobian
+        }),
+        aspect_ratio: summarise(col(|q| q.aspect_ratio), true, |v| v > l.max_aspect),
+        skew_deg: summarise(col(|q| q.skew_deg), true, |v| v > l.max_skew),
+        warp_deg: summarise(col(|q| q.warp_deg), true, |v| v > l.max_warp),
+        taper: summarise(col(|q| q.taper), true, |v| v > l.max_taper),
+        min_angle_deg: summarise(col(|q| q.min_angle_deg), false, |v| v < l.min_angle),
+        max_angle_deg: summarise(col(|q| q.max_angle_deg), true, |v| v > l.max_angle),
+    }
+}
+
+impl QualitySummary {
+    /// The rows of a compact table: name, summary.
+    pub fn rows(&self) -> [(&'static str, &MetricSummary); 8] {
+        [
+            ("distortion", &self.distortion),
+            ("scaled_jacobian", &self.scaled_jacobian),
+            ("aspect_ratio", &self.aspect_ratio),
+            ("skew_deg", &self.skew_deg),
+            ("warp_deg", &self.warp_deg),
+            ("taper", &self.taper),
+            ("min_angle_deg", &self.min_angle_deg),
+            ("max_angle_deg", &self.max_angle_deg),
+        ]
+    }
+
+    /// A compact text table.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+            "metric", "min", "mean", "max", "p5/p95", "failing"
+        );
+        for (name, m) in self.rows() {
+            s += &format!(
+                "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
+                name, m.min, m.mean, m.max, m.percentile, m.failing
+            );
+        }
+        s += &format!(
+            "  {} elements, {} failing at least one limit\n",
+            self.elements, self.failing_any
+        );
+        s
+    }
+}

@@ -40,22 +40,43 @@ pub fn write(mesh: &QuadMesh, format: Format, out: &mut dyn Write) -> std::io::R
 
 /// Write every output to a temporary file beside its target, then rename them all: on any
 /// error nothing of the run is left behind.
-pub fn write_all(mesh: &QuadMesh, outputs: &[std::path::PathBuf]) -> Result<()> {
+/// `extra` are further files (report, picture) already rendered, committed with the meshes.
+pub fn write_all(
+    mesh: &QuadMesh,
+    outputs: &[std::path::PathBuf],
+    extra: &[(std::path::PathBuf, Vec<u8>)],
+) -> Result<()> {
     let mut temps = Vec::new();
-    for path in outputs {
-        let format = Format::from_path(path)?;
+    let tmp_beside = |path: &Path| {
         let dir = match path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => std::path::PathBuf::from("."),
         };
+        tempfile::Builder::new()
+            .prefix(".weldmap-")
+            .tempfile_in(&dir)
+            .map_err(|source| Error::Write {
+                path: path.into(),
+                source,
+            })
+    };
+    for (path, bytes) in extra {
+        let mut tmp = tmp_beside(path)?;
+        tmp.as_file_mut()
+            .write_all(bytes)
+            .map_err(|source| Error::Write {
+                path: path.clone(),
+                source,
+            })?;
+        temps.push((tmp, path.clone()));
+    }
+    for path in outputs {
+        let format = Format::from_path(path)?;
         let werr = |source| Error::Write {
             path: path.clone(),
             source,
         };
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".weldmap-")
-            .tempfile_in(&dir)
-            .map_err(werr)?;
+        let mut tmp = tmp_beside(path)?;
         {
             let mut w = std::io::BufWriter::new(tmp.as_file_mut());
             write(mesh, format, &mut w).map_err(werr)?;
