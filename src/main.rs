@@ -462,7 +462,7 @@ fn run(
     let mut all = QuadMesh::default();
     let mut reports: Vec<FaceReport> = Vec::new();
     for face in selected.iter().copied() {
-        let (m, mut rep) = mesh_face(face, &weld_list, &opts)?;
+        let (m, mut rep) = mesh_face(face, weld_list, opts)?;
         let offset = all.nodes.len();
         for w in &mut rep.welds {
             w.node += offset;

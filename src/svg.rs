@@ -29,7 +29,7 @@ const VIRIDIS: [(f64, [u8; 3]); 9] = [
 
 /// Colour of distortion `d`: viridis over [0, 1]; inverted elements (d < 0) are red.
 pub fn colour(d: f64) -> String {
-    if !(d >= 0.0) {
+    if d.is_nan() || d < 0.0 {
         return "#d62728".into();
     }
     let d = d.min(1.0);
