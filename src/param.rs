@@ -397,3 +397,29 @@ impl Chain {
         self.pts[k].seg.map(|(_, ta, tb)| ta + (tb - ta) * l)
     }
 }
+
+impl Chain {
+    /// Arc fraction of the point of the chain nearest to `p` (in 3D, over the polyline).
+    pub fn nearest_fraction(&self, p: DVec3) -> f64 {
+        let len = self.length().max(f64::MIN_POSITIVE);
+        let mut best = (f64::INFINITY, 0.0);
+        for k in 0..self.pts.len().saturating_sub(1) {
+            let (a, b) = (self.pts[k].p, self.pts[k + 1].p);
+            let ab = b - a;
+            let l2 = ab.length_squared();
+            let lam = if l2 > 0.0 {
+                ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = (a + ab * lam).distance_squared(p);
+            if d < best.0 {
+                best = (
+                    d,
+                    (self.arc[k] + lam * (self.arc[k + 1] - self.arc[k])) / len,
+                );
+            }
+        }
+        best.1
+    }
+}

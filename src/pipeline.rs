@@ -340,6 +340,22 @@ fn mesh_four(
     let side_tol_s = 0.05 * size / lp.max(f64::MIN_POSITIVE);
     let side_tol_t = 0.05 * size / lr.max(f64::MIN_POSITIVE);
     let interior = |x: f64, tol: f64| x > tol && x < 1.0 - tol;
+    // a weld next to a side takes, along that side, the exact fraction of its projection on it
+    let mut placed = placed;
+    if opts.method == Method::Constrained {
+        for pl in &mut placed {
+            if pl.st.x <= side_tol_s {
+                pl.st.y = coons.r.nearest_fraction(pl.point);
+            } else if pl.st.x >= 1.0 - side_tol_s {
+                pl.st.y = coons.s.nearest_fraction(pl.point);
+            }
+            if pl.st.y <= side_tol_t {
+                pl.st.x = coons.p.nearest_fraction(pl.point);
+            } else if pl.st.y >= 1.0 - side_tol_t {
+                pl.st.x = coons.q.nearest_fraction(pl.point);
+            }
+        }
+    }
     let (soft_s, soft_t) = if opts.method == Method::Constrained {
         let ss: Vec<(f64, usize)> = placed
             .iter()

@@ -109,3 +109,36 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_weld_next_to_a_side_becomes_a_boundary_node_there() {
+    let f = face("semi_annulus");
+    // radius 20, 0.1 above the straight side y = 0: within a twentieth of an element of it
+    let welds = vec![weldmap::welds::Weld {
+        id: "E".into(),
+        point: glam::DVec3::new(20.0, 0.1, 0.0),
+        line: 2,
+    }];
+    let opts = weldmap::MeshOptions {
+        size: Some(5.0),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let (m, r) = weldmap::mesh_face(&f, &welds, &opts).unwrap();
+    // no soft point across the side: the arcs keep their 13 elements; one on the radial pair
+    assert_eq!(r.counts, vec![13, 4]);
+    let w = &r.welds[0];
+    let boundary: std::collections::HashSet<usize> = (0..m.nodes.len())
+        .filter(|k| !weldmap::pipeline::boundary_free_nodes(&m).contains(k))
+        .collect();
+    assert!(
+        boundary.contains(&w.node),
+        "weld node {} is not on the boundary",
+        w.node
+    );
+    let p = m.nodes[w.node];
+    assert!(
+        p.y.abs() < 1e-9 && (p.x - 20.0).abs() < 1e-6,
+        "node at {p:?}"
+    );
+}
