@@ -380,21 +380,16 @@ impl Chain {
         end.seg = None;
         if let Some(last) = pts.last_mut() {
             if let Some((e, ta, _)) = last.seg {
+                // f1 lies in the segment that starts at the last interior sample
                 let tb = match self.point_at(f1).seg {
                     Some((e2, t, _)) if e2 == e => t,
-                    _ => self.locate_t_end(f1).unwrap_or(ta),
+                    _ => ta,
                 };
                 last.seg = Some((e, ta, tb));
             }
         }
         pts.push(end);
         Chain::new(pts)
-    }
-
-    /// Curve parameter at arc fraction `f` on the segment that contains it.
-    fn locate_t_end(&self, f: f64) -> Option<f64> {
-        let (k, l) = self.locate(f);
-        self.pts[k].seg.map(|(_, ta, tb)| ta + (tb - ta) * l)
     }
 }
 

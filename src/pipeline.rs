@@ -190,7 +190,6 @@ pub fn mesh_face(
                 welds,
                 opts,
                 size,
-                an.size,
                 outward,
                 merge_tol_face,
             )
@@ -602,7 +601,6 @@ fn mesh_three(
     welds: &[Weld],
     opts: &MeshOptions,
     size: f64,
-    _face_size: f64,
     outward: f64,
     dedup_tol: f64,
 ) -> Result<(QuadMesh, FaceReport)> {
@@ -643,7 +641,7 @@ fn mesh_three(
         let coons = Coons::new(p, q, r, s);
         grids.push(tfi(&coons, &sp, surf, Some(face)));
     }
-    let (mut mesh, maps) = from_grids(
+    let (mut mesh, _) = from_grids(
         face.index,
         &face_name(face),
         &grids,
@@ -716,7 +714,6 @@ fn mesh_three(
         placed_all = all;
     }
     let identity: Vec<usize> = (0..mesh.nodes.len()).collect();
-    let _ = maps;
     let counts = nc.to_vec();
     let nplaced = placed_all.len();
     let report = finish(

@@ -148,7 +148,7 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
         outer = outer.reversed();
     }
     let angles = vertex_angles(face, &outer);
-    let sides = build_sides(face, &outer, &angles, holes, size, corners);
+    let sides = build_sides(&outer, &angles, holes, size, corners);
     Analysis {
         outer,
         holes,
@@ -159,7 +159,6 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
 }
 
 fn build_sides(
-    face: &Face,
     outer: &SampledLoop,
     angles: &[f64],
     holes: usize,
@@ -236,7 +235,6 @@ fn build_sides(
             return Err("a side has zero length (degenerate face), cannot be mapped".into());
         }
     }
-    let _ = face;
     if cs.len() == 4 {
         Ok(Sides::Four {
             corners: [cs[0], cs[1], cs[2], cs[3]],
