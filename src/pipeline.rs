@@ -7,7 +7,7 @@ use crate::grid::{tfi, Grid, SideParams};
 use crate::mesh::{from_grids, QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::param::Chain;
-use crate::quality::{mesh_quality, summary, Limits, QualitySummary};
+use crate::quality::{mesh_quality, quad_quality, summary, Limits, QualitySummary};
 use crate::seeding::{merge_soft_points, node_params, pair_count, SoftPoint};
 use crate::sides::{analyse, Sides};
 use crate::snap::{snap_nearest, Taken};
@@ -355,56 +355,171 @@ fn mesh_four(
             }
         }
     }
-    let (soft_s, soft_t) = if opts.method == Method::Constrained {
-        let ss: Vec<(f64, usize)> = placed
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| interior(p.st.x, side_tol_s))
-            .map(|(k, p)| (p.st.x, k))
-            .collect();
-        let tt: Vec<(f64, usize)> = placed
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| interior(p.st.y, side_tol_t))
-            .map(|(k, p)| (p.st.y, k))
-            .collect();
-        (
-            merge_soft_points(&ss, lp, merge_tol),
-            merge_soft_points(&tt, lr, merge_tol),
-        )
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    let count =
-        |mean: f64, given: Option<usize>, soft: &[SoftPoint], warnings: &mut Vec<String>| {
-            let need = soft.len() + 1;
-            match given {
-                Some(c) if c < need => {
-                    warnings.push(format!(
-                        "count {c} raised to {need} to give {} soft points their own nodes",
-                        soft.len()
-                    ));
-                    need
-                }
-                Some(c) => c,
-                None => pair_count(mean, size, soft.len()),
-            }
+    // Welds whose merged node would invert an element get soft points of their own: a thin
+    // element is better than an inverted one. Each pass splits at least one weld off, so the
+    // loop ends within placed.len() + 1 passes.
+    let mut solo: std::collections::BTreeSet<usize> = Default::default();
+    let mut warnings_base = std::mem::take(&mut warnings);
+    let (grid, assigned, soft_s, soft_t) = loop {
+        let mut warnings_pass = warnings_base.clone();
+        let warnings = &mut warnings_pass;
+        let soft_points = |coord: fn(&Placed) -> f64, tol: f64, longer: f64| {
+            let pts: Vec<(f64, usize)> = placed
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| interior(coord(p), tol))
+                .map(|(k, p)| (coord(p), k))
+                .collect();
+            let (alone, rest): (Vec<_>, Vec<_>) =
+                pts.into_iter().partition(|(_, k)| solo.contains(k));
+            let mut soft = merge_soft_points(&rest, longer, merge_tol);
+            // solo welds still share a soft point with welds at the very same spot
+            soft.extend(merge_soft_points(&alone, longer, 1e-9 * longer));
+            soft.sort_by(|a, b| a.at.total_cmp(&b.at));
+            soft
         };
-    let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, &mut warnings);
-    let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, &mut warnings);
-    check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
-    let (ps, idx_s) = node_params(m, &soft_s);
-    let (pt, idx_t) = node_params(n, &soft_t);
-    let sp = SideParams {
-        p: ps.clone(),
-        q: ps,
-        r: pt.clone(),
-        s: pt,
-    };
-    let mut grid = tfi(&coons, &sp, surf, Some(face));
+        let (soft_s, soft_t) = if opts.method == Method::Constrained {
+            (
+                soft_points(|p| p.st.x, side_tol_s, lp),
+                soft_points(|p| p.st.y, side_tol_t, lr),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let count =
+            |mean: f64, given: Option<usize>, soft: &[SoftPoint], warnings: &mut Vec<String>| {
+                let need = soft.len() + 1;
+                match given {
+                    Some(c) if c < need => {
+                        warnings.push(format!(
+                            "count {c} raised to {need} to give {} soft points their own nodes",
+                            soft.len()
+                        ));
+                        need
+                    }
+                    Some(c) => c,
+                    None => pair_count(mean, size, soft.len()),
+                }
+            };
+        let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, warnings);
+        let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, warnings);
+        check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
+        let (ps, idx_s) = node_params(m, &soft_s);
+        let (pt, idx_t) = node_params(n, &soft_t);
+        let sp = SideParams {
+            p: ps.clone(),
+            q: ps,
+            r: pt.clone(),
+            s: pt,
+        };
+        let mut grid = tfi(&coons, &sp, surf, Some(face));
 
-    // weld → grid node
-    let mut assigned: Vec<(usize, usize, f64)> = Vec::new(); // (placed index, grid node, moved)
+        // weld → grid node
+        let mut assigned: Vec<(usize, usize, f64)> = Vec::new(); // (placed index, grid node, moved)
+        match opts.method {
+            Method::Plain => {}
+            Method::Constrained => {
+                let index_of =
+                    |soft: &[SoftPoint], idx: &[usize], k: usize, x: f64, last: usize| {
+                        soft.iter()
+                            .position(|g| g.welds.contains(&k))
+                            .map(|gi| idx[gi + 1])
+                            .unwrap_or(if x < 0.5 { 0 } else { last })
+                    };
+                let mut taken: std::collections::HashMap<usize, usize> = Default::default();
+                for (k, pl) in placed.iter().enumerate() {
+                    let i = index_of(&soft_s, &idx_s, k, pl.st.x, m);
+                    let j = index_of(&soft_t, &idx_t, k, pl.st.y, n);
+                    let node = grid.idx(i, j);
+                    let on_boundary = i == 0 || j == 0 || i == m || j == n;
+                    let moved = grid.xyz[node].distance(pl.point);
+                    if let Some(&other) = taken.get(&node) {
+                        // two welds on one node: fine when they are at one spot, else unmet
+                        let d = placed[other].point.distance(pl.point);
+                        if d > 1e-6 * face_size {
+                            warnings.push(format!(
+                            "weld {} shares a node with weld {} ({:.4} apart): its soft points merged in both directions",
+                            welds[pl.weld].id, welds[placed[other].weld].id, d
+                        ));
+                        }
+                        assigned.push((k, node, moved));
+                        continue;
+                    }
+                    taken.insert(node, k);
+                    if !on_boundary {
+                        grid.xyz[node] = pl.point;
+                        grid.uv[node] = pl.uv;
+                    }
+                    assigned.push((k, node, moved));
+                }
+            }
+            Method::Snap => {
+                let targets: Vec<DVec3> = placed.iter().map(|p| p.point).collect();
+                let interior: Vec<usize> = (1..n)
+                    .flat_map(|j| (1..m).map(move |i| (i, j)))
+                    .map(|(i, j)| grid.idx(i, j))
+                    .collect();
+                for Taken {
+                    target,
+                    node,
+                    distance,
+                } in snap_nearest(&grid.xyz, &interior, &targets)
+                {
+                    grid.xyz[node] = placed[target].point;
+                    grid.uv[node] = placed[target].uv;
+                    assigned.push((target, node, distance));
+                }
+            }
+        }
+        // nearly inverted quads around a weld node that moved: split those welds off
+        let mut split = false;
+        if opts.method == Method::Constrained {
+            for &(k, node, moved) in &assigned {
+                let (i, j) = (node % (m + 1), node / (m + 1));
+                if moved <= 1e-9 * face_size
+                    || solo.contains(&k)
+                    || i == 0
+                    || j == 0
+                    || i == m
+                    || j == n
+                {
+                    continue;
+                }
+                let up = surf.normal(grid.uv[node]) * outward;
+                let bad = [(i - 1, j - 1), (i, j - 1), (i, j), (i - 1, j)]
+                    .iter()
+                    .any(|&(a, b)| {
+                        let q = [
+                            grid.idx(a, b),
+                            grid.idx(a + 1, b),
+                            grid.idx(a + 1, b + 1),
+                            grid.idx(a, b + 1),
+                        ]
+                        .map(|x| grid.xyz[x]);
+                        quad_quality(&q, Some(up)).scaled_jacobian < 0.1
+                    });
+                if bad {
+                    solo.insert(k);
+                    split = true;
+                }
+            }
+        }
+        if !split {
+            warnings_base = warnings_pass;
+            break (grid, assigned, soft_s, soft_t);
+        }
+    };
+    let mut warnings = warnings_base;
+    if !solo.is_empty() {
+        let ids: Vec<String> = solo
+            .iter()
+            .map(|&k| welds[placed[k].weld].id.clone())
+            .collect();
+        warnings.push(format!(
+            "welds {} kept their own grid lines: merging them would have inverted elements",
+            ids.join(", ")
+        ));
+    }
     let mut merged_flags = vec![false; placed.len()];
     let mut merged_groups = Vec::new();
     for soft in [&soft_s, &soft_t] {
@@ -417,60 +532,6 @@ fn mesh_four(
             merged_groups.push(members.into_iter().map(|w| welds[w].id.clone()).collect());
         }
     }
-    match opts.method {
-        Method::Plain => {}
-        Method::Constrained => {
-            let index_of = |soft: &[SoftPoint], idx: &[usize], k: usize, x: f64, last: usize| {
-                soft.iter()
-                    .position(|g| g.welds.contains(&k))
-                    .map(|gi| idx[gi + 1])
-                    .unwrap_or(if x < 0.5 { 0 } else { last })
-            };
-            let mut taken: std::collections::HashMap<usize, usize> = Default::default();
-            for (k, pl) in placed.iter().enumerate() {
-                let i = index_of(&soft_s, &idx_s, k, pl.st.x, m);
-                let j = index_of(&soft_t, &idx_t, k, pl.st.y, n);
-                let node = grid.idx(i, j);
-                let on_boundary = i == 0 || j == 0 || i == m || j == n;
-                let moved = grid.xyz[node].distance(pl.point);
-                if let Some(&other) = taken.get(&node) {
-                    // two welds on one node: fine when they are at one spot, else unmet
-                    let d = placed[other].point.distance(pl.point);
-                    if d > 1e-6 * face_size {
-                        warnings.push(format!(
-                            "weld {} shares a node with weld {} ({:.4} apart): its soft points merged in both directions",
-                            welds[pl.weld].id, welds[placed[other].weld].id, d
-                        ));
-                    }
-                    assigned.push((k, node, moved));
-                    continue;
-                }
-                taken.insert(node, k);
-                if !on_boundary {
-                    grid.xyz[node] = pl.point;
-                    grid.uv[node] = pl.uv;
-                }
-                assigned.push((k, node, moved));
-            }
-        }
-        Method::Snap => {
-            let targets: Vec<DVec3> = placed.iter().map(|p| p.point).collect();
-            let interior: Vec<usize> = (1..n)
-                .flat_map(|j| (1..m).map(move |i| (i, j)))
-                .map(|(i, j)| grid.idx(i, j))
-                .collect();
-            for Taken {
-                target,
-                node,
-                distance,
-            } in snap_nearest(&grid.xyz, &interior, &targets)
-            {
-                grid.xyz[node] = placed[target].point;
-                grid.uv[node] = placed[target].uv;
-                assigned.push((target, node, distance));
-            }
-        }
-    }
     let (mut mesh, maps) = from_grids(
         face.index,
         &face_name(face),
@@ -479,7 +540,7 @@ fn mesh_four(
         outward,
         dedup_tol,
     );
-    let counts = vec![m, n];
+    let counts = vec![grid.m, grid.n];
     let report = finish(
         face,
         welds,

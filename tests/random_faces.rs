@@ -95,3 +95,50 @@ proptest! {
         }
     }
 }
+
+/// Found by the property test: on a flat 100 × 70 rectangle at size 5.87, two merged soft-point
+/// groups pulled one weld node diagonally past its neighbours' diagonal. That weld now keeps
+/// its own grid lines.
+#[test]
+fn merged_welds_never_invert_an_element() {
+    let face = make_face(false, [0.0; 8], 0.0);
+    let coons = coons_of(&face);
+    let st = [
+        (0.03, 0.1726375790359633),
+        (0.4548751107881022, 0.03),
+        (0.44865196716995803, 0.21959134067994943),
+        (0.07881087191671798, 0.2553300548220052),
+        (0.4247676376184825, 0.11653293721717824),
+        (0.26715848121748453, 0.20417454511337024),
+    ];
+    let size = 5.870776964654714;
+    let welds: Vec<Weld> = st
+        .iter()
+        .enumerate()
+        .map(|(k, &(s, t))| Weld {
+            id: format!("R{k}"),
+            point: face.surface.eval(coons.eval(s, t)),
+            line: k + 2,
+        })
+        .collect();
+    let opts = MeshOptions {
+        size: Some(size),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let (m, r) = mesh_face(&face, &welds, &opts).unwrap();
+    let worst = mesh_quality(&m)
+        .iter()
+        .map(|q| q.scaled_jacobian)
+        .fold(f64::INFINITY, f64::min);
+    assert!(worst > 0.0, "inverted: {worst}");
+    assert_eq!(r.welds.len(), 6);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.contains("kept their own grid lines")),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.welds.iter().all(|w| w.node_distance < 1e-9));
+}
