@@ -259,16 +259,13 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             }
         }
     }
-    if a.size.is_none() && a.counts.is_none() {
-        return Err(Error::Options("give --size S or --counts M,N".into()));
+    // sizes are checked before the STEP file is read, by the rule the pipeline applies
+    MeshOptions {
+        size: a.size,
+        counts: a.counts,
+        ..Default::default()
     }
-    if let Some(s) = a.size {
-        if !(s.is_finite() && s > 0.0) {
-            return Err(Error::Options(format!(
-                "--size must be a positive number, got {s}"
-            )));
-        }
-    }
+    .validate()?;
     let weld_list = match &a.welds {
         Some(p) => welds::read(p)?,
         None => Vec::new(),

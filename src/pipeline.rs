@@ -125,6 +125,13 @@ struct Placed {
     iterations: usize,
 }
 
+impl MeshOptions {
+    /// Refuse a size or counts that cannot mesh anything.
+    pub fn validate(&self) -> Result<()> {
+        element_size(self, &[1.0, 1.0]).map(|_| ())
+    }
+}
+
 fn element_size(opts: &MeshOptions, lens: &[f64]) -> Result<f64> {
     if let Some(s) = opts.size {
         if !(s.is_finite() && s > 0.0) {

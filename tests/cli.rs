@@ -199,54 +199,43 @@ fn welds_off_or_outside_the_face_are_named() {
     refused("id,x,y,z\nIN,0,3,0\n", &[], 2, "weld IN: outside the face");
 }
 
-#[test]
-fn skip_bad_welds_warns_and_reports() {
+/// Mesh the semi-annulus with these welds; must succeed. Returns stderr and the report.
+fn meshed_with(welds: &str, extra: &[&str]) -> (String, serde_json::Value) {
     let d = tmp();
-    let w = write(d.path(), "w.csv", "id,x,y,z\nOK,0,20,0\nIN,0,3,0\n");
+    let w = write(d.path(), "w.csv", welds);
     let out = d.path().join("m.obj");
     let rep = d.path().join("r.json");
-    let r = run(&[
+    let step = model("semi_annulus.step");
+    let mut args = vec![
         "mesh",
-        s(&model("semi_annulus.step")),
+        s(&step),
         "--welds",
         s(&w),
         "--size",
         "5",
-        "--skip-bad-welds",
         "-o",
         s(&out),
         "--report",
         s(&rep),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(r.stderr.contains("weld IN skipped"), "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    (r.stderr, v)
+}
+
+#[test]
+fn skip_bad_welds_warns_and_reports() {
+    let (stderr, v) = meshed_with("id,x,y,z\nOK,0,20,0\nIN,0,3,0\n", &["--skip-bad-welds"]);
+    assert!(stderr.contains("weld IN skipped"), "{stderr}");
     assert_eq!(v["faces"][0]["skipped_welds"][0]["id"], "IN");
     assert_eq!(v["faces"][0]["welds"][0]["id"], "OK");
 }
 
 #[test]
 fn two_welds_at_one_spot_share_a_node() {
-    let d = tmp();
-    let w = write(d.path(), "w.csv", "id,x,y,z\nA,0,20,0\nB,0,20,0\n");
-    let out = d.path().join("m.obj");
-    let rep = d.path().join("r.json");
-    let r = run(&[
-        "mesh",
-        s(&model("semi_annulus.step")),
-        "--welds",
-        s(&w),
-        "--size",
-        "5",
-        "-o",
-        s(&out),
-        "--report",
-        s(&rep),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let (_, v) = meshed_with("id,x,y,z\nA,0,20,0\nB,0,20,0\n", &[]);
     let ws = v["faces"][0]["welds"].as_array().unwrap();
     assert_eq!(ws[0]["node"], ws[1]["node"]);
     assert_eq!(ws[0]["shared"], true);
