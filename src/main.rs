@@ -64,12 +64,22 @@ struct MeshArgs {
     /// Refuse meshes with more nodes than this.
     #[arg(long, default_value_t = 20_000_000)]
     max_nodes: usize,
-    /// Output file(s); the format follows the extension (.obj). Repeatable.
+    /// Output file(s); the format follows the extension: .obj .glb .gltf .bdf .inp .vtu .msh.
+    /// Repeatable.
     #[arg(short, long = "output", required = true)]
     output: Vec<PathBuf>,
     /// JSON report.
     #[arg(long)]
     report: Option<PathBuf>,
+    /// Length unit of the model, overriding the STEP file's: mm, cm, m or in.
+    #[arg(long)]
+    units: Option<String>,
+    /// Shell thickness for the solver decks, in model units.
+    #[arg(long, default_value_t = 1.0)]
+    thickness: f64,
+    /// Shell material for the solver decks: steel or aluminium (mm-t-s units).
+    #[arg(long, default_value = "steel")]
+    material: String,
     /// Mesh with plain, snap and constrained and print one table side by side.
     #[arg(long)]
     compare: bool,
@@ -397,7 +407,37 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         })?;
         extra.push((p.clone(), buf));
     }
-    export::write_all(all, &a.output, &extra)?;
+    let metres_per_unit = match a.units.as_deref() {
+        None => model.mm_per_unit / 1000.0,
+        Some(u) => match u.to_ascii_lowercase().as_str() {
+            "mm" => 0.001,
+            "cm" => 0.01,
+            "m" => 1.0,
+            "in" | "inch" => 0.0254,
+            _ => {
+                return Err(Error::Options(format!(
+                    "--units: unknown unit '{u}' (known: mm, cm, m, in)"
+                )))
+            }
+        },
+    };
+    let export_opts = export::ExportOptions {
+        metres_per_unit,
+        thickness: a.thickness,
+        material: export::Material::named(&a.material).ok_or_else(|| {
+            Error::Options(format!(
+                "--material: unknown material '{}' (known: steel, aluminium)",
+                a.material
+            ))
+        })?,
+    };
+    if !(a.thickness.is_finite() && a.thickness > 0.0) {
+        return Err(Error::Options(format!(
+            "--thickness must be a positive number, got {}",
+            a.thickness
+        )));
+    }
+    export::write_all(all, &export_opts, &a.output, &extra)?;
     for d in &model.dropped {
         eprintln!(
             "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",

@@ -27,10 +27,10 @@ const VIRIDIS: [(f64, [u8; 3]); 9] = [
     (1.0, [0xfd, 0xe7, 0x25]),
 ];
 
-/// Colour of distortion `d`: viridis over [0, 1]; inverted elements (d < 0) are red.
-pub fn colour(d: f64) -> String {
+/// RGB of distortion `d`: viridis over [0, 1]; inverted elements (d < 0) are red.
+pub fn viridis(d: f64) -> [u8; 3] {
     if d.is_nan() || d < 0.0 {
-        return "#d62728".into();
+        return [0xd6, 0x27, 0x28];
     }
     let d = d.min(1.0);
     let k = VIRIDIS
@@ -39,9 +39,12 @@ pub fn colour(d: f64) -> String {
         .unwrap_or(VIRIDIS.len() - 2);
     let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
     let l = (d - a.0) / (b.0 - a.0);
-    let c: Vec<u8> = (0..3)
-        .map(|i| (a.1[i] as f64 + (b.1[i] as f64 - a.1[i] as f64) * l).round() as u8)
-        .collect();
+    std::array::from_fn(|i| (a.1[i] as f64 + (b.1[i] as f64 - a.1[i] as f64) * l).round() as u8)
+}
+
+/// The same colour as `#rrggbb`.
+pub fn colour(d: f64) -> String {
+    let c = viridis(d);
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 

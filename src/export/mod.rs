@@ -1,6 +1,11 @@
 //! Writers, one module per format; the format follows the output file's extension.
 
+pub mod abaqus;
+pub mod gltf;
+pub mod msh;
+pub mod nastran;
 pub mod obj;
+pub mod vtu;
 
 use crate::error::{Error, Result};
 use crate::mesh::QuadMesh;
@@ -11,6 +16,64 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     Obj,
+    Glb,
+    Gltf,
+    Nastran,
+    Abaqus,
+    Vtu,
+    Msh,
+}
+
+/// Shell material for the solver decks (model units: mm, t, s for the default steel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    /// Young's modulus.
+    pub e: f64,
+    pub nu: f64,
+    pub rho: f64,
+}
+
+impl Material {
+    /// Known materials by name, in mm-t-s units.
+    pub fn named(name: &str) -> Option<Material> {
+        let (e, nu, rho) = match name.to_ascii_lowercase().as_str() {
+            "steel" => (210000.0, 0.3, 7.85e-9),
+            "aluminium" | "aluminum" => (70000.0, 0.33, 2.70e-9),
+            _ => return None,
+        };
+        Some(Material {
+            name: name.to_ascii_lowercase(),
+            e,
+            nu,
+            rho,
+        })
+    }
+}
+
+/// What the writers need beyond the mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportOptions {
+    /// glTF wants metres: the model's length unit in metres (0.001 for mm).
+    pub metres_per_unit: f64,
+    /// Shell thickness for PSHELL / *SHELL SECTION, model units.
+    pub thickness: f64,
+    pub material: Material,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            metres_per_unit: 0.001,
+            thickness: 1.0,
+            material: Material::named("steel").unwrap_or(Material {
+                name: "steel".into(),
+                e: 210000.0,
+                nu: 0.3,
+                rho: 7.85e-9,
+            }),
+        }
+    }
 }
 
 impl Format {
@@ -22,8 +85,14 @@ impl Format {
             .map(|e| e.to_ascii_lowercase());
         match ext.as_deref() {
             Some("obj") => Ok(Format::Obj),
+            Some("glb") => Ok(Format::Glb),
+            Some("gltf") => Ok(Format::Gltf),
+            Some("bdf") | Some("nas") | Some("dat") => Ok(Format::Nastran),
+            Some("inp") => Ok(Format::Abaqus),
+            Some("vtu") => Ok(Format::Vtu),
+            Some("msh") => Ok(Format::Msh),
             other => Err(Error::Options(format!(
-                "{}: unknown output format '{}' (known: .obj)",
+                "{}: unknown output format '{}' (known: .obj .glb .gltf .bdf .inp .vtu .msh)",
                 path.display(),
                 other.unwrap_or("")
             ))),
@@ -32,9 +101,20 @@ impl Format {
 }
 
 /// Write a mesh in `format`.
-pub fn write(mesh: &QuadMesh, format: Format, out: &mut dyn Write) -> std::io::Result<()> {
+pub fn write(
+    mesh: &QuadMesh,
+    format: Format,
+    opts: &ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     match format {
         Format::Obj => obj::write(mesh, out),
+        Format::Glb => gltf::write_glb(mesh, opts, out),
+        Format::Gltf => gltf::write_gltf(mesh, opts, out),
+        Format::Nastran => nastran::write(mesh, opts, out),
+        Format::Abaqus => abaqus::write(mesh, opts, out),
+        Format::Vtu => vtu::write(mesh, out),
+        Format::Msh => msh::write(mesh, out),
     }
 }
 
@@ -43,6 +123,7 @@ pub fn write(mesh: &QuadMesh, format: Format, out: &mut dyn Write) -> std::io::R
 /// `extra` are further files (report, picture) already rendered, committed with the meshes.
 pub fn write_all(
     mesh: &QuadMesh,
+    opts: &ExportOptions,
     outputs: &[std::path::PathBuf],
     extra: &[(std::path::PathBuf, Vec<u8>)],
 ) -> Result<()> {
@@ -79,12 +160,20 @@ pub fn write_all(
         let mut tmp = tmp_beside(path)?;
         {
             let mut w = std::io::BufWriter::new(tmp.as_file_mut());
-            write(mesh, format, &mut w).map_err(werr)?;
+            write(mesh, format, opts, &mut w).map_err(werr)?;
             w.flush().map_err(werr)?;
         }
         temps.push((tmp, path.clone()));
     }
     for (tmp, path) in temps {
+        // temporary files are created 0600; the results are ordinary files
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = tmp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644));
+        }
         tmp.persist(&path).map_err(|e| Error::Write {
             path: path.clone(),
             source: e.error,

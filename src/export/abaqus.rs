@@ -1,0 +1,79 @@
+//! Abaqus input (`.inp`): *NODE, *ELEMENT TYPE=S4R with an ELSET per face, *NSET WELDS,
+//! *SHELL SECTION, *MATERIAL with *ELASTIC and *DENSITY.
+
+use super::ExportOptions;
+use crate::mesh::QuadMesh;
+use std::io::Write;
+
+/// Write `mesh` as an Abaqus input deck. Ids are 1-based in mesh order.
+pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(out, "*HEADING")?;
+    writeln!(
+        out,
+        "weldmap {}: {} nodes, {} S4R, {} welds",
+        env!("CARGO_PKG_VERSION"),
+        mesh.nodes.len(),
+        mesh.quads.len(),
+        mesh.welds.len()
+    )?;
+    writeln!(out, "*NODE")?;
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
+    }
+    let mat = opts.material.name.to_ascii_uppercase();
+    for b in &mesh.blocks {
+        let set = b.name.to_ascii_uppercase();
+        writeln!(out, "*ELEMENT, TYPE=S4R, ELSET={set}")?;
+        for e in b.quads.clone() {
+            let q = mesh.quads[e];
+            writeln!(
+                out,
+                "{}, {}, {}, {}, {}",
+                e + 1,
+                q[0] + 1,
+                q[1] + 1,
+                q[2] + 1,
+                q[3] + 1
+            )?;
+        }
+    }
+    if !mesh.welds.is_empty() {
+        let mut ids: Vec<usize> = mesh.welds.iter().map(|w| w.node + 1).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        writeln!(
+            out,
+            "** weld nodes: {}",
+            mesh.welds
+                .iter()
+                .map(|w| format!("{}={}", w.id, w.node + 1))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )?;
+        writeln!(out, "*NSET, NSET=WELDS")?;
+        for chunk in ids.chunks(16) {
+            writeln!(
+                out,
+                "{}",
+                chunk
+                    .iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )?;
+        }
+    }
+    for b in &mesh.blocks {
+        writeln!(
+            out,
+            "*SHELL SECTION, ELSET={}, MATERIAL={mat}",
+            b.name.to_ascii_uppercase()
+        )?;
+        writeln!(out, "{}", opts.thickness)?;
+    }
+    writeln!(out, "*MATERIAL, NAME={mat}")?;
+    writeln!(out, "*ELASTIC")?;
+    writeln!(out, "{}, {}", opts.material.e, opts.material.nu)?;
+    writeln!(out, "*DENSITY")?;
+    writeln!(out, "{:e}", opts.material.rho)
+}

@@ -1,0 +1,307 @@
+//! glTF 2.0 (binary `.glb`, or `.gltf` with the buffer embedded as a data URI), via gltf-json.
+//!
+//! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
+//! COLOR_0 by distortion D on the SVG's scale, vertices unshared so each element has one
+//! colour), a LINES primitive with the quad edges (the structured grid), and the weld nodes as
+//! POINTS. Positions are in metres, as glTF requires.
+
+use super::ExportOptions;
+use crate::mesh::QuadMesh;
+use crate::quality::mesh_quality;
+use crate::svg::viridis;
+use gltf_json as json;
+use json::validation::{Checked::Valid, USize64};
+use std::collections::BTreeMap;
+use std::io::Write;
+
+struct Builder {
+    root: json::Root,
+    bin: Vec<u8>,
+}
+
+impl Builder {
+    /// Append raw bytes as a buffer view (4-byte aligned).
+    fn view(
+        &mut self,
+        bytes: &[u8],
+        target: json::buffer::Target,
+    ) -> json::Index<json::buffer::View> {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        self.root.push(json::buffer::View {
+            buffer: json::Index::new(0),
+            byte_length: USize64::from(bytes.len()),
+            byte_offset: Some(USize64::from(offset)),
+            byte_stride: None,
+            name: None,
+            target: Some(Valid(target)),
+            extensions: Default::default(),
+            extras: Default::default(),
+        })
+    }
+
+    fn vec3(&mut self, data: &[[f32; 3]], with_bounds: bool) -> json::Index<json::Accessor> {
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes, json::buffer::Target::ArrayBuffer);
+        let (min, max) = if with_bounds {
+            let mut lo = [f32::INFINITY; 3];
+            let mut hi = [f32::NEG_INFINITY; 3];
+            for p in data {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(p[k]);
+                    hi[k] = hi[k].max(p[k]);
+                }
+            }
+            (
+                Some(json::Value::from(lo.to_vec())),
+                Some(json::Value::from(hi.to_vec())),
+            )
+        } else {
+            (None, None)
+        };
+        self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: Some(USize64(0)),
+            count: USize64::from(data.len()),
+            component_type: Valid(json::accessor::GenericComponentType(
+                json::accessor::ComponentType::F32,
+            )),
+            extensions: Default::default(),
+            extras: Default::default(),
+            type_: Valid(json::accessor::Type::Vec3),
+            min,
+            max,
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+
+    fn indices(&mut self, data: &[u32]) -> json::Index<json::Accessor> {
+        let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_le_bytes()).collect();
+        let view = self.view(&bytes, json::buffer::Target::ElementArrayBuffer);
+        self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: Some(USize64(0)),
+            count: USize64::from(data.len()),
+            component_type: Valid(json::accessor::GenericComponentType(
+                json::accessor::ComponentType::U32,
+            )),
+            extensions: Default::default(),
+            extras: Default::default(),
+            type_: Valid(json::accessor::Type::Scalar),
+            min: None,
+            max: None,
+            name: None,
+            normalized: false,
+            sparse: None,
+        })
+    }
+
+    fn material(&mut self, name: &str, rgba: [f32; 4]) -> json::Index<json::Material> {
+        self.root.push(json::Material {
+            name: Some(name.into()),
+            double_sided: true,
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                base_color_factor: json::material::PbrBaseColorFactor(rgba),
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(0.9),
+                ..Default::default()
+            },
+            ..Default::default()
+        })
+    }
+}
+
+fn primitive(
+    attrs: Vec<(json::mesh::Semantic, json::Index<json::Accessor>)>,
+    indices: Option<json::Index<json::Accessor>>,
+    material: json::Index<json::Material>,
+    mode: json::mesh::Mode,
+) -> json::mesh::Primitive {
+    let attributes: BTreeMap<_, _> = attrs.into_iter().map(|(s, a)| (Valid(s), a)).collect();
+    json::mesh::Primitive {
+        attributes,
+        extensions: Default::default(),
+        extras: Default::default(),
+        indices,
+        material: Some(material),
+        mode: Valid(mode),
+        targets: None,
+    }
+}
+
+/// The glTF document and its binary buffer.
+fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
+    let s = opts.metres_per_unit;
+    let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
+    let quality = mesh_quality(mesh);
+    let mut b = Builder {
+        root: json::Root::default(),
+        bin: Vec::new(),
+    };
+    b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
+    let shell = b.material("shell", [1.0, 1.0, 1.0, 1.0]);
+    let edges = b.material("grid", [0.08, 0.08, 0.08, 1.0]);
+    let weld_mat = b.material("welds", [1.0, 0.16, 0.43, 1.0]);
+    let mut nodes = Vec::new();
+    for block in &mesh.blocks {
+        let quads = &mesh.quads[block.quads.clone()];
+        let mut pos = Vec::with_capacity(4 * quads.len());
+        let mut nrm = Vec::with_capacity(4 * quads.len());
+        let mut col = Vec::with_capacity(4 * quads.len());
+        let mut tri = Vec::with_capacity(6 * quads.len());
+        for (k, q) in quads.iter().enumerate() {
+            let d = quality[block.quads.start + k].distortion;
+            let c = viridis(d).map(|x| x as f32 / 255.0);
+            let base = pos.len() as u32;
+            for &i in q {
+                pos.push(to_m(mesh.nodes[i]));
+                let n = mesh.normals[i];
+                nrm.push([n.x as f32, n.y as f32, n.z as f32]);
+                col.push(c);
+            }
+            tri.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+        }
+        // the grid: unique quad edges over the face's own nodes
+        let mut local = std::collections::HashMap::new();
+        let mut line_pos = Vec::new();
+        let mut id = |i: usize, line_pos: &mut Vec<[f32; 3]>| {
+            *local.entry(i).or_insert_with(|| {
+                line_pos.push(to_m(mesh.nodes[i]));
+                (line_pos.len() - 1) as u32
+            })
+        };
+        let mut seen = std::collections::HashSet::new();
+        let mut lines = Vec::new();
+        for q in quads {
+            for k in 0..4 {
+                let (a, c) = (q[k], q[(k + 1) % 4]);
+                if seen.insert((a.min(c), a.max(c))) {
+                    let (ia, ic) = (id(a, &mut line_pos), id(c, &mut line_pos));
+                    lines.extend_from_slice(&[ia, ic]);
+                }
+            }
+        }
+        let mut prims = Vec::new();
+        if !quads.is_empty() {
+            let p = b.vec3(&pos, true);
+            let n = b.vec3(&nrm, false);
+            let c = b.vec3(&col, false);
+            let t = b.indices(&tri);
+            prims.push(primitive(
+                vec![
+                    (json::mesh::Semantic::Positions, p),
+                    (json::mesh::Semantic::Normals, n),
+                    (json::mesh::Semantic::Colors(0), c),
+                ],
+                Some(t),
+                shell,
+                json::mesh::Mode::Triangles,
+            ));
+            let lp = b.vec3(&line_pos, true);
+            let li = b.indices(&lines);
+            prims.push(primitive(
+                vec![(json::mesh::Semantic::Positions, lp)],
+                Some(li),
+                edges,
+                json::mesh::Mode::Lines,
+            ));
+        }
+        let welds: Vec<[f32; 3]> = mesh
+            .welds
+            .iter()
+            .filter(|w| block.nodes.contains(&w.node))
+            .map(|w| to_m(mesh.nodes[w.node]))
+            .collect();
+        if !welds.is_empty() {
+            let wp = b.vec3(&welds, true);
+            prims.push(primitive(
+                vec![(json::mesh::Semantic::Positions, wp)],
+                None,
+                weld_mat,
+                json::mesh::Mode::Points,
+            ));
+        }
+        if prims.is_empty() {
+            continue;
+        }
+        let m = b.root.push(json::Mesh {
+            extensions: Default::default(),
+            extras: Default::default(),
+            name: Some(block.name.clone()),
+            primitives: prims,
+            weights: None,
+        });
+        nodes.push(b.root.push(json::Node {
+            mesh: Some(m),
+            name: Some(block.name.clone()),
+            ..Default::default()
+        }));
+    }
+    let scene = b.root.push(json::Scene {
+        extensions: Default::default(),
+        extras: Default::default(),
+        name: Some("weldmap".into()),
+        nodes,
+    });
+    b.root.scene = Some(scene);
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    b.root.push(json::Buffer {
+        byte_length: USize64::from(b.bin.len()),
+        name: None,
+        uri: None,
+        extensions: Default::default(),
+        extras: Default::default(),
+    });
+    (b.root, b.bin)
+}
+
+/// Binary glTF.
+pub fn write_glb(
+    mesh: &QuadMesh,
+    opts: &ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let (root, bin) = build(mesh, opts);
+    let json = json::serialize::to_vec(&root).map_err(std::io::Error::other)?;
+    let glb = gltf::binary::Glb {
+        header: gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            // filled in by to_writer
+            length: 0,
+        },
+        json: std::borrow::Cow::Owned(json),
+        bin: Some(std::borrow::Cow::Owned(bin)),
+    };
+    glb.to_writer(out).map_err(std::io::Error::other)
+}
+
+/// JSON glTF with the buffer embedded as a base64 data URI.
+pub fn write_gltf(
+    mesh: &QuadMesh,
+    opts: &ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    use base64::Engine;
+    let (mut root, bin) = build(mesh, opts);
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    if let Some(buf) = root.buffers.first_mut() {
+        buf.uri = Some(uri);
+    }
+    json::serialize::to_writer_pretty(&mut *out, &root).map_err(std::io::Error::other)?;
+    out.write_all(b"\n")
+}

@@ -1,0 +1,129 @@
+//! gmsh `.msh` 4.1 (ASCII): one surface entity and physical group per face, the weld nodes as
+//! point entities in a physical group "welds".
+
+use crate::mesh::QuadMesh;
+use glam::DVec3;
+use std::io::Write;
+
+/// Write `mesh` as gmsh MSH 4.1. Node and element tags are 1-based in mesh order.
+pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
+    let mut weld_nodes: Vec<usize> = mesh.welds.iter().map(|w| w.node).collect();
+    weld_nodes.sort_unstable();
+    weld_nodes.dedup();
+    let is_weld: std::collections::HashSet<usize> = weld_nodes.iter().copied().collect();
+    writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
+    writeln!(out, "$PhysicalNames")?;
+    writeln!(
+        out,
+        "{}",
+        mesh.blocks.len() + usize::from(!weld_nodes.is_empty())
+    )?;
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        writeln!(out, "2 {} \"{}\"", k + 1, b.name)?;
+    }
+    if !weld_nodes.is_empty() {
+        writeln!(out, "0 1 \"welds\"")?;
+    }
+    writeln!(out, "$EndPhysicalNames")?;
+    // entities: a point per weld node, a surface per face
+    writeln!(out, "$Entities")?;
+    writeln!(out, "{} 0 {} 0", weld_nodes.len(), mesh.blocks.len())?;
+    for (k, &n) in weld_nodes.iter().enumerate() {
+        let p = mesh.nodes[n];
+        writeln!(out, "{} {:.17e} {:.17e} {:.17e} 1 1", k + 1, p.x, p.y, p.z)?;
+    }
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for q in &mesh.quads[b.quads.clone()] {
+            for &i in q {
+                lo = lo.min(mesh.nodes[i]);
+                hi = hi.max(mesh.nodes[i]);
+            }
+        }
+        if !lo.is_finite() {
+            lo = DVec3::ZERO;
+            hi = DVec3::ZERO;
+        }
+        writeln!(
+            out,
+            "{} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 1 {} 0",
+            k + 1,
+            lo.x,
+            lo.y,
+            lo.z,
+            hi.x,
+            hi.y,
+            hi.z,
+            k + 1
+        )?;
+    }
+    writeln!(out, "$EndEntities")?;
+    // nodes: each in exactly one entity (weld points first, then the face that first uses it)
+    let mut owner = vec![usize::MAX; mesh.nodes.len()];
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        for q in &mesh.quads[b.quads.clone()] {
+            for &i in q {
+                if owner[i] == usize::MAX && !is_weld.contains(&i) {
+                    owner[i] = k;
+                }
+            }
+        }
+    }
+    let n = mesh.nodes.len();
+    let loose = (0..n)
+        .filter(|i| owner[*i] == usize::MAX && !is_weld.contains(i))
+        .count();
+    let blocks = weld_nodes.len() + mesh.blocks.len() + usize::from(loose > 0);
+    writeln!(out, "$Nodes")?;
+    writeln!(out, "{blocks} {n} 1 {n}")?;
+    let coords = |out: &mut dyn Write, ids: &[usize]| -> std::io::Result<()> {
+        for &i in ids {
+            writeln!(out, "{}", i + 1)?;
+        }
+        for &i in ids {
+            let p = mesh.nodes[i];
+            writeln!(out, "{:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;
+        }
+        Ok(())
+    };
+    for (k, &i) in weld_nodes.iter().enumerate() {
+        writeln!(out, "0 {} 0 1", k + 1)?;
+        coords(out, &[i])?;
+    }
+    for k in 0..mesh.blocks.len() {
+        let ids: Vec<usize> = (0..n).filter(|&i| owner[i] == k).collect();
+        writeln!(out, "2 {} 0 {}", k + 1, ids.len())?;
+        coords(out, &ids)?;
+    }
+    if loose > 0 {
+        let ids: Vec<usize> = (0..n)
+            .filter(|&i| owner[i] == usize::MAX && !is_weld.contains(&i))
+            .collect();
+        writeln!(out, "2 1 0 {}", ids.len())?;
+        coords(out, &ids)?;
+    }
+    writeln!(out, "$EndNodes")?;
+    let ne = mesh.quads.len() + weld_nodes.len();
+    writeln!(out, "$Elements")?;
+    writeln!(out, "{} {ne} 1 {ne}", weld_nodes.len() + mesh.blocks.len())?;
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        writeln!(out, "2 {} 3 {}", k + 1, b.quads.len())?;
+        for e in b.quads.clone() {
+            let q = mesh.quads[e];
+            writeln!(
+                out,
+                "{} {} {} {} {}",
+                e + 1,
+                q[0] + 1,
+                q[1] + 1,
+                q[2] + 1,
+                q[3] + 1
+            )?;
+        }
+    }
+    for (k, &i) in weld_nodes.iter().enumerate() {
+        writeln!(out, "0 {} 15 1", k + 1)?;
+        writeln!(out, "{} {}", mesh.quads.len() + k + 1, i + 1)?;
+    }
+    writeln!(out, "$EndElements")
+}

@@ -1,0 +1,139 @@
+//! Nastran bulk data (`.bdf`): GRID* (large field, 16 characters keep the coordinates), CQUAD4
+//! with one PSHELL per face, MAT1, and the weld nodes in a SET1.
+
+use super::ExportOptions;
+use crate::mesh::QuadMesh;
+use std::io::Write;
+
+/// A real in at most 16 characters.
+fn f16(x: f64) -> String {
+    format!("{x:16.9E}")
+}
+
+/// A real in at most 8 characters (Nastran short field), e.g. `210000.`, `.3`, `7.85E-9`.
+fn f8(x: f64) -> String {
+    for p in 0..=6 {
+        let s = format!("{x:.p$}");
+        let s = if s.contains('.') { s } else { format!("{s}.") };
+        if s.len() <= 8
+            && (s.parse::<f64>().unwrap_or(f64::NAN) - x).abs() <= 1e-12 * x.abs().max(1.0)
+        {
+            return s;
+        }
+    }
+    for p in (0..=3).rev() {
+        let s = format!("{x:.p$E}");
+        if s.len() <= 8 {
+            return s;
+        }
+    }
+    format!("{x:.1E}")
+}
+
+/// Write `mesh` as Nastran bulk data. Node and element ids are 1-based in mesh order.
+pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "$ weldmap {}: {} nodes, {} CQUAD4, {} welds",
+        env!("CARGO_PKG_VERSION"),
+        mesh.nodes.len(),
+        mesh.quads.len(),
+        mesh.welds.len()
+    )?;
+    writeln!(out, "$ units: model units (mm, t, s for the default steel)")?;
+    writeln!(out, "SOL 101")?;
+    writeln!(out, "CEND")?;
+    writeln!(out, "BEGIN BULK")?;
+    let m = &opts.material;
+    writeln!(out, "$ material {}", m.name)?;
+    writeln!(
+        out,
+        "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
+        1,
+        f8(m.e),
+        "",
+        f8(m.nu),
+        f8(m.rho)
+    )?;
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        writeln!(out, "$ PSHELL {} for {}", k + 1, b.name)?;
+        writeln!(
+            out,
+            "PSHELL  {:<8}{:<8}{:<8}{:<8}",
+            k + 1,
+            1,
+            f8(opts.thickness),
+            1
+        )?;
+    }
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        writeln!(
+            out,
+            "GRID*   {:<16}{:<16}{}{}",
+            i + 1,
+            "",
+            f16(p.x),
+            f16(p.y)
+        )?;
+        writeln!(out, "*       {}", f16(p.z))?;
+    }
+    for (k, b) in mesh.blocks.iter().enumerate() {
+        for e in b.quads.clone() {
+            let q = mesh.quads[e];
+            writeln!(
+                out,
+                "CQUAD4  {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}",
+                e + 1,
+                k + 1,
+                q[0] + 1,
+                q[1] + 1,
+                q[2] + 1,
+                q[3] + 1
+            )?;
+        }
+    }
+    if !mesh.welds.is_empty() {
+        writeln!(
+            out,
+            "$ weld nodes: {}",
+            mesh.welds
+                .iter()
+                .map(|w| format!("{}={}", w.id, w.node + 1))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )?;
+        let mut ids: Vec<usize> = mesh.welds.iter().map(|w| w.node + 1).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        // SET1 SID G1 ... G7, then continuation lines of 8 fields
+        let mut line = format!("SET1    {:<8}", 1);
+        let mut fields = 1;
+        for id in ids {
+            if fields == 8 {
+                writeln!(out, "{line}+")?;
+                line = "+       ".to_string();
+                fields = 0;
+            }
+            line += &format!("{id:<8}");
+            fields += 1;
+        }
+        writeln!(out, "{line}")?;
+    }
+    writeln!(out, "ENDDATA")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_fields_fit() {
+        assert_eq!(f8(210000.0), "210000.");
+        assert_eq!(f8(0.33), "0.33");
+        assert_eq!(f8(0.3), "0.3");
+        assert_eq!(f8(1.0), "1.");
+        assert!(f8(7.85e-9).len() <= 8);
+        assert!((f8(7.85e-9).parse::<f64>().unwrap() - 7.85e-9).abs() < 1e-12);
+        assert_eq!(f16(-12.5).len(), 16);
+    }
+}

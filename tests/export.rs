@@ -1,0 +1,216 @@
+//! Every writer read back by a reader nobody here wrote (tobj is in fixtures.rs; gltf here).
+
+mod common;
+use common::*;
+use weldmap::export::{self, ExportOptions, Format};
+use weldmap::pipeline::Method;
+
+fn written(mesh: &weldmap::QuadMesh, f: Format) -> Vec<u8> {
+    let mut buf = Vec::new();
+    export::write(mesh, f, &ExportOptions::default(), &mut buf).unwrap();
+    buf
+}
+
+fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &[u8]) {
+    let mut tris = 0;
+    let mut points = 0;
+    let mut lines = 0;
+    assert_eq!(doc.nodes().count(), mesh.blocks.len(), "{name}");
+    for node in doc.nodes() {
+        assert_eq!(node.name(), Some(mesh.blocks[0].name.as_str()));
+    }
+    for m in doc.meshes() {
+        for p in m.primitives() {
+            let r = p.reader(|_| Some(bin));
+            let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
+            match p.mode() {
+                gltf::mesh::Mode::Triangles => {
+                    let idx: Vec<u32> = r.read_indices().unwrap().into_u32().collect();
+                    tris += idx.len() / 3;
+                    let nrm: Vec<[f32; 3]> = r.read_normals().unwrap().collect();
+                    assert_eq!(nrm.len(), pos.len());
+                    assert!(r.read_colors(0).is_some(), "{name}: no COLOR_0");
+                    // vertices are 4 per quad, in quad order: compare with the mesh in metres
+                    for (k, q) in mesh.quads.iter().enumerate() {
+                        for c in 0..4 {
+                            let (p, n) = (mesh.nodes[q[c]] * 0.001, mesh.normals[q[c]]);
+                            let g = pos[4 * k + c];
+                            let gn = nrm[4 * k + c];
+                            assert!(
+                                (p.x - g[0] as f64).abs() < 1e-6
+                                    && (p.y - g[1] as f64).abs() < 1e-6
+                                    && (p.z - g[2] as f64).abs() < 1e-6,
+                                "{name}: quad {k}"
+                            );
+                            assert!(
+                                (n.x - gn[0] as f64).abs() < 1e-6
+                                    && (n.y - gn[1] as f64).abs() < 1e-6
+                                    && (n.z - gn[2] as f64).abs() < 1e-6,
+                                "{name}: normal"
+                            );
+                        }
+                        assert_eq!(
+                            &idx[6 * k..6 * k + 6],
+                            &[
+                                4 * k as u32,
+                                4 * k as u32 + 1,
+                                4 * k as u32 + 2,
+                                4 * k as u32,
+                                4 * k as u32 + 2,
+                                4 * k as u32 + 3
+                            ]
+                        );
+                    }
+                    let acc = p.get(&gltf::Semantic::Positions).unwrap();
+                    assert!(
+                        acc.min().is_some() && acc.max().is_some(),
+                        "{name}: POSITION min/max"
+                    );
+                }
+                gltf::mesh::Mode::Lines => {
+                    lines += r.read_indices().unwrap().into_u32().count() / 2
+                }
+                gltf::mesh::Mode::Points => points += pos.len(),
+                other => panic!("{name}: unexpected mode {other:?}"),
+            }
+        }
+    }
+    assert_eq!(tris, 2 * mesh.quads.len(), "{name}");
+    assert_eq!(points, mesh.welds.len(), "{name}");
+    // a structured grid of m × n quads has m(n+1) + n(m+1) edges (fewer where a seam closes)
+    let mut e = std::collections::HashSet::new();
+    for q in &mesh.quads {
+        for k in 0..4 {
+            e.insert((q[k].min(q[(k + 1) % 4]), q[k].max(q[(k + 1) % 4])));
+        }
+    }
+    assert_eq!(lines, e.len(), "{name}");
+}
+
+#[test]
+fn glb_and_gltf_read_back_with_the_gltf_crate() {
+    use base64::Engine;
+    for name in MAPPABLE {
+        let (_, m, _) = mesh(name, 5.0, Method::Constrained);
+        let glb = written(&m, Format::Glb);
+        let g = gltf::Gltf::from_slice(&glb).unwrap();
+        let blob = g.blob.clone().unwrap();
+        check_gltf(name, &m, &g.document, &blob);
+        let text = written(&m, Format::Gltf);
+        let g = gltf::Gltf::from_slice(&text).unwrap();
+        let uri = match g.document.buffers().next().unwrap().source() {
+            gltf::buffer::Source::Uri(u) => u.to_string(),
+            _ => panic!("{name}: .gltf buffer not embedded"),
+        };
+        let b64 = uri
+            .strip_prefix("data:application/octet-stream;base64,")
+            .unwrap();
+        let bin = base64::engine::general_purpose::STANDARD
+            .decode(b64)
+            .unwrap();
+        check_gltf(name, &m, &g.document, &bin);
+    }
+}
+
+#[test]
+fn solver_decks_name_the_welds_and_the_material() {
+    let (_, m, r) = mesh("semi_annulus", 5.0, Method::Constrained);
+    let bdf = String::from_utf8(written(&m, Format::Nastran)).unwrap();
+    assert!(bdf.contains("BEGIN BULK") && bdf.trim_end().ends_with("ENDDATA"));
+    assert_eq!(
+        bdf.lines().filter(|l| l.starts_with("GRID*")).count(),
+        m.nodes.len()
+    );
+    assert_eq!(
+        bdf.lines().filter(|l| l.starts_with("CQUAD4")).count(),
+        m.quads.len()
+    );
+    assert!(bdf
+        .lines()
+        .any(|l| l.starts_with("MAT1    1       210000.")));
+    // SET1 and its continuation cards, read as 8-column fields
+    let mut ids = Vec::new();
+    let mut in_set = false;
+    for l in bdf.lines() {
+        if l.starts_with("SET1") || (in_set && l.starts_with('+')) {
+            let fields: Vec<String> = l
+                .as_bytes()
+                .chunks(8)
+                .map(|c| String::from_utf8_lossy(c).trim().to_string())
+                .collect();
+            let skip = if l.starts_with("SET1") { 2 } else { 1 };
+            ids.extend(
+                fields
+                    .iter()
+                    .skip(skip)
+                    .filter(|f| !f.is_empty() && *f != "+")
+                    .map(|f| f.parse::<usize>().unwrap()),
+            );
+            in_set = true;
+        } else {
+            in_set = false;
+        }
+    }
+    let mut expect: Vec<usize> = r.welds.iter().map(|w| w.node + 1).collect();
+    expect.sort_unstable();
+    assert_eq!(ids, expect);
+    // every line fits 80 columns (fixed-format cards)
+    assert!(bdf
+        .lines()
+        .filter(|l| !l.starts_with('$'))
+        .all(|l| l.len() <= 80));
+    let inp = String::from_utf8(written(&m, Format::Abaqus)).unwrap();
+    for kw in [
+        "*NODE",
+        "*ELEMENT, TYPE=S4R, ELSET=FACE0_STEP17",
+        "*NSET, NSET=WELDS",
+        "*SHELL SECTION",
+        "*MATERIAL, NAME=STEEL",
+        "*ELASTIC",
+        "*DENSITY",
+    ] {
+        assert!(inp.contains(kw), "missing {kw}");
+    }
+}
+
+#[test]
+fn vtu_is_wellformed_with_quality_cell_data() {
+    let (_, m, _) = mesh("bspline_panel", 5.0, Method::Constrained);
+    let text = String::from_utf8(written(&m, Format::Vtu)).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
+    assert_eq!(
+        piece
+            .attribute("NumberOfPoints")
+            .unwrap()
+            .parse::<usize>()
+            .unwrap(),
+        m.nodes.len()
+    );
+    assert_eq!(
+        piece
+            .attribute("NumberOfCells")
+            .unwrap()
+            .parse::<usize>()
+            .unwrap(),
+        m.quads.len()
+    );
+    let names: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("Name"))
+        .collect();
+    for k in [
+        "distortion",
+        "scaled_jacobian",
+        "aspect_ratio",
+        "skew_deg",
+        "warp_deg",
+        "taper",
+        "min_angle_deg",
+        "max_angle_deg",
+        "face",
+        "weld",
+    ] {
+        assert!(names.contains(&k), "missing {k}");
+    }
+}
