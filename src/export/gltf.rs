@@ -26,7 +26,7 @@ impl Builder {
         bytes: &[u8],
         target: json::buffer::Target,
     ) -> json::Index<json::buffer::View> {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -253,7 +253,7 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
         nodes,
     });
     b.root.scene = Some(scene);
-    while b.bin.len() % 4 != 0 {
+    while !b.bin.len().is_multiple_of(4) {
         b.bin.push(0);
     }
     b.root.push(json::Buffer {

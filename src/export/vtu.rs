@@ -57,7 +57,8 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
-    let metrics: [(&str, fn(&QuadQuality) -> f64); 8] = [
+    type Metric = (&'static str, fn(&QuadQuality) -> f64);
+    let metrics: [Metric; 8] = [
         ("distortion", |m| m.distortion),
         ("scaled_jacobian", |m| m.scaled_jacobian),
         ("aspect_ratio", |m| m.aspect_ratio),
