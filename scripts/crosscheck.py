@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Cross-check weldmap's output with tools nobody here wrote.
+
+For every fixture in models/ (with its welds where it has them) this runs
+`weldmap mesh ... -o` in every format, then checks:
+  * meshio reads .bdf .inp .vtu .msh with the report's node and quad counts;
+  * trimesh loads the .glb and .obj with 2 triangles per quad;
+  * gmsh's minSIGE quality on our .msh equals our scaled Jacobian per element (1e-6);
+  * OpenCASCADE (cadquery's OCP) finds every node on the face (distance <= 1e-6 x face size,
+    inside or on the face), every weld on a node, and the mesh area within 1% of the face's;
+  * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf.
+
+Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2.5]
+Needs: pip install -r scripts/requirements.txt; (cd scripts && npm install)
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import cadquery as cq
+import gmsh
+import meshio
+import numpy as np
+import trimesh
+from OCP.BRep import BRep_Tool
+from OCP.BRepClass import BRepClass_FaceClassifier
+from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
+from OCP.gp import gp_Pnt
+from OCP.TopAbs import TopAbs_IN, TopAbs_ON
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+MODELS = os.path.join(ROOT, "models")
+FIXTURES = [
+    "semi_annulus",
+    "bspline_panel",
+    "trimmed_bspline",
+    "six_edges",
+    "three_sided",
+    "quarter_cylinder",
+    "full_cylinder",
+    "cone_sector",
+]
+FORMATS = ["obj", "glb", "gltf", "bdf", "inp", "vtu", "msh"]
+
+
+class Checks:
+    def __init__(self):
+        self.failed = []
+        self.passed = 0
+
+    def check(self, name, ok, detail=""):
+        if ok:
+            self.passed += 1
+        else:
+            self.failed.append(f"{name}: {detail}")
+        print(f"  {'ok  ' if ok else 'FAIL'} {name}{(' — ' + detail) if detail else ''}")
+
+
+def quads_of(mesh):
+    return sum(len(c.data) for c in mesh.cells if c.type == "quad")
+
+
+def occ_face(name):
+    shape = cq.importers.importStep(os.path.join(MODELS, f"{name}.step"))
+    faces = shape.faces().vals()
+    assert len(faces) == 1, f"{name}: {len(faces)} faces"
+    return faces[0]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--weldmap", default=os.path.join(ROOT, "target", "release", "weldmap"))
+    ap.add_argument("--size", default="2.5")
+    args = ap.parse_args()
+    c = Checks()
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Verbosity", 1)
+    gltf_files = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in FIXTURES:
+            print(f"{name}:")
+            out = {e: os.path.join(tmp, f"{name}.{e}") for e in FORMATS}
+            report = os.path.join(tmp, f"{name}.json")
+            cmd = [args.weldmap, "mesh", os.path.join(MODELS, f"{name}.step"), "--size", args.size]
+            welds_csv = os.path.join(MODELS, f"{name}_welds.csv")
+            has_welds = os.path.exists(welds_csv)
+            if has_welds:
+                cmd += ["--welds", welds_csv]
+            for e in FORMATS:
+                cmd += ["-o", out[e]]
+            cmd += ["--report", report]
+            run = subprocess.run(cmd, capture_output=True, text=True)
+            c.check("weldmap mesh", run.returncode == 0, run.stderr.strip())
+            if run.returncode != 0:
+                continue
+            rep = json.load(open(report))
+            nodes, quads = rep["nodes"], rep["quads"]
+
+            for e in ["bdf", "inp", "vtu", "msh"]:
+                m = meshio.read(out[e])
+                c.check(f"meshio {e}", len(m.points) == nodes and quads_of(m) == quads,
+                        f"{len(m.points)} nodes / {quads_of(m)} quads, report {nodes} / {quads}")
+            for e in ["glb", "obj"]:
+                s = trimesh.load(out[e], process=False)
+                meshes = s.geometry.values() if isinstance(s, trimesh.Scene) else [s]
+                tris = sum(len(g.faces) for g in meshes if isinstance(g, trimesh.Trimesh))
+                c.check(f"trimesh {e}", tris == 2 * quads, f"{tris} triangles for {quads} quads")
+
+            # gmsh: minSIGE per element against our scaled Jacobian (VTU cell data)
+            gmsh.clear()
+            gmsh.open(out["msh"])
+            types, tags, _ = gmsh.model.mesh.getElements(2)
+            tags = np.concatenate([np.asarray(t) for t in tags])
+            sige = np.asarray(gmsh.model.mesh.getElementQualities(tags, "minSIGE"))
+            ours = np.asarray(meshio.read(out["vtu"]).cell_data["scaled_jacobian"][0]).ravel()
+            order = np.argsort(tags)
+            diff = float(np.abs(sige[order] - ours).max()) if len(ours) else 0.0
+            c.check("gmsh minSIGE = scaled Jacobian", len(ours) == len(tags) and diff <= 1e-6,
+                    f"max difference {diff:.2e} over {len(ours)} elements")
+
+            # OpenCASCADE: nodes on and inside the face, welds on nodes, area
+            face = occ_face(name)
+            size = face.BoundingBox().DiagonalLength
+            surf = BRep_Tool.Surface_s(face.wrapped)
+            pts = meshio.read(out["vtu"]).points
+            worst, outside = 0.0, 0
+            for p in pts:
+                gp = gp_Pnt(*map(float, p))
+                proj = GeomAPI_ProjectPointOnSurf(gp, surf)
+                d = proj.LowerDistance() if proj.NbPoints() > 0 else float("inf")
+                worst = max(worst, d)
+                state = BRepClass_FaceClassifier(face.wrapped, gp, 1e-6 * size).State()
+                if state not in (TopAbs_IN, TopAbs_ON):
+                    outside += 1
+            c.check("OCC: nodes on the surface", worst <= 1e-6 * size, f"worst {worst:.2e} (tol {1e-6 * size:.2e})")
+            c.check("OCC: nodes inside the face", outside == 0, f"{outside} of {len(pts)} outside")
+            if has_welds:
+                import csv
+                rows = [r for r in csv.DictReader(l for l in open(welds_csv) if not l.startswith("#"))]
+                far = 0
+                for r in rows:
+                    w = np.array([float(r["x"]), float(r["y"]), float(r["z"])])
+                    proj = GeomAPI_ProjectPointOnSurf(gp_Pnt(*w), surf)
+                    q = proj.NearestPoint()
+                    on = np.array([q.X(), q.Y(), q.Z()])
+                    if np.min(np.linalg.norm(pts - on, axis=1)) > 1e-6 * size:
+                        far += 1
+                c.check("OCC: every weld on a node", far == 0, f"{far} of {len(rows)} welds off their node")
+            tm = trimesh.load(out["obj"], process=False)
+            rel = abs(tm.area - face.Area()) / face.Area()
+            c.check("OCC: mesh area within 1%", rel < 0.01, f"{tm.area:.3f} vs {face.Area():.3f} ({100 * rel:.3f}%)")
+            for e in ["glb", "gltf"]:
+                keep = os.path.join(tmp, f"keep_{name}.{e}")
+                os.replace(out[e], keep)
+                gltf_files.append(keep)
+
+        print("glTF validator:")
+        node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
+                              capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))
+        for line in node.stdout.splitlines():
+            r = json.loads(line)
+            c.check(f"gltf-validator {os.path.basename(r['file'])}", r["errors"] == 0,
+                    f"{r['errors']} errors, {r['warnings']} warnings {r['messages']}")
+        if node.returncode not in (0, 1):
+            c.check("gltf-validator ran", False, node.stderr.strip()[:500])
+    gmsh.finalize()
+    print(f"{c.passed} passed, {len(c.failed)} failed")
+    for f in c.failed:
+        print("  " + f)
+    return 1 if c.failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
