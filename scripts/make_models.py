@@ -146,6 +146,34 @@ def plate_with_hole():
     return cq.Workplane("XY").rect(100, 80).extrude(1).faces("<Z").workplane().hole(20).faces("<Z").val()
 
 
+def offset_panel():
+    """A face on an OFFSET_SURFACE (of the B-spline panel, 2 mm): truck-stepio cannot convert it."""
+    from OCP.Geom import Geom_OffsetSurface
+    base = bspline_surface()
+    off = Geom_OffsetSurface(base, 2.0)
+    u0, u1, v0, v1 = base.Bounds()
+    return cq.Face(BRepBuilderAPI_MakeFace(off, u0, u1, v0, v1, 1e-7).Face())
+
+
+def mixed_shell():
+    """Two faces in one shell: the semi-annulus (converts) and the offset panel (does not)."""
+    return cq.Compound.makeCompound([semi_annulus(), offset_panel().translate((0, 0, 50))])
+
+
+def two_arcs():
+    """A disc of radius 20 bounded by two half circles: 2 vertices, no corners."""
+    w = cq.Workplane("XY").moveTo(20, 0).threePointArc((0, 20), (-20, 0)).threePointArc((0, -20), (20, 0)).close()
+    return cq.Face.makeFromWires(w.wires().val())
+
+
+def bent_flange():
+    """Two planar faces sharing an edge: a 100 x 60 floor and a 40 x 60 wall at 90 deg."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    wire = cq.Wire.makePolygon([cq.Vector(0, 0, 40), cq.Vector(0, 0, 0), cq.Vector(100, 0, 0)])
+    return cq.Shape.cast(BRepPrimAPI_MakePrism(wire.wrapped, gp_Vec(0, 60, 0)).Shape())
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -191,6 +219,9 @@ def welds_for(name, face):
     if name == "full_cylinder":
         pts = [(25 * math.cos(math.radians(a)), 25 * math.sin(math.radians(a)), z) for a, z in [(30, 20), (150, 40), (260, 60)]]
         return [(f"C{i + 1}", p) for i, p in enumerate(pts)]
+    if name == "bent_flange":
+        # welds on both faces: a line along the floor and two on the wall
+        return [("F1", (30, 20, 0)), ("F2", (60, 20, 0)), ("F3", (90, 40, 0)), ("V1", (0, 30, 20)), ("V2", (0, 15, 30))]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -210,7 +241,24 @@ FIXTURES = {
     "full_cylinder": full_cylinder,
     "cone_sector": cone_sector,
     "plate_with_hole": plate_with_hole,
+    "offset_panel": offset_panel,
+    "mixed_shell": mixed_shell,
+    "two_arcs": two_arcs,
+    "bent_flange": bent_flange,
 }
+
+
+def degenerate(models):
+    """A rectangle whose two top vertices are moved onto the bottom edge: zero area.
+
+    OpenCASCADE will not build such a face, so the STEP text of a valid rectangle is edited:
+    truck-stepio builds line edges from their vertex points."""
+    face = cq.Face.makeFromWires(cq.Workplane("XY").rect(100, 50, centered=False).wires().val())
+    path = os.path.join(models, "degenerate.step")
+    cq.exporters.export(face, path)
+    text = open(path).read()
+    text = text.replace("(100.,50.,0.)", "(100.,0.,0.)").replace("(0.,50.,0.)", "(0.,0.,0.)")
+    open(path, "w").write(text)
 
 
 def main():
@@ -218,6 +266,13 @@ def main():
     areas = {}
     for name, make in FIXTURES.items():
         face = make()
+        if name in ("mixed_shell", "bent_flange"):
+            if name == "bent_flange":
+                welds = welds_for(name, face)
+                write_welds(f"{name}_welds.csv", welds)
+            cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))
+            print(f"{name}: {len(face.Faces())} faces")
+            continue
         if not face.isValid():
             sys.exit(f"{name}: OpenCASCADE says the face is not valid")
         cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))
@@ -227,6 +282,7 @@ def main():
         if welds:
             write_welds(f"{name}_welds.csv", welds)
         print(f"{name}: area {face.Area():.6f}, {len(face.Edges())} edges, {len(welds)} welds")
+    degenerate(MODELS)
     with open(os.path.join(MODELS, "areas.json"), "w") as f:
         json.dump(areas, f, indent=2, sort_keys=True)
         f.write("\n")

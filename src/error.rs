@@ -34,6 +34,12 @@ pub enum Error {
     },
     #[error("{0}")]
     Options(String),
+    /// A face's meshing panicked: a bug, caught so that the other faces go on.
+    #[error("{face}: internal error ({what}); please report it with the input file")]
+    Internal { face: String, what: String },
+    /// Another error, with the file it happened in.
+    #[error("{}: {source}", path.display())]
+    InFile { path: PathBuf, source: Box<Error> },
     #[error("{}: cannot write: {source}", path.display())]
     Write {
         path: PathBuf,
@@ -45,8 +51,23 @@ impl Error {
     /// Exit code: 3 for a face that cannot be meshed, 2 for bad arguments or input.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Unmappable { .. } => 3,
+            Error::Unmappable { .. } | Error::Internal { .. } => 3,
+            Error::InFile { source, .. } => source.exit_code(),
             _ => 2,
+        }
+    }
+
+    /// Name the file an error about a face or weld happened in (once).
+    pub fn in_file(self, path: &std::path::Path) -> Error {
+        match self {
+            Error::Unmappable { .. }
+            | Error::Weld { .. }
+            | Error::Internal { .. }
+            | Error::Options(_) => Error::InFile {
+                path: path.into(),
+                source: Box::new(self),
+            },
+            other => other,
         }
     }
 }

@@ -178,11 +178,24 @@ fn parse_counts(s: &str) -> Result<(usize, usize), String> {
 }
 
 fn main() -> ExitCode {
+    // panics are caught per face and reported as one line; the default hook would print more
+    std::panic::set_hook(Box::new(|_| {}));
     let cli = Cli::parse();
-    let res = match cli.command {
+    let res = std::panic::catch_unwind(move || match cli.command {
         Command::Inspect { file } => inspect(&file),
         Command::Mesh(args) => mesh(*args),
-    };
+    })
+    .unwrap_or_else(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "panic".into());
+        Err(Error::Internal {
+            face: "weldmap".into(),
+            what,
+        })
+    });
     match res {
         Ok(code) => code,
         Err(e) => {
@@ -320,9 +333,24 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         .filter(|f| a.faces.is_empty() || a.faces.contains(&f.index))
         .collect();
     if selected.is_empty() {
+        let why: Vec<String> = model
+            .dropped
+            .iter()
+            .map(|d| {
+                format!(
+                    "face {} (STEP #{}): {}",
+                    d.index,
+                    d.step_id.unwrap_or(0),
+                    d.reason
+                )
+            })
+            .collect();
         return Err(Error::Step {
             path: a.file.clone(),
-            what: "no face could be converted: nothing to mesh".into(),
+            what: format!(
+                "no face could be converted, nothing to mesh: {}",
+                why.join("; ")
+            ),
         });
     }
     let methods: Vec<Method> = if a.compare {
@@ -475,11 +503,30 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
         println!("wrote {}", o.display());
     }
+    let dropped_selected = model
+        .dropped
+        .iter()
+        .filter(|d| a.faces.is_empty() || a.faces.contains(&d.index))
+        .count();
+    let not_meshed = main_run.failed.len() + dropped_selected;
+    if not_meshed > 0 {
+        for f in &main_run.failed {
+            eprintln!("weldmap: {f}");
+        }
+        eprintln!(
+            "weldmap: {} of {} faces not meshed; the files hold the others",
+            not_meshed,
+            not_meshed + main_run.reports.iter().filter(|r| r.status == "ok").count()
+        );
+        return Ok(ExitCode::from(3));
+    }
     Ok(ExitCode::SUCCESS)
 }
 
 /// The meshes and reports of one method over the selected faces.
 struct Run {
+    /// Faces that could not be meshed (the others were), one message each.
+    failed: Vec<String>,
     method: Method,
     mesh: QuadMesh,
     reports: Vec<FaceReport>,
@@ -498,27 +545,58 @@ fn run(
 ) -> weldmap::Result<Run> {
     let mut all = QuadMesh::default();
     let mut reports: Vec<FaceReport> = Vec::new();
-    for face in selected.iter().copied() {
-        let (m, mut rep) = mesh_face(face, weld_list, opts)?;
-        let offset = all.nodes.len();
-        for w in &mut rep.welds {
-            w.node += offset;
-        }
-        all.append(m);
-        reports.push(rep);
-    }
-    // a weld is honoured by the face it sits on; a weld on none of them is an error
-    if opts.method != Method::Plain {
-        for w in weld_list {
-            let on_some = reports.iter().any(|r| {
-                r.welds.iter().any(|x| x.id == w.id) || r.skipped_welds.iter().any(|x| x.id == w.id)
-            });
-            if !on_some {
-                return Err(Error::Weld {
-                    face: a.file.display().to_string(),
-                    weld: w.id.clone(),
-                    what: "lies on none of the meshed faces".into(),
+    let mut failed: Vec<Error> = Vec::new();
+    let per_face = weldmap::pipeline::assign_welds(selected, weld_list);
+    for (face, fw) in selected.iter().copied().zip(&per_face) {
+        // a panic is a bug; caught, it fails this face only
+        let res =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mesh_face(face, fw, opts)))
+                .unwrap_or_else(|p| {
+                    let what = p
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| p.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "panic".into());
+                    Err(Error::Internal {
+                        face: face.label(),
+                        what,
+                    })
                 });
+        match res {
+            Ok((m, mut rep)) => {
+                let offset = all.nodes.len();
+                for w in &mut rep.welds {
+                    w.node += offset;
+                }
+                all.append(m);
+                reports.push(rep);
+            }
+            Err(e) if selected.len() == 1 => return Err(e.in_file(&a.file)),
+            Err(e) => {
+                reports.push(FaceReport::failed(face, &e));
+                failed.push(e.in_file(&a.file));
+            }
+        }
+    }
+    if reports.iter().all(|r| r.status != "ok") && !failed.is_empty() {
+        return Err(failed.remove(0));
+    }
+    // every weld given to a face that meshed is honoured or listed as skipped there
+    if opts.method != Method::Plain {
+        for (fw, r) in per_face.iter().zip(&reports) {
+            if r.status != "ok" {
+                continue;
+            }
+            for w in fw {
+                let there = r.welds.iter().any(|x| x.id == w.id)
+                    || r.skipped_welds.iter().any(|x| x.id == w.id);
+                if !there {
+                    return Err(Error::Weld {
+                        face: format!("{}: face {}", a.file.display(), r.face),
+                        weld: w.id.clone(),
+                        what: "could not be given a node (no free interior node left)".into(),
+                    });
+                }
             }
         }
     }
@@ -544,6 +622,7 @@ fn run(
             .fold(0.0, f64::max)
     };
     Ok(Run {
+        failed: failed.iter().map(|e| e.to_string()).collect(),
         method: opts.method,
         mesh: all,
         reports,

@@ -114,6 +114,29 @@ pub struct FaceReport {
     pub quality: QualitySummary,
 }
 
+impl FaceReport {
+    /// The report of a face that could not be meshed.
+    pub fn failed(face: &Face, e: &Error) -> FaceReport {
+        FaceReport {
+            face: face.index,
+            step_id: face.step_id,
+            status: match e {
+                Error::Unmappable { .. } => "unmappable".into(),
+                _ => "failed".into(),
+            },
+            sides: 0,
+            nodes: 0,
+            quads: 0,
+            counts: vec![],
+            welds: vec![],
+            skipped_welds: vec![],
+            merged_groups: vec![],
+            warnings: vec![e.to_string()],
+            quality: QualitySummary::default(),
+        }
+    }
+}
+
 /// A weld projected onto the face.
 #[derive(Clone, Debug)]
 struct Placed {
@@ -818,4 +841,87 @@ pub fn boundary_free_nodes(mesh: &QuadMesh) -> Vec<usize> {
         }
     }
     (0..mesh.nodes.len()).filter(|&i| !on_boundary[i]).collect()
+}
+
+/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
+fn inside_polygon(poly: &[DVec2], uv: DVec2) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > uv.y) != (b.y > uv.y) {
+            let x = a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if uv.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Distance from `p` to the face: its projection onto the surface if that falls inside the
+/// outer loop in (u,v), else None.
+pub fn weld_offset(face: &Face, p: DVec3) -> Option<f64> {
+    let lp = crate::param::sample_loops(face)
+        .into_iter()
+        .max_by(|a, b| a.area.abs().total_cmp(&b.area.abs()))?;
+    let poly: Vec<DVec2> = lp.pts.iter().map(|b| b.uv).collect();
+    let surf = face.surface.as_ref();
+    // seed from the boundary samples and the inside of the loop's (u,v) box
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for q in &poly {
+        lo = lo.min(*q);
+        hi = hi.max(*q);
+    }
+    let n = 12;
+    let seed = (0..=n)
+        .flat_map(|i| (0..=n).map(move |j| (i, j)))
+        .map(|(i, j)| lo + (hi - lo) * DVec2::new(i as f64 / n as f64, j as f64 / n as f64))
+        .filter(|uv| inside_polygon(&poly, *uv))
+        .chain(poly.iter().copied())
+        .min_by(|a, b| {
+            surf.eval(*a)
+                .distance_squared(p)
+                .total_cmp(&surf.eval(*b).distance_squared(p))
+        })?;
+    let pr = project(surf, p, seed);
+    let uv = crate::param::unwrap_near(surf, pr.uv, seed);
+    inside_polygon(&poly, uv).then_some(pr.distance)
+}
+
+/// Give each weld to the face it projects onto (inside) with the smallest offset; a weld on
+/// none goes to the face it is nearest to, which then reports it.
+pub fn assign_welds(faces: &[&Face], welds: &[Weld]) -> Vec<Vec<Weld>> {
+    let mut out = vec![Vec::new(); faces.len()];
+    if faces.len() == 1 {
+        out[0] = welds.to_vec();
+        return out;
+    }
+    for w in welds {
+        let best = faces
+            .iter()
+            .enumerate()
+            .filter_map(|(k, f)| weld_offset(f, w.point).map(|d| (k, d)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(k, _)| k)
+            .or_else(|| {
+                // nearest boundary sample over all faces
+                faces
+                    .iter()
+                    .enumerate()
+                    .map(|(k, f)| {
+                        let d = crate::param::sample_loops(f)
+                            .iter()
+                            .flat_map(|l| l.pts.iter().map(|b| b.p.distance(w.point)))
+                            .fold(f64::INFINITY, f64::min);
+                        (k, d)
+                    })
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(k, _)| k)
+            });
+        if let Some(k) = best {
+            out[k].push(w.clone());
+        }
+    }
+    out
 }

@@ -93,8 +93,8 @@ pub fn pick_corners(angles: &[f64]) -> Result<Vec<usize>, String> {
     if cand.len() < 3 {
         if nv < 3 {
             return Err(format!(
-                "{nv} vertex{} on the outer loop and no clear corners, cannot be mapped (give --corners or split the face)",
-                if nv == 1 { "" } else { "es" }
+                "{nv} {} on the outer loop and no clear corners, cannot be mapped (give --corners or split the face)",
+                if nv == 1 { "vertex" } else { "vertices" }
             ));
         }
         if nv == 3 {

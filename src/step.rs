@@ -73,6 +73,11 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         .data
         .first()
         .ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
+    if let Some(id) = reference_cycle(&data.entities) {
+        return Err(step_err(format!(
+            "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
+        )));
+    }
     let mut names: HashMap<u64, String> = HashMap::new();
     let mut table = Table::default();
     for inst in &data.entities {
@@ -143,6 +148,68 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     })
 }
 
+fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {
+    use ruststep::ast::Parameter;
+    match p {
+        Parameter::Ref(Name::Entity(id)) => out.push(*id),
+        Parameter::List(v) => v.iter().for_each(|x| collect_refs(x, out)),
+        Parameter::Typed { parameter, .. } => collect_refs(parameter, out),
+        _ => {}
+    }
+}
+
+/// An entity on a cycle of references, if any (truck-stepio would recurse without end on it).
+/// Iterative depth-first search, so a long chain cannot overflow the stack here either.
+fn reference_cycle(entities: &[EntityInstance]) -> Option<u64> {
+    let mut refs: HashMap<u64, Vec<u64>> = HashMap::with_capacity(entities.len());
+    for inst in entities {
+        let mut out = Vec::new();
+        let id = match inst {
+            EntityInstance::Simple { id, record } => {
+                collect_refs(&record.parameter, &mut out);
+                *id
+            }
+            EntityInstance::Complex { id, subsuper } => {
+                for r in &subsuper.0 {
+                    collect_refs(&r.parameter, &mut out);
+                }
+                *id
+            }
+        };
+        refs.insert(id, out);
+    }
+    // 0 = unseen, 1 = on the current path, 2 = done
+    let mut state: HashMap<u64, u8> = HashMap::with_capacity(refs.len());
+    let mut ids: Vec<u64> = refs.keys().copied().collect();
+    ids.sort_unstable();
+    for start in ids {
+        if state.get(&start).copied().unwrap_or(0) != 0 {
+            continue;
+        }
+        let mut stack: Vec<(u64, usize)> = vec![(start, 0)];
+        state.insert(start, 1);
+        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
+            let children = refs.get(&node).map(|v| v.as_slice()).unwrap_or(&[]);
+            if *next < children.len() {
+                let c = children[*next];
+                *next += 1;
+                match state.get(&c).copied().unwrap_or(0) {
+                    0 if refs.contains_key(&c) => {
+                        state.insert(c, 1);
+                        stack.push((c, 0));
+                    }
+                    1 => return Some(c),
+                    _ => {}
+                }
+            } else {
+                state.insert(node, 2);
+                stack.pop();
+            }
+        }
+    }
+    None
+}
+
 /// The ADVANCED_FACE behind a face reference (through an ORIENTED_FACE if need be).
 fn face_surface_id(table: &Table, id: u64) -> Option<u64> {
     if table.face_surface.contains_key(&id) {
@@ -189,8 +256,14 @@ fn convert_face(
     step_id: Option<u64>,
     index: usize,
 ) -> std::result::Result<Face, String> {
-    let cs = table
-        .to_compressed_shell(single)
+    // truck-stepio reports what it cannot convert on stderr; we report it by STEP id instead
+    let gag = gag::Gag::stderr().ok();
+    let converted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        table.to_compressed_shell(single)
+    }));
+    drop(gag);
+    let cs = converted
+        .map_err(|_| "the STEP converter failed on it (truck-stepio panicked)".to_string())?
         .map_err(|e| format!("conversion failed: {e}"))?;
     let Some(cf) = cs.faces.into_iter().next() else {
         return Err(why_dropped(table, names, step_id));
@@ -202,6 +275,26 @@ fn convert_face(
                 "some of its edges could not be converted (loops of {expected:?} edges, {got:?} converted)"
             ));
         }
+    }
+    // dangling references leave indices pointing past what was converted
+    let nv = cs.vertices.len();
+    if cs
+        .edges
+        .iter()
+        .any(|e| e.vertices.0 >= nv || e.vertices.1 >= nv)
+    {
+        return Err("an edge refers to a vertex that could not be read".into());
+    }
+    if cf
+        .boundaries
+        .iter()
+        .flatten()
+        .any(|ei| ei.index >= cs.edges.len())
+    {
+        return Err("a loop refers to an edge that could not be read".into());
+    }
+    if cf.boundaries.iter().all(|b| b.is_empty()) {
+        return Err("the face has no boundary edges".into());
     }
     let kind = step_id
         .and_then(|id| face_surface_id(table, id))
@@ -284,6 +377,23 @@ fn length_unit_mm(names: &HashMap<u64, String>, text: &str) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reference_cycles_are_refused() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/trimmed_bspline.step"
+        ))
+        .unwrap();
+        let bad = text.replacen(
+            "#104 = SURFACE_CURVE('',#105,",
+            "#104 = SURFACE_CURVE('',#104,",
+            1,
+        );
+        assert_ne!(bad, text);
+        let e = parse(&bad, Path::new("x.step")).err().unwrap().to_string();
+        assert!(e.contains("entity #104 refers back to itself"), "{e}");
+    }
 
     #[test]
     fn empty_and_non_step_are_refused() {

@@ -160,9 +160,13 @@ fn plate_with_hole_exits_3_with_the_face_named() {
         s(&out),
     ]);
     assert_eq!(r.code, 3);
+    let step = model("plate_with_hole.step");
     assert_eq!(
         r.stderr.trim(),
-        "weldmap: face 0 (STEP #17): 1 hole, cannot be mapped"
+        format!(
+            "weldmap: {}: face 0 (STEP #17): 1 hole, cannot be mapped",
+            step.display()
+        )
     );
     assert!(!out.exists());
 }

@@ -1,0 +1,313 @@
+//! Bad input and faults: every case refused in one line naming the culprit, with the right exit
+//! code and nothing left behind; parsers never panic on mangled input.
+
+mod common;
+use common::*;
+use proptest::prelude::*;
+use std::path::Path;
+use std::process::Command;
+
+struct Out {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn weldmap(args: &[&str]) -> Out {
+    let o = Command::new(bin()).args(args).output().unwrap();
+    Out {
+        code: o.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&o.stdout).into(),
+        stderr: String::from_utf8_lossy(&o.stderr).into(),
+    }
+}
+
+fn p(x: &Path) -> &str {
+    x.to_str().unwrap()
+}
+
+/// A run that must fail: exit `code`, one line containing `needle`, no file in `dir` afterwards.
+fn fails(args: &[&str], dir: &Path, code: i32, needle: &str) {
+    let r = weldmap(args);
+    assert_eq!(r.code, code, "{args:?}: {}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "not one line: {}", r.stderr);
+    assert!(
+        r.stderr.starts_with("weldmap: ") && r.stderr.contains(needle),
+        "expected '{needle}': {}",
+        r.stderr
+    );
+    let left: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "files left: {left:?}");
+}
+
+#[test]
+fn unsupported_surfaces_are_named_by_step_id() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let step = model("offset_panel.step");
+    fails(
+        &["mesh", p(&step), "--size", "5", "-o", p(&out)],
+        d.path(),
+        2,
+        "face 0 (STEP #17): surface #87 (OFFSET_SURFACE) is not supported",
+    );
+    let r = weldmap(&["inspect", p(&step)]);
+    assert!(
+        r.stdout
+            .contains("NOT CONVERTED: surface #87 (OFFSET_SURFACE)"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stderr.is_empty(),
+        "truck-stepio chatter leaked: {}",
+        r.stderr
+    );
+}
+
+#[test]
+fn a_shell_with_one_bad_face_meshes_the_rest_and_lists_it() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = weldmap(&[
+        "mesh",
+        p(&model("mixed_shell.step")),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 3, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(
+            "face 1 (STEP #138) not converted: surface #208 (OFFSET_SURFACE) is not supported"
+        ),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("1 of 2 faces not meshed"), "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    assert_eq!(v["faces"].as_array().unwrap().len(), 1);
+    assert_eq!(v["dropped_faces"][0]["step_id"], 138);
+    assert!(out.exists());
+}
+
+#[test]
+fn unmappable_faces_exit_3_with_the_face_named() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    fails(
+        &[
+            "mesh",
+            p(&model("two_arcs.step")),
+            "--size",
+            "5",
+            "-o",
+            p(&out),
+        ],
+        d.path(),
+        3,
+        "face 0 (STEP #17): 2 vertices on the outer loop and no clear corners",
+    );
+    fails(
+        &[
+            "mesh",
+            p(&model("degenerate.step")),
+            "--size",
+            "5",
+            "-o",
+            p(&out),
+        ],
+        d.path(),
+        3,
+        "face 0 (STEP #17): degenerate face (zero area)",
+    );
+}
+
+#[test]
+fn welds_go_to_the_face_they_lie_on() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = weldmap(&[
+        "mesh",
+        p(&model("bent_flange.step")),
+        "--welds",
+        p(&model("bent_flange_welds.csv")),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let ids = |k: usize| -> Vec<String> {
+        v["faces"][k]["welds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["id"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let (mut wall, mut floor) = (ids(0), ids(1));
+    wall.sort();
+    floor.sort();
+    assert_eq!(wall, vec!["V1", "V2"]);
+    assert_eq!(floor, vec!["F1", "F2", "F3"]);
+    for k in 0..2 {
+        for w in v["faces"][k]["welds"].as_array().unwrap() {
+            assert!(w["node_distance"].as_f64().unwrap() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn bad_weld_files_and_counts_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let step = model("semi_annulus.step");
+    let missing = d.path().join("nope.csv");
+    fails(
+        &[
+            "mesh",
+            p(&step),
+            "--welds",
+            p(&missing),
+            "--size",
+            "5",
+            "-o",
+            p(&out),
+        ],
+        d.path(),
+        2,
+        "nope.csv: cannot read",
+    );
+    for bad in ["0,5", "3,abc", "200000,4"] {
+        let r = weldmap(&["mesh", p(&step), "--counts", bad, "-o", p(&out)]);
+        assert_eq!(r.code, 2, "{bad}: {}", r.stderr);
+        assert!(!out.exists());
+    }
+    let r = weldmap(&["mesh", p(&step), "--counts", "0,5", "-o", p(&out)]);
+    assert!(
+        r.stderr.contains("counts must be at least 1"),
+        "{}",
+        r.stderr
+    );
+}
+
+#[test]
+fn an_existing_output_survives_a_failed_run() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    std::fs::write(&out, "keep me\n").unwrap();
+    let r = weldmap(&[
+        "mesh",
+        p(&model("plate_with_hole.step")),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+    ]);
+    assert_eq!(r.code, 3);
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "keep me\n");
+    let left = std::fs::read_dir(d.path()).unwrap().count();
+    assert_eq!(left, 1, "a temporary file was left behind");
+}
+
+#[test]
+fn dense_welds_on_one_grid_line_merge_and_are_reported() {
+    let d = tempfile::tempdir().unwrap();
+    let w = d.path().join("w.csv");
+    // twelve welds 1 mm apart along a radius: at size 5 they cannot each have a grid line
+    let mut text = String::from("id,x,y,z\n");
+    for k in 0..12 {
+        text += &format!("D{k},0,{},0\n", 13.0 + k as f64);
+    }
+    std::fs::write(&w, text).unwrap();
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = weldmap(&[
+        "mesh",
+        p(&model("semi_annulus.step")),
+        "--welds",
+        p(&w),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let f = &v["faces"][0];
+    assert!(!f["merged_groups"].as_array().unwrap().is_empty());
+    assert_eq!(f["welds"].as_array().unwrap().len(), 12);
+    assert!(
+        f["quality"]["scaled_jacobian"]["min"].as_f64().unwrap() > 0.0,
+        "inverted element"
+    );
+}
+
+fn fixture_text(name: &str) -> String {
+    std::fs::read_to_string(model(name)).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(64)))]
+    /// Mangled STEP text is converted or refused, never a panic: cut short, digits changed
+    /// (weird but well-formed geometry), or an entity line dropped (dangling references).
+    #[test]
+    fn mangled_step_never_panics(mode in 0usize..3, at in 0.0f64..1.0, digits in proptest::collection::vec((0.0f64..1.0, 0u8..10), 1..8), k in 0usize..4) {
+        let name = ["semi_annulus.step", "trimmed_bspline.step", "full_cylinder.step", "bent_flange.step"][k];
+        let full = fixture_text(name);
+        let text = match mode {
+            0 => full[..((at * full.len() as f64) as usize).min(full.len())].to_string(),
+            1 => {
+                let mut b = full.into_bytes();
+                let pos: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii_digit()).collect();
+                for (x, d) in digits {
+                    let i = pos[((x * pos.len() as f64) as usize).min(pos.len() - 1)];
+                    b[i] = b'0' + d;
+                }
+                String::from_utf8(b).unwrap()
+            }
+            _ => {
+                let lines: Vec<&str> = full.lines().collect();
+                let data: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].starts_with('#')).collect();
+                let drop = data[((at * data.len() as f64) as usize).min(data.len() - 1)];
+                lines.iter().enumerate().filter(|(i, _)| *i != drop).map(|(_, l)| *l).collect::<Vec<_>>().join("\n")
+            }
+        };
+        if let Ok(p) = std::env::var("WELDMAP_FUZZ_LAST") {
+            let _ = std::fs::write(p, &text);
+        }
+        let res = std::panic::catch_unwind(|| {
+            if let Ok(m) = weldmap::step::parse(&text, Path::new("x.step")) {
+                let opts = weldmap::MeshOptions { size: Some(8.0), max_nodes: 200_000, ..Default::default() };
+                for f in &m.faces {
+                    let _ = weldmap::mesh_face(f, &[], &opts);
+                }
+            }
+        });
+        prop_assert!(res.is_ok(), "panicked on mangled {} (mode {})", name, mode);
+    }
+
+    /// Arbitrary text as a weld file is parsed or refused with a line number, never a panic.
+    #[test]
+    fn arbitrary_weld_text_never_panics(text in "(id|x|y|z|#|,|\n|[0-9.eE+-]{1,6}|nan|inf|\"|;| ){0,80}") {
+        let res = std::panic::catch_unwind(|| weldmap::welds::parse(&text, Path::new("w.csv")).map(|w| w.len()));
+        prop_assert!(res.is_ok());
+    }
+}
