@@ -19,7 +19,6 @@ pub struct SideParams {
 pub struct Grid {
     pub m: usize,
     pub n: usize,
-    pub st: Vec<DVec2>,
     pub uv: Vec<DVec2>,
     pub xyz: Vec<DVec3>,
 }
@@ -42,28 +41,17 @@ pub fn blended_st(u1: f64, u2: f64, v1: f64, v2: f64) -> DVec2 {
 }
 
 /// Build the grid; boundary nodes are evaluated exactly on their CAD curves, interior nodes by
-/// E(s,t) mapped through the surface.
+/// E(s,t) mapped through the surface. Rows are computed in parallel.
 pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<&Face>) -> Grid {
+    use rayon::prelude::*;
     let m = sp.p.len() - 1;
     let n = sp.r.len() - 1;
     let count = (m + 1) * (n + 1);
-    let mut st = Vec::with_capacity(count);
-    let mut uv = Vec::with_capacity(count);
-    let mut xyz = Vec::with_capacity(count);
-    for j in 0..=n {
+    let mut uv = vec![DVec2::ZERO; count];
+    let mut xyz = vec![DVec3::ZERO; count];
+    let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3]| {
         for i in 0..=m {
             let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
-            let c = if j == 0 {
-                DVec2::new(u1, 0.0)
-            } else if j == n {
-                DVec2::new(u2, 1.0)
-            } else if i == 0 {
-                DVec2::new(0.0, v1)
-            } else if i == m {
-                DVec2::new(1.0, v2)
-            } else {
-                blended_st(u1, u2, v1, v2)
-            };
             let (w, p) = if j == 0 {
                 coons.p.exact_at(u1, surf, face)
             } else if j == n {
@@ -73,15 +61,25 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
             } else if i == m {
                 coons.s.exact_at(v2, surf, face)
             } else {
+                let c = blended_st(u1, u2, v1, v2);
                 let w = coons.eval(c.x, c.y);
                 (w, surf.eval(w))
             };
-            st.push(c);
-            uv.push(w);
-            xyz.push(p);
+            uv[i] = w;
+            xyz[i] = p;
         }
+    };
+    if count < 4096 {
+        for (j, (u, x)) in uv.chunks_mut(m + 1).zip(xyz.chunks_mut(m + 1)).enumerate() {
+            row(j, u, x);
+        }
+    } else {
+        uv.par_chunks_mut(m + 1)
+            .zip(xyz.par_chunks_mut(m + 1))
+            .enumerate()
+            .for_each(|(j, (u, x))| row(j, u, x));
     }
-    Grid { m, n, st, uv, xyz }
+    Grid { m, n, uv, xyz }
 }
 
 #[cfg(test)]

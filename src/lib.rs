@@ -20,6 +20,7 @@ pub mod quality;
 pub mod seeding;
 pub mod sides;
 pub mod snap;
+pub mod spline;
 pub mod step;
 pub mod svg;
 pub mod welds;

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
-use weldmap::quality::{mesh_quality, summary, Limits, QualitySummary};
+use weldmap::quality::{summary, Limits, QualitySummary};
 use weldmap::sides::{analyse, Sides};
 use weldmap::{export, step, svg, welds, Error, QuadMesh};
 
@@ -80,6 +80,9 @@ struct MeshArgs {
     /// Shell material for the solver decks: steel or aluminium (mm-t-s units).
     #[arg(long, default_value = "steel")]
     material: String,
+    /// Print the wall time of each stage on stderr.
+    #[arg(long)]
+    timings: bool,
     /// Mesh with plain, snap and constrained and print one table side by side.
     #[arg(long)]
     compare: bool,
@@ -298,7 +301,9 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     } else {
         Method::Plain
     });
+    let t_start = std::time::Instant::now();
     let model = step::read(&a.file)?;
+    let t_read = t_start.elapsed().as_secs_f64() * 1e3;
     let opts = MeshOptions {
         size: a.size,
         counts: a.counts,
@@ -417,7 +422,10 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             }
             None => None,
         };
-        let quals: Vec<Vec<_>> = runs.iter().map(|r| mesh_quality(&r.mesh)).collect();
+        let quals: Vec<Vec<_>> = runs
+            .iter()
+            .map(|r| weldmap::quality::cached(&r.mesh).into_owned())
+            .collect();
         let panels: Vec<svg::Panel> = runs
             .iter()
             .zip(&quals)
@@ -465,7 +473,21 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             a.thickness
         )));
     }
+    let t_write0 = std::time::Instant::now();
     export::write_all(all, &export_opts, &a.output, &extra)?;
+    if a.timings {
+        eprintln!("timing: read STEP {t_read:.1} ms");
+        for r in reports {
+            for (k, v) in &r.timings_ms {
+                eprintln!("timing: face {} {k} {v:.1} ms", r.face);
+            }
+        }
+        eprintln!(
+            "timing: write {:.1} ms, total {:.1} ms",
+            t_write0.elapsed().as_secs_f64() * 1e3,
+            t_start.elapsed().as_secs_f64() * 1e3
+        );
+    }
     for d in &model.dropped {
         eprintln!(
             "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
@@ -600,7 +622,11 @@ fn run(
             }
         }
     }
-    let summary = summary(&mesh_quality(&all), &opts.limits);
+    // one face: its summary is the file's
+    let summary = match reports.as_slice() {
+        [one] if one.status == "ok" => one.quality.clone(),
+        _ => summary(&weldmap::quality::cached(&all), &opts.limits),
+    };
     let max_snap = reports
         .iter()
         .flat_map(|r| r.welds.iter().map(|w| w.snap_distance))

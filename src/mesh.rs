@@ -32,11 +32,17 @@ pub struct QuadMesh {
     pub quads: Vec<[usize; 4]>,
     pub blocks: Vec<Block>,
     pub welds: Vec<WeldNode>,
+    /// Per-quad quality, once computed by the pipeline (empty until then).
+    pub quality: Vec<crate::quality::QuadQuality>,
 }
 
 impl QuadMesh {
     /// Append another mesh (a face's) with its indices shifted.
     pub fn append(&mut self, other: QuadMesh) {
+        if self.nodes.is_empty() && self.quads.is_empty() && self.blocks.is_empty() {
+            *self = other;
+            return;
+        }
         let n0 = self.nodes.len();
         let q0 = self.quads.len();
         self.nodes.extend(other.nodes);
@@ -53,6 +59,12 @@ impl QuadMesh {
             node: w.node + n0,
             ..w
         }));
+        // keep the cache only while it covers every quad
+        if self.quality.len() + other.quality.len() == self.quads.len() {
+            self.quality.extend(other.quality);
+        } else {
+            self.quality.clear();
+        }
     }
 
     /// Corner positions of quad `k`.
@@ -151,7 +163,6 @@ pub fn from_grids(
                 _ => {
                     mesh.nodes.push(grid.xyz[l]);
                     mesh.uv.push(grid.uv[l]);
-                    mesh.normals.push(surf.normal(grid.uv[l]) * outward);
                     mesh.nodes.len() - 1
                 }
             };
@@ -170,6 +181,15 @@ pub fn from_grids(
             }
         }
         maps.push(map);
+    }
+    {
+        use rayon::prelude::*;
+        mesh.normals = mesh
+            .uv
+            .par_iter()
+            .with_min_len(1024)
+            .map(|uv| surf.normal(*uv) * outward)
+            .collect();
     }
     mesh.blocks.push(Block {
         face,

@@ -112,6 +112,9 @@ pub struct FaceReport {
     pub warnings: Vec<String>,
     /// Element quality against the limits.
     pub quality: QualitySummary,
+    /// Wall time of the stages, milliseconds: analyse (boundary and sides), grid (seeding, TFI,
+    /// snap and assembly), quality.
+    pub timings_ms: std::collections::BTreeMap<String, f64>,
 }
 
 impl FaceReport {
@@ -133,6 +136,7 @@ impl FaceReport {
             merged_groups: vec![],
             warnings: vec![e.to_string()],
             quality: QualitySummary::default(),
+            timings_ms: Default::default(),
         }
     }
 }
@@ -182,7 +186,9 @@ pub fn mesh_face(
     welds: &[Weld],
     opts: &MeshOptions,
 ) -> Result<(QuadMesh, FaceReport)> {
+    let t0 = std::time::Instant::now();
     let an = analyse(face, opts.corners.as_deref());
+    let t_analyse = t0.elapsed().as_secs_f64() * 1e3;
     let sides = an.sides.map_err(|what| Error::Unmappable {
         face: face.label(),
         what,
@@ -225,7 +231,19 @@ pub fn mesh_face(
             )
         }
     }?;
-    report.quality = summary(&mesh_quality(&mesh), &opts.limits);
+    let t_grid = t0.elapsed().as_secs_f64() * 1e3 - t_analyse;
+    let mut mesh = mesh;
+    mesh.quality = mesh_quality(&mesh);
+    report.quality = summary(&mesh.quality, &opts.limits);
+    let t_quality = t0.elapsed().as_secs_f64() * 1e3 - t_analyse - t_grid;
+    report.timings_ms = [
+        ("analyse", t_analyse),
+        ("grid", t_grid),
+        ("quality", t_quality),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
     Ok((mesh, report))
 }
 
@@ -649,6 +667,7 @@ fn finish(
         merged_groups,
         warnings,
         quality: QualitySummary::default(),
+        timings_ms: Default::default(),
     }
 }
 

@@ -144,9 +144,12 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     }
 }
 
-/// Quality of every quad of a mesh, oriented by the mesh's outward normals.
+/// Quality of every quad of a mesh, oriented by the mesh's outward normals (in parallel).
 pub fn mesh_quality(mesh: &QuadMesh) -> Vec<QuadQuality> {
+    use rayon::prelude::*;
     (0..mesh.quads.len())
+        .into_par_iter()
+        .with_min_len(1024)
         .map(|k| {
             let q = mesh.quad_points(k);
             let r = mesh.quads[k]
@@ -337,20 +340,34 @@ impl Serialize for MetricSummary {
     }
 }
 
+/// The per-quad quality the pipeline stored in the mesh, or computed now if it has none.
+pub fn cached(mesh: &QuadMesh) -> std::borrow::Cow<'_, [QuadQuality]> {
+    if mesh.quality.len() == mesh.quads.len() {
+        std::borrow::Cow::Borrowed(&mesh.quality)
+    } else {
+        std::borrow::Cow::Owned(mesh_quality(mesh))
+    }
+}
+
 fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) -> MetricSummary {
     if values.is_empty() {
         return MetricSummary::default();
     }
     let failing = values.iter().filter(|&&v| fails(v)).count();
+    let n = values.len();
+    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mean = values.iter().sum::<f64>() / n as f64;
+    // the percentile by selection, not a full sort
+    let rank = if big_is_bad { 0.95 } else { 0.05 };
+    let k = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
     let mut v = values;
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let pick = |p: f64| v[((p * (n - 1) as f64).round() as usize).min(n - 1)];
+    let (_, pct, _) = v.select_nth_unstable_by(k, f64::total_cmp);
     MetricSummary {
-        min: v[0],
-        mean: v.iter().sum::<f64>() / n as f64,
-        max: v[n - 1],
-        percentile: if big_is_bad { pick(0.95) } else { pick(0.05) },
+        min,
+        mean,
+        max,
+        percentile: *pct,
         percentile_rank: if big_is_bad { 95 } else { 5 },
         failing,
     }

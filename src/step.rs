@@ -4,13 +4,15 @@
 //! on its own and a face that does not come back is reported by its STEP id (design.md, traps).
 
 use crate::error::{Error, Result};
-use crate::geom::{v3, TruckCurve, TruckSurface};
+use crate::geom::{v3, FaceSurface, TruckCurve, TruckSurface};
 use crate::model::{Edge, Face, LoopEdge};
+use crate::spline::FastSpline;
 use ruststep::ast::{EntityInstance, Name};
 use ruststep::tables::PlaceHolder;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
+use truck_stepio::r#in::alias::Surface;
 use truck_stepio::r#in::{PreferredSurfaceCurveRepresentation, ShellHolder, Table};
 
 /// A face the importer could not convert.
@@ -329,12 +331,32 @@ fn convert_face(
         index,
         step_id,
         kind,
-        surface: Arc::new(TruckSurface::new(cf.surface, clamp)),
+        surface: fast_surface(cf.surface, clamp),
         vertices: cs.vertices.into_iter().map(v3).collect(),
         edges,
         loops,
         orientation: cf.orientation,
     })
+}
+
+/// The face's surface as the mesher evaluates it: B-splines and NURBS by our allocation-free
+/// evaluator, everything else by truck.
+fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
+    let fast = match &s {
+        Surface::BSplineSurface(b) => Some(b.as_ref().clone()).map(|b| (Some(b), None)),
+        Surface::NurbsSurface(n) => Some(n.as_ref().clone()).map(|n| (None, Some(n))),
+        _ => None,
+    };
+    let slow: Arc<dyn FaceSurface> = Arc::new(TruckSurface::new(s, clamp));
+    match fast {
+        Some((Some(b), _)) => FastSpline::from_bspline(&b, slow.clone())
+            .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
+            .unwrap_or(slow),
+        Some((_, Some(n))) => FastSpline::from_nurbs(&n, slow.clone())
+            .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
+            .unwrap_or(slow),
+        _ => slow,
+    }
 }
 
 /// Millimetres per length unit from the file's LENGTH_UNIT entity (truck does not apply units).

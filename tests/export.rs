@@ -30,12 +30,16 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
                     let nrm: Vec<[f32; 3]> = r.read_normals().unwrap().collect();
                     assert_eq!(nrm.len(), pos.len());
                     assert!(r.read_colors(0).is_some(), "{name}: no COLOR_0");
-                    // vertices are 4 per quad, in quad order: compare with the mesh in metres
+                    // two triangles per quad, (0 1 2) and (0 2 3), over shared vertices:
+                    // each corner's vertex is the mesh node, in metres, with its normal
                     for (k, q) in mesh.quads.iter().enumerate() {
+                        let t = &idx[6 * k..6 * k + 6];
+                        assert_eq!((t[0], t[2]), (t[3], t[4]), "{name}: quad {k} split");
+                        let corners = [t[0], t[1], t[2], t[5]];
                         for c in 0..4 {
                             let (p, n) = (mesh.nodes[q[c]] * 0.001, mesh.normals[q[c]]);
-                            let g = pos[4 * k + c];
-                            let gn = nrm[4 * k + c];
+                            let g = pos[corners[c] as usize];
+                            let gn = nrm[corners[c] as usize];
                             assert!(
                                 (p.x - g[0] as f64).abs() < 1e-6
                                     && (p.y - g[1] as f64).abs() < 1e-6
@@ -49,18 +53,8 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
                                 "{name}: normal"
                             );
                         }
-                        assert_eq!(
-                            &idx[6 * k..6 * k + 6],
-                            &[
-                                4 * k as u32,
-                                4 * k as u32 + 1,
-                                4 * k as u32 + 2,
-                                4 * k as u32,
-                                4 * k as u32 + 2,
-                                4 * k as u32 + 3
-                            ]
-                        );
                     }
+                    assert_eq!(pos.len(), mesh.nodes.len(), "{name}: one vertex per node");
                     let acc = p.get(&gltf::Semantic::Positions).unwrap();
                     assert!(
                         acc.min().is_some() && acc.max().is_some(),

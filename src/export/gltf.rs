@@ -1,18 +1,21 @@
 //! glTF 2.0 (binary `.glb`, or `.gltf` with the buffer embedded as a data URI), via gltf-json.
 //!
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
-//! COLOR_0 by distortion D on the SVG's scale, vertices unshared so each element has one
-//! colour), a LINES primitive with the quad edges (the structured grid), and the weld nodes as
-//! POINTS. Positions are in metres, as glTF requires.
+//! COLOR_0 by distortion D on the SVG's scale: each node takes the worst D of its quads), a
+//! LINES primitive with the quad edges over the same positions (the structured grid), and the
+//! weld nodes as POINTS. Positions are in metres, as glTF requires.
 
 use super::ExportOptions;
 use crate::mesh::QuadMesh;
-use crate::quality::mesh_quality;
+use crate::quality::cached;
 use crate::svg::viridis;
 use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 use std::collections::BTreeMap;
 use std::io::Write;
+
+#[cfg(target_endian = "big")]
+compile_error!("the glTF writer copies buffers as they lie in memory: little-endian targets only");
 
 struct Builder {
     root: json::Root,
@@ -85,8 +88,10 @@ impl Builder {
     }
 
     fn indices(&mut self, data: &[u32]) -> json::Index<json::Accessor> {
-        let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_le_bytes()).collect();
-        let view = self.view(&bytes, json::buffer::Target::ElementArrayBuffer);
+        let view = self.view(
+            bytemuck::cast_slice(data),
+            json::buffer::Target::ElementArrayBuffer,
+        );
         self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
@@ -142,53 +147,74 @@ fn primitive(
 fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
-    let quality = mesh_quality(mesh);
+    let quality = cached(mesh);
     let mut b = Builder {
         root: json::Root::default(),
         bin: Vec::new(),
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
     let shell = b.material("shell", [1.0, 1.0, 1.0, 1.0]);
-    let edges = b.material("grid", [0.08, 0.08, 0.08, 1.0]);
+    let grid_mat = b.material("grid", [0.08, 0.08, 0.08, 1.0]);
     let weld_mat = b.material("welds", [1.0, 0.16, 0.43, 1.0]);
     let mut nodes = Vec::new();
+    // local vertex index of each mesh node within the current block (reset after each block)
+    let mut local = vec![u32::MAX; mesh.nodes.len()];
     for block in &mesh.blocks {
         let quads = &mesh.quads[block.quads.clone()];
-        let mut pos = Vec::with_capacity(4 * quads.len());
-        let mut nrm = Vec::with_capacity(4 * quads.len());
-        let mut col = Vec::with_capacity(4 * quads.len());
-        let mut tri = Vec::with_capacity(6 * quads.len());
-        for (k, q) in quads.iter().enumerate() {
-            let d = quality[block.quads.start + k].distortion;
-            let c = viridis(d).map(|x| x as f32 / 255.0);
-            let base = pos.len() as u32;
-            for &i in q {
-                pos.push(to_m(mesh.nodes[i]));
-                let n = mesh.normals[i];
-                nrm.push([n.x as f32, n.y as f32, n.z as f32]);
-                col.push(c);
-            }
-            tri.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
-        }
-        // the grid: unique quad edges over the face's own nodes
-        let mut local = std::collections::HashMap::new();
-        let mut line_pos = Vec::new();
-        let mut id = |i: usize, line_pos: &mut Vec<[f32; 3]>| {
-            *local.entry(i).or_insert_with(|| {
-                line_pos.push(to_m(mesh.nodes[i]));
-                (line_pos.len() - 1) as u32
-            })
-        };
-        let mut seen = std::collections::HashSet::new();
-        let mut lines = Vec::new();
+        let mut used: Vec<usize> = Vec::new();
         for q in quads {
-            for k in 0..4 {
-                let (a, c) = (q[k], q[(k + 1) % 4]);
-                if seen.insert((a.min(c), a.max(c))) {
-                    let (ia, ic) = (id(a, &mut line_pos), id(c, &mut line_pos));
-                    lines.extend_from_slice(&[ia, ic]);
+            for &i in q {
+                if local[i] == u32::MAX {
+                    local[i] = used.len() as u32;
+                    used.push(i);
                 }
             }
+        }
+        // one vertex per node, coloured by the worst (lowest) D of the quads around it
+        let mut worst = vec![f64::INFINITY; used.len()];
+        let mut tri = Vec::with_capacity(6 * quads.len());
+        // unique edges without sorting: each is kept at its smaller end, which has few
+        let mut at_min: Vec<[u32; 6]> = vec![[u32::MAX; 6]; used.len()];
+        let mut overflow: Vec<(u32, u32)> = Vec::new();
+        let mut lines: Vec<u32> = Vec::with_capacity(4 * quads.len());
+        for (k, q) in quads.iter().enumerate() {
+            let d = quality[block.quads.start + k].distortion;
+            let l = q.map(|i| local[i]);
+            for &v in &l {
+                let w = &mut worst[v as usize];
+                *w = w.min(d);
+            }
+            tri.extend_from_slice(&[l[0], l[1], l[2], l[0], l[2], l[3]]);
+            for c in 0..4 {
+                let (a, b) = (l[c].min(l[(c + 1) % 4]), l[c].max(l[(c + 1) % 4]));
+                let slot = &mut at_min[a as usize];
+                if slot.contains(&b) {
+                    continue;
+                }
+                if let Some(free) = slot.iter_mut().find(|x| **x == u32::MAX) {
+                    *free = b;
+                    lines.extend_from_slice(&[a, b]);
+                } else if !overflow.contains(&(a, b)) {
+                    overflow.push((a, b));
+                    lines.extend_from_slice(&[a, b]);
+                }
+            }
+        }
+        drop(at_min);
+        let pos: Vec<[f32; 3]> = used.iter().map(|&i| to_m(mesh.nodes[i])).collect();
+        let nrm: Vec<[f32; 3]> = used
+            .iter()
+            .map(|&i| {
+                let n = mesh.normals[i];
+                [n.x as f32, n.y as f32, n.z as f32]
+            })
+            .collect();
+        let col: Vec<[f32; 3]> = worst
+            .iter()
+            .map(|&d| viridis(d).map(|x| x as f32 / 255.0))
+            .collect();
+        for &i in &used {
+            local[i] = u32::MAX;
         }
         let mut prims = Vec::new();
         if !quads.is_empty() {
@@ -206,12 +232,12 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
                 shell,
                 json::mesh::Mode::Triangles,
             ));
-            let lp = b.vec3(&line_pos, true);
+            // the grid lines share the triangles' positions
             let li = b.indices(&lines);
             prims.push(primitive(
-                vec![(json::mesh::Semantic::Positions, lp)],
+                vec![(json::mesh::Semantic::Positions, p)],
                 Some(li),
-                edges,
+                grid_mat,
                 json::mesh::Mode::Lines,
             ));
         }

@@ -2,7 +2,7 @@
 //! index as cell data, the weld flag and the normal as point data.
 
 use crate::mesh::QuadMesh;
-use crate::quality::{mesh_quality, QuadQuality};
+use crate::quality::{cached, QuadQuality};
 use std::io::Write;
 
 fn array<T: std::fmt::Display>(
@@ -29,7 +29,7 @@ fn array<T: std::fmt::Display>(
 
 /// Write `mesh` as VTU (ASCII).
 pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
-    let q = mesh_quality(mesh);
+    let q = cached(mesh);
     let (np, nc) = (mesh.nodes.len(), mesh.quads.len());
     writeln!(out, r#"<?xml version="1.0"?>"#)?;
     writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;

@@ -1,0 +1,170 @@
+//! Criterion benches: the surface-evaluation floor, TFI, inverse Coons, quality, each exporter,
+//! and the whole single-face pipeline at 10k to 4M nodes.
+//!
+//! cargo bench --bench pipeline            (all)
+//! cargo bench --bench pipeline -- floor   (one group)
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use glam::DVec2;
+use std::hint::black_box;
+use std::path::PathBuf;
+use weldmap::coons::Coons;
+use weldmap::export::{self, ExportOptions, Format};
+use weldmap::model::Face;
+use weldmap::pipeline::{mesh_face, MeshOptions, Method};
+use weldmap::quality::mesh_quality;
+use weldmap::sides::{analyse, Sides};
+
+fn panel() -> Face {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/bspline_panel.step");
+    weldmap::step::read(&p).unwrap().faces.remove(0)
+}
+
+fn coons(face: &Face) -> Coons {
+    match analyse(face, None).sides.unwrap() {
+        Sides::Four { p, q, r, s, .. } => Coons::new(p, q, r, s),
+        Sides::Three { .. } => unreachable!("the panel has four sides"),
+    }
+}
+
+fn opts(n: usize, method: Method) -> MeshOptions {
+    MeshOptions {
+        counts: Some((n, n)),
+        method,
+        ..Default::default()
+    }
+}
+
+/// S(u,v) over the (u,v) grid of a mesh: the physical lower bound of mapping.
+fn floor(c: &mut Criterion) {
+    let face = panel();
+    let (m, _) = mesh_face(&face, &[], &opts(316, Method::Plain)).unwrap();
+    let uv = m.uv.clone();
+    let mut g = c.benchmark_group("floor");
+    g.throughput(Throughput::Elements(uv.len() as u64));
+    g.bench_function("surface_eval_100k", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for w in &uv {
+                acc += face.surface.eval(*w).x;
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("surface_normal_100k", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for w in &uv {
+                acc += face.surface.normal(*w).x;
+            }
+            black_box(acc)
+        })
+    });
+    g.finish();
+}
+
+fn tfi(c: &mut Criterion) {
+    let face = panel();
+    let co = coons(&face);
+    let n = 316;
+    let even: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+    let sp = weldmap::grid::SideParams {
+        p: even.clone(),
+        q: even.clone(),
+        r: even.clone(),
+        s: even,
+    };
+    let mut g = c.benchmark_group("tfi");
+    g.throughput(Throughput::Elements(((n + 1) * (n + 1)) as u64));
+    g.bench_function("grid_100k_nodes", |b| {
+        b.iter(|| {
+            black_box(weldmap::grid::tfi(
+                &co,
+                &sp,
+                face.surface.as_ref(),
+                Some(&face),
+            ))
+        })
+    });
+    g.finish();
+}
+
+fn inverse(c: &mut Criterion) {
+    let face = panel();
+    let co = coons(&face);
+    let targets: Vec<DVec2> = (0..1000)
+        .map(|k| {
+            let s = (k as f64 * 0.618_034) % 1.0;
+            let t = (k as f64 * 0.414_214) % 1.0;
+            co.eval(s, t)
+        })
+        .collect();
+    let mut g = c.benchmark_group("inverse_coons");
+    g.throughput(Throughput::Elements(targets.len() as u64));
+    g.bench_function("1000_welds", |b| {
+        b.iter(|| {
+            for t in &targets {
+                black_box(co.inverse(*t));
+            }
+        })
+    });
+    g.finish();
+}
+
+fn quality(c: &mut Criterion) {
+    let face = panel();
+    let (m, _) = mesh_face(&face, &[], &opts(316, Method::Plain)).unwrap();
+    let mut g = c.benchmark_group("quality");
+    g.throughput(Throughput::Elements(m.quads.len() as u64));
+    g.bench_function("metrics_100k_quads", |b| {
+        b.iter(|| black_box(mesh_quality(&m)))
+    });
+    g.finish();
+}
+
+fn exporters(c: &mut Criterion) {
+    let face = panel();
+    let (m, _) = mesh_face(&face, &[], &opts(316, Method::Plain)).unwrap();
+    let eo = ExportOptions::default();
+    let mut g = c.benchmark_group("export");
+    g.sample_size(10);
+    for (name, f) in [
+        ("obj", Format::Obj),
+        ("glb", Format::Glb),
+        ("gltf", Format::Gltf),
+        ("bdf", Format::Nastran),
+        ("inp", Format::Abaqus),
+        ("vtu", Format::Vtu),
+        ("msh", Format::Msh),
+    ] {
+        let mut probe = Vec::new();
+        export::write(&m, f, &eo, &mut probe).unwrap();
+        g.throughput(Throughput::Bytes(probe.len() as u64));
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut buf = Vec::with_capacity(probe.len());
+                export::write(&m, f, &eo, &mut buf).unwrap();
+                black_box(buf)
+            })
+        });
+    }
+    g.finish();
+}
+
+/// The whole single-face pipeline (STEP face already read, no file writing), by node count.
+fn pipeline(c: &mut Criterion) {
+    let face = panel();
+    let mut g = c.benchmark_group("pipeline");
+    g.sample_size(10);
+    for n in [99usize, 315, 999, 1999] {
+        let nodes = (n + 1) * (n + 1);
+        g.throughput(Throughput::Elements(nodes as u64));
+        g.bench_with_input(BenchmarkId::new("nodes", nodes), &n, |b, &n| {
+            b.iter(|| black_box(mesh_face(&face, &[], &opts(n, Method::Plain)).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, floor, tfi, inverse, quality, exporters, pipeline);
+criterion_main!(benches);

@@ -1,0 +1,406 @@
+//! An allocation-free B-spline / NURBS surface evaluator (Piegl & Tiller, A2.1 and A2.3).
+//!
+//! truck's evaluator allocates its basis functions on every call, which made surface evaluation
+//! (~360 ns, ~970 ns with the normal) the bulk of meshing a large face. This one evaluates the
+//! point and its first and second derivatives in one pass on the stack. It is checked against
+//! truck's point and first derivatives, and its second derivatives against central differences
+//! of truck's first: truck-geometry 0.5's `uuder` of a cubic B-spline came out at half the
+//! finite-difference value, ours agrees with it. truck still does the global nearest-point search.
+
+// The loops follow the textbook's index notation (A2.3), which is easier to check against it.
+#![allow(clippy::needless_range_loop)]
+
+use crate::geom::{FaceSurface, ParamBounds, SurfacePoint};
+use glam::{DVec2, DVec3, DVec4};
+use std::sync::Arc;
+
+/// Highest degree handled on the stack; higher-degree surfaces keep truck's evaluator.
+pub const MAX_DEGREE: usize = 11;
+const W: usize = MAX_DEGREE + 1;
+
+/// A tensor-product B-spline (rational when `rational`) in homogeneous form (w·P, w).
+pub struct FastSpline {
+    pu: usize,
+    pv: usize,
+    ku: Vec<f64>,
+    kv: Vec<f64>,
+    /// Number of control points along v (the inner index).
+    nv: usize,
+    cp: Vec<DVec4>,
+    rational: bool,
+    /// The truck surface, for the global nearest-point search only.
+    fallback: Arc<dyn FaceSurface>,
+}
+
+/// Knot span index of `u` (A2.1), clamped to the valid spans.
+#[inline]
+fn find_span(p: usize, knots: &[f64], u: f64) -> usize {
+    let n = knots.len() - p - 2; // last control point index
+    if u >= knots[n + 1] {
+        return n;
+    }
+    if u <= knots[p] {
+        return p;
+    }
+    // knots[span] <= u < knots[span + 1], span in [p, n]
+    let s = knots[p..=n + 1].partition_point(|&k| k <= u);
+    (p + s - 1).clamp(p, n)
+}
+
+/// Non-zero basis functions and their derivatives up to `order` (at most 2) at `u` in `span`
+/// (A2.3; with `order` 0 it is A2.2).
+#[inline]
+fn ders_basis(span: usize, u: f64, p: usize, knots: &[f64], order: usize) -> [[f64; W]; 3] {
+    let mut ndu = [[0.0f64; W]; W];
+    let mut left = [0.0f64; W];
+    let mut right = [0.0f64; W];
+    ndu[0][0] = 1.0;
+    for j in 1..=p {
+        left[j] = u - knots[span + 1 - j];
+        right[j] = knots[span + j] - u;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = if ndu[j][r] != 0.0 {
+                ndu[r][j - 1] / ndu[j][r]
+            } else {
+                0.0
+            };
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    let mut ders = [[0.0f64; W]; 3];
+    for j in 0..=p {
+        ders[0][j] = ndu[j][p];
+    }
+    let nd = p.min(order).min(2);
+    if nd == 0 {
+        return ders;
+    }
+    let mut a = [[0.0f64; W]; 2];
+    for r in 0..=p {
+        let (mut s1, mut s2) = (0usize, 1usize);
+        a[0] = [0.0; W];
+        a[0][0] = 1.0;
+        for k in 1..=nd {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = p - k;
+            if r >= k {
+                let rk = rk as usize;
+                let den = ndu[pk + 1][rk];
+                a[s2][0] = if den != 0.0 { a[s1][0] / den } else { 0.0 };
+                d = a[s2][0] * ndu[rk][pk];
+            }
+            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
+            let j2 = if r as isize - 1 <= pk as isize {
+                k - 1
+            } else {
+                p - r
+            };
+            for j in j1..=j2 {
+                let idx = (rk + j as isize) as usize;
+                let den = ndu[pk + 1][idx];
+                a[s2][j] = if den != 0.0 {
+                    (a[s1][j] - a[s1][j - 1]) / den
+                } else {
+                    0.0
+                };
+                d += a[s2][j] * ndu[idx][pk];
+            }
+            if r <= pk {
+                let den = ndu[pk + 1][r];
+                a[s2][k] = if den != 0.0 { -a[s1][k - 1] / den } else { 0.0 };
+                d += a[s2][k] * ndu[r][pk];
+            }
+            ders[k][r] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut f = p as f64;
+    for k in 1..=nd {
+        for j in 0..=p {
+            ders[k][j] *= f;
+        }
+        f *= (p - k) as f64;
+    }
+    ders
+}
+
+impl FastSpline {
+    /// From a truck B-spline surface; None when its degree is above [`MAX_DEGREE`].
+    pub fn from_bspline(
+        s: &truck_modeling::BSplineSurface<truck_modeling::Point3>,
+        fallback: Arc<dyn FaceSurface>,
+    ) -> Option<FastSpline> {
+        let (pu, pv) = s.degrees();
+        let cps = s.control_points();
+        let nv = cps.first()?.len();
+        let cp = cps
+            .iter()
+            .flat_map(|row| row.iter().map(|p| DVec4::new(p.x, p.y, p.z, 1.0)))
+            .collect();
+        Self::new(pu, pv, s.knot_vecs(), nv, cp, false, fallback)
+    }
+
+    /// From a truck NURBS surface (homogeneous control points).
+    pub fn from_nurbs(
+        s: &truck_modeling::NurbsSurface<truck_modeling::Vector4>,
+        fallback: Arc<dyn FaceSurface>,
+    ) -> Option<FastSpline> {
+        let b = s.non_rationalized();
+        let (pu, pv) = b.degrees();
+        let cps = b.control_points();
+        let nv = cps.first()?.len();
+        let cp = cps
+            .iter()
+            .flat_map(|row| row.iter().map(|p| DVec4::new(p.x, p.y, p.z, p.w)))
+            .collect();
+        Self::new(pu, pv, b.knot_vecs(), nv, cp, true, fallback)
+    }
+
+    fn new(
+        pu: usize,
+        pv: usize,
+        kv: &(truck_modeling::KnotVec, truck_modeling::KnotVec),
+        nv: usize,
+        cp: Vec<DVec4>,
+        rational: bool,
+        fallback: Arc<dyn FaceSurface>,
+    ) -> Option<FastSpline> {
+        let (ku, kvv): (Vec<f64>, Vec<f64>) = (kv.0.to_vec(), kv.1.to_vec());
+        let nu = cp.len() / nv.max(1);
+        let ok = pu <= MAX_DEGREE
+            && pv <= MAX_DEGREE
+            && pu >= 1
+            && pv >= 1
+            && ku.len() == nu + pu + 1
+            && kvv.len() == nv + pv + 1
+            && ku.windows(2).all(|w| w[0] <= w[1])
+            && kvv.windows(2).all(|w| w[0] <= w[1]);
+        ok.then_some(FastSpline {
+            pu,
+            pv,
+            ku,
+            kv: kvv,
+            nv,
+            cp,
+            rational,
+            fallback,
+        })
+    }
+
+    /// Homogeneous point and derivatives: [A, Au, Av, Auu, Auv, Avv].
+    #[inline]
+    fn homogeneous(&self, uv: DVec2, order: usize) -> [DVec4; 6] {
+        let su = find_span(self.pu, &self.ku, uv.x);
+        let sv = find_span(self.pv, &self.kv, uv.y);
+        let bu = ders_basis(su, uv.x, self.pu, &self.ku, order);
+        let bv = ders_basis(sv, uv.y, self.pv, &self.kv, order);
+        let mut out = [DVec4::ZERO; 6];
+        for a in 0..=self.pu {
+            let row = (su - self.pu + a) * self.nv + (sv - self.pv);
+            // sums over v of the control points weighted by N_v and its derivatives
+            let (mut t0, mut t1, mut t2) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
+            for b in 0..=self.pv {
+                let c = self.cp[row + b];
+                t0 += c * bv[0][b];
+                if order > 0 {
+                    t1 += c * bv[1][b];
+                }
+                if order > 1 {
+                    t2 += c * bv[2][b];
+                }
+            }
+            out[0] += t0 * bu[0][a];
+            if order > 0 {
+                out[1] += t0 * bu[1][a];
+                out[2] += t1 * bu[0][a];
+            }
+            if order > 1 {
+                out[3] += t0 * bu[2][a];
+                out[4] += t1 * bu[1][a];
+                out[5] += t2 * bu[0][a];
+            }
+        }
+        out
+    }
+
+    #[inline]
+    fn derivs_impl(&self, uv: DVec2, order: usize) -> SurfacePoint {
+        let h = self.homogeneous(uv, order);
+        let xyz = |v: DVec4| DVec3::new(v.x, v.y, v.z);
+        if !self.rational {
+            return SurfacePoint {
+                p: xyz(h[0]),
+                su: xyz(h[1]),
+                sv: xyz(h[2]),
+                suu: xyz(h[3]),
+                suv: xyz(h[4]),
+                svv: xyz(h[5]),
+            };
+        }
+        // quotient rule on S = A / w
+        let w = h[0].w;
+        let p = xyz(h[0]) / w;
+        let su = (xyz(h[1]) - p * h[1].w) / w;
+        let sv = (xyz(h[2]) - p * h[2].w) / w;
+        let suu = (xyz(h[3]) - su * (2.0 * h[1].w) - p * h[3].w) / w;
+        let suv = (xyz(h[4]) - su * h[2].w - sv * h[1].w - p * h[4].w) / w;
+        let svv = (xyz(h[5]) - sv * (2.0 * h[2].w) - p * h[5].w) / w;
+        SurfacePoint {
+            p,
+            su,
+            sv,
+            suu,
+            suv,
+            svv,
+        }
+    }
+}
+
+impl FaceSurface for FastSpline {
+    #[inline]
+    fn eval(&self, uv: DVec2) -> DVec3 {
+        let h = self.homogeneous(uv, 0)[0];
+        DVec3::new(h.x, h.y, h.z) / if self.rational { h.w } else { 1.0 }
+    }
+    #[inline]
+    fn derivs(&self, uv: DVec2) -> SurfacePoint {
+        self.derivs_impl(uv, 2)
+    }
+    #[inline]
+    fn normal(&self, uv: DVec2) -> DVec3 {
+        let d = self.derivs_impl(uv, 1);
+        let n = d.su.cross(d.sv);
+        let l = n.length();
+        if l > 0.0 {
+            n / l
+        } else {
+            self.fallback.normal(uv)
+        }
+    }
+    fn periods(&self) -> (Option<f64>, Option<f64>) {
+        self.fallback.periods()
+    }
+    fn bounds(&self) -> ParamBounds {
+        (
+            Some((self.ku[self.pu], self.ku[self.ku.len() - self.pu - 1])),
+            Some((self.kv[self.pv], self.kv[self.kv.len() - self.pv - 1])),
+        )
+    }
+    fn global_nearest(&self, p: DVec3) -> Option<DVec2> {
+        self.fallback.global_nearest(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::TruckSurface;
+    use truck_modeling::{BSplineSurface, KnotVec, NurbsSurface, Point3, Vector4};
+
+    fn close(a: DVec3, b: DVec3, scale: f64) -> bool {
+        (a - b).length() <= 1e-9 * scale.max(1.0)
+    }
+
+    fn check(fast: &FastSpline, slow: &dyn FaceSurface, range: (f64, f64, f64, f64)) {
+        for i in 0..=12 {
+            for j in 0..=12 {
+                // off the knots, where second derivatives jump
+                let uv = DVec2::new(
+                    range.0 + (range.1 - range.0) * (i as f64 + 0.37) / 13.0,
+                    range.2 + (range.3 - range.2) * (j as f64 + 0.41) / 13.0,
+                );
+                let (a, b) = (fast.derivs(uv), slow.derivs(uv));
+                let s = a.p.length() + a.suu.length() + a.svv.length();
+                assert!(close(a.p, b.p, s), "p at {uv}: {:?} vs {:?}", a.p, b.p);
+                assert!(
+                    close(a.su, b.su, s) && close(a.sv, b.sv, s),
+                    "first derivatives at {uv}"
+                );
+                // second derivatives against central differences of truck's first derivatives
+                // (truck 0.5's own uuder is off by a factor 2 on a cubic: see the module docs)
+                let h = 1e-6;
+                let du = DVec2::new(h, 0.0);
+                let dv = DVec2::new(0.0, h);
+                let fd_uu = (slow.derivs(uv + du).su - slow.derivs(uv - du).su) / (2.0 * h);
+                let fd_uv = (slow.derivs(uv + dv).su - slow.derivs(uv - dv).su) / (2.0 * h);
+                let fd_vv = (slow.derivs(uv + dv).sv - slow.derivs(uv - dv).sv) / (2.0 * h);
+                let inside = uv.x > h && uv.x < range.1 - h && uv.y > h && uv.y < range.3 - h;
+                if inside {
+                    let tol = 1e-4 * s.max(1.0);
+                    assert!(
+                        (a.suu - fd_uu).length() < tol,
+                        "suu at {uv}: {:?} vs {:?}",
+                        a.suu,
+                        fd_uu
+                    );
+                    assert!(
+                        (a.suv - fd_uv).length() < tol,
+                        "suv at {uv}: {:?} vs {:?}",
+                        a.suv,
+                        fd_uv
+                    );
+                    assert!(
+                        (a.svv - fd_vv).length() < tol,
+                        "svv at {uv}: {:?} vs {:?}",
+                        a.svv,
+                        fd_vv
+                    );
+                }
+                assert!(close(fast.normal(uv), slow.normal(uv), 1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn agrees_with_truck_on_a_cubic_by_quadratic_bspline() {
+        let ku = KnotVec::from(vec![0.0, 0.0, 0.0, 0.0, 0.3, 0.7, 1.0, 1.0, 1.0, 1.0]);
+        let kv = KnotVec::from(vec![0.0, 0.0, 0.0, 0.5, 2.0, 2.0, 2.0]);
+        let cps: Vec<Vec<Point3>> = (0..6)
+            .map(|i| {
+                (0..4)
+                    .map(|j| {
+                        Point3::new(
+                            i as f64 * 10.0,
+                            j as f64 * 7.0,
+                            ((i * 3 + j * 5) % 7) as f64,
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let s = BSplineSurface::new((ku, kv), cps);
+        let slow: Arc<dyn FaceSurface> = Arc::new(TruckSurface::new(s.clone(), true));
+        let fast = FastSpline::from_bspline(&s, slow.clone()).unwrap();
+        check(&fast, slow.as_ref(), (0.0, 1.0, 0.0, 2.0));
+    }
+
+    #[test]
+    fn agrees_with_truck_on_a_rational_surface() {
+        let ku = KnotVec::from(vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
+        let kv = KnotVec::from(vec![0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0]);
+        let cps: Vec<Vec<Vector4>> = (0..3)
+            .map(|i| {
+                (0..4)
+                    .map(|j| {
+                        let w = 1.0 + 0.3 * ((i + j) % 3) as f64;
+                        Vector4::new(
+                            i as f64 * 5.0 * w,
+                            j as f64 * 4.0 * w,
+                            (i * j) as f64 * w,
+                            w,
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        let s = NurbsSurface::new(BSplineSurface::new((ku, kv), cps));
+        let slow: Arc<dyn FaceSurface> = Arc::new(TruckSurface::new(s.clone(), true));
+        let fast = FastSpline::from_nurbs(&s, slow.clone()).unwrap();
+        check(&fast, slow.as_ref(), (0.0, 1.0, 0.0, 1.0));
+    }
+}
