@@ -221,25 +221,32 @@ pub fn project(surface: &dyn FaceSurface, p: DVec3, hint: DVec2) -> Projection {
             }
             DVec2::new(c0 * f.x - b0 * f.y, a0 * f.y - b0 * f.x) / det0
         };
-        // damped: halve the step while the distance grows
+        let scale = sp.su.length().max(sp.sv.length()).max(1e-300);
+        let size = 1.0 + sp.p.length();
+        // converged when the step moves the point by less than 1e-13 of its size
+        if step.x.abs() * sp.su.length() + step.y.abs() * sp.sv.length() <= 1e-13 * size
+            || step.abs().max_element() * scale < 1e-15
+        {
+            converged = true;
+            break;
+        }
+        // damped: halve the step while the distance grows beyond rounding
+        let slack = (1e-10 * size) * (1e-10 * size);
         let mut lambda = 1.0;
         let mut next = clamp(uv - step);
         let mut next_sp = surface.derivs(next);
         let mut next_d2 = next_sp.p.distance_squared(p);
-        while next_d2 > dist2 * (1.0 + 1e-12) + 1e-300 && lambda > 1e-6 {
+        while next_d2 > dist2 + slack && lambda > 1e-6 {
             lambda *= 0.5;
             next = clamp(uv - step * lambda);
             next_sp = surface.derivs(next);
             next_d2 = next_sp.p.distance_squared(p);
         }
         let moved = (next - uv).abs();
-        let scale = sp.su.length().max(sp.sv.length()).max(1e-300);
         uv = next;
         sp = next_sp;
-        dist2 = next_d2.min(dist2.max(next_d2));
-        // converged when the step moves the point by less than 1e-13 of its own size
-        let moved_3d = moved.x * sp.su.length() + moved.y * sp.sv.length();
-        if moved_3d <= 1e-13 * (1.0 + sp.p.length()) || moved.max_element() * scale < 1e-15 {
+        dist2 = next_d2;
+        if moved.x * sp.su.length() + moved.y * sp.sv.length() <= 1e-13 * size {
             converged = true;
             break;
         }

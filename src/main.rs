@@ -477,10 +477,18 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     export::write_all(all, &export_opts, &a.output, &extra)?;
     if a.timings {
         eprintln!("timing: read STEP {t_read:.1} ms");
+        for (k, v) in &model.timings_ms {
+            eprintln!("timing:   STEP {k} {v:.1} ms");
+        }
+        // per stage, summed over the faces
+        let mut sum: std::collections::BTreeMap<&str, f64> = Default::default();
         for r in reports {
             for (k, v) in &r.timings_ms {
-                eprintln!("timing: face {} {k} {v:.1} ms", r.face);
+                *sum.entry(k.as_str()).or_default() += v;
             }
+        }
+        for (k, v) in sum {
+            eprintln!("timing: {k} {v:.1} ms over {} face(s)", reports.len());
         }
         eprintln!(
             "timing: write {:.1} ms, total {:.1} ms",
@@ -497,7 +505,20 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             d.reason
         );
     }
-    for r in reports {
+    // a line per face, or a summary for a big shell (the report has every face)
+    let brief = reports.len() > 20;
+    if brief {
+        let ok = reports.iter().filter(|r| r.status == "ok").count();
+        println!(
+            "{} faces meshed ({} not): {} nodes, {} quads, {} welds honoured",
+            ok,
+            reports.len() - ok,
+            all.nodes.len(),
+            all.quads.len(),
+            reports.iter().map(|r| r.welds.len()).sum::<usize>()
+        );
+    }
+    for r in reports.iter().filter(|_| !brief) {
         let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
         println!(
             "face {}{}: {} sides, counts {:?}, {} nodes, {} quads, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
@@ -569,21 +590,29 @@ fn run(
     let mut reports: Vec<FaceReport> = Vec::new();
     let mut failed: Vec<Error> = Vec::new();
     let per_face = weldmap::pipeline::assign_welds(selected, weld_list);
-    for (face, fw) in selected.iter().copied().zip(&per_face) {
-        // a panic is a bug; caught, it fails this face only
-        let res =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mesh_face(face, fw, opts)))
-                .unwrap_or_else(|p| {
-                    let what = p
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| p.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "panic".into());
-                    Err(Error::Internal {
-                        face: face.label(),
-                        what,
+    // faces mesh in parallel (each catches its own panic), then join in file order
+    let results: Vec<weldmap::Result<(QuadMesh, FaceReport)>> = {
+        use rayon::prelude::*;
+        selected
+            .par_iter()
+            .zip(per_face.par_iter())
+            .map(|(&face, fw)| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mesh_face(face, fw, opts)))
+                    .unwrap_or_else(|p| {
+                        let what = p
+                            .downcast_ref::<&str>()
+                            .map(|s| s.to_string())
+                            .or_else(|| p.downcast_ref::<String>().cloned())
+                            .unwrap_or_else(|| "panic".into());
+                        Err(Error::Internal {
+                            face: face.label(),
+                            what,
+                        })
                     })
-                });
+            })
+            .collect()
+    };
+    for (face, res) in selected.iter().copied().zip(results) {
         match res {
             Ok((m, mut rep)) => {
                 let offset = all.nodes.len();

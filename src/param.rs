@@ -4,7 +4,7 @@
 //! inverted onto the surface, hinted by the previous one (design.md, traps). Walking the loop
 //! continuously unwraps periodic directions, so a seamed cylinder becomes a rectangle.
 
-use crate::geom::{project, FaceSurface};
+use crate::geom::{project, project_in_domain, FaceSurface};
 use crate::model::{Face, LoopEdge};
 use glam::{DVec2, DVec3};
 
@@ -84,13 +84,16 @@ pub fn sample_loops(face: &Face) -> Vec<SampledLoop> {
                 let t = ta + (tb - ta) * k as f64 / SAMPLES_PER_EDGE as f64;
                 let tn = ta + (tb - ta) * (k + 1) as f64 / SAMPLES_PER_EDGE as f64;
                 let p = curve.eval(t);
-                let h = match hint {
-                    Some(h) => h,
-                    None => surf.global_nearest(p).unwrap_or(DVec2::ZERO),
+                let mut pr = match (hint, surf.bounds()) {
+                    (Some(h), _) => project(surf, p, h),
+                    // a bounded surface (B-spline): seed from a coarse grid over it
+                    (None, (Some((u0, u1)), Some((v0, v1)))) => {
+                        project_in_domain(surf, p, (DVec2::new(u0, v0), DVec2::new(u1, v1)), 16)
+                    }
+                    (None, _) => project(surf, p, surf.global_nearest(p).unwrap_or(DVec2::ZERO)),
                 };
-                let mut pr = project(surf, p, h);
-                if hint.is_none() || pr.distance > 1e-6 * (1.0 + p.length()) {
-                    // a poor hint (the first sample, or a jump): retry from a global search
+                if pr.distance > 1e-6 * (1.0 + p.length()) {
+                    // a poor hint (a jump): retry from a global search
                     if let Some(g) = surf.global_nearest(p) {
                         let g = unwrap_near(surf, g, hint.unwrap_or(g));
                         let alt = project(surf, p, g);

@@ -29,6 +29,8 @@ pub struct StepModel {
     pub dropped: Vec<DroppedFace>,
     /// Millimetres per model length unit (1 for mm, 25.4 for inch, 1000 for m).
     pub mm_per_unit: f64,
+    /// Wall time of parsing, building the entity table and converting faces, milliseconds.
+    pub timings_ms: std::collections::BTreeMap<String, f64>,
 }
 
 fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
@@ -61,6 +63,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             "not a STEP file (it does not start with ISO-10303-21;)".into(),
         ));
     }
+    let t_start = std::time::Instant::now();
     let exchange = ruststep::parser::parse(text).map_err(|e| {
         let msg = e.to_string();
         let first = msg
@@ -75,6 +78,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         .data
         .first()
         .ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
+    let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
     if let Some(id) = reference_cycle(&data.entities) {
         return Err(step_err(format!(
             "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
@@ -115,38 +119,58 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh".into(),
         ));
     }
-    let mut faces = Vec::new();
-    let mut dropped = Vec::new();
-    let mut index = 0;
-    for sid in shell_ids {
-        let shell = &table.shell[&sid];
-        for f in &shell.cfs_faces {
-            let step_id = entity_ref(f);
-            let single = ShellHolder {
-                label: String::new(),
-                cfs_faces: vec![f.clone()],
-            };
-            let reason = match convert_face(&table, &single, &names, step_id, index) {
-                Ok(face) => {
-                    faces.push(face);
-                    None
-                }
-                Err(reason) => Some(reason),
-            };
-            if let Some(reason) = reason {
-                dropped.push(DroppedFace {
+    // every face converts on its own, so they convert in parallel; truck-stepio's stderr
+    // chatter is gagged once around the lot
+    let t_table = t_start.elapsed().as_secs_f64() * 1e3;
+    let todo: Vec<(usize, &PlaceHolder<_>)> = shell_ids
+        .iter()
+        .flat_map(|sid| table.shell[sid].cfs_faces.iter())
+        .enumerate()
+        .collect();
+    let gag = gag::Gag::stderr().ok();
+    let converted: Vec<(usize, Option<u64>, std::result::Result<Face, String>)> = {
+        use rayon::prelude::*;
+        todo.par_iter()
+            .map(|&(index, f)| {
+                let step_id = entity_ref(f);
+                let single = ShellHolder {
+                    label: String::new(),
+                    cfs_faces: vec![f.clone()],
+                };
+                (
                     index,
                     step_id,
-                    reason,
-                });
-            }
-            index += 1;
+                    convert_face(&table, &single, &names, step_id, index),
+                )
+            })
+            .collect()
+    };
+    drop(gag);
+    let mut faces = Vec::new();
+    let mut dropped = Vec::new();
+    for (index, step_id, r) in converted {
+        match r {
+            Ok(face) => faces.push(face),
+            Err(reason) => dropped.push(DroppedFace {
+                index,
+                step_id,
+                reason,
+            }),
         }
     }
+    let timings_ms = [
+        ("parse", t_parse),
+        ("table", t_table - t_parse),
+        ("convert", t_start.elapsed().as_secs_f64() * 1e3 - t_table),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
     Ok(StepModel {
         faces,
         dropped,
         mm_per_unit,
+        timings_ms,
     })
 }
 
@@ -258,12 +282,11 @@ fn convert_face(
     step_id: Option<u64>,
     index: usize,
 ) -> std::result::Result<Face, String> {
-    // truck-stepio reports what it cannot convert on stderr; we report it by STEP id instead
-    let gag = gag::Gag::stderr().ok();
+    // truck-stepio reports what it cannot convert on stderr (gagged by the caller); we report
+    // it by STEP id instead
     let converted = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         table.to_compressed_shell(single)
     }));
-    drop(gag);
     let cs = converted
         .map_err(|_| "the STEP converter failed on it (truck-stepio panicked)".to_string())?
         .map_err(|e| format!("conversion failed: {e}"))?;

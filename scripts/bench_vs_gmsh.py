@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""weldmap against gmsh, side by side in one run: the same STEP face, the same node counts.
+
+gmsh 4.15 (the pip wheel, through its Python API in a child process) meshes the face as a
+transfinite, recombined surface and writes .msh; weldmap meshes it with --counts and writes .msh
+and, separately, .glb. Each configuration runs --reps times, alternating tools; the script prints
+medians of wall time and peak memory (max RSS of the child, from wait4) and their ratios.
+gmsh's own import / mesh / write times are printed too (they exclude Python's start-up).
+
+Usage: python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
+                                       [--step models/bspline_panel.step] [--n 100,316,1000] [--reps 3]
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+GMSH_CHILD = r"""
+import sys, time, json
+t0 = time.perf_counter()
+import gmsh
+step, n, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+t1 = time.perf_counter()
+gmsh.model.occ.importShapes(step)
+gmsh.model.occ.synchronize()
+t2 = time.perf_counter()
+for _, c in gmsh.model.getEntities(1):
+    gmsh.model.mesh.setTransfiniteCurve(c, n + 1)
+for _, s in gmsh.model.getEntities(2):
+    gmsh.model.mesh.setTransfiniteSurface(s)
+    gmsh.model.mesh.setRecombine(2, s)
+gmsh.model.mesh.generate(2)
+t3 = time.perf_counter()
+gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+gmsh.write(out)
+t4 = time.perf_counter()
+nodes = len(gmsh.model.mesh.getNodes()[0])
+gmsh.finalize()
+print(json.dumps({"import": t2 - t1, "mesh": t3 - t2, "write": t4 - t3, "nodes": nodes}))
+"""
+
+
+def run(cmd):
+    """Wall seconds, peak RSS in MB and stdout of a child process."""
+    t = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t
+    out = p.stdout.read()
+    err = p.stderr.read()
+    if os.waitstatus_to_exitcode(status) != 0:
+        sys.exit(f"failed: {' '.join(cmd)}\n{err}")
+    return wall, ru.ru_maxrss / 1024.0, out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--weldmap", default=os.path.join(ROOT, "target", "release", "weldmap"))
+    ap.add_argument("--step", default=os.path.join(ROOT, "models", "bspline_panel.step"))
+    ap.add_argument("--n", default="100,316,1000", help="elements per side, comma separated")
+    ap.add_argument("--reps", type=int, default=3)
+    args = ap.parse_args()
+    print(f"machine: {os.cpu_count()} cores; gmsh via {sys.executable}; weldmap {args.weldmap}")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in [int(x) for x in args.n.split(",")]:
+            res = {"gmsh_msh": [], "weldmap_msh": [], "weldmap_glb": []}
+            inner = []
+            for _ in range(args.reps):
+                w, m, out = run([sys.executable, "-c", GMSH_CHILD, args.step, str(n), os.path.join(tmp, "g.msh")])
+                res["gmsh_msh"].append((w, m))
+                inner.append(json.loads(out.strip().splitlines()[-1]))
+                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", "-o", os.path.join(tmp, "w.msh")])
+                res["weldmap_msh"].append((w, m))
+                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", "-o", os.path.join(tmp, "w.glb")])
+                res["weldmap_glb"].append((w, m))
+            med = {k: (statistics.median(x[0] for x in v), statistics.median(x[1] for x in v)) for k, v in res.items()}
+            gi = {k: statistics.median(x[k] for x in inner) for k in ("import", "mesh", "write")}
+            nodes = inner[0]["nodes"]
+            rows.append((n, nodes, med, gi))
+    print()
+    print(f"{'nodes':>9} {'gmsh STEP->msh':>16} {'weldmap ->msh':>15} {'weldmap ->glb':>15} {'speed-up glb':>13} {'memory glb/gmsh':>16}")
+    for n, nodes, med, gi in rows:
+        g, wm, wg = med["gmsh_msh"], med["weldmap_msh"], med["weldmap_glb"]
+        print(f"{nodes:>9} {g[0]:>8.3f}s {g[1]:>5.0f}MB {wm[0]:>7.3f}s {wm[1]:>5.0f}MB {wg[0]:>7.3f}s {wg[1]:>5.0f}MB "
+              f"{g[0] / wg[0]:>12.1f}x {wg[1] / g[1]:>15.2f}")
+        print(f"{'':>9} gmsh inside: import {gi['import']:.3f}s mesh {gi['mesh']:.3f}s write {gi['write']:.3f}s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
