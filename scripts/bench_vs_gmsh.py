@@ -4,11 +4,15 @@
 gmsh 4.15 (the pip wheel, through its Python API in a child process) meshes the face as a
 transfinite, recombined surface and writes .msh; weldmap meshes it with --counts and writes .msh
 and, separately, .glb. Each configuration runs --reps times, alternating tools; the script prints
-medians of wall time and peak memory (max RSS of the child, from wait4) and their ratios.
+medians of wall time and peak memory (max RSS of the child, by GNU time) and their ratios.
 gmsh's own import / mesh / write times are printed too (they exclude Python's start-up).
+
+With --many N it also writes a STEP of N copies of the B-spline panel (cadquery) and times
+gmsh's import of it against weldmap meshing all of it (size 20) to GLB.
 
 Usage: python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
                                        [--step models/bspline_panel.step] [--n 100,316,1000] [--reps 3]
+                                       [--many 1000]
 """
 import argparse
 import json
@@ -48,17 +52,52 @@ print(json.dumps({"import": t2 - t1, "mesh": t3 - t2, "write": t4 - t3, "nodes":
 """
 
 
+GMSH_IMPORT = r"""
+import sys, time, json
+import gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Terminal", 0)
+t = time.perf_counter()
+gmsh.model.occ.importShapes(sys.argv[1])
+gmsh.model.occ.synchronize()
+print(json.dumps({"import": time.perf_counter() - t, "faces": len(gmsh.model.getEntities(2))}))
+"""
+
+
+def many_panels(n, path):
+    """A STEP file of n copies of the fixture panel on a grid (cadquery / OpenCASCADE)."""
+    sys.path.insert(0, os.path.join(ROOT, "scripts"))
+    import cadquery as cq
+    from make_models import bspline_panel
+
+    base = bspline_panel()
+    faces = [base.translate((210.0 * (k % 40), 130.0 * (k // 40), 0.0)) for k in range(n)]
+    cq.exporters.export(cq.Compound.makeCompound(faces), path)
+
+
+GNU_TIME = "/usr/bin/time"
+
+
 def run(cmd):
-    """Wall seconds, peak RSS in MB and stdout of a child process."""
+    """Wall seconds, peak RSS in MB and stdout of a child process.
+
+    Peak RSS comes from GNU time when present: a child forked from this (large) Python process
+    would otherwise count the parent's pages in its ru_maxrss until it execs."""
+    use_time = os.path.exists(GNU_TIME)
+    full = [GNU_TIME, "-f", "WELDMAP_MAXRSS_KB=%M", *cmd] if use_time else cmd
     t = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(full, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t
     out = p.stdout.read()
     err = p.stderr.read()
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{err}")
-    return wall, ru.ru_maxrss / 1024.0, out
+    rss = ru.ru_maxrss / 1024.0
+    for line in err.splitlines():
+        if line.startswith("WELDMAP_MAXRSS_KB="):
+            rss = int(line.split("=", 1)[1]) / 1024.0
+    return wall, rss, out
 
 
 def main():
@@ -67,6 +106,7 @@ def main():
     ap.add_argument("--step", default=os.path.join(ROOT, "models", "bspline_panel.step"))
     ap.add_argument("--n", default="100,316,1000", help="elements per side, comma separated")
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--many", type=int, default=0, help="also time an N-face file (gmsh import vs weldmap mesh)")
     args = ap.parse_args()
     print(f"machine: {os.cpu_count()} cores; gmsh via {sys.executable}; weldmap {args.weldmap}")
     rows = []
@@ -93,6 +133,17 @@ def main():
         print(f"{nodes:>9} {g[0]:>8.3f}s {g[1]:>5.0f}MB {wm[0]:>7.3f}s {wm[1]:>5.0f}MB {wg[0]:>7.3f}s {wg[1]:>5.0f}MB "
               f"{g[0] / wg[0]:>12.1f}x {wg[1] / g[1]:>15.2f}")
         print(f"{'':>9} gmsh inside: import {gi['import']:.3f}s mesh {gi['mesh']:.3f}s write {gi['write']:.3f}s")
+    if args.many:
+        with tempfile.TemporaryDirectory() as tmp:
+            step = os.path.join(tmp, f"panels_{args.many}.step")
+            many_panels(args.many, step)
+            mb = os.path.getsize(step) / 1e6
+            gw, gm, out = run([sys.executable, "-c", GMSH_IMPORT, step])
+            gi = json.loads(out.strip().splitlines()[-1])
+            ww, wm, _ = run([args.weldmap, "mesh", step, "--size", "20", "-o", os.path.join(tmp, "m.glb")])
+            print()
+            print(f"{args.many} faces ({mb:.1f} MB STEP): gmsh import alone {gi['import']:.2f}s ({gw:.2f}s wall, {gm:.0f} MB); "
+                  f"weldmap STEP -> GLB of every face {ww:.2f}s ({wm:.0f} MB): {gi['import'] / ww:.1f}x")
     return 0
 
 
