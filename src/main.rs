@@ -28,6 +28,39 @@ enum Command {
     },
     /// Mesh faces of a STEP file with structured quads.
     Mesh(Box<MeshArgs>),
+    /// Mesh many STEP files (or directories of them) in parallel into one output directory.
+    Batch(Box<BatchArgs>),
+}
+
+#[derive(clap::Args)]
+struct BatchArgs {
+    /// STEP files, or directories searched (recursively) for *.step / *.stp.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Output directory (created if missing): one file per input and format, summary.json and summary.csv.
+    #[arg(short, long = "output")]
+    output: PathBuf,
+    /// Target element size, in model units.
+    #[arg(long, conflicts_with = "counts", allow_hyphen_values = true)]
+    size: Option<f64>,
+    /// Element counts M,N per face.
+    #[arg(long, value_parser = parse_counts)]
+    counts: Option<(usize, usize)>,
+    /// Output formats, comma separated: obj, glb, gltf, bdf, inp, vtu, msh.
+    #[arg(long, value_delimiter = ',', default_value = "glb")]
+    format: Vec<String>,
+    /// Files meshed at once (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// constrained (default where a weld file is found), snap or plain.
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// Skip bad welds with a warning instead of failing the file.
+    #[arg(long)]
+    skip_bad_welds: bool,
+    /// Refuse meshes with more nodes than this, per face.
+    #[arg(long, default_value_t = 20_000_000)]
+    max_nodes: usize,
 }
 
 #[derive(clap::Args)]
@@ -187,6 +220,7 @@ fn main() -> ExitCode {
     let res = std::panic::catch_unwind(move || match cli.command {
         Command::Inspect { file } => inspect(&file),
         Command::Mesh(args) => mesh(*args),
+        Command::Batch(args) => batch(*args),
     })
     .unwrap_or_else(|p| {
         let what = p
@@ -369,7 +403,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             method: mt,
             ..opts.clone()
         };
-        runs.push(run(&a, &selected, &weld_list, &o)?);
+        runs.push(run(&a.file, &selected, &weld_list, &o)?);
     }
     // the files hold the mesh of the method asked for (constrained by default with --welds)
     let main_run = runs
@@ -581,7 +615,7 @@ struct Run {
 }
 
 fn run(
-    a: &MeshArgs,
+    file: &Path,
     selected: &[&weldmap::model::Face],
     weld_list: &[welds::Weld],
     opts: &MeshOptions,
@@ -622,10 +656,10 @@ fn run(
                 all.append(m);
                 reports.push(rep);
             }
-            Err(e) if selected.len() == 1 => return Err(e.in_file(&a.file)),
+            Err(e) if selected.len() == 1 => return Err(e.in_file(file)),
             Err(e) => {
                 reports.push(FaceReport::failed(face, &e));
-                failed.push(e.in_file(&a.file));
+                failed.push(e.in_file(file));
             }
         }
     }
@@ -643,7 +677,7 @@ fn run(
                     || r.skipped_welds.iter().any(|x| x.id == w.id);
                 if !there {
                     return Err(Error::Weld {
-                        face: format!("{}: face {}", a.file.display(), r.face),
+                        face: format!("{}: face {}", file.display(), r.face),
                         weld: w.id.clone(),
                         what: "could not be given a node (no free interior node left)".into(),
                     });
@@ -719,4 +753,329 @@ fn compare_table(runs: &[Run]) -> String {
         format!("{:.3e}", r.max_snap)
     });
     s
+}
+
+/// STEP files named directly, or found under directories (sorted, for a stable order).
+fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        for e in std::fs::read_dir(dir)? {
+            let p = e?.path();
+            if p.is_dir() {
+                walk(&p, out)?;
+            } else if p
+                .extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| x.eq_ignore_ascii_case("step") || x.eq_ignore_ascii_case("stp"))
+            {
+                out.push(p);
+            }
+        }
+        Ok(())
+    }
+    let mut files = Vec::new();
+    for i in inputs {
+        if i.is_dir() {
+            let mut found = Vec::new();
+            walk(i, &mut found).map_err(|source| Error::Read {
+                path: i.clone(),
+                source,
+            })?;
+            found.sort();
+            files.extend(found);
+        } else if i.exists() {
+            files.push(i.clone());
+        } else {
+            return Err(Error::Read {
+                path: i.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "no such file or directory",
+                ),
+            });
+        }
+    }
+    Ok(files)
+}
+
+/// `X_welds.csv` or `X.welds.csv` beside `X.step`.
+fn welds_beside(step: &Path) -> Option<PathBuf> {
+    let stem = step.file_stem()?.to_str()?;
+    let dir = step.parent().unwrap_or(Path::new("."));
+    [format!("{stem}_welds.csv"), format!("{stem}.welds.csv")]
+        .into_iter()
+        .map(|n| dir.join(n))
+        .find(|p| p.exists())
+}
+
+/// One input of a batch: what happened to it.
+#[derive(serde::Serialize)]
+struct FileSummary {
+    input: String,
+    welds_file: Option<String>,
+    status: String,
+    error: Option<String>,
+    outputs: Vec<String>,
+    nodes: usize,
+    quads: usize,
+    seconds: f64,
+    faces: Vec<FaceReport>,
+}
+
+fn batch_one(path: &Path, b: &BatchArgs, out_dir: &Path) -> FileSummary {
+    let t = std::time::Instant::now();
+    let wf = welds_beside(path);
+    let mut s = FileSummary {
+        input: path.display().to_string(),
+        welds_file: wf.as_ref().map(|p| p.display().to_string()),
+        status: "ok".into(),
+        error: None,
+        outputs: vec![],
+        nodes: 0,
+        quads: 0,
+        seconds: 0.0,
+        faces: vec![],
+    };
+    let res = (|| -> weldmap::Result<()> {
+        let weld_list = match &wf {
+            Some(p) => welds::read(p)?,
+            None => vec![],
+        };
+        let model = step::read(path)?;
+        let faces: Vec<&weldmap::model::Face> = model.faces.iter().collect();
+        if faces.is_empty() {
+            return Err(Error::Step {
+                path: path.into(),
+                what: "no face could be converted, nothing to mesh".into(),
+            });
+        }
+        let opts = MeshOptions {
+            size: b.size,
+            counts: b.counts,
+            method: b.method.unwrap_or(if wf.is_some() {
+                Method::Constrained
+            } else {
+                Method::Plain
+            }),
+            skip_bad_welds: b.skip_bad_welds,
+            max_nodes: b.max_nodes,
+            ..Default::default()
+        };
+        let r = run(path, &faces, &weld_list, &opts)?;
+        let stem = path.file_stem().and_then(|x| x.to_str()).unwrap_or("mesh");
+        let outs: Vec<PathBuf> = b
+            .format
+            .iter()
+            .map(|f| out_dir.join(format!("{stem}.{f}")))
+            .collect();
+        let eo = export::ExportOptions {
+            metres_per_unit: model.mm_per_unit / 1000.0,
+            ..Default::default()
+        };
+        export::write_all(&r.mesh, &eo, &outs, &[])?;
+        s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
+        s.nodes = r.mesh.nodes.len();
+        s.quads = r.mesh.quads.len();
+        s.faces = r.reports;
+        let not_meshed = r.failed.len() + model.dropped.len();
+        if not_meshed > 0 {
+            s.status = "partial".into();
+            let mut why = r.failed.clone();
+            why.extend(model.dropped.iter().map(|d| {
+                format!(
+                    "face {} (STEP #{}): {}",
+                    d.index,
+                    d.step_id.unwrap_or(0),
+                    d.reason
+                )
+            }));
+            s.error = Some(why.join("; "));
+        }
+        Ok(())
+    })();
+    if let Err(e) = res {
+        s.status = "failed".into();
+        s.error = Some(e.to_string());
+    }
+    s.seconds = t.elapsed().as_secs_f64();
+    s
+}
+
+fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
+    MeshOptions {
+        size: b.size,
+        counts: b.counts,
+        ..Default::default()
+    }
+    .validate()?;
+    for f in &b.format {
+        export::Format::from_path(Path::new(&format!("x.{f}"))).map_err(|_| {
+            Error::Options(format!(
+                "--format: unknown format '{f}' (known: obj, glb, gltf, bdf, inp, vtu, msh)"
+            ))
+        })?;
+    }
+    let files = collect_inputs(&b.inputs)?;
+    if files.is_empty() {
+        return Err(Error::Options(
+            "no STEP files (*.step, *.stp) among the inputs".into(),
+        ));
+    }
+    std::fs::create_dir_all(&b.output).map_err(|source| Error::Write {
+        path: b.output.clone(),
+        source,
+    })?;
+    let pb = indicatif::ProgressBar::new(files.len() as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} files, {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let totals = std::sync::Mutex::new((0usize, 0usize));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(b.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Options(format!("--jobs: {e}")))?;
+    let summaries: Vec<FileSummary> = pool.install(|| {
+        use rayon::prelude::*;
+        files
+            .par_iter()
+            .map(|f| {
+                let s = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    batch_one(f, &b, &b.output)
+                }))
+                .unwrap_or_else(|_| FileSummary {
+                    input: f.display().to_string(),
+                    welds_file: None,
+                    status: "failed".into(),
+                    error: Some(
+                        "internal error (panic); please report it with the input file".into(),
+                    ),
+                    outputs: vec![],
+                    nodes: 0,
+                    quads: 0,
+                    seconds: 0.0,
+                    faces: vec![],
+                });
+                if let Ok(mut t) = totals.lock() {
+                    t.0 += s.faces.len();
+                    t.1 += s.nodes;
+                    pb.set_message(format!("{} faces, {} nodes", t.0, t.1));
+                }
+                pb.inc(1);
+                s
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    // summaries: JSON with everything, CSV a row per face (or per file that failed)
+    let json = serde_json::to_string_pretty(&summaries).map_err(|e| Error::Write {
+        path: b.output.join("summary.json"),
+        source: std::io::Error::other(e),
+    })?;
+    let mut csv_out = csv::Writer::from_writer(Vec::new());
+    let werr = |path: &str| {
+        let p = b.output.join(path);
+        move |e: csv::Error| Error::Write {
+            path: p.clone(),
+            source: std::io::Error::other(e),
+        }
+    };
+    csv_out
+        .write_record([
+            "input",
+            "face",
+            "step_id",
+            "status",
+            "counts",
+            "nodes",
+            "quads",
+            "welds_honoured",
+            "min_distortion",
+            "failing_elements",
+            "seconds",
+            "error",
+        ])
+        .map_err(werr("summary.csv"))?;
+    for s in &summaries {
+        if s.faces.is_empty() {
+            csv_out
+                .write_record([
+                    s.input.as_str(),
+                    "",
+                    "",
+                    s.status.as_str(),
+                    "",
+                    "0",
+                    "0",
+                    "0",
+                    "",
+                    "",
+                    &format!("{:.3}", s.seconds),
+                    s.error.as_deref().unwrap_or(""),
+                ])
+                .map_err(werr("summary.csv"))?;
+        }
+        for f in &s.faces {
+            let counts = f
+                .counts
+                .iter()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join("x");
+            let ms: f64 = f.timings_ms.values().sum();
+            csv_out
+                .write_record([
+                    s.input.clone(),
+                    f.face.to_string(),
+                    f.step_id.map(|i| i.to_string()).unwrap_or_default(),
+                    f.status.clone(),
+                    counts,
+                    f.nodes.to_string(),
+                    f.quads.to_string(),
+                    f.welds.len().to_string(),
+                    format!("{:.4}", f.quality.distortion.min),
+                    f.quality.failing_any.to_string(),
+                    format!("{:.3}", ms / 1e3),
+                    f.warnings.join("; "),
+                ])
+                .map_err(werr("summary.csv"))?;
+        }
+    }
+    let csv_bytes = csv_out
+        .into_inner()
+        .map_err(|e| Error::Options(e.to_string()))?;
+    let dummy = QuadMesh::default();
+    export::write_all(
+        &dummy,
+        &export::ExportOptions::default(),
+        &[],
+        &[
+            (b.output.join("summary.json"), json.into_bytes()),
+            (b.output.join("summary.csv"), csv_bytes),
+        ],
+    )?;
+    let failed: Vec<&FileSummary> = summaries.iter().filter(|s| s.status != "ok").collect();
+    let faces: usize = summaries.iter().map(|s| s.faces.len()).sum();
+    let nodes: usize = summaries.iter().map(|s| s.nodes).sum();
+    println!(
+        "{} files: {} ok, {} not; {} faces, {} nodes; summary in {}",
+        summaries.len(),
+        summaries.len() - failed.len(),
+        failed.len(),
+        faces,
+        nodes,
+        b.output.join("summary.json").display()
+    );
+    for s in &failed {
+        let why = s.error.as_deref().unwrap_or("");
+        let why = why.strip_prefix(&format!("{}: ", s.input)).unwrap_or(why);
+        eprintln!("weldmap: {}: {} ({})", s.input, why, s.status);
+    }
+    Ok(if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
 }

@@ -1,0 +1,140 @@
+//! `weldmap batch`: a directory of STEP files with weld files beside them, meshed in parallel.
+
+mod common;
+use common::*;
+use std::process::Command;
+
+#[test]
+fn batch_meshes_a_directory_and_summarises_every_file() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("in");
+    std::fs::create_dir_all(input.join("sub")).unwrap();
+    for f in [
+        "semi_annulus.step",
+        "semi_annulus_welds.csv",
+        "bent_flange.step",
+        "plate_with_hole.step",
+    ] {
+        std::fs::copy(model(f), input.join(f)).unwrap();
+    }
+    // a nested file whose welds use the other naming (X.welds.csv)
+    std::fs::copy(model("quarter_cylinder.step"), input.join("sub/wall.step")).unwrap();
+    std::fs::copy(
+        model("quarter_cylinder_welds.csv"),
+        input.join("sub/wall.welds.csv"),
+    )
+    .unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+            "--format",
+            "glb,inp",
+            "--jobs",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    // one file cannot be mapped: the batch goes on, and says so in the exit code
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr
+            .contains("plate_with_hole.step: face 0 (STEP #17): 1 hole, cannot be mapped (failed)"),
+        "{stderr}"
+    );
+    for stem in ["semi_annulus", "bent_flange", "wall"] {
+        for ext in ["glb", "inp"] {
+            assert!(
+                out.join(format!("{stem}.{ext}")).exists(),
+                "{stem}.{ext} missing"
+            );
+        }
+    }
+    assert!(!out.join("plate_with_hole.glb").exists());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let files = v.as_array().unwrap();
+    assert_eq!(files.len(), 4);
+    let by = |name: &str| {
+        files
+            .iter()
+            .find(|f| f["input"].as_str().unwrap().ends_with(name))
+            .unwrap()
+    };
+    assert_eq!(by("semi_annulus.step")["status"], "ok");
+    assert_eq!(
+        by("semi_annulus.step")["faces"][0]["welds"]
+            .as_array()
+            .unwrap()
+            .len(),
+        6
+    );
+    assert_eq!(
+        by("semi_annulus.step")["faces"][0]["counts"],
+        serde_json::json!([13, 6])
+    );
+    assert_eq!(
+        by("wall.step")["faces"][0]["welds"]
+            .as_array()
+            .unwrap()
+            .len(),
+        3,
+        "X.welds.csv not picked up"
+    );
+    assert_eq!(by("bent_flange.step")["faces"].as_array().unwrap().len(), 2);
+    assert_eq!(by("plate_with_hole.step")["status"], "failed");
+    // the CSV: a row per face plus one for the failed file
+    let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 1 + 2 + 1 + 1);
+    assert!(rows
+        .iter()
+        .any(|r| r[0].ends_with("plate_with_hole.step") && &r[3] == "failed"));
+    let sa = rows
+        .iter()
+        .find(|r| r[0].ends_with("semi_annulus.step"))
+        .unwrap();
+    assert_eq!(&sa[4], "13x6");
+    assert_eq!(&sa[7], "6");
+    assert!(sa[8].parse::<f64>().unwrap() > 0.8);
+}
+
+#[test]
+fn batch_refuses_bad_arguments_in_one_line() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            model("semi_annulus.step").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+            "--format",
+            "xyz",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--format: unknown format 'xyz'"));
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            d.path().to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no STEP files"));
+}
