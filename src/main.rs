@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
+use weldmap::pipeline::{FaceReport, MeshOptions, Method};
 use weldmap::quality::{summary, Limits, QualitySummary};
 use weldmap::sides::{analyse, Sides};
 use weldmap::{export, step, svg, welds, Error, QuadMesh};
@@ -624,25 +624,34 @@ fn run(
     let mut reports: Vec<FaceReport> = Vec::new();
     let mut failed: Vec<Error> = Vec::new();
     let per_face = weldmap::pipeline::assign_welds(selected, weld_list);
+    // several faces: one plan of counts over the shell, so shared edges conform
+    let plans = if selected.len() > 1 {
+        weldmap::pipeline::plan_shell(selected, &per_face, opts)
+    } else {
+        vec![None]
+    };
     // faces mesh in parallel (each catches its own panic), then join in file order
     let results: Vec<weldmap::Result<(QuadMesh, FaceReport)>> = {
         use rayon::prelude::*;
         selected
             .par_iter()
             .zip(per_face.par_iter())
-            .map(|(&face, fw)| {
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mesh_face(face, fw, opts)))
-                    .unwrap_or_else(|p| {
-                        let what = p
-                            .downcast_ref::<&str>()
-                            .map(|s| s.to_string())
-                            .or_else(|| p.downcast_ref::<String>().cloned())
-                            .unwrap_or_else(|| "panic".into());
-                        Err(Error::Internal {
-                            face: face.label(),
-                            what,
-                        })
+            .zip(plans.par_iter())
+            .map(|((&face, fw), plan)| {
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    weldmap::pipeline::mesh_face_planned(face, fw, opts, plan.as_ref())
+                }))
+                .unwrap_or_else(|p| {
+                    let what = p
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| p.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "panic".into());
+                    Err(Error::Internal {
+                        face: face.label(),
+                        what,
                     })
+                })
             })
             .collect()
     };
@@ -665,6 +674,22 @@ fn run(
     }
     if reports.iter().all(|r| r.status != "ok") && !failed.is_empty() {
         return Err(failed.remove(0));
+    }
+    // faces that share an edge share its nodes: written once
+    if selected.len() > 1 && !all.nodes.is_empty() {
+        let (lo, hi) = all.nodes.iter().fold(
+            (
+                glam::DVec3::splat(f64::INFINITY),
+                glam::DVec3::splat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        );
+        let map = all.merge_coincident_boundary(1e-7 * (hi - lo).length());
+        for r in &mut reports {
+            for w in &mut r.welds {
+                w.node = map[w.node];
+            }
+        }
     }
     // every weld given to a face that meshed is honoured or listed as skipped there
     if opts.method != Method::Plain {

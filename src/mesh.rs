@@ -199,3 +199,103 @@ pub fn from_grids(
     });
     (mesh, maps)
 }
+
+impl QuadMesh {
+    /// Make coincident boundary nodes of different faces one node (a shared CAD edge meshed
+    /// from both sides). Returns old → new node index; quads, welds and blocks are remapped.
+    pub fn merge_coincident_boundary(&mut self, tol: f64) -> Vec<usize> {
+        let n = self.nodes.len();
+        // boundary nodes: on an edge used by one quad only
+        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(4 * self.quads.len());
+        for q in &self.quads {
+            for k in 0..4 {
+                let (a, b) = (q[k], q[(k + 1) % 4]);
+                edges.push((a.min(b), a.max(b)));
+            }
+        }
+        edges.sort_unstable();
+        let mut on_boundary = vec![false; n];
+        let mut k = 0;
+        while k < edges.len() {
+            let mut j = k + 1;
+            while j < edges.len() && edges[j] == edges[k] {
+                j += 1;
+            }
+            if j - k == 1 {
+                on_boundary[edges[k].0] = true;
+                on_boundary[edges[k].1] = true;
+            }
+            k = j;
+        }
+        let mut cands: Vec<usize> = (0..n).filter(|&i| on_boundary[i]).collect();
+        cands.sort_by(|&a, &b| self.nodes[a].x.total_cmp(&self.nodes[b].x));
+        let mut rep: Vec<usize> = (0..n).collect();
+        fn find(rep: &mut [usize], mut x: usize) -> usize {
+            while rep[x] != x {
+                rep[x] = rep[rep[x]];
+                x = rep[x];
+            }
+            x
+        }
+        for a in 0..cands.len() {
+            let pa = self.nodes[cands[a]];
+            let mut b = a;
+            while b > 0 {
+                b -= 1;
+                let pb = self.nodes[cands[b]];
+                if pa.x - pb.x > tol {
+                    break;
+                }
+                if pa.distance(pb) <= tol {
+                    let (ra, rb) = (find(&mut rep, cands[a]), find(&mut rep, cands[b]));
+                    if ra != rb {
+                        let (lo, hi) = (ra.min(rb), ra.max(rb));
+                        rep[hi] = lo;
+                    }
+                }
+            }
+        }
+        // new indices in order of the groups' first (lowest) node; roots come before members
+        let roots: Vec<usize> = (0..n).map(|i| find(&mut rep, i)).collect();
+        let mut map = vec![usize::MAX; n];
+        let mut next = 0;
+        for (i, &r) in roots.iter().enumerate() {
+            map[i] = if r == i {
+                next += 1;
+                next - 1
+            } else {
+                map[r]
+            };
+        }
+        if next == n {
+            return map;
+        }
+        let mut nodes = vec![DVec3::ZERO; next];
+        let mut normals = vec![DVec3::ZERO; next];
+        let mut uv = vec![DVec2::ZERO; next];
+        for i in (0..n).rev() {
+            // the first (lowest) index of a group wins: written last
+            nodes[map[i]] = self.nodes[i];
+            normals[map[i]] = self.normals[i];
+            uv[map[i]] = self.uv[i];
+        }
+        self.nodes = nodes;
+        self.normals = normals;
+        self.uv = uv;
+        for q in &mut self.quads {
+            *q = q.map(|i| map[i]);
+        }
+        for w in &mut self.welds {
+            w.node = map[w.node];
+        }
+        for b in &mut self.blocks {
+            // a block's own nodes are no longer one range: keep the span it touches
+            let (lo, hi) = self.quads[b.quads.clone()]
+                .iter()
+                .flatten()
+                .fold((usize::MAX, 0), |(lo, hi), &i| (lo.min(i), hi.max(i + 1)));
+            b.nodes = if lo <= hi { lo..hi } else { 0..0 };
+        }
+        map
+    }
+}

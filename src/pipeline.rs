@@ -186,6 +186,25 @@ pub fn mesh_face(
     welds: &[Weld],
     opts: &MeshOptions,
 ) -> Result<(QuadMesh, FaceReport)> {
+    mesh_face_planned(face, welds, opts, None)
+}
+
+/// Node parameters decided for a face by [`plan_shell`], so that faces sharing edges conform.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FacePlan {
+    /// Node fractions along P and Q (m + 1).
+    pub s: Vec<f64>,
+    /// Node fractions along R and S (n + 1).
+    pub t: Vec<f64>,
+}
+
+/// Mesh one face, with its side node parameters given by a shell plan when `plan` is Some.
+pub fn mesh_face_planned(
+    face: &Face,
+    welds: &[Weld],
+    opts: &MeshOptions,
+    plan: Option<&FacePlan>,
+) -> Result<(QuadMesh, FaceReport)> {
     let t0 = std::time::Instant::now();
     let an = analyse(face, opts.corners.as_deref());
     let t_analyse = t0.elapsed().as_secs_f64() * 1e3;
@@ -208,6 +227,7 @@ pub fn mesh_face(
                 face,
                 surf,
                 coons,
+                plan,
                 welds,
                 opts,
                 size,
@@ -353,6 +373,7 @@ fn mesh_four(
     face: &Face,
     surf: &dyn FaceSurface,
     coons: Coons,
+    plan: Option<&FacePlan>,
     welds: &[Weld],
     opts: &MeshOptions,
     size: f64,
@@ -449,11 +470,17 @@ fn mesh_four(
                     None => pair_count(mean, size, soft.len()),
                 }
             };
-        let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, warnings);
-        let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, warnings);
+        let ((ps, idx_s), (pt, idx_t)) = match plan {
+            // the shell's plan: soft points of every face on the chain are in it already
+            Some(plan) => ((plan.s.clone(), vec![]), (plan.t.clone(), vec![])),
+            None => {
+                let m = count(mean_s, opts.counts.map(|c| c.0), &soft_s, warnings);
+                let n = count(mean_t, opts.counts.map(|c| c.1), &soft_t, warnings);
+                (node_params(m, &soft_s), node_params(n, &soft_t))
+            }
+        };
+        let (m, n) = (ps.len() - 1, pt.len() - 1);
         check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
-        let (ps, idx_s) = node_params(m, &soft_s);
-        let (pt, idx_t) = node_params(n, &soft_t);
         let sp = SideParams {
             p: ps.clone(),
             q: ps,
@@ -467,17 +494,29 @@ fn mesh_four(
         match opts.method {
             Method::Plain => {}
             Method::Constrained => {
-                let index_of =
-                    |soft: &[SoftPoint], idx: &[usize], k: usize, x: f64, last: usize| {
-                        soft.iter()
-                            .position(|g| g.welds.contains(&k))
-                            .map(|gi| idx[gi + 1])
-                            .unwrap_or(if x < 0.5 { 0 } else { last })
-                    };
+                let index_of = |soft: &[SoftPoint],
+                                idx: &[usize],
+                                params: &[f64],
+                                k: usize,
+                                x: f64,
+                                last: usize| {
+                    if plan.is_some() {
+                        // planned: the weld's soft point is the nearest node parameter
+                        return (0..params.len())
+                            .min_by(|&a, &b| {
+                                (params[a] - x).abs().total_cmp(&(params[b] - x).abs())
+                            })
+                            .unwrap_or(0);
+                    }
+                    soft.iter()
+                        .position(|g| g.welds.contains(&k))
+                        .map(|gi| idx[gi + 1])
+                        .unwrap_or(if x < 0.5 { 0 } else { last })
+                };
                 let mut taken: std::collections::HashMap<usize, usize> = Default::default();
                 for (k, pl) in placed.iter().enumerate() {
-                    let i = index_of(&soft_s, &idx_s, k, pl.st.x, m);
-                    let j = index_of(&soft_t, &idx_t, k, pl.st.y, n);
+                    let i = index_of(&soft_s, &idx_s, &sp.p, k, pl.st.x, m);
+                    let j = index_of(&soft_t, &idx_t, &sp.r, k, pl.st.y, n);
                     let node = grid.idx(i, j);
                     let on_boundary = i == 0 || j == 0 || i == m || j == n;
                     let moved = grid.xyz[node].distance(pl.point);
@@ -552,7 +591,7 @@ fn mesh_four(
                 }
             }
         }
-        if !split {
+        if !split || plan.is_some() {
             warnings_base = warnings_pass;
             break (grid, assigned, soft_s, soft_t);
         }
@@ -943,4 +982,199 @@ pub fn assign_welds(faces: &[&Face], welds: &[Weld]) -> Vec<Vec<Weld>> {
         }
     }
     out
+}
+
+/// Plan conforming counts for a shell (gmsh and SMESH call the chains "propagation"): the pairs
+/// of opposite sides of 4-sided faces form chains through the sides faces share; each chain
+/// gets one element count and one set of node fractions, with every weld's soft point on it,
+/// so each face stays structured and neighbours share their edge nodes. Faces that are not
+/// 4-sided, or whose sizes cannot be set, get None and are meshed on their own.
+pub fn plan_shell(
+    faces: &[&Face],
+    welds: &[Vec<Weld>],
+    opts: &MeshOptions,
+) -> Vec<Option<FacePlan>> {
+    struct Info {
+        coons: Coons,
+        size: f64,
+        lens: [f64; 2],
+        longer: [f64; 2],
+        st: Vec<DVec2>,
+    }
+    use rayon::prelude::*;
+    let infos: Vec<Option<Info>> = faces
+        .par_iter()
+        .zip(welds.par_iter())
+        .map(|(face, fw)| {
+            let an = analyse(face, opts.corners.as_deref());
+            let Ok(Sides::Four { p, q, r, s, .. }) = an.sides else {
+                return None;
+            };
+            let lens = [
+                0.5 * (p.length() + q.length()),
+                0.5 * (r.length() + s.length()),
+            ];
+            let longer = [p.length().max(q.length()), r.length().max(s.length())];
+            let size = element_size(opts, &lens).ok()?;
+            let coons = Coons::new(p, q, r, s);
+            let st = if opts.method == Method::Constrained {
+                let (mut sk, mut wn) = (Vec::new(), Vec::new());
+                let weld_tol = opts.weld_tol.unwrap_or(0.5 * size);
+                place_welds(
+                    face,
+                    face.surface.as_ref(),
+                    &coons,
+                    fw,
+                    weld_tol,
+                    true,
+                    &mut sk,
+                    &mut wn,
+                )
+                .map(|v| v.into_iter().map(|p| p.st).collect())
+                .unwrap_or_default()
+            } else {
+                vec![]
+            };
+            Some(Info {
+                coons,
+                size,
+                lens,
+                longer,
+                st,
+            })
+        })
+        .collect();
+    // sides: (face, pair, start, end, middle); P and Q run along s (pair 0), R and S along t
+    let mut sides: Vec<(usize, usize, DVec3, DVec3, DVec3)> = Vec::new();
+    let mut scale: f64 = 0.0;
+    for (f, info) in infos.iter().enumerate() {
+        let Some(info) = info else { continue };
+        for (pair, ch) in [
+            (0, &info.coons.p),
+            (0, &info.coons.q),
+            (1, &info.coons.r),
+            (1, &info.coons.s),
+        ] {
+            let (a, b) = (ch.pts[0].p, ch.pts[ch.pts.len() - 1].p);
+            scale = scale.max(ch.length());
+            sides.push((f, pair, a, b, ch.point_at(0.5).p));
+        }
+    }
+    let tol = 1e-6 * scale.max(1e-300);
+    // union-find with parity: chain coordinate = fraction, or 1 − fraction when parity is 1
+    let nn = 2 * faces.len();
+    let mut parent: Vec<usize> = (0..nn).collect();
+    let mut parity = vec![0u8; nn];
+    fn find(parent: &mut [usize], parity: &mut [u8], x: usize) -> (usize, u8) {
+        let mut path = vec![];
+        let mut r = x;
+        while parent[r] != r {
+            path.push(r);
+            r = parent[r];
+        }
+        // compress, accumulating parity from the node up to the root
+        for &node in path.iter().rev() {
+            let up = parent[node];
+            if up != r {
+                parity[node] ^= parity[up];
+            }
+            parent[node] = r;
+        }
+        (r, if x == r { 0 } else { parity[x] })
+    }
+    let mut order: Vec<usize> = (0..sides.len()).collect();
+    order.sort_by(|&a, &b| sides[a].4.x.total_cmp(&sides[b].4.x));
+    let mut conflicts = vec![false; nn];
+    for ia in 0..order.len() {
+        let a = sides[order[ia]];
+        let mut ib = ia;
+        while ib > 0 {
+            ib -= 1;
+            let b = sides[order[ib]];
+            if a.4.x - b.4.x > tol {
+                break;
+            }
+            if a.0 == b.0 || a.4.distance(b.4) > tol {
+                continue;
+            }
+            let same = a.2.distance(b.2) <= tol && a.3.distance(b.3) <= tol;
+            let flipped = a.2.distance(b.3) <= tol && a.3.distance(b.2) <= tol;
+            if !same && !flipped {
+                continue;
+            }
+            let (na, nb) = (2 * a.0 + a.1, 2 * b.0 + b.1);
+            let rel = u8::from(flipped);
+            let (ra, pa) = find(&mut parent, &mut parity, na);
+            let (rb, pb) = find(&mut parent, &mut parity, nb);
+            if ra == rb {
+                if pa ^ pb != rel {
+                    conflicts[ra] = true;
+                }
+                continue;
+            }
+            parent[rb] = ra;
+            parity[rb] = pa ^ pb ^ rel;
+        }
+    }
+    // per chain: soft points in chain coordinates, the count, the node fractions
+    struct Chain {
+        points: Vec<(f64, usize)>,
+        count: usize,
+        longer: f64,
+        merge_tol: f64,
+    }
+    let mut chains: std::collections::HashMap<usize, Chain> = Default::default();
+    let mut weld_no = 0;
+    for (f, info) in infos.iter().enumerate() {
+        let Some(info) = info else { continue };
+        for pair in 0..2 {
+            let (root, par) = find(&mut parent, &mut parity, 2 * f + pair);
+            let given = opts.counts.map(|c| if pair == 0 { c.0 } else { c.1 });
+            let ch = chains.entry(root).or_insert(Chain {
+                points: vec![],
+                count: 1,
+                longer: 0.0,
+                merge_tol: 0.0,
+            });
+            let own = given.unwrap_or_else(|| pair_count(info.lens[pair], info.size, 0));
+            ch.count = ch.count.max(own);
+            ch.longer = ch.longer.max(info.longer[pair]);
+            ch.merge_tol = ch.merge_tol.max(opts.merge_tol.unwrap_or(0.5 * info.size));
+            let side_tol = 0.05 * info.size / info.longer[pair].max(f64::MIN_POSITIVE);
+            for st in &info.st {
+                let x = if pair == 0 { st.x } else { st.y };
+                if x > side_tol && x < 1.0 - side_tol {
+                    ch.points
+                        .push((if par == 1 { 1.0 - x } else { x }, weld_no));
+                }
+                weld_no += 1;
+            }
+        }
+    }
+    let mut params: std::collections::HashMap<usize, Vec<f64>> = Default::default();
+    for (root, ch) in &chains {
+        if conflicts[*root] {
+            continue;
+        }
+        let soft = merge_soft_points(&ch.points, ch.longer, ch.merge_tol);
+        let m = ch.count.max(soft.len() + 1);
+        params.insert(*root, node_params(m, &soft).0);
+    }
+    (0..faces.len())
+        .map(|f| {
+            infos[f].as_ref()?;
+            let mut st = [vec![], vec![]];
+            for (pair, slot) in st.iter_mut().enumerate() {
+                let (root, par) = find(&mut parent, &mut parity, 2 * f + pair);
+                let p = params.get(&root)?;
+                *slot = if par == 1 {
+                    p.iter().rev().map(|x| 1.0 - x).collect()
+                } else {
+                    p.clone()
+                };
+            }
+            let [s, t] = st;
+            Some(FacePlan { s, t })
+        })
+        .collect()
 }

@@ -311,3 +311,84 @@ proptest! {
         prop_assert!(res.is_ok());
     }
 }
+
+#[test]
+fn faces_sharing_an_edge_conform_and_share_its_nodes() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = weldmap(&[
+        "mesh",
+        p(&model("bent_flange.step")),
+        "--welds",
+        p(&model("bent_flange_welds.csv")),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let faces = v["faces"].as_array().unwrap();
+    // the shared edge runs along y (60 long): the wall's P/Q pair and the floor's R/S pair
+    let wall = faces[0]["counts"].as_array().unwrap();
+    let floor = faces[1]["counts"].as_array().unwrap();
+    assert_eq!(
+        wall[0], floor[1],
+        "the chain across the shared edge has one count"
+    );
+    let shared = wall[0].as_u64().unwrap() as usize + 1;
+    let per_face: usize = faces
+        .iter()
+        .map(|f| f["nodes"].as_u64().unwrap() as usize)
+        .sum();
+    assert_eq!(
+        v["nodes"].as_u64().unwrap() as usize,
+        per_face - shared,
+        "shared nodes written once"
+    );
+    // no quad edge on the shared line is a boundary edge: the mesh is conforming there
+    let text = std::fs::read_to_string(&out).unwrap();
+    let verts: Vec<[f64; 3]> = text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let x: Vec<f64> = l[2..]
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            [x[0], x[1], x[2]]
+        })
+        .collect();
+    assert_eq!(verts.len(), v["nodes"].as_u64().unwrap() as usize);
+    let mut count = std::collections::HashMap::new();
+    for l in text.lines().filter(|l| l.starts_with("f ")) {
+        let q: Vec<usize> = l[2..]
+            .split_whitespace()
+            .map(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
+            .collect();
+        for k in 0..4 {
+            let (a, b) = (q[k].min(q[(k + 1) % 4]), q[k].max(q[(k + 1) % 4]));
+            *count.entry((a, b)).or_insert(0) += 1;
+        }
+    }
+    let on_line = |i: usize| verts[i][0].abs() < 1e-9 && verts[i][2].abs() < 1e-9;
+    let line_edges: Vec<_> = count
+        .iter()
+        .filter(|((a, b), _)| on_line(*a) && on_line(*b))
+        .collect();
+    assert_eq!(line_edges.len(), shared - 1);
+    assert!(
+        line_edges.iter().all(|(_, &c)| c == 2),
+        "an edge on the shared line is used once: not conforming"
+    );
+    // every weld still on its node, and the wall's welds' soft points ride onto the floor
+    for f in faces {
+        for w in f["welds"].as_array().unwrap() {
+            assert!(w["node_distance"].as_f64().unwrap() < 1e-9);
+        }
+    }
+}
