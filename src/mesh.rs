@@ -86,6 +86,40 @@ impl QuadMesh {
     }
 }
 
+/// Group points that lie within `tol` of each other (transitively): for each point, the index
+/// of its group's first point. A sweep over x-sorted points with union-find, O(n log n).
+pub fn coincident(points: &[DVec3], tol: f64) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x));
+    let mut parent: Vec<usize> = (0..points.len()).collect();
+    fn find(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    for k in 0..order.len() {
+        let pk = points[order[k]];
+        let mut j = k;
+        while j > 0 {
+            j -= 1;
+            let pj = points[order[j]];
+            if pk.x - pj.x > tol {
+                break;
+            }
+            if pj.distance(pk) <= tol {
+                let (a, b) = (find(&mut parent, order[j]), find(&mut parent, order[k]));
+                // the root is the group's smallest index
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    (0..points.len()).map(|i| find(&mut parent, i)).collect()
+}
+
 /// One face's mesh from one or more structured grids. Boundary nodes of the grids that
 /// coincide (a seam, or the spokes of a tri-primitive split) become one node.
 /// `outward` is +1 when the face's outside is the surface normal's side, −1 otherwise.
@@ -109,44 +143,11 @@ pub fn from_grids(
             }
         }
     }
-    let pos = |c: &(usize, usize)| grids[c.0].xyz[c.1];
-    cands.sort_by(|a, b| pos(a).x.total_cmp(&pos(b).x));
-    // union-find over coincident candidates; each group's representative is its smallest
-    // (grid, index), which every later node of the group maps to
-    let mut parent: Vec<usize> = (0..cands.len()).collect();
-    fn find(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
-    for k in 0..cands.len() {
-        let pk = pos(&cands[k]);
-        let mut j = k;
-        while j > 0 {
-            j -= 1;
-            let pj = pos(&cands[j]);
-            if pk.x - pj.x > tol {
-                break;
-            }
-            if pj.distance(pk) <= tol {
-                let (a, b) = (find(&mut parent, j), find(&mut parent, k));
-                if a != b {
-                    // keep the root at the smaller (grid, index)
-                    if cands[a] < cands[b] {
-                        parent[b] = a;
-                    } else {
-                        parent[a] = b;
-                    }
-                }
-            }
-        }
-    }
+    // coincident candidates map to the earliest (grid, index) of their group
+    let pts: Vec<DVec3> = cands.iter().map(|c| grids[c.0].xyz[c.1]).collect();
     let mut rep: std::collections::HashMap<(usize, usize), (usize, usize)> =
         std::collections::HashMap::new();
-    for k in 0..cands.len() {
-        let r = find(&mut parent, k);
+    for (k, r) in coincident(&pts, tol).into_iter().enumerate() {
         if r != k {
             rep.insert(cands[k], cands[r]);
         }
@@ -227,36 +228,14 @@ impl QuadMesh {
             }
             k = j;
         }
-        let mut cands: Vec<usize> = (0..n).filter(|&i| on_boundary[i]).collect();
-        cands.sort_by(|&a, &b| self.nodes[a].x.total_cmp(&self.nodes[b].x));
+        let cands: Vec<usize> = (0..n).filter(|&i| on_boundary[i]).collect();
+        let pts: Vec<DVec3> = cands.iter().map(|&i| self.nodes[i]).collect();
         let mut rep: Vec<usize> = (0..n).collect();
-        fn find(rep: &mut [usize], mut x: usize) -> usize {
-            while rep[x] != x {
-                rep[x] = rep[rep[x]];
-                x = rep[x];
-            }
-            x
-        }
-        for a in 0..cands.len() {
-            let pa = self.nodes[cands[a]];
-            let mut b = a;
-            while b > 0 {
-                b -= 1;
-                let pb = self.nodes[cands[b]];
-                if pa.x - pb.x > tol {
-                    break;
-                }
-                if pa.distance(pb) <= tol {
-                    let (ra, rb) = (find(&mut rep, cands[a]), find(&mut rep, cands[b]));
-                    if ra != rb {
-                        let (lo, hi) = (ra.min(rb), ra.max(rb));
-                        rep[hi] = lo;
-                    }
-                }
-            }
+        for (k, r) in coincident(&pts, tol).into_iter().enumerate() {
+            rep[cands[k]] = cands[r];
         }
         // new indices in order of the groups' first (lowest) node; roots come before members
-        let roots: Vec<usize> = (0..n).map(|i| find(&mut rep, i)).collect();
+        let roots = rep;
         let mut map = vec![usize::MAX; n];
         let mut next = 0;
         for (i, &r) in roots.iter().enumerate() {
