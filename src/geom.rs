@@ -46,6 +46,10 @@ pub trait FaceSurface: Send + Sync {
     fn derivs(&self, uv: DVec2) -> SurfacePoint;
     /// Unit normal of the parametrisation, `Su × Sv` normalised.
     fn normal(&self, uv: DVec2) -> DVec3;
+    /// Point and unit normal together (one pass where the evaluator allows).
+    fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {
+        (self.eval(uv), self.normal(uv))
+    }
     /// Periods of u and v where the surface is closed in that direction.
     fn periods(&self) -> (Option<f64>, Option<f64>);
     /// Bounded parameter ranges (None where unbounded or periodic).

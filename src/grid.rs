@@ -21,6 +21,8 @@ pub struct Grid {
     pub n: usize,
     pub uv: Vec<DVec2>,
     pub xyz: Vec<DVec3>,
+    /// Unit surface normal (of the parametrisation) at each node.
+    pub nrm: Vec<DVec3>,
 }
 
 impl Grid {
@@ -49,37 +51,52 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
     let count = (m + 1) * (n + 1);
     let mut uv = vec![DVec2::ZERO; count];
     let mut xyz = vec![DVec3::ZERO; count];
-    let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3]| {
+    let mut nrm = vec![DVec3::ZERO; count];
+    let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3], nrm: &mut [DVec3]| {
         for i in 0..=m {
             let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
-            let (w, p) = if j == 0 {
-                coons.p.exact_at(u1, surf, face)
+            let boundary = if j == 0 {
+                Some(coons.p.exact_at(u1, surf, face))
             } else if j == n {
-                coons.q.exact_at(u2, surf, face)
+                Some(coons.q.exact_at(u2, surf, face))
             } else if i == 0 {
-                coons.r.exact_at(v1, surf, face)
+                Some(coons.r.exact_at(v1, surf, face))
             } else if i == m {
-                coons.s.exact_at(v2, surf, face)
+                Some(coons.s.exact_at(v2, surf, face))
             } else {
-                let c = blended_st(u1, u2, v1, v2);
-                let w = coons.eval(c.x, c.y);
-                (w, surf.eval(w))
+                None
+            };
+            let (w, p, nv) = match boundary {
+                Some((w, p)) => (w, p, surf.normal(w)),
+                None => {
+                    let c = blended_st(u1, u2, v1, v2);
+                    let w = coons.eval(c.x, c.y);
+                    let (p, nv) = surf.eval_normal(w);
+                    (w, p, nv)
+                }
             };
             uv[i] = w;
             xyz[i] = p;
+            nrm[i] = nv;
         }
     };
     if count < 4096 {
-        for (j, (u, x)) in uv.chunks_mut(m + 1).zip(xyz.chunks_mut(m + 1)).enumerate() {
-            row(j, u, x);
+        for (j, ((u, x), nv)) in uv
+            .chunks_mut(m + 1)
+            .zip(xyz.chunks_mut(m + 1))
+            .zip(nrm.chunks_mut(m + 1))
+            .enumerate()
+        {
+            row(j, u, x, nv);
         }
     } else {
         uv.par_chunks_mut(m + 1)
             .zip(xyz.par_chunks_mut(m + 1))
+            .zip(nrm.par_chunks_mut(m + 1))
             .enumerate()
-            .for_each(|(j, (u, x))| row(j, u, x));
+            .for_each(|(j, ((u, x), nv))| row(j, u, x, nv));
     }
-    Grid { m, n, uv, xyz }
+    Grid { m, n, uv, xyz, nrm }
 }
 
 #[cfg(test)]

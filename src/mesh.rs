@@ -1,6 +1,5 @@
 //! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside.
 
-use crate::geom::FaceSurface;
 use crate::grid::Grid;
 use glam::{DVec2, DVec3};
 use std::ops::Range;
@@ -126,8 +125,7 @@ pub fn coincident(points: &[DVec3], tol: f64) -> Vec<usize> {
 pub fn from_grids(
     face: usize,
     name: &str,
-    grids: &[Grid],
-    surf: &dyn FaceSurface,
+    grids: Vec<Grid>,
     outward: f64,
     tol: f64,
 ) -> (QuadMesh, Vec<Vec<usize>>) {
@@ -154,6 +152,44 @@ pub fn from_grids(
     }
     let mut mesh = QuadMesh::default();
     let mut maps: Vec<Vec<usize>> = Vec::with_capacity(grids.len());
+    if grids.len() == 1 && rep.is_empty() {
+        // one grid and no seam: its arrays become the mesh's as they are
+        let grid = grids.into_iter().next().unwrap_or_else(|| unreachable!());
+        let (m, n) = (grid.m, grid.n);
+        mesh.quads.reserve(m * n);
+        for j in 0..n {
+            for i in 0..m {
+                let (a, b, c, d) = (
+                    grid.idx(i, j),
+                    grid.idx(i + 1, j),
+                    grid.idx(i + 1, j + 1),
+                    grid.idx(i, j + 1),
+                );
+                mesh.quads.push(if outward >= 0.0 {
+                    [a, b, c, d]
+                } else {
+                    [a, d, c, b]
+                });
+            }
+        }
+        let count = grid.xyz.len();
+        mesh.nodes = grid.xyz;
+        mesh.uv = grid.uv;
+        mesh.normals = grid.nrm;
+        if outward < 0.0 {
+            for v in &mut mesh.normals {
+                *v = -*v;
+            }
+        }
+        mesh.blocks.push(Block {
+            face,
+            name: name.to_string(),
+            nodes: 0..count,
+            quads: 0..mesh.quads.len(),
+        });
+        maps.push((0..count).collect());
+        return (mesh, maps);
+    }
     for (g, grid) in grids.iter().enumerate() {
         let mut map = vec![usize::MAX; grid.xyz.len()];
         for l in 0..grid.xyz.len() {
@@ -164,6 +200,7 @@ pub fn from_grids(
                 _ => {
                     mesh.nodes.push(grid.xyz[l]);
                     mesh.uv.push(grid.uv[l]);
+                    mesh.normals.push(grid.nrm[l] * outward);
                     mesh.nodes.len() - 1
                 }
             };
@@ -182,15 +219,6 @@ pub fn from_grids(
             }
         }
         maps.push(map);
-    }
-    {
-        use rayon::prelude::*;
-        mesh.normals = mesh
-            .uv
-            .par_iter()
-            .with_min_len(1024)
-            .map(|uv| surf.normal(*uv) * outward)
-            .collect();
     }
     mesh.blocks.push(Block {
         face,

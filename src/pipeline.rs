@@ -536,6 +536,7 @@ fn mesh_four(
                     if !on_boundary {
                         grid.xyz[node] = pl.point;
                         grid.uv[node] = pl.uv;
+                        grid.nrm[node] = surf.normal(pl.uv);
                     }
                     assigned.push((k, node, moved));
                 }
@@ -554,6 +555,7 @@ fn mesh_four(
                 {
                     grid.xyz[node] = placed[target].point;
                     grid.uv[node] = placed[target].uv;
+                    grid.nrm[node] = surf.normal(placed[target].uv);
                     assigned.push((target, node, distance));
                 }
             }
@@ -619,15 +621,8 @@ fn mesh_four(
             merged_groups.push(members.into_iter().map(|w| welds[w].id.clone()).collect());
         }
     }
-    let (mut mesh, maps) = from_grids(
-        face.index,
-        &face_name(face),
-        std::slice::from_ref(&grid),
-        surf,
-        outward,
-        dedup_tol,
-    );
     let counts = vec![grid.m, grid.n];
+    let (mut mesh, maps) = from_grids(face.index, &face_name(face), vec![grid], outward, dedup_tol);
     let report = finish(
         face,
         welds,
@@ -793,8 +788,7 @@ fn mesh_three(
     let (mut mesh, _) = from_grids(
         face.index,
         &face_name(face),
-        &grids,
-        surf,
+        grids,
         outward,
         dedup_tol.max(1e-9),
     );
@@ -814,12 +808,10 @@ fn mesh_three(
         let mut per_patch: Vec<Vec<Placed>> = vec![Vec::new(); 3];
         for (w, weld) in welds.iter().enumerate() {
             let mut best: Option<(usize, DVec2, f64)> = None;
-            for (g, grid) in grids.iter().enumerate() {
-                for (i, x) in grid.xyz.iter().enumerate() {
-                    let d = x.distance_squared(weld.point);
-                    if best.is_none_or(|b| d < b.2) {
-                        best = Some((g, grid.uv[i], d));
-                    }
+            for (i, x) in mesh.nodes.iter().enumerate() {
+                let d = x.distance_squared(weld.point);
+                if best.is_none_or(|b| d < b.2) {
+                    best = Some((0, mesh.uv[i], d));
                 }
             }
             let Some((g, uv0, _)) = best else { continue };
@@ -858,6 +850,7 @@ fn mesh_three(
         for t in snap_nearest(&mesh.nodes, &interior, &targets) {
             mesh.nodes[t.node] = all[t.target].point;
             mesh.uv[t.node] = all[t.target].uv;
+            mesh.normals[t.node] = surf.normal(all[t.target].uv) * outward;
             assigned_global.push((t.target, t.node, t.distance));
         }
         placed_all = all;

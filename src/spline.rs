@@ -282,6 +282,20 @@ impl FaceSurface for FastSpline {
             self.fallback.normal(uv)
         }
     }
+    #[inline]
+    fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {
+        let d = self.derivs_impl(uv, 1);
+        let n = d.su.cross(d.sv);
+        let l = n.length();
+        (
+            d.p,
+            if l > 0.0 {
+                n / l
+            } else {
+                self.fallback.normal(uv)
+            },
+        )
+    }
     fn periods(&self) -> (Option<f64>, Option<f64>) {
         self.fallback.periods()
     }

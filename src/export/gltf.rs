@@ -218,10 +218,15 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
         }
         let mut prims = Vec::new();
         if !quads.is_empty() {
+            // each array is dropped once it is in the buffer, to keep the peak low
             let p = b.vec3(&pos, true);
+            drop(pos);
             let n = b.vec3(&nrm, false);
+            drop(nrm);
             let c = b.vec3(&col, false);
+            drop(col);
             let t = b.indices(&tri);
+            drop(tri);
             prims.push(primitive(
                 vec![
                     (json::mesh::Semantic::Positions, p),
@@ -234,6 +239,7 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             ));
             // the grid lines share the triangles' positions
             let li = b.indices(&lines);
+            drop(lines);
             prims.push(primitive(
                 vec![(json::mesh::Semantic::Positions, p)],
                 Some(li),
