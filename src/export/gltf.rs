@@ -148,9 +148,11 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
     let quality = cached(mesh);
+    // the whole buffer, reserved once: growing it by doubling would hold two copies at a time
+    let estimate = 36 * mesh.nodes.len() + 40 * mesh.quads.len() + 12 * mesh.welds.len() + 1024;
     let mut b = Builder {
         root: json::Root::default(),
-        bin: Vec::new(),
+        bin: Vec::with_capacity(estimate),
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
     let shell = b.material("shell", [1.0, 1.0, 1.0, 1.0]);
