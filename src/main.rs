@@ -1,6 +1,22 @@
 //! Thin CLI: arguments → options → pipeline → files and report.
 
 use clap::{Parser, Subcommand};
+
+/// println! that does not panic when stdout is closed (`weldmap ... | head`).
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// print! likewise.
+macro_rules! out_part {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use weldmap::pipeline::{FaceReport, MeshOptions, Method};
@@ -244,14 +260,14 @@ fn main() -> ExitCode {
 
 fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
-    println!(
+    out!(
         "{}: {} face(s), length unit {} mm",
         file.display(),
         model.faces.len() + model.dropped.len(),
         model.mm_per_unit
     );
     for d in &model.dropped {
-        println!(
+        out!(
             "face {} (STEP #{}): NOT CONVERTED: {}",
             d.index,
             d.step_id.map(|i| i.to_string()).unwrap_or("?".into()),
@@ -260,7 +276,7 @@ fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
     }
     for face in &model.faces {
         let an = analyse(face, None);
-        println!(
+        out!(
             "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
             face.label(),
             face.kind,
@@ -271,9 +287,12 @@ fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
         let n = an.outer.pts.len();
         for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
             let p = an.outer.pts[vi % n.max(1)].p;
-            println!(
+            out!(
                 "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
-                p.x, p.y, p.z, an.angles[k]
+                p.x,
+                p.y,
+                p.z,
+                an.angles[k]
             );
         }
         match &an.sides {
@@ -284,23 +303,23 @@ fn inspect(file: &Path) -> weldmap::Result<ExitCode> {
                 r,
                 s,
             }) => {
-                println!("  corners {corners:?}: 4 sides, mappable");
+                out!("  corners {corners:?}: 4 sides, mappable");
                 for (name, c) in [
                     ("P (bottom)", p),
                     ("S (right)", s),
                     ("Q (top)", q),
                     ("R (left)", r),
                 ] {
-                    println!("    side {name}: length {:.4}", c.length());
+                    out!("    side {name}: length {:.4}", c.length());
                 }
             }
             Ok(Sides::Three { corners, sides }) => {
-                println!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
+                out!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
                 for (k, c) in sides.iter().enumerate() {
-                    println!("    side {k}: length {:.4}", c.length());
+                    out!("    side {k}: length {:.4}", c.length());
                 }
             }
-            Err(why) => println!("  not mappable: {why}"),
+            Err(why) => out!("  not mappable: {why}"),
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -543,7 +562,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     let brief = reports.len() > 20;
     if brief {
         let ok = reports.iter().filter(|r| r.status == "ok").count();
-        println!(
+        out!(
             "{} faces meshed ({} not): {} nodes, {} quads, {} welds honoured",
             ok,
             reports.len() - ok,
@@ -554,7 +573,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     }
     for r in reports.iter().filter(|_| !brief) {
         let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
-        println!(
+        out!(
             "face {}{}: {} sides, counts {:?}, {} nodes, {} quads, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
             r.face,
             r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
@@ -571,14 +590,14 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         }
     }
     if reports.len() > 1 || !a.compare {
-        println!("quality ({} elements):", all.quads.len());
-        print!("{}", main_run.summary.table());
+        out!("quality ({} elements):", all.quads.len());
+        out_part!("{}", main_run.summary.table());
     }
     if a.compare {
-        print!("{}", compare_table(&runs));
+        out_part!("{}", compare_table(&runs));
     }
     for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
-        println!("wrote {}", o.display());
+        out!("wrote {}", o.display());
     }
     let dropped_selected = model
         .dropped
@@ -1084,7 +1103,7 @@ fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
     let failed: Vec<&FileSummary> = summaries.iter().filter(|s| s.status != "ok").collect();
     let faces: usize = summaries.iter().map(|s| s.faces.len()).sum();
     let nodes: usize = summaries.iter().map(|s| s.nodes).sum();
-    println!(
+    out!(
         "{} files: {} ok, {} not; {} faces, {} nodes; summary in {}",
         summaries.len(),
         summaries.len() - failed.len(),
