@@ -392,3 +392,66 @@ fn faces_sharing_an_edge_conform_and_share_its_nodes() {
         }
     }
 }
+
+#[test]
+fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
+    let d = tempfile::tempdir().unwrap();
+    let w = d.path().join("w.csv");
+    std::fs::write(&w, "id,x,y,z\nE,0,25,0\nF,50,30,0\n").unwrap();
+    let out = d.path().join("m.obj");
+    let rep = d.path().join("r.json");
+    let r = weldmap(&[
+        "mesh",
+        p(&model("bent_flange.step")),
+        "--welds",
+        p(&w),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let verts: Vec<[f64; 3]> = text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let x: Vec<f64> = l[2..]
+                .split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect();
+            [x[0], x[1], x[2]]
+        })
+        .collect();
+    let e = v["faces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|f| f["welds"].as_array().unwrap().iter())
+        .find(|w| w["id"] == "E")
+        .unwrap();
+    let n = verts[e["node"].as_u64().unwrap() as usize];
+    assert!(
+        n[0].abs() < 1e-9 && n[2].abs() < 1e-9 && (n[1] - 25.0).abs() < 1e-6,
+        "weld E node at {n:?}"
+    );
+    // the node is used by quads of both faces
+    let mut users = 0;
+    let node = e["node"].as_u64().unwrap() as usize + 1;
+    for l in text.lines().filter(|l| l.starts_with("f ")) {
+        if l[2..]
+            .split_whitespace()
+            .any(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() == node)
+        {
+            users += 1;
+        }
+    }
+    assert_eq!(
+        users, 4,
+        "a node inside a shared straight edge has two quads on each face"
+    );
+}
