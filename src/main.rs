@@ -229,6 +229,14 @@ fn parse_counts(s: &str) -> Result<(usize, usize), String> {
     Ok((m, n))
 }
 
+/// The message a caught panic carried.
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic".into())
+}
+
 fn main() -> ExitCode {
     // panics are caught per face and reported as one line; the default hook would print more
     std::panic::set_hook(Box::new(|_| {}));
@@ -239,14 +247,9 @@ fn main() -> ExitCode {
         Command::Batch(args) => batch(*args),
     })
     .unwrap_or_else(|p| {
-        let what = p
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| p.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "panic".into());
         Err(Error::Internal {
             face: "weldmap".into(),
-            what,
+            what: panic_message(p.as_ref()),
         })
     });
     match res {
@@ -661,14 +664,9 @@ fn run(
                     weldmap::pipeline::mesh_face_planned(face, fw, opts, plan.as_ref())
                 }))
                 .unwrap_or_else(|p| {
-                    let what = p
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| p.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "panic".into());
                     Err(Error::Internal {
                         face: face.label(),
-                        what,
+                        what: panic_message(p.as_ref()),
                     })
                 })
             })
