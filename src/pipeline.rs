@@ -190,12 +190,14 @@ pub fn mesh_face(
 }
 
 /// Node parameters decided for a face by [`plan_shell`], so that faces sharing edges conform.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct FacePlan {
     /// Node fractions along P and Q (m + 1).
     pub s: Vec<f64>,
     /// Node fractions along R and S (n + 1).
     pub t: Vec<f64>,
+    /// The face's boundary analysis the plan was made from, so meshing need not redo it.
+    pub analysis: std::sync::Arc<crate::sides::Analysis>,
 }
 
 /// Mesh one face, with its side node parameters given by a shell plan when `plan` is Some.
@@ -206,7 +208,10 @@ pub fn mesh_face_planned(
     plan: Option<&FacePlan>,
 ) -> Result<(QuadMesh, FaceReport)> {
     let t0 = std::time::Instant::now();
-    let an = analyse(face, opts.corners.as_deref());
+    let an = match plan {
+        Some(p) => (*p.analysis).clone(),
+        None => analyse(face, opts.corners.as_deref()),
+    };
     let t_analyse = t0.elapsed().as_secs_f64() * 1e3;
     let sides = an.sides.map_err(|what| Error::Unmappable {
         face: face.label(),
@@ -988,6 +993,7 @@ pub fn plan_shell(
     opts: &MeshOptions,
 ) -> Vec<Option<FacePlan>> {
     struct Info {
+        analysis: std::sync::Arc<crate::sides::Analysis>,
         coons: Coons,
         size: f64,
         lens: [f64; 2],
@@ -1000,6 +1006,7 @@ pub fn plan_shell(
         .zip(welds.par_iter())
         .map(|(face, fw)| {
             let an = analyse(face, opts.corners.as_deref());
+            let analysis = std::sync::Arc::new(an.clone());
             let Ok(Sides::Four { p, q, r, s, .. }) = an.sides else {
                 return None;
             };
@@ -1029,6 +1036,7 @@ pub fn plan_shell(
                 vec![]
             };
             Some(Info {
+                analysis,
                 coons,
                 size,
                 lens,
@@ -1167,7 +1175,8 @@ pub fn plan_shell(
                 };
             }
             let [s, t] = st;
-            Some(FacePlan { s, t })
+            let analysis = infos[f].as_ref()?.analysis.clone();
+            Some(FacePlan { s, t, analysis })
         })
         .collect()
 }
