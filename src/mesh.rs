@@ -66,6 +66,23 @@ impl QuadMesh {
         }
     }
 
+    /// Nodes that carry a weld, sorted, each once (two welds at one spot share a node).
+    pub fn weld_node_ids(&self) -> Vec<usize> {
+        let mut ids: Vec<usize> = self.welds.iter().map(|w| w.node).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids
+    }
+
+    /// `W1=73 W2=61 ...`: which weld sits on which 1-based node id, for deck comments.
+    pub fn weld_node_list(&self) -> String {
+        self.welds
+            .iter()
+            .map(|w| format!("{}={}", w.id, w.node + 1))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
     /// Corner positions of quad `k`.
     #[inline]
     pub fn quad_points(&self, k: usize) -> [DVec3; 4] {

@@ -249,6 +249,21 @@ mod tests {
     }
 }
 
+/// A metric's report key and how to read it off a quad.
+pub type Metric = (&'static str, fn(&QuadQuality) -> f64);
+
+/// Every metric, in report order (the keys of the report's `quality` object).
+pub const METRICS: [Metric; 8] = [
+    ("distortion", |m| m.distortion),
+    ("scaled_jacobian", |m| m.scaled_jacobian),
+    ("aspect_ratio", |m| m.aspect_ratio),
+    ("skew_deg", |m| m.skew_deg),
+    ("warp_deg", |m| m.warp_deg),
+    ("taper", |m| m.taper),
+    ("min_angle_deg", |m| m.min_angle_deg),
+    ("max_angle_deg", |m| m.max_angle_deg),
+];
+
 /// Acceptance limits for each metric (design.md defaults); a TOML file may set any of them.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -3,22 +3,8 @@
 mod common;
 use common::*;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(args: &[&str]) -> Run {
-    let out = Command::new(bin()).args(args).output().unwrap();
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into(),
-        stderr: String::from_utf8_lossy(&out.stderr).into(),
-    }
-}
+use common::weldmap as run;
 
 fn tmp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
@@ -128,18 +114,7 @@ fn inspect_and_mesh_work_on_every_fixture() {
             .unwrap_or(0);
         assert_eq!(f["welds"].as_array().unwrap().len(), nw, "{name}");
         // the report's node index is the OBJ vertex index
-        let text = std::fs::read_to_string(&out).unwrap();
-        let verts: Vec<[f64; 3]> = text
-            .lines()
-            .filter(|l| l.starts_with("v "))
-            .map(|l| {
-                let v: Vec<f64> = l[2..]
-                    .split_whitespace()
-                    .map(|x| x.parse().unwrap())
-                    .collect();
-                [v[0], v[1], v[2]]
-            })
-            .collect();
+        let verts = read_obj(&out).v;
         for w in f["welds"].as_array().unwrap() {
             let node = w["node"].as_u64().unwrap() as usize;
             assert!(node < verts.len(), "{name}");

@@ -5,22 +5,6 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use std::path::Path;
-use std::process::Command;
-
-struct Out {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn weldmap(args: &[&str]) -> Out {
-    let o = Command::new(bin()).args(args).output().unwrap();
-    Out {
-        code: o.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&o.stdout).into(),
-        stderr: String::from_utf8_lossy(&o.stderr).into(),
-    }
-}
 
 fn p(x: &Path) -> &str {
     x.to_str().unwrap()
@@ -351,25 +335,11 @@ fn faces_sharing_an_edge_conform_and_share_its_nodes() {
         "shared nodes written once"
     );
     // no quad edge on the shared line is a boundary edge: the mesh is conforming there
-    let text = std::fs::read_to_string(&out).unwrap();
-    let verts: Vec<[f64; 3]> = text
-        .lines()
-        .filter(|l| l.starts_with("v "))
-        .map(|l| {
-            let x: Vec<f64> = l[2..]
-                .split_whitespace()
-                .map(|t| t.parse().unwrap())
-                .collect();
-            [x[0], x[1], x[2]]
-        })
-        .collect();
+    let obj = read_obj(&out);
+    let verts = &obj.v;
     assert_eq!(verts.len(), v["nodes"].as_u64().unwrap() as usize);
     let mut count = std::collections::HashMap::new();
-    for l in text.lines().filter(|l| l.starts_with("f ")) {
-        let q: Vec<usize> = l[2..]
-            .split_whitespace()
-            .map(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
-            .collect();
+    for q in &obj.f {
         for k in 0..4 {
             let (a, b) = (q[k].min(q[(k + 1) % 4]), q[k].max(q[(k + 1) % 4]));
             *count.entry((a, b)).or_insert(0) += 1;
@@ -415,18 +385,8 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
-    let text = std::fs::read_to_string(&out).unwrap();
-    let verts: Vec<[f64; 3]> = text
-        .lines()
-        .filter(|l| l.starts_with("v "))
-        .map(|l| {
-            let x: Vec<f64> = l[2..]
-                .split_whitespace()
-                .map(|t| t.parse().unwrap())
-                .collect();
-            [x[0], x[1], x[2]]
-        })
-        .collect();
+    let obj = read_obj(&out);
+    let verts = &obj.v;
     let e = v["faces"]
         .as_array()
         .unwrap()
@@ -440,16 +400,8 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
         "weld E node at {n:?}"
     );
     // the node is used by quads of both faces
-    let mut users = 0;
-    let node = e["node"].as_u64().unwrap() as usize + 1;
-    for l in text.lines().filter(|l| l.starts_with("f ")) {
-        if l[2..]
-            .split_whitespace()
-            .any(|t| t.split('/').next().unwrap().parse::<usize>().unwrap() == node)
-        {
-            users += 1;
-        }
-    }
+    let node = e["node"].as_u64().unwrap() as usize;
+    let users = obj.f.iter().filter(|q| q.contains(&node)).count();
     assert_eq!(
         users, 4,
         "a node inside a shared straight edge has two quads on each face"

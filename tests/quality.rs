@@ -2,7 +2,6 @@
 
 mod common;
 use common::*;
-use std::path::Path;
 use std::process::Command;
 
 /// Distortion and scaled Jacobian of a quad, computed here from scratch (not with the crate):
@@ -54,45 +53,6 @@ fn independent(q: [[f64; 3]; 4], up: [f64; 3]) -> (f64, f64) {
     let dmin = dets.iter().cloned().fold(f64::INFINITY, f64::min);
     let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
     (dmin / dmax, sj)
-}
-
-struct Obj {
-    v: Vec<[f64; 3]>,
-    vn: Vec<[f64; 3]>,
-    f: Vec<[usize; 4]>,
-}
-
-fn read_obj(p: &Path) -> Obj {
-    let text = std::fs::read_to_string(p).unwrap();
-    let mut o = Obj {
-        v: vec![],
-        vn: vec![],
-        f: vec![],
-    };
-    for l in text.lines() {
-        let w: Vec<&str> = l.split_whitespace().collect();
-        match w.first() {
-            Some(&"v") => o.v.push([
-                w[1].parse().unwrap(),
-                w[2].parse().unwrap(),
-                w[3].parse().unwrap(),
-            ]),
-            Some(&"vn") => o.vn.push([
-                w[1].parse().unwrap(),
-                w[2].parse().unwrap(),
-                w[3].parse().unwrap(),
-            ]),
-            Some(&"f") => {
-                let ix: Vec<usize> = w[1..]
-                    .iter()
-                    .map(|s| s.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
-                    .collect();
-                o.f.push([ix[0], ix[1], ix[2], ix[3]]);
-            }
-            _ => {}
-        }
-    }
-    o
 }
 
 #[test]

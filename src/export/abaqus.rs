@@ -38,18 +38,8 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         }
     }
     if !mesh.welds.is_empty() {
-        let mut ids: Vec<usize> = mesh.welds.iter().map(|w| w.node + 1).collect();
-        ids.sort_unstable();
-        ids.dedup();
-        writeln!(
-            out,
-            "** weld nodes: {}",
-            mesh.welds
-                .iter()
-                .map(|w| format!("{}={}", w.id, w.node + 1))
-                .collect::<Vec<_>>()
-                .join(" ")
-        )?;
+        let ids: Vec<usize> = mesh.weld_node_ids().iter().map(|i| i + 1).collect();
+        writeln!(out, "** weld nodes: {}", mesh.weld_node_list())?;
         writeln!(out, "*NSET, NSET=WELDS")?;
         for chunk in ids.chunks(16) {
             writeln!(

@@ -7,9 +7,7 @@ use std::io::Write;
 
 /// Write `mesh` as gmsh MSH 4.1. Node and element tags are 1-based in mesh order.
 pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
-    let mut weld_nodes: Vec<usize> = mesh.welds.iter().map(|w| w.node).collect();
-    weld_nodes.sort_unstable();
-    weld_nodes.dedup();
+    let weld_nodes = mesh.weld_node_ids();
     let is_weld: std::collections::HashSet<usize> = weld_nodes.iter().copied().collect();
     writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
     writeln!(out, "$PhysicalNames")?;

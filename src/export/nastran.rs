@@ -93,18 +93,8 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         }
     }
     if !mesh.welds.is_empty() {
-        writeln!(
-            out,
-            "$ weld nodes: {}",
-            mesh.welds
-                .iter()
-                .map(|w| format!("{}={}", w.id, w.node + 1))
-                .collect::<Vec<_>>()
-                .join(" ")
-        )?;
-        let mut ids: Vec<usize> = mesh.welds.iter().map(|w| w.node + 1).collect();
-        ids.sort_unstable();
-        ids.dedup();
+        writeln!(out, "$ weld nodes: {}", mesh.weld_node_list())?;
+        let ids: Vec<usize> = mesh.weld_node_ids().iter().map(|i| i + 1).collect();
         // SET1 SID G1 ... G7, then continuation lines of 8 fields
         let mut line = format!("SET1    {:<8}", 1);
         let mut fields = 1;

@@ -2,7 +2,7 @@
 //! index as cell data, the weld flag and the normal as point data.
 
 use crate::mesh::QuadMesh;
-use crate::quality::{cached, QuadQuality};
+use crate::quality::{cached, METRICS};
 use std::io::Write;
 
 fn array<T: std::fmt::Display>(
@@ -57,18 +57,7 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
-    type Metric = (&'static str, fn(&QuadQuality) -> f64);
-    let metrics: [Metric; 8] = [
-        ("distortion", |m| m.distortion),
-        ("scaled_jacobian", |m| m.scaled_jacobian),
-        ("aspect_ratio", |m| m.aspect_ratio),
-        ("skew_deg", |m| m.skew_deg),
-        ("warp_deg", |m| m.warp_deg),
-        ("taper", |m| m.taper),
-        ("min_angle_deg", |m| m.min_angle_deg),
-        ("max_angle_deg", |m| m.max_angle_deg),
-    ];
-    for (name, f) in metrics {
+    for (name, f) in METRICS {
         array(
             out,
             "Float64",

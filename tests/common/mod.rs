@@ -1,7 +1,7 @@
 #![allow(dead_code)]
 //! Shared helpers for the integration tests over models/.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use weldmap::model::Face;
 use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
 use weldmap::{step, welds, QuadMesh};
@@ -58,4 +58,64 @@ pub fn occ_area(name: &str) -> f64 {
 
 pub fn bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_weldmap"))
+}
+
+/// What a run of the binary printed and how it ended.
+pub struct Out {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Run the weldmap binary.
+pub fn weldmap(args: &[&str]) -> Out {
+    let o = std::process::Command::new(bin())
+        .args(args)
+        .output()
+        .unwrap();
+    Out {
+        code: o.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&o.stdout).into(),
+        stderr: String::from_utf8_lossy(&o.stderr).into(),
+    }
+}
+
+/// An OBJ read back by hand: positions, normals, quads (0-based).
+pub struct Obj {
+    pub v: Vec<[f64; 3]>,
+    pub vn: Vec<[f64; 3]>,
+    pub f: Vec<[usize; 4]>,
+}
+
+pub fn read_obj(p: &Path) -> Obj {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut o = Obj {
+        v: vec![],
+        vn: vec![],
+        f: vec![],
+    };
+    for l in text.lines() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        match w.first() {
+            Some(&"v") => o.v.push([
+                w[1].parse().unwrap(),
+                w[2].parse().unwrap(),
+                w[3].parse().unwrap(),
+            ]),
+            Some(&"vn") => o.vn.push([
+                w[1].parse().unwrap(),
+                w[2].parse().unwrap(),
+                w[3].parse().unwrap(),
+            ]),
+            Some(&"f") => {
+                let ix: Vec<usize> = w[1..]
+                    .iter()
+                    .map(|s| s.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
+                    .collect();
+                o.f.push([ix[0], ix[1], ix[2], ix[3]]);
+            }
+            _ => {}
+        }
+    }
+    o
 }
