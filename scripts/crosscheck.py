@@ -8,6 +8,8 @@ For every fixture in models/ (with its welds where it has them) this runs
   * gmsh's minSIGE quality on our .msh equals our scaled Jacobian per element (1e-6);
   * OpenCASCADE (cadquery's OCP) finds every node on the face (distance <= 1e-6 x face size,
     inside or on the face), every weld on a node, and the mesh area within 1% of the face's;
+  * on the multi-face shells: no duplicate node, every edge in one or two quads, and every
+    edge in one quad only on the free boundary OpenCASCADE finds (ShapeAnalysis_FreeBounds);
   * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf.
 
 Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2.5]
@@ -26,6 +28,9 @@ import meshio
 import numpy as np
 import trimesh
 from OCP.BRep import BRep_Tool
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.gp import gp_Pnt
@@ -42,6 +47,10 @@ FIXTURES = [
     "quarter_cylinder",
     "full_cylinder",
     "cone_sector",
+    # multi-face shells: one conforming mesh over all faces
+    "bent_flange",
+    "hat_channel",
+    "patch_panel",
 ]
 FORMATS = ["obj", "glb", "gltf", "bdf", "inp", "vtu", "msh"]
 
@@ -63,11 +72,20 @@ def quads_of(mesh):
     return sum(len(c.data) for c in mesh.cells if c.type == "quad")
 
 
-def occ_face(name):
-    shape = cq.importers.importStep(os.path.join(MODELS, f"{name}.step"))
-    faces = shape.faces().vals()
-    assert len(faces) == 1, f"{name}: {len(faces)} faces"
-    return faces[0]
+def occ_shape(name):
+    return cq.importers.importStep(os.path.join(MODELS, f"{name}.step")).val()
+
+
+def free_boundary_distance(shape, pts):
+    """Distance from each point to the shell's free boundary as OpenCASCADE finds it."""
+    free = ShapeAnalysis_FreeBounds(shape.wrapped, 1e-6)
+    bounds = cq.Compound.makeCompound([cq.Shape.cast(free.GetClosedWires()), cq.Shape.cast(free.GetOpenWires())])
+    out = []
+    for p in pts:
+        v = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex()
+        d = BRepExtrema_DistShapeShape(v, bounds.wrapped)
+        out.append(d.Value() if d.IsDone() else float("inf"))
+    return np.array(out)
 
 
 def main():
@@ -121,19 +139,34 @@ def main():
             c.check("gmsh minSIGE = scaled Jacobian", len(ours) == len(tags) and diff <= 1e-6,
                     f"max difference {diff:.2e} over {len(ours)} elements")
 
-            # OpenCASCADE: nodes on and inside the face, welds on nodes, area
-            face = occ_face(name)
-            size = face.BoundingBox().DiagonalLength
-            surf = BRep_Tool.Surface_s(face.wrapped)
+            # OpenCASCADE: nodes on and inside the faces, welds on nodes, area
+            shape = occ_shape(name)
+            faces = shape.Faces()
+            size = shape.BoundingBox().DiagonalLength
+            surfs = [BRep_Tool.Surface_s(f.wrapped) for f in faces]
             pts = meshio.read(out["vtu"]).points
+
+            def surface_distances(gp):
+                out = []
+                for surf in surfs:
+                    proj = GeomAPI_ProjectPointOnSurf(gp, surf)
+                    out.append(proj.LowerDistance() if proj.NbPoints() > 0 else float("inf"))
+                return out
+
+            def nearest_face(gp):
+                d = surface_distances(gp)
+                k = int(np.argmin(d))
+                return d[k], faces[k]
+
             worst, outside = 0.0, 0
             for p in pts:
                 gp = gp_Pnt(*map(float, p))
-                proj = GeomAPI_ProjectPointOnSurf(gp, surf)
-                d = proj.LowerDistance() if proj.NbPoints() > 0 else float("inf")
-                worst = max(worst, d)
-                state = BRepClass_FaceClassifier(face.wrapped, gp, 1e-6 * size).State()
-                if state not in (TopAbs_IN, TopAbs_ON):
+                d = surface_distances(gp)
+                worst = max(worst, min(d))
+                # on a face: within tolerance of its surface and inside its boundary (two
+                # coplanar faces share a plane, so every face near enough is asked)
+                if not any(dk <= 1e-6 * size and BRepClass_FaceClassifier(f.wrapped, gp, 1e-6 * size).State()
+                           in (TopAbs_IN, TopAbs_ON) for dk, f in zip(d, faces)):
                     outside += 1
             c.check("OCC: nodes on the surface", worst <= 1e-6 * size, f"worst {worst:.2e} (tol {1e-6 * size:.2e})")
             c.check("OCC: nodes inside the face", outside == 0, f"{outside} of {len(pts)} outside")
@@ -142,16 +175,32 @@ def main():
                 rows = [r for r in csv.DictReader(l for l in open(welds_csv) if not l.startswith("#"))]
                 far = 0
                 for r in rows:
-                    w = np.array([float(r["x"]), float(r["y"]), float(r["z"])])
-                    proj = GeomAPI_ProjectPointOnSurf(gp_Pnt(*w), surf)
-                    q = proj.NearestPoint()
+                    w = gp_Pnt(float(r["x"]), float(r["y"]), float(r["z"]))
+                    _, f = nearest_face(w)
+                    q = GeomAPI_ProjectPointOnSurf(w, BRep_Tool.Surface_s(f.wrapped)).NearestPoint()
                     on = np.array([q.X(), q.Y(), q.Z()])
                     if np.min(np.linalg.norm(pts - on, axis=1)) > 1e-6 * size:
                         far += 1
                 c.check("OCC: every weld on a node", far == 0, f"{far} of {len(rows)} welds off their node")
             tm = trimesh.load(out["obj"], process=False)
-            rel = abs(tm.area - face.Area()) / face.Area()
-            c.check("OCC: mesh area within 1%", rel < 0.01, f"{tm.area:.3f} vs {face.Area():.3f} ({100 * rel:.3f}%)")
+            area = shape.Area()
+            rel = abs(tm.area - area) / area
+            c.check("OCC: mesh area within 1%", rel < 0.01, f"{tm.area:.3f} vs {area:.3f} ({100 * rel:.3f}%)")
+            if len(faces) > 1:
+                # conforming: no duplicate node, every edge in one or two quads, and the edges
+                # in one quad only lie on the free boundary OpenCASCADE finds (no crack, no T)
+                key = np.round(pts / (1e-7 * size)).astype(np.int64)
+                dup = len(pts) - len(np.unique(key, axis=0))
+                c.check("shell: no duplicate nodes", dup == 0, f"{dup} duplicates")
+                q = np.concatenate([cl.data for cl in meshio.read(out["vtu"]).cells if cl.type == "quad"])
+                e = np.sort(np.stack([q, np.roll(q, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+                uniq, uses = np.unique(e, axis=0, return_counts=True)
+                c.check("shell: every edge in 1 or 2 quads", uses.max() <= 2, f"max {uses.max()} quads on an edge")
+                once = np.unique(uniq[uses == 1].ravel())
+                d = free_boundary_distance(shape, pts[once])
+                bad = int((d > 1e-6 * size).sum())
+                c.check("OCC: edges in one quad lie on the free boundary", bad == 0,
+                        f"{bad} of {len(once)} nodes off it (worst {d.max():.2e})")
             for e in ["glb", "gltf"]:
                 keep = os.path.join(tmp, f"keep_{name}.{e}")
                 os.replace(out[e], keep)

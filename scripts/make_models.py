@@ -174,6 +174,34 @@ def bent_flange():
     return cq.Shape.cast(BRepPrimAPI_MakePrism(wire.wrapped, gp_Vec(0, 60, 0)).Shape())
 
 
+def hat_channel():
+    """A hat-section channel 300 long: two flanges, two inclined walls, two fillets and the
+    floor (the hat's top), 7 faces in a strip sharing their long edges."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    pts = [(-70, 0), (-40, 0), (-28, 45), (28, 45), (40, 0), (70, 0)]
+    wire = cq.Wire.makePolygon([cq.Vector(0, y, z) for y, z in pts])
+    corners = [v for v in wire.Vertices() if abs(v.Z - 45) < 1e-9]
+    wire = wire.fillet2D(8.0, corners)
+    return cq.Shape.cast(BRepPrimAPI_MakePrism(wire.wrapped, gp_Vec(300, 0, 0)).Shape())
+
+
+def patch_panel():
+    """The B-spline panel's surface cut into 2 x 2 patches meeting at an interior vertex off
+    the middle, sewn into one shell so the patches share their edges."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    surf = bspline_surface()
+    u0, u1, v0, v1 = surf.Bounds()
+    us = [u0, u0 + 0.45 * (u1 - u0), u1]
+    vs = [v0, v0 + 0.6 * (v1 - v0), v1]
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    for i in range(2):
+        for j in range(2):
+            sew.Add(BRepBuilderAPI_MakeFace(surf, us[i], us[i + 1], vs[j], vs[j + 1], 1e-7).Face())
+    sew.Perform()
+    return cq.Shape.cast(sew.SewedShape())
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -222,6 +250,15 @@ def welds_for(name, face):
     if name == "bent_flange":
         # welds on both faces: a line along the floor and two on the wall
         return [("F1", (30, 20, 0)), ("F2", (60, 20, 0)), ("F3", (90, 40, 0)), ("V1", (0, 30, 20)), ("V2", (0, 15, 30))]
+    if name == "hat_channel":
+        # a weld line along each flange's middle at 40 mm pitch, the two lines staggered by 20
+        left = [(f"L{k + 1}", (20 + 40 * k, -55.0, 0.0)) for k in range(7)]
+        right = [(f"R{k + 1}", (40 + 40 * k, 55.0, 0.0)) for k in range(7)]
+        return left + right
+    if name == "patch_panel":
+        # two welds in each patch, projected onto the surface
+        pts = [(30, 25), (60, 55), (130, 30), (170, 60), (40, 95), (75, 110), (120, 85), (180, 100)]
+        return [(f"P{i + 1}", p) for i, p in enumerate(project(face.Faces()[0], [(x, y, 20.0) for x, y in pts]))]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -245,6 +282,8 @@ FIXTURES = {
     "mixed_shell": mixed_shell,
     "two_arcs": two_arcs,
     "bent_flange": bent_flange,
+    "hat_channel": hat_channel,
+    "patch_panel": patch_panel,
 }
 
 
@@ -266,11 +305,15 @@ def main():
     areas = {}
     for name, make in FIXTURES.items():
         face = make()
-        if name in ("mixed_shell", "bent_flange"):
-            if name == "bent_flange":
+        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel"):
+            if name != "mixed_shell":
                 welds = welds_for(name, face)
                 write_welds(f"{name}_welds.csv", welds)
             cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))
+            if name != "mixed_shell":
+                bb = face.BoundingBox()
+                areas[name] = {"area": face.Area(), "diagonal": bb.DiagonalLength,
+                               "edges": len(face.Edges()), "faces": len(face.Faces())}
             print(f"{name}: {len(face.Faces())} faces")
             continue
         if not face.isValid():

@@ -1,0 +1,347 @@
+//! Multi-face shells (issue #7): faces that share an edge share its nodes, the mesh has no
+//! crack or T-junction, every face stays a structured grid and every weld is a node.
+
+mod common;
+use common::*;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A shell meshed by the binary: the OBJ with each quad's group (one per face) and the report.
+struct Shell {
+    v: Vec<[f64; 3]>,
+    quads: Vec<[usize; 4]>,
+    group: Vec<usize>,
+    report: serde_json::Value,
+    diagonal: f64,
+}
+
+fn areas(name: &str) -> serde_json::Value {
+    let text = std::fs::read_to_string(model("areas.json")).unwrap();
+    serde_json::from_str::<serde_json::Value>(&text).unwrap()[name].clone()
+}
+
+fn mesh_shell(name: &str, size: &str, extra: &[&str]) -> Shell {
+    let d = tempfile::tempdir().unwrap();
+    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
+    let step = model(&format!("{name}.step"));
+    let welds = model(&format!("{name}_welds.csv"));
+    let mut args = vec![
+        "mesh",
+        step.to_str().unwrap(),
+        "--welds",
+        welds.to_str().unwrap(),
+        "--size",
+        size,
+        "-o",
+        out.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let r = weldmap(&args);
+    assert_eq!(r.code, 0, "{name}: {}", r.stderr);
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let obj = read_obj(&out);
+    // quads in file order, one `o` group per face
+    let mut group = vec![];
+    let mut g = usize::MAX;
+    for l in std::fs::read_to_string(&out).unwrap().lines() {
+        if l.starts_with("o ") {
+            g = g.wrapping_add(1);
+        } else if l.starts_with("f ") {
+            group.push(g);
+        }
+    }
+    Shell {
+        v: obj.v,
+        quads: obj.f,
+        group,
+        report,
+        diagonal: areas(name)["diagonal"].as_f64().unwrap(),
+    }
+}
+
+fn edge_uses(quads: &[[usize; 4]]) -> HashMap<(usize, usize), usize> {
+    let mut count = HashMap::new();
+    for q in quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    count
+}
+
+fn dist(a: [f64; 3], b: glam::DVec3) -> f64 {
+    glam::DVec3::from(a).distance(b)
+}
+
+/// A CAD edge: its curve and the parameters of its two vertices (a STEP edge may use only
+/// part of its curve: OpenCASCADE's sewing writes whole iso-curves of the surface).
+struct CadEdge {
+    curve: std::sync::Arc<dyn weldmap::geom::EdgeCurve>,
+    range: (f64, f64),
+}
+
+impl CadEdge {
+    fn at(&self, k: f64) -> glam::DVec3 {
+        self.curve
+            .eval(self.range.0 + k * (self.range.1 - self.range.0))
+    }
+
+    /// Distance from p: seeded from samples, then truck's nearest-point search.
+    fn distance(&self, p: glam::DVec3) -> f64 {
+        let k0 = (0..=64)
+            .map(|k| k as f64 / 64.0)
+            .min_by(|x, y| self.at(*x).distance(p).total_cmp(&self.at(*y).distance(p)))
+            .unwrap();
+        let (lo, hi) = (
+            self.range.0.min(self.range.1),
+            self.range.0.max(self.range.1),
+        );
+        let t0 = self.range.0 + k0 * (self.range.1 - self.range.0);
+        let t = self
+            .curve
+            .nearest_param(p, Some(t0))
+            .unwrap_or(t0)
+            .clamp(lo, hi);
+        self.curve.eval(t).distance(p).min(self.at(k0).distance(p))
+    }
+}
+
+/// The CAD edges used by one face only: the shell's free boundary, from the STEP topology.
+fn free_edges(step: &Path) -> Vec<CadEdge> {
+    let m = weldmap::step::read(step).unwrap();
+    let mut all: Vec<(usize, CadEdge)> = vec![];
+    for f in &m.faces {
+        for e in &f.edges {
+            // the curve's own range when its ends are the vertices (truck trims circles so),
+            // else the vertices' parameters on it
+            let (va, vb) = (f.vertices[e.vertices.0], f.vertices[e.vertices.1]);
+            let (r0, r1) = e.curve.range();
+            let near =
+                |t: f64, v: glam::DVec3| e.curve.eval(t).distance(v) < 1e-9 * (1.0 + v.length());
+            let range = if near(r0, va) && near(r1, vb) {
+                (r0, r1)
+            } else if near(r0, vb) && near(r1, va) {
+                (r1, r0)
+            } else {
+                let t = |v: glam::DVec3| e.curve.nearest_param(v, None).unwrap();
+                (t(va), t(vb))
+            };
+            all.push((
+                f.index,
+                CadEdge {
+                    curve: e.curve.clone(),
+                    range,
+                },
+            ));
+        }
+    }
+    let scale = all
+        .iter()
+        .map(|(_, e)| e.at(0.0).distance(e.at(1.0)))
+        .fold(0.0, f64::max);
+    let shared: Vec<bool> = all
+        .iter()
+        .map(|(f, e)| {
+            all.iter()
+                .any(|(g, d)| g != f && e.at(0.5).distance(d.at(0.5)) < 1e-6 * scale)
+        })
+        .collect();
+    all.into_iter()
+        .zip(shared)
+        .filter(|(_, s)| !s)
+        .map(|((_, e), _)| e)
+        .collect()
+}
+
+/// Every check issue #7 asks of a multi-face mesh.
+fn assert_conforming(name: &str, s: &Shell) {
+    let tol = 1e-9 * s.diagonal;
+    // no duplicate nodes
+    let mut order: Vec<usize> = (0..s.v.len()).collect();
+    order.sort_by(|&a, &b| s.v[a][0].total_cmp(&s.v[b][0]));
+    for (i, &a) in order.iter().enumerate() {
+        for &b in &order[i + 1..] {
+            if s.v[b][0] - s.v[a][0] > tol {
+                break;
+            }
+            assert!(
+                dist(s.v[a], s.v[b].into()) > tol,
+                "{name}: nodes {a} and {b} coincide"
+            );
+        }
+    }
+    // every mesh edge used by one or two quads; those used once lie on the free boundary
+    let free = free_edges(&model(&format!("{name}.step")));
+    let on_free = |p: glam::DVec3| free.iter().any(|e| e.distance(p) < 1e-6 * s.diagonal);
+    let uses = edge_uses(&s.quads);
+    let mut boundary = 0;
+    for (&(a, b), &n) in &uses {
+        assert!(n == 1 || n == 2, "{name}: edge {a}-{b} used by {n} quads");
+        if n == 1 {
+            boundary += 1;
+            for i in [a, b] {
+                assert!(
+                    on_free(s.v[i].into()),
+                    "{name}: edge {a}-{b} used once but node {i} at {:?} is not on the \
+                     free boundary: a crack or T-junction",
+                    s.v[i]
+                );
+            }
+        }
+    }
+    assert!(boundary > 0);
+    // every face a structured grid of its report's counts
+    let faces = s.report["faces"].as_array().unwrap();
+    assert_eq!(faces.len(), 1 + s.group.iter().max().unwrap());
+    for (g, f) in faces.iter().enumerate() {
+        let c = f["counts"].as_array().unwrap();
+        let (m, n) = (
+            c[0].as_u64().unwrap() as usize,
+            c[1].as_u64().unwrap() as usize,
+        );
+        let quads: Vec<[usize; 4]> = s
+            .quads
+            .iter()
+            .zip(&s.group)
+            .filter(|(_, &q)| q == g)
+            .map(|(q, _)| *q)
+            .collect();
+        assert_eq!(quads.len(), m * n, "{name}: face {g}");
+        let mut valence: HashMap<usize, usize> = HashMap::new();
+        for q in &quads {
+            for &i in q {
+                *valence.entry(i).or_insert(0) += 1;
+            }
+        }
+        let mut by = [0usize; 5];
+        for v in valence.values() {
+            by[*v] += 1;
+        }
+        assert_eq!(
+            by,
+            [0, 4, 2 * (m - 1) + 2 * (n - 1), 0, (m - 1) * (n - 1)],
+            "{name}: face {g} is not a structured {m} x {n} grid"
+        );
+    }
+    // every weld in the file is a node, at the weld's point
+    let csv = weldmap::welds::read(&model(&format!("{name}_welds.csv"))).unwrap();
+    for w in &csv {
+        let r = faces
+            .iter()
+            .flat_map(|f| f["welds"].as_array().unwrap().iter())
+            .find(|r| r["id"] == w.id.as_str())
+            .unwrap_or_else(|| panic!("{name}: weld {} not honoured", w.id));
+        let node = r["node"].as_u64().unwrap() as usize;
+        assert!(
+            dist(s.v[node], w.point) < 1e-6 * s.diagonal,
+            "{name}: weld {} is {} from its node",
+            w.id,
+            dist(s.v[node], w.point)
+        );
+    }
+    // default quality limits met, and the area is OpenCASCADE's
+    assert_eq!(s.report["quality"]["failing_any"], 0, "{name}");
+    let area: f64 = s
+        .quads
+        .iter()
+        .map(|q| {
+            let p = q.map(|i| glam::DVec3::from(s.v[i]));
+            0.5 * ((p[2] - p[0]).cross(p[3] - p[1])).length()
+        })
+        .sum();
+    let occ = areas(name)["area"].as_f64().unwrap();
+    assert!(
+        (area - occ).abs() < 0.01 * occ,
+        "{name}: area {area} vs OCC {occ}"
+    );
+}
+
+#[test]
+fn the_hat_channel_conforms_and_its_flange_welds_run_across_every_face() {
+    let s = mesh_shell("hat_channel", "5", &[]);
+    assert_conforming("hat_channel", &s);
+    let faces = s.report["faces"].as_array().unwrap();
+    assert_eq!(faces.len(), 7);
+    // the seven faces form one strip: one count along the extrusion, shared by all
+    let along: Vec<u64> = faces
+        .iter()
+        .map(|f| {
+            let c = f["counts"].as_array().unwrap();
+            c[0].as_u64().unwrap()
+        })
+        .collect();
+    assert!(along.iter().all(|&c| c == along[0]), "{along:?}");
+    // each weld's grid line (x = const) runs across the strip: a node at that x on the
+    // hat's top, which holds no weld of its own
+    let csv = weldmap::welds::read(&model("hat_channel_welds.csv")).unwrap();
+    for w in &csv {
+        let hits = s
+            .v
+            .iter()
+            .filter(|p| (p[0] - w.point.x).abs() < 1e-9 * s.diagonal && (p[2] - 45.0).abs() < 1e-9)
+            .count();
+        assert!(
+            hits >= 2,
+            "weld {}: no grid line at x = {} on the top",
+            w.id,
+            w.point.x
+        );
+    }
+}
+
+#[test]
+fn the_hat_channel_conforms_at_a_size_that_puts_welds_between_grid_lines() {
+    // at 7 mm the 20 mm weld pitch is not a multiple of the size: the soft points set the lines
+    let s = mesh_shell("hat_channel", "7", &[]);
+    assert_conforming("hat_channel", &s);
+}
+
+#[test]
+fn the_2x2_patch_panel_conforms_at_its_interior_vertex() {
+    for size in ["6", "11"] {
+        let s = mesh_shell("patch_panel", size, &[]);
+        assert_conforming("patch_panel", &s);
+        // the interior vertex is one node used by four quads, one from each patch
+        let m = weldmap::step::read(&model("patch_panel.step")).unwrap();
+        let mut count: HashMap<[i64; 3], usize> = HashMap::new();
+        for f in &m.faces {
+            for v in &f.vertices {
+                *count
+                    .entry(v.to_array().map(|x| (x * 1e6).round() as i64))
+                    .or_insert(0) += 1;
+            }
+        }
+        let (key, _) = count
+            .iter()
+            .find(|(_, &c)| c == 4)
+            .expect("an interior vertex");
+        let p = glam::DVec3::from(key.map(|x| x as f64 * 1e-6));
+        let node = (0..s.v.len())
+            .find(|&i| dist(s.v[i], p) < 1e-5)
+            .expect("a node at the interior vertex");
+        let users: Vec<usize> = s
+            .quads
+            .iter()
+            .zip(&s.group)
+            .filter(|(q, _)| q.contains(&node))
+            .map(|(_, g)| *g)
+            .collect();
+        let mut groups = users.clone();
+        groups.sort();
+        assert_eq!(
+            groups,
+            vec![0, 1, 2, 3],
+            "size {size}: quads at the interior vertex"
+        );
+    }
+}
+
+#[test]
+fn the_bent_flange_passes_the_same_checks() {
+    let s = mesh_shell("bent_flange", "5", &[]);
+    assert_conforming("bent_flange", &s);
+}
