@@ -8,8 +8,10 @@ For every fixture in models/ (with its welds where it has them) this runs
   * gmsh's minSIGE quality on our .msh equals our scaled Jacobian per element (1e-6);
   * OpenCASCADE (cadquery's OCP) finds every node on the face (distance <= 1e-6 x face size,
     inside or on the face), every weld on a node, and the mesh area within 1% of the face's;
-  * on the multi-face shells: no duplicate node, every edge in one or two quads, and every
-    edge in one quad only on the free boundary OpenCASCADE finds (ShapeAnalysis_FreeBounds);
+  * on the multi-face shells: no duplicate node, every edge in one or two elements, and every
+    edge in one element only on the free boundary OpenCASCADE finds (ShapeAnalysis_FreeBounds);
+  * faces filled with triangles (--fallback tri): meshio and trimesh count them, and gmsh's
+    maxEdge / (2 sqrt3 innerRadius) equals our triangle aspect ratio;
   * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf.
 
 Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2.5]
@@ -51,7 +53,11 @@ FIXTURES = [
     "bent_flange",
     "hat_channel",
     "patch_panel",
+    # faces that cannot be mapped, filled with triangles (--fallback tri)
+    "plate_with_hole",
+    "holed_flange",
 ]
+EXTRA = {"plate_with_hole": ["--fallback", "tri"], "holed_flange": ["--fallback", "tri"]}
 FORMATS = ["obj", "glb", "gltf", "bdf", "inp", "vtu", "msh"]
 
 
@@ -70,6 +76,10 @@ class Checks:
 
 def quads_of(mesh):
     return sum(len(c.data) for c in mesh.cells if c.type == "quad")
+
+
+def tris_of(mesh):
+    return sum(len(c.data) for c in mesh.cells if c.type == "triangle")
 
 
 def occ_shape(name):
@@ -109,35 +119,51 @@ def main():
                 cmd += ["--welds", welds_csv]
             for e in FORMATS:
                 cmd += ["-o", out[e]]
-            cmd += ["--report", report]
+            cmd += ["--report", report] + EXTRA.get(name, [])
             run = subprocess.run(cmd, capture_output=True, text=True)
             c.check("weldmap mesh", run.returncode == 0, run.stderr.strip())
             if run.returncode != 0:
                 continue
             rep = json.load(open(report))
-            nodes, quads = rep["nodes"], rep["quads"]
+            nodes, quads, tris = rep["nodes"], rep["quads"], rep.get("triangles", 0)
 
             for e in ["bdf", "inp", "vtu", "msh"]:
                 m = meshio.read(out[e])
-                c.check(f"meshio {e}", len(m.points) == nodes and quads_of(m) == quads,
-                        f"{len(m.points)} nodes / {quads_of(m)} quads, report {nodes} / {quads}")
+                c.check(f"meshio {e}", len(m.points) == nodes and quads_of(m) == quads and tris_of(m) == tris,
+                        f"{len(m.points)} nodes / {quads_of(m)} quads / {tris_of(m)} triangles, "
+                        f"report {nodes} / {quads} / {tris}")
             for e in ["glb", "obj"]:
                 s = trimesh.load(out[e], process=False)
                 meshes = s.geometry.values() if isinstance(s, trimesh.Scene) else [s]
                 tris = sum(len(g.faces) for g in meshes if isinstance(g, trimesh.Trimesh))
-                c.check(f"trimesh {e}", tris == 2 * quads, f"{tris} triangles for {quads} quads")
+                c.check(f"trimesh {e}", tris == 2 * quads + rep.get("triangles", 0),
+                        f"{tris} triangles for {quads} quads and {rep.get('triangles', 0)} triangles")
 
-            # gmsh: minSIGE per element against our scaled Jacobian (VTU cell data)
+            # gmsh: minSIGE per quad against our scaled Jacobian (VTU cell data); per triangle,
+            # our aspect ratio (longest edge x perimeter / (4 sqrt3 area)) against gmsh's
+            # maxEdge / (2 sqrt3 innerRadius), the same quantity from gmsh's own measures
             gmsh.clear()
             gmsh.open(out["msh"])
-            types, tags, _ = gmsh.model.mesh.getElements(2)
-            tags = np.concatenate([np.asarray(t) for t in tags])
-            sige = np.asarray(gmsh.model.mesh.getElementQualities(tags, "minSIGE"))
-            ours = np.asarray(meshio.read(out["vtu"]).cell_data["scaled_jacobian"][0]).ravel()
-            order = np.argsort(tags)
-            diff = float(np.abs(sige[order] - ours).max()) if len(ours) else 0.0
-            c.check("gmsh minSIGE = scaled Jacobian", len(ours) == len(tags) and diff <= 1e-6,
-                    f"max difference {diff:.2e} over {len(ours)} elements")
+            vtu = meshio.read(out["vtu"])
+            corners = np.concatenate([np.full(len(cl.data), cl.data.shape[1]) for cl in vtu.cells])
+            etypes, etags, _ = gmsh.model.mesh.getElements(2)
+            by_type = {int(t): np.asarray(g) for t, g in zip(etypes, etags)}
+            qtags = np.sort(by_type.get(3, np.array([], dtype=np.int64)))
+            ttags = np.sort(by_type.get(2, np.array([], dtype=np.int64)))
+            if len(qtags):
+                sige = np.asarray(gmsh.model.mesh.getElementQualities(qtags, "minSIGE"))
+                ours = np.concatenate([np.ravel(a) for a in vtu.cell_data["scaled_jacobian"]])[corners == 4]
+                diff = float(np.abs(sige - ours).max()) if len(ours) == len(sige) else float("inf")
+                c.check("gmsh minSIGE = scaled Jacobian", diff <= 1e-6,
+                        f"max difference {diff:.2e} over {len(ours)} quads")
+            if len(ttags):
+                edge = np.asarray(gmsh.model.mesh.getElementQualities(ttags, "maxEdge"))
+                rin = np.asarray(gmsh.model.mesh.getElementQualities(ttags, "innerRadius"))
+                theirs = edge / (2 * np.sqrt(3) * rin)
+                ours = np.concatenate([np.ravel(a) for a in vtu.cell_data["aspect_ratio"]])[corners == 3]
+                diff = float(np.abs(theirs - ours).max()) if len(ours) == len(theirs) else float("inf")
+                c.check("gmsh maxEdge/(2 sqrt3 innerRadius) = triangle aspect", diff <= 1e-6,
+                        f"max difference {diff:.2e} over {len(ours)} triangles")
 
             # OpenCASCADE: nodes on and inside the faces, welds on nodes, area
             shape = occ_shape(name)
@@ -186,20 +212,21 @@ def main():
             area = shape.Area()
             rel = abs(tm.area - area) / area
             c.check("OCC: mesh area within 1%", rel < 0.01, f"{tm.area:.3f} vs {area:.3f} ({100 * rel:.3f}%)")
-            if len(faces) > 1:
+            if len(faces) > 1 or tris:
                 # conforming: no duplicate node, every edge in one or two quads, and the edges
                 # in one quad only lie on the free boundary OpenCASCADE finds (no crack, no T)
                 key = np.round(pts / (1e-7 * size)).astype(np.int64)
                 dup = len(pts) - len(np.unique(key, axis=0))
                 c.check("shell: no duplicate nodes", dup == 0, f"{dup} duplicates")
-                q = np.concatenate([cl.data for cl in meshio.read(out["vtu"]).cells if cl.type == "quad"])
-                e = np.sort(np.stack([q, np.roll(q, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+                e = np.concatenate([np.sort(np.stack([cl.data, np.roll(cl.data, -1, axis=1)], axis=2)
+                                            .reshape(-1, 2), axis=1) for cl in vtu.cells])
                 uniq, uses = np.unique(e, axis=0, return_counts=True)
-                c.check("shell: every edge in 1 or 2 quads", uses.max() <= 2, f"max {uses.max()} quads on an edge")
+                c.check("shell: every edge in 1 or 2 elements", uses.max() <= 2,
+                        f"max {uses.max()} elements on an edge")
                 once = np.unique(uniq[uses == 1].ravel())
                 d = free_boundary_distance(shape, pts[once])
                 bad = int((d > 1e-6 * size).sum())
-                c.check("OCC: edges in one quad lie on the free boundary", bad == 0,
+                c.check("OCC: edges in one element lie on the free boundary", bad == 0,
                         f"{bad} of {len(once)} nodes off it (worst {d.max():.2e})")
             for e in ["glb", "gltf"]:
                 keep = os.path.join(tmp, f"keep_{name}.{e}")

@@ -202,6 +202,28 @@ def patch_panel():
     return cq.Shape.cast(sew.SewedShape())
 
 
+def holed_flange():
+    """A channel of three planar faces: a 100 x 60 floor with a hole of radius 10 and a 40 mm
+    wall on each long side, the left one with a hole of radius 6. The two holed faces cannot be
+    mapped (--fallback tri fills them); the right wall can, and they share edges."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    V = cq.Vector
+    circle = lambda c, n, r: cq.Wire.makeCircle(r, V(*c), V(*n))
+    floor = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(0, 0, 0), V(100, 0, 0), V(100, 60, 0), V(0, 60, 0)], close=True),
+        [circle((50, 30, 0), (0, 0, 1), 10.0)])
+    left = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(0, 0, 0), V(0, 60, 0), V(0, 60, 40), V(0, 0, 40)], close=True),
+        [circle((0, 30, 20), (1, 0, 0), 6.0)])
+    right = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(100, 0, 0), V(100, 0, 40), V(100, 60, 40), V(100, 60, 0)], close=True))
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    for f in (floor, left, right):
+        sew.Add(f.wrapped)
+    sew.Perform()
+    return cq.Shape.cast(sew.SewedShape())
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -259,6 +281,9 @@ def welds_for(name, face):
         # two welds in each patch, projected onto the surface
         pts = [(30, 25), (60, 55), (130, 30), (170, 60), (40, 95), (75, 110), (120, 85), (180, 100)]
         return [(f"P{i + 1}", p) for i, p in enumerate(project(face.Faces()[0], [(x, y, 20.0) for x, y in pts]))]
+    if name == "holed_flange":
+        # two on the holed floor, one on the holed wall, two on the plain wall
+        return [("H1", (20, 15, 0)), ("H2", (80, 45, 0)), ("H3", (0, 12, 30)), ("H4", (100, 20, 10)), ("H5", (100, 40, 30))]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -284,6 +309,7 @@ FIXTURES = {
     "bent_flange": bent_flange,
     "hat_channel": hat_channel,
     "patch_panel": patch_panel,
+    "holed_flange": holed_flange,
 }
 
 
@@ -305,7 +331,7 @@ def main():
     areas = {}
     for name, make in FIXTURES.items():
         face = make()
-        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel"):
+        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange"):
             if name != "mixed_shell":
                 welds = welds_for(name, face)
                 write_welds(f"{name}_welds.csv", welds)

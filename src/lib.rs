@@ -10,6 +10,7 @@
 pub mod coons;
 pub mod error;
 pub mod export;
+pub mod fill;
 pub mod geom;
 pub mod grid;
 pub mod mesh;

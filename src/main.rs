@@ -77,6 +77,19 @@ struct BatchArgs {
     /// Refuse meshes with more nodes than this, per face.
     #[arg(long, default_value_t = 20_000_000)]
     max_nodes: usize,
+    /// What to do with a face that cannot be mapped: leave it out (none) or fill it with
+    /// triangles that conform to its neighbours (tri).
+    #[arg(long, value_enum, default_value = "none")]
+    fallback: Fallback,
+}
+
+/// `--fallback`: what becomes of a face that cannot be mapped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Fallback {
+    /// Leave it out and report it (exit 3).
+    None,
+    /// Fill it with triangles conforming to its neighbours.
+    Tri,
 }
 
 #[derive(clap::Args)]
@@ -113,6 +126,10 @@ struct MeshArgs {
     /// Refuse meshes with more nodes than this.
     #[arg(long, default_value_t = 20_000_000)]
     max_nodes: usize,
+    /// What to do with a face that cannot be mapped (a hole, not 3 or 4 corners): leave it
+    /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
+    #[arg(long, value_enum, default_value = "none")]
+    fallback: Fallback,
     /// Output file(s); the format follows the extension: .obj .glb .gltf .bdf .inp .vtu .msh.
     /// Repeatable.
     #[arg(short, long = "output", required = true)]
@@ -369,6 +386,7 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         weld_tol: a.weld_tol,
         skip_bad_welds: a.skip_bad_welds,
         max_nodes: a.max_nodes,
+        fallback_tri: a.fallback == Fallback::Tri,
         limits: limits(&a)?,
     };
     let total = model.faces.len() + model.dropped.len();
@@ -454,7 +472,10 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
             "limits": opts.limits,
             "nodes": all.nodes.len(),
             "quads": all.quads.len(),
+            "triangles": all.tris.len(),
             "quality": main_run.summary,
+            "triangle_quality": (!all.tris.is_empty())
+                .then(|| weldmap::quality::tri_summary(&weldmap::quality::mesh_tri_quality(all))),
             "dropped_faces": model.dropped,
             "faces": reports,
         });
@@ -577,13 +598,20 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     for r in reports.iter().filter(|_| !brief) {
         let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
         out!(
-            "face {}{}: {} sides, counts {:?}, {} nodes, {} quads, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
+            "face {}{}: {}, {} nodes, {}, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
             r.face,
             r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
-            r.sides,
-            r.counts,
+            if r.triangles > 0 {
+                "not mappable, filled with triangles".to_string()
+            } else {
+                format!("{} sides, counts {:?}", r.sides, r.counts)
+            },
             r.nodes,
-            r.quads,
+            if r.triangles > 0 {
+                format!("{} triangles", r.triangles)
+            } else {
+                format!("{} quads", r.quads)
+            },
             r.welds.len(),
             r.merged_groups.len(),
             max_snap
@@ -593,8 +621,16 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         }
     }
     if reports.len() > 1 || !a.compare {
-        out!("quality ({} elements):", all.quads.len());
+        out!("quality ({} quads):", all.quads.len());
         out_part!("{}", main_run.summary.table());
+        if !all.tris.is_empty() {
+            let t = weldmap::quality::tri_summary(&weldmap::quality::mesh_tri_quality(all));
+            out!(
+                "triangle quality ({} triangles of filled faces):",
+                all.tris.len()
+            );
+            out_part!("{}", t.table());
+        }
     }
     if a.compare {
         out_part!("{}", compare_table(&runs));
@@ -672,7 +708,11 @@ fn run(
             })
             .collect()
     };
-    for (face, res) in selected.iter().copied().zip(results) {
+    // faces that cannot be mapped are filled afterwards (--fallback tri), once the mapped
+    // faces' boundary nodes are known; reports stay in file order
+    let mut slots: Vec<Option<FaceReport>> = Vec::with_capacity(selected.len());
+    let mut to_fill: Vec<(usize, Error)> = Vec::new();
+    for (k, (face, res)) in selected.iter().copied().zip(results).enumerate() {
         match res {
             Ok((m, mut rep)) => {
                 let offset = all.nodes.len();
@@ -680,15 +720,83 @@ fn run(
                     w.node += offset;
                 }
                 all.append(m);
-                reports.push(rep);
+                slots.push(Some(rep));
+            }
+            Err(e @ Error::Unmappable { .. }) if opts.fallback_tri => {
+                to_fill.push((k, e));
+                slots.push(None);
             }
             Err(e) if selected.len() == 1 => return Err(e.in_file(file)),
             Err(e) => {
-                reports.push(FaceReport::failed(face, &e));
+                slots.push(Some(FaceReport::failed(face, &e)));
                 failed.push(e.in_file(file));
             }
         }
     }
+    let mut fixed: Vec<[glam::DVec3; 2]> = all
+        .boundary_edges()
+        .into_iter()
+        .map(|[a, b]| [all.nodes[a], all.nodes[b]])
+        .collect();
+    for (k, why) in to_fill {
+        let face = selected[k];
+        let what = match &why {
+            Error::Unmappable { what, .. } => what.clone(),
+            e => e.to_string(),
+        };
+        let perimeter: f64 = weldmap::param::sample_loops(face)
+            .iter()
+            .map(|l| {
+                let n = l.pts.len();
+                (0..n)
+                    .map(|i| l.pts[i].p.distance(l.pts[(i + 1) % n].p))
+                    .sum::<f64>()
+            })
+            .sum();
+        let filled = opts.fill_size(perimeter).and_then(|size| {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                weldmap::fill::fill_face(
+                    face,
+                    &per_face[k],
+                    size,
+                    &fixed,
+                    opts.weld_tol.unwrap_or(0.5 * size),
+                    opts.skip_bad_welds,
+                    opts.max_nodes,
+                    &what,
+                )
+            }))
+            .unwrap_or_else(|p| {
+                Err(Error::Internal {
+                    face: face.label(),
+                    what: panic_message(p.as_ref()),
+                })
+            })
+        });
+        match filled {
+            Ok(f) => {
+                let offset = all.nodes.len();
+                let mut rep = f.report;
+                for w in &mut rep.welds {
+                    w.node += offset;
+                }
+                fixed.extend(
+                    f.mesh
+                        .boundary_edges()
+                        .into_iter()
+                        .map(|[a, b]| [f.mesh.nodes[a], f.mesh.nodes[b]]),
+                );
+                all.append(f.mesh);
+                slots[k] = Some(rep);
+            }
+            Err(e) if selected.len() == 1 => return Err(e.in_file(file)),
+            Err(e) => {
+                slots[k] = Some(FaceReport::failed(face, &e));
+                failed.push(e.in_file(file));
+            }
+        }
+    }
+    reports.extend(slots.into_iter().flatten());
     if reports.iter().all(|r| r.status != "ok") && !failed.is_empty() {
         return Err(failed.remove(0));
     }
@@ -900,6 +1008,7 @@ fn batch_one(path: &Path, b: &BatchArgs, out_dir: &Path) -> FileSummary {
             }),
             skip_bad_welds: b.skip_bad_welds,
             max_nodes: b.max_nodes,
+            fallback_tri: b.fallback == Fallback::Tri,
             ..Default::default()
         };
         let r = run(path, &faces, &weld_list, &opts)?;

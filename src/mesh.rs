@@ -1,4 +1,5 @@
-//! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside.
+//! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside,
+//! and the triangles of faces filled by `--fallback tri` (wound the same way).
 
 use crate::grid::Grid;
 use glam::{DVec2, DVec3};
@@ -11,6 +12,8 @@ pub struct Block {
     pub name: String,
     pub nodes: Range<usize>,
     pub quads: Range<usize>,
+    /// Triangles of a face that could not be mapped (`--fallback tri`); empty otherwise.
+    pub tris: Range<usize>,
 }
 
 /// A weld that sits on a node.
@@ -29,6 +32,8 @@ pub struct QuadMesh {
     pub normals: Vec<DVec3>,
     pub uv: Vec<DVec2>,
     pub quads: Vec<[usize; 4]>,
+    /// Triangles (`--fallback tri`), ids after the quads' in every solver deck.
+    pub tris: Vec<[usize; 3]>,
     pub blocks: Vec<Block>,
     pub welds: Vec<WeldNode>,
     /// Per-quad quality, once computed by the pipeline (empty until then).
@@ -44,6 +49,9 @@ impl QuadMesh {
         }
         let n0 = self.nodes.len();
         let q0 = self.quads.len();
+        let t0 = self.tris.len();
+        self.tris
+            .extend(other.tris.into_iter().map(|t| t.map(|k| k + n0)));
         self.nodes.extend(other.nodes);
         self.normals.extend(other.normals);
         self.uv.extend(other.uv);
@@ -52,6 +60,7 @@ impl QuadMesh {
         self.blocks.extend(other.blocks.into_iter().map(|b| Block {
             nodes: b.nodes.start + n0..b.nodes.end + n0,
             quads: b.quads.start + q0..b.quads.end + q0,
+            tris: b.tris.start + t0..b.tris.end + t0,
             ..b
         }));
         self.welds.extend(other.welds.into_iter().map(|w| WeldNode {
@@ -89,16 +98,24 @@ impl QuadMesh {
         self.quads[k].map(|i| self.nodes[i])
     }
 
-    /// Total area (two triangles per quad, split along the shorter diagonal).
+    /// Total area (two triangles per quad, split along the shorter diagonal, plus triangles).
     pub fn area(&self) -> f64 {
-        (0..self.quads.len())
+        let tris: f64 = self
+            .tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.nodes[i]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum();
+        tris + (0..self.quads.len())
             .map(|k| {
                 let [a, b, c, d] = self.quad_points(k);
                 let t1 = 0.5 * ((b - a).cross(c - a).length() + (c - a).cross(d - a).length());
                 let t2 = 0.5 * ((b - a).cross(d - a).length() + (c - b).cross(d - b).length());
                 t1.min(t2)
             })
-            .sum()
+            .sum::<f64>()
     }
 }
 
@@ -203,6 +220,7 @@ pub fn from_grids(
             name: name.to_string(),
             nodes: 0..count,
             quads: 0..mesh.quads.len(),
+            tris: 0..0,
         });
         maps.push((0..count).collect());
         return (mesh, maps);
@@ -242,25 +260,30 @@ pub fn from_grids(
         name: name.to_string(),
         nodes: 0..mesh.nodes.len(),
         quads: 0..mesh.quads.len(),
+        tris: 0..0,
     });
     (mesh, maps)
 }
 
 impl QuadMesh {
-    /// Make coincident boundary nodes of different faces one node (a shared CAD edge meshed
-    /// from both sides). Returns old → new node index; quads, welds and blocks are remapped.
-    pub fn merge_coincident_boundary(&mut self, tol: f64) -> Vec<usize> {
-        let n = self.nodes.len();
-        // boundary nodes: on an edge used by one quad only
-        let mut edges: Vec<(usize, usize)> = Vec::with_capacity(4 * self.quads.len());
-        for q in &self.quads {
-            for k in 0..4 {
-                let (a, b) = (q[k], q[(k + 1) % 4]);
-                edges.push((a.min(b), a.max(b)));
-            }
+    /// Element edges used by one element only (the mesh's free boundary), as sorted node pairs.
+    pub fn boundary_edges(&self) -> Vec<[usize; 2]> {
+        let mut edges: Vec<(usize, usize)> =
+            Vec::with_capacity(4 * self.quads.len() + 3 * self.tris.len());
+        let sides = self
+            .quads
+            .iter()
+            .flat_map(|q| (0..4).map(move |k| (q[k], q[(k + 1) % 4])))
+            .chain(
+                self.tris
+                    .iter()
+                    .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3]))),
+            );
+        for (a, b) in sides {
+            edges.push((a.min(b), a.max(b)));
         }
         edges.sort_unstable();
-        let mut on_boundary = vec![false; n];
+        let mut out = Vec::new();
         let mut k = 0;
         while k < edges.len() {
             let mut j = k + 1;
@@ -268,10 +291,22 @@ impl QuadMesh {
                 j += 1;
             }
             if j - k == 1 {
-                on_boundary[edges[k].0] = true;
-                on_boundary[edges[k].1] = true;
+                out.push([edges[k].0, edges[k].1]);
             }
             k = j;
+        }
+        out
+    }
+
+    /// Make coincident boundary nodes of different faces one node (a shared CAD edge meshed
+    /// from both sides). Returns old → new node index; quads, welds and blocks are remapped.
+    pub fn merge_coincident_boundary(&mut self, tol: f64) -> Vec<usize> {
+        let n = self.nodes.len();
+        // boundary nodes: on an edge used by one element only
+        let mut on_boundary = vec![false; n];
+        for [a, b] in self.boundary_edges() {
+            on_boundary[a] = true;
+            on_boundary[b] = true;
         }
         let cands: Vec<usize> = (0..n).filter(|&i| on_boundary[i]).collect();
         let pts: Vec<DVec3> = cands.iter().map(|&i| self.nodes[i]).collect();
@@ -309,6 +344,9 @@ impl QuadMesh {
         for q in &mut self.quads {
             *q = q.map(|i| map[i]);
         }
+        for t in &mut self.tris {
+            *t = t.map(|i| map[i]);
+        }
         for w in &mut self.welds {
             w.node = map[w.node];
         }
@@ -317,6 +355,7 @@ impl QuadMesh {
             let (lo, hi) = self.quads[b.quads.clone()]
                 .iter()
                 .flatten()
+                .chain(self.tris[b.tris.clone()].iter().flatten())
                 .fold((usize::MAX, 0), |(lo, hi), &i| (lo.min(i), hi.max(i + 1)));
             b.nodes = if lo <= hi { lo..hi } else { 0..0 };
         }

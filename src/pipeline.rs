@@ -45,6 +45,8 @@ pub struct MeshOptions {
     pub skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this.
     pub max_nodes: usize,
+    /// Fill faces that cannot be mapped with triangles (`--fallback tri`) instead of leaving them out.
+    pub fallback_tri: bool,
     /// Quality limits for the report.
     pub limits: Limits,
 }
@@ -60,6 +62,7 @@ impl Default for MeshOptions {
             weld_tol: None,
             skip_bad_welds: false,
             max_nodes: 20_000_000,
+            fallback_tri: false,
             limits: Limits::default(),
         }
     }
@@ -103,6 +106,8 @@ pub struct FaceReport {
     pub sides: usize,
     pub nodes: usize,
     pub quads: usize,
+    /// Triangles of a face filled by `--fallback tri` (0 for a mapped face).
+    pub triangles: usize,
     /// Elements along P/Q and along R/S (for a 3-sided face: its three sides).
     pub counts: Vec<usize>,
     pub welds: Vec<WeldReport>,
@@ -110,8 +115,11 @@ pub struct FaceReport {
     /// Weld ids whose soft points merged, one list per merged group.
     pub merged_groups: Vec<Vec<String>>,
     pub warnings: Vec<String>,
-    /// Element quality against the limits.
+    /// Element quality against the limits (quads).
     pub quality: QualitySummary,
+    /// Triangle quality of a face filled by `--fallback tri`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub triangle_quality: Option<crate::quality::TriSummary>,
     /// Wall time of the stages, milliseconds: analyse (boundary and sides), grid (seeding, TFI,
     /// snap and assembly), quality.
     pub timings_ms: std::collections::BTreeMap<String, f64>,
@@ -130,12 +138,14 @@ impl FaceReport {
             sides: 0,
             nodes: 0,
             quads: 0,
+            triangles: 0,
             counts: vec![],
             welds: vec![],
             skipped_welds: vec![],
             merged_groups: vec![],
             warnings: vec![e.to_string()],
             quality: QualitySummary::default(),
+            triangle_quality: None,
             timings_ms: Default::default(),
         }
     }
@@ -153,6 +163,15 @@ struct Placed {
 }
 
 impl MeshOptions {
+    /// Triangle size for a face filled by `--fallback tri` whose boundary is `perimeter` long:
+    /// `size`, or with `counts` M,N the size that gives a 4-sided face of this perimeter M,N.
+    pub fn fill_size(&self, perimeter: f64) -> Result<f64> {
+        match (self.size, self.counts) {
+            (None, Some((m, n))) if m > 0 && n > 0 => Ok(perimeter / (2 * (m + n)) as f64),
+            _ => element_size(self, &[1.0, 1.0]),
+        }
+    }
+
     /// Refuse a size or counts that cannot mesh anything.
     pub fn validate(&self) -> Result<()> {
         element_size(self, &[1.0, 1.0]).map(|_| ())
@@ -645,7 +664,7 @@ fn mesh_four(
     Ok((mesh, report))
 }
 
-fn face_name(face: &Face) -> String {
+pub(crate) fn face_name(face: &Face) -> String {
     match face.step_id {
         Some(id) => format!("face{}_step{}", face.index, id),
         None => format!("face{}", face.index),
@@ -700,12 +719,14 @@ fn finish(
         sides,
         nodes: mesh.nodes.len(),
         quads: mesh.quads.len(),
+        triangles: 0,
         counts,
         welds: reports,
         skipped_welds: skipped,
         merged_groups,
         warnings,
         quality: QualitySummary::default(),
+        triangle_quality: None,
         timings_ms: Default::default(),
     }
 }

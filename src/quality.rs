@@ -442,3 +442,175 @@ impl QualitySummary {
         s
     }
 }
+
+/// Quality of a triangle of a filled face (`--fallback tri`), by Verdict's definitions: each is
+/// 1 (or 60°) for an equilateral triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriQuality {
+    /// Smallest corner `(a × b)·n / (|a| |b|)`, times 2/√3; negative when inverted.
+    pub scaled_jacobian: f64,
+    /// Longest edge × perimeter / (4√3 × area).
+    pub aspect_ratio: f64,
+    pub min_angle_deg: f64,
+    pub max_angle_deg: f64,
+}
+
+/// Quality of triangle `t`; `reference` says which side is outward (its own normal when None).
+pub fn tri_quality(t: &[DVec3; 3], reference: Option<DVec3>) -> TriQuality {
+    // the triangle's own normal, turned to the reference's side (which only gives the sign:
+    // a node on an edge shared with another face may carry that face's normal)
+    let own = (t[1] - t[0]).cross(t[2] - t[0]);
+    let n = match reference {
+        Some(r) if own.dot(r) < 0.0 => -own.normalize_or_zero(),
+        _ => own.normalize_or_zero(),
+    };
+    let mut sj = f64::INFINITY;
+    let (mut amin, mut amax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut lens = [0.0; 3];
+    for i in 0..3 {
+        let a = t[(i + 1) % 3] - t[i];
+        let b = t[(i + 2) % 3] - t[i];
+        lens[i] = a.length();
+        let (la, lb) = (a.length(), b.length());
+        let s = if la > 0.0 && lb > 0.0 {
+            a.cross(b).dot(n) / (la * lb) * 2.0 / 3f64.sqrt()
+        } else {
+            0.0
+        };
+        sj = sj.min(s);
+        let ang = a.cross(b).length().atan2(a.dot(b)).to_degrees();
+        amin = amin.min(ang);
+        amax = amax.max(ang);
+    }
+    let area = 0.5 * own.dot(n);
+    let lmax = lens.iter().copied().fold(0.0, f64::max);
+    let aspect_ratio = if area > 0.0 {
+        lmax * lens.iter().sum::<f64>() / (4.0 * 3f64.sqrt() * area)
+    } else {
+        f64::INFINITY
+    };
+    TriQuality {
+        scaled_jacobian: sj,
+        aspect_ratio,
+        min_angle_deg: amin,
+        max_angle_deg: amax,
+    }
+}
+
+/// Quality of every triangle of a mesh, oriented by the mesh's outward normals.
+pub fn mesh_tri_quality(mesh: &QuadMesh) -> Vec<TriQuality> {
+    mesh.tris
+        .iter()
+        .map(|t| {
+            let up = t.iter().map(|&i| mesh.normals[i]).sum::<DVec3>();
+            tri_quality(&t.map(|i| mesh.nodes[i]), Some(up))
+        })
+        .collect()
+}
+
+/// Limits for triangles (fixed; triangles only fill faces that cannot be mapped).
+pub const TRI_LIMITS: TriLimits = TriLimits {
+    min_scaled_jacobian: 0.4,
+    max_aspect: 3.0,
+    min_angle: 20.0,
+    max_angle: 130.0,
+};
+
+/// Acceptance limits for triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TriLimits {
+    pub min_scaled_jacobian: f64,
+    pub max_aspect: f64,
+    pub min_angle: f64,
+    pub max_angle: f64,
+}
+
+impl TriLimits {
+    pub fn passes(&self, t: &TriQuality) -> bool {
+        t.scaled_jacobian >= self.min_scaled_jacobian
+            && t.aspect_ratio <= self.max_aspect
+            && t.min_angle_deg >= self.min_angle
+            && t.max_angle_deg <= self.max_angle
+    }
+}
+
+/// Summaries of the triangle metrics, as in the report's `triangle_quality`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct TriSummary {
+    pub elements: usize,
+    pub failing_any: usize,
+    pub scaled_jacobian: MetricSummary,
+    pub aspect_ratio: MetricSummary,
+    pub min_angle_deg: MetricSummary,
+    pub max_angle_deg: MetricSummary,
+}
+
+/// Summarise triangles against [`TRI_LIMITS`].
+pub fn tri_summary(tris: &[TriQuality]) -> TriSummary {
+    let col = |f: fn(&TriQuality) -> f64| tris.iter().map(f).collect::<Vec<_>>();
+    let l = TRI_LIMITS;
+    TriSummary {
+        elements: tris.len(),
+        failing_any: tris.iter().filter(|t| !l.passes(t)).count(),
+        scaled_jacobian: summarise(col(|t| t.scaled_jacobian), false, |v| {
+            v < l.min_scaled_jacobian
+        }),
+        aspect_ratio: summarise(col(|t| t.aspect_ratio), true, |v| v > l.max_aspect),
+        min_angle_deg: summarise(col(|t| t.min_angle_deg), false, |v| v < l.min_angle),
+        max_angle_deg: summarise(col(|t| t.max_angle_deg), true, |v| v > l.max_angle),
+    }
+}
+
+impl TriSummary {
+    /// A compact text table, as [`QualitySummary::table`].
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+            "triangle metric", "min", "mean", "max", "p5/p95", "failing"
+        );
+        for (name, m) in [
+            ("scaled_jacobian", &self.scaled_jacobian),
+            ("aspect_ratio", &self.aspect_ratio),
+            ("min_angle_deg", &self.min_angle_deg),
+            ("max_angle_deg", &self.max_angle_deg),
+        ] {
+            s += &format!(
+                "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
+                name, m.min, m.mean, m.max, m.percentile, m.failing
+            );
+        }
+        s += &format!(
+            "  {} triangles, {} failing at least one triangle limit\n",
+            self.elements, self.failing_any
+        );
+        s
+    }
+}
+
+#[cfg(test)]
+mod tri_tests {
+    use super::*;
+
+    #[test]
+    fn equilateral_is_one_and_a_sliver_is_poor() {
+        let h = 3f64.sqrt() / 2.0;
+        let t = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, h, 0.0)];
+        let q = tri_quality(&t, Some(DVec3::Z));
+        assert!((q.scaled_jacobian - 1.0).abs() < 1e-12);
+        assert!((q.aspect_ratio - 1.0).abs() < 1e-12);
+        assert!((q.min_angle_deg - 60.0).abs() < 1e-9 && (q.max_angle_deg - 60.0).abs() < 1e-9);
+        // right isosceles: corners 90, 45, 45; sj = sin 45° × 2/√3; aspect by hand
+        let t = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let q = tri_quality(&t, Some(DVec3::Z));
+        assert!((q.scaled_jacobian - (0.5f64).sqrt() * 2.0 / 3f64.sqrt()).abs() < 1e-12);
+        let l = 2f64.sqrt();
+        assert!((q.aspect_ratio - l * (2.0 + l) / (4.0 * 3f64.sqrt() * 0.5)).abs() < 1e-12);
+        assert!((q.max_angle_deg - 90.0).abs() < 1e-9 && (q.min_angle_deg - 45.0).abs() < 1e-9);
+        // reflected: negative scaled Jacobian
+        let q = tri_quality(&[DVec3::ZERO, DVec3::Y, DVec3::X], Some(DVec3::Z));
+        assert!(q.scaled_jacobian < 0.0);
+        assert!(!TRI_LIMITS.passes(&q));
+        let sliver = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.01, 0.0)];
+        assert!(!TRI_LIMITS.passes(&tri_quality(&sliver, Some(DVec3::Z))));
+    }
+}

@@ -1,4 +1,5 @@
-//! An SVG picture of a mesh: quads filled by distortion D on the viridis scale, welds marked.
+//! An SVG picture of a mesh: quads filled by distortion D on the viridis scale (triangles of
+//! filled faces by their scaled Jacobian), welds marked.
 
 use crate::mesh::QuadMesh;
 use crate::quality::QuadQuality;
@@ -129,29 +130,57 @@ pub fn write(panels: &[Panel], view: Option<DVec3>, out: &mut dyn Write) -> std:
             s,
             r##"<g class="mesh" stroke="#1a1a1a" stroke-width="0.35">"##
         );
-        // painter's order: farthest first
-        let mut order: Vec<usize> = (0..p.mesh.quads.len()).collect();
-        let depth = |k: usize| p.mesh.quad_points(k).iter().map(|x| x.dot(n)).sum::<f64>();
-        order.sort_by(|&a, &b| depth(a).total_cmp(&depth(b)));
+        // painter's order: farthest first; quads are elements 0.., triangles follow
+        let nq = p.mesh.quads.len();
+        let corners = |k: usize| -> Vec<DVec3> {
+            if k < nq {
+                p.mesh.quad_points(k).to_vec()
+            } else {
+                p.mesh.tris[k - nq]
+                    .iter()
+                    .map(|&i| p.mesh.nodes[i])
+                    .collect()
+            }
+        };
+        let mut order: Vec<usize> = (0..nq + p.mesh.tris.len()).collect();
+        let depth = |k: usize| {
+            let c = corners(k);
+            c.iter().map(|x| x.dot(n)).sum::<f64>() / c.len() as f64
+        };
+        let keys: Vec<f64> = order.iter().map(|&k| depth(k)).collect();
+        order.sort_by(|&a, &b| keys[a].total_cmp(&keys[b]));
         for qk in order {
-            let pts: Vec<String> = p
-                .mesh
-                .quad_points(qk)
+            let c = corners(qk);
+            let pts: Vec<String> = c
                 .iter()
                 .map(|&x| {
                     let (a, b) = xy(x);
                     format!("{a:.2},{b:.2}")
                 })
                 .collect();
-            let d = p.quality.get(qk).map(|q| q.distortion).unwrap_or(0.0);
-            let _ = writeln!(
-                s,
-                r#"<polygon class="quad" points="{}" fill="{}"><title>element {} D {:.3}</title></polygon>"#,
-                pts.join(" "),
-                colour(d),
-                qk,
-                d
-            );
+            if qk < nq {
+                let d = p.quality.get(qk).map(|q| q.distortion).unwrap_or(0.0);
+                let _ = writeln!(
+                    s,
+                    r#"<polygon class="quad" points="{}" fill="{}"><title>element {} D {:.3}</title></polygon>"#,
+                    pts.join(" "),
+                    colour(d),
+                    qk,
+                    d
+                );
+            } else {
+                let t = &p.mesh.tris[qk - nq];
+                let up = t.iter().map(|&i| p.mesh.normals[i]).sum::<DVec3>();
+                let sj = crate::quality::tri_quality(&[c[0], c[1], c[2]], Some(up)).scaled_jacobian;
+                let _ = writeln!(
+                    s,
+                    r#"<polygon class="tri" points="{}" fill="{}"><title>triangle {} scaled Jacobian {:.3}</title></polygon>"#,
+                    pts.join(" "),
+                    colour(sj),
+                    qk,
+                    sj
+                );
+            }
         }
         let _ = writeln!(s, "</g>");
         for w in &p.mesh.welds {

@@ -6,11 +6,15 @@ use common::*;
 use std::collections::HashMap;
 use std::path::Path;
 
-/// A shell meshed by the binary: the OBJ with each quad's group (one per face) and the report.
+/// A shell meshed by the binary: the OBJ with each element's group (one per face, by name)
+/// and the report.
 struct Shell {
     v: Vec<[f64; 3]>,
     quads: Vec<[usize; 4]>,
+    tris: Vec<[usize; 3]>,
+    /// Face index of each quad and of each triangle (from the `o faceN_stepM` names).
     group: Vec<usize>,
+    tri_group: Vec<usize>,
     report: serde_json::Value,
     diagonal: f64,
 }
@@ -43,31 +47,40 @@ fn mesh_shell(name: &str, size: &str, extra: &[&str]) -> Shell {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
     let obj = read_obj(&out);
-    // quads in file order, one `o` group per face
-    let mut group = vec![];
+    // elements in file order under `o face{index}_step{id}`
+    let (mut group, mut tri_group) = (vec![], vec![]);
     let mut g = usize::MAX;
     for l in std::fs::read_to_string(&out).unwrap().lines() {
-        if l.starts_with("o ") {
-            g = g.wrapping_add(1);
+        if let Some(name) = l.strip_prefix("o face") {
+            g = name.split('_').next().unwrap().parse().unwrap();
         } else if l.starts_with("f ") {
-            group.push(g);
+            match l.split_whitespace().count() {
+                4 => tri_group.push(g),
+                _ => group.push(g),
+            }
         }
     }
     Shell {
         v: obj.v,
         quads: obj.f,
+        tris: obj.t,
         group,
+        tri_group,
         report,
         diagonal: areas(name)["diagonal"].as_f64().unwrap(),
     }
 }
 
-fn edge_uses(quads: &[[usize; 4]]) -> HashMap<(usize, usize), usize> {
+/// Uses of every element edge, and how many of them run from the smaller node to the larger.
+fn edge_uses(s: &Shell) -> HashMap<(usize, usize), (usize, usize)> {
     let mut count = HashMap::new();
-    for q in quads {
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+    let quads = s.quads.iter().map(|q| q.to_vec());
+    for e in quads.chain(s.tris.iter().map(|t| t.to_vec())) {
+        for k in 0..e.len() {
+            let (a, b) = (e[k], e[(k + 1) % e.len()]);
+            let c = count.entry((a.min(b), a.max(b))).or_insert((0, 0));
+            c.0 += 1;
+            c.1 += usize::from(a < b);
         }
     }
     count
@@ -101,11 +114,10 @@ impl CadEdge {
             self.range.0.max(self.range.1),
         );
         let t0 = self.range.0 + k0 * (self.range.1 - self.range.0);
-        let t = self
-            .curve
-            .nearest_param(p, Some(t0))
-            .unwrap_or(t0)
-            .clamp(lo, hi);
+        let t = self.curve.nearest_param(p, Some(t0)).unwrap_or(t0);
+        // a closed curve (a hole's circle) is all edge, whatever period the search answers in
+        let closed = self.at(0.0).distance(self.at(1.0)) < 1e-9 * (1.0 + p.length());
+        let t = if closed { t } else { t.clamp(lo, hi) };
         self.curve.eval(t).distance(p).min(self.at(k0).distance(p))
     }
 }
@@ -177,10 +189,18 @@ fn assert_conforming(name: &str, s: &Shell) {
     // every mesh edge used by one or two quads; those used once lie on the free boundary
     let free = free_edges(&model(&format!("{name}.step")));
     let on_free = |p: glam::DVec3| free.iter().any(|e| e.distance(p) < 1e-6 * s.diagonal);
-    let uses = edge_uses(&s.quads);
+    let uses = edge_uses(s);
     let mut boundary = 0;
-    for (&(a, b), &n) in &uses {
-        assert!(n == 1 || n == 2, "{name}: edge {a}-{b} used by {n} quads");
+    for (&(a, b), &(n, forward)) in &uses {
+        assert!(
+            n == 1 || n == 2,
+            "{name}: edge {a}-{b} used by {n} elements"
+        );
+        // the two elements on an edge run it in opposite directions: one outward side
+        assert!(
+            n == 1 || forward == 1,
+            "{name}: the elements on edge {a}-{b} disagree about the outward side"
+        );
         if n == 1 {
             boundary += 1;
             for i in [a, b] {
@@ -194,10 +214,10 @@ fn assert_conforming(name: &str, s: &Shell) {
         }
     }
     assert!(boundary > 0);
-    // every face a structured grid of its report's counts
+    // every mapped face a structured grid of its report's counts
     let faces = s.report["faces"].as_array().unwrap();
-    assert_eq!(faces.len(), 1 + s.group.iter().max().unwrap());
-    for (g, f) in faces.iter().enumerate() {
+    for f in faces.iter().filter(|f| f["triangles"] == 0) {
+        let g = f["face"].as_u64().unwrap() as usize;
         let c = f["counts"].as_array().unwrap();
         let (m, n) = (
             c[0].as_u64().unwrap() as usize,
@@ -245,14 +265,25 @@ fn assert_conforming(name: &str, s: &Shell) {
     }
     // default quality limits met, and the area is OpenCASCADE's
     assert_eq!(s.report["quality"]["failing_any"], 0, "{name}");
-    let area: f64 = s
-        .quads
+    if !s.tris.is_empty() {
+        assert_eq!(s.report["triangle_quality"]["failing_any"], 0, "{name}");
+    }
+    let tri_area: f64 = s
+        .tris
         .iter()
-        .map(|q| {
-            let p = q.map(|i| glam::DVec3::from(s.v[i]));
-            0.5 * ((p[2] - p[0]).cross(p[3] - p[1])).length()
+        .map(|t| {
+            let p = t.map(|i| glam::DVec3::from(s.v[i]));
+            0.5 * ((p[1] - p[0]).cross(p[2] - p[0])).length()
         })
         .sum();
+    let area: f64 = tri_area
+        + s.quads
+            .iter()
+            .map(|q| {
+                let p = q.map(|i| glam::DVec3::from(s.v[i]));
+                0.5 * ((p[2] - p[0]).cross(p[3] - p[1])).length()
+            })
+            .sum::<f64>();
     let occ = areas(name)["area"].as_f64().unwrap();
     assert!(
         (area - occ).abs() < 0.01 * occ,
@@ -344,4 +375,56 @@ fn the_2x2_patch_panel_conforms_at_its_interior_vertex() {
 fn the_bent_flange_passes_the_same_checks() {
     let s = mesh_shell("bent_flange", "5", &[]);
     assert_conforming("bent_flange", &s);
+}
+
+#[test]
+fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
+    // without --fallback the two holed faces are left out (exit 3); with it the shell is whole
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.obj");
+    let r = weldmap(&[
+        "mesh",
+        model("holed_flange.step").to_str().unwrap(),
+        "--size",
+        "4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 3, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("face 0 (STEP #17)") && r.stderr.contains("hole"),
+        "{}",
+        r.stderr
+    );
+    for size in ["4", "7"] {
+        let s = mesh_shell("holed_flange", size, &["--fallback", "tri"]);
+        assert_conforming("holed_flange", &s);
+        let faces = s.report["faces"].as_array().unwrap();
+        let filled: Vec<u64> = faces
+            .iter()
+            .filter(|f| f["triangles"].as_u64().unwrap() > 0)
+            .map(|f| f["face"].as_u64().unwrap())
+            .collect();
+        assert_eq!(
+            filled,
+            vec![0, 1],
+            "size {size}: the holed faces are the filled ones"
+        );
+        assert!(faces[2]["quads"].as_u64().unwrap() > 0);
+        // the triangles meet the quads of the plain wall and each other along whole edges:
+        // every element edge on the two shared lines is used twice
+        let on = |x: f64, i: usize| (s.v[i][0] - x).abs() < 1e-9 && s.v[i][2].abs() < 1e-9;
+        for x in [0.0, 100.0] {
+            let line: Vec<_> = edge_uses(&s)
+                .into_iter()
+                .filter(|((a, b), _)| on(x, *a) && on(x, *b))
+                .collect();
+            assert!(!line.is_empty());
+            assert!(
+                line.iter().all(|(_, (n, _))| *n == 2),
+                "size {size}: the shared line x = {x} has an edge used once"
+            );
+        }
+        assert!(s.tri_group.iter().all(|g| *g < 2));
+    }
 }

@@ -1,5 +1,6 @@
-//! Abaqus input (`.inp`): *NODE, *ELEMENT TYPE=S4R with an ELSET per face, *NSET WELDS,
-//! *SHELL SECTION, *MATERIAL with *ELASTIC and *DENSITY.
+//! Abaqus input (`.inp`): *NODE, *ELEMENT TYPE=S4R with an ELSET per face (TYPE=S3R for the
+//! triangles of filled faces, numbered after the quads), *NSET WELDS, *SHELL SECTION,
+//! *MATERIAL with *ELASTIC and *DENSITY.
 
 use super::ExportOptions;
 use crate::mesh::QuadMesh;
@@ -10,10 +11,11 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     writeln!(out, "*HEADING")?;
     writeln!(
         out,
-        "weldmap {}: {} nodes, {} S4R, {} welds",
+        "weldmap {}: {} nodes, {} S4R, {} S3R, {} welds",
         env!("CARGO_PKG_VERSION"),
         mesh.nodes.len(),
         mesh.quads.len(),
+        mesh.tris.len(),
         mesh.welds.len()
     )?;
     writeln!(out, "*NODE")?;
@@ -23,6 +25,17 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     let mat = opts.material.name.to_ascii_uppercase();
     for b in &mesh.blocks {
         let set = b.name.to_ascii_uppercase();
+        if !b.tris.is_empty() {
+            writeln!(out, "*ELEMENT, TYPE=S3R, ELSET={set}")?;
+            for e in b.tris.clone() {
+                let t = mesh.tris[e];
+                let id = mesh.quads.len() + e + 1;
+                writeln!(out, "{id}, {}, {}, {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
+            }
+            if b.quads.is_empty() {
+                continue;
+            }
+        }
         writeln!(out, "*ELEMENT, TYPE=S4R, ELSET={set}")?;
         for e in b.quads.clone() {
             let q = mesh.quads[e];

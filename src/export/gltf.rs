@@ -3,11 +3,13 @@
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
 //! COLOR_0 by distortion D on the SVG's scale: each node takes the worst D of its quads), a
 //! LINES primitive with the quad edges over the same positions (the structured grid), and the
-//! weld nodes as POINTS. Positions are in metres, as glTF requires.
+//! weld nodes as POINTS. A face filled with triangles (`--fallback tri`) has its triangles in
+//! the TRIANGLES primitive, coloured by their scaled Jacobian, and their edges in LINES.
+//! Positions are in metres, as glTF requires.
 
 use super::ExportOptions;
 use crate::mesh::QuadMesh;
-use crate::quality::cached;
+use crate::quality::{cached, tri_quality};
 use crate::svg::viridis;
 use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
@@ -163,22 +165,35 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let mut local = vec![u32::MAX; mesh.nodes.len()];
     for block in &mesh.blocks {
         let quads = &mesh.quads[block.quads.clone()];
+        let tris = &mesh.tris[block.tris.clone()];
         let mut used: Vec<usize> = Vec::new();
-        for q in quads {
-            for &i in q {
-                if local[i] == u32::MAX {
-                    local[i] = used.len() as u32;
-                    used.push(i);
-                }
+        for &i in quads.iter().flatten().chain(tris.iter().flatten()) {
+            if local[i] == u32::MAX {
+                local[i] = used.len() as u32;
+                used.push(i);
             }
         }
         // one vertex per node, coloured by the worst (lowest) D of the quads around it
         let mut worst = vec![f64::INFINITY; used.len()];
-        let mut tri = Vec::with_capacity(6 * quads.len());
+        let mut tri = Vec::with_capacity(6 * quads.len() + 3 * tris.len());
         // unique edges without sorting: each is kept at its smaller end, which has few
         let mut at_min: Vec<[u32; 6]> = vec![[u32::MAX; 6]; used.len()];
         let mut overflow: Vec<(u32, u32)> = Vec::new();
-        let mut lines: Vec<u32> = Vec::with_capacity(4 * quads.len());
+        let mut lines: Vec<u32> = Vec::with_capacity(4 * quads.len() + 3 * tris.len());
+        let mut edge = |a: u32, b: u32, lines: &mut Vec<u32>| {
+            let (a, b) = (a.min(b), a.max(b));
+            let slot = &mut at_min[a as usize];
+            if slot.contains(&b) {
+                return;
+            }
+            if let Some(free) = slot.iter_mut().find(|x| **x == u32::MAX) {
+                *free = b;
+                lines.extend_from_slice(&[a, b]);
+            } else if !overflow.contains(&(a, b)) {
+                overflow.push((a, b));
+                lines.extend_from_slice(&[a, b]);
+            }
+        };
         for (k, q) in quads.iter().enumerate() {
             let d = quality[block.quads.start + k].distortion;
             let l = q.map(|i| local[i]);
@@ -188,18 +203,20 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             }
             tri.extend_from_slice(&[l[0], l[1], l[2], l[0], l[2], l[3]]);
             for c in 0..4 {
-                let (a, b) = (l[c].min(l[(c + 1) % 4]), l[c].max(l[(c + 1) % 4]));
-                let slot = &mut at_min[a as usize];
-                if slot.contains(&b) {
-                    continue;
-                }
-                if let Some(free) = slot.iter_mut().find(|x| **x == u32::MAX) {
-                    *free = b;
-                    lines.extend_from_slice(&[a, b]);
-                } else if !overflow.contains(&(a, b)) {
-                    overflow.push((a, b));
-                    lines.extend_from_slice(&[a, b]);
-                }
+                edge(l[c], l[(c + 1) % 4], &mut lines);
+            }
+        }
+        for t in tris {
+            let up = t.iter().map(|&i| mesh.normals[i]).sum::<glam::DVec3>();
+            let d = tri_quality(&t.map(|i| mesh.nodes[i]), Some(up)).scaled_jacobian;
+            let l = t.map(|i| local[i]);
+            for &v in &l {
+                let w = &mut worst[v as usize];
+                *w = w.min(d);
+            }
+            tri.extend_from_slice(&l);
+            for c in 0..3 {
+                edge(l[c], l[(c + 1) % 3], &mut lines);
             }
         }
         drop(at_min);
@@ -219,7 +236,7 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             local[i] = u32::MAX;
         }
         let mut prims = Vec::new();
-        if !quads.is_empty() {
+        if !quads.is_empty() || !tris.is_empty() {
             // each array is dropped once it is in the buffer, to keep the peak low
             let p = b.vec3(&pos, true);
             drop(pos);

@@ -1,5 +1,6 @@
 //! gmsh `.msh` 4.1 (ASCII): one surface entity and physical group per face, the weld nodes as
-//! point entities in a physical group "welds".
+//! point entities in a physical group "welds". Quads are type 3; triangles of filled faces
+//! (`--fallback tri`) are type 2, tagged after every quad.
 
 use crate::mesh::QuadMesh;
 use glam::DVec3;
@@ -32,11 +33,13 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     }
     for (k, b) in mesh.blocks.iter().enumerate() {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for q in &mesh.quads[b.quads.clone()] {
-            for &i in q {
-                lo = lo.min(mesh.nodes[i]);
-                hi = hi.max(mesh.nodes[i]);
-            }
+        for &i in mesh.quads[b.quads.clone()]
+            .iter()
+            .flatten()
+            .chain(mesh.tris[b.tris.clone()].iter().flatten())
+        {
+            lo = lo.min(mesh.nodes[i]);
+            hi = hi.max(mesh.nodes[i]);
         }
         if !lo.is_finite() {
             lo = DVec3::ZERO;
@@ -59,11 +62,13 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     // nodes: each in exactly one entity (weld points first, then the face that first uses it)
     let mut owner = vec![usize::MAX; mesh.nodes.len()];
     for (k, b) in mesh.blocks.iter().enumerate() {
-        for q in &mesh.quads[b.quads.clone()] {
-            for &i in q {
-                if owner[i] == usize::MAX && !is_weld.contains(&i) {
-                    owner[i] = k;
-                }
+        for &i in mesh.quads[b.quads.clone()]
+            .iter()
+            .flatten()
+            .chain(mesh.tris[b.tris.clone()].iter().flatten())
+        {
+            if owner[i] == usize::MAX && !is_weld.contains(&i) {
+                owner[i] = k;
             }
         }
     }
@@ -101,10 +106,32 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
         coords(out, &ids)?;
     }
     writeln!(out, "$EndNodes")?;
-    let ne = mesh.quads.len() + weld_nodes.len();
+    let (nq, nt) = (mesh.quads.len(), mesh.tris.len());
+    let ne = nq + nt + weld_nodes.len();
+    // an element block per face and element type; a face with neither keeps an empty quad block
+    let tri_blocks = mesh.blocks.iter().filter(|b| !b.tris.is_empty()).count();
+    let quad_blocks = mesh
+        .blocks
+        .iter()
+        .filter(|b| !b.quads.is_empty() || b.tris.is_empty())
+        .count();
     writeln!(out, "$Elements")?;
-    writeln!(out, "{} {ne} 1 {ne}", weld_nodes.len() + mesh.blocks.len())?;
+    writeln!(
+        out,
+        "{} {ne} 1 {ne}",
+        weld_nodes.len() + quad_blocks + tri_blocks
+    )?;
     for (k, b) in mesh.blocks.iter().enumerate() {
+        if !b.tris.is_empty() {
+            writeln!(out, "2 {} 2 {}", k + 1, b.tris.len())?;
+            for e in b.tris.clone() {
+                let t = mesh.tris[e];
+                writeln!(out, "{} {} {} {}", nq + e + 1, t[0] + 1, t[1] + 1, t[2] + 1)?;
+            }
+            if b.quads.is_empty() {
+                continue;
+            }
+        }
         writeln!(out, "2 {} 3 {}", k + 1, b.quads.len())?;
         for e in b.quads.clone() {
             let q = mesh.quads[e];
@@ -121,7 +148,7 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     }
     for (k, &i) in weld_nodes.iter().enumerate() {
         writeln!(out, "0 {} 15 1", k + 1)?;
-        writeln!(out, "{} {}", mesh.quads.len() + k + 1, i + 1)?;
+        writeln!(out, "{} {}", nq + nt + k + 1, i + 1)?;
     }
     writeln!(out, "$EndElements")
 }

@@ -1,5 +1,6 @@
 //! Nastran bulk data (`.bdf`): GRID* (large field, 16 characters keep the coordinates), CQUAD4
-//! with one PSHELL per face, MAT1, and the weld nodes in a SET1.
+//! (and CTRIA3 for filled faces, numbered after the quads) with one PSHELL per face, MAT1, and
+//! the weld nodes in a SET1.
 
 use super::ExportOptions;
 use crate::mesh::QuadMesh;
@@ -34,10 +35,11 @@ fn f8(x: f64) -> String {
 pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         out,
-        "$ weldmap {}: {} nodes, {} CQUAD4, {} welds",
+        "$ weldmap {}: {} nodes, {} CQUAD4, {} CTRIA3, {} welds",
         env!("CARGO_PKG_VERSION"),
         mesh.nodes.len(),
         mesh.quads.len(),
+        mesh.tris.len(),
         mesh.welds.len()
     )?;
     writeln!(out, "$ units: model units (mm, t, s for the default steel)")?;
@@ -89,6 +91,18 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
                 q[1] + 1,
                 q[2] + 1,
                 q[3] + 1
+            )?;
+        }
+        for e in b.tris.clone() {
+            let t = mesh.tris[e];
+            writeln!(
+                out,
+                "CTRIA3  {:<8}{:<8}{:<8}{:<8}{:<8}",
+                mesh.quads.len() + e + 1,
+                k + 1,
+                t[0] + 1,
+                t[1] + 1,
+                t[2] + 1
             )?;
         }
     }

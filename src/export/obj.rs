@@ -1,5 +1,6 @@
-//! Wavefront OBJ: `v`, `vn` (outward surface normals), `f a//a b//b c//c d//d` quads, `o` per face,
-//! and a `# weld ID node N` comment per weld node.
+//! Wavefront OBJ: `v`, `vn` (outward surface normals), `f a//a b//b c//c d//d` quads (and
+//! `f a//a b//b c//c` triangles of filled faces), `o` per face, and a `# weld ID node N` comment
+//! per weld node.
 
 use crate::mesh::QuadMesh;
 use std::io::Write;
@@ -9,9 +10,10 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "# weldmap {}", env!("CARGO_PKG_VERSION"))?;
     writeln!(
         out,
-        "# {} nodes, {} quads, {} welds",
+        "# {} nodes, {} quads, {} triangles, {} welds",
         mesh.nodes.len(),
         mesh.quads.len(),
+        mesh.tris.len(),
         mesh.welds.len()
     )?;
     for w in &mesh.welds {
@@ -28,6 +30,10 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
         for q in &mesh.quads[b.quads.clone()] {
             let [a, b, c, d] = q.map(|i| i + 1);
             writeln!(out, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")?;
+        }
+        for t in &mesh.tris[b.tris.clone()] {
+            let [a, b, c] = t.map(|i| i + 1);
+            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
         }
     }
     Ok(())

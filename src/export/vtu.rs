@@ -1,8 +1,11 @@
 //! VTK XML unstructured grid (`.vtu`) for ParaView: quads with every quality metric and the face
-//! index as cell data, the weld flag and the normal as point data.
+//! index as cell data, the weld flag and the normal as point data. Triangles of filled faces
+//! (`--fallback tri`) follow the quads: their scaled Jacobian, aspect ratio and angles are the
+//! triangle metrics, distortion is their scaled Jacobian, warp is 0 (a triangle is flat), and
+//! skew and taper, which have no triangle form, are -1. Cell array `corners` tells 4 from 3.
 
 use crate::mesh::QuadMesh;
-use crate::quality::{cached, METRICS};
+use crate::quality::{cached, mesh_tri_quality, METRICS};
 use std::io::Write;
 
 fn array<T: std::fmt::Display>(
@@ -30,7 +33,9 @@ fn array<T: std::fmt::Display>(
 /// Write `mesh` as VTU (ASCII).
 pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     let q = cached(mesh);
-    let (np, nc) = (mesh.nodes.len(), mesh.quads.len());
+    let tq = mesh_tri_quality(mesh);
+    let (np, nq, nt) = (mesh.nodes.len(), mesh.quads.len(), mesh.tris.len());
+    let nc = nq + nt;
     writeln!(out, r#"<?xml version="1.0"?>"#)?;
     writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
     writeln!(
@@ -57,20 +62,22 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
+    let finite = |v: f64| if v.is_finite() { v } else { f64::MAX };
     for (name, f) in METRICS {
+        let tri = tq.iter().map(|t| match name {
+            "distortion" | "scaled_jacobian" => t.scaled_jacobian,
+            "aspect_ratio" => t.aspect_ratio,
+            "min_angle_deg" => t.min_angle_deg,
+            "max_angle_deg" => t.max_angle_deg,
+            "warp_deg" => 0.0,
+            _ => -1.0,
+        });
         array(
             out,
             "Float64",
             name,
             1,
-            q.iter().map(|m| {
-                let v = f(m);
-                if v.is_finite() {
-                    v
-                } else {
-                    f64::MAX
-                }
-            }),
+            q.iter().map(f).chain(tri).map(finite),
         )?;
     }
     let mut face = vec![0i32; nc];
@@ -78,8 +85,13 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
         for e in b.quads.clone() {
             face[e] = b.face as i32;
         }
+        for e in b.tris.clone() {
+            face[nq + e] = b.face as i32;
+        }
     }
     array(out, "Int32", "face", 1, face.iter())?;
+    let corners = std::iter::repeat_n(4u8, nq).chain(std::iter::repeat_n(3u8, nt));
+    array(out, "UInt8", "corners", 1, corners)?;
     writeln!(out, "      </CellData>")?;
     writeln!(out, "      <Points>")?;
     array(
@@ -94,9 +106,18 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     )?;
     writeln!(out, "      </Points>")?;
     writeln!(out, "      <Cells>")?;
-    array(out, "Int64", "connectivity", 1, mesh.quads.iter().flatten())?;
-    array(out, "Int64", "offsets", 1, (1..=nc).map(|k| 4 * k))?;
-    array(out, "UInt8", "types", 1, std::iter::repeat_n(9u8, nc))?;
+    let conn = mesh
+        .quads
+        .iter()
+        .flatten()
+        .chain(mesh.tris.iter().flatten());
+    array(out, "Int64", "connectivity", 1, conn)?;
+    let offsets = (1..=nq)
+        .map(|k| 4 * k)
+        .chain((1..=nt).map(|k| 4 * nq + 3 * k));
+    array(out, "Int64", "offsets", 1, offsets)?;
+    let types = std::iter::repeat_n(9u8, nq).chain(std::iter::repeat_n(5u8, nt));
+    array(out, "UInt8", "types", 1, types)?;
     writeln!(out, "      </Cells>")?;
     writeln!(out, "    </Piece>")?;
     writeln!(out, "  </UnstructuredGrid>")?;

@@ -80,11 +80,12 @@ pub fn weldmap(args: &[&str]) -> Out {
     }
 }
 
-/// An OBJ read back by hand: positions, normals, quads (0-based).
+/// An OBJ read back by hand: positions, normals, quads and triangles (0-based).
 pub struct Obj {
     pub v: Vec<[f64; 3]>,
     pub vn: Vec<[f64; 3]>,
     pub f: Vec<[usize; 4]>,
+    pub t: Vec<[usize; 3]>,
 }
 
 pub fn read_obj(p: &Path) -> Obj {
@@ -93,6 +94,7 @@ pub fn read_obj(p: &Path) -> Obj {
         v: vec![],
         vn: vec![],
         f: vec![],
+        t: vec![],
     };
     for l in text.lines() {
         let w: Vec<&str> = l.split_whitespace().collect();
@@ -112,7 +114,11 @@ pub fn read_obj(p: &Path) -> Obj {
                     .iter()
                     .map(|s| s.split('/').next().unwrap().parse::<usize>().unwrap() - 1)
                     .collect();
-                o.f.push([ix[0], ix[1], ix[2], ix[3]]);
+                match ix.len() {
+                    3 => o.t.push([ix[0], ix[1], ix[2]]),
+                    4 => o.f.push([ix[0], ix[1], ix[2], ix[3]]),
+                    n => panic!("a face of {n} corners"),
+                }
             }
             _ => {}
         }
