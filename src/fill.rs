@@ -120,7 +120,7 @@ pub fn fill_face(
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let err = |what: String| Error::Unmappable {
         face: face.label(),
-        what,
+        what: format!("{why}; {what}"),
     };
     let loops = sample_loops(face);
     if loops.is_empty() || loops.iter().any(|l| l.pts.len() < 2) {

@@ -753,6 +753,7 @@ fn run(
                     .sum::<f64>()
             })
             .sum();
+        let t_fill = std::time::Instant::now();
         let filled = opts.fill_size(perimeter).and_then(|size| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 weldmap::fill::fill_face(
@@ -777,6 +778,8 @@ fn run(
             Ok(f) => {
                 let offset = all.nodes.len();
                 let mut rep = f.report;
+                rep.timings_ms
+                    .insert("fill".into(), t_fill.elapsed().as_secs_f64() * 1e3);
                 for w in &mut rep.welds {
                     w.node += offset;
                 }
@@ -1142,6 +1145,7 @@ fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
             "counts",
             "nodes",
             "quads",
+            "triangles",
             "welds_honoured",
             "min_distortion",
             "failing_elements",
@@ -1161,6 +1165,7 @@ fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
                     "0",
                     "0",
                     "0",
+                    "0",
                     "",
                     "",
                     &format!("{:.3}", s.seconds),
@@ -1175,7 +1180,8 @@ fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
                 .map(|c| c.to_string())
                 .collect::<Vec<_>>()
                 .join("x");
-            let ms: f64 = f.timings_ms.values().sum();
+            let ms: f64 = f.timings_ms.values().fold(0.0, |a, b| a + b);
+            let tri_failing = f.triangle_quality.as_ref().map_or(0, |t| t.failing_any);
             csv_out
                 .write_record([
                     s.input.clone(),
@@ -1185,9 +1191,14 @@ fn batch(b: BatchArgs) -> weldmap::Result<ExitCode> {
                     counts,
                     f.nodes.to_string(),
                     f.quads.to_string(),
+                    f.triangles.to_string(),
                     f.welds.len().to_string(),
-                    format!("{:.4}", f.quality.distortion.min),
-                    f.quality.failing_any.to_string(),
+                    if f.quads > 0 {
+                        format!("{:.4}", f.quality.distortion.min)
+                    } else {
+                        String::new()
+                    },
+                    (f.quality.failing_any + tri_failing).to_string(),
                     format!("{:.3}", ms / 1e3),
                     f.warnings.join("; "),
                 ])

@@ -90,19 +90,77 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
     assert_eq!(by("bent_flange.step")["faces"].as_array().unwrap().len(), 2);
     assert_eq!(by("plate_with_hole.step")["status"], "failed");
     // the CSV: a row per face plus one for the failed file
-    let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
-    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    let (head, rows) = summary_rows(&out);
     assert_eq!(rows.len(), 1 + 2 + 1 + 1);
     assert!(rows
         .iter()
-        .any(|r| r[0].ends_with("plate_with_hole.step") && &r[3] == "failed"));
+        .any(|r| r[0].ends_with("plate_with_hole.step") && &r[head["status"]] == "failed"));
     let sa = rows
         .iter()
         .find(|r| r[0].ends_with("semi_annulus.step"))
         .unwrap();
-    assert_eq!(&sa[4], "13x6");
-    assert_eq!(&sa[7], "6");
-    assert!(sa[8].parse::<f64>().unwrap() > 0.8);
+    assert_eq!(&sa[head["counts"]], "13x6");
+    assert_eq!(&sa[head["welds_honoured"]], "6");
+    assert!(sa[head["min_distortion"]].parse::<f64>().unwrap() > 0.8);
+}
+
+/// summary.csv: its column index by name, and its rows.
+fn summary_rows(
+    out: &std::path::Path,
+) -> (
+    std::collections::HashMap<String, usize>,
+    Vec<csv::StringRecord>,
+) {
+    let mut rdr = csv::Reader::from_path(out.join("summary.csv")).unwrap();
+    let head = rdr
+        .headers()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .map(|(i, h)| (h.to_string(), i))
+        .collect();
+    (head, rdr.records().map(|r| r.unwrap()).collect())
+}
+
+#[test]
+fn batch_with_fallback_tri_fills_the_holed_plate_and_exits_0() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            model("plate_with_hole.step").to_str().unwrap(),
+            model("holed_flange.step").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+            "--format",
+            "bdf",
+            "--fallback",
+            "tri",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (head, rows) = summary_rows(&out);
+    assert_eq!(rows.len(), 1 + 3);
+    for r in &rows {
+        assert_eq!(&r[head["status"]], "ok");
+        let tris: usize = r[head["triangles"]].parse().unwrap();
+        let quads: usize = r[head["quads"]].parse().unwrap();
+        // the plain wall (face 2 of holed_flange) is quads, the holed faces triangles
+        let plain = r[0].ends_with("holed_flange.step") && &r[head["face"]] == "2";
+        assert_eq!((quads > 0, tris > 0), (plain, !plain), "{r:?}");
+        assert!(r[head["seconds"]].parse::<f64>().unwrap() >= 0.0);
+    }
+    let bdf = std::fs::read_to_string(out.join("plate_with_hole.bdf")).unwrap();
+    assert!(bdf.lines().any(|l| l.starts_with("CTRIA3")));
 }
 
 #[test]

@@ -407,3 +407,69 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
         "a node inside a shared straight edge has two quads on each face"
     );
 }
+
+#[test]
+fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
+    let d = tempfile::tempdir().unwrap();
+    let w = d.path().join("w.csv");
+    // the plate's hole is at the origin; OK lies on the plate
+    std::fs::write(&w, "id,x,y,z\nIN,0,0,0\nOK,30,20,0\n").unwrap();
+    let out = d.path().join("m.obj");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "mesh".to_string(),
+            p(&model("plate_with_hole.step")).into(),
+            "--welds".into(),
+            p(&w).into(),
+            "--size".into(),
+            "5".into(),
+            "--fallback".into(),
+            "tri".into(),
+            "-o".into(),
+            p(&out).into(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let a = args(&[]);
+    let r = weldmap(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("face 0 (STEP #17): weld IN: lies outside the face's boundary (in a hole)"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists(), "no partial output");
+    // skipped on request: OK is a triangle vertex at its own point
+    let rep = d.path().join("r.json");
+    let a = args(&["--skip-bad-welds", "--report", p(&rep)]);
+    let r = weldmap(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let f = &v["faces"][0];
+    assert_eq!(f["skipped_welds"][0]["id"], "IN");
+    assert_eq!(f["welds"][0]["id"], "OK");
+    let obj = read_obj(&out);
+    let n = obj.v[f["welds"][0]["node"].as_u64().unwrap() as usize];
+    assert!((n[0] - 30.0).abs() < 1e-9 && (n[1] - 20.0).abs() < 1e-9 && n[2].abs() < 1e-9);
+    assert!(obj.f.is_empty() && !obj.t.is_empty());
+    // a zero-area face cannot be filled either: named, with both reasons, exit 3
+    let e = tempfile::tempdir().unwrap();
+    fails(
+        &[
+            "mesh",
+            p(&model("degenerate.step")),
+            "--size",
+            "5",
+            "--fallback",
+            "tri",
+            "-o",
+            p(&e.path().join("m.obj")),
+        ],
+        e.path(),
+        3,
+        "face 0 (STEP #17): degenerate face (zero area), cannot be mapped; its boundary crosses itself",
+    );
+}
