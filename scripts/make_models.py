@@ -224,6 +224,22 @@ def holed_flange():
     return cq.Shape.cast(sew.SewedShape())
 
 
+def t_flange():
+    """A 100 x 60 floor and, along its x = 0 edge, two 40 mm walls side by side (25 and 35
+    wide): sewing splits the floor's edge at the walls' common vertex, so the floor's side is
+    two CAD edges where each wall's is one. Sides shared only in part: weldmap warns."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    V = cq.Vector
+    poly = lambda pts: cq.Face.makeFromWires(cq.Wire.makePolygon([V(*p) for p in pts], close=True))
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    for f in (poly([(0, 0, 0), (100, 0, 0), (100, 60, 0), (0, 60, 0)]),
+              poly([(0, 0, 0), (0, 25, 0), (0, 25, 40), (0, 0, 40)]),
+              poly([(0, 25, 0), (0, 60, 0), (0, 60, 40), (0, 25, 40)])):
+        sew.Add(f.wrapped)
+    sew.Perform()
+    return cq.Shape.cast(sew.SewedShape())
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -310,6 +326,7 @@ FIXTURES = {
     "hat_channel": hat_channel,
     "patch_panel": patch_panel,
     "holed_flange": holed_flange,
+    "t_flange": t_flange,
 }
 
 
@@ -331,8 +348,8 @@ def main():
     areas = {}
     for name, make in FIXTURES.items():
         face = make()
-        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange"):
-            if name != "mixed_shell":
+        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange"):
+            if name not in ("mixed_shell", "t_flange"):
                 welds = welds_for(name, face)
                 write_welds(f"{name}_welds.csv", welds)
             cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))

@@ -217,6 +217,9 @@ pub struct FacePlan {
     pub t: Vec<f64>,
     /// The face's boundary analysis the plan was made from, so meshing need not redo it.
     pub analysis: std::sync::Arc<crate::sides::Analysis>,
+    /// Neighbours that share only part of a side with this face (a vertex of one inside a
+    /// side of the other): the plan cannot make the meshes conform there.
+    pub warnings: Vec<String>,
 }
 
 /// Mesh one face, with its side node parameters given by a shell plan when `plan` is Some.
@@ -276,6 +279,9 @@ pub fn mesh_face_planned(
         }
     }?;
     let t_grid = t0.elapsed().as_secs_f64() * 1e3 - t_analyse;
+    if let Some(p) = plan {
+        report.warnings.extend(p.warnings.iter().cloned());
+    }
     let mut mesh = mesh;
     mesh.quality = mesh_quality(&mesh);
     report.quality = summary(&mesh.quality, &opts.limits);
@@ -1161,6 +1167,16 @@ pub fn plan_shell(
             parity[rb] = pa ^ pb ^ rel;
         }
     }
+    // sides shared only in part: an end of one side inside another face's side
+    let side_chains: Vec<Vec<&crate::param::Chain>> = infos
+        .iter()
+        .map(|i| {
+            i.as_ref()
+                .map(|i| vec![&i.coons.p, &i.coons.q, &i.coons.r, &i.coons.s])
+                .unwrap_or_default()
+        })
+        .collect();
+    let partial = partial_sides(&side_chains, tol);
     // per chain: soft points in chain coordinates, the count, the node fractions
     struct Chain {
         points: Vec<(f64, usize)>,
@@ -1220,7 +1236,97 @@ pub fn plan_shell(
             }
             let [s, t] = st;
             let analysis = infos[f].as_ref()?.analysis.clone();
-            Some(FacePlan { s, t, analysis })
+            let warnings = partial[f]
+                .iter()
+                .map(|&g| {
+                    format!(
+                        "shares only part of a side with {} (a side of one ends inside a side of the other): their counts cannot be planned together and the meshes do not conform there",
+                        faces[g].label()
+                    )
+                })
+                .collect();
+            Some(FacePlan {
+                s,
+                t,
+                analysis,
+                warnings,
+            })
         })
         .collect()
+}
+
+/// For each face, the other faces one of whose side ends lies inside one of its sides (not at
+/// an end): sides shared in part, which the chains cannot join. Sides are found through a grid
+/// of cells over their bounding boxes, so this stays near linear in the number of faces.
+fn partial_sides(chains: &[Vec<&Chain>], tol: f64) -> Vec<Vec<usize>> {
+    let n = chains.len();
+    let sides: Vec<(usize, &Chain)> = chains
+        .iter()
+        .enumerate()
+        .flat_map(|(f, cs)| cs.iter().map(move |c| (f, *c)))
+        .collect();
+    let mut out = vec![vec![]; n];
+    if sides.is_empty() {
+        return out;
+    }
+    let bbox = |c: &Chain| {
+        c.pts.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+        )
+    };
+    let boxes: Vec<(DVec3, DVec3)> = sides.iter().map(|(_, c)| bbox(c)).collect();
+    let mut lens: Vec<f64> = sides.iter().map(|(_, c)| c.length()).collect();
+    lens.sort_by(f64::total_cmp);
+    let h = lens[lens.len() / 2].max(tol * 1e3).max(f64::MIN_POSITIVE);
+    let cell = |p: DVec3| ((p / h).floor()).as_ivec3();
+    let mut grid: std::collections::HashMap<glam::IVec3, Vec<usize>> = Default::default();
+    let mut big = vec![];
+    for (k, &(lo, hi)) in boxes.iter().enumerate() {
+        let (a, b) = (cell(lo - DVec3::splat(tol)), cell(hi + DVec3::splat(tol)));
+        let d = b - a + glam::IVec3::ONE;
+        if (d.x as i64) * (d.y as i64) * (d.z as i64) > 64 {
+            big.push(k);
+            continue;
+        }
+        for x in a.x..=b.x {
+            for y in a.y..=b.y {
+                for z in a.z..=b.z {
+                    grid.entry(glam::IVec3::new(x, y, z)).or_default().push(k);
+                }
+            }
+        }
+    }
+    let empty = vec![];
+    for (f, c) in &sides {
+        for end in [c.pts[0].p, c.pts[c.pts.len() - 1].p] {
+            let near = grid.get(&cell(end)).unwrap_or(&empty);
+            for &k in near.iter().chain(&big) {
+                let (g, other) = sides[k];
+                if g == *f || out[g].contains(f) {
+                    continue;
+                }
+                let (lo, hi) = boxes[k];
+                if end.cmplt(lo - DVec3::splat(tol)).any()
+                    || end.cmpgt(hi + DVec3::splat(tol)).any()
+                {
+                    continue;
+                }
+                let (a, b) = (other.pts[0].p, other.pts[other.pts.len() - 1].p);
+                if end.distance(a) <= tol || end.distance(b) <= tol {
+                    continue;
+                }
+                let x = other.nearest_fraction(end);
+                if other.point_at(x).p.distance(end) <= tol.max(1e-4 * other.length()) {
+                    out[g].push(*f);
+                    out[*f].push(g);
+                }
+            }
+        }
+    }
+    for o in &mut out {
+        o.sort_unstable();
+        o.dedup();
+    }
+    out
 }

@@ -428,3 +428,64 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
         assert!(s.tri_group.iter().all(|g| *g < 2));
     }
 }
+
+#[test]
+fn sides_shared_only_in_part_are_reported_by_face() {
+    // the floor's side is two CAD edges, each wall's one: not planned together, and said so
+    let d = tempfile::tempdir().unwrap();
+    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
+    let r = weldmap(&[
+        "mesh",
+        model("t_flange.step").to_str().unwrap(),
+        "--size",
+        "7",
+        "-o",
+        out.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    for (face, other) in [
+        (0, "face 1 (STEP #"),
+        (0, "face 2 (STEP #"),
+        (1, "face 0 (STEP #"),
+        (2, "face 0 (STEP #"),
+    ] {
+        assert!(
+            r.stderr.lines().any(|l| l.starts_with(&format!(
+                "weldmap: warning: face {face}: shares only part of a side with {other}"
+            ))),
+            "face {face} / {other}: {}",
+            r.stderr
+        );
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let w = v["faces"][0]["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 2, "{w:?}");
+    // and the warning is true: an edge on the shared line is used once (a T-junction)
+    let obj = read_obj(&out);
+    let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
+    for q in &obj.f {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let on = |i: usize| obj.v[i][0].abs() < 1e-9 && obj.v[i][2].abs() < 1e-9;
+    assert!(uses.iter().any(|(&(a, b), &n)| n == 1 && on(a) && on(b)));
+    // faces that share whole sides get no such warning
+    for name in ["hat_channel", "patch_panel", "bent_flange"] {
+        let s = mesh_shell(name, "7", &[]);
+        for f in s.report["faces"].as_array().unwrap() {
+            assert!(
+                f["warnings"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .all(|w| !w.as_str().unwrap().contains("part of a side")),
+                "{name}"
+            );
+        }
+    }
+}
