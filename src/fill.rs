@@ -401,6 +401,7 @@ pub fn fill_face(
             &crate::quality::mesh_tri_quality(&mesh),
         )),
         timings_ms: Default::default(),
+        needs_solo: vec![],
     };
     Ok(Fill { mesh, report })
 }

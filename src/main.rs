@@ -682,32 +682,60 @@ fn run(
     let mut reports: Vec<FaceReport> = Vec::new();
     let mut failed: Vec<Error> = Vec::new();
     let per_face = weldmap::pipeline::assign_welds(selected, weld_list);
-    // several faces: one plan of counts over the shell, so shared edges conform
-    let plans = if selected.len() > 1 {
-        weldmap::pipeline::plan_shell(selected, &per_face, opts)
-    } else {
-        vec![None]
-    };
-    // faces mesh in parallel (each catches its own panic), then join in file order
-    let results: Vec<weldmap::Result<(QuadMesh, FaceReport)>> = {
-        use rayon::prelude::*;
-        selected
-            .par_iter()
-            .zip(per_face.par_iter())
-            .zip(plans.par_iter())
-            .map(|((&face, fw), plan)| {
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    weldmap::pipeline::mesh_face_planned(face, fw, opts, plan.as_ref())
-                }))
-                .unwrap_or_else(|p| {
-                    Err(Error::Internal {
-                        face: face.label(),
-                        what: panic_message(p.as_ref()),
+    // several faces: one plan of counts over the shell, so shared edges conform. A face whose
+    // merged soft point would invert an element asks for those welds to be solo: plan again
+    // (each pass adds at least one weld, so this ends).
+    let mut solo: std::collections::BTreeSet<String> = Default::default();
+    let results = loop {
+        let plans = if selected.len() > 1 {
+            weldmap::pipeline::plan_shell_solo(selected, &per_face, opts, &solo)
+        } else {
+            vec![None]
+        };
+        // faces mesh in parallel (each catches its own panic), then join in file order
+        let results: Vec<weldmap::Result<(QuadMesh, FaceReport)>> = {
+            use rayon::prelude::*;
+            selected
+                .par_iter()
+                .zip(per_face.par_iter())
+                .zip(plans.par_iter())
+                .map(|((&face, fw), plan)| {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        weldmap::pipeline::mesh_face_planned(face, fw, opts, plan.as_ref())
+                    }))
+                    .unwrap_or_else(|p| {
+                        Err(Error::Internal {
+                            face: face.label(),
+                            what: panic_message(p.as_ref()),
+                        })
                     })
                 })
-            })
-            .collect()
+                .collect()
+        };
+        let before = solo.len();
+        for (_, r) in results.iter().flatten() {
+            solo.extend(r.needs_solo.iter().cloned());
+        }
+        if solo.len() == before {
+            break results;
+        }
     };
+    let mut results = results;
+    if !solo.is_empty() {
+        let ids: Vec<String> = solo.iter().cloned().collect();
+        for (_, r) in results.iter_mut().flatten() {
+            let here: Vec<&String> = ids
+                .iter()
+                .filter(|id| r.welds.iter().any(|w| &&w.id == id))
+                .collect();
+            if !here.is_empty() {
+                r.warnings.push(format!(
+                    "welds {} kept their own grid lines across the shell: merging them would have inverted elements",
+                    here.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")
+                ));
+            }
+        }
+    }
     // faces that cannot be mapped are filled afterwards (--fallback tri), once the mapped
     // faces' boundary nodes are known; reports stay in file order
     let mut slots: Vec<Option<FaceReport>> = Vec::with_capacity(selected.len());

@@ -123,6 +123,10 @@ pub struct FaceReport {
     /// Wall time of the stages, milliseconds: analyse (boundary and sides), grid (seeding, TFI,
     /// snap and assembly), quality.
     pub timings_ms: std::collections::BTreeMap<String, f64>,
+    /// Planned faces only: welds whose merged soft point inverts an element here, so the shell
+    /// plan should keep them solo ([`plan_shell_solo`]) and mesh again.
+    #[serde(skip)]
+    pub needs_solo: Vec<String>,
 }
 
 impl FaceReport {
@@ -147,6 +151,7 @@ impl FaceReport {
             quality: QualitySummary::default(),
             triangle_quality: None,
             timings_ms: Default::default(),
+            needs_solo: vec![],
         }
     }
 }
@@ -529,10 +534,19 @@ fn mesh_four(
                                 params: &[f64],
                                 k: usize,
                                 x: f64,
+                                side_tol: f64,
                                 last: usize| {
                     if plan.is_some() {
-                        // planned: the weld's soft point is the nearest node parameter
-                        return (0..params.len())
+                        // planned: the weld's soft point is the nearest node parameter, an
+                        // interior one unless the weld sits on a side (its merged soft point
+                        // may lie nearer the side than to any interior line)
+                        let on_side = !interior(x, side_tol) || params.len() < 3;
+                        let range = if on_side {
+                            0..params.len()
+                        } else {
+                            1..params.len() - 1
+                        };
+                        return range
                             .min_by(|&a, &b| {
                                 (params[a] - x).abs().total_cmp(&(params[b] - x).abs())
                             })
@@ -545,8 +559,8 @@ fn mesh_four(
                 };
                 let mut taken: std::collections::HashMap<usize, usize> = Default::default();
                 for (k, pl) in placed.iter().enumerate() {
-                    let i = index_of(&soft_s, &idx_s, &sp.p, k, pl.st.x, m);
-                    let j = index_of(&soft_t, &idx_t, &sp.r, k, pl.st.y, n);
+                    let i = index_of(&soft_s, &idx_s, &sp.p, k, pl.st.x, side_tol_s, m);
+                    let j = index_of(&soft_t, &idx_t, &sp.r, k, pl.st.y, side_tol_t, n);
                     let node = grid.idx(i, j);
                     let on_boundary = i == 0 || j == 0 || i == m || j == n;
                     let moved = grid.xyz[node].distance(pl.point);
@@ -629,14 +643,14 @@ fn mesh_four(
         }
     };
     let mut warnings = warnings_base;
-    if !solo.is_empty() {
-        let ids: Vec<String> = solo
-            .iter()
-            .map(|&k| welds[placed[k].weld].id.clone())
-            .collect();
+    let solo_ids: Vec<String> = solo
+        .iter()
+        .map(|&k| welds[placed[k].weld].id.clone())
+        .collect();
+    if !solo_ids.is_empty() && plan.is_none() {
         warnings.push(format!(
             "welds {} kept their own grid lines: merging them would have inverted elements",
-            ids.join(", ")
+            solo_ids.join(", ")
         ));
     }
     let mut merged_flags = vec![false; placed.len()];
@@ -667,6 +681,11 @@ fn mesh_four(
         counts,
         4,
     );
+    let mut report = report;
+    if plan.is_some() {
+        // the shell plan merged them: it must be made again with these welds solo
+        report.needs_solo = solo_ids;
+    }
     Ok((mesh, report))
 }
 
@@ -734,6 +753,7 @@ fn finish(
         quality: QualitySummary::default(),
         triangle_quality: None,
         timings_ms: Default::default(),
+        needs_solo: vec![],
     }
 }
 
@@ -1042,6 +1062,18 @@ pub fn plan_shell(
     welds: &[Vec<Weld>],
     opts: &MeshOptions,
 ) -> Vec<Option<FacePlan>> {
+    plan_shell_solo(faces, welds, opts, &Default::default())
+}
+
+/// [`plan_shell`], with the welds named in `solo` kept on soft points of their own (not merged
+/// with neighbours'): a meshed face asks for this when a merged soft point would invert an
+/// element next to the weld ([`FaceReport::needs_solo`]).
+pub fn plan_shell_solo(
+    faces: &[&Face],
+    welds: &[Vec<Weld>],
+    opts: &MeshOptions,
+    solo: &std::collections::BTreeSet<String>,
+) -> Vec<Option<FacePlan>> {
     struct Info {
         analysis: std::sync::Arc<crate::sides::Analysis>,
         coons: Coons,
@@ -1049,6 +1081,8 @@ pub fn plan_shell(
         lens: [f64; 2],
         longer: [f64; 2],
         st: Vec<DVec2>,
+        /// Whether each of `st` is a solo weld.
+        alone: Vec<bool>,
     }
     use rayon::prelude::*;
     let infos: Vec<Option<Info>> = faces
@@ -1067,7 +1101,7 @@ pub fn plan_shell(
             let longer = [p.length().max(q.length()), r.length().max(s.length())];
             let size = element_size(opts, &lens).ok()?;
             let coons = Coons::new(p, q, r, s);
-            let st = if opts.method == Method::Constrained {
+            let placed: Vec<Placed> = if opts.method == Method::Constrained {
                 let (mut sk, mut wn) = (Vec::new(), Vec::new());
                 let weld_tol = opts.weld_tol.unwrap_or(0.5 * size);
                 place_welds(
@@ -1080,11 +1114,15 @@ pub fn plan_shell(
                     &mut sk,
                     &mut wn,
                 )
-                .map(|v| v.into_iter().map(|p| p.st).collect())
                 .unwrap_or_default()
             } else {
                 vec![]
             };
+            let st = placed.iter().map(|p| p.st).collect();
+            let alone = placed
+                .iter()
+                .map(|p| solo.contains(&fw[p.weld].id))
+                .collect();
             Some(Info {
                 analysis,
                 coons,
@@ -1092,6 +1130,7 @@ pub fn plan_shell(
                 lens,
                 longer,
                 st,
+                alone,
             })
         })
         .collect();
@@ -1180,6 +1219,7 @@ pub fn plan_shell(
     // per chain: soft points in chain coordinates, the count, the node fractions
     struct Chain {
         points: Vec<(f64, usize)>,
+        alone: Vec<(f64, usize)>,
         count: usize,
         longer: f64,
         merge_tol: f64,
@@ -1193,6 +1233,7 @@ pub fn plan_shell(
             let given = opts.counts.map(|c| if pair == 0 { c.0 } else { c.1 });
             let ch = chains.entry(root).or_insert(Chain {
                 points: vec![],
+                alone: vec![],
                 count: 1,
                 longer: 0.0,
                 merge_tol: 0.0,
@@ -1202,11 +1243,15 @@ pub fn plan_shell(
             ch.longer = ch.longer.max(info.longer[pair]);
             ch.merge_tol = ch.merge_tol.max(opts.merge_tol.unwrap_or(0.5 * info.size));
             let side_tol = 0.05 * info.size / info.longer[pair].max(f64::MIN_POSITIVE);
-            for st in &info.st {
+            for (st, &alone) in info.st.iter().zip(&info.alone) {
                 let x = if pair == 0 { st.x } else { st.y };
                 if x > side_tol && x < 1.0 - side_tol {
-                    ch.points
-                        .push((if par == 1 { 1.0 - x } else { x }, weld_no));
+                    let at = (if par == 1 { 1.0 - x } else { x }, weld_no);
+                    if alone {
+                        ch.alone.push(at);
+                    } else {
+                        ch.points.push(at);
+                    }
                 }
                 weld_no += 1;
             }
@@ -1217,7 +1262,10 @@ pub fn plan_shell(
         if conflicts[*root] {
             continue;
         }
-        let soft = merge_soft_points(&ch.points, ch.longer, ch.merge_tol);
+        let mut soft = merge_soft_points(&ch.points, ch.longer, ch.merge_tol);
+        // solo welds share a soft point only with welds at the very same spot
+        soft.extend(merge_soft_points(&ch.alone, ch.longer, 1e-9 * ch.longer));
+        soft.sort_by(|a, b| a.at.total_cmp(&b.at));
         let m = ch.count.max(soft.len() + 1);
         params.insert(*root, node_params(m, &soft).0);
     }

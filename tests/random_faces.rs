@@ -142,3 +142,90 @@ fn merged_welds_never_invert_an_element() {
     );
     assert!(r.welds.iter().all(|w| w.node_distance < 1e-9));
 }
+
+/// The same welds through a shell plan (as `weldmap mesh` plans several faces): the planned
+/// face reports the welds whose merge inverts an element, and a plan that keeps them solo
+/// meshes without inversion, every weld on its node.
+#[test]
+fn a_shell_plan_splits_off_welds_whose_merge_would_invert() {
+    // found by a property search over planned single faces (the 100 x 70 plate)
+    let face = make_face(false, [0.0; 8], 0.0);
+    let coons = coons_of(&face);
+    let st = [
+        (0.03, 0.8400884407669591),
+        (0.03, 0.6902982818945868),
+        (0.4622793776424366, 0.7757538851906011),
+        (0.42275919599308426, 0.7626447705835736),
+    ];
+    let welds: Vec<Weld> = st
+        .iter()
+        .enumerate()
+        .map(|(k, &(s, t))| Weld {
+            id: format!("R{k}"),
+            point: face.surface.eval(coons.eval(s, t)),
+            line: k + 2,
+        })
+        .collect();
+    let opts = MeshOptions {
+        size: Some(11.19872067361028),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let faces = [&face];
+    let per_face = vec![welds.clone()];
+    let plan = weldmap::pipeline::plan_shell(&faces, &per_face, &opts);
+    let (_, r) =
+        weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
+    assert!(!r.needs_solo.is_empty(), "the merged plan should invert");
+    let solo: std::collections::BTreeSet<String> = r.needs_solo.iter().cloned().collect();
+    let plan = weldmap::pipeline::plan_shell_solo(&faces, &per_face, &opts, &solo);
+    let (m, r) =
+        weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
+    assert!(r.needs_solo.is_empty(), "{:?}", r.needs_solo);
+    let worst = mesh_quality(&m)
+        .iter()
+        .map(|q| q.scaled_jacobian)
+        .fold(f64::INFINITY, f64::min);
+    assert!(worst > 0.0, "inverted: {worst}");
+    assert_eq!(r.welds.len(), 4);
+    assert!(r.welds.iter().all(|w| w.node_distance < 1e-9));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(48)))]
+    /// Planned meshing (as every face of a shell is meshed) with the solo re-plan that
+    /// `weldmap mesh` does: no inverted element, every weld on a node.
+    #[test]
+    fn planned_faces_with_solo_replanning_never_invert(
+        curved in any::<bool>(),
+        jit in proptest::array::uniform8(-12.0f64..12.0),
+        st in proptest::collection::vec((0.03f64..0.97, 0.03f64..0.97), 1..14),
+        size in 3.0f64..12.0,
+    ) {
+        let face = make_face(curved, jit, 10.0);
+        let coons = coons_of(&face);
+        let welds: Vec<Weld> = st
+            .iter()
+            .enumerate()
+            .map(|(k, &(s, t))| Weld { id: format!("R{k}"), point: face.surface.eval(coons.eval(s, t)), line: k + 2 })
+            .collect();
+        let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
+        let (faces, per_face) = ([&face], vec![welds.clone()]);
+        let mut solo = std::collections::BTreeSet::new();
+        let (m, r) = loop {
+            let plan = weldmap::pipeline::plan_shell_solo(&faces, &per_face, &opts, &solo);
+            let (m, r) = weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
+            let before = solo.len();
+            solo.extend(r.needs_solo.iter().cloned());
+            if solo.len() == before {
+                break (m, r);
+            }
+        };
+        let worst = mesh_quality(&m).iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
+        prop_assert!(worst > 0.0, "inverted: {}", worst);
+        // welds closer than the merge tolerance in both directions share a node, by design
+        for w in &r.welds {
+            prop_assert!(w.node_distance < 1e-9 || w.shared, "weld {} off its node by {}", w.id, w.node_distance);
+        }
+    }
+}

@@ -17,6 +17,7 @@ struct Shell {
     tri_group: Vec<usize>,
     report: serde_json::Value,
     diagonal: f64,
+    welds: Vec<weldmap::welds::Weld>,
 }
 
 fn areas(name: &str) -> serde_json::Value {
@@ -25,10 +26,13 @@ fn areas(name: &str) -> serde_json::Value {
 }
 
 fn mesh_shell(name: &str, size: &str, extra: &[&str]) -> Shell {
+    mesh_shell_with(name, &model(&format!("{name}_welds.csv")), size, extra)
+}
+
+fn mesh_shell_with(name: &str, welds: &Path, size: &str, extra: &[&str]) -> Shell {
     let d = tempfile::tempdir().unwrap();
     let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
     let step = model(&format!("{name}.step"));
-    let welds = model(&format!("{name}_welds.csv"));
     let mut args = vec![
         "mesh",
         step.to_str().unwrap(),
@@ -68,6 +72,7 @@ fn mesh_shell(name: &str, size: &str, extra: &[&str]) -> Shell {
         tri_group,
         report,
         diagonal: areas(name)["diagonal"].as_f64().unwrap(),
+        welds: weldmap::welds::read(welds).unwrap(),
     }
 }
 
@@ -248,8 +253,7 @@ fn assert_conforming(name: &str, s: &Shell) {
         );
     }
     // every weld in the file is a node, at the weld's point
-    let csv = weldmap::welds::read(&model(&format!("{name}_welds.csv"))).unwrap();
-    for w in &csv {
+    for w in &s.welds {
         let r = faces
             .iter()
             .flat_map(|f| f["welds"].as_array().unwrap().iter())
@@ -487,5 +491,45 @@ fn sides_shared_only_in_part_are_reported_by_face() {
                 "{name}"
             );
         }
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(24)))]
+    /// Random dense welds on both faces of the bent flange: the shell plan merges soft points
+    /// along chains that cross both faces; where a merge would invert an element the weld is
+    /// planned solo and the shell meshed again. No inverted element, every weld a node,
+    /// conforming.
+    #[test]
+    fn random_welds_across_a_shell_never_invert_and_stay_conforming(
+        floor in proptest::collection::vec((1.0f64..99.0, 1.0f64..59.0), 0..10),
+        wall in proptest::collection::vec((1.0f64..59.0, 1.0f64..39.0), 0..6),
+        size in 3.0f64..9.0,
+    ) {
+        let d = tempfile::tempdir().unwrap();
+        let w = d.path().join("w.csv");
+        let mut text = String::from("id,x,y,z\n");
+        for (k, (x, y)) in floor.iter().enumerate() {
+            text += &format!("F{k},{x},{y},0\n");
+        }
+        for (k, (y, z)) in wall.iter().enumerate() {
+            text += &format!("V{k},0,{y},{z}\n");
+        }
+        std::fs::write(&w, text).unwrap();
+        // welds at least an element apart (closer ones share a node by design, with a warning)
+        let pts: Vec<glam::DVec3> = weldmap::welds::read(&w).unwrap().iter().map(|w| w.point).collect();
+        for (i, a) in pts.iter().enumerate() {
+            for b in &pts[i + 1..] {
+                proptest::prop_assume!(a.distance(*b) >= size);
+            }
+        }
+        let s = mesh_shell_with("bent_flange", &w, &format!("{size}"), &[]);
+        let sj = s.report["quality"]["scaled_jacobian"]["min"].as_f64().unwrap_or(1.0);
+        proptest::prop_assert!(sj > 0.0, "inverted: min scaled Jacobian {}", sj);
+        // conformity and welds on nodes, without the default limits (dense welds make thin
+        // elements, which the report counts)
+        let mut t = s;
+        t.report["quality"]["failing_any"] = 0.into();
+        assert_conforming("bent_flange", &t);
     }
 }
