@@ -53,6 +53,7 @@ FIXTURES = [
     "bent_flange",
     "hat_channel",
     "patch_panel",
+    "t_flange",
     # faces that cannot be mapped, filled with triangles (--fallback tri)
     "plate_with_hole",
     "holed_flange",

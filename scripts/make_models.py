@@ -225,16 +225,18 @@ def holed_flange():
 
 
 def t_flange():
-    """A 100 x 60 floor and, along its x = 0 edge, two 40 mm walls side by side (25 and 35
-    wide): sewing splits the floor's edge at the walls' common vertex, so the floor's side is
-    two CAD edges where each wall's is one. Sides shared only in part: weldmap warns."""
+    """A 100 x 60 floor with walls 40 high: along x = 0 two side by side (25 and 35 wide),
+    along x = 100 one over y = 10..45 only. Sewing splits the floor's edges at the walls'
+    vertices, so a floor side is several CAD edges where each wall's is one: sides shared in
+    part, which the plan meets by giving the floor's side the walls' nodes end to end."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
     V = cq.Vector
     poly = lambda pts: cq.Face.makeFromWires(cq.Wire.makePolygon([V(*p) for p in pts], close=True))
     sew = BRepBuilderAPI_Sewing(1e-6)
     for f in (poly([(0, 0, 0), (100, 0, 0), (100, 60, 0), (0, 60, 0)]),
               poly([(0, 0, 0), (0, 25, 0), (0, 25, 40), (0, 0, 40)]),
-              poly([(0, 25, 0), (0, 60, 0), (0, 60, 40), (0, 25, 40)])):
+              poly([(0, 25, 0), (0, 60, 0), (0, 60, 40), (0, 25, 40)]),
+              poly([(100, 10, 0), (100, 10, 40), (100, 45, 40), (100, 45, 0)])):
         sew.Add(f.wrapped)
     sew.Perform()
     return cq.Shape.cast(sew.SewedShape())
@@ -300,6 +302,10 @@ def welds_for(name, face):
     if name == "holed_flange":
         # two on the holed floor, one on the holed wall, two on the plain wall
         return [("H1", (20, 15, 0)), ("H2", (80, 45, 0)), ("H3", (0, 12, 30)), ("H4", (100, 20, 10)), ("H5", (100, 40, 30))]
+    if name == "t_flange":
+        # a line along the floor near the split edge, one on each wall
+        return [("T1", (12, 10, 0)), ("T2", (12, 30, 0)), ("T3", (12, 50, 0)), ("T4", (70, 40, 0)),
+                ("T5", (0, 12, 20)), ("T6", (0, 40, 25)), ("T7", (100, 30, 15))]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -349,7 +355,7 @@ def main():
     for name, make in FIXTURES.items():
         face = make()
         if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange"):
-            if name not in ("mixed_shell", "t_flange"):
+            if name != "mixed_shell":
                 welds = welds_for(name, face)
                 write_welds(f"{name}_welds.csv", welds)
             cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))

@@ -8,7 +8,7 @@ use crate::mesh::{from_grids, QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::param::Chain;
 use crate::quality::{mesh_quality, quad_quality, summary, Limits, QualitySummary};
-use crate::seeding::{merge_soft_points, node_params, pair_count, SoftPoint};
+use crate::seeding::{merge_with_solo, node_params, pair_count, SoftPoint};
 use crate::sides::{analyse, Sides};
 use crate::snap::{snap_nearest, Taken};
 use crate::welds::Weld;
@@ -476,11 +476,7 @@ fn mesh_four(
                 .collect();
             let (alone, rest): (Vec<_>, Vec<_>) =
                 pts.into_iter().partition(|(_, k)| solo.contains(k));
-            let mut soft = merge_soft_points(&rest, longer, merge_tol);
-            // solo welds still share a soft point with welds at the very same spot
-            soft.extend(merge_soft_points(&alone, longer, 1e-9 * longer));
-            soft.sort_by(|a, b| a.at.total_cmp(&b.at));
-            soft
+            merge_with_solo(&rest, &alone, longer, merge_tol)
         };
         let (soft_s, soft_t) = if opts.method == Method::Constrained {
             (
@@ -518,9 +514,9 @@ fn mesh_four(
         check_nodes(face, (m + 1).saturating_mul(n + 1), opts)?;
         let sp = SideParams {
             p: ps.clone(),
-            q: ps,
+            q: ps.clone(),
             r: pt.clone(),
-            s: pt,
+            s: pt.clone(),
         };
         let mut grid = tfi(&coons, &sp, surf, Some(face));
 
@@ -559,8 +555,8 @@ fn mesh_four(
                 };
                 let mut taken: std::collections::HashMap<usize, usize> = Default::default();
                 for (k, pl) in placed.iter().enumerate() {
-                    let i = index_of(&soft_s, &idx_s, &sp.p, k, pl.st.x, side_tol_s, m);
-                    let j = index_of(&soft_t, &idx_t, &sp.r, k, pl.st.y, side_tol_t, n);
+                    let i = index_of(&soft_s, &idx_s, &ps, k, pl.st.x, side_tol_s, m);
+                    let j = index_of(&soft_t, &idx_t, &pt, k, pl.st.y, side_tol_t, n);
                     let node = grid.idx(i, j);
                     let on_boundary = i == 0 || j == 0 || i == m || j == n;
                     let moved = grid.xyz[node].distance(pl.point);
@@ -1257,35 +1253,162 @@ pub fn plan_shell_solo(
             }
         }
     }
-    let mut params: std::collections::HashMap<usize, Vec<f64>> = Default::default();
-    for (root, ch) in &chains {
-        if conflicts[*root] {
+    // Sides along which other faces' shorter sides lie end to end (a side made of several
+    // neighbours', with stretches no one else has): the long side's chain takes the pieces'
+    // ends as fixed soft points and the pieces' soft points as its own, then dictates each
+    // piece's chain its nodes within the piece. Both sides of every pair keep one node list, so
+    // weld lines run straight through and shared stretches share their nodes.
+    let composites = composite_sides(&side_chains, &partial, tol);
+    let empty_chain = || Chain {
+        points: vec![],
+        alone: vec![],
+        count: 1,
+        longer: 0.0,
+        merge_tol: 0.0,
+    };
+    // (long chain root, its parity at the side, piece chain root, piece parity, x0, x1)
+    let mut links: Vec<(usize, u8, usize, u8, f64, f64)> = vec![];
+    let mut tiled: std::collections::HashSet<(usize, usize)> = Default::default();
+    let mut dictated: std::collections::HashMap<usize, usize> = Default::default();
+    'composite: for c in &composites {
+        let (rx, px) = find(&mut parent, &mut parity, 2 * c.side.0 + c.side.1 / 2);
+        let mut mine = vec![];
+        for pc in &c.pieces {
+            let (rp, pp) = find(&mut parent, &mut parity, 2 * pc.face + pc.side / 2);
+            // a piece that is the long side's own chain, is dictated by another long side, or
+            // dictates pieces of its own cannot be planned this way: left to the warning
+            if rp == rx
+                || dictated.get(&rp).is_some_and(|&o| o != rx)
+                || links.iter().any(|l| l.0 == rp)
+                || dictated.contains_key(&rx)
+            {
+                continue 'composite;
+            }
+            mine.push((rx, px, rp, pp, pc.x0, pc.x1));
+        }
+        for l in &mine {
+            dictated.insert(l.2, rx);
+        }
+        links.extend(mine);
+        for pc in &c.pieces {
+            tiled.insert((c.side.0.min(pc.face), c.side.0.max(pc.face)));
+        }
+    }
+    for &(rx, px, rp, pp, x0, x1) in &links {
+        let to_x = |y: f64| {
+            let x = x0 + (x1 - x0) * y;
+            if px == 1 {
+                1.0 - x
+            } else {
+                x
+            }
+        };
+        let piece = chains.remove(&rp).unwrap_or_else(empty_chain);
+        let long = chains.entry(rx).or_insert_with(empty_chain);
+        // the piece's ends: fixed soft points, never moved by merging
+        for y in [0.0, 1.0] {
+            let x = to_x(y);
+            if x > 1e-9 && x < 1.0 - 1e-9 {
+                long.alone.push((x, usize::MAX));
+            }
+        }
+        let from_piece = |c: f64| to_x(if pp == 1 { 1.0 - c } else { c });
+        long.points
+            .extend(piece.points.iter().map(|&(c, w)| (from_piece(c), w)));
+        long.alone
+            .extend(piece.alone.iter().map(|&(c, w)| (from_piece(c), w)));
+        long.longer = long.longer.max(piece.longer);
+        long.merge_tol = long.merge_tol.max(piece.merge_tol);
+        chains.insert(rp, empty_chain());
+    }
+    // a weld's soft point within a twentieth of an element of a piece's end is on it (as a
+    // weld that near a side is on the side); farther ones keep lines of their own
+    for ch in chains.values_mut() {
+        let ends: Vec<f64> = ch
+            .alone
+            .iter()
+            .filter(|a| a.1 == usize::MAX)
+            .map(|a| a.0)
+            .collect();
+        if ends.is_empty() {
             continue;
         }
-        let mut soft = merge_soft_points(&ch.points, ch.longer, ch.merge_tol);
-        // solo welds share a soft point only with welds at the very same spot
-        soft.extend(merge_soft_points(&ch.alone, ch.longer, 1e-9 * ch.longer));
-        soft.sort_by(|a, b| a.at.total_cmp(&b.at));
+        let reach = 0.1 * ch.merge_tol / ch.longer.max(f64::MIN_POSITIVE);
+        let mut moved = vec![];
+        ch.points.retain(
+            |&(at, w)| match ends.iter().find(|&&e| (e - at).abs() < reach) {
+                Some(&e) => {
+                    moved.push((e, w));
+                    false
+                }
+                None => true,
+            },
+        );
+        ch.alone.extend(moved);
+    }
+    let mut params: std::collections::HashMap<usize, Vec<f64>> = Default::default();
+    for (root, ch) in &chains {
+        if conflicts[*root] || dictated.contains_key(root) {
+            continue;
+        }
+        let soft = merge_with_solo(&ch.points, &ch.alone, ch.longer, ch.merge_tol);
         let m = ch.count.max(soft.len() + 1);
         params.insert(*root, node_params(m, &soft).0);
     }
+    // each piece: the long side's nodes within it, in the piece chain's coordinate
+    for &(rx, px, rp, pp, x0, x1) in &links {
+        let Some(long) = params.get(&rx) else {
+            continue;
+        };
+        let (lo, hi) = (x0.min(x1), x0.max(x1));
+        let mut ys: Vec<f64> = long
+            .iter()
+            .map(|&u| if px == 1 { 1.0 - u } else { u })
+            .filter(|&x| x >= lo - 1e-9 && x <= hi + 1e-9)
+            .map(|x| {
+                let y = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
+                if pp == 1 {
+                    1.0 - y
+                } else {
+                    y
+                }
+            })
+            .collect();
+        ys.sort_by(f64::total_cmp);
+        ys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+        if let Some(f) = ys.first_mut() {
+            *f = 0.0;
+        }
+        if let Some(l) = ys.last_mut() {
+            *l = 1.0;
+        }
+        if ys.len() >= 2 {
+            params.insert(rp, ys);
+        }
+    }
+    // node fractions along side k of face f, in the side's own direction
+    let side_params = |parent: &mut Vec<usize>, parity: &mut Vec<u8>, f: usize, k: usize| {
+        let (root, par) = find(parent, parity, 2 * f + k / 2);
+        params.get(&root).map(|p| {
+            if par == 1 {
+                p.iter().rev().map(|x| 1.0 - x).collect::<Vec<f64>>()
+            } else {
+                p.clone()
+            }
+        })
+    };
     (0..faces.len())
         .map(|f| {
             infos[f].as_ref()?;
             let mut st = [vec![], vec![]];
             for (pair, slot) in st.iter_mut().enumerate() {
-                let (root, par) = find(&mut parent, &mut parity, 2 * f + pair);
-                let p = params.get(&root)?;
-                *slot = if par == 1 {
-                    p.iter().rev().map(|x| 1.0 - x).collect()
-                } else {
-                    p.clone()
-                };
+                *slot = side_params(&mut parent, &mut parity, f, 2 * pair)?;
             }
             let [s, t] = st;
             let analysis = infos[f].as_ref()?.analysis.clone();
             let warnings = partial[f]
                 .iter()
+                .filter(|&&g| !tiled.contains(&(f.min(g), f.max(g))))
                 .map(|&g| {
                     format!(
                         "shares only part of a side with {} (a side of one ends inside a side of the other): their counts cannot be planned together and the meshes do not conform there",
@@ -1375,6 +1498,88 @@ fn partial_sides(chains: &[Vec<&Chain>], tol: f64) -> Vec<Vec<usize>> {
     for o in &mut out {
         o.sort_unstable();
         o.dedup();
+    }
+    out
+}
+
+/// One neighbour's side lying along a part of a longer side.
+struct Piece {
+    face: usize,
+    /// Side index 0..4 (P, Q, R, S) within its face.
+    side: usize,
+    /// Where the piece starts and ends along the longer side (arc fractions); x1 < x0 when it
+    /// runs the other way.
+    x0: f64,
+    x1: f64,
+}
+
+/// A side along which lie one or more shorter sides of other faces, end to end, perhaps with
+/// stretches between them that are nobody else's.
+struct Composite {
+    /// (face, side index 0..4)
+    side: (usize, usize),
+    pieces: Vec<Piece>,
+}
+
+/// The sides along which neighbours' shorter sides lie (found among the face pairs `partial`
+/// names), with the gaps between them; overlapping pieces are not a composite.
+fn composite_sides(
+    chains: &[Vec<&crate::param::Chain>],
+    partial: &[Vec<usize>],
+    tol: f64,
+) -> Vec<Composite> {
+    let mut out = vec![];
+    for (f, sides) in chains.iter().enumerate() {
+        for (k, x) in sides.iter().enumerate() {
+            let len = x.length().max(f64::MIN_POSITIVE);
+            let on = |p: DVec3| {
+                let fr = x.nearest_fraction(p);
+                (x.point_at(fr).p.distance(p) <= tol.max(1e-4 * len)).then_some(fr)
+            };
+            let mut pieces = vec![];
+            for &g in &partial[f] {
+                for (kk, y) in chains[g].iter().enumerate() {
+                    if y.length() >= len * (1.0 - 1e-9) {
+                        continue;
+                    }
+                    let (a, b, mid) = (y.pts[0].p, y.pts[y.pts.len() - 1].p, y.point_at(0.5).p);
+                    if let (Some(x0), Some(x1), Some(_)) = (on(a), on(b), on(mid)) {
+                        pieces.push(Piece {
+                            face: g,
+                            side: kk,
+                            x0,
+                            x1,
+                        });
+                    }
+                }
+            }
+            if pieces.is_empty() {
+                continue;
+            }
+            pieces.sort_by(|a, b| a.x0.min(a.x1).total_cmp(&b.x0.min(b.x1)));
+            let gap = 10.0 * tol / len + 1e-9;
+            let mut at = 0.0;
+            let mut gaps = vec![];
+            let mut overlaps = false;
+            for p in &pieces {
+                let (lo, hi) = (p.x0.min(p.x1), p.x0.max(p.x1));
+                if lo < at - gap {
+                    overlaps = true;
+                } else if lo > at + gap {
+                    gaps.push((at, lo));
+                }
+                at = at.max(hi);
+            }
+            if at < 1.0 - gap {
+                gaps.push((at, 1.0));
+            }
+            if !overlaps && pieces.len() + gaps.len() >= 2 {
+                out.push(Composite {
+                    side: (f, k),
+                    pieces,
+                });
+            }
+        }
     }
     out
 }

@@ -42,6 +42,29 @@ pub fn merge_soft_points(points: &[(f64, usize)], longer: f64, tol: f64) -> Vec<
     out
 }
 
+/// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
+/// soft point only with welds at the very same spot (of either kind): sorted, none twice.
+pub fn merge_with_solo(
+    points: &[(f64, usize)],
+    alone: &[(f64, usize)],
+    longer: f64,
+    tol: f64,
+) -> Vec<SoftPoint> {
+    let mut soft = merge_soft_points(points, longer, tol);
+    soft.extend(merge_soft_points(alone, longer, 1e-9 * longer));
+    soft.sort_by(|a, b| a.at.total_cmp(&b.at));
+    let mut out: Vec<SoftPoint> = Vec::with_capacity(soft.len());
+    for sp in soft {
+        match out.last_mut() {
+            Some(last) if (sp.at - last.at) * longer <= 1e-9 * longer => {
+                last.welds.extend(sp.welds);
+            }
+            _ => out.push(sp),
+        }
+    }
+    out
+}
+
 /// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
 /// interior soft points, L the mean 3D length of the two sides.
 pub fn pair_count(mean_len: f64, size: f64, n_soft: usize) -> usize {
@@ -119,6 +142,23 @@ pub fn node_params(m: usize, soft: &[SoftPoint]) -> (Vec<f64>, Vec<usize>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_solo_weld_at_a_merged_welds_spot_shares_its_soft_point() {
+        // welds 0 and 1 merge; solo weld 2 at weld 0's very fraction: one soft point, not two
+        let soft = merge_with_solo(&[(0.3, 0), (0.31, 1)], &[(0.3, 2), (0.7, 3)], 100.0, 2.0);
+        assert_eq!(soft.len(), 3, "{soft:?}");
+        let ats: Vec<f64> = soft.iter().map(|s| s.at).collect();
+        assert!(ats.windows(2).all(|w| w[1] > w[0]));
+        // the merged pair sits at its mean, 0.305; the solo weld at 0.3 stays apart from it
+        assert_eq!(
+            soft.iter().find(|s| s.welds.contains(&3)).unwrap().welds,
+            vec![3]
+        );
+        let same = merge_with_solo(&[(0.3, 0)], &[(0.3, 2)], 100.0, 2.0);
+        assert_eq!(same.len(), 1);
+        assert_eq!(same[0].welds, vec![0, 2]);
+    }
 
     #[test]
     fn counts_follow_eqn_17() {

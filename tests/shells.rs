@@ -434,40 +434,67 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
 }
 
 #[test]
-fn sides_shared_only_in_part_are_reported_by_face() {
-    // the floor's side is two CAD edges, each wall's one: not planned together, and said so
+fn sides_shared_in_part_take_their_neighbours_nodes_end_to_end() {
+    // the floor's x = 0 side is two walls' sides end to end, its x = 100 side one wall's with
+    // free stretches either side: the floor's counts are the sums, its side nodes the walls'
+    for size in ["4", "5", "7"] {
+        let s = mesh_shell("t_flange", size, &[]);
+        assert_conforming("t_flange", &s);
+        let faces = s.report["faces"].as_array().unwrap();
+        assert_eq!(faces.len(), 4);
+        for f in faces {
+            let w = f["warnings"].as_array().unwrap();
+            assert!(
+                w.iter()
+                    .all(|w| !w.as_str().unwrap().contains("part of a side")),
+                "size {size}: {w:?}"
+            );
+        }
+        // every element edge on the two walls' bottom lines is used twice
+        let on = |i: usize, x: f64, y0: f64, y1: f64| {
+            (s.v[i][0] - x).abs() < 1e-9
+                && s.v[i][2].abs() < 1e-9
+                && s.v[i][1] >= y0 - 1e-9
+                && s.v[i][1] <= y1 + 1e-9
+        };
+        for (x, y0, y1) in [(0.0, 0.0, 60.0), (100.0, 10.0, 45.0)] {
+            let line: Vec<_> = edge_uses(&s)
+                .into_iter()
+                .filter(|((a, b), _)| on(*a, x, y0, y1) && on(*b, x, y0, y1))
+                .collect();
+            assert!(line.len() >= 3, "size {size}");
+            assert!(
+                line.iter().all(|(_, (n, _))| *n == 2),
+                "size {size}: a crack on x = {x}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_side_with_one_neighbour_and_a_free_stretch_conforms() {
+    // only the floor and the narrow wall: the floor's x = 0 side is the wall's (y 0..25) and
+    // then a stretch that is nobody else's
     let d = tempfile::tempdir().unwrap();
-    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
+    let out = d.path().join("m.obj");
+    let w = model("t_flange_welds.csv");
     let r = weldmap(&[
         "mesh",
         model("t_flange.step").to_str().unwrap(),
+        "--welds",
+        w.to_str().unwrap(),
+        "--skip-bad-welds",
+        "--face",
+        "0",
+        "--face",
+        "1",
         "--size",
-        "7",
+        "6",
         "-o",
         out.to_str().unwrap(),
-        "--report",
-        rep.to_str().unwrap(),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    for (face, other) in [
-        (0, "face 1 (STEP #"),
-        (0, "face 2 (STEP #"),
-        (1, "face 0 (STEP #"),
-        (2, "face 0 (STEP #"),
-    ] {
-        assert!(
-            r.stderr.lines().any(|l| l.starts_with(&format!(
-                "weldmap: warning: face {face}: shares only part of a side with {other}"
-            ))),
-            "face {face} / {other}: {}",
-            r.stderr
-        );
-    }
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
-    let w = v["faces"][0]["warnings"].as_array().unwrap();
-    assert_eq!(w.len(), 2, "{w:?}");
-    // and the warning is true: an edge on the shared line is used once (a T-junction)
+    assert!(!r.stderr.contains("part of a side"), "{}", r.stderr);
     let obj = read_obj(&out);
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
     for q in &obj.f {
@@ -476,22 +503,25 @@ fn sides_shared_only_in_part_are_reported_by_face() {
             *uses.entry((a.min(b), a.max(b))).or_default() += 1;
         }
     }
-    let on = |i: usize| obj.v[i][0].abs() < 1e-9 && obj.v[i][2].abs() < 1e-9;
-    assert!(uses.iter().any(|(&(a, b), &n)| n == 1 && on(a) && on(b)));
-    // faces that share whole sides get no such warning
-    for name in ["hat_channel", "patch_panel", "bent_flange"] {
-        let s = mesh_shell(name, "7", &[]);
-        for f in s.report["faces"].as_array().unwrap() {
-            assert!(
-                f["warnings"]
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .all(|w| !w.as_str().unwrap().contains("part of a side")),
-                "{name}"
-            );
-        }
-    }
+    let on = |i: usize, y0: f64, y1: f64| {
+        obj.v[i][0].abs() < 1e-9
+            && obj.v[i][2].abs() < 1e-9
+            && obj.v[i][1] >= y0 - 1e-9
+            && obj.v[i][1] <= y1 + 1e-9
+    };
+    let shared: Vec<_> = uses
+        .iter()
+        .filter(|(&(a, b), _)| on(a, 0.0, 25.0) && on(b, 0.0, 25.0))
+        .collect();
+    assert!(
+        shared.len() >= 3 && shared.iter().all(|(_, &n)| n == 2),
+        "{shared:?}"
+    );
+    let free: Vec<_> = uses
+        .iter()
+        .filter(|(&(a, b), _)| on(a, 25.0, 60.0) && on(b, 25.0, 60.0))
+        .collect();
+    assert!(!free.is_empty() && free.iter().all(|(_, &n)| n == 1));
 }
 
 proptest::proptest! {
