@@ -8,7 +8,10 @@ medians of wall time and peak memory (max RSS of the child, by GNU time) and the
 gmsh's own import / mesh / write times are printed too (they exclude Python's start-up).
 
 With --many N it also writes a STEP of N copies of the B-spline panel (cadquery) and times
-gmsh's import of it against weldmap meshing all of it (size 20) to GLB.
+gmsh's import of it against weldmap meshing all of it (size 20) to GLB, `weldmap batch` on it
+with --jobs 1 and 2 (faces per second), and, when the example is built
+(cargo build --release --example step_convert), STEP conversion by truck-stepio's
+to_compressed_shell against weldmap's reader.
 
 Usage: python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
                                        [--step models/bspline_panel.step] [--n 100,316,1000] [--reps 3]
@@ -144,6 +147,24 @@ def main():
             print()
             print(f"{args.many} faces ({mb:.1f} MB STEP): gmsh import alone {gi['import']:.2f}s ({gw:.2f}s wall, {gm:.0f} MB); "
                   f"weldmap STEP -> GLB of every face {ww:.2f}s ({wm:.0f} MB): {gi['import'] / ww:.1f}x")
+            # the batch command on the same file, 1 and 2 jobs: faces per second (medians)
+            for jobs in (1, 2):
+                walls = []
+                for _ in range(args.reps):
+                    out_dir = os.path.join(tmp, f"batch_{jobs}")
+                    w, _, _ = run([args.weldmap, "batch", step, "-o", out_dir, "--size", "20",
+                                   "--format", "glb", "--jobs", str(jobs)])
+                    walls.append(w)
+                med = sorted(walls)[len(walls) // 2]
+                print(f"weldmap batch --jobs {jobs}: {med:.2f}s median of {len(walls)}, "
+                      f"{args.many / med:.0f} faces/s")
+            # STEP conversion: truck-stepio's to_compressed_shell against weldmap's reader
+            example = os.path.join(ROOT, "target", "release", "examples", "step_convert")
+            if os.path.exists(example):
+                conv = subprocess.run([example, step, str(args.reps)], capture_output=True, text=True)
+                print(conv.stdout.strip() or conv.stderr.strip())
+            else:
+                print("(cargo build --release --example step_convert to time STEP conversion too)")
     return 0
 
 
