@@ -425,22 +425,30 @@ impl QualitySummary {
 
     /// A compact text table.
     pub fn table(&self) -> String {
-        let mut s = format!(
-            "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
-            "metric", "min", "mean", "max", "p5/p95", "failing"
-        );
-        for (name, m) in self.rows() {
-            s += &format!(
-                "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
-                name, m.min, m.mean, m.max, m.percentile, m.failing
-            );
-        }
-        s += &format!(
-            "  {} elements, {} failing at least one limit\n",
-            self.elements, self.failing_any
-        );
-        s
+        metric_table(
+            "metric",
+            &self.rows(),
+            format!(
+                "{} elements, {} failing at least one limit",
+                self.elements, self.failing_any
+            ),
+        )
     }
+}
+
+/// Rows of min, mean, max, percentile and failing count under a header, then `last`.
+fn metric_table(head: &str, rows: &[(&str, &MetricSummary)], last: String) -> String {
+    let mut s = format!(
+        "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+        head, "min", "mean", "max", "p5/p95", "failing"
+    );
+    for (name, m) in rows {
+        s += &format!(
+            "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
+            name, m.min, m.mean, m.max, m.percentile, m.failing
+        );
+    }
+    s + "  " + &last + "\n"
 }
 
 /// Quality of a triangle of a filled face (`--fallback tri`), by Verdict's definitions: each is
@@ -564,26 +572,19 @@ pub fn tri_summary(tris: &[TriQuality]) -> TriSummary {
 impl TriSummary {
     /// A compact text table, as [`QualitySummary::table`].
     pub fn table(&self) -> String {
-        let mut s = format!(
-            "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
-            "triangle metric", "min", "mean", "max", "p5/p95", "failing"
-        );
-        for (name, m) in [
-            ("scaled_jacobian", &self.scaled_jacobian),
-            ("aspect_ratio", &self.aspect_ratio),
-            ("min_angle_deg", &self.min_angle_deg),
-            ("max_angle_deg", &self.max_angle_deg),
-        ] {
-            s += &format!(
-                "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
-                name, m.min, m.mean, m.max, m.percentile, m.failing
-            );
-        }
-        s += &format!(
-            "  {} triangles, {} failing at least one triangle limit\n",
-            self.elements, self.failing_any
-        );
-        s
+        metric_table(
+            "triangle metric",
+            &[
+                ("scaled_jacobian", &self.scaled_jacobian),
+                ("aspect_ratio", &self.aspect_ratio),
+                ("min_angle_deg", &self.min_angle_deg),
+                ("max_angle_deg", &self.max_angle_deg),
+            ],
+            format!(
+                "{} triangles, {} failing at least one triangle limit",
+                self.elements, self.failing_any
+            ),
+        )
     }
 }
 

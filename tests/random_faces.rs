@@ -43,6 +43,19 @@ fn make_face(curved: bool, jit: [f64; 8], bump: f64) -> Face {
     Face::from_truck(&f, 0)
 }
 
+/// Welds at Coons (s, t) of the face, named R0, R1, ...
+fn welds_at(face: &Face, st: &[(f64, f64)]) -> Vec<Weld> {
+    let coons = coons_of(face);
+    st.iter()
+        .enumerate()
+        .map(|(k, &(s, t))| Weld {
+            id: format!("R{k}"),
+            point: face.surface.eval(coons.eval(s, t)),
+            line: k + 2,
+        })
+        .collect()
+}
+
 fn coons_of(face: &Face) -> Coons {
     match analyse(face, None).sides.unwrap() {
         Sides::Four { p, q, r, s, .. } => Coons::new(p, q, r, s),
@@ -102,7 +115,6 @@ proptest! {
 #[test]
 fn merged_welds_never_invert_an_element() {
     let face = make_face(false, [0.0; 8], 0.0);
-    let coons = coons_of(&face);
     let st = [
         (0.03, 0.1726375790359633),
         (0.4548751107881022, 0.03),
@@ -112,15 +124,7 @@ fn merged_welds_never_invert_an_element() {
         (0.26715848121748453, 0.20417454511337024),
     ];
     let size = 5.870776964654714;
-    let welds: Vec<Weld> = st
-        .iter()
-        .enumerate()
-        .map(|(k, &(s, t))| Weld {
-            id: format!("R{k}"),
-            point: face.surface.eval(coons.eval(s, t)),
-            line: k + 2,
-        })
-        .collect();
+    let welds = welds_at(&face, &st);
     let opts = MeshOptions {
         size: Some(size),
         method: Method::Constrained,
@@ -150,22 +154,13 @@ fn merged_welds_never_invert_an_element() {
 fn a_shell_plan_splits_off_welds_whose_merge_would_invert() {
     // found by a property search over planned single faces (the 100 x 70 plate)
     let face = make_face(false, [0.0; 8], 0.0);
-    let coons = coons_of(&face);
     let st = [
         (0.03, 0.8400884407669591),
         (0.03, 0.6902982818945868),
         (0.4622793776424366, 0.7757538851906011),
         (0.42275919599308426, 0.7626447705835736),
     ];
-    let welds: Vec<Weld> = st
-        .iter()
-        .enumerate()
-        .map(|(k, &(s, t))| Weld {
-            id: format!("R{k}"),
-            point: face.surface.eval(coons.eval(s, t)),
-            line: k + 2,
-        })
-        .collect();
+    let welds = welds_at(&face, &st);
     let opts = MeshOptions {
         size: Some(11.19872067361028),
         method: Method::Constrained,
@@ -203,12 +198,7 @@ proptest! {
         size in 3.0f64..12.0,
     ) {
         let face = make_face(curved, jit, 10.0);
-        let coons = coons_of(&face);
-        let welds: Vec<Weld> = st
-            .iter()
-            .enumerate()
-            .map(|(k, &(s, t))| Weld { id: format!("R{k}"), point: face.surface.eval(coons.eval(s, t)), line: k + 2 })
-            .collect();
+        let welds = welds_at(&face, &st);
         let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
         let (faces, per_face) = ([&face], vec![welds.clone()]);
         let mut solo = std::collections::BTreeSet::new();
