@@ -564,6 +564,12 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
                 *sum.entry(k.as_str()).or_default() += v;
             }
         }
+        if reports.len() > 1 {
+            eprintln!(
+                "timing: plan {:.1} ms (every face's boundary analysis and the shell's chains)",
+                main_run.plan_ms
+            );
+        }
         for (k, v) in sum {
             eprintln!("timing: {k} {v:.1} ms over {} face(s)", reports.len());
         }
@@ -670,6 +676,8 @@ struct Run {
     weld_to_node: f64,
     /// Largest distance a node moved to take a weld.
     max_snap: f64,
+    /// Wall time of the shell plan (every face's boundary analysis and the chains), ms.
+    plan_ms: f64,
 }
 
 fn run(
@@ -686,12 +694,15 @@ fn run(
     // merged soft point would invert an element asks for those welds to be solo: plan again
     // (each pass adds at least one weld, so this ends).
     let mut solo: std::collections::BTreeSet<String> = Default::default();
+    let mut plan_ms = 0.0;
     let results = loop {
+        let t_plan = std::time::Instant::now();
         let plans = if selected.len() > 1 {
             weldmap::pipeline::plan_shell_solo(selected, &per_face, opts, &solo)
         } else {
             vec![None]
         };
+        plan_ms += t_plan.elapsed().as_secs_f64() * 1e3;
         // faces mesh in parallel (each catches its own panic), then join in file order
         let results: Vec<weldmap::Result<(QuadMesh, FaceReport)>> = {
             use rayon::prelude::*;
@@ -899,6 +910,7 @@ fn run(
         summary,
         weld_to_node,
         max_snap,
+        plan_ms,
     })
 }
 

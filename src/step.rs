@@ -40,6 +40,74 @@ fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
     }
 }
 
+/// The entity instances of a DATA section.
+struct Entities {
+    entities: Vec<EntityInstance>,
+}
+
+/// Parse the first DATA section's entities. A big file's DATA section is cut at entity
+/// boundaries into chunks that ruststep parses in parallel, each wrapped in the file's own
+/// header; should any chunk fail, the whole file is parsed at once for the true error.
+fn parse_entities(text: &str) -> ruststep::error::Result<Option<Vec<EntityInstance>>> {
+    parse_entities_from(text, 1 << 20)
+}
+
+/// [`parse_entities`], in chunks from `min_len` bytes on.
+fn parse_entities_from(
+    text: &str,
+    min_len: usize,
+) -> ruststep::error::Result<Option<Vec<EntityInstance>>> {
+    let whole = |text: &str| {
+        ruststep::parser::parse(text).map(|ex| ex.data.into_iter().next().map(|d| d.entities))
+    };
+    let threads = rayon::current_num_threads();
+    if text.len() < min_len || threads < 2 || text.matches("\nDATA;").count() != 1 {
+        return whole(text);
+    }
+    let Some(data) = text.find("\nDATA;") else {
+        return whole(text);
+    };
+    let body_start = data + "\nDATA;".len();
+    let Some(end) = text[body_start..].rfind("ENDSEC;").map(|k| body_start + k) else {
+        return whole(text);
+    };
+    let (head, body) = (&text[..body_start], &text[body_start..end]);
+    // cut points: a line that starts an entity instance ("#123 = ...")
+    let pieces = 4 * threads;
+    let mut cuts = vec![0];
+    for k in 1..pieces {
+        let from = (body.len() * k / pieces).max(*cuts.last().unwrap_or(&0));
+        let next = body[from..]
+            .match_indices("\n#")
+            .map(|(i, _)| from + i + 1)
+            .find(|&i| body[i + 1..].starts_with(|c: char| c.is_ascii_digit()));
+        match next {
+            Some(i) if i > *cuts.last().unwrap_or(&0) => cuts.push(i),
+            _ => break,
+        }
+    }
+    cuts.push(body.len());
+    use rayon::prelude::*;
+    let chunks: Vec<ruststep::error::Result<Option<Vec<EntityInstance>>>> = cuts
+        .par_windows(2)
+        .map(|w| {
+            let file = format!(
+                "{head}\n{}\nENDSEC;\nEND-ISO-10303-21;\n",
+                &body[w[0]..w[1]]
+            );
+            whole(&file)
+        })
+        .collect();
+    let mut out = Vec::new();
+    for c in chunks {
+        match c {
+            Ok(Some(e)) => out.extend(e),
+            _ => return whole(text),
+        }
+    }
+    Ok(Some(out))
+}
+
 /// Read and convert every face of every shell of a STEP file.
 pub fn read(path: &Path) -> Result<StepModel> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
@@ -64,7 +132,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         ));
     }
     let t_start = std::time::Instant::now();
-    let exchange = ruststep::parser::parse(text).map_err(|e| {
+    let parsed = parse_entities(text).map_err(|e| {
         let msg = e.to_string();
         let first = msg
             .lines()
@@ -74,10 +142,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             .to_string();
         step_err(format!("not valid STEP (truncated or malformed): {first}"))
     })?;
-    let data = exchange
-        .data
-        .first()
-        .ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
+    let entities = parsed.ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
+    let data = Entities { entities };
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
     if let Some(id) = reference_cycle(&data.entities) {
         return Err(step_err(format!(
@@ -464,5 +530,38 @@ mod tests {
         assert_eq!(m.faces[0].step_id, Some(17));
         assert_eq!(m.faces[0].loops[0].len(), 4);
         assert_eq!(m.mm_per_unit, 1.0);
+    }
+
+    #[test]
+    fn a_data_section_parsed_in_chunks_is_the_whole_file_parsed_at_once() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for name in ["hat_channel", "patch_panel", "cone_sector"] {
+            let text = std::fs::read_to_string(format!(
+                "{}/models/{name}.step",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .unwrap();
+            let whole = ruststep::parser::parse(&text).unwrap().data[0]
+                .entities
+                .clone();
+            // every chunking from 0 bytes on: 8 chunks on 2 threads
+            let chunked = pool
+                .install(|| parse_entities_from(&text, 0))
+                .unwrap()
+                .unwrap();
+            assert_eq!(chunked.len(), whole.len(), "{name}");
+            assert_eq!(format!("{chunked:?}"), format!("{whole:?}"), "{name}");
+        }
+        // a malformed chunk falls back to the whole file, and its error
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/hat_channel.step"
+        ))
+        .unwrap();
+        let bad = text.replacen("#100 =", "#100 == (", 1);
+        assert!(pool.install(|| parse_entities_from(&bad, 0)).is_err());
     }
 }
