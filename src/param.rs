@@ -80,12 +80,14 @@ pub fn sample_loops(face: &Face) -> Vec<SampledLoop> {
             let (ta, tb) = edge_param_range(face, le);
             let curve = &face.edges[le.edge].curve;
             vertex_at.push(pts.len());
+            // the (u,v) of the sample before the hint, on this edge: a linear predictor
+            let mut before: Option<DVec2> = None;
             for k in 0..SAMPLES_PER_EDGE {
                 let t = ta + (tb - ta) * k as f64 / SAMPLES_PER_EDGE as f64;
                 let tn = ta + (tb - ta) * (k + 1) as f64 / SAMPLES_PER_EDGE as f64;
                 let p = curve.eval(t);
                 let mut pr = match (hint, surf.bounds()) {
-                    (Some(h), _) => project(surf, p, h),
+                    (Some(h), _) => project(surf, p, before.map_or(h, |b| h + (h - b))),
                     // a bounded surface (B-spline): seed from a coarse grid over it
                     (None, (Some((u0, u1)), Some((v0, v1)))) => {
                         project_in_domain(surf, p, (DVec2::new(u0, v0), DVec2::new(u1, v1)), 16)
@@ -106,6 +108,7 @@ pub fn sample_loops(face: &Face) -> Vec<SampledLoop> {
                     Some(h) => unwrap_near(surf, pr.uv, h),
                     None => pr.uv,
                 };
+                before = hint.filter(|_| k > 0);
                 max_dev = max_dev.max(pr.distance);
                 hint = Some(uv);
                 pts.push(BPoint {
