@@ -783,17 +783,8 @@ fn run(
             Error::Unmappable { what, .. } => what.clone(),
             e => e.to_string(),
         };
-        let perimeter: f64 = weldmap::param::sample_loops(face)
-            .iter()
-            .map(|l| {
-                let n = l.pts.len();
-                (0..n)
-                    .map(|i| l.pts[i].p.distance(l.pts[(i + 1) % n].p))
-                    .sum::<f64>()
-            })
-            .sum();
         let t_fill = std::time::Instant::now();
-        let filled = opts.fill_size(perimeter).and_then(|size| {
+        let filled = opts.fill_size(face).and_then(|size| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 weldmap::fill::fill_face(
                     face,

@@ -168,11 +168,22 @@ struct Placed {
 }
 
 impl MeshOptions {
-    /// Triangle size for a face filled by `--fallback tri` whose boundary is `perimeter` long:
-    /// `size`, or with `counts` M,N the size that gives a 4-sided face of this perimeter M,N.
-    pub fn fill_size(&self, perimeter: f64) -> Result<f64> {
+    /// Triangle size for a face filled by `--fallback tri`: `size`, or with `counts` M,N the
+    /// size that gives a 4-sided face of the same boundary length M,N elements.
+    pub fn fill_size(&self, face: &Face) -> Result<f64> {
         match (self.size, self.counts) {
-            (None, Some((m, n))) if m > 0 && n > 0 => Ok(perimeter / (2 * (m + n)) as f64),
+            (None, Some((m, n))) if m > 0 && n > 0 => {
+                let perimeter: f64 = crate::param::sample_loops(face)
+                    .iter()
+                    .map(|l| {
+                        let n = l.pts.len();
+                        (0..n)
+                            .map(|i| l.pts[i].p.distance(l.pts[(i + 1) % n].p))
+                            .sum::<f64>()
+                    })
+                    .sum();
+                Ok(perimeter / (2 * (m + n)) as f64)
+            }
             _ => element_size(self, &[1.0, 1.0]),
         }
     }
@@ -1220,6 +1231,13 @@ pub fn plan_shell_solo(
         longer: f64,
         merge_tol: f64,
     }
+    let empty_chain = || Chain {
+        points: vec![],
+        alone: vec![],
+        count: 1,
+        longer: 0.0,
+        merge_tol: 0.0,
+    };
     let mut chains: std::collections::HashMap<usize, Chain> = Default::default();
     let mut weld_no = 0;
     for (f, info) in infos.iter().enumerate() {
@@ -1227,13 +1245,7 @@ pub fn plan_shell_solo(
         for pair in 0..2 {
             let (root, par) = find(&mut parent, &mut parity, 2 * f + pair);
             let given = opts.counts.map(|c| if pair == 0 { c.0 } else { c.1 });
-            let ch = chains.entry(root).or_insert(Chain {
-                points: vec![],
-                alone: vec![],
-                count: 1,
-                longer: 0.0,
-                merge_tol: 0.0,
-            });
+            let ch = chains.entry(root).or_insert_with(empty_chain);
             let own = given.unwrap_or_else(|| pair_count(info.lens[pair], info.size, 0));
             ch.count = ch.count.max(own);
             ch.longer = ch.longer.max(info.longer[pair]);
@@ -1259,13 +1271,6 @@ pub fn plan_shell_solo(
     // piece's chain its nodes within the piece. Both sides of every pair keep one node list, so
     // weld lines run straight through and shared stretches share their nodes.
     let composites = composite_sides(&side_chains, &partial, tol);
-    let empty_chain = || Chain {
-        points: vec![],
-        alone: vec![],
-        count: 1,
-        longer: 0.0,
-        merge_tol: 0.0,
-    };
     // (long chain root, its parity at the side, piece chain root, piece parity, x0, x1)
     let mut links: Vec<(usize, u8, usize, u8, f64, f64)> = vec![];
     let mut tiled: std::collections::HashSet<(usize, usize)> = Default::default();

@@ -473,3 +473,38 @@ fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
         "face 0 (STEP #17): degenerate face (zero area), cannot be mapped; its boundary crosses itself",
     );
 }
+
+#[test]
+fn fallback_tri_takes_its_size_from_counts_too() {
+    // --counts 10,8 on a plate of perimeter 2 * (100 + 80) + 2π·10: triangles of about 11.7 mm
+    let d = tempfile::tempdir().unwrap();
+    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
+    let r = weldmap(&[
+        "mesh",
+        p(&model("plate_with_hole.step")),
+        "--counts",
+        "10,8",
+        "--fallback",
+        "tri",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let obj = read_obj(&out);
+    let size = (2.0 * (100.0 + 80.0) + std::f64::consts::TAU * 10.0) / 36.0;
+    // mean edge length within a factor 2 of the size the counts imply
+    let mut total = 0.0;
+    for t in &obj.t {
+        for k in 0..3 {
+            let (a, b) = (obj.v[t[k]], obj.v[t[(k + 1) % 3]]);
+            total += ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        }
+    }
+    let mean = total / (3 * obj.t.len()) as f64;
+    assert!(
+        mean > 0.5 * size && mean < 2.0 * size,
+        "mean edge {mean} for size {size}"
+    );
+}
