@@ -104,8 +104,7 @@ fn inspect_and_mesh_work_on_every_fixture() {
         }
         let r = run(&args);
         assert_eq!(r.code, 0, "{name}: {}", r.stderr);
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+        let v = report_of(&rep);
         let f = &v["faces"][0];
         assert_eq!(f["status"], "ok");
         assert_eq!(f["step_id"], 17);

@@ -76,8 +76,7 @@ fn a_shell_with_one_bad_face_meshes_the_rest_and_lists_it() {
         r.stderr
     );
     assert!(r.stderr.contains("1 of 2 faces not meshed"), "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     assert_eq!(v["faces"].as_array().unwrap().len(), 1);
     assert_eq!(v["dropped_faces"][0]["step_id"], 138);
     assert!(out.exists());
@@ -133,8 +132,7 @@ fn welds_go_to_the_face_they_lie_on() {
         p(&rep),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let ids = |k: usize| -> Vec<String> {
         v["faces"][k]["welds"]
             .as_array()
@@ -233,8 +231,7 @@ fn dense_welds_on_one_grid_line_merge_and_are_reported() {
         p(&rep),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let f = &v["faces"][0];
     assert!(!f["merged_groups"].as_array().unwrap().is_empty());
     assert_eq!(f["welds"].as_array().unwrap().len(), 12);
@@ -314,8 +311,7 @@ fn faces_sharing_an_edge_conform_and_share_its_nodes() {
         p(&rep),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let faces = v["faces"].as_array().unwrap();
     // the shared edge runs along y (60 long): the wall's P/Q pair and the floor's R/S pair
     let wall = faces[0]["counts"].as_array().unwrap();
@@ -383,8 +379,7 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
         p(&rep),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let obj = read_obj(&out);
     let verts = &obj.v;
     let e = v["faces"]
@@ -446,8 +441,7 @@ fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
     let a = args(&["--skip-bad-welds", "--report", p(&rep)]);
     let r = weldmap(&a.iter().map(|s| s.as_str()).collect::<Vec<_>>());
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let f = &v["faces"][0];
     assert_eq!(f["skipped_welds"][0]["id"], "IN");
     assert_eq!(f["welds"][0]["id"], "OK");

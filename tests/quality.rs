@@ -91,8 +91,7 @@ fn report_quality_matches_an_independent_recomputation_from_the_obj() {
             dmin = dmin.min(dd);
             sjmin = sjmin.min(sj);
         }
-        let v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+        let v = report_of(&rep);
         let q = &v["faces"][0]["quality"];
         for key in [
             "distortion",
@@ -167,8 +166,7 @@ fn compare_and_svg_on_the_semi_annulus() {
         stdout.contains("plain") && stdout.contains("snap") && stdout.contains("constrained"),
         "{stdout}"
     );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let v = report_of(&rep);
     let runs = v["compare"].as_array().unwrap();
     assert_eq!(runs.len(), 3);
     let min_d = |k: usize| runs[k]["quality"]["distortion"]["min"].as_f64().unwrap();

@@ -48,8 +48,7 @@ fn mesh_shell_with(name: &str, welds: &Path, size: &str, extra: &[&str]) -> Shel
     args.extend_from_slice(extra);
     let r = weldmap(&args);
     assert_eq!(r.code, 0, "{name}: {}", r.stderr);
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    let report = report_of(&rep);
     let obj = read_obj(&out);
     // elements in file order under `o face{index}_step{id}`
     let (mut group, mut tri_group) = (vec![], vec![]);

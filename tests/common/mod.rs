@@ -49,6 +49,11 @@ pub fn mesh(name: &str, size: f64, method: Method) -> (Face, QuadMesh, FaceRepor
     (f, m, r)
 }
 
+/// A JSON report written by `weldmap mesh --report`.
+pub fn report_of(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 /// Face area written by scripts/make_models.py from OpenCASCADE.
 pub fn occ_area(name: &str) -> f64 {
     let text = std::fs::read_to_string(model("areas.json")).unwrap();
