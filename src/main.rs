@@ -71,14 +71,21 @@ struct BatchArgs {
     /// constrained (default where a weld file is found), snap or plain.
     #[arg(long, value_enum)]
     method: Option<Method>,
-    /// Skip bad welds with a warning instead of failing the file.
+    #[command(flatten)]
+    face: FaceArgs,
+}
+
+/// What `mesh` and `batch` do with bad welds, big meshes and faces that cannot be mapped.
+#[derive(clap::Args)]
+struct FaceArgs {
+    /// Skip bad welds with a warning instead of failing (the face, or the file in a batch).
     #[arg(long)]
     skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this, per face.
     #[arg(long, default_value_t = 20_000_000)]
     max_nodes: usize,
-    /// What to do with a face that cannot be mapped: leave it out (none) or fill it with
-    /// triangles that conform to its neighbours (tri).
+    /// What to do with a face that cannot be mapped (a hole, not 3 or 4 corners): leave it
+    /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
     #[arg(long, value_enum, default_value = "none")]
     fallback: Fallback,
 }
@@ -120,16 +127,8 @@ struct MeshArgs {
     /// Welds farther than this from the face are refused (default 0.5 × size).
     #[arg(long)]
     weld_tol: Option<f64>,
-    /// Skip bad welds with a warning instead of failing.
-    #[arg(long)]
-    skip_bad_welds: bool,
-    /// Refuse meshes with more nodes than this.
-    #[arg(long, default_value_t = 20_000_000)]
-    max_nodes: usize,
-    /// What to do with a face that cannot be mapped (a hole, not 3 or 4 corners): leave it
-    /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
-    #[arg(long, value_enum, default_value = "none")]
-    fallback: Fallback,
+    #[command(flatten)]
+    face: FaceArgs,
     /// Output file(s); the format follows the extension: .obj .glb .gltf .bdf .inp .vtu .msh.
     /// Repeatable.
     #[arg(short, long = "output", required = true)]
@@ -384,9 +383,9 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
         method,
         merge_tol: a.merge_tol,
         weld_tol: a.weld_tol,
-        skip_bad_welds: a.skip_bad_welds,
-        max_nodes: a.max_nodes,
-        fallback_tri: a.fallback == Fallback::Tri,
+        skip_bad_welds: a.face.skip_bad_welds,
+        max_nodes: a.face.max_nodes,
+        fallback_tri: a.face.fallback == Fallback::Tri,
         limits: limits(&a)?,
     };
     let total = model.faces.len() + model.dropped.len();
@@ -664,6 +663,19 @@ fn mesh(a: MeshArgs) -> weldmap::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Run `f` for `face`; a panic inside becomes that face's internal error, so the others go on.
+fn guarded<T>(
+    face: &weldmap::model::Face,
+    f: impl FnOnce() -> weldmap::Result<T>,
+) -> weldmap::Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        Err(Error::Internal {
+            face: face.label(),
+            what: panic_message(p.as_ref()),
+        })
+    })
+}
+
 /// The meshes and reports of one method over the selected faces.
 struct Run {
     /// Faces that could not be meshed (the others were), one message each.
@@ -711,14 +723,8 @@ fn run(
                 .zip(per_face.par_iter())
                 .zip(plans.par_iter())
                 .map(|((&face, fw), plan)| {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    guarded(face, || {
                         weldmap::pipeline::mesh_face_planned(face, fw, opts, plan.as_ref())
-                    }))
-                    .unwrap_or_else(|p| {
-                        Err(Error::Internal {
-                            face: face.label(),
-                            what: panic_message(p.as_ref()),
-                        })
                     })
                 })
                 .collect()
@@ -785,7 +791,7 @@ fn run(
         };
         let t_fill = std::time::Instant::now();
         let filled = opts.fill_size(face).and_then(|size| {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            guarded(face, || {
                 weldmap::fill::fill_face(
                     face,
                     &per_face[k],
@@ -796,12 +802,6 @@ fn run(
                     opts.max_nodes,
                     &what,
                 )
-            }))
-            .unwrap_or_else(|p| {
-                Err(Error::Internal {
-                    face: face.label(),
-                    what: panic_message(p.as_ref()),
-                })
             })
         });
         match filled {
@@ -1040,9 +1040,9 @@ fn batch_one(path: &Path, b: &BatchArgs, out_dir: &Path) -> FileSummary {
             } else {
                 Method::Plain
             }),
-            skip_bad_welds: b.skip_bad_welds,
-            max_nodes: b.max_nodes,
-            fallback_tri: b.fallback == Fallback::Tri,
+            skip_bad_welds: b.face.skip_bad_welds,
+            max_nodes: b.face.max_nodes,
+            fallback_tri: b.face.fallback == Fallback::Tri,
             ..Default::default()
         };
         let r = run(path, &faces, &weld_list, &opts)?;

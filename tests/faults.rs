@@ -10,6 +10,25 @@ fn p(x: &Path) -> &str {
     x.to_str().unwrap()
 }
 
+/// The bent flange meshed at size 5 with `welds`: the OBJ written in `dir`, and the report.
+fn mesh_bent_flange(dir: &Path, welds: &Path) -> (std::path::PathBuf, serde_json::Value) {
+    let (out, rep) = (dir.join("m.obj"), dir.join("r.json"));
+    let r = weldmap(&[
+        "mesh",
+        p(&model("bent_flange.step")),
+        "--welds",
+        p(welds),
+        "--size",
+        "5",
+        "-o",
+        p(&out),
+        "--report",
+        p(&rep),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    (out, report_of(&rep))
+}
+
 /// A run that must fail: exit `code`, one line containing `needle`, no file in `dir` afterwards.
 fn fails(args: &[&str], dir: &Path, code: i32, needle: &str) {
     let r = weldmap(args);
@@ -117,22 +136,7 @@ fn unmappable_faces_exit_3_with_the_face_named() {
 #[test]
 fn welds_go_to_the_face_they_lie_on() {
     let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("m.obj");
-    let rep = d.path().join("r.json");
-    let r = weldmap(&[
-        "mesh",
-        p(&model("bent_flange.step")),
-        "--welds",
-        p(&model("bent_flange_welds.csv")),
-        "--size",
-        "5",
-        "-o",
-        p(&out),
-        "--report",
-        p(&rep),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v = report_of(&rep);
+    let (_, v) = mesh_bent_flange(d.path(), &model("bent_flange_welds.csv"));
     let ids = |k: usize| -> Vec<String> {
         v["faces"][k]["welds"]
             .as_array()
@@ -296,22 +300,7 @@ proptest! {
 #[test]
 fn faces_sharing_an_edge_conform_and_share_its_nodes() {
     let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("m.obj");
-    let rep = d.path().join("r.json");
-    let r = weldmap(&[
-        "mesh",
-        p(&model("bent_flange.step")),
-        "--welds",
-        p(&model("bent_flange_welds.csv")),
-        "--size",
-        "5",
-        "-o",
-        p(&out),
-        "--report",
-        p(&rep),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v = report_of(&rep);
+    let (out, v) = mesh_bent_flange(d.path(), &model("bent_flange_welds.csv"));
     let faces = v["faces"].as_array().unwrap();
     // the shared edge runs along y (60 long): the wall's P/Q pair and the floor's R/S pair
     let wall = faces[0]["counts"].as_array().unwrap();
@@ -364,22 +353,7 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
     let d = tempfile::tempdir().unwrap();
     let w = d.path().join("w.csv");
     std::fs::write(&w, "id,x,y,z\nE,0,25,0\nF,50,30,0\n").unwrap();
-    let out = d.path().join("m.obj");
-    let rep = d.path().join("r.json");
-    let r = weldmap(&[
-        "mesh",
-        p(&model("bent_flange.step")),
-        "--welds",
-        p(&w),
-        "--size",
-        "5",
-        "-o",
-        p(&out),
-        "--report",
-        p(&rep),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    let v = report_of(&rep);
+    let (out, v) = mesh_bent_flange(d.path(), &w);
     let obj = read_obj(&out);
     let verts = &obj.v;
     let e = v["faces"]
