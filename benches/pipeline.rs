@@ -11,9 +11,8 @@ use std::path::PathBuf;
 use weldmap::coons::Coons;
 use weldmap::export::{self, ExportOptions, Format};
 use weldmap::model::Face;
-use weldmap::pipeline::{mesh_face, MeshOptions, Method};
-use weldmap::quality::mesh_quality;
 use weldmap::sides::{analyse, Sides};
+use weldmap::{mesh_face, MeshOptions, Method};
 
 fn panel() -> Face {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/bspline_panel.step");
@@ -117,7 +116,7 @@ fn quality(c: &mut Criterion) {
     let mut g = c.benchmark_group("quality");
     g.throughput(Throughput::Elements(m.quads.len() as u64));
     g.bench_function("metrics_100k_quads", |b| {
-        b.iter(|| black_box(mesh_quality(&m)))
+        b.iter(|| black_box(m.quad_quality()))
     });
     g.finish();
 }
@@ -129,13 +128,13 @@ fn exporters(c: &mut Criterion) {
     let mut g = c.benchmark_group("export");
     g.sample_size(10);
     for (name, f) in [
-        ("obj", Format::Obj),
-        ("glb", Format::Glb),
-        ("gltf", Format::Gltf),
-        ("bdf", Format::Nastran),
-        ("inp", Format::Abaqus),
-        ("vtu", Format::Vtu),
-        ("msh", Format::Msh),
+        ("obj", Format::named("obj").unwrap()),
+        ("glb", Format::named("glb").unwrap()),
+        ("gltf", Format::named("gltf").unwrap()),
+        ("bdf", Format::named("bdf").unwrap()),
+        ("inp", Format::named("inp").unwrap()),
+        ("vtu", Format::named("vtu").unwrap()),
+        ("msh", Format::named("msh").unwrap()),
     ] {
         let mut probe = Vec::new();
         export::write(&m, f, &eo, &mut probe).unwrap();

@@ -45,7 +45,7 @@ impl Coons {
         }
     }
 
-    /// E(s,t), eqn 5 in the form of design.md.
+    /// E(s,t), eqn 5 in the form of docs/method.md, "Coons map".
     #[inline]
     pub fn eval(&self, s: f64, t: f64) -> DVec2 {
         let (ps, qs) = (self.p.uv_at(s), self.q.uv_at(s));

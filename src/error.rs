@@ -34,6 +34,13 @@ pub enum Error {
     },
     #[error("{0}")]
     Options(String),
+    /// A face's mesh would be larger than `MeshOptions::max_nodes`.
+    #[error("{face}: the mesh would have {nodes} nodes, more than the limit of {max} (use a larger size)")]
+    TooManyNodes {
+        face: String,
+        nodes: usize,
+        max: usize,
+    },
     /// A face's meshing panicked: a bug, caught so that the other faces go on.
     #[error("{face}: internal error ({what}); please report it with the input file")]
     Internal { face: String, what: String },
@@ -57,19 +64,37 @@ impl Error {
         }
     }
 
+    /// true for errors about a face or weld that do not name their file yet.
+    pub fn needs_file(&self) -> bool {
+        matches!(
+            self,
+            Error::Unmappable { .. }
+                | Error::Weld { .. }
+                | Error::Internal { .. }
+                | Error::TooManyNodes { .. }
+                | Error::Options(_)
+        )
+    }
+
     /// Name the file an error about a face or weld happened in (once).
     pub fn in_file(self, path: &std::path::Path) -> Error {
-        match self {
-            Error::Unmappable { .. }
-            | Error::Weld { .. }
-            | Error::Internal { .. }
-            | Error::Options(_) => Error::InFile {
+        if self.needs_file() {
+            Error::InFile {
                 path: path.into(),
                 source: Box::new(self),
-            },
-            other => other,
+            }
+        } else {
+            self
         }
     }
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The message a caught panic carried.
+pub fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "panic".into())
+}

@@ -1,4 +1,4 @@
-//! `--fallback tri`: a face that cannot be mapped (a hole, no four corners) is filled with
+//! The triangle fallback: a face that cannot be mapped (a hole, no four corners) is filled with
 //! triangles, a constrained Delaunay triangulation refined to the element size (spade, the
 //! triangulator truck-meshalgo uses). Its boundary conforms to the meshed neighbours: on an
 //! edge they meshed, the nodes are theirs; elsewhere the edge is divided evenly by arc length,
@@ -8,8 +8,9 @@ use crate::error::{Error, Result};
 use crate::geom::{project, FaceSurface};
 use crate::mesh::{Block, QuadMesh, WeldNode};
 use crate::model::Face;
+use crate::options::{MeshOptions, Tolerances};
 use crate::param::{sample_loops, unwrap_near, Chain};
-use crate::pipeline::{FaceReport, SkippedWeld, WeldReport};
+use crate::report::{FaceReport, FaceStatus, WeldReport, WeldSkips};
 use crate::welds::Weld;
 use glam::{DMat2, DVec2, DVec3};
 use spade::{
@@ -103,159 +104,235 @@ pub struct Fill {
     pub report: FaceReport,
 }
 
-/// Fill `face` with triangles of about `size`. `fixed`: boundary segments of the faces already
-/// meshed, whose nodes the fill must reuse where it meets them. Welds given to this face become
-/// vertices (or are skipped with a reason when `skip_bad` is set).
-#[allow(clippy::too_many_arguments)]
+/// How to fill a face.
+#[derive(Clone, Debug)]
+pub struct FillOptions {
+    /// Target triangle edge length.
+    pub size: f64,
+    /// Welds farther than this from the surface are refused (or skipped).
+    pub weld_tol: f64,
+    pub skip_bad_welds: bool,
+    pub max_nodes: usize,
+    /// Why the face could not be mapped, for the report and errors.
+    pub why: String,
+}
+
+impl FillOptions {
+    /// Fill at `size` with the weld options of `opts`.
+    pub fn new(size: f64, opts: &MeshOptions, why: &str) -> FillOptions {
+        FillOptions {
+            size,
+            weld_tol: Tolerances::for_size(size, opts).weld,
+            skip_bad_welds: opts.skip_bad_welds,
+            max_nodes: opts.max_nodes,
+            why: why.to_string(),
+        }
+    }
+}
+
+/// Fill `face` with triangles of about `fo.size`. `fixed`: boundary segments of the faces
+/// already meshed, whose nodes the fill must reuse where it meets them. Welds given to this
+/// face become vertices (or are skipped with a reason when `skip_bad_welds` is set).
 pub fn fill_face(
     face: &Face,
     welds: &[Weld],
-    size: f64,
     fixed: &[[DVec3; 2]],
-    weld_tol: f64,
-    skip_bad: bool,
-    max_nodes: usize,
-    why: &str,
+    fo: &FillOptions,
 ) -> Result<Fill> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let err = |what: String| Error::Unmappable {
         face: face.label(),
-        what: format!("{why}; {what}"),
+        what: format!("{}; {what}", fo.why),
     };
-    let loops = sample_loops(face);
-    if loops.is_empty() || loops.iter().any(|l| l.pts.len() < 2) {
-        return Err(err("no boundary to triangulate".into()));
-    }
-    if loops.iter().any(|l| !l.closes) {
-        return Err(err(
-            "a boundary loop does not close in (u,v) (it winds round a periodic surface): cannot triangulate".into(),
-        ));
-    }
-    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
-    );
-    let face_size = (hi - lo).length();
-    let tol = 1e-6 * face_size.max(f64::MIN_POSITIVE);
+    // Step 1: boundary nodes, loop by loop, each edge divided as its neighbour did
+    let b = Boundary::of(face, fixed, fo.size).map_err(err)?;
+    // Step 2: a flat map of (u,v), isometric at the face's middle
+    let flat = FlatMap::at_middle(surf, &b.nodes).map_err(err)?;
+    // Step 3: welds projected onto the surface, to be inserted as vertices
+    let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
+    let mut nodes = b.nodes.clone();
+    let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+    // Step 4: the constrained Delaunay triangulation, refined
+    let (mesh, warnings) = triangulate(face, &b, &flat, nodes, fo).map_err(err)?;
+    // Step 5: weld vertices checked, unused vertices dropped, the report
+    finish_fill(face, welds, mesh, placed, skips, warnings)
+}
 
-    // boundary nodes, loop by loop, each edge divided as its neighbour did
-    let mut nodes: Vec<Node> = Vec::new();
-    let mut constraints: Vec<[usize; 2]> = Vec::new();
-    for lp in &loops {
-        let start = nodes.len();
-        let ne = lp.vertex_at.len();
-        for k in 0..ne {
-            let chain = lp.chain(k, (k + 1) % ne);
-            nodes.extend(edge_nodes(&chain, surf, face, fixed, size, ne == 1, tol));
-        }
-        let n = nodes.len() - start;
-        if n < 3 {
-            return Err(err(format!(
-                "a boundary loop has {n} nodes: cannot triangulate"
-            )));
-        }
-        constraints.extend((0..n).map(|k| [start + k, start + (k + 1) % n]));
-    }
-    let boundary = nodes.len();
+/// The boundary of a face to fill: its sampled loops and the nodes along them.
+struct Boundary {
+    loops: Vec<crate::param::SampledLoop>,
+    nodes: Vec<Node>,
+    /// Boundary segments, as node index pairs.
+    constraints: Vec<[usize; 2]>,
+    /// Points closer than this are one (1e-6 of the face's size).
+    tol: f64,
+}
 
-    // a flat map of (u,v) that is isometric at the face's middle: Delaunay angles and areas
-    // then mean what they mean in 3D (exactly so on planes and cylinders)
-    let c = nodes.iter().map(|n| n.uv).sum::<DVec2>() / boundary as f64;
-    let d = surf.derivs(c);
-    let (su, sv) = (d.su, d.sv);
-    let e1 = su.normalize_or_zero();
-    let e2 = su.cross(sv).cross(su).normalize_or_zero();
-    let jac = DMat2::from_cols(
-        DVec2::new(su.dot(e1), su.dot(e2)),
-        DVec2::new(sv.dot(e1), sv.dot(e2)),
-    );
-    if jac.determinant().abs() <= 1e-300 || !jac.determinant().is_finite() {
-        return Err(err("the surface is degenerate at the face's middle".into()));
+impl Boundary {
+    fn of(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> std::result::Result<Boundary, String> {
+        let surf: &dyn FaceSurface = face.surface.as_ref();
+        let loops = sample_loops(face);
+        if loops.is_empty() || loops.iter().any(|l| l.pts.len() < 2) {
+            return Err("no boundary to triangulate".into());
+        }
+        if loops.iter().any(|l| !l.closes) {
+            return Err("a boundary loop does not close in (u,v) (it winds round a periodic surface): cannot triangulate".into());
+        }
+        let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+        );
+        let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+        let mut nodes: Vec<Node> = Vec::new();
+        let mut constraints: Vec<[usize; 2]> = Vec::new();
+        for lp in &loops {
+            let start = nodes.len();
+            let ne = lp.vertex_at.len();
+            for k in 0..ne {
+                let chain = lp.chain(k, (k + 1) % ne);
+                nodes.extend(edge_nodes(&chain, surf, face, fixed, size, ne == 1, tol));
+            }
+            let n = nodes.len() - start;
+            if n < 3 {
+                return Err(format!("a boundary loop has {n} nodes: cannot triangulate"));
+            }
+            constraints.extend((0..n).map(|k| [start + k, start + (k + 1) % n]));
+        }
+        Ok(Boundary {
+            loops,
+            nodes,
+            constraints,
+            tol,
+        })
     }
-    let inv = jac.inverse();
-    let to_2d = |uv: DVec2| {
-        let x = jac * (uv - c);
+}
+
+/// A flat map of (u,v) that is isometric at the face's middle: Delaunay angles and areas
+/// then mean what they mean in 3D (exactly so on planes and cylinders).
+struct FlatMap {
+    centre: DVec2,
+    jac: DMat2,
+    inv: DMat2,
+}
+
+impl FlatMap {
+    fn at_middle(surf: &dyn FaceSurface, nodes: &[Node]) -> std::result::Result<FlatMap, String> {
+        let c = nodes.iter().map(|n| n.uv).sum::<DVec2>() / nodes.len() as f64;
+        let d = surf.derivs(c);
+        let (su, sv) = (d.su, d.sv);
+        let e1 = su.normalize_or_zero();
+        let e2 = su.cross(sv).cross(su).normalize_or_zero();
+        let jac = DMat2::from_cols(
+            DVec2::new(su.dot(e1), su.dot(e2)),
+            DVec2::new(sv.dot(e1), sv.dot(e2)),
+        );
+        if jac.determinant().abs() <= 1e-300 || !jac.determinant().is_finite() {
+            return Err("the surface is degenerate at the face's middle".into());
+        }
+        Ok(FlatMap {
+            centre: c,
+            jac,
+            inv: jac.inverse(),
+        })
+    }
+
+    fn to_2d(&self, uv: DVec2) -> Point2<f64> {
+        let x = self.jac * (uv - self.centre);
         Point2::new(x.x, x.y)
-    };
+    }
 
-    // welds: projected onto the surface, inserted as vertices
-    let mut placed: Vec<(usize, Node, f64)> = Vec::new();
-    let mut skipped: Vec<SkippedWeld> = Vec::new();
-    let bad_weld = |w: &Weld, what: String, skipped: &mut Vec<SkippedWeld>| {
-        if skip_bad {
-            skipped.push(SkippedWeld {
-                id: w.id.clone(),
-                reason: what,
-            });
-            Ok(())
-        } else {
-            Err(Error::Weld {
-                face: face.label(),
-                weld: w.id.clone(),
-                what,
-            })
-        }
-    };
+    fn to_uv(&self, q: Point2<f64>) -> DVec2 {
+        self.centre + self.inv * DVec2::new(q.x, q.y)
+    }
+}
+
+/// A weld of the face and its vertex.
+struct FillWeld {
+    /// Index into the face's welds.
+    weld: usize,
+    /// Its vertex in the nodes.
+    vertex: usize,
+    /// Its position: its boundary node's, or its projection onto the surface.
+    point: DVec3,
+    offset: f64,
+}
+
+/// Project each weld; one on a boundary node takes it, the others are appended to `nodes`.
+fn place_welds(
+    surf: &dyn FaceSurface,
+    welds: &[Weld],
+    nodes: &mut Vec<Node>,
+    tol: f64,
+    weld_tol: f64,
+    skips: &mut WeldSkips,
+) -> Result<Vec<FillWeld>> {
+    let boundary = nodes.len();
+    let mut placed = vec![];
     for (k, w) in welds.iter().enumerate() {
-        let hint = nodes
+        let hint = nodes[..boundary]
             .iter()
             .min_by(|a, b| a.p.distance(w.point).total_cmp(&b.p.distance(w.point)))
             .map(|n| n.uv)
-            .unwrap_or(c);
+            .unwrap_or(DVec2::ZERO);
         let pr = project(surf, w.point, hint);
         if pr.distance > weld_tol {
-            bad_weld(
-                w,
-                format!(
-                    "{:.4} from the surface (more than the weld tolerance {weld_tol:.4})",
-                    pr.distance
-                ),
-                &mut skipped,
-            )?;
+            skips.bad(w, crate::face::welds::off_surface(pr.distance, weld_tol))?;
             continue;
         }
-        if let Some(b) = nodes.iter().find(|n| n.p.distance(pr.point) <= tol) {
-            // on a boundary node already: it is the weld's node
-            placed.push((k, *b, pr.distance));
-            continue;
-        }
-        placed.push((
-            k,
-            Node {
-                uv: unwrap_near(surf, pr.uv, hint),
-                p: pr.point,
-            },
-            pr.distance,
-        ));
+        let vertex = match nodes.iter().position(|n| n.p.distance(pr.point) <= tol) {
+            // on a node already (the boundary's, or an earlier weld's): it is the weld's node
+            Some(i) => i,
+            None => {
+                nodes.push(Node {
+                    uv: unwrap_near(surf, pr.uv, hint),
+                    p: pr.point,
+                });
+                nodes.len() - 1
+            }
+        };
+        let point = if vertex < boundary {
+            nodes[vertex].p
+        } else {
+            pr.point
+        };
+        placed.push(FillWeld {
+            weld: k,
+            vertex,
+            point,
+            offset: pr.distance,
+        });
     }
-    let weld_vertex: Vec<usize> = placed
-        .iter()
-        .map(|(_, n, _)| {
-            nodes
-                .iter()
-                .position(|b| b.p.distance(n.p) <= tol)
-                .unwrap_or_else(|| {
-                    nodes.push(*n);
-                    nodes.len() - 1
-                })
-        })
-        .collect();
+    Ok(placed)
+}
 
-    let pts: Vec<Point2<f64>> = nodes.iter().map(|n| to_2d(n.uv)).collect();
+/// Triangulate `nodes` within the boundary's constraints, refine to the size (25° asked for),
+/// and map the triangles back onto the surface, wound outward.
+fn triangulate(
+    face: &Face,
+    b: &Boundary,
+    flat: &FlatMap,
+    nodes: Vec<Node>,
+    fo: &FillOptions,
+) -> std::result::Result<(QuadMesh, Vec<String>), String> {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let pts: Vec<Point2<f64>> = nodes.iter().map(|n| flat.to_2d(n.uv)).collect();
     let mut conflicts = 0usize;
     let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, constraints, |_| conflicts += 1)
-            .map_err(|e| err(format!("cannot triangulate its boundary: {e:?}")))?;
+        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, b.constraints.clone(), |_| {
+            conflicts += 1
+        })
+        .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
     if conflicts > 0 || cdt.num_vertices() != nodes.len() {
-        return Err(err(format!(
+        return Err(format!(
             "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): cannot triangulate"
-        )));
+        ));
     }
     // the area of an equilateral triangle of side `size`; room for 4 × the expected vertices
-    let area_2d: f64 = loops
+    let area_2d: f64 = b
+        .loops
         .iter()
         .map(|l| {
-            let p: Vec<Point2<f64>> = l.pts.iter().map(|b| to_2d(b.uv)).collect();
+            let p: Vec<Point2<f64>> = l.pts.iter().map(|q| flat.to_2d(q.uv)).collect();
             0.5 * (0..p.len())
                 .map(|i| {
                     let (a, b) = (p[i], p[(i + 1) % p.len()]);
@@ -265,9 +342,9 @@ pub fn fill_face(
         })
         .sum::<f64>()
         .abs();
-    let target = 3f64.sqrt() / 4.0 * size * size;
-    let expected = (2.0 * area_2d / target) as usize + boundary;
-    let budget = (4 * expected + 1000).min(max_nodes.saturating_sub(nodes.len()));
+    let target = 3f64.sqrt() / 4.0 * fo.size * fo.size;
+    let expected = (2.0 * area_2d / target) as usize + b.nodes.len();
+    let budget = (4 * expected + 1000).min(fo.max_nodes.saturating_sub(nodes.len()));
     let result = cdt.refine(
         RefinementParameters::new()
             .with_max_allowed_area(target)
@@ -276,34 +353,33 @@ pub fn fill_face(
             .exclude_outer_faces(true)
             .with_max_additional_vertices(budget),
     );
-    let mut warnings = vec![format!("{why}: filled with triangles (--fallback tri)")];
+    let mut warnings = vec![format!(
+        "{}: filled with triangles (the triangle fallback)",
+        fo.why
+    )];
     if !result.refinement_complete {
         warnings.push(format!(
             "triangle refinement stopped at its budget of {budget} added vertices"
         ));
     }
     let excluded: std::collections::HashSet<_> = result.excluded_faces.iter().copied().collect();
-
     // vertices past the boundary and welds are the refinement's: back to (u,v), onto the surface
     let outward = if face.orientation { 1.0 } else { -1.0 };
     let mut mesh = QuadMesh::default();
     for v in cdt.vertices() {
         let i = v.fix().index();
-        let (uv, p) = if i < nodes.len() {
-            (nodes[i].uv, nodes[i].p)
-        } else {
-            let q = v.position();
-            let uv = c + inv * DVec2::new(q.x, q.y);
-            (uv, surf.eval(uv))
+        let (uv, p) = match nodes.get(i) {
+            Some(n) => (n.uv, n.p),
+            None => {
+                let uv = flat.to_uv(v.position());
+                (uv, surf.eval(uv))
+            }
         };
         mesh.nodes.push(p);
         mesh.uv.push(uv);
         mesh.normals.push(surf.normal(uv) * outward);
     }
-    for f in cdt.inner_faces() {
-        if excluded.contains(&f.fix()) {
-            continue;
-        }
+    for f in cdt.inner_faces().filter(|f| !excluded.contains(&f.fix())) {
         let [a, b, c] = f.vertices().map(|v| v.fix().index());
         let n = (mesh.nodes[b] - mesh.nodes[a]).cross(mesh.nodes[c] - mesh.nodes[a]);
         let up = mesh.normals[a] + mesh.normals[b] + mesh.normals[c];
@@ -314,32 +390,42 @@ pub fn fill_face(
         });
     }
     if mesh.tris.is_empty() {
-        return Err(err(
-            "the triangulation has no triangle inside the boundary".into()
-        ));
+        return Err("the triangulation has no triangle inside the boundary".into());
     }
-    // every weld vertex must be used by a triangle: else it lay outside the face (in a hole)
+    Ok((mesh, warnings))
+}
+
+/// Every weld vertex must be used by a triangle (else it lay in a hole); vertices no triangle
+/// uses are dropped; the block and the report.
+fn finish_fill(
+    face: &Face,
+    welds: &[Weld],
+    mut mesh: QuadMesh,
+    placed: Vec<FillWeld>,
+    mut skips: WeldSkips,
+    mut warnings: Vec<String>,
+) -> Result<Fill> {
     let mut used = vec![false; mesh.nodes.len()];
-    for t in &mesh.tris {
-        for &i in t {
-            used[i] = true;
-        }
+    for &i in mesh.tris.iter().flatten() {
+        used[i] = true;
     }
     let mut reports = Vec::new();
-    for (&(k, n, offset), &vi) in placed.iter().zip(&weld_vertex) {
-        let w = &welds[k];
+    for FillWeld {
+        weld,
+        vertex: vi,
+        point,
+        offset,
+    } in placed
+    {
+        let w = &welds[weld];
         if !used[vi] {
-            bad_weld(
-                w,
-                "lies outside the face's boundary (in a hole)".into(),
-                &mut skipped,
-            )?;
+            skips.bad(w, "lies outside the face's boundary (in a hole)".into())?;
             continue;
         }
         mesh.welds.push(WeldNode {
             id: w.id.clone(),
             node: vi,
-            position: n.p,
+            position: point,
         });
         reports.push(WeldReport {
             id: w.id.clone(),
@@ -349,59 +435,54 @@ pub fn fill_face(
             iterations: 0,
             merged: false,
             snap_distance: 0.0,
-            node_distance: mesh.nodes[vi].distance(n.p),
+            node_distance: mesh.nodes[vi].distance(point),
             shared: false,
         });
     }
-    // drop vertices no triangle uses (outside the boundary), keeping the order
     if used.iter().any(|u| !u) {
-        let mut map = vec![usize::MAX; used.len()];
-        let mut next = 0;
-        for (i, &u) in used.iter().enumerate() {
-            if u {
-                map[i] = next;
-                next += 1;
-            }
-        }
-        keep(&mut mesh.nodes, &used);
-        keep(&mut mesh.normals, &used);
-        keep(&mut mesh.uv, &used);
-        for t in &mut mesh.tris {
-            *t = t.map(|i| map[i]);
-        }
-        for w in &mut mesh.welds {
-            w.node = map[w.node];
-        }
+        let map = drop_unused(&mut mesh, &used);
         for r in &mut reports {
             r.node = map[r.node];
         }
     }
     mesh.blocks.push(Block {
         face: face.index,
-        name: crate::pipeline::face_name(face),
+        name: crate::face::face_name(face),
         nodes: 0..mesh.nodes.len(),
         quads: 0..0,
         tris: 0..mesh.tris.len(),
     });
+    warnings.extend(skips.warnings);
     let report = FaceReport {
-        face: face.index,
-        step_id: face.step_id,
-        status: "ok".into(),
-        sides: 0,
         nodes: mesh.nodes.len(),
-        quads: 0,
         triangles: mesh.tris.len(),
-        counts: vec![],
         welds: reports,
-        skipped_welds: skipped,
-        merged_groups: vec![],
+        skipped_welds: skips.skipped,
         warnings,
-        quality: Default::default(),
-        triangle_quality: Some(crate::quality::tri_summary(
-            &crate::quality::mesh_tri_quality(&mesh),
-        )),
-        timings_ms: Default::default(),
-        needs_solo: vec![],
+        triangle_quality: Some(crate::quality::tri_summary(&mesh.tri_quality())),
+        ..FaceReport::new(face, FaceStatus::Ok)
     };
     Ok(Fill { mesh, report })
+}
+
+/// Drop the vertices whose `used` flag is false, keeping the order: old → new index.
+fn drop_unused(mesh: &mut QuadMesh, used: &[bool]) -> Vec<usize> {
+    let mut map = vec![usize::MAX; used.len()];
+    let mut next = 0;
+    for (i, &u) in used.iter().enumerate() {
+        if u {
+            map[i] = next;
+            next += 1;
+        }
+    }
+    keep(&mut mesh.nodes, used);
+    keep(&mut mesh.normals, used);
+    keep(&mut mesh.uv, used);
+    for t in &mut mesh.tris {
+        *t = t.map(|i| map[i]);
+    }
+    for w in &mut mesh.welds {
+        w.node = map[w.node];
+    }
+    map
 }

@@ -1,4 +1,4 @@
-//! Boundary-blended TFI (eqns 20-21, the "intersection of lines" form of design.md).
+//! Boundary-blended TFI (eqns 20-21, the "intersection of lines" form of docs/method.md).
 
 use crate::coons::Coons;
 use crate::geom::FaceSurface;

@@ -1,31 +1,43 @@
 //! weldmap: structured quad meshes of CAD faces whose grid lines pass through spot welds.
 //!
-//! The pipeline runs one way: STEP faces ([`step`]) → four logical sides ([`sides`]) → boundary
-//! curves in (u,v) with arc-length tables ([`param`]) → welds projected and inverted to Coons
-//! (s,t) by Newton ([`welds`], [`coons`], paper eqns 11-16) → soft points reflected onto the sides,
-//! merged, and the boundary re-seeded ([`seeding`], eqns 17-19) → boundary-blended TFI ([`grid`],
-//! eqns 20-21) → exact snap ([`snap`]) → 3D quads ([`mesh`]) → quality ([`quality`], eqn 22) →
-//! files ([`export`]). [`pipeline`] alone chains the stages.
+//! The pipeline runs one way (docs/ARCHITECTURE.md): STEP faces ([`step`]) → four logical
+//! sides ([`sides`]) → boundary curves in (u,v) with arc-length tables ([`param`]) → welds
+//! projected and inverted to Coons (s,t) by Newton ([`face::welds`], [`coons`], paper eqns
+//! 11-16) → soft points reflected onto the sides, merged, and the boundary re-seeded
+//! ([`seeding`], [`counts`], eqns 17-19) → boundary-blended TFI ([`grid`], eqns 20-21) → exact
+//! snap → 3D quads ([`mesh`]) → quality ([`quality`], eqn 22) → files ([`export`]).
+//! [`face`] chains the stages for one face; [`shell`] plans the counts of a whole shell,
+//! meshes every face, fills those that cannot be mapped ([`fill`]) and merges shared nodes:
+//! [`shell::mesh_shell`] is the whole job for a file's faces.
 
+pub mod colour;
 pub mod coons;
+pub mod counts;
 pub mod error;
 pub mod export;
+pub mod face;
 pub mod fill;
 pub mod geom;
 pub mod grid;
 pub mod mesh;
 pub mod model;
+pub mod options;
 pub mod param;
-pub mod pipeline;
 pub mod quality;
+pub mod report;
 pub mod seeding;
+pub mod shell;
 pub mod sides;
 pub mod snap;
 pub mod spline;
 pub mod step;
 pub mod svg;
+pub mod unionfind;
 pub mod welds;
 
 pub use error::{Error, Result};
+pub use face::{mesh_face, FacePlan};
 pub use mesh::QuadMesh;
-pub use pipeline::{mesh_face, FaceReport, MeshOptions, Method};
+pub use options::{MeshOptions, Method, Tolerances};
+pub use report::{FaceReport, FaceStatus, WeldReport};
+pub use shell::{mesh_shell, ShellMesh};

@@ -1,8 +1,11 @@
 //! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside,
-//! and the triangles of faces filled by `--fallback tri` (wound the same way).
+//! and the triangles of faces filled by the triangle fallback (wound the same way).
 
 use crate::grid::Grid;
+use crate::quality::{quad_quality, tri_quality, QuadQuality, TriQuality};
+use crate::unionfind::UnionFind;
 use glam::{DVec2, DVec3};
+use std::borrow::Cow;
 use std::ops::Range;
 
 /// The nodes and quads of one face within a [`QuadMesh`].
@@ -12,7 +15,7 @@ pub struct Block {
     pub name: String,
     pub nodes: Range<usize>,
     pub quads: Range<usize>,
-    /// Triangles of a face that could not be mapped (`--fallback tri`); empty otherwise.
+    /// Triangles of a face that could not be mapped (the triangle fallback); empty otherwise.
     pub tris: Range<usize>,
 }
 
@@ -32,12 +35,12 @@ pub struct QuadMesh {
     pub normals: Vec<DVec3>,
     pub uv: Vec<DVec2>,
     pub quads: Vec<[usize; 4]>,
-    /// Triangles (`--fallback tri`), ids after the quads' in every solver deck.
+    /// Triangles (the triangle fallback), ids after the quads' in every solver deck.
     pub tris: Vec<[usize; 3]>,
     pub blocks: Vec<Block>,
     pub welds: Vec<WeldNode>,
     /// Per-quad quality, once computed by the pipeline (empty until then).
-    pub quality: Vec<crate::quality::QuadQuality>,
+    pub quality: Vec<QuadQuality>,
 }
 
 impl QuadMesh {
@@ -124,33 +127,21 @@ impl QuadMesh {
 pub fn coincident(points: &[DVec3], tol: f64) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| points[a].x.total_cmp(&points[b].x));
-    let mut parent: Vec<usize> = (0..points.len()).collect();
-    fn find(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
+    // the root of a group is its smallest index
+    let mut groups = UnionFind::new(points.len());
     for k in 0..order.len() {
         let pk = points[order[k]];
-        let mut j = k;
-        while j > 0 {
-            j -= 1;
-            let pj = points[order[j]];
+        for &j in order[..k].iter().rev() {
+            let pj = points[j];
             if pk.x - pj.x > tol {
                 break;
             }
             if pj.distance(pk) <= tol {
-                let (a, b) = (find(&mut parent, order[j]), find(&mut parent, order[k]));
-                // the root is the group's smallest index
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                }
+                groups.union(j, order[k], false);
             }
         }
     }
-    (0..points.len()).map(|i| find(&mut parent, i)).collect()
+    (0..points.len()).map(|i| groups.find(i).0).collect()
 }
 
 /// One face's mesh from one or more structured grids. Boundary nodes of the grids that
@@ -360,5 +351,58 @@ impl QuadMesh {
             b.nodes = if lo <= hi { lo..hi } else { 0..0 };
         }
         map
+    }
+}
+
+impl QuadMesh {
+    /// Nodes not on the mesh's free boundary (an edge used by one element only).
+    pub fn free_interior_nodes(&self) -> Vec<usize> {
+        let mut on_boundary = vec![false; self.nodes.len()];
+        for [a, b] in self.boundary_edges() {
+            on_boundary[a] = true;
+            on_boundary[b] = true;
+        }
+        (0..self.nodes.len()).filter(|&i| !on_boundary[i]).collect()
+    }
+
+    /// Quality of every quad, oriented by the outward normals (in parallel).
+    pub fn quad_quality(&self) -> Vec<QuadQuality> {
+        use rayon::prelude::*;
+        (0..self.quads.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|k| {
+                let r = self.quads[k]
+                    .iter()
+                    .map(|&i| self.normals.get(i).copied().unwrap_or(DVec3::ZERO))
+                    .sum::<DVec3>();
+                quad_quality(&self.quad_points(k), (r.length() > 0.0).then_some(r))
+            })
+            .collect()
+    }
+
+    /// Compute and keep the quality of every quad ([`QuadMesh::quality`] then borrows it).
+    pub fn compute_quality(&mut self) {
+        self.quality = self.quad_quality();
+    }
+
+    /// The quad quality kept in the mesh, or computed now if it has none.
+    pub fn quality(&self) -> Cow<'_, [QuadQuality]> {
+        if self.quality.len() == self.quads.len() {
+            Cow::Borrowed(&self.quality)
+        } else {
+            Cow::Owned(self.quad_quality())
+        }
+    }
+
+    /// Quality of every triangle, oriented by the outward normals.
+    pub fn tri_quality(&self) -> Vec<TriQuality> {
+        self.tris
+            .iter()
+            .map(|t| {
+                let up = t.iter().map(|&i| self.normals[i]).sum::<DVec3>();
+                tri_quality(&t.map(|i| self.nodes[i]), Some(up))
+            })
+            .collect()
     }
 }

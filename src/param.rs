@@ -1,7 +1,7 @@
 //! Boundary curves in the face's (u,v) space with 3D arc-length tables, seams unwrapped.
 //!
 //! PCURVEs are dropped by truck-stepio, so each edge is sampled in 3D and every sample is
-//! inverted onto the surface, hinted by the previous one (design.md, traps). Walking the loop
+//! inverted onto the surface, hinted by the previous one (docs/ARCHITECTURE.md, "STEP import"). Walking the loop
 //! continuously unwraps periodic directions, so a seamed cylinder becomes a rectangle.
 
 use crate::geom::{project, project_in_domain, FaceSurface};

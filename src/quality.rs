@@ -1,6 +1,7 @@
-//! Per-element quality in 3D (design.md, "Element quality") and summaries.
+//! Per-element quality in 3D (docs/method.md, "Element quality"), the one table of metric
+//! definitions ([`METRICS`]) that limits, summaries, the report, the VTU writer and the CLI's
+//! flags all read, and the summaries. Works on points: the mesh asks it, never the reverse.
 
-use crate::mesh::QuadMesh;
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 
@@ -144,21 +145,430 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     }
 }
 
-/// Quality of every quad of a mesh, oriented by the mesh's outward normals (in parallel).
-pub fn mesh_quality(mesh: &QuadMesh) -> Vec<QuadQuality> {
-    use rayon::prelude::*;
-    (0..mesh.quads.len())
-        .into_par_iter()
-        .with_min_len(1024)
-        .map(|k| {
-            let q = mesh.quad_points(k);
-            let r = mesh.quads[k]
+/// One quad metric: all that the limits, the summaries, the report, the VTU writer and the
+/// CLI know of it. A new metric is a field of [`QuadQuality`] computed in [`quad_quality`] and
+/// one row of [`METRICS`].
+pub struct MetricDef {
+    /// Key in the report's `quality` object, and the VTU cell array's name.
+    pub key: &'static str,
+    /// Key of its limit in the report's `limits` and a limits TOML file; `--` and the key with
+    /// `-` for `_` is the CLI flag.
+    pub limit_key: &'static str,
+    /// One line for the CLI help.
+    pub help: &'static str,
+    pub of_quad: fn(&QuadQuality) -> f64,
+    /// A bigger value is worse: the limit is a maximum (the 95th percentile is reported).
+    pub big_is_bad: bool,
+    pub default_limit: f64,
+    /// The value written for a triangle beside the quads' (VTU); None: no triangle form (-1).
+    pub of_tri: Option<fn(&TriQuality) -> f64>,
+    /// The (fixed) limit for triangles of filled faces, where the metric applies to them.
+    pub tri_limit: Option<f64>,
+}
+
+impl MetricDef {
+    /// `v` meets `limit` (NaN does not).
+    pub fn passes(&self, v: f64, limit: f64) -> bool {
+        if self.big_is_bad {
+            v <= limit
+        } else {
+            v >= limit
+        }
+    }
+}
+
+/// Every quad metric, in report order (docs/method.md, "Element quality").
+pub const METRICS: [MetricDef; 8] = [
+    MetricDef {
+        key: "distortion",
+        limit_key: "min_distortion",
+        help: "minimum distortion D, paper eqn 22",
+        of_quad: |m| m.distortion,
+        big_is_bad: false,
+        default_limit: 0.7,
+        of_tri: Some(|t| t.scaled_jacobian),
+        tri_limit: None,
+    },
+    MetricDef {
+        key: "scaled_jacobian",
+        limit_key: "min_scaled_jacobian",
+        help: "minimum scaled Jacobian",
+        of_quad: |m| m.scaled_jacobian,
+        big_is_bad: false,
+        default_limit: 0.5,
+        of_tri: Some(|t| t.scaled_jacobian),
+        tri_limit: Some(0.4),
+    },
+    MetricDef {
+        key: "aspect_ratio",
+        limit_key: "max_aspect",
+        help: "maximum aspect ratio",
+        of_quad: |m| m.aspect_ratio,
+        big_is_bad: true,
+        default_limit: 5.0,
+        of_tri: Some(|t| t.aspect_ratio),
+        tri_limit: Some(3.0),
+    },
+    MetricDef {
+        key: "skew_deg",
+        limit_key: "max_skew",
+        help: "maximum skew in degrees",
+        of_quad: |m| m.skew_deg,
+        big_is_bad: true,
+        default_limit: 45.0,
+        of_tri: None,
+        tri_limit: None,
+    },
+    MetricDef {
+        key: "warp_deg",
+        limit_key: "max_warp",
+        help: "maximum warp in degrees",
+        of_quad: |m| m.warp_deg,
+        big_is_bad: true,
+        default_limit: 15.0,
+        of_tri: Some(|_| 0.0),
+        tri_limit: None,
+    },
+    MetricDef {
+        key: "taper",
+        limit_key: "max_taper",
+        help: "maximum taper",
+        of_quad: |m| m.taper,
+        big_is_bad: true,
+        default_limit: 0.5,
+        of_tri: None,
+        tri_limit: None,
+    },
+    MetricDef {
+        key: "min_angle_deg",
+        limit_key: "min_angle",
+        help: "minimum interior angle in degrees",
+        of_quad: |m| m.min_angle_deg,
+        big_is_bad: false,
+        default_limit: 45.0,
+        of_tri: Some(|t| t.min_angle_deg),
+        tri_limit: Some(20.0),
+    },
+    MetricDef {
+        key: "max_angle_deg",
+        limit_key: "max_angle",
+        help: "maximum interior angle in degrees",
+        of_quad: |m| m.max_angle_deg,
+        big_is_bad: true,
+        default_limit: 135.0,
+        of_tri: Some(|t| t.max_angle_deg),
+        tri_limit: Some(130.0),
+    },
+];
+
+/// Acceptance limits, one per row of [`METRICS`] (serialised by their `limit_key`s); a TOML
+/// file may set any of them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits(pub [f64; METRICS.len()]);
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits(METRICS.map(|m| m.default_limit))
+    }
+}
+
+impl Limits {
+    /// true when the quad meets every limit.
+    pub fn passes(&self, q: &QuadQuality) -> bool {
+        METRICS
+            .iter()
+            .zip(self.0)
+            .all(|(m, l)| m.passes((m.of_quad)(q), l))
+    }
+
+    /// Set the limit whose `limit_key` is `key`; false when there is none.
+    pub fn set(&mut self, key: &str, value: f64) -> bool {
+        match METRICS.iter().position(|m| m.limit_key == key) {
+            Some(i) => {
+                self.0[i] = value;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+impl Serialize for Limits {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(METRICS.len()))?;
+        for (m, v) in METRICS.iter().zip(self.0) {
+            map.serialize_entry(m.limit_key, &v)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Limits {
+    /// A map of `limit_key`s to numbers; keys left out keep their defaults.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let given = std::collections::BTreeMap::<String, f64>::deserialize(d)?;
+        let mut l = Limits::default();
+        for (k, v) in given {
+            if !l.set(&k, v) {
+                let known: Vec<&str> = METRICS.iter().map(|m| m.limit_key).collect();
+                return Err(serde::de::Error::custom(format!(
+                    "unknown limit `{k}`, expected one of {}",
+                    known.join(", ")
+                )));
+            }
+        }
+        Ok(l)
+    }
+}
+
+/// Summary of one metric: min, mean, max, the percentile at the worse end, elements failing.
+/// Serialised as `{min, mean, max, p5 | p95, failing}`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MetricSummary {
+    pub min: f64,
+    pub mean: f64,
+    pub max: f64,
+    /// 5th percentile where small is bad, 95th where big is bad.
+    pub percentile: f64,
+    /// Which percentile `percentile` is: 5 or 95.
+    pub percentile_rank: u8,
+    pub failing: usize,
+}
+
+impl Serialize for MetricSummary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("MetricSummary", 5)?;
+        st.serialize_field("min", &self.min)?;
+        st.serialize_field("mean", &self.mean)?;
+        st.serialize_field("max", &self.max)?;
+        let key = if self.percentile_rank == 95 {
+            "p95"
+        } else {
+            "p5"
+        };
+        st.serialize_field(key, &self.percentile)?;
+        st.serialize_field("failing", &self.failing)?;
+        st.end()
+    }
+}
+
+/// Summaries of the metrics over a set of quads (or of triangles): serialised as
+/// `{elements, failing_any, <key>: {...}, ...}` in table order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QualitySummary {
+    pub elements: usize,
+    /// Elements failing at least one limit.
+    pub failing_any: usize,
+    /// (metric key, summary), in [`METRICS`] order.
+    pub metrics: Vec<(&'static str, MetricSummary)>,
+}
+
+impl Default for QualitySummary {
+    /// No elements: every quad metric, all zero.
+    fn default() -> Self {
+        QualitySummary {
+            elements: 0,
+            failing_any: 0,
+            metrics: METRICS
                 .iter()
-                .map(|&i| mesh.normals.get(i).copied().unwrap_or(DVec3::ZERO))
-                .sum::<DVec3>();
-            quad_quality(&q, (r.length() > 0.0).then_some(r))
-        })
-        .collect()
+                .map(|m| (m.key, MetricSummary::default()))
+                .collect(),
+        }
+    }
+}
+
+/// The summary of triangles of filled faces (the metrics with a triangle limit).
+pub type TriSummary = QualitySummary;
+
+impl Serialize for QualitySummary {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(2 + self.metrics.len()))?;
+        map.serialize_entry("elements", &self.elements)?;
+        map.serialize_entry("failing_any", &self.failing_any)?;
+        for (k, m) in &self.metrics {
+            map.serialize_entry(k, m)?;
+        }
+        map.end()
+    }
+}
+
+impl QualitySummary {
+    /// The summary of metric `key` (all zero when there is none, as for no elements).
+    pub fn get(&self, key: &str) -> MetricSummary {
+        self.metrics
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, m)| *m)
+            .unwrap_or_default()
+    }
+
+    /// A compact text table of quad quality.
+    pub fn table(&self) -> String {
+        self.text(
+            "metric",
+            format!(
+                "{} elements, {} failing at least one limit",
+                self.elements, self.failing_any
+            ),
+        )
+    }
+
+    /// A compact text table of triangle quality.
+    pub fn tri_table(&self) -> String {
+        self.text(
+            "triangle metric",
+            format!(
+                "{} triangles, {} failing at least one triangle limit",
+                self.elements, self.failing_any
+            ),
+        )
+    }
+
+    /// Rows of min, mean, max, percentile and failing count under a header, then `last`.
+    fn text(&self, head: &str, last: String) -> String {
+        let mut s = format!(
+            "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
+            head, "min", "mean", "max", "p5/p95", "failing"
+        );
+        for (name, m) in &self.metrics {
+            s += &format!(
+                "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
+                name, m.min, m.mean, m.max, m.percentile, m.failing
+            );
+        }
+        s + "  " + &last + "\n"
+    }
+}
+
+fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) -> MetricSummary {
+    if values.is_empty() {
+        return MetricSummary::default();
+    }
+    let failing = values.iter().filter(|&&v| fails(v)).count();
+    let n = values.len();
+    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mean = values.iter().sum::<f64>() / n as f64;
+    // the percentile by selection, not a full sort
+    let rank = if big_is_bad { 0.95 } else { 0.05 };
+    let k = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
+    let mut v = values;
+    let (_, pct, _) = v.select_nth_unstable_by(k, f64::total_cmp);
+    MetricSummary {
+        min,
+        mean,
+        max,
+        percentile: *pct,
+        percentile_rank: if big_is_bad { 95 } else { 5 },
+        failing,
+    }
+}
+
+/// One metric's summary over `values` against `limit`.
+fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> MetricSummary {
+    summarise(values, m.big_is_bad, |v| {
+        if m.big_is_bad {
+            v > limit
+        } else {
+            v < limit
+        }
+    })
+}
+
+/// Summarise the quality of `quads` against `limits`.
+pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
+    QualitySummary {
+        elements: quads.len(),
+        failing_any: quads.iter().filter(|q| !limits.passes(q)).count(),
+        metrics: METRICS
+            .iter()
+            .zip(limits.0)
+            .map(|(m, l)| {
+                let values = quads.iter().map(m.of_quad).collect();
+                (m.key, summarise_metric(m, values, l))
+            })
+            .collect(),
+    }
+}
+
+/// Quality of a triangle of a filled face (the triangle fallback), by Verdict's definitions: each is
+/// 1 (or 60°) for an equilateral triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriQuality {
+    /// Smallest corner `(a × b)·n / (|a| |b|)`, times 2/√3; negative when inverted.
+    pub scaled_jacobian: f64,
+    /// Longest edge × perimeter / (4√3 × area).
+    pub aspect_ratio: f64,
+    pub min_angle_deg: f64,
+    pub max_angle_deg: f64,
+}
+
+/// Quality of triangle `t`; `reference` says which side is outward (its own normal when None).
+pub fn tri_quality(t: &[DVec3; 3], reference: Option<DVec3>) -> TriQuality {
+    // the triangle's own normal, turned to the reference's side (which only gives the sign:
+    // a node on an edge shared with another face may carry that face's normal)
+    let own = (t[1] - t[0]).cross(t[2] - t[0]);
+    let n = match reference {
+        Some(r) if own.dot(r) < 0.0 => -own.normalize_or_zero(),
+        _ => own.normalize_or_zero(),
+    };
+    let mut sj = f64::INFINITY;
+    let (mut amin, mut amax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut lens = [0.0; 3];
+    for i in 0..3 {
+        let a = t[(i + 1) % 3] - t[i];
+        let b = t[(i + 2) % 3] - t[i];
+        lens[i] = a.length();
+        let (la, lb) = (a.length(), b.length());
+        let s = if la > 0.0 && lb > 0.0 {
+            a.cross(b).dot(n) / (la * lb) * 2.0 / 3f64.sqrt()
+        } else {
+            0.0
+        };
+        sj = sj.min(s);
+        let ang = a.cross(b).length().atan2(a.dot(b)).to_degrees();
+        amin = amin.min(ang);
+        amax = amax.max(ang);
+    }
+    let area = 0.5 * own.dot(n);
+    let lmax = lens.iter().copied().fold(0.0, f64::max);
+    let aspect_ratio = if area > 0.0 {
+        lmax * lens.iter().sum::<f64>() / (4.0 * 3f64.sqrt() * area)
+    } else {
+        f64::INFINITY
+    };
+    TriQuality {
+        scaled_jacobian: sj,
+        aspect_ratio,
+        min_angle_deg: amin,
+        max_angle_deg: amax,
+    }
+}
+
+/// The metrics that apply to triangles, with their fixed limits.
+pub fn tri_metrics() -> impl Iterator<Item = (&'static MetricDef, fn(&TriQuality) -> f64, f64)> {
+    METRICS
+        .iter()
+        .filter_map(|m| Some((m, m.of_tri?, m.tri_limit?)))
+}
+
+/// true when the triangle meets every triangle limit.
+pub fn tri_passes(t: &TriQuality) -> bool {
+    tri_metrics().all(|(m, f, l)| m.passes(f(t), l))
+}
+
+/// Summarise triangles against the table's triangle limits.
+pub fn tri_summary(tris: &[TriQuality]) -> TriSummary {
+    QualitySummary {
+        elements: tris.len(),
+        failing_any: tris.iter().filter(|t| !tri_passes(t)).count(),
+        metrics: tri_metrics()
+            .map(|(m, f, l)| (m.key, summarise_metric(m, tris.iter().map(f).collect(), l)))
+            .collect(),
+    }
 }
 
 #[cfg(test)]
@@ -249,345 +659,6 @@ mod tests {
     }
 }
 
-/// A metric's report key and how to read it off a quad.
-pub type Metric = (&'static str, fn(&QuadQuality) -> f64);
-
-/// Every metric, in report order (the keys of the report's `quality` object).
-pub const METRICS: [Metric; 8] = [
-    ("distortion", |m| m.distortion),
-    ("scaled_jacobian", |m| m.scaled_jacobian),
-    ("aspect_ratio", |m| m.aspect_ratio),
-    ("skew_deg", |m| m.skew_deg),
-    ("warp_deg", |m| m.warp_deg),
-    ("taper", |m| m.taper),
-    ("min_angle_deg", |m| m.min_angle_deg),
-    ("max_angle_deg", |m| m.max_angle_deg),
-];
-
-/// Acceptance limits for each metric (design.md defaults); a TOML file may set any of them.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Limits {
-    pub min_distortion: f64,
-    pub min_scaled_jacobian: f64,
-    pub max_aspect: f64,
-    pub max_skew: f64,
-    pub max_warp: f64,
-    pub max_taper: f64,
-    pub min_angle: f64,
-    pub max_angle: f64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            min_distortion: 0.7,
-            min_scaled_jacobian: 0.5,
-            max_aspect: 5.0,
-            max_skew: 45.0,
-            max_warp: 15.0,
-            max_taper: 0.5,
-            min_angle: 45.0,
-            max_angle: 135.0,
-        }
-    }
-}
-
-impl Limits {
-    /// true when the quad meets every limit.
-    pub fn passes(&self, q: &QuadQuality) -> bool {
-        q.distortion >= self.min_distortion
-            && q.scaled_jacobian >= self.min_scaled_jacobian
-            && q.aspect_ratio <= self.max_aspect
-            && q.skew_deg <= self.max_skew
-            && q.warp_deg <= self.max_warp
-            && q.taper <= self.max_taper
-            && q.min_angle_deg >= self.min_angle
-            && q.max_angle_deg <= self.max_angle
-    }
-}
-
-/// Summary of one metric: min, mean, max, the percentile at the worse end, elements failing.
-/// Serialised as `{min, mean, max, p5 | p95, failing}`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MetricSummary {
-    pub min: f64,
-    pub mean: f64,
-    pub max: f64,
-    /// 5th percentile where small is bad, 95th where big is bad.
-    pub percentile: f64,
-    /// Which percentile `percentile` is: 5 or 95.
-    pub percentile_rank: u8,
-    pub failing: usize,
-}
-
-/// Summaries of every metric over a set of quads.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct QualitySummary {
-    pub elements: usize,
-    /// Elements failing at least one limit.
-    pub failing_any: usize,
-    pub distortion: MetricSummary,
-    pub scaled_jacobian: MetricSummary,
-    pub aspect_ratio: MetricSummary,
-    pub skew_deg: MetricSummary,
-    pub warp_deg: MetricSummary,
-    pub taper: MetricSummary,
-    pub min_angle_deg: MetricSummary,
-    pub max_angle_deg: MetricSummary,
-}
-
-impl Serialize for MetricSummary {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeStruct;
-        let mut st = s.serialize_struct("MetricSummary", 5)?;
-        st.serialize_field("min", &self.min)?;
-        st.serialize_field("mean", &self.mean)?;
-        st.serialize_field("max", &self.max)?;
-        let key = if self.percentile_rank == 95 {
-            "p95"
-        } else {
-            "p5"
-        };
-        st.serialize_field(key, &self.percentile)?;
-        st.serialize_field("failing", &self.failing)?;
-        st.end()
-    }
-}
-
-/// The per-quad quality the pipeline stored in the mesh, or computed now if it has none.
-pub fn cached(mesh: &QuadMesh) -> std::borrow::Cow<'_, [QuadQuality]> {
-    if mesh.quality.len() == mesh.quads.len() {
-        std::borrow::Cow::Borrowed(&mesh.quality)
-    } else {
-        std::borrow::Cow::Owned(mesh_quality(mesh))
-    }
-}
-
-fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) -> MetricSummary {
-    if values.is_empty() {
-        return MetricSummary::default();
-    }
-    let failing = values.iter().filter(|&&v| fails(v)).count();
-    let n = values.len();
-    let min = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mean = values.iter().sum::<f64>() / n as f64;
-    // the percentile by selection, not a full sort
-    let rank = if big_is_bad { 0.95 } else { 0.05 };
-    let k = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
-    let mut v = values;
-    let (_, pct, _) = v.select_nth_unstable_by(k, f64::total_cmp);
-    MetricSummary {
-        min,
-        mean,
-        max,
-        percentile: *pct,
-        percentile_rank: if big_is_bad { 95 } else { 5 },
-        failing,
-    }
-}
-
-/// Summarise the quality of `quads` against `limits`.
-pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
-    let col = |f: fn(&QuadQuality) -> f64| quads.iter().map(f).collect::<Vec<_>>();
-    let l = *limits;
-    QualitySummary {
-        elements: quads.len(),
-        failing_any: quads.iter().filter(|q| !l.passes(q)).count(),
-        distortion: summarise(col(|q| q.distortion), false, |v| v < l.min_distortion),
-        scaled_jacobian: summarise(col(|q| q.scaled_jacobian), false, |v| {
-            v < l.min_scaled_jacobian
-        }),
-        aspect_ratio: summarise(col(|q| q.aspect_ratio), true, |v| v > l.max_aspect),
-        skew_deg: summarise(col(|q| q.skew_deg), true, |v| v > l.max_skew),
-        warp_deg: summarise(col(|q| q.warp_deg), true, |v| v > l.max_warp),
-        taper: summarise(col(|q| q.taper), true, |v| v > l.max_taper),
-        min_angle_deg: summarise(col(|q| q.min_angle_deg), false, |v| v < l.min_angle),
-        max_angle_deg: summarise(col(|q| q.max_angle_deg), true, |v| v > l.max_angle),
-    }
-}
-
-impl QualitySummary {
-    /// The rows of a compact table: name, summary.
-    pub fn rows(&self) -> [(&'static str, &MetricSummary); 8] {
-        [
-            ("distortion", &self.distortion),
-            ("scaled_jacobian", &self.scaled_jacobian),
-            ("aspect_ratio", &self.aspect_ratio),
-            ("skew_deg", &self.skew_deg),
-            ("warp_deg", &self.warp_deg),
-            ("taper", &self.taper),
-            ("min_angle_deg", &self.min_angle_deg),
-            ("max_angle_deg", &self.max_angle_deg),
-        ]
-    }
-
-    /// A compact text table.
-    pub fn table(&self) -> String {
-        metric_table(
-            "metric",
-            &self.rows(),
-            format!(
-                "{} elements, {} failing at least one limit",
-                self.elements, self.failing_any
-            ),
-        )
-    }
-}
-
-/// Rows of min, mean, max, percentile and failing count under a header, then `last`.
-fn metric_table(head: &str, rows: &[(&str, &MetricSummary)], last: String) -> String {
-    let mut s = format!(
-        "  {:<16} {:>10} {:>10} {:>10} {:>10} {:>8}\n",
-        head, "min", "mean", "max", "p5/p95", "failing"
-    );
-    for (name, m) in rows {
-        s += &format!(
-            "  {:<16} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>8}\n",
-            name, m.min, m.mean, m.max, m.percentile, m.failing
-        );
-    }
-    s + "  " + &last + "\n"
-}
-
-/// Quality of a triangle of a filled face (`--fallback tri`), by Verdict's definitions: each is
-/// 1 (or 60°) for an equilateral triangle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TriQuality {
-    /// Smallest corner `(a × b)·n / (|a| |b|)`, times 2/√3; negative when inverted.
-    pub scaled_jacobian: f64,
-    /// Longest edge × perimeter / (4√3 × area).
-    pub aspect_ratio: f64,
-    pub min_angle_deg: f64,
-    pub max_angle_deg: f64,
-}
-
-/// Quality of triangle `t`; `reference` says which side is outward (its own normal when None).
-pub fn tri_quality(t: &[DVec3; 3], reference: Option<DVec3>) -> TriQuality {
-    // the triangle's own normal, turned to the reference's side (which only gives the sign:
-    // a node on an edge shared with another face may carry that face's normal)
-    let own = (t[1] - t[0]).cross(t[2] - t[0]);
-    let n = match reference {
-        Some(r) if own.dot(r) < 0.0 => -own.normalize_or_zero(),
-        _ => own.normalize_or_zero(),
-    };
-    let mut sj = f64::INFINITY;
-    let (mut amin, mut amax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut lens = [0.0; 3];
-    for i in 0..3 {
-        let a = t[(i + 1) % 3] - t[i];
-        let b = t[(i + 2) % 3] - t[i];
-        lens[i] = a.length();
-        let (la, lb) = (a.length(), b.length());
-        let s = if la > 0.0 && lb > 0.0 {
-            a.cross(b).dot(n) / (la * lb) * 2.0 / 3f64.sqrt()
-        } else {
-            0.0
-        };
-        sj = sj.min(s);
-        let ang = a.cross(b).length().atan2(a.dot(b)).to_degrees();
-        amin = amin.min(ang);
-        amax = amax.max(ang);
-    }
-    let area = 0.5 * own.dot(n);
-    let lmax = lens.iter().copied().fold(0.0, f64::max);
-    let aspect_ratio = if area > 0.0 {
-        lmax * lens.iter().sum::<f64>() / (4.0 * 3f64.sqrt() * area)
-    } else {
-        f64::INFINITY
-    };
-    TriQuality {
-        scaled_jacobian: sj,
-        aspect_ratio,
-        min_angle_deg: amin,
-        max_angle_deg: amax,
-    }
-}
-
-/// Quality of every triangle of a mesh, oriented by the mesh's outward normals.
-pub fn mesh_tri_quality(mesh: &QuadMesh) -> Vec<TriQuality> {
-    mesh.tris
-        .iter()
-        .map(|t| {
-            let up = t.iter().map(|&i| mesh.normals[i]).sum::<DVec3>();
-            tri_quality(&t.map(|i| mesh.nodes[i]), Some(up))
-        })
-        .collect()
-}
-
-/// Limits for triangles (fixed; triangles only fill faces that cannot be mapped).
-pub const TRI_LIMITS: TriLimits = TriLimits {
-    min_scaled_jacobian: 0.4,
-    max_aspect: 3.0,
-    min_angle: 20.0,
-    max_angle: 130.0,
-};
-
-/// Acceptance limits for triangles.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct TriLimits {
-    pub min_scaled_jacobian: f64,
-    pub max_aspect: f64,
-    pub min_angle: f64,
-    pub max_angle: f64,
-}
-
-impl TriLimits {
-    pub fn passes(&self, t: &TriQuality) -> bool {
-        t.scaled_jacobian >= self.min_scaled_jacobian
-            && t.aspect_ratio <= self.max_aspect
-            && t.min_angle_deg >= self.min_angle
-            && t.max_angle_deg <= self.max_angle
-    }
-}
-
-/// Summaries of the triangle metrics, as in the report's `triangle_quality`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct TriSummary {
-    pub elements: usize,
-    pub failing_any: usize,
-    pub scaled_jacobian: MetricSummary,
-    pub aspect_ratio: MetricSummary,
-    pub min_angle_deg: MetricSummary,
-    pub max_angle_deg: MetricSummary,
-}
-
-/// Summarise triangles against [`TRI_LIMITS`].
-pub fn tri_summary(tris: &[TriQuality]) -> TriSummary {
-    let col = |f: fn(&TriQuality) -> f64| tris.iter().map(f).collect::<Vec<_>>();
-    let l = TRI_LIMITS;
-    TriSummary {
-        elements: tris.len(),
-        failing_any: tris.iter().filter(|t| !l.passes(t)).count(),
-        scaled_jacobian: summarise(col(|t| t.scaled_jacobian), false, |v| {
-            v < l.min_scaled_jacobian
-        }),
-        aspect_ratio: summarise(col(|t| t.aspect_ratio), true, |v| v > l.max_aspect),
-        min_angle_deg: summarise(col(|t| t.min_angle_deg), false, |v| v < l.min_angle),
-        max_angle_deg: summarise(col(|t| t.max_angle_deg), true, |v| v > l.max_angle),
-    }
-}
-
-impl TriSummary {
-    /// A compact text table, as [`QualitySummary::table`].
-    pub fn table(&self) -> String {
-        metric_table(
-            "triangle metric",
-            &[
-                ("scaled_jacobian", &self.scaled_jacobian),
-                ("aspect_ratio", &self.aspect_ratio),
-                ("min_angle_deg", &self.min_angle_deg),
-                ("max_angle_deg", &self.max_angle_deg),
-            ],
-            format!(
-                "{} triangles, {} failing at least one triangle limit",
-                self.elements, self.failing_any
-            ),
-        )
-    }
-}
-
 #[cfg(test)]
 mod tri_tests {
     use super::*;
@@ -610,8 +681,40 @@ mod tri_tests {
         // reflected: negative scaled Jacobian
         let q = tri_quality(&[DVec3::ZERO, DVec3::Y, DVec3::X], Some(DVec3::Z));
         assert!(q.scaled_jacobian < 0.0);
-        assert!(!TRI_LIMITS.passes(&q));
+        assert!(!tri_passes(&q));
         let sliver = [DVec3::ZERO, DVec3::X, DVec3::new(0.5, 0.01, 0.0)];
-        assert!(!TRI_LIMITS.passes(&tri_quality(&sliver, Some(DVec3::Z))));
+        assert!(!tri_passes(&tri_quality(&sliver, Some(DVec3::Z))));
+    }
+
+    #[test]
+    fn the_table_keeps_the_report_keys_and_defaults() {
+        let keys: Vec<&str> = METRICS.iter().map(|m| m.key).collect();
+        assert_eq!(
+            keys,
+            [
+                "distortion",
+                "scaled_jacobian",
+                "aspect_ratio",
+                "skew_deg",
+                "warp_deg",
+                "taper",
+                "min_angle_deg",
+                "max_angle_deg"
+            ]
+        );
+        let l: Limits = toml::from_str("max_skew = 30.0").unwrap();
+        assert_eq!(l.0[3], 30.0);
+        assert_eq!(l.0[0], 0.7);
+        assert!(toml::from_str::<Limits>("max_skw = 30.0").is_err());
+        let tri: Vec<&str> = tri_metrics().map(|(m, _, _)| m.key).collect();
+        assert_eq!(
+            tri,
+            [
+                "scaled_jacobian",
+                "aspect_ratio",
+                "min_angle_deg",
+                "max_angle_deg"
+            ]
+        );
     }
 }

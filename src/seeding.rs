@@ -1,4 +1,4 @@
-//! Soft points, merging, element counts (eqn 17) and node parameters per side (eqns 18-19).
+//! Soft points, merging, and node parameters per side (eqns 18-19); counts are in `counts`.
 
 /// A group of soft points on one pair of opposite sides, merged into their mean.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,18 +63,6 @@ pub fn merge_with_solo(
         }
     }
     out
-}
-
-/// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
-/// interior soft points, L the mean 3D length of the two sides.
-pub fn pair_count(mean_len: f64, size: f64, n_soft: usize) -> usize {
-    let m = (mean_len / size).round();
-    let m = if m.is_finite() && m >= 1.0 {
-        m as usize
-    } else {
-        1
-    };
-    m.max(n_soft + 1)
 }
 
 /// Apportion `m` elements to the sub-intervals between consecutive breakpoints `0 = b0 < b1 <
@@ -158,13 +146,6 @@ mod tests {
         let same = merge_with_solo(&[(0.3, 0)], &[(0.3, 2)], 100.0, 2.0);
         assert_eq!(same.len(), 1);
         assert_eq!(same[0].welds, vec![0, 2]);
-    }
-
-    #[test]
-    fn counts_follow_eqn_17() {
-        assert_eq!(pair_count(66.0, 5.0, 0), 13);
-        assert_eq!(pair_count(20.0, 5.0, 5), 6);
-        assert_eq!(pair_count(0.1, 5.0, 0), 1);
     }
 
     #[test]

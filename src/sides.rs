@@ -93,7 +93,7 @@ pub fn pick_corners(angles: &[f64]) -> Result<Vec<usize>, String> {
     if cand.len() < 3 {
         if nv < 3 {
             return Err(format!(
-                "{nv} {} on the outer loop and no clear corners, cannot be mapped (give --corners or split the face)",
+                "{nv} {} on the outer loop and no clear corners, cannot be mapped (give the corners or split the face)",
                 if nv == 1 { "vertex" } else { "vertices" }
             ));
         }
@@ -201,13 +201,13 @@ fn build_sides(
         Some(c) => {
             if c.len() != 4 && c.len() != 3 {
                 return Err(format!(
-                    "--corners takes 3 or 4 vertex indices, got {}",
+                    "corners takes 3 or 4 vertex indices, got {}",
                     c.len()
                 ));
             }
             if let Some(&bad) = c.iter().find(|&&k| k >= nv) {
                 return Err(format!(
-                    "--corners: vertex {bad} does not exist (the outer loop has {nv} vertices, 0..{})",
+                    "corners: vertex {bad} does not exist (the outer loop has {nv} vertices, 0..{})",
                     nv.saturating_sub(1)
                 ));
             }
@@ -215,7 +215,7 @@ fn build_sides(
             c.sort_unstable();
             c.dedup();
             if c.len() < 3 {
-                return Err("--corners names the same vertex twice".into());
+                return Err("corners names the same vertex twice".into());
             }
             c
         }

@@ -1,7 +1,7 @@
 //! STEP text → faces. The only module that touches truck-stepio.
 //!
 //! truck-stepio drops what it cannot convert with a line on stderr, so every face is converted
-//! on its own and a face that does not come back is reported by its STEP id (design.md, traps).
+//! on its own and a face that does not come back is reported by its STEP id (docs/ARCHITECTURE.md, "STEP import").
 
 use crate::error::{Error, Result};
 use crate::geom::{v3, FaceSurface, TruckCurve, TruckSurface};
@@ -150,26 +150,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
         )));
     }
-    let mut names: HashMap<u64, String> = HashMap::new();
-    let mut table = Table::default();
-    for inst in &data.entities {
-        let (id, name) = match inst {
-            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
-            EntityInstance::Complex { id, subsuper } => (
-                *id,
-                subsuper
-                    .0
-                    .iter()
-                    .map(|r| r.name.clone())
-                    .collect::<Vec<_>>()
-                    .join("+"),
-            ),
-        };
-        names.insert(id, name);
-        // An entity that does not deserialise stays out of the table; the faces using it are
-        // then reported below by STEP id, so the error itself is not needed here.
-        let _ = table.push_instance(inst);
-    }
+    let (names, mut table) = name_and_table(&data.entities);
     let mm_per_unit = length_unit_mm(&names, text);
     // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a
     // pcurve whose ends it finds by a global search, which takes the long way round on periodic
@@ -185,9 +166,32 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh".into(),
         ));
     }
-    // every face converts on its own, so they convert in parallel; truck-stepio's stderr
-    // chatter is gagged once around the lot
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
+    let (faces, dropped) = convert_faces(&table, &shell_ids, &names);
+    let timings_ms = [
+        ("parse", t_parse),
+        ("table", t_table - t_parse),
+        ("convert", t_start.elapsed().as_secs_f64() * 1e3 - t_table),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    Ok(StepModel {
+        faces,
+        dropped,
+        mm_per_unit,
+        timings_ms,
+    })
+}
+
+/// Convert every face of the shells `shell_ids`, each on its own (so in parallel): the faces,
+/// and those that did not convert with the reason. truck-stepio's stderr chatter is gagged
+/// once around the lot.
+fn convert_faces(
+    table: &Table,
+    shell_ids: &[u64],
+    names: &HashMap<u64, String>,
+) -> (Vec<Face>, Vec<DroppedFace>) {
     let todo: Vec<(usize, &PlaceHolder<_>)> = shell_ids
         .iter()
         .flat_map(|sid| table.shell[sid].cfs_faces.iter())
@@ -206,7 +210,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
                 (
                     index,
                     step_id,
-                    convert_face(&table, &single, &names, step_id, index),
+                    convert_face(table, &single, names, step_id, index),
                 )
             })
             .collect()
@@ -224,20 +228,32 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             }),
         }
     }
-    let timings_ms = [
-        ("parse", t_parse),
-        ("table", t_table - t_parse),
-        ("convert", t_start.elapsed().as_secs_f64() * 1e3 - t_table),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    Ok(StepModel {
-        faces,
-        dropped,
-        mm_per_unit,
-        timings_ms,
-    })
+    (faces, dropped)
+}
+
+/// Every entity's name (complex ones joined by `+`), and truck-stepio's table of those that
+/// deserialise. One that does not stays out of the table; the faces using it are then reported
+/// by STEP id, so the error itself is not needed here.
+fn name_and_table(entities: &[EntityInstance]) -> (HashMap<u64, String>, Table) {
+    let mut names: HashMap<u64, String> = HashMap::new();
+    let mut table = Table::default();
+    for inst in entities {
+        let (id, name) = match inst {
+            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
+            EntityInstance::Complex { id, subsuper } => (
+                *id,
+                subsuper
+                    .0
+                    .iter()
+                    .map(|r| r.name.clone())
+                    .collect::<Vec<_>>()
+                    .join("+"),
+            ),
+        };
+        names.insert(id, name);
+        let _ = table.push_instance(inst);
+    }
+    (names, table)
 }
 
 fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {

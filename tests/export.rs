@@ -3,7 +3,7 @@
 mod common;
 use common::*;
 use weldmap::export::{self, ExportOptions, Format};
-use weldmap::pipeline::Method;
+use weldmap::Method;
 
 fn written(mesh: &weldmap::QuadMesh, f: Format) -> Vec<u8> {
     let mut buf = Vec::new();
@@ -86,11 +86,11 @@ fn glb_and_gltf_read_back_with_the_gltf_crate() {
     use base64::Engine;
     for name in MAPPABLE {
         let (_, m, _) = mesh(name, 5.0, Method::Constrained);
-        let glb = written(&m, Format::Glb);
+        let glb = written(&m, Format::named("glb").unwrap());
         let g = gltf::Gltf::from_slice(&glb).unwrap();
         let blob = g.blob.clone().unwrap();
         check_gltf(name, &m, &g.document, &blob);
-        let text = written(&m, Format::Gltf);
+        let text = written(&m, Format::named("gltf").unwrap());
         let g = gltf::Gltf::from_slice(&text).unwrap();
         let uri = match g.document.buffers().next().unwrap().source() {
             gltf::buffer::Source::Uri(u) => u.to_string(),
@@ -109,7 +109,7 @@ fn glb_and_gltf_read_back_with_the_gltf_crate() {
 #[test]
 fn solver_decks_name_the_welds_and_the_material() {
     let (_, m, r) = mesh("semi_annulus", 5.0, Method::Constrained);
-    let bdf = String::from_utf8(written(&m, Format::Nastran)).unwrap();
+    let bdf = String::from_utf8(written(&m, Format::named("bdf").unwrap())).unwrap();
     assert!(bdf.contains("BEGIN BULK") && bdf.trim_end().ends_with("ENDDATA"));
     assert_eq!(
         bdf.lines().filter(|l| l.starts_with("GRID*")).count(),
@@ -153,7 +153,7 @@ fn solver_decks_name_the_welds_and_the_material() {
         .lines()
         .filter(|l| !l.starts_with('$'))
         .all(|l| l.len() <= 80));
-    let inp = String::from_utf8(written(&m, Format::Abaqus)).unwrap();
+    let inp = String::from_utf8(written(&m, Format::named("inp").unwrap())).unwrap();
     for kw in [
         "*NODE",
         "*ELEMENT, TYPE=S4R, ELSET=FACE0_STEP17",
@@ -170,7 +170,7 @@ fn solver_decks_name_the_welds_and_the_material() {
 #[test]
 fn vtu_is_wellformed_with_quality_cell_data() {
     let (_, m, _) = mesh("bspline_panel", 5.0, Method::Constrained);
-    let text = String::from_utf8(written(&m, Format::Vtu)).unwrap();
+    let text = String::from_utf8(written(&m, Format::named("vtu").unwrap())).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let piece = doc.descendants().find(|n| n.has_tag_name("Piece")).unwrap();
     assert_eq!(

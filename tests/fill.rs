@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use std::collections::HashMap;
 use truck_modeling::{builder, Point3, Wire};
-use weldmap::fill::fill_face;
+use weldmap::fill::{fill_face, FillOptions};
 use weldmap::model::Face;
 use weldmap::welds::Weld;
 
@@ -107,7 +107,8 @@ proptest! {
                     && to_boundary(&hole, p) > 1.0
             })
             .collect();
-        let fill = fill_face(&face, &ws, size, &[], 0.5 * size, false, 1_000_000, "test").unwrap();
+        let fo = FillOptions { size, weld_tol: 0.5 * size, skip_bad_welds: false, max_nodes: 1_000_000, why: "test".into() };
+        let fill = fill_face(&face, &ws, &[], &fo).unwrap();
         let m = &fill.mesh;
         // the triangles cover the ring exactly: straight edges, a plane
         let want = area(&outer) + area(&hole);

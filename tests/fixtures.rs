@@ -4,9 +4,8 @@ mod common;
 use common::*;
 use glam::DVec3;
 use weldmap::geom::project;
-use weldmap::pipeline::Method;
-use weldmap::quality::mesh_quality;
 use weldmap::sides::{analyse, Sides};
+use weldmap::Method;
 
 fn face_size(f: &weldmap::model::Face) -> f64 {
     analyse(f, None).size
@@ -33,9 +32,8 @@ fn boundary_nodes_lie_on_the_boundary_curves() {
     for name in MAPPABLE {
         let (f, m, _) = mesh(name, 5.0, Method::Plain);
         let tol = 1e-6 * face_size(&f);
-        let interior: std::collections::HashSet<usize> = weldmap::pipeline::boundary_free_nodes(&m)
-            .into_iter()
-            .collect();
+        let interior: std::collections::HashSet<usize> =
+            m.free_interior_nodes().into_iter().collect();
         let mut checked = 0;
         for (k, p) in m.nodes.iter().enumerate() {
             if interior.contains(&k) {
@@ -64,7 +62,7 @@ fn boundary_nodes_lie_on_the_boundary_curves() {
 fn no_quad_is_inverted_and_counts_are_structured() {
     for name in MAPPABLE {
         let (f, m, r) = mesh(name, 5.0, Method::Plain);
-        let q = mesh_quality(&m);
+        let q = m.quad_quality();
         let worst = q
             .iter()
             .map(|x| x.scaled_jacobian)
@@ -117,7 +115,7 @@ fn seam_nodes_are_shared_on_the_full_cylinder() {
         }
     }
     // the boundary is only the two circles
-    let interior = weldmap::pipeline::boundary_free_nodes(&m).len();
+    let interior = m.free_interior_nodes().len();
     assert_eq!(m.nodes.len() - interior, 2 * mm);
 }
 
@@ -199,7 +197,7 @@ fn obj_reads_back_with_tobj() {
     for name in MAPPABLE {
         let (_, m, _) = mesh(name, 5.0, Method::Constrained);
         let mut buf = Vec::new();
-        weldmap::export::obj::write(&m, &mut buf).unwrap();
+        weldmap::export::obj::write(&m, &Default::default(), &mut buf).unwrap();
         let (models, _) = tobj::load_obj_buf(
             &mut std::io::Cursor::new(&buf),
             &tobj::LoadOptions {

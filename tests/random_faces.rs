@@ -6,10 +6,9 @@ use proptest::prelude::*;
 use truck_modeling::{builder, Point3};
 use weldmap::coons::Coons;
 use weldmap::model::Face;
-use weldmap::pipeline::{boundary_free_nodes, mesh_face, MeshOptions, Method};
-use weldmap::quality::mesh_quality;
 use weldmap::sides::{analyse, Sides};
 use weldmap::welds::Weld;
+use weldmap::{mesh_face, MeshOptions, Method};
 
 fn p3(x: f64, y: f64, z: f64) -> Point3 {
     Point3::new(x, y, z)
@@ -96,9 +95,9 @@ proptest! {
         }
         let (mm, nn) = (r.counts[0], r.counts[1]);
         prop_assert_eq!(m.nodes.len(), (mm + 1) * (nn + 1));
-        let worst = mesh_quality(&m).iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
+        let worst = m.quad_quality().iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
         prop_assert!(worst > 0.0, "inverted element: scaled Jacobian {}", worst);
-        let interior: std::collections::HashSet<usize> = boundary_free_nodes(&m).into_iter().collect();
+        let interior: std::collections::HashSet<usize> = m.free_interior_nodes().into_iter().collect();
         for (k, p) in m.nodes.iter().enumerate().filter(|(k, _)| !interior.contains(k)) {
             let d = face.edges.iter().map(|e| {
                 let t = e.curve.nearest_param(*p, None).unwrap();
@@ -131,7 +130,8 @@ fn merged_welds_never_invert_an_element() {
         ..Default::default()
     };
     let (m, r) = mesh_face(&face, &welds, &opts).unwrap();
-    let worst = mesh_quality(&m)
+    let worst = m
+        .quad_quality()
         .iter()
         .map(|q| q.scaled_jacobian)
         .fold(f64::INFINITY, f64::min);
@@ -168,16 +168,15 @@ fn a_shell_plan_splits_off_welds_whose_merge_would_invert() {
     };
     let faces = [&face];
     let per_face = vec![welds.clone()];
-    let plan = weldmap::pipeline::plan_shell(&faces, &per_face, &opts);
-    let (_, r) =
-        weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
+    let plan = weldmap::shell::plan_shell(&faces, &per_face, &opts);
+    let (_, r) = weldmap::face::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
     assert!(!r.needs_solo.is_empty(), "the merged plan should invert");
     let solo: std::collections::BTreeSet<String> = r.needs_solo.iter().cloned().collect();
-    let plan = weldmap::pipeline::plan_shell_solo(&faces, &per_face, &opts, &solo);
-    let (m, r) =
-        weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
+    let plan = weldmap::shell::plan_shell_solo(&faces, &per_face, &opts, &solo);
+    let (m, r) = weldmap::face::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
     assert!(r.needs_solo.is_empty(), "{:?}", r.needs_solo);
-    let worst = mesh_quality(&m)
+    let worst = m
+        .quad_quality()
         .iter()
         .map(|q| q.scaled_jacobian)
         .fold(f64::INFINITY, f64::min);
@@ -200,18 +199,9 @@ proptest! {
         let face = make_face(curved, jit, 10.0);
         let welds = welds_at(&face, &st);
         let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
-        let (faces, per_face) = ([&face], vec![welds.clone()]);
-        let mut solo = std::collections::BTreeSet::new();
-        let (m, r) = loop {
-            let plan = weldmap::pipeline::plan_shell_solo(&faces, &per_face, &opts, &solo);
-            let (m, r) = weldmap::pipeline::mesh_face_planned(&face, &welds, &opts, plan[0].as_ref()).unwrap();
-            let before = solo.len();
-            solo.extend(r.needs_solo.iter().cloned());
-            if solo.len() == before {
-                break (m, r);
-            }
-        };
-        let worst = mesh_quality(&m).iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
+        let (mut results, _) = weldmap::shell::mesh_planned(&[&face], std::slice::from_ref(&welds), &opts);
+        let (m, r) = results.remove(0).unwrap();
+        let worst = m.quad_quality().iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
         prop_assert!(worst > 0.0, "inverted: {}", worst);
         // welds closer than the merge tolerance in both directions share a node, by design
         for w in &r.welds {

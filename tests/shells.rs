@@ -6,13 +6,13 @@ use common::*;
 use std::collections::HashMap;
 use std::path::Path;
 
-/// A shell meshed by the binary: the OBJ with each element's group (one per face, by name)
-/// and the report.
+/// A shell meshed by `weldmap::mesh_shell`: its nodes, elements with each one's face, and the
+/// report's faces and quality as the JSON report has them.
 struct Shell {
     v: Vec<[f64; 3]>,
     quads: Vec<[usize; 4]>,
     tris: Vec<[usize; 3]>,
-    /// Face index of each quad and of each triangle (from the `o faceN_stepM` names).
+    /// Face index of each quad and of each triangle.
     group: Vec<usize>,
     tri_group: Vec<usize>,
     report: serde_json::Value,
@@ -25,53 +25,57 @@ fn areas(name: &str) -> serde_json::Value {
     serde_json::from_str::<serde_json::Value>(&text).unwrap()[name].clone()
 }
 
-fn mesh_shell(name: &str, size: &str, extra: &[&str]) -> Shell {
-    mesh_shell_with(name, &model(&format!("{name}_welds.csv")), size, extra)
+fn mesh_shell(name: &str, size: f64, fallback_tri: bool) -> Shell {
+    mesh_shell_with(
+        name,
+        &model(&format!("{name}_welds.csv")),
+        size,
+        fallback_tri,
+    )
 }
 
-fn mesh_shell_with(name: &str, welds: &Path, size: &str, extra: &[&str]) -> Shell {
-    let d = tempfile::tempdir().unwrap();
-    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
-    let step = model(&format!("{name}.step"));
-    let mut args = vec![
-        "mesh",
-        step.to_str().unwrap(),
-        "--welds",
-        welds.to_str().unwrap(),
-        "--size",
-        size,
-        "-o",
-        out.to_str().unwrap(),
-        "--report",
-        rep.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let r = weldmap(&args);
-    assert_eq!(r.code, 0, "{name}: {}", r.stderr);
-    let report = report_of(&rep);
-    let obj = read_obj(&out);
-    // elements in file order under `o face{index}_step{id}`
-    let (mut group, mut tri_group) = (vec![], vec![]);
-    let mut g = usize::MAX;
-    for l in std::fs::read_to_string(&out).unwrap().lines() {
-        if let Some(name) = l.strip_prefix("o face") {
-            g = name.split('_').next().unwrap().parse().unwrap();
-        } else if l.starts_with("f ") {
-            match l.split_whitespace().count() {
-                4 => tri_group.push(g),
-                _ => group.push(g),
-            }
-        }
+/// Every face of `name`.step with the welds of `welds`, as `weldmap mesh` meshes them.
+fn mesh_shell_with(name: &str, welds: &Path, size: f64, fallback_tri: bool) -> Shell {
+    let opts = weldmap::MeshOptions {
+        size: Some(size),
+        method: weldmap::Method::Constrained,
+        fallback_tri,
+        ..Default::default()
+    };
+    mesh_faces(name, welds, &opts, |_| true)
+}
+
+/// The faces of `name`.step that `pick` keeps, meshed by the library with `opts`.
+fn mesh_faces(
+    name: &str,
+    welds: &Path,
+    opts: &weldmap::MeshOptions,
+    pick: impl Fn(usize) -> bool,
+) -> Shell {
+    let m = weldmap::step::read(&model(&format!("{name}.step"))).unwrap();
+    let faces: Vec<&weldmap::model::Face> = m.faces.iter().filter(|f| pick(f.index)).collect();
+    let weld_list = weldmap::welds::read(welds).unwrap();
+    let shell = weldmap::mesh_shell(&faces, &weld_list, opts).unwrap();
+    assert!(shell.failed.is_empty(), "{name}: {:?}", shell.failed);
+    let mesh = &shell.mesh;
+    let (mut group, mut tri_group) = (vec![0; mesh.quads.len()], vec![0; mesh.tris.len()]);
+    for b in &mesh.blocks {
+        group[b.quads.clone()].fill(b.face);
+        tri_group[b.tris.clone()].fill(b.face);
     }
     Shell {
-        v: obj.v,
-        quads: obj.f,
-        tris: obj.t,
+        v: mesh.nodes.iter().map(|p| p.to_array()).collect(),
+        quads: mesh.quads.clone(),
+        tris: mesh.tris.clone(),
         group,
         tri_group,
-        report,
+        report: serde_json::json!({
+            "faces": shell.reports,
+            "quality": shell.summary,
+            "triangle_quality": shell.triangle_summary(),
+        }),
         diagonal: areas(name)["diagonal"].as_f64().unwrap(),
-        welds: weldmap::welds::read(welds).unwrap(),
+        welds: weld_list,
     }
 }
 
@@ -296,7 +300,7 @@ fn assert_conforming(name: &str, s: &Shell) {
 
 #[test]
 fn the_hat_channel_conforms_and_its_flange_welds_run_across_every_face() {
-    let s = mesh_shell("hat_channel", "5", &[]);
+    let s = mesh_shell("hat_channel", 5.0, false);
     assert_conforming("hat_channel", &s);
     let faces = s.report["faces"].as_array().unwrap();
     assert_eq!(faces.len(), 7);
@@ -330,14 +334,14 @@ fn the_hat_channel_conforms_and_its_flange_welds_run_across_every_face() {
 #[test]
 fn the_hat_channel_conforms_at_a_size_that_puts_welds_between_grid_lines() {
     // at 7 mm the 20 mm weld pitch is not a multiple of the size: the soft points set the lines
-    let s = mesh_shell("hat_channel", "7", &[]);
+    let s = mesh_shell("hat_channel", 7.0, false);
     assert_conforming("hat_channel", &s);
 }
 
 #[test]
 fn the_2x2_patch_panel_conforms_at_its_interior_vertex() {
-    for size in ["6", "11"] {
-        let s = mesh_shell("patch_panel", size, &[]);
+    for size in [6.0, 11.0] {
+        let s = mesh_shell("patch_panel", size, false);
         assert_conforming("patch_panel", &s);
         // the interior vertex is one node used by four quads, one from each patch
         let m = weldmap::step::read(&model("patch_panel.step")).unwrap();
@@ -376,7 +380,7 @@ fn the_2x2_patch_panel_conforms_at_its_interior_vertex() {
 
 #[test]
 fn the_bent_flange_passes_the_same_checks() {
-    let s = mesh_shell("bent_flange", "5", &[]);
+    let s = mesh_shell("bent_flange", 5.0, false);
     assert_conforming("bent_flange", &s);
 }
 
@@ -399,8 +403,8 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
         "{}",
         r.stderr
     );
-    for size in ["4", "7"] {
-        let s = mesh_shell("holed_flange", size, &["--fallback", "tri"]);
+    for size in [4.0, 7.0] {
+        let s = mesh_shell("holed_flange", size, true);
         assert_conforming("holed_flange", &s);
         let faces = s.report["faces"].as_array().unwrap();
         let filled: Vec<u64> = faces
@@ -436,8 +440,8 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
 fn sides_shared_in_part_take_their_neighbours_nodes_end_to_end() {
     // the floor's x = 0 side is two walls' sides end to end, its x = 100 side one wall's with
     // free stretches either side: the floor's counts are the sums, its side nodes the walls'
-    for size in ["4", "5", "7"] {
-        let s = mesh_shell("t_flange", size, &[]);
+    for size in [4.0, 5.0, 7.0] {
+        let s = mesh_shell("t_flange", size, false);
         assert_conforming("t_flange", &s);
         let faces = s.report["faces"].as_array().unwrap();
         assert_eq!(faces.len(), 4);
@@ -474,29 +478,17 @@ fn sides_shared_in_part_take_their_neighbours_nodes_end_to_end() {
 fn a_side_with_one_neighbour_and_a_free_stretch_conforms() {
     // only the floor and the narrow wall: the floor's x = 0 side is the wall's (y 0..25) and
     // then a stretch that is nobody else's
-    let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("m.obj");
-    let w = model("t_flange_welds.csv");
-    let r = weldmap(&[
-        "mesh",
-        model("t_flange.step").to_str().unwrap(),
-        "--welds",
-        w.to_str().unwrap(),
-        "--skip-bad-welds",
-        "--face",
-        "0",
-        "--face",
-        "1",
-        "--size",
-        "6",
-        "-o",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(r.code, 0, "{}", r.stderr);
-    assert!(!r.stderr.contains("part of a side"), "{}", r.stderr);
-    let obj = read_obj(&out);
+    let opts = weldmap::MeshOptions {
+        size: Some(6.0),
+        method: weldmap::Method::Constrained,
+        skip_bad_welds: true,
+        ..Default::default()
+    };
+    let obj = mesh_faces("t_flange", &model("t_flange_welds.csv"), &opts, |f| f < 2);
+    let warnings = obj.report["faces"].to_string();
+    assert!(!warnings.contains("part of a side"), "{warnings}");
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
-    for q in &obj.f {
+    for q in &obj.quads {
         for k in 0..4 {
             let (a, b) = (q[k], q[(k + 1) % 4]);
             *uses.entry((a.min(b), a.max(b))).or_default() += 1;
@@ -552,7 +544,7 @@ proptest::proptest! {
                 proptest::prop_assume!(a.distance(*b) >= size);
             }
         }
-        let s = mesh_shell_with("bent_flange", &w, &format!("{size}"), &[]);
+        let s = mesh_shell_with("bent_flange", &w, size, false);
         let sj = s.report["quality"]["scaled_jacobian"]["min"].as_f64().unwrap_or(1.0);
         proptest::prop_assert!(sj > 0.0, "inverted: min scaled Jacobian {}", sj);
         // conformity and welds on nodes, without the default limits (dense welds make thin

@@ -4,12 +4,11 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use weldmap::coons::Coons;
-use weldmap::pipeline::Method;
-use weldmap::quality::mesh_quality;
 use weldmap::sides::{analyse, Sides};
+use weldmap::Method;
 
 fn min_d(m: &weldmap::QuadMesh) -> f64 {
-    mesh_quality(m)
+    m.quad_quality()
         .iter()
         .map(|q| q.distortion)
         .fold(f64::INFINITY, f64::min)
@@ -129,7 +128,7 @@ fn a_weld_next_to_a_side_becomes_a_boundary_node_there() {
     assert_eq!(r.counts, vec![13, 4]);
     let w = &r.welds[0];
     let boundary: std::collections::HashSet<usize> = (0..m.nodes.len())
-        .filter(|k| !weldmap::pipeline::boundary_free_nodes(&m).contains(k))
+        .filter(|k| !m.free_interior_nodes().contains(k))
         .collect();
     assert!(
         boundary.contains(&w.node),

@@ -3,14 +3,14 @@
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
 //! COLOR_0 by distortion D on the SVG's scale: each node takes the worst D of its quads), a
 //! LINES primitive with the quad edges over the same positions (the structured grid), and the
-//! weld nodes as POINTS. A face filled with triangles (`--fallback tri`) has its triangles in
+//! weld nodes as POINTS. A face filled with triangles (the triangle fallback) has its triangles in
 //! the TRIANGLES primitive, coloured by their scaled Jacobian, and their edges in LINES.
 //! Positions are in metres, as glTF requires.
 
 use super::ExportOptions;
+use crate::colour::viridis;
 use crate::mesh::QuadMesh;
-use crate::quality::{cached, tri_quality};
-use crate::svg::viridis;
+use crate::quality::tri_quality;
 use gltf_json as json;
 use json::validation::{Checked::Valid, USize64};
 use std::collections::BTreeMap;
@@ -145,11 +145,164 @@ fn primitive(
     }
 }
 
+/// One face's arrays: one vertex per node it uses, two triangles per quad, the grid's edges.
+struct BlockArrays {
+    /// Mesh node of each local vertex.
+    used: Vec<usize>,
+    /// Worst (lowest) D of the quads (scaled Jacobian of the triangles) round each vertex.
+    worst: Vec<f64>,
+    tri: Vec<u32>,
+    lines: Vec<u32>,
+}
+
+/// The arrays of `block`; `local` maps mesh nodes to local vertices (all `u32::MAX` between
+/// blocks: it is reset before returning).
+fn block_arrays(
+    mesh: &QuadMesh,
+    block: &crate::mesh::Block,
+    quality: &[crate::quality::QuadQuality],
+    local: &mut [u32],
+) -> BlockArrays {
+    let quads = &mesh.quads[block.quads.clone()];
+    let tris = &mesh.tris[block.tris.clone()];
+    let mut used: Vec<usize> = Vec::new();
+    for &i in quads.iter().flatten().chain(tris.iter().flatten()) {
+        if local[i] == u32::MAX {
+            local[i] = used.len() as u32;
+            used.push(i);
+        }
+    }
+    let mut worst = vec![f64::INFINITY; used.len()];
+    let mut tri = Vec::with_capacity(6 * quads.len() + 3 * tris.len());
+    // unique edges without sorting: each is kept at its smaller end, which has few
+    let mut at_min: Vec<[u32; 6]> = vec![[u32::MAX; 6]; used.len()];
+    let mut overflow: Vec<(u32, u32)> = Vec::new();
+    let mut lines: Vec<u32> = Vec::with_capacity(4 * quads.len() + 3 * tris.len());
+    let mut edge = |a: u32, b: u32, lines: &mut Vec<u32>| {
+        let (a, b) = (a.min(b), a.max(b));
+        let slot = &mut at_min[a as usize];
+        if slot.contains(&b) {
+            return;
+        }
+        if let Some(free) = slot.iter_mut().find(|x| **x == u32::MAX) {
+            *free = b;
+            lines.extend_from_slice(&[a, b]);
+        } else if !overflow.contains(&(a, b)) {
+            overflow.push((a, b));
+            lines.extend_from_slice(&[a, b]);
+        }
+    };
+    let mut element = |l: &[u32], d: f64, lines: &mut Vec<u32>| {
+        for &v in l {
+            let w = &mut worst[v as usize];
+            *w = w.min(d);
+        }
+        for c in 0..l.len() {
+            edge(l[c], l[(c + 1) % l.len()], lines);
+        }
+    };
+    for (k, q) in quads.iter().enumerate() {
+        let l = q.map(|i| local[i]);
+        element(&l, quality[block.quads.start + k].distortion, &mut lines);
+        tri.extend_from_slice(&[l[0], l[1], l[2], l[0], l[2], l[3]]);
+    }
+    for t in tris {
+        let up = t.iter().map(|&i| mesh.normals[i]).sum::<glam::DVec3>();
+        let d = tri_quality(&t.map(|i| mesh.nodes[i]), Some(up)).scaled_jacobian;
+        let l = t.map(|i| local[i]);
+        element(&l, d, &mut lines);
+        tri.extend_from_slice(&l);
+    }
+    for &i in &used {
+        local[i] = u32::MAX;
+    }
+    BlockArrays {
+        used,
+        worst,
+        tri,
+        lines,
+    }
+}
+
+/// The materials of every face.
+struct Materials {
+    shell: json::Index<json::Material>,
+    grid: json::Index<json::Material>,
+    welds: json::Index<json::Material>,
+}
+
+/// The primitives of one face: triangles coloured by quality, the grid as lines over the same
+/// positions, the weld nodes as points. Each array is dropped once it is in the buffer, to keep
+/// the peak low.
+fn block_primitives(
+    b: &mut Builder,
+    mesh: &QuadMesh,
+    block: &crate::mesh::Block,
+    arrays: BlockArrays,
+    mats: &Materials,
+    to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
+) -> Vec<json::mesh::Primitive> {
+    let mut prims = Vec::new();
+    if !arrays.tri.is_empty() {
+        let pos: Vec<[f32; 3]> = arrays.used.iter().map(|&i| to_m(mesh.nodes[i])).collect();
+        let p = b.vec3(&pos, true);
+        drop(pos);
+        let nrm: Vec<[f32; 3]> = arrays
+            .used
+            .iter()
+            .map(|&i| mesh.normals[i].as_vec3().to_array())
+            .collect();
+        let n = b.vec3(&nrm, false);
+        drop(nrm);
+        let col: Vec<[f32; 3]> = arrays
+            .worst
+            .iter()
+            .map(|&d| viridis(d).map(|x| x as f32 / 255.0))
+            .collect();
+        let c = b.vec3(&col, false);
+        drop(col);
+        let t = b.indices(&arrays.tri);
+        prims.push(primitive(
+            vec![
+                (json::mesh::Semantic::Positions, p),
+                (json::mesh::Semantic::Normals, n),
+                (json::mesh::Semantic::Colors(0), c),
+            ],
+            Some(t),
+            mats.shell,
+            json::mesh::Mode::Triangles,
+        ));
+        let li = b.indices(&arrays.lines);
+        prims.push(primitive(
+            vec![(json::mesh::Semantic::Positions, p)],
+            Some(li),
+            mats.grid,
+            json::mesh::Mode::Lines,
+        ));
+    }
+    let welds: Vec<[f32; 3]> = mesh
+        .welds
+        .iter()
+        .filter(|w| block.nodes.contains(&w.node))
+        .map(|w| to_m(mesh.nodes[w.node]))
+        .collect();
+    if !welds.is_empty() {
+        let wp = b.vec3(&welds, true);
+        prims.push(primitive(
+            vec![(json::mesh::Semantic::Positions, wp)],
+            None,
+            mats.welds,
+            json::mesh::Mode::Points,
+        ));
+    }
+    prims
+}
+
 /// The glTF document and its binary buffer.
 fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
-    let quality = cached(mesh);
+    let quality = mesh.quality();
     // the whole buffer, reserved once: growing it by doubling would hold two copies at a time
     let estimate = 36 * mesh.nodes.len() + 40 * mesh.quads.len() + 12 * mesh.welds.len() + 1024;
     let mut b = Builder {
@@ -157,130 +310,16 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
         bin: Vec::with_capacity(estimate),
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
-    let shell = b.material("shell", [1.0, 1.0, 1.0, 1.0]);
-    let grid_mat = b.material("grid", [0.08, 0.08, 0.08, 1.0]);
-    let weld_mat = b.material("welds", [1.0, 0.16, 0.43, 1.0]);
+    let mats = Materials {
+        shell: b.material("shell", [1.0, 1.0, 1.0, 1.0]),
+        grid: b.material("grid", [0.08, 0.08, 0.08, 1.0]),
+        welds: b.material("welds", [1.0, 0.16, 0.43, 1.0]),
+    };
     let mut nodes = Vec::new();
-    // local vertex index of each mesh node within the current block (reset after each block)
     let mut local = vec![u32::MAX; mesh.nodes.len()];
     for block in &mesh.blocks {
-        let quads = &mesh.quads[block.quads.clone()];
-        let tris = &mesh.tris[block.tris.clone()];
-        let mut used: Vec<usize> = Vec::new();
-        for &i in quads.iter().flatten().chain(tris.iter().flatten()) {
-            if local[i] == u32::MAX {
-                local[i] = used.len() as u32;
-                used.push(i);
-            }
-        }
-        // one vertex per node, coloured by the worst (lowest) D of the quads around it
-        let mut worst = vec![f64::INFINITY; used.len()];
-        let mut tri = Vec::with_capacity(6 * quads.len() + 3 * tris.len());
-        // unique edges without sorting: each is kept at its smaller end, which has few
-        let mut at_min: Vec<[u32; 6]> = vec![[u32::MAX; 6]; used.len()];
-        let mut overflow: Vec<(u32, u32)> = Vec::new();
-        let mut lines: Vec<u32> = Vec::with_capacity(4 * quads.len() + 3 * tris.len());
-        let mut edge = |a: u32, b: u32, lines: &mut Vec<u32>| {
-            let (a, b) = (a.min(b), a.max(b));
-            let slot = &mut at_min[a as usize];
-            if slot.contains(&b) {
-                return;
-            }
-            if let Some(free) = slot.iter_mut().find(|x| **x == u32::MAX) {
-                *free = b;
-                lines.extend_from_slice(&[a, b]);
-            } else if !overflow.contains(&(a, b)) {
-                overflow.push((a, b));
-                lines.extend_from_slice(&[a, b]);
-            }
-        };
-        for (k, q) in quads.iter().enumerate() {
-            let d = quality[block.quads.start + k].distortion;
-            let l = q.map(|i| local[i]);
-            for &v in &l {
-                let w = &mut worst[v as usize];
-                *w = w.min(d);
-            }
-            tri.extend_from_slice(&[l[0], l[1], l[2], l[0], l[2], l[3]]);
-            for c in 0..4 {
-                edge(l[c], l[(c + 1) % 4], &mut lines);
-            }
-        }
-        for t in tris {
-            let up = t.iter().map(|&i| mesh.normals[i]).sum::<glam::DVec3>();
-            let d = tri_quality(&t.map(|i| mesh.nodes[i]), Some(up)).scaled_jacobian;
-            let l = t.map(|i| local[i]);
-            for &v in &l {
-                let w = &mut worst[v as usize];
-                *w = w.min(d);
-            }
-            tri.extend_from_slice(&l);
-            for c in 0..3 {
-                edge(l[c], l[(c + 1) % 3], &mut lines);
-            }
-        }
-        drop(at_min);
-        let pos: Vec<[f32; 3]> = used.iter().map(|&i| to_m(mesh.nodes[i])).collect();
-        let nrm: Vec<[f32; 3]> = used
-            .iter()
-            .map(|&i| {
-                let n = mesh.normals[i];
-                [n.x as f32, n.y as f32, n.z as f32]
-            })
-            .collect();
-        let col: Vec<[f32; 3]> = worst
-            .iter()
-            .map(|&d| viridis(d).map(|x| x as f32 / 255.0))
-            .collect();
-        for &i in &used {
-            local[i] = u32::MAX;
-        }
-        let mut prims = Vec::new();
-        if !quads.is_empty() || !tris.is_empty() {
-            // each array is dropped once it is in the buffer, to keep the peak low
-            let p = b.vec3(&pos, true);
-            drop(pos);
-            let n = b.vec3(&nrm, false);
-            drop(nrm);
-            let c = b.vec3(&col, false);
-            drop(col);
-            let t = b.indices(&tri);
-            drop(tri);
-            prims.push(primitive(
-                vec![
-                    (json::mesh::Semantic::Positions, p),
-                    (json::mesh::Semantic::Normals, n),
-                    (json::mesh::Semantic::Colors(0), c),
-                ],
-                Some(t),
-                shell,
-                json::mesh::Mode::Triangles,
-            ));
-            // the grid lines share the triangles' positions
-            let li = b.indices(&lines);
-            drop(lines);
-            prims.push(primitive(
-                vec![(json::mesh::Semantic::Positions, p)],
-                Some(li),
-                grid_mat,
-                json::mesh::Mode::Lines,
-            ));
-        }
-        let welds: Vec<[f32; 3]> = mesh
-            .welds
-            .iter()
-            .filter(|w| block.nodes.contains(&w.node))
-            .map(|w| to_m(mesh.nodes[w.node]))
-            .collect();
-        if !welds.is_empty() {
-            let wp = b.vec3(&welds, true);
-            prims.push(primitive(
-                vec![(json::mesh::Semantic::Positions, wp)],
-                None,
-                weld_mat,
-                json::mesh::Mode::Points,
-            ));
-        }
+        let arrays = block_arrays(mesh, block, &quality, &mut local);
+        let prims = block_primitives(&mut b, mesh, block, arrays, &mats, &to_m);
         if prims.is_empty() {
             continue;
         }

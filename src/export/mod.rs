@@ -1,4 +1,6 @@
-//! Writers, one module per format; the format follows the output file's extension.
+//! Writers, one module per format, and one registry of them ([`FORMATS`]): a format is a
+//! module with a [`Writer`] and one line in the registry; the extension lookup, the CLI's help
+//! and the "known formats" messages all come from it (docs/ARCHITECTURE.md, "Add a format").
 
 pub mod abaqus;
 pub mod gltf;
@@ -12,16 +14,154 @@ use crate::mesh::QuadMesh;
 use std::io::Write;
 use std::path::Path;
 
-/// Output formats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Obj,
-    Glb,
-    Gltf,
-    Nastran,
-    Abaqus,
-    Vtu,
-    Msh,
+/// The one writer signature: the mesh and options in, bytes out to a sink (buffered by the
+/// caller), so a writer may stream its rows.
+pub type Writer = fn(&QuadMesh, &ExportOptions, &mut dyn Write) -> std::io::Result<()>;
+
+/// One output format.
+pub struct FormatDef {
+    /// Its name for `--format`.
+    pub name: &'static str,
+    /// File extensions that select it, lowercase; the first is the one written by batch.
+    pub extensions: &'static [&'static str],
+    /// What it is, for the help text.
+    pub what: &'static str,
+    pub write: Writer,
+}
+
+/// Every output format.
+pub const FORMATS: &[FormatDef] = &[
+    FormatDef {
+        name: "obj",
+        extensions: &["obj"],
+        what: "Wavefront OBJ (viewers)",
+        write: obj::write,
+    },
+    FormatDef {
+        name: "glb",
+        extensions: &["glb"],
+        what: "binary glTF, quality colours (viewers)",
+        write: gltf::write_glb,
+    },
+    FormatDef {
+        name: "gltf",
+        extensions: &["gltf"],
+        what: "glTF with an embedded buffer",
+        write: gltf::write_gltf,
+    },
+    FormatDef {
+        name: "bdf",
+        extensions: &["bdf", "nas", "dat"],
+        what: "Nastran bulk data",
+        write: nastran::write,
+    },
+    FormatDef {
+        name: "inp",
+        extensions: &["inp"],
+        what: "Abaqus input",
+        write: abaqus::write,
+    },
+    FormatDef {
+        name: "vtu",
+        extensions: &["vtu"],
+        what: "VTK unstructured grid with quality (ParaView)",
+        write: vtu::write,
+    },
+    FormatDef {
+        name: "msh",
+        extensions: &["msh"],
+        what: "gmsh MSH 4.1",
+        write: msh::write,
+    },
+];
+
+/// An output format of the registry.
+#[derive(Clone, Copy)]
+pub struct Format(pub &'static FormatDef);
+
+impl std::fmt::Debug for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Format({})", self.0.name)
+    }
+}
+
+impl PartialEq for Format {
+    fn eq(&self, other: &Format) -> bool {
+        self.0.name == other.0.name
+    }
+}
+
+impl Format {
+    /// The format called `name` (`--format`), or the one an extension selects.
+    pub fn named(name: &str) -> Option<Format> {
+        let name = name.to_ascii_lowercase();
+        FORMATS
+            .iter()
+            .find(|f| f.name == name || f.extensions.contains(&name.as_str()))
+            .map(Format)
+    }
+
+    /// The format called `name`, or an error listing the known ones.
+    pub fn from_name(name: &str) -> Result<Format> {
+        Format::named(name).ok_or_else(|| {
+            Error::Options(format!(
+                "unknown format '{name}' (known: {})",
+                FORMATS
+                    .iter()
+                    .map(|f| f.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+    }
+
+    /// The format named by a path's extension.
+    pub fn from_path(path: &Path) -> Result<Format> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        let found = ext.as_deref().and_then(|e| {
+            FORMATS
+                .iter()
+                .find(|f| f.extensions.contains(&e))
+                .map(Format)
+        });
+        found.ok_or_else(|| {
+            Error::Options(format!(
+                "{}: unknown output format '{}' (known: {})",
+                path.display(),
+                ext.unwrap_or_default(),
+                known_extensions()
+            ))
+        })
+    }
+
+    /// The extension batch writes: the first of the format's.
+    pub fn extension(self) -> &'static str {
+        self.0.extensions[0]
+    }
+}
+
+/// `.obj .glb ...`: the first extension of every format.
+pub fn known_extensions() -> String {
+    FORMATS
+        .iter()
+        .map(|f| format!(".{}", f.extensions[0]))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// One line per format, for help texts: `name (.ext, ...): what`.
+pub fn formats_help() -> String {
+    FORMATS
+        .iter()
+        .map(|f| {
+            let ext: Vec<String> = f.extensions.iter().map(|e| format!(".{e}")).collect();
+            format!("{} ({}): {}", f.name, ext.join(" "), f.what)
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Shell material for the solver decks (model units: mm, t, s for the default steel).
@@ -76,30 +216,6 @@ impl Default for ExportOptions {
     }
 }
 
-impl Format {
-    /// The format named by a path's extension.
-    pub fn from_path(path: &Path) -> Result<Format> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase());
-        match ext.as_deref() {
-            Some("obj") => Ok(Format::Obj),
-            Some("glb") => Ok(Format::Glb),
-            Some("gltf") => Ok(Format::Gltf),
-            Some("bdf") | Some("nas") | Some("dat") => Ok(Format::Nastran),
-            Some("inp") => Ok(Format::Abaqus),
-            Some("vtu") => Ok(Format::Vtu),
-            Some("msh") => Ok(Format::Msh),
-            other => Err(Error::Options(format!(
-                "{}: unknown output format '{}' (known: .obj .glb .gltf .bdf .inp .vtu .msh)",
-                path.display(),
-                other.unwrap_or("")
-            ))),
-        }
-    }
-}
-
 /// Write a mesh in `format`.
 pub fn write(
     mesh: &QuadMesh,
@@ -107,15 +223,7 @@ pub fn write(
     opts: &ExportOptions,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
-    match format {
-        Format::Obj => obj::write(mesh, out),
-        Format::Glb => gltf::write_glb(mesh, opts, out),
-        Format::Gltf => gltf::write_gltf(mesh, opts, out),
-        Format::Nastran => nastran::write(mesh, opts, out),
-        Format::Abaqus => abaqus::write(mesh, opts, out),
-        Format::Vtu => vtu::write(mesh, out),
-        Format::Msh => msh::write(mesh, out),
-    }
+    (format.0.write)(mesh, opts, out)
 }
 
 /// Write every output to a temporary file beside its target, then rename them all: on any

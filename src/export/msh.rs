@@ -1,16 +1,31 @@
 //! gmsh `.msh` 4.1 (ASCII): one surface entity and physical group per face, the weld nodes as
 //! point entities in a physical group "welds". Quads are type 3; triangles of filled faces
-//! (`--fallback tri`) are type 2, tagged after every quad.
+//! (the triangle fallback) are type 2, tagged after every quad.
 
 use crate::mesh::QuadMesh;
 use glam::DVec3;
 use std::io::Write;
 
 /// Write `mesh` as gmsh MSH 4.1. Node and element tags are 1-based in mesh order.
-pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
+pub fn write(
+    mesh: &QuadMesh,
+    _opts: &super::ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     let weld_nodes = mesh.weld_node_ids();
-    let is_weld: std::collections::HashSet<usize> = weld_nodes.iter().copied().collect();
     writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
+    physical_names(mesh, &weld_nodes, out)?;
+    entities(mesh, &weld_nodes, out)?;
+    nodes(mesh, &weld_nodes, out)?;
+    elements(mesh, &weld_nodes, out)
+}
+
+/// A physical group per face (dimension 2) and one for the weld nodes (dimension 0).
+fn physical_names(
+    mesh: &QuadMesh,
+    weld_nodes: &[usize],
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     writeln!(out, "$PhysicalNames")?;
     writeln!(
         out,
@@ -23,8 +38,11 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     if !weld_nodes.is_empty() {
         writeln!(out, "0 1 \"welds\"")?;
     }
-    writeln!(out, "$EndPhysicalNames")?;
-    // entities: a point per weld node, a surface per face
+    writeln!(out, "$EndPhysicalNames")
+}
+
+/// Entities: a point per weld node, a surface per face (with its bounding box).
+fn entities(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "$Entities")?;
     writeln!(out, "{} 0 {} 0", weld_nodes.len(), mesh.blocks.len())?;
     for (k, &n) in weld_nodes.iter().enumerate() {
@@ -58,8 +76,12 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
             k + 1
         )?;
     }
-    writeln!(out, "$EndEntities")?;
-    // nodes: each in exactly one entity (weld points first, then the face that first uses it)
+    writeln!(out, "$EndEntities")
+}
+
+/// Nodes: each in exactly one entity (weld points first, then the face that first uses it).
+fn nodes(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io::Result<()> {
+    let is_weld: std::collections::HashSet<usize> = weld_nodes.iter().copied().collect();
     let mut owner = vec![usize::MAX; mesh.nodes.len()];
     for (k, b) in mesh.blocks.iter().enumerate() {
         for &i in mesh.quads[b.quads.clone()]
@@ -105,10 +127,14 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
         writeln!(out, "2 1 0 {}", ids.len())?;
         coords(out, &ids)?;
     }
-    writeln!(out, "$EndNodes")?;
+    writeln!(out, "$EndNodes")
+}
+
+/// Elements: a block per face and element type (a face with neither keeps an empty quad
+/// block), then a point element per weld node.
+fn elements(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io::Result<()> {
     let (nq, nt) = (mesh.quads.len(), mesh.tris.len());
     let ne = nq + nt + weld_nodes.len();
-    // an element block per face and element type; a face with neither keeps an empty quad block
     let tri_blocks = mesh.blocks.iter().filter(|b| !b.tris.is_empty()).count();
     let quad_blocks = mesh
         .blocks

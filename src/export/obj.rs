@@ -6,7 +6,11 @@ use crate::mesh::QuadMesh;
 use std::io::Write;
 
 /// Write `mesh` as OBJ.
-pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
+pub fn write(
+    mesh: &QuadMesh,
+    _opts: &super::ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     writeln!(out, "# weldmap {}", env!("CARGO_PKG_VERSION"))?;
     writeln!(
         out,

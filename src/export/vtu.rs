@@ -1,11 +1,11 @@
 //! VTK XML unstructured grid (`.vtu`) for ParaView: quads with every quality metric and the face
 //! index as cell data, the weld flag and the normal as point data. Triangles of filled faces
-//! (`--fallback tri`) follow the quads: their scaled Jacobian, aspect ratio and angles are the
+//! (the triangle fallback) follow the quads: their scaled Jacobian, aspect ratio and angles are the
 //! triangle metrics, distortion is their scaled Jacobian, warp is 0 (a triangle is flat), and
 //! skew and taper, which have no triangle form, are -1. Cell array `corners` tells 4 from 3.
 
 use crate::mesh::QuadMesh;
-use crate::quality::{cached, mesh_tri_quality, METRICS};
+use crate::quality::METRICS;
 use std::io::Write;
 
 fn array<T: std::fmt::Display>(
@@ -31,9 +31,13 @@ fn array<T: std::fmt::Display>(
 }
 
 /// Write `mesh` as VTU (ASCII).
-pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
-    let q = cached(mesh);
-    let tq = mesh_tri_quality(mesh);
+pub fn write(
+    mesh: &QuadMesh,
+    _opts: &super::ExportOptions,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let q = mesh.quality();
+    let tq = mesh.tri_quality();
     let (np, nq, nt) = (mesh.nodes.len(), mesh.quads.len(), mesh.tris.len());
     let nc = nq + nt;
     writeln!(out, r#"<?xml version="1.0"?>"#)?;
@@ -63,22 +67,10 @@ pub fn write(mesh: &QuadMesh, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
     let finite = |v: f64| if v.is_finite() { v } else { f64::MAX };
-    for (name, f) in METRICS {
-        let tri = tq.iter().map(|t| match name {
-            "distortion" | "scaled_jacobian" => t.scaled_jacobian,
-            "aspect_ratio" => t.aspect_ratio,
-            "min_angle_deg" => t.min_angle_deg,
-            "max_angle_deg" => t.max_angle_deg,
-            "warp_deg" => 0.0,
-            _ => -1.0,
-        });
-        array(
-            out,
-            "Float64",
-            name,
-            1,
-            q.iter().map(f).chain(tri).map(finite),
-        )?;
+    for m in &METRICS {
+        let tri = tq.iter().map(|t| m.of_tri.map_or(-1.0, |f| f(t)));
+        let values = q.iter().map(m.of_quad).chain(tri).map(finite);
+        array(out, "Float64", m.key, 1, values)?;
     }
     let mut face = vec![0i32; nc];
     for b in &mesh.blocks {

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use weldmap::model::Face;
-use weldmap::pipeline::{mesh_face, FaceReport, MeshOptions, Method};
+use weldmap::{mesh_face, FaceReport, MeshOptions, Method};
 use weldmap::{step, welds, QuadMesh};
 
 pub const MAPPABLE: &[&str] = &[

@@ -1,0 +1,431 @@
+//! The command line: clap structs, and `resolve()` steps that check every argument before any
+//! file is read (a bad `--view` or `--material` fails at once, not after meshing).
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use weldmap::export::{self, ExportOptions, Format};
+use weldmap::quality::{Limits, METRICS};
+use weldmap::{Error, MeshOptions, Method, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "weldmap",
+    version,
+    about = "Structured quad meshes of CAD faces whose grid lines pass through spot welds"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// List the faces of a STEP file: surface, loops, corners, sides, and whether each is mappable.
+    Inspect {
+        /// STEP file (AP203/AP214/AP242 as OpenCASCADE writes it).
+        file: PathBuf,
+    },
+    /// Mesh faces of a STEP file with structured quads.
+    Mesh(Box<MeshArgs>),
+    /// Mesh many STEP files (or directories of them) in parallel into one output directory.
+    Batch(Box<BatchArgs>),
+}
+
+/// `--method`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// TFI, welds ignored.
+    Plain,
+    /// Plain TFI, then each weld takes its nearest free interior node (the paper's baseline).
+    Snap,
+    /// The paper's method: soft points, re-seeded boundary, blended TFI, exact snap.
+    Constrained,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::Plain => Method::Plain,
+            MethodArg::Snap => Method::Snap,
+            MethodArg::Constrained => Method::Constrained,
+        }
+    }
+}
+
+/// `--fallback`: what becomes of a face that cannot be mapped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Fallback {
+    /// Leave it out and report it (exit 3).
+    None,
+    /// Fill it with triangles conforming to its neighbours.
+    Tri,
+}
+
+/// `--units`: the model's length unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Units {
+    Mm,
+    Cm,
+    M,
+    #[value(alias = "inch")]
+    In,
+}
+
+impl Units {
+    pub fn metres(self) -> f64 {
+        match self {
+            Units::Mm => 0.001,
+            Units::Cm => 0.01,
+            Units::M => 1.0,
+            Units::In => 0.0254,
+        }
+    }
+}
+
+/// `--material`: the shell material of the solver decks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MaterialArg {
+    /// E 210000, ν 0.3, ρ 7.85e-9 (mm-t-s).
+    Steel,
+    /// E 70000, ν 0.33, ρ 2.70e-9 (mm-t-s).
+    #[value(alias = "aluminum")]
+    Aluminium,
+}
+
+/// What `mesh` and `batch` share: the element size, the method, and what to do with bad
+/// welds, big meshes and faces that cannot be mapped.
+#[derive(clap::Args)]
+pub struct CommonArgs {
+    /// Target element size, in model units (mm for cadquery files).
+    #[arg(long, conflicts_with = "counts", allow_hyphen_values = true)]
+    pub size: Option<f64>,
+    /// Element counts M,N along the P/Q and R/S pairs of sides.
+    #[arg(long, value_parser = parse_counts)]
+    pub counts: Option<(usize, usize)>,
+    /// constrained (default with welds), snap (nearest-node baseline) or plain (welds ignored).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Skip bad welds with a warning instead of failing (the face, or the file in a batch).
+    #[arg(long)]
+    pub skip_bad_welds: bool,
+    /// Refuse meshes with more nodes than this, per face.
+    #[arg(long, default_value_t = 20_000_000)]
+    pub max_nodes: usize,
+    /// What to do with a face that cannot be mapped (a hole, not 3 or 4 corners): leave it
+    /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
+    #[arg(long, value_enum, default_value = "none")]
+    pub fallback: Fallback,
+}
+
+impl CommonArgs {
+    /// The mesh options, checked; the method defaults to constrained when there are welds.
+    pub fn resolve(&self, has_welds: bool) -> Result<MeshOptions> {
+        if let Some(s) = self.size {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::Options(format!(
+                    "--size must be a positive number, got {s}"
+                )));
+            }
+        } else if self.counts.is_none() {
+            return Err(Error::Options("give --size S or --counts M,N".into()));
+        }
+        let default = if has_welds {
+            Method::Constrained
+        } else {
+            Method::Plain
+        };
+        let opts = MeshOptions {
+            size: self.size,
+            counts: self.counts,
+            method: self.method.map_or(default, Method::from),
+            skip_bad_welds: self.skip_bad_welds,
+            max_nodes: self.max_nodes,
+            fallback_tri: self.fallback == Fallback::Tri,
+            ..Default::default()
+        };
+        opts.validate()?;
+        Ok(opts)
+    }
+}
+
+#[derive(clap::Args)]
+pub struct BatchArgs {
+    /// STEP files, or directories searched (recursively) for *.step / *.stp.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Output directory (created if missing): one file per input and format, summary.json and summary.csv.
+    #[arg(short, long = "output")]
+    pub output: PathBuf,
+    /// Output formats, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "glb", long_help = format!("Output formats, comma separated: {}", export::formats_help()))]
+    pub format: Vec<String>,
+    /// Files meshed at once (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+impl BatchArgs {
+    /// The formats, checked.
+    pub fn formats(&self) -> Result<Vec<Format>> {
+        self.format
+            .iter()
+            .map(|f| Format::from_name(f).map_err(|e| Error::Options(format!("--format: {e}"))))
+            .collect()
+    }
+}
+
+#[derive(clap::Args)]
+pub struct MeshArgs {
+    /// STEP file.
+    pub file: PathBuf,
+    /// Weld CSV (header with x,y,z and optional id).
+    #[arg(long)]
+    pub welds: Option<PathBuf>,
+    /// Mesh only these faces (0-based index as `inspect` lists them); repeatable.
+    #[arg(long = "face")]
+    pub faces: Vec<usize>,
+    /// Corner vertex indices i,j,k,l (or i,j,k) of the outer loop.
+    #[arg(long, value_delimiter = ',')]
+    pub corners: Option<Vec<usize>>,
+    /// Soft points closer than this merge (default 0.5 × size).
+    #[arg(long)]
+    pub merge_tol: Option<f64>,
+    /// Welds farther than this from the face are refused (default 0.5 × size).
+    #[arg(long)]
+    pub weld_tol: Option<f64>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Output file(s), repeatable; the format follows the extension.
+    #[arg(short, long = "output", required = true, long_help = format!("Output file(s), repeatable; the format follows the extension: {}", export::formats_help()))]
+    pub output: Vec<PathBuf>,
+    /// JSON report.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Length unit of the model, overriding the STEP file's.
+    #[arg(long, value_enum)]
+    pub units: Option<Units>,
+    /// Shell thickness for the solver decks, in model units.
+    #[arg(long, default_value_t = 1.0)]
+    pub thickness: f64,
+    /// Shell material for the solver decks (mm-t-s units).
+    #[arg(long, value_enum, default_value = "steel")]
+    pub material: MaterialArg,
+    /// Print the wall time of each stage on stderr.
+    #[arg(long)]
+    pub timings: bool,
+    /// Mesh with plain, snap and constrained and print one table side by side.
+    #[arg(long)]
+    pub compare: bool,
+    /// SVG picture of the mesh coloured by distortion D (three panels with --compare).
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// View direction x,y,z for the picture (default: the mesh's mean normal).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub view: Option<Vec<f64>>,
+    /// Quality limits from a TOML file (keys as in the report's limits object).
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    #[command(flatten)]
+    pub limit_flags: LimitArgs,
+}
+
+/// A `mesh` run, every argument checked.
+pub struct MeshJob {
+    pub opts: MeshOptions,
+    /// Thickness and material; the length unit is the STEP file's unless `units` is given.
+    pub export: ExportOptions,
+    pub units: Option<Units>,
+    pub view: Option<glam::DVec3>,
+    /// The methods to run (all three with `--compare`), the main one last among equals.
+    pub methods: Vec<Method>,
+}
+
+impl MeshArgs {
+    /// Check every argument; nothing is read but the limits file.
+    pub fn resolve(&self) -> Result<MeshJob> {
+        for o in &self.output {
+            Format::from_path(o)?;
+        }
+        for (name, v) in [
+            ("--merge-tol", self.merge_tol),
+            ("--weld-tol", self.weld_tol),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(Error::Options(format!(
+                        "{name} must be a non-negative number, got {v}"
+                    )));
+                }
+            }
+        }
+        if let Some(c) = &self.corners {
+            if !(c.len() == 3 || c.len() == 4) {
+                return Err(Error::Options(format!(
+                    "--corners takes 3 or 4 vertex indices, got {}",
+                    c.len()
+                )));
+            }
+        }
+        if !(self.thickness.is_finite() && self.thickness > 0.0) {
+            return Err(Error::Options(format!(
+                "--thickness must be a positive number, got {}",
+                self.thickness
+            )));
+        }
+        let view = match &self.view {
+            Some(v) if v.len() != 3 => {
+                return Err(Error::Options(format!(
+                    "--view takes x,y,z, got {} values",
+                    v.len()
+                )))
+            }
+            Some(v) => {
+                let d = glam::DVec3::new(v[0], v[1], v[2]);
+                if !(d.is_finite() && d.length() > 0.0) {
+                    return Err(Error::Options(format!(
+                        "--view must be a non-zero direction, got {},{},{}",
+                        v[0], v[1], v[2]
+                    )));
+                }
+                Some(d)
+            }
+            None => None,
+        };
+        let mut opts = self.common.resolve(self.welds.is_some())?;
+        opts.corners = self.corners.clone();
+        opts.merge_tol = self.merge_tol;
+        opts.weld_tol = self.weld_tol;
+        opts.limits = self.limit_flags.apply(read_limits(self.limits.as_ref())?)?;
+        let material = match self.material {
+            MaterialArg::Steel => "steel",
+            MaterialArg::Aluminium => "aluminium",
+        };
+        let mut export = ExportOptions {
+            thickness: self.thickness,
+            ..Default::default()
+        };
+        if let Some(m) = export::Material::named(material) {
+            export.material = m;
+        }
+        let methods = if self.compare {
+            Method::ALL.to_vec()
+        } else {
+            vec![opts.method]
+        };
+        Ok(MeshJob {
+            opts,
+            export,
+            units: self.units,
+            view,
+            methods,
+        })
+    }
+}
+
+/// The limits of a TOML file (keys as in the report's `limits`), or the defaults.
+fn read_limits(path: Option<&PathBuf>) -> Result<Limits> {
+    let Some(p) = path else {
+        return Ok(Limits::default());
+    };
+    let text = std::fs::read_to_string(p).map_err(|source| Error::Read {
+        path: p.clone(),
+        source,
+    })?;
+    toml::from_str::<Limits>(&text).map_err(|e| {
+        let first = e.to_string();
+        let first = first
+            .lines()
+            .next()
+            .unwrap_or("invalid limits")
+            .trim()
+            .to_string();
+        Error::Options(format!("{}: {first}", p.display()))
+    })
+}
+
+/// One `--<limit>` flag per row of the metric table (`--min-distortion`, `--max-skew`, …).
+#[derive(Default)]
+pub struct LimitArgs {
+    given: Vec<(&'static str, f64)>,
+}
+
+/// The flag of a limit key: `max_skew` → `max-skew`.
+fn flag_of(limit_key: &str) -> String {
+    limit_key.replace('_', "-")
+}
+
+impl LimitArgs {
+    /// `limits` with the flags given set.
+    pub fn apply(&self, mut limits: Limits) -> Result<Limits> {
+        for &(key, v) in &self.given {
+            if !v.is_finite() {
+                return Err(Error::Options(format!(
+                    "--{} must be a number, got {v}",
+                    flag_of(key)
+                )));
+            }
+            limits.set(key, v);
+        }
+        Ok(limits)
+    }
+}
+
+impl clap::FromArgMatches for LimitArgs {
+    fn from_arg_matches(m: &clap::ArgMatches) -> std::result::Result<Self, clap::Error> {
+        let given = METRICS
+            .iter()
+            .filter_map(|d| Some((d.limit_key, *m.get_one::<f64>(d.limit_key)?)))
+            .collect();
+        Ok(LimitArgs { given })
+    }
+
+    fn update_from_arg_matches(
+        &mut self,
+        m: &clap::ArgMatches,
+    ) -> std::result::Result<(), clap::Error> {
+        *self = LimitArgs::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl clap::Args for LimitArgs {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        METRICS.iter().fold(cmd, |cmd, d| {
+            cmd.arg(
+                clap::Arg::new(d.limit_key)
+                    .long(flag_of(d.limit_key))
+                    .value_parser(clap::value_parser!(f64))
+                    .allow_hyphen_values(true)
+                    .help(format!("Limit: {} (default {})", d.help, d.default_limit)),
+            )
+        })
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+fn parse_counts(s: &str) -> std::result::Result<(usize, usize), String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 2 {
+        return Err(format!("expected M,N, got '{s}'"));
+    }
+    let p = |x: &str| {
+        x.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{x}' is not a whole number"))
+    };
+    let (m, n) = (p(parts[0])?, p(parts[1])?);
+    if m == 0 || n == 0 {
+        return Err(format!("counts must be at least 1, got {m},{n}"));
+    }
+    if m > 100_000 || n > 100_000 {
+        return Err(format!(
+            "counts above 100000 per side are not sensible, got {m},{n}"
+        ));
+    }
+    Ok((m, n))
+}

@@ -1,0 +1,309 @@
+//! `weldmap batch`: STEP files and directories of them meshed in parallel into one output
+//! directory, with `summary.json` (every report) and `summary.csv` (a row per face).
+
+use super::args::BatchArgs;
+use super::mesh::dropped_line;
+use super::{message, message_in, out};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use weldmap::export::{self, Format};
+use weldmap::{mesh_shell, step, welds, Error, FaceReport, MeshOptions, Method};
+
+/// One input of a batch: what happened to it.
+#[derive(serde::Serialize)]
+struct FileSummary {
+    input: String,
+    welds_file: Option<String>,
+    status: String,
+    error: Option<String>,
+    outputs: Vec<String>,
+    nodes: usize,
+    quads: usize,
+    seconds: f64,
+    faces: Vec<FaceReport>,
+}
+
+impl FileSummary {
+    fn new(path: &Path, welds_file: Option<&Path>) -> FileSummary {
+        FileSummary {
+            input: path.display().to_string(),
+            welds_file: welds_file.map(|p| p.display().to_string()),
+            status: "ok".into(),
+            error: None,
+            outputs: vec![],
+            nodes: 0,
+            quads: 0,
+            seconds: 0.0,
+            faces: vec![],
+        }
+    }
+}
+
+pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
+    let opts = b.common.resolve(false)?;
+    let formats = b.formats()?;
+    let files = collect_inputs(&b.inputs)?;
+    if files.is_empty() {
+        return Err(Error::Options(
+            "no STEP files (*.step, *.stp) among the inputs".into(),
+        ));
+    }
+    std::fs::create_dir_all(&b.output).map_err(|source| Error::Write {
+        path: b.output.clone(),
+        source,
+    })?;
+    let pb = indicatif::ProgressBar::new(files.len() as u64);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} files, {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    let totals = std::sync::Mutex::new((0usize, 0usize));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(b.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Options(format!("--jobs: {e}")))?;
+    let summaries: Vec<FileSummary> = pool.install(|| {
+        use rayon::prelude::*;
+        files
+            .par_iter()
+            .map(|f| {
+                let s = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    mesh_file(f, b, &opts, &formats)
+                }))
+                .unwrap_or_else(|_| FileSummary {
+                    status: "failed".into(),
+                    error: Some(
+                        "internal error (panic); please report it with the input file".into(),
+                    ),
+                    ..FileSummary::new(f, None)
+                });
+                if let Ok(mut t) = totals.lock() {
+                    t.0 += s.faces.len();
+                    t.1 += s.nodes;
+                    pb.set_message(format!("{} faces, {} nodes", t.0, t.1));
+                }
+                pb.inc(1);
+                s
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    write_summaries(&b.output, &summaries)?;
+    Ok(print_outcome(&b.output, &summaries))
+}
+
+/// Mesh one file of the batch and write its outputs; a failure is its summary, not an error.
+fn mesh_file(path: &Path, b: &BatchArgs, opts: &MeshOptions, formats: &[Format]) -> FileSummary {
+    let t = std::time::Instant::now();
+    let wf = welds_beside(path);
+    let mut s = FileSummary::new(path, wf.as_deref());
+    let res = (|| -> weldmap::Result<()> {
+        let weld_list = match &wf {
+            Some(p) => welds::read(p)?,
+            None => vec![],
+        };
+        let model = step::read(path)?;
+        let faces: Vec<&weldmap::model::Face> = model.faces.iter().collect();
+        if faces.is_empty() {
+            return Err(Error::Step {
+                path: path.into(),
+                what: "no face could be converted, nothing to mesh".into(),
+            });
+        }
+        let mut opts = opts.clone();
+        if b.common.method.is_none() && wf.is_some() {
+            opts.method = Method::Constrained;
+        }
+        let r = mesh_shell(&faces, &weld_list, &opts).map_err(|e| e.in_file(path))?;
+        let stem = path.file_stem().and_then(|x| x.to_str()).unwrap_or("mesh");
+        let outs: Vec<PathBuf> = formats
+            .iter()
+            .map(|f| b.output.join(format!("{stem}.{}", f.extension())))
+            .collect();
+        let eo = export::ExportOptions {
+            metres_per_unit: model.mm_per_unit / 1000.0,
+            ..Default::default()
+        };
+        export::write_all(&r.mesh, &eo, &outs, &[])?;
+        s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
+        s.nodes = r.mesh.nodes.len();
+        s.quads = r.mesh.quads.len();
+        if !r.failed.is_empty() || !model.dropped.is_empty() {
+            s.status = "partial".into();
+            let mut why: Vec<String> = r.failed.iter().map(|e| message_in(e, path)).collect();
+            why.extend(model.dropped.iter().map(dropped_line));
+            s.error = Some(why.join("; "));
+        }
+        s.faces = r.reports;
+        Ok(())
+    })();
+    if let Err(e) = res {
+        s.status = "failed".into();
+        s.error = Some(message(&e));
+    }
+    s.seconds = t.elapsed().as_secs_f64();
+    s
+}
+
+/// STEP files named directly, or found under directories (sorted, for a stable order).
+fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+        for e in std::fs::read_dir(dir)? {
+            let p = e?.path();
+            if p.is_dir() {
+                walk(&p, out)?;
+            } else if p
+                .extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| x.eq_ignore_ascii_case("step") || x.eq_ignore_ascii_case("stp"))
+            {
+                out.push(p);
+            }
+        }
+        Ok(())
+    }
+    let mut files = Vec::new();
+    for i in inputs {
+        if i.is_dir() {
+            let mut found = Vec::new();
+            walk(i, &mut found).map_err(|source| Error::Read {
+                path: i.clone(),
+                source,
+            })?;
+            found.sort();
+            files.extend(found);
+        } else if i.exists() {
+            files.push(i.clone());
+        } else {
+            return Err(Error::Read {
+                path: i.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "no such file or directory",
+                ),
+            });
+        }
+    }
+    Ok(files)
+}
+
+/// `X_welds.csv` or `X.welds.csv` beside `X.step`.
+fn welds_beside(step: &Path) -> Option<PathBuf> {
+    let stem = step.file_stem()?.to_str()?;
+    let dir = step.parent().unwrap_or(Path::new("."));
+    [format!("{stem}_welds.csv"), format!("{stem}.welds.csv")]
+        .into_iter()
+        .map(|n| dir.join(n))
+        .find(|p| p.exists())
+}
+
+/// `summary.json` (everything) and `summary.csv` (a row per face, or per file that failed).
+fn write_summaries(dir: &Path, summaries: &[FileSummary]) -> weldmap::Result<()> {
+    let werr = |name: &str| {
+        let p = dir.join(name);
+        move |e: &dyn std::fmt::Display| Error::Write {
+            path: p.clone(),
+            source: std::io::Error::other(e.to_string()),
+        }
+    };
+    let json = serde_json::to_vec_pretty(summaries).map_err(|e| werr("summary.json")(&e))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for row in csv_rows(summaries) {
+        w.write_record(&row).map_err(|e| werr("summary.csv")(&e))?;
+    }
+    let csv_bytes = w.into_inner().map_err(|e| werr("summary.csv")(&e))?;
+    export::write_all(
+        &weldmap::QuadMesh::default(),
+        &export::ExportOptions::default(),
+        &[],
+        &[
+            (dir.join("summary.json"), json),
+            (dir.join("summary.csv"), csv_bytes),
+        ],
+    )
+}
+
+/// The rows of `summary.csv`, header first.
+fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
+    let head = [
+        "input",
+        "face",
+        "step_id",
+        "status",
+        "counts",
+        "nodes",
+        "quads",
+        "triangles",
+        "welds_honoured",
+        "min_distortion",
+        "failing_elements",
+        "seconds",
+        "error",
+    ];
+    let mut rows = vec![head.map(String::from).to_vec()];
+    for s in summaries {
+        if s.faces.is_empty() {
+            let mut row = vec![String::new(); head.len()];
+            row[0] = s.input.clone();
+            row[3] = s.status.clone();
+            row[5..9].fill("0".into());
+            row[11] = format!("{:.3}", s.seconds);
+            row[12] = s.error.clone().unwrap_or_default();
+            rows.push(row);
+        }
+        for f in &s.faces {
+            let counts: Vec<String> = f.counts.iter().map(|c| c.to_string()).collect();
+            let ms: f64 = f.timings_ms.values().sum();
+            let tri_failing = f.triangle_quality.as_ref().map_or(0, |t| t.failing_any);
+            rows.push(vec![
+                s.input.clone(),
+                f.face.to_string(),
+                f.step_id.map(|i| i.to_string()).unwrap_or_default(),
+                f.status.name().to_string(),
+                counts.join("x"),
+                f.nodes.to_string(),
+                f.quads.to_string(),
+                f.triangles.to_string(),
+                f.welds.len().to_string(),
+                if f.quads > 0 {
+                    format!("{:.4}", f.quality.get("distortion").min)
+                } else {
+                    String::new()
+                },
+                (f.quality.failing_any + tri_failing).to_string(),
+                format!("{:.3}", ms / 1e3),
+                f.warnings.join("; "),
+            ]);
+        }
+    }
+    rows
+}
+
+/// The closing line, a line per file that failed, and the exit code (3 when any did).
+fn print_outcome(dir: &Path, summaries: &[FileSummary]) -> ExitCode {
+    let failed: Vec<&FileSummary> = summaries.iter().filter(|s| s.status != "ok").collect();
+    let faces: usize = summaries.iter().map(|s| s.faces.len()).sum();
+    let nodes: usize = summaries.iter().map(|s| s.nodes).sum();
+    out!(
+        "{} files: {} ok, {} not; {} faces, {} nodes; summary in {}",
+        summaries.len(),
+        summaries.len() - failed.len(),
+        failed.len(),
+        faces,
+        nodes,
+        dir.join("summary.json").display()
+    );
+    for s in &failed {
+        let why = s.error.as_deref().unwrap_or("");
+        let why = why.strip_prefix(&format!("{}: ", s.input)).unwrap_or(why);
+        eprintln!("weldmap: {}: {} ({})", s.input, why, s.status);
+    }
+    if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    }
+}

@@ -1,0 +1,74 @@
+//! `weldmap inspect`: every face's surface, loops, vertex angles, corners and sides.
+
+use super::out;
+use std::path::Path;
+use std::process::ExitCode;
+use weldmap::sides::{analyse, Sides};
+use weldmap::step;
+
+pub fn run(file: &Path) -> weldmap::Result<ExitCode> {
+    let model = step::read(file)?;
+    out!(
+        "{}: {} face(s), length unit {} mm",
+        file.display(),
+        model.faces.len() + model.dropped.len(),
+        model.mm_per_unit
+    );
+    for d in &model.dropped {
+        out!(
+            "face {} (STEP #{}): NOT CONVERTED: {}",
+            d.index,
+            d.step_id.map(|i| i.to_string()).unwrap_or("?".into()),
+            d.reason
+        );
+    }
+    for face in &model.faces {
+        let an = analyse(face, None);
+        out!(
+            "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
+            face.label(),
+            face.kind,
+            face.loops.len(),
+            an.outer.edges.len(),
+            an.size
+        );
+        let n = an.outer.pts.len();
+        for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
+            let p = an.outer.pts[vi % n.max(1)].p;
+            out!(
+                "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
+                p.x,
+                p.y,
+                p.z,
+                an.angles[k]
+            );
+        }
+        match &an.sides {
+            Ok(Sides::Four {
+                corners,
+                p,
+                q,
+                r,
+                s,
+            }) => {
+                out!("  corners {corners:?}: 4 sides, mappable");
+                for (name, c) in [
+                    ("P (bottom)", p),
+                    ("S (right)", s),
+                    ("Q (top)", q),
+                    ("R (left)", r),
+                ] {
+                    out!("    side {name}: length {:.4}", c.length());
+                }
+            }
+            Ok(Sides::Three { corners, sides }) => {
+                out!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
+                for (k, c) in sides.iter().enumerate() {
+                    out!("    side {k}: length {:.4}", c.length());
+                }
+            }
+            Err(why) => out!("  not mappable: {why}"),
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,336 @@
+//! `weldmap mesh`: one STEP file's faces (all or those given) through `mesh_shell`, once per
+//! method (three with `--compare`), into every output file, the report and the picture.
+
+use super::args::{MeshArgs, MeshJob};
+use super::{message_in, out, out_part};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+use weldmap::model::Face;
+use weldmap::step::StepModel;
+use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
+
+pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
+    let job = a.resolve()?;
+    let weld_list = match &a.welds {
+        Some(p) => welds::read(p)?,
+        None => Vec::new(),
+    };
+    let t_start = Instant::now();
+    let model = step::read(&a.file)?;
+    let t_read = t_start.elapsed().as_secs_f64() * 1e3;
+    let selected = select_faces(a, &model)?;
+    let runs = job
+        .methods
+        .iter()
+        .map(|&m| {
+            mesh_shell(&selected, &weld_list, &job.opts.with_method(m))
+                .map_err(|e| e.in_file(&a.file))
+        })
+        .collect::<weldmap::Result<Vec<ShellMesh>>>()?;
+    // the files hold the mesh of the method asked for (constrained by default with --welds)
+    let main = runs
+        .iter()
+        .find(|r| r.method == job.opts.method)
+        .unwrap_or(&runs[runs.len() - 1]);
+    let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    if let Some(r) = &a.report {
+        extra.push((r.clone(), report_json(a, &job, &model, main, &runs, r)?));
+    }
+    if let Some(p) = &a.svg {
+        extra.push((p.clone(), picture(a, &job, &runs, p)?));
+    }
+    let export_opts = export::ExportOptions {
+        metres_per_unit: job.units.map_or(model.mm_per_unit / 1000.0, |u| u.metres()),
+        ..job.export.clone()
+    };
+    let t_write = Instant::now();
+    export::write_all(&main.mesh, &export_opts, &a.output, &extra)?;
+    if a.timings {
+        print_timings(&model, main, t_read, t_write, t_start);
+    }
+    for d in &model.dropped {
+        eprintln!(
+            "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
+            a.file.display(),
+            d.index,
+            d.step_id.unwrap_or(0),
+            d.reason
+        );
+    }
+    print_faces(main);
+    if main.reports.len() > 1 || !a.compare {
+        print_quality(main);
+    }
+    if a.compare {
+        out_part!("{}", compare_table(&runs));
+    }
+    for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
+        out!("wrote {}", o.display());
+    }
+    Ok(exit_status(a, &model, main))
+}
+
+/// The faces `--face` names (all when none), each checked to exist and to have converted.
+fn select_faces<'m>(a: &MeshArgs, model: &'m StepModel) -> weldmap::Result<Vec<&'m Face>> {
+    let total = model.faces.len() + model.dropped.len();
+    for &f in &a.faces {
+        if f >= total {
+            return Err(Error::Options(format!(
+                "{}: --face {f} does not exist (the file has {total} faces, 0..{})",
+                a.file.display(),
+                total.saturating_sub(1)
+            )));
+        }
+        if let Some(d) = model.dropped.iter().find(|d| d.index == f) {
+            return Err(Error::Face {
+                path: a.file.clone(),
+                face: format!("face {} (STEP #{})", f, d.step_id.unwrap_or(0)),
+                what: format!("not converted: {}", d.reason),
+            });
+        }
+    }
+    let selected: Vec<&Face> = model
+        .faces
+        .iter()
+        .filter(|f| a.faces.is_empty() || a.faces.contains(&f.index))
+        .collect();
+    if selected.is_empty() {
+        let why: Vec<String> = model.dropped.iter().map(dropped_line).collect();
+        return Err(Error::Step {
+            path: a.file.clone(),
+            what: format!(
+                "no face could be converted, nothing to mesh: {}",
+                why.join("; ")
+            ),
+        });
+    }
+    Ok(selected)
+}
+
+/// `face N (STEP #id): reason` for a face the STEP reader could not convert.
+pub fn dropped_line(d: &step::DroppedFace) -> String {
+    format!(
+        "face {} (STEP #{}): {}",
+        d.index,
+        d.step_id.unwrap_or(0),
+        d.reason
+    )
+}
+
+/// The `--report` JSON.
+fn report_json(
+    a: &MeshArgs,
+    job: &MeshJob,
+    model: &StepModel,
+    main: &ShellMesh,
+    runs: &[ShellMesh],
+    path: &Path,
+) -> weldmap::Result<Vec<u8>> {
+    let all = &main.mesh;
+    let mut json = serde_json::json!({
+        "input": a.file.display().to_string(),
+        "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
+        "method": job.opts.method,
+        "size": job.opts.size,
+        "counts": job.opts.counts.map(|(m, n)| [m, n]),
+        "limits": job.opts.limits,
+        "nodes": all.nodes.len(),
+        "quads": all.quads.len(),
+        "triangles": all.tris.len(),
+        "quality": main.summary,
+        "triangle_quality": main.triangle_summary(),
+        "dropped_faces": model.dropped,
+        "faces": main.reports,
+    });
+    if a.compare {
+        let one = |run: &ShellMesh| {
+            serde_json::json!({
+                "method": run.method,
+                "nodes": run.mesh.nodes.len(),
+                "quads": run.mesh.quads.len(),
+                "quality": run.summary,
+                "faces": run.reports,
+            })
+        };
+        json["compare"] = serde_json::Value::Array(runs.iter().map(one).collect());
+    }
+    serde_json::to_vec_pretty(&json).map_err(|e| Error::Write {
+        path: path.into(),
+        source: std::io::Error::other(e),
+    })
+}
+
+/// The `--svg` picture: the main method's mesh, or a panel per method with `--compare`.
+fn picture(
+    a: &MeshArgs,
+    job: &MeshJob,
+    runs: &[ShellMesh],
+    path: &Path,
+) -> weldmap::Result<Vec<u8>> {
+    let quals: Vec<Vec<_>> = runs.iter().map(|r| r.mesh.quality().into_owned()).collect();
+    let panels: Vec<svg::Panel> = runs
+        .iter()
+        .zip(&quals)
+        .filter(|(r, _)| a.compare || r.method == job.opts.method)
+        .map(|(r, q)| svg::Panel {
+            title: r.method.name().to_string(),
+            mesh: &r.mesh,
+            quality: q,
+        })
+        .collect();
+    let mut buf = Vec::new();
+    svg::write(&panels, job.view, &mut buf).map_err(|source| Error::Write {
+        path: path.into(),
+        source,
+    })?;
+    Ok(buf)
+}
+
+/// `--timings`: the STEP read, the plan, each face stage summed over the faces, the writing.
+fn print_timings(
+    model: &StepModel,
+    main: &ShellMesh,
+    t_read: f64,
+    t_write: Instant,
+    t_start: Instant,
+) {
+    eprintln!("timing: read STEP {t_read:.1} ms");
+    for (k, v) in &model.timings_ms {
+        eprintln!("timing:   STEP {k} {v:.1} ms");
+    }
+    let mut sum: std::collections::BTreeMap<&str, f64> = Default::default();
+    for r in &main.reports {
+        for (k, v) in &r.timings_ms {
+            *sum.entry(k.as_str()).or_default() += v;
+        }
+    }
+    if main.reports.len() > 1 {
+        eprintln!(
+            "timing: plan {:.1} ms (every face's boundary analysis and the shell's chains)",
+            main.plan_ms
+        );
+    }
+    for (k, v) in sum {
+        eprintln!("timing: {k} {v:.1} ms over {} face(s)", main.reports.len());
+    }
+    eprintln!(
+        "timing: write {:.1} ms, total {:.1} ms",
+        t_write.elapsed().as_secs_f64() * 1e3,
+        t_start.elapsed().as_secs_f64() * 1e3
+    );
+}
+
+/// A line per face and its warnings, or one summary line for a big shell (the report has
+/// every face).
+fn print_faces(main: &ShellMesh) {
+    let (reports, all) = (&main.reports, &main.mesh);
+    if reports.len() > 20 {
+        out!(
+            "{} faces meshed ({} not): {} nodes, {} quads, {} welds honoured",
+            main.meshed(),
+            reports.len() - main.meshed(),
+            all.nodes.len(),
+            all.quads.len(),
+            reports.iter().map(|r| r.welds.len()).sum::<usize>()
+        );
+        return;
+    }
+    for r in reports {
+        let max_snap = r.welds.iter().map(|w| w.snap_distance).fold(0.0, f64::max);
+        let (kind, elements) = if r.triangles > 0 {
+            (
+                "not mappable, filled with triangles".to_string(),
+                format!("{} triangles", r.triangles),
+            )
+        } else {
+            (
+                format!("{} sides, counts {:?}", r.sides, r.counts),
+                format!("{} quads", r.quads),
+            )
+        };
+        out!(
+            "face {}{}: {kind}, {} nodes, {elements}, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
+            r.face,
+            r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
+            r.nodes,
+            r.welds.len(),
+            r.merged_groups.len(),
+            max_snap
+        );
+        for w in &r.warnings {
+            eprintln!("weldmap: warning: face {}: {w}", r.face);
+        }
+    }
+}
+
+/// The quality tables of quads and of triangles.
+fn print_quality(main: &ShellMesh) {
+    out!("quality ({} quads):", main.mesh.quads.len());
+    out_part!("{}", main.summary.table());
+    if let Some(t) = main.triangle_summary() {
+        out!(
+            "triangle quality ({} triangles of filled faces):",
+            main.mesh.tris.len()
+        );
+        out_part!("{}", t.tri_table());
+    }
+}
+
+/// The `--compare` table: a column per method.
+fn compare_table(runs: &[ShellMesh]) -> String {
+    let mut s = format!("{:<34}", "");
+    for r in runs {
+        s += &format!("{:>14}", r.method.name());
+    }
+    s += "\n";
+    let row = |name: &str, f: &dyn Fn(&ShellMesh) -> String| {
+        let mut line = format!("{name:<34}");
+        for r in runs {
+            line += &format!("{:>14}", f(r));
+        }
+        line + "\n"
+    };
+    let d = |r: &ShellMesh| r.summary.get("distortion");
+    s += &row("elements", &|r| r.mesh.quads.len().to_string());
+    s += &row("min D", &|r| format!("{:.4}", d(r).min));
+    s += &row("mean D", &|r| format!("{:.4}", d(r).mean));
+    s += &row("worst skew (deg)", &|r| {
+        format!("{:.2}", r.summary.get("skew_deg").max)
+    });
+    s += &row("worst aspect ratio", &|r| {
+        format!("{:.3}", r.summary.get("aspect_ratio").max)
+    });
+    s += &row("elements failing any limit", &|r| {
+        r.summary.failing_any.to_string()
+    });
+    s += &row("largest weld-to-node distance", &|r| {
+        format!("{:.3e}", r.weld_to_node)
+    });
+    s += &row("largest node drag onto a weld", &|r| {
+        format!("{:.3e}", r.max_snap)
+    });
+    s
+}
+
+/// Exit 3 (with the reasons on stderr) when a selected face was not meshed.
+fn exit_status(a: &MeshArgs, model: &StepModel, main: &ShellMesh) -> ExitCode {
+    let dropped_selected = model
+        .dropped
+        .iter()
+        .filter(|d| a.faces.is_empty() || a.faces.contains(&d.index))
+        .count();
+    let not_meshed = main.failed.len() + dropped_selected;
+    if not_meshed == 0 {
+        return ExitCode::SUCCESS;
+    }
+    for f in &main.failed {
+        eprintln!("weldmap: {}", message_in(f, &a.file));
+    }
+    eprintln!(
+        "weldmap: {} of {} faces not meshed; the files hold the others",
+        not_meshed,
+        not_meshed + main.meshed()
+    );
+    ExitCode::from(3)
+}

@@ -1,0 +1,149 @@
+//! Every rule that chooses element counts (docs/method.md, "Counts"), from the element size
+//! ([`MeshOptions::element_size`]): the pair count of eqn 17, counts raised for soft points, the tri-primitive's even
+//! counts, a chain's count over the faces it crosses, and the triangle size of a filled face.
+
+use crate::error::Result;
+use crate::model::Face;
+use crate::options::MeshOptions;
+
+/// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
+/// interior soft points, L the mean 3D length of the two sides.
+pub fn pair_count(mean_len: f64, size: f64, n_soft: usize) -> usize {
+    let m = (mean_len / size).round();
+    let m = if m.is_finite() && m >= 1.0 {
+        m as usize
+    } else {
+        1
+    };
+    m.max(n_soft + 1)
+}
+
+/// The count of a pair with `n_soft` soft points: the one given (raised, with a warning, when
+/// it leaves a soft point without a node of its own), else eqn 17.
+pub fn pair_count_or_given(
+    mean_len: f64,
+    size: f64,
+    n_soft: usize,
+    given: Option<usize>,
+    warnings: &mut Vec<String>,
+) -> usize {
+    let need = n_soft + 1;
+    match given {
+        Some(c) if c < need => {
+            warnings.push(format!(
+                "count {c} raised to {need} to give {n_soft} soft points their own nodes"
+            ));
+            need
+        }
+        Some(c) => c,
+        None => pair_count(mean_len, size, n_soft),
+    }
+}
+
+/// Even element counts for the three sides of a tri-primitive, satisfying the split's
+/// triangle inequality (each side's count below the sum of the other two).
+pub fn tri_counts(lens: [f64; 3], size: f64) -> [usize; 3] {
+    let mut c = lens.map(|l| {
+        let k = (l / size).round();
+        let k = if k.is_finite() && k >= 2.0 {
+            k as usize
+        } else {
+            2
+        };
+        k + (k % 2)
+    });
+    for _ in 0..1000 {
+        let mut ok = true;
+        for k in 0..3 {
+            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+            if c[k] + 2 > c[a] + c[b] {
+                ok = false;
+                if c[a] <= c[b] {
+                    c[a] += 2;
+                } else {
+                    c[b] += 2;
+                }
+            }
+        }
+        if ok {
+            break;
+        }
+    }
+    c
+}
+
+/// The counts of a 3-sided face: by size, or with `counts` M,N, M for the first side and N
+/// for the other two.
+pub fn three_sided_counts(opts: &MeshOptions, lens: [f64; 3], size: f64) -> [usize; 3] {
+    match opts.counts {
+        Some((a, b)) => tri_counts([a as f64, b as f64, b as f64], 1.0),
+        None => tri_counts(lens, size),
+    }
+}
+
+/// Spoke counts of the tri-primitive split: `c_k = (n_{k-1} + n_{k+1} − n_k) / 2`.
+pub fn spoke_counts(nc: [usize; 3]) -> [usize; 3] {
+    std::array::from_fn(|k| (nc[(k + 2) % 3] + nc[(k + 1) % 3] - nc[k]) / 2)
+}
+
+/// A face's own count along pair `pair` (0: P/Q, 1: R/S) as one member of a chain: the given
+/// count, or eqn 17 without soft points. A chain takes the largest of its members'.
+pub fn chain_member_count(opts: &MeshOptions, pair: usize, mean_len: f64, size: f64) -> usize {
+    let given = opts.counts.map(|c| if pair == 0 { c.0 } else { c.1 });
+    given.unwrap_or_else(|| pair_count(mean_len, size, 0))
+}
+
+/// Triangle size for a face filled by the triangle fallback: `size`, or with `counts` M,N the
+/// size that gives a 4-sided face of the same boundary length M,N elements.
+pub fn fill_size(opts: &MeshOptions, face: &Face) -> Result<f64> {
+    match (opts.size, opts.counts) {
+        (None, Some((m, n))) if m > 0 && n > 0 => {
+            let perimeter: f64 = crate::param::sample_loops(face)
+                .iter()
+                .map(|l| {
+                    let n = l.pts.len();
+                    (0..n)
+                        .map(|i| l.pts[i].p.distance(l.pts[(i + 1) % n].p))
+                        .sum::<f64>()
+                })
+                .sum();
+            Ok(perimeter / (2 * (m + n)) as f64)
+        }
+        _ => opts.element_size(&[1.0, 1.0]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_follow_eqn_17() {
+        assert_eq!(pair_count(66.0, 5.0, 0), 13);
+        assert_eq!(pair_count(20.0, 5.0, 5), 6);
+        assert_eq!(pair_count(0.1, 5.0, 0), 1);
+    }
+
+    #[test]
+    fn a_given_count_is_raised_for_soft_points_with_a_warning() {
+        let mut w = vec![];
+        assert_eq!(pair_count_or_given(10.0, 1.0, 4, Some(3), &mut w), 5);
+        assert_eq!(w.len(), 1);
+        assert_eq!(pair_count_or_given(10.0, 1.0, 4, Some(7), &mut w), 7);
+        assert_eq!(pair_count_or_given(10.0, 1.0, 4, None, &mut w), 10);
+        assert_eq!(w.len(), 1);
+    }
+
+    #[test]
+    fn tri_counts_are_even_and_split() {
+        for lens in [[10.0, 10.0, 10.0], [30.0, 4.0, 4.0], [1.0, 50.0, 3.0]] {
+            let c = tri_counts(lens, 2.0);
+            assert!(c.iter().all(|k| k % 2 == 0 && *k >= 2), "{c:?}");
+            for k in 0..3 {
+                assert!(c[k] + 2 <= c[(k + 1) % 3] + c[(k + 2) % 3], "{c:?}");
+            }
+            let s = spoke_counts(c);
+            assert!(s.iter().all(|&x| x >= 1), "{s:?}");
+        }
+    }
+}

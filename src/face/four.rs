@@ -1,0 +1,359 @@
+//! A 4-sided face: welds placed and reflected onto the sides as soft points (paper eqns 11-16),
+//! the sides re-seeded (eqns 17-19), boundary-blended TFI (eqns 20-21), welds snapped onto their
+//! nodes. Welds whose merged soft point would invert an element get soft points of their own.
+
+use super::welds::{interior, place_welds, snap_to_sides, Placed};
+use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
+use crate::coons::Coons;
+use crate::counts::pair_count_or_given;
+use crate::error::Result;
+use crate::geom::FaceSurface;
+use crate::grid::{tfi, Grid, SideParams};
+use crate::mesh::{from_grids, QuadMesh};
+use crate::options::{Method, Tolerances};
+use crate::quality::quad_quality;
+use crate::report::{FaceReport, WeldSkips};
+use crate::seeding::{merge_with_solo, node_params, SoftPoint};
+use crate::snap::{snap_nearest, Taken};
+use glam::DVec3;
+use std::collections::{BTreeSet, HashMap};
+
+/// One 4-sided face being meshed: its Coons patch and what is derived from it once.
+struct Four<'a, 'c> {
+    ctx: &'c FaceContext<'a>,
+    surf: &'a dyn FaceSurface,
+    coons: Coons,
+    plan: Option<&'c FacePlan>,
+    size: f64,
+    tol: Tolerances,
+    /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
+    longer: [f64; 2],
+    /// Mean length of each pair, for eqn 17.
+    mean: [f64; 2],
+    /// [`Tolerances::side`] as fractions of s and of t.
+    side_tol: [f64; 2],
+}
+
+/// One meshing attempt with a given set of solo welds.
+struct Attempt {
+    grid: Grid,
+    assigned: Vec<Assigned>,
+    soft: [Vec<SoftPoint>; 2],
+    warnings: Vec<String>,
+}
+
+/// Mesh a 4-sided face at element size `size` (node parameters from `plan` when given).
+pub(crate) fn mesh_four(
+    ctx: &FaceContext,
+    coons: Coons,
+    plan: Option<&FacePlan>,
+    size: f64,
+) -> Result<(QuadMesh, FaceReport)> {
+    let tol = Tolerances::for_size(size, ctx.opts);
+    let longer = [
+        coons.p.length().max(coons.q.length()),
+        coons.r.length().max(coons.s.length()),
+    ];
+    let four = Four {
+        ctx,
+        surf: ctx.face.surface.as_ref(),
+        mean: [
+            0.5 * (coons.p.length() + coons.q.length()),
+            0.5 * (coons.r.length() + coons.s.length()),
+        ],
+        side_tol: longer.map(|l| tol.side_fraction(l)),
+        longer,
+        coons,
+        plan,
+        size,
+        tol,
+    };
+    let mut skips = WeldSkips::new(ctx.face, ctx.opts.skip_bad_welds);
+    let mut placed = match ctx.opts.method {
+        Method::Plain => vec![],
+        _ => place_welds(four.surf, &four.coons, ctx.welds, tol.weld, &mut skips)?,
+    };
+    if ctx.opts.method == Method::Constrained {
+        let [ts, tt] = four.side_tol;
+        snap_to_sides(&mut placed, &four.coons, ts, tt);
+    }
+    // Welds whose merged node would invert an element get soft points of their own: a thin
+    // element is better than an inverted one. Each pass splits at least one weld off, so the
+    // loop ends within placed.len() + 1 passes. A planned face only reports them.
+    let mut solo: BTreeSet<usize> = Default::default();
+    let attempt = loop {
+        let attempt = four.attempt(&placed, &solo)?;
+        let split = four.inverting_welds(&attempt, &solo);
+        if split.is_empty() || plan.is_some() {
+            solo.extend(split);
+            break attempt;
+        }
+        solo.extend(split);
+    };
+    four.assemble(placed, attempt, skips, &solo)
+}
+
+impl Four<'_, '_> {
+    /// Soft points, node parameters, TFI and the welds' nodes, with the welds in `solo` kept
+    /// on soft points of their own.
+    fn attempt(&self, placed: &[Placed], solo: &BTreeSet<usize>) -> Result<Attempt> {
+        let mut warnings = vec![];
+        let soft = match self.ctx.opts.method {
+            Method::Constrained => [0, 1].map(|k| self.soft_points(placed, solo, k)),
+            _ => [vec![], vec![]],
+        };
+        let params: [(Vec<f64>, Vec<usize>); 2] = match self.plan {
+            // the shell's plan: soft points of every face on the chain are in it already
+            Some(plan) => [(plan.s.clone(), vec![]), (plan.t.clone(), vec![])],
+            None => [0, 1].map(|k| {
+                let given = self.ctx.opts.counts.map(|c| [c.0, c.1][k]);
+                let n = soft[k].len();
+                let m = pair_count_or_given(self.mean[k], self.size, n, given, &mut warnings);
+                node_params(m, &soft[k])
+            }),
+        };
+        let [(ps, idx_s), (pt, idx_t)] = params;
+        let (m, n) = (ps.len() - 1, pt.len() - 1);
+        self.ctx.check_nodes((m + 1).saturating_mul(n + 1))?;
+        let sp = SideParams {
+            p: ps.clone(),
+            q: ps.clone(),
+            r: pt.clone(),
+            s: pt.clone(),
+        };
+        let mut grid = tfi(&self.coons, &sp, self.surf, Some(self.ctx.face));
+        let assigned = match self.ctx.opts.method {
+            Method::Plain => vec![],
+            Method::Constrained => {
+                let along = [(&ps[..], &idx_s[..]), (&pt[..], &idx_t[..])];
+                self.assign_constrained(&mut grid, placed, &soft, along, &mut warnings)
+            }
+            Method::Snap => self.assign_snap(&mut grid, placed),
+        };
+        Ok(Attempt {
+            grid,
+            assigned,
+            soft,
+            warnings,
+        })
+    }
+
+    /// Soft points along pair `k` (0: s on P/Q, 1: t on R/S), merged but for the solo welds.
+    fn soft_points(&self, placed: &[Placed], solo: &BTreeSet<usize>, k: usize) -> Vec<SoftPoint> {
+        let pts: Vec<(f64, usize)> = placed
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.st[k], i))
+            .filter(|&(x, _)| interior(x, self.side_tol[k]))
+            .collect();
+        let (alone, rest): (Vec<_>, Vec<_>) = pts.into_iter().partition(|(_, i)| solo.contains(i));
+        merge_with_solo(&rest, &alone, self.longer[k], self.tol.merge)
+    }
+
+    /// Grid index along pair `k` of the weld `placed` at parameter `x`: its soft point's node,
+    /// or on a planned face the nearest node parameter (an interior one unless the weld sits
+    /// on a side: its merged soft point may lie nearer the side than to any interior line).
+    fn index_along(
+        &self,
+        (params, idx): (&[f64], &[usize]),
+        soft: &[SoftPoint],
+        k: usize,
+        placed: usize,
+        x: f64,
+    ) -> usize {
+        if self.plan.is_some() {
+            let on_side = !interior(x, self.side_tol[k]) || params.len() < 3;
+            let range = if on_side {
+                0..params.len()
+            } else {
+                1..params.len() - 1
+            };
+            return range
+                .min_by(|&a, &b| (params[a] - x).abs().total_cmp(&(params[b] - x).abs()))
+                .unwrap_or(0);
+        }
+        let last = params.len() - 1;
+        soft.iter()
+            .position(|g| g.welds.contains(&placed))
+            .map(|gi| idx[gi + 1])
+            .unwrap_or(if x < 0.5 { 0 } else { last })
+    }
+
+    /// Each weld on the node at its soft points' indices, which moves exactly onto it (interior
+    /// nodes only; a node never takes two welds unless they are at one spot).
+    fn assign_constrained(
+        &self,
+        grid: &mut Grid,
+        placed: &[Placed],
+        soft: &[Vec<SoftPoint>; 2],
+        along: [(&[f64], &[usize]); 2],
+        warnings: &mut Vec<String>,
+    ) -> Vec<Assigned> {
+        let (m, n) = (grid.m, grid.n);
+        let mut taken: HashMap<usize, usize> = Default::default();
+        let mut assigned = Vec::with_capacity(placed.len());
+        for (k, pl) in placed.iter().enumerate() {
+            let i = self.index_along(along[0], &soft[0], 0, k, pl.st.x);
+            let j = self.index_along(along[1], &soft[1], 1, k, pl.st.y);
+            let node = grid.idx(i, j);
+            let moved = grid.xyz[node].distance(pl.point);
+            assigned.push(Assigned {
+                placed: k,
+                node,
+                moved,
+            });
+            if let Some(&other) = taken.get(&node) {
+                // two welds on one node: fine when they are at one spot, else unmet
+                let d = placed[other].point.distance(pl.point);
+                if d > 1e-6 * self.ctx.face_size {
+                    let id = |p: &Placed| &self.ctx.welds[p.weld].id;
+                    warnings.push(format!(
+                        "weld {} shares a node with weld {} ({:.4} apart): its soft points merged in both directions",
+                        id(pl), id(&placed[other]), d
+                    ));
+                }
+                continue;
+            }
+            taken.insert(node, k);
+            if !(i == 0 || j == 0 || i == m || j == n) {
+                self.move_node(grid, node, pl);
+            }
+        }
+        assigned
+    }
+
+    /// The paper's Fig. 5 baseline: each weld takes its nearest free interior node.
+    fn assign_snap(&self, grid: &mut Grid, placed: &[Placed]) -> Vec<Assigned> {
+        let (m, n) = (grid.m, grid.n);
+        let targets: Vec<DVec3> = placed.iter().map(|p| p.point).collect();
+        let interior: Vec<usize> = (1..n)
+            .flat_map(|j| (1..m).map(move |i| (i, j)))
+            .map(|(i, j)| grid.idx(i, j))
+            .collect();
+        let taken = snap_nearest(&grid.xyz, &interior, &targets);
+        taken
+            .into_iter()
+            .map(
+                |Taken {
+                     target,
+                     node,
+                     distance,
+                 }| {
+                    self.move_node(grid, node, &placed[target]);
+                    Assigned {
+                        placed: target,
+                        node,
+                        moved: distance,
+                    }
+                },
+            )
+            .collect()
+    }
+
+    fn move_node(&self, grid: &mut Grid, node: usize, pl: &Placed) {
+        grid.xyz[node] = pl.point;
+        grid.uv[node] = pl.uv;
+        grid.nrm[node] = self.surf.normal(pl.uv);
+    }
+
+    /// Welds (not yet solo) whose node moved and left a nearly inverted quad beside it.
+    fn inverting_welds(&self, at: &Attempt, solo: &BTreeSet<usize>) -> Vec<usize> {
+        if self.ctx.opts.method != Method::Constrained {
+            return vec![];
+        }
+        let grid = &at.grid;
+        let (m, n) = (grid.m, grid.n);
+        let mut out = vec![];
+        for a in &at.assigned {
+            let (i, j) = (a.node % (m + 1), a.node / (m + 1));
+            let on_boundary = i == 0 || j == 0 || i == m || j == n;
+            if a.moved <= 1e-9 * self.ctx.face_size || solo.contains(&a.placed) || on_boundary {
+                continue;
+            }
+            let up = self.surf.normal(grid.uv[a.node]) * self.ctx.outward;
+            let bad = [(i - 1, j - 1), (i, j - 1), (i, j), (i - 1, j)]
+                .iter()
+                .any(|&(a, b)| {
+                    let q = [(a, b), (a + 1, b), (a + 1, b + 1), (a, b + 1)]
+                        .map(|(x, y)| grid.xyz[grid.idx(x, y)]);
+                    quad_quality(&q, Some(up)).scaled_jacobian < 0.1
+                });
+            if bad && !out.contains(&a.placed) {
+                out.push(a.placed);
+            }
+        }
+        out
+    }
+
+    /// The mesh and report from the last attempt.
+    fn assemble(
+        &self,
+        placed: Vec<Placed>,
+        at: Attempt,
+        skips: WeldSkips,
+        solo: &BTreeSet<usize>,
+    ) -> Result<(QuadMesh, FaceReport)> {
+        let ctx = self.ctx;
+        let mut warnings = skips.warnings;
+        warnings.extend(at.warnings);
+        let solo_ids: Vec<String> = solo
+            .iter()
+            .map(|&k| ctx.welds[placed[k].weld].id.clone())
+            .collect();
+        if !solo_ids.is_empty() && self.plan.is_none() {
+            warnings.push(format!(
+                "welds {} kept their own grid lines: merging them would have inverted elements",
+                solo_ids.join(", ")
+            ));
+        }
+        let (merged, merged_groups) = merged_groups(&at.soft, &placed, ctx);
+        let counts = vec![at.grid.m, at.grid.n];
+        let (mut mesh, maps) = from_grids(
+            ctx.face.index,
+            &super::face_name(ctx.face),
+            vec![at.grid],
+            ctx.outward,
+            ctx.dedup_tol,
+        );
+        let outcome = Outcome {
+            placed,
+            assigned: at.assigned,
+            merged,
+            merged_groups,
+            skipped: skips.skipped,
+            warnings,
+            counts,
+            sides: 4,
+        };
+        let mut report = finish(ctx, outcome, &maps[0], &mut mesh);
+        if self.plan.is_some() {
+            // the shell plan merged them: it must be made again with these welds solo
+            report.needs_solo = solo_ids;
+        }
+        Ok((mesh, report))
+    }
+}
+
+/// Per placed weld whether its soft point merged, and the merged groups by weld id.
+fn merged_groups(
+    soft: &[Vec<SoftPoint>; 2],
+    placed: &[Placed],
+    ctx: &FaceContext,
+) -> (Vec<bool>, Vec<Vec<String>>) {
+    let mut flags = vec![false; placed.len()];
+    let mut groups = Vec::new();
+    for g in soft.iter().flatten().filter(|g| g.welds.len() > 1) {
+        for &k in &g.welds {
+            flags[k] = true;
+        }
+        let mut members: Vec<usize> = g.welds.iter().map(|&k| placed[k].weld).collect();
+        members.sort_unstable();
+        groups.push(
+            members
+                .into_iter()
+                .map(|w| ctx.welds[w].id.clone())
+                .collect(),
+        );
+    }
+    (flags, groups)
+}

@@ -1,0 +1,130 @@
+//! Placing welds on a face: projection onto the surface, inverse Coons (paper eqns 11-16) and
+//! the snap of welds next to a side onto it. Bad welds go through [`WeldSkips`].
+
+use crate::coons::Coons;
+use crate::error::Result;
+use crate::geom::{project, FaceSurface};
+use crate::report::WeldSkips;
+use crate::welds::Weld;
+use glam::{DVec2, DVec3};
+
+/// A weld projected onto the face.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    /// Index into the face's welds.
+    pub weld: usize,
+    pub uv: DVec2,
+    pub point: DVec3,
+    /// Distance from the weld to the surface.
+    pub offset: f64,
+    /// Coons (s, t); zero where no Coons patch was used (3-sided faces).
+    pub st: DVec2,
+    pub iterations: usize,
+}
+
+/// The message for a weld `distance` from the surface, beyond `weld_tol`.
+pub fn off_surface(distance: f64, weld_tol: f64) -> String {
+    format!("{distance:.4} from the surface, more than the weld tolerance {weld_tol:.4}")
+}
+
+/// Project welds onto the face and find their Coons (s, t); bad ones go to `skips`.
+pub fn place_welds(
+    surf: &dyn FaceSurface,
+    coons: &Coons,
+    welds: &[Weld],
+    weld_tol: f64,
+    skips: &mut WeldSkips,
+) -> Result<Vec<Placed>> {
+    // seeds: a coarse grid over the face itself, robust on trimmed and periodic faces
+    let nseed = 12;
+    let seeds: Vec<(DVec2, DVec3)> = (0..=nseed)
+        .flat_map(|j| (0..=nseed).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let uv = coons.eval(i as f64 / nseed as f64, j as f64 / nseed as f64);
+            (uv, surf.eval(uv))
+        })
+        .collect();
+    let mut out = Vec::new();
+    for (w, weld) in welds.iter().enumerate() {
+        let best = seeds
+            .iter()
+            .min_by(|a, b| {
+                a.1.distance_squared(weld.point)
+                    .total_cmp(&b.1.distance_squared(weld.point))
+            })
+            .map(|s| s.0)
+            .unwrap_or(DVec2::ZERO);
+        match place_one(surf, coons, weld, best, weld_tol) {
+            Ok(mut p) => {
+                p.weld = w;
+                out.push(p);
+            }
+            Err(what) => skips.bad(weld, what)?,
+        }
+    }
+    Ok(out)
+}
+
+/// One weld: projected from `hint`, inverted to Coons (s, t), inside the face; else why not.
+fn place_one(
+    surf: &dyn FaceSurface,
+    coons: &Coons,
+    weld: &Weld,
+    hint: DVec2,
+    weld_tol: f64,
+) -> std::result::Result<Placed, String> {
+    let pr = project(surf, weld.point, hint);
+    if !pr.converged && pr.distance > weld_tol {
+        return Err(format!(
+            "point inversion did not converge (residual distance {:.3e})",
+            pr.distance
+        ));
+    }
+    if pr.distance > weld_tol {
+        return Err(off_surface(pr.distance, weld_tol));
+    }
+    let inv = coons.inverse(pr.uv);
+    if !inv.converged {
+        return Err(format!(
+            "inverse Coons did not converge (residual {:.3e} in (u,v) after {} iterations)",
+            inv.residual, inv.iterations
+        ));
+    }
+    let eps = 1e-9;
+    if inv.st.x < -eps || inv.st.y < -eps || inv.st.x > 1.0 + eps || inv.st.y > 1.0 + eps {
+        return Err(format!(
+            "outside the face (Coons s = {:.4}, t = {:.4}; {:.4} from the surface)",
+            inv.st.x, inv.st.y, pr.distance
+        ));
+    }
+    Ok(Placed {
+        weld: 0,
+        uv: pr.uv,
+        point: pr.point,
+        offset: pr.distance,
+        st: inv.st.clamp(DVec2::ZERO, DVec2::ONE),
+        iterations: inv.iterations,
+    })
+}
+
+/// A weld within `side_s` (in s) or `side_t` (in t) of a side takes, along that side, the
+/// exact fraction of its projection on it.
+pub fn snap_to_sides(placed: &mut [Placed], coons: &Coons, side_s: f64, side_t: f64) {
+    for pl in placed {
+        if pl.st.x <= side_s {
+            pl.st.y = coons.r.nearest_fraction(pl.point);
+        } else if pl.st.x >= 1.0 - side_s {
+            pl.st.y = coons.s.nearest_fraction(pl.point);
+        }
+        if pl.st.y <= side_t {
+            pl.st.x = coons.p.nearest_fraction(pl.point);
+        } else if pl.st.y >= 1.0 - side_t {
+            pl.st.x = coons.q.nearest_fraction(pl.point);
+        }
+    }
+}
+
+/// Is `x` inside (tol, 1 − tol): a soft point of its own, not on a side?
+pub fn interior(x: f64, tol: f64) -> bool {
+    x > tol && x < 1.0 - tol
+}

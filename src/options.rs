@@ -1,0 +1,151 @@
+//! What a meshing run is asked to do ([`MeshOptions`]), checked before any work starts, and the
+//! tolerances derived once from the element size ([`Tolerances`]).
+
+use crate::error::{Error, Result};
+use crate::quality::Limits;
+use serde::Serialize;
+
+/// How welds are honoured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// TFI, welds ignored.
+    Plain,
+    /// The paper's Fig. 5 baseline: plain TFI, then each weld takes its nearest free interior node.
+    Snap,
+    /// The paper's method: inverse Coons, soft points, re-seeded boundary, blended TFI, exact snap.
+    Constrained,
+}
+
+impl Method {
+    /// Every method, in the order `compare` lists them.
+    pub const ALL: [Method; 3] = [Method::Plain, Method::Snap, Method::Constrained];
+
+    /// The lowercase name, as in the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Plain => "plain",
+            Method::Snap => "snap",
+            Method::Constrained => "constrained",
+        }
+    }
+}
+
+/// Options of one meshing run. Lengths are in the model's units (mm for cadquery files).
+#[derive(Clone, Debug)]
+pub struct MeshOptions {
+    /// Target element size (default: none; `size` or `counts` must be given).
+    pub size: Option<f64>,
+    /// Element counts (along P/Q, along R/S); overrides `size` for the counts.
+    pub counts: Option<(usize, usize)>,
+    /// Loop vertex indices of the corners (3 or 4); default: picked by angle.
+    pub corners: Option<Vec<usize>>,
+    /// Default [`Method::Plain`].
+    pub method: Method,
+    /// Soft points closer than this merge (default 0.5 × size).
+    pub merge_tol: Option<f64>,
+    /// Welds farther than this from the surface are refused (default 0.5 × size).
+    pub weld_tol: Option<f64>,
+    /// Skip (and report) bad welds instead of failing (default false).
+    pub skip_bad_welds: bool,
+    /// Refuse meshes with more nodes than this, per face (default 20 000 000).
+    pub max_nodes: usize,
+    /// Fill faces that cannot be mapped with triangles instead of leaving them out (default false).
+    pub fallback_tri: bool,
+    /// Quality limits for the report (default [`Limits::default`]).
+    pub limits: Limits,
+}
+
+impl Default for MeshOptions {
+    fn default() -> Self {
+        MeshOptions {
+            size: None,
+            counts: None,
+            corners: None,
+            method: Method::Plain,
+            merge_tol: None,
+            weld_tol: None,
+            skip_bad_welds: false,
+            max_nodes: 20_000_000,
+            fallback_tri: false,
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// Lengths derived once from a face's element size (docs/method.md, "Tolerances").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// The element size they were derived from.
+    pub size: f64,
+    /// Soft points closer than this (3D, on the longer side) merge: `merge_tol` or 0.5 × size.
+    pub merge: f64,
+    /// Welds farther than this from the surface are refused: `weld_tol` or 0.5 × size.
+    pub weld: f64,
+    /// A weld this near a side (3D) sits on it: 0.05 × size.
+    pub side: f64,
+}
+
+impl Tolerances {
+    /// The tolerances of `opts` for a face meshed at element size `size`.
+    pub fn for_size(size: f64, opts: &MeshOptions) -> Tolerances {
+        Tolerances {
+            size,
+            merge: opts.merge_tol.unwrap_or(0.5 * size),
+            weld: opts.weld_tol.unwrap_or(0.5 * size),
+            side: 0.05 * size,
+        }
+    }
+
+    /// [`Tolerances::side`] as a fraction of a side of length `longer`.
+    pub fn side_fraction(&self, longer: f64) -> f64 {
+        self.side / longer.max(f64::MIN_POSITIVE)
+    }
+}
+
+impl MeshOptions {
+    /// The element size of a face whose opposite-side pairs have mean lengths `lens`: `size`, or
+    /// with `counts` M,N the mean of the two lengths over their counts.
+    pub fn element_size(&self, lens: &[f64; 2]) -> Result<f64> {
+        if let Some(s) = self.size {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::Options(format!(
+                    "size must be a positive number, got {s}"
+                )));
+            }
+            return Ok(s);
+        }
+        if let Some((m, n)) = self.counts {
+            if m == 0 || n == 0 {
+                return Err(Error::Options(format!(
+                    "counts must be positive, got {m},{n}"
+                )));
+            }
+            return Ok(0.5 * (lens[0] / m as f64 + lens[1] / n as f64));
+        }
+        Err(Error::Options("give a size or counts M,N".into()))
+    }
+
+    /// Refuse options that cannot mesh anything: call before reading any file.
+    pub fn validate(&self) -> Result<()> {
+        self.element_size(&[1.0, 1.0])?;
+        for (name, v) in [("merge_tol", self.merge_tol), ("weld_tol", self.weld_tol)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(Error::Options(format!(
+                        "{name} must be a non-negative number, got {v}"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The same options with another method.
+    pub fn with_method(&self, method: Method) -> MeshOptions {
+        MeshOptions {
+            method,
+            ..self.clone()
+        }
+    }
+}

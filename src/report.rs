@@ -1,0 +1,179 @@
+//! What happened to each face and weld: the records of the JSON report, built by the face
+//! meshers and the fill, gathered by the shell.
+
+use crate::error::{Error, Result};
+use crate::model::Face;
+use crate::quality::{QualitySummary, TriSummary};
+use crate::welds::Weld;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// How a face ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaceStatus {
+    /// Meshed: mapped with quads, or filled with triangles (`triangles > 0`).
+    Ok,
+    /// Not mappable (a hole, no 3 or 4 corners) and not filled.
+    Unmappable,
+    /// Any other error (a bad weld, too many nodes, an internal error).
+    Failed,
+}
+
+impl FaceStatus {
+    /// The name in the report and the batch summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            FaceStatus::Ok => "ok",
+            FaceStatus::Unmappable => "unmappable",
+            FaceStatus::Failed => "failed",
+        }
+    }
+}
+
+/// What happened to one weld.
+#[derive(Clone, Debug, Serialize)]
+pub struct WeldReport {
+    pub id: String,
+    /// Global 0-based node index (in the written OBJ's vertex order).
+    pub node: usize,
+    /// Distance from the weld to the surface.
+    pub offset: f64,
+    /// Coons (s, t) of the weld (NaN on a filled face).
+    pub st: [f64; 2],
+    /// Newton iterations of the inverse Coons solve (paper eqns 11-16).
+    pub iterations: usize,
+    /// true when its soft point merged with another weld's.
+    pub merged: bool,
+    /// How far its node moved to take it (0 for an unmerged constrained weld).
+    pub snap_distance: f64,
+    /// Distance from the weld's surface point to its node in the final mesh.
+    pub node_distance: f64,
+    /// Another weld at the same spot shares this node.
+    pub shared: bool,
+}
+
+/// A weld left out because `skip_bad_welds` was set.
+#[derive(Clone, Debug, Serialize)]
+pub struct SkippedWeld {
+    pub id: String,
+    pub reason: String,
+}
+
+/// Per-face result, as in the JSON report.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaceReport {
+    pub face: usize,
+    pub step_id: Option<u64>,
+    pub status: FaceStatus,
+    pub sides: usize,
+    pub nodes: usize,
+    pub quads: usize,
+    /// Triangles of a face filled by the triangle fallback (0 for a mapped face).
+    pub triangles: usize,
+    /// Elements along P/Q and along R/S (for a 3-sided face: its three sides).
+    pub counts: Vec<usize>,
+    pub welds: Vec<WeldReport>,
+    pub skipped_welds: Vec<SkippedWeld>,
+    /// Weld ids whose soft points merged, one list per merged group.
+    pub merged_groups: Vec<Vec<String>>,
+    pub warnings: Vec<String>,
+    /// Element quality against the limits (quads).
+    pub quality: QualitySummary,
+    /// Triangle quality of a filled face.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub triangle_quality: Option<TriSummary>,
+    /// Wall time of the stages, milliseconds: analyse (boundary and sides), grid (seeding, TFI,
+    /// snap and assembly), quality, fill.
+    pub timings_ms: BTreeMap<String, f64>,
+    /// Planned faces only: welds whose merged soft point inverts an element here, so the shell
+    /// plan should keep them solo and mesh again.
+    #[serde(skip)]
+    pub needs_solo: Vec<String>,
+}
+
+impl FaceReport {
+    /// A report of `face` with `status` and nothing else yet.
+    pub fn new(face: &Face, status: FaceStatus) -> FaceReport {
+        FaceReport {
+            face: face.index,
+            step_id: face.step_id,
+            status,
+            sides: 0,
+            nodes: 0,
+            quads: 0,
+            triangles: 0,
+            counts: vec![],
+            welds: vec![],
+            skipped_welds: vec![],
+            merged_groups: vec![],
+            warnings: vec![],
+            quality: QualitySummary::default(),
+            triangle_quality: None,
+            timings_ms: Default::default(),
+            needs_solo: vec![],
+        }
+    }
+
+    /// The report of a face that could not be meshed.
+    pub fn failed(face: &Face, e: &Error) -> FaceReport {
+        let status = match e {
+            Error::Unmappable { .. } => FaceStatus::Unmappable,
+            _ => FaceStatus::Failed,
+        };
+        FaceReport {
+            warnings: vec![e.to_string()],
+            ..FaceReport::new(face, status)
+        }
+    }
+
+    /// true when the face was meshed (mapped or filled).
+    pub fn is_ok(&self) -> bool {
+        self.status == FaceStatus::Ok
+    }
+
+    /// Shift the weld nodes by `offset` (the face's mesh appended after others).
+    pub fn shift_nodes(&mut self, offset: usize) {
+        for w in &mut self.welds {
+            w.node += offset;
+        }
+    }
+}
+
+/// The one skip-or-fail policy for welds that cannot be placed on a face: with `skip` each is
+/// recorded (and warned about), else the first one is the face's error.
+pub struct WeldSkips<'a> {
+    face: &'a Face,
+    skip: bool,
+    pub skipped: Vec<SkippedWeld>,
+    pub warnings: Vec<String>,
+}
+
+impl<'a> WeldSkips<'a> {
+    pub fn new(face: &'a Face, skip: bool) -> WeldSkips<'a> {
+        WeldSkips {
+            face,
+            skip,
+            skipped: vec![],
+            warnings: vec![],
+        }
+    }
+
+    /// `weld` cannot be placed because of `what`: recorded when skipping, else the error.
+    pub fn bad(&mut self, weld: &Weld, what: String) -> Result<()> {
+        if !self.skip {
+            return Err(Error::Weld {
+                face: self.face.label(),
+                weld: weld.id.clone(),
+                what,
+            });
+        }
+        self.warnings
+            .push(format!("weld {} skipped: {what}", weld.id));
+        self.skipped.push(SkippedWeld {
+            id: weld.id.clone(),
+            reason: what,
+        });
+        Ok(())
+    }
+}

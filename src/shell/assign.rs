@@ -1,0 +1,114 @@
+//! Welds to faces: each weld goes to the face it projects onto (inside the outer loop) with
+//! the smallest offset; a weld on none goes to the face whose boundary it is nearest to,
+//! which then reports it.
+
+use crate::geom::project;
+use crate::model::Face;
+use crate::welds::Weld;
+use glam::{DVec2, DVec3};
+
+/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
+fn inside_polygon(poly: &[DVec2], uv: DVec2) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > uv.y) != (b.y > uv.y) {
+            let x = a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if uv.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// A face's outer loop in (u,v) and in 3D, sampled once for locating many welds.
+struct Outline {
+    uv: Vec<DVec2>,
+    xyz: Vec<DVec3>,
+}
+
+impl Outline {
+    fn of(face: &Face) -> Option<Outline> {
+        let lp = crate::param::sample_loops(face)
+            .into_iter()
+            .max_by(|a, b| a.area.abs().total_cmp(&b.area.abs()))?;
+        Some(Outline {
+            uv: lp.pts.iter().map(|b| b.uv).collect(),
+            xyz: lp.pts.iter().map(|b| b.p).collect(),
+        })
+    }
+
+    /// Distance from `p` to the face: its projection onto the surface if that falls inside the
+    /// outer loop in (u,v), else None.
+    fn offset(&self, face: &Face, p: DVec3) -> Option<f64> {
+        let poly = &self.uv;
+        let surf = face.surface.as_ref();
+        // seed from the boundary samples and the inside of the loop's (u,v) box
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for q in poly {
+            lo = lo.min(*q);
+            hi = hi.max(*q);
+        }
+        let n = 12;
+        let seed = (0..=n)
+            .flat_map(|i| (0..=n).map(move |j| (i, j)))
+            .map(|(i, j)| lo + (hi - lo) * DVec2::new(i as f64 / n as f64, j as f64 / n as f64))
+            .filter(|uv| inside_polygon(poly, *uv))
+            .chain(poly.iter().copied())
+            .min_by(|a, b| {
+                surf.eval(*a)
+                    .distance_squared(p)
+                    .total_cmp(&surf.eval(*b).distance_squared(p))
+            })?;
+        let pr = project(surf, p, seed);
+        let uv = crate::param::unwrap_near(surf, pr.uv, seed);
+        inside_polygon(poly, uv).then_some(pr.distance)
+    }
+}
+
+/// Give each weld to the face it projects onto (inside) with the smallest offset; a weld on
+/// none goes to the face whose boundary it is nearest to, which then reports it. Each face's
+/// outline is sampled once, however many welds there are.
+pub fn assign_welds(faces: &[&Face], welds: &[Weld]) -> Vec<Vec<Weld>> {
+    let mut out = vec![Vec::new(); faces.len()];
+    if faces.len() == 1 {
+        out[0] = welds.to_vec();
+        return out;
+    }
+    if welds.is_empty() {
+        return out;
+    }
+    let outlines: Vec<Option<Outline>> = {
+        use rayon::prelude::*;
+        faces.par_iter().map(|f| Outline::of(f)).collect()
+    };
+    for w in welds {
+        let inside = faces
+            .iter()
+            .zip(&outlines)
+            .enumerate()
+            .filter_map(|(k, (f, o))| o.as_ref()?.offset(f, w.point).map(|d| (k, d)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let nearest = || {
+            outlines
+                .iter()
+                .enumerate()
+                .filter_map(|(k, o)| {
+                    let d = o
+                        .as_ref()?
+                        .xyz
+                        .iter()
+                        .map(|q| q.distance(w.point))
+                        .fold(f64::INFINITY, f64::min);
+                    Some((k, d))
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        };
+        if let Some((k, _)) = inside.or_else(nearest) {
+            out[k].push(w.clone());
+        }
+    }
+    out
+}

@@ -1,0 +1,293 @@
+//! Mesh a shell: welds to faces ([`assign`]), one plan of counts over the chains of opposite
+//! sides ([`plan`], [`chains`], [`partial`]), every face meshed by [`crate::face`] (planned
+//! again while a merged soft point would invert an element), faces that cannot be mapped
+//! filled with triangles ([`crate::fill`]), shared nodes merged, every weld audited.
+//! docs/ARCHITECTURE.md, "Shell".
+
+pub mod assign;
+pub mod chains;
+pub mod partial;
+pub mod plan;
+
+pub use assign::assign_welds;
+pub use plan::{plan_shell, plan_shell_solo};
+
+use crate::counts::fill_size;
+use crate::error::{panic_message, Error, Result};
+use crate::face::{mesh_face_planned, ms_since};
+use crate::fill::{fill_face, FillOptions};
+use crate::mesh::QuadMesh;
+use crate::model::Face;
+use crate::options::{MeshOptions, Method};
+use crate::quality::{summary, tri_summary, QualitySummary, TriSummary};
+use crate::report::FaceReport;
+use crate::welds::Weld;
+use glam::DVec3;
+use std::collections::BTreeSet;
+
+/// A meshed shell: one mesh of every face that meshed, a report per face in face order.
+#[derive(Debug)]
+pub struct ShellMesh {
+    pub method: Method,
+    pub mesh: QuadMesh,
+    pub reports: Vec<FaceReport>,
+    /// Faces that could not be meshed (the others were), one error each.
+    pub failed: Vec<Error>,
+    /// Quality of every quad against the limits.
+    pub summary: QualitySummary,
+    /// Largest distance from a weld to its nearest node (plain) or to its node.
+    pub weld_to_node: f64,
+    /// Largest distance a node moved to take a weld.
+    pub max_snap: f64,
+    /// Wall time of the shell plans (every face's boundary analysis and the chains), ms.
+    pub plan_ms: f64,
+}
+
+impl ShellMesh {
+    /// Quality of the triangles of filled faces, if there are any.
+    pub fn triangle_summary(&self) -> Option<TriSummary> {
+        (!self.mesh.tris.is_empty()).then(|| tri_summary(&self.mesh.tri_quality()))
+    }
+
+    /// Faces meshed (mapped or filled).
+    pub fn meshed(&self) -> usize {
+        self.reports.iter().filter(|r| r.is_ok()).count()
+    }
+}
+
+/// Mesh `faces` (a shell, or any selection of a file's faces) with `welds` given in model
+/// units: each weld goes to the face it lies on. One face's failure is that face's report
+/// (and an entry of `failed`); the result is an error only when no face meshed, or when the
+/// only face failed.
+pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result<ShellMesh> {
+    let per_face = assign_welds(faces, welds);
+    let (results, plan_ms) = mesh_until_stable(faces, &per_face, opts);
+    let mut shell = ShellMesh {
+        method: opts.method,
+        mesh: QuadMesh::default(),
+        reports: vec![],
+        failed: vec![],
+        summary: QualitySummary::default(),
+        weld_to_node: 0.0,
+        max_snap: 0.0,
+        plan_ms,
+    };
+    // faces that cannot be mapped are filled afterwards, once the mapped faces' boundary
+    // nodes are known; reports stay in face order
+    let mut slots: Vec<Option<FaceReport>> = Vec::with_capacity(faces.len());
+    let mut to_fill: Vec<(usize, String)> = Vec::new();
+    for (k, (face, res)) in faces.iter().copied().zip(results).enumerate() {
+        match res {
+            Ok((m, mut rep)) => {
+                rep.shift_nodes(shell.mesh.nodes.len());
+                shell.mesh.append(m);
+                slots.push(Some(rep));
+            }
+            Err(Error::Unmappable { what, .. }) if opts.fallback_tri => {
+                to_fill.push((k, what));
+                slots.push(None);
+            }
+            Err(e) if faces.len() == 1 => return Err(e),
+            Err(e) => {
+                slots.push(Some(FaceReport::failed(face, &e)));
+                shell.failed.push(e);
+            }
+        }
+    }
+    fill_unmappable(&mut shell, &mut slots, faces, &per_face, opts, to_fill)?;
+    shell.reports = slots.into_iter().flatten().collect();
+    if !shell.failed.is_empty() && shell.reports.iter().all(|r| !r.is_ok()) {
+        return Err(shell.failed.remove(0));
+    }
+    if faces.len() > 1 {
+        merge_shared_nodes(&mut shell);
+    }
+    if opts.method != Method::Plain {
+        audit_welds(&shell, &per_face)?;
+    }
+    finish_stats(&mut shell, welds, opts);
+    Ok(shell)
+}
+
+/// Run `f` for `face`; a panic inside becomes that face's internal error, so the others go on.
+pub fn guarded<T>(face: &Face, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        Err(Error::Internal {
+            face: face.label(),
+            what: panic_message(p.as_ref()),
+        })
+    })
+}
+
+/// One face's mesh and report, or why it has none.
+pub type FaceResult = Result<(QuadMesh, FaceReport)>;
+
+/// Several faces are planned as a shell; a lone face is meshed on its own.
+fn mesh_until_stable(
+    faces: &[&Face],
+    per_face: &[Vec<Weld>],
+    opts: &MeshOptions,
+) -> (Vec<FaceResult>, f64) {
+    if faces.len() > 1 {
+        return mesh_planned(faces, per_face, opts);
+    }
+    let results = faces
+        .iter()
+        .zip(per_face)
+        .map(|(&face, fw)| guarded(face, || mesh_face_planned(face, fw, opts, None)))
+        .collect();
+    (results, 0.0)
+}
+
+/// Plan the faces as one shell and mesh every face in parallel (face `k` with the welds
+/// `per_face[k]`); while a face asks for welds to be solo (a merged soft point would invert an
+/// element), plan again with them solo. Each pass adds at least one weld, so this ends.
+/// Returns the results in face order and the plans' wall time (ms).
+pub fn mesh_planned(
+    faces: &[&Face],
+    per_face: &[Vec<Weld>],
+    opts: &MeshOptions,
+) -> (Vec<FaceResult>, f64) {
+    use rayon::prelude::*;
+    let mut solo: BTreeSet<String> = Default::default();
+    let mut plan_ms = 0.0;
+    let mut results = loop {
+        let t_plan = std::time::Instant::now();
+        let plans = plan_shell_solo(faces, per_face, opts, &solo);
+        plan_ms += ms_since(t_plan);
+        let results: Vec<FaceResult> = faces
+            .par_iter()
+            .zip(per_face.par_iter())
+            .zip(plans.par_iter())
+            .map(|((&face, fw), plan)| {
+                guarded(face, || mesh_face_planned(face, fw, opts, plan.as_ref()))
+            })
+            .collect();
+        let before = solo.len();
+        for (_, r) in results.iter().flatten() {
+            solo.extend(r.needs_solo.iter().cloned());
+        }
+        if solo.len() == before {
+            break results;
+        }
+    };
+    for (_, r) in results.iter_mut().flatten() {
+        let here: Vec<&str> = solo
+            .iter()
+            .filter(|id| r.welds.iter().any(|w| &&w.id == id))
+            .map(|s| s.as_str())
+            .collect();
+        if !here.is_empty() {
+            r.warnings.push(format!(
+                "welds {} kept their own grid lines across the shell: merging them would have inverted elements",
+                here.join(", ")
+            ));
+        }
+    }
+    (results, plan_ms)
+}
+
+/// Fill the faces in `to_fill` (index, why unmappable) with triangles that reuse the nodes
+/// of the faces meshed before them along shared edges.
+fn fill_unmappable(
+    shell: &mut ShellMesh,
+    slots: &mut [Option<FaceReport>],
+    faces: &[&Face],
+    per_face: &[Vec<Weld>],
+    opts: &MeshOptions,
+    to_fill: Vec<(usize, String)>,
+) -> Result<()> {
+    let edges_of = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
+        let b = m.boundary_edges();
+        b.into_iter()
+            .map(|[a, b]| [m.nodes[a], m.nodes[b]])
+            .collect()
+    };
+    let mut fixed = edges_of(&shell.mesh);
+    for (k, why) in to_fill {
+        let face = faces[k];
+        let t_fill = std::time::Instant::now();
+        let filled = fill_size(opts, face).and_then(|size| {
+            let fo = FillOptions::new(size, opts, &why);
+            guarded(face, || fill_face(face, &per_face[k], &fixed, &fo))
+        });
+        match filled {
+            Ok(f) => {
+                let mut rep = f.report;
+                rep.timings_ms.insert("fill".into(), ms_since(t_fill));
+                rep.shift_nodes(shell.mesh.nodes.len());
+                fixed.extend(edges_of(&f.mesh));
+                shell.mesh.append(f.mesh);
+                slots[k] = Some(rep);
+            }
+            Err(e) if faces.len() == 1 => return Err(e),
+            Err(e) => {
+                slots[k] = Some(FaceReport::failed(face, &e));
+                shell.failed.push(e);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Faces that share an edge share its nodes: one node each, the welds' nodes renumbered.
+fn merge_shared_nodes(shell: &mut ShellMesh) {
+    let all = &mut shell.mesh;
+    if all.nodes.is_empty() {
+        return;
+    }
+    let (lo, hi) = all.nodes.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let map = all.merge_coincident_boundary(1e-7 * (hi - lo).length());
+    for w in shell.reports.iter_mut().flat_map(|r| r.welds.iter_mut()) {
+        w.node = map[w.node];
+    }
+}
+
+/// Every weld given to a face that meshed is honoured or listed as skipped there.
+fn audit_welds(shell: &ShellMesh, per_face: &[Vec<Weld>]) -> Result<()> {
+    for (fw, r) in per_face.iter().zip(&shell.reports) {
+        if !r.is_ok() {
+            continue;
+        }
+        for w in fw {
+            let there = r.welds.iter().any(|x| x.id == w.id)
+                || r.skipped_welds.iter().any(|x| x.id == w.id);
+            if !there {
+                return Err(Error::Weld {
+                    face: format!("face {}", r.face),
+                    weld: w.id.clone(),
+                    what: "could not be given a node (no free interior node left)".into(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The shell's quality summary and weld distances.
+fn finish_stats(shell: &mut ShellMesh, welds: &[Weld], opts: &MeshOptions) {
+    let all = &shell.mesh;
+    // one face: its summary is the file's
+    shell.summary = match shell.reports.as_slice() {
+        [one] if one.is_ok() => one.quality.clone(),
+        _ => summary(&all.quality(), &opts.limits),
+    };
+    let welds_of = || shell.reports.iter().flat_map(|r| r.welds.iter());
+    shell.max_snap = welds_of().map(|w| w.snap_distance).fold(0.0, f64::max);
+    shell.weld_to_node = if opts.method == Method::Plain {
+        welds
+            .iter()
+            .map(|w| {
+                all.nodes
+                    .iter()
+                    .map(|n| n.distance(w.point))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    } else {
+        welds_of().map(|w| w.node_distance).fold(0.0, f64::max)
+    };
+}

@@ -1,0 +1,340 @@
+//! The shell plan: one element count and one set of node fractions per chain of opposite
+//! sides, with every weld's soft point on it, so each face stays structured and neighbours
+//! share their edge nodes. Counts are settled here, before any face is meshed; the face
+//! mesher only consumes them (docs/method.md, "The shell plan").
+
+use super::chains::{side_keys, ChainRef, Chains, SideKey};
+use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
+use crate::coons::Coons;
+use crate::counts::chain_member_count;
+use crate::face::welds::{interior, place_welds};
+use crate::face::FacePlan;
+use crate::model::Face;
+use crate::options::{MeshOptions, Method, Tolerances};
+use crate::param::Chain;
+use crate::report::WeldSkips;
+use crate::seeding::{merge_with_solo, node_params};
+use crate::sides::{analyse, Analysis, Sides};
+use crate::welds::Weld;
+use glam::DVec2;
+use std::collections::{BTreeSet, HashMap};
+use std::sync::Arc;
+
+/// Plan conforming counts for a shell. Faces that are not 4-sided, or whose sizes cannot be
+/// set, get None and are meshed on their own.
+pub fn plan_shell(
+    faces: &[&Face],
+    welds: &[Vec<Weld>],
+    opts: &MeshOptions,
+) -> Vec<Option<FacePlan>> {
+    plan_shell_solo(faces, welds, opts, &Default::default())
+}
+
+/// [`plan_shell`], with the welds named in `solo` kept on soft points of their own (not merged
+/// with neighbours'): a meshed face asks for this when a merged soft point would invert an
+/// element next to the weld ([`crate::report::FaceReport::needs_solo`]).
+pub fn plan_shell_solo(
+    faces: &[&Face],
+    welds: &[Vec<Weld>],
+    opts: &MeshOptions,
+    solo: &BTreeSet<String>,
+) -> Vec<Option<FacePlan>> {
+    // Step 1: every face's sides and welds' Coons (s, t)
+    let infos = face_infos(faces, welds, opts, solo);
+    // Step 2: chains through the sides faces share whole
+    let keys: Vec<SideKey> = infos
+        .iter()
+        .enumerate()
+        .filter_map(|(f, i)| Some(side_keys(f, &i.as_ref()?.coons)))
+        .flatten()
+        .collect();
+    let scale = infos
+        .iter()
+        .flatten()
+        .flat_map(|i| i.sides())
+        .map(|c| c.length())
+        .fold(0.0, f64::max);
+    let tol = 1e-6 * scale.max(1e-300);
+    let mut chains = Chains::join(faces.len(), &keys, tol);
+    // Step 3: sides shared only in part, and the long sides that can dictate their pieces
+    let side_chains: Vec<Vec<&Chain>> = infos
+        .iter()
+        .map(|i| i.as_ref().map(|i| i.sides().to_vec()).unwrap_or_default())
+        .collect();
+    let partial = partial_sides(&side_chains, tol);
+    let links = plan_links(&composite_sides(&side_chains, &partial, tol), &mut chains);
+    // Step 4: soft points and counts per chain; pieces' soft points move to their long chain
+    let mut seeds = chain_seeds(&infos, &mut chains, opts);
+    for l in &links.links {
+        absorb_piece(&mut seeds, l);
+    }
+    for ch in seeds.values_mut() {
+        ch.snap_to_ends();
+    }
+    // Step 5: node fractions per chain, then each piece's from its long chain's
+    let mut params: HashMap<usize, Vec<f64>> = HashMap::new();
+    for (&root, ch) in &seeds {
+        if !chains.in_conflict(root) && !links.dictated.contains_key(&root) {
+            params.insert(root, ch.node_params());
+        }
+    }
+    for l in &links.links {
+        if let Some(ys) = params.get(&l.long.root).and_then(|p| piece_params(p, l)) {
+            params.insert(l.piece.root, ys);
+        }
+    }
+    // Step 6: each face's plan, in its own sides' directions
+    (0..faces.len())
+        .map(|f| face_plan(f, faces, &infos, &mut chains, &params, &partial, &links))
+        .collect()
+}
+
+/// What the plan needs of one 4-sided face.
+struct FaceInfo {
+    analysis: Arc<Analysis>,
+    coons: Coons,
+    size: f64,
+    /// Mean length of each pair.
+    lens: [f64; 2],
+    /// Longer side of each pair.
+    longer: [f64; 2],
+    /// Coons (s, t) of the face's welds, and whether each is solo.
+    st: Vec<(DVec2, bool)>,
+}
+
+impl FaceInfo {
+    fn sides(&self) -> [&Chain; 4] {
+        [&self.coons.p, &self.coons.q, &self.coons.r, &self.coons.s]
+    }
+}
+
+fn face_infos(
+    faces: &[&Face],
+    welds: &[Vec<Weld>],
+    opts: &MeshOptions,
+    solo: &BTreeSet<String>,
+) -> Vec<Option<FaceInfo>> {
+    use rayon::prelude::*;
+    faces
+        .par_iter()
+        .zip(welds.par_iter())
+        .map(|(face, fw)| face_info(face, fw, opts, solo))
+        .collect()
+}
+
+fn face_info(
+    face: &Face,
+    fw: &[Weld],
+    opts: &MeshOptions,
+    solo: &BTreeSet<String>,
+) -> Option<FaceInfo> {
+    let an = analyse(face, opts.corners.as_deref());
+    let analysis = Arc::new(an.clone());
+    let Ok(Sides::Four { p, q, r, s, .. }) = an.sides else {
+        return None;
+    };
+    let lens = [
+        0.5 * (p.length() + q.length()),
+        0.5 * (r.length() + s.length()),
+    ];
+    let longer = [p.length().max(q.length()), r.length().max(s.length())];
+    let size = opts.element_size(&lens).ok()?;
+    let coons = Coons::new(p, q, r, s);
+    let st = if opts.method == Method::Constrained {
+        // bad welds are the face mesher's to report: here they are left out
+        let mut skips = WeldSkips::new(face, true);
+        let weld_tol = Tolerances::for_size(size, opts).weld;
+        place_welds(face.surface.as_ref(), &coons, fw, weld_tol, &mut skips)
+            .unwrap_or_default()
+            .iter()
+            .map(|p| (p.st, solo.contains(&fw[p.weld].id)))
+            .collect()
+    } else {
+        vec![]
+    };
+    Some(FaceInfo {
+        analysis,
+        coons,
+        size,
+        lens,
+        longer,
+        st,
+    })
+}
+
+/// The soft points of one chain, in the chain's coordinate, and what sets its count.
+struct ChainSeeds {
+    /// (fraction, weld number) of welds whose soft points may merge.
+    points: Vec<(f64, usize)>,
+    /// Solo welds: they share a soft point only with welds at the very same spot.
+    alone: Vec<(f64, usize)>,
+    /// Ends of pieces lying along this chain's long side: fixed soft points, never moved.
+    ends: Vec<f64>,
+    count: usize,
+    longer: f64,
+    merge_tol: f64,
+}
+
+impl ChainSeeds {
+    fn empty() -> ChainSeeds {
+        ChainSeeds {
+            points: vec![],
+            alone: vec![],
+            ends: vec![],
+            count: 1,
+            longer: 0.0,
+            merge_tol: 0.0,
+        }
+    }
+
+    /// A weld's soft point within a twentieth of an element of a piece's end is on it (as a
+    /// weld that near a side is on the side); farther ones keep lines of their own.
+    fn snap_to_ends(&mut self) {
+        if self.ends.is_empty() {
+            return;
+        }
+        let reach = 0.1 * self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
+        let ends = &self.ends;
+        let mut moved = vec![];
+        self.points.retain(
+            |&(at, w)| match ends.iter().find(|&&e| (e - at).abs() < reach) {
+                Some(&e) => {
+                    moved.push((e, w));
+                    false
+                }
+                None => true,
+            },
+        );
+        self.alone.extend(moved);
+    }
+
+    /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends.
+    fn node_params(&self) -> Vec<f64> {
+        // a piece's end is a soft point of no weld
+        const NO_WELD: usize = usize::MAX;
+        let mut alone = self.alone.clone();
+        alone.extend(self.ends.iter().map(|&e| (e, NO_WELD)));
+        let soft = merge_with_solo(&self.points, &alone, self.longer, self.merge_tol);
+        let m = self.count.max(soft.len() + 1);
+        node_params(m, &soft).0
+    }
+}
+
+/// Every face's soft points gathered on the chains its two pairs belong to.
+fn chain_seeds(
+    infos: &[Option<FaceInfo>],
+    chains: &mut Chains,
+    opts: &MeshOptions,
+) -> HashMap<usize, ChainSeeds> {
+    let mut seeds: HashMap<usize, ChainSeeds> = HashMap::new();
+    let mut weld_no = 0;
+    for (f, info) in infos.iter().enumerate() {
+        let Some(info) = info else { continue };
+        for pair in 0..2 {
+            let at = chains.of(f, pair);
+            let ch = seeds.entry(at.root).or_insert_with(ChainSeeds::empty);
+            let own = chain_member_count(opts, pair, info.lens[pair], info.size);
+            let tol = Tolerances::for_size(info.size, opts);
+            ch.count = ch.count.max(own);
+            ch.longer = ch.longer.max(info.longer[pair]);
+            ch.merge_tol = ch.merge_tol.max(tol.merge);
+            let side_tol = tol.side_fraction(info.longer[pair]);
+            for &(st, alone) in &info.st {
+                let x = st[pair];
+                if interior(x, side_tol) {
+                    let point = (at.to_chain(x), weld_no);
+                    if alone {
+                        ch.alone.push(point);
+                    } else {
+                        ch.points.push(point);
+                    }
+                }
+                weld_no += 1;
+            }
+        }
+    }
+    seeds
+}
+
+/// The long chain of `l` takes the piece's ends as fixed soft points and the piece's soft
+/// points as its own; the piece's chain is left with nothing (its nodes are dictated).
+fn absorb_piece(seeds: &mut HashMap<usize, ChainSeeds>, l: &Link) {
+    let piece = seeds
+        .remove(&l.piece.root)
+        .unwrap_or_else(ChainSeeds::empty);
+    let long = seeds.entry(l.long.root).or_insert_with(ChainSeeds::empty);
+    long.ends
+        .extend(l.ends().into_iter().filter(|&x| x > 1e-9 && x < 1.0 - 1e-9));
+    let moved = |pts: &[(f64, usize)]| {
+        pts.iter()
+            .map(|&(c, w)| (l.piece_to_long(c), w))
+            .collect::<Vec<_>>()
+    };
+    long.points.extend(moved(&piece.points));
+    long.alone.extend(moved(&piece.alone));
+    long.longer = long.longer.max(piece.longer);
+    long.merge_tol = long.merge_tol.max(piece.merge_tol);
+    seeds.insert(l.piece.root, ChainSeeds::empty());
+}
+
+/// The long chain's nodes within the piece of `l`, in the piece chain's coordinate.
+fn piece_params(long: &[f64], l: &Link) -> Option<Vec<f64>> {
+    let (x0, x1) = (l.x0, l.x1);
+    let (lo, hi) = (x0.min(x1), x0.max(x1));
+    let mut ys: Vec<f64> = long
+        .iter()
+        .map(|&u| l.long.to_chain(u))
+        .filter(|&x| x >= lo - 1e-9 && x <= hi + 1e-9)
+        .map(|x| l.piece.to_chain(((x - x0) / (x1 - x0)).clamp(0.0, 1.0)))
+        .collect();
+    ys.sort_by(f64::total_cmp);
+    ys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    if let Some(f) = ys.first_mut() {
+        *f = 0.0;
+    }
+    if let Some(l) = ys.last_mut() {
+        *l = 1.0;
+    }
+    (ys.len() >= 2).then_some(ys)
+}
+
+/// Node fractions along a pair in the pair's own direction.
+fn pair_params(params: &HashMap<usize, Vec<f64>>, at: ChainRef) -> Option<Vec<f64>> {
+    params.get(&at.root).map(|p| {
+        if at.flipped {
+            p.iter().rev().map(|x| 1.0 - x).collect()
+        } else {
+            p.clone()
+        }
+    })
+}
+
+fn face_plan(
+    f: usize,
+    faces: &[&Face],
+    infos: &[Option<FaceInfo>],
+    chains: &mut Chains,
+    params: &HashMap<usize, Vec<f64>>,
+    partial: &[Vec<usize>],
+    links: &Links,
+) -> Option<FacePlan> {
+    let info = infos[f].as_ref()?;
+    let s = pair_params(params, chains.of(f, 0))?;
+    let t = pair_params(params, chains.of(f, 1))?;
+    let warnings = partial[f]
+        .iter()
+        .filter(|&&g| !links.tiled.contains(&(f.min(g), f.max(g))))
+        .map(|&g| {
+            format!(
+                "shares only part of a side with {} (a side of one ends inside a side of the other): their counts cannot be planned together and the meshes do not conform there",
+                faces[g].label()
+            )
+        })
+        .collect();
+    Some(FacePlan {
+        s,
+        t,
+        analysis: info.analysis.clone(),
+        warnings,
+    })
+}
