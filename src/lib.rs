@@ -8,7 +8,26 @@
 //! snap → 3D quads ([`mesh`]) → quality ([`quality`], eqn 22) → files ([`export`]).
 //! [`face`] chains the stages for one face; [`shell`] plans the counts of a whole shell,
 //! meshes every face, fills those that cannot be mapped ([`fill`]) and merges shared nodes:
-//! [`shell::mesh_shell`] is the whole job for a file's faces.
+//! [`shell::mesh_shell`] is the whole job for a file's faces:
+//!
+//! ```
+//! # fn main() -> weldmap::Result<()> {
+//! use std::path::Path;
+//! let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+//! let model = weldmap::step::read(&models.join("hat_channel.step"))?;
+//! let welds = weldmap::welds::read(&models.join("hat_channel_welds.csv"))?;
+//! let faces: Vec<_> = model.faces.iter().collect();
+//! let opts = weldmap::MeshOptions {
+//!     size: Some(5.0),
+//!     method: weldmap::Method::Constrained,
+//!     ..Default::default()
+//! };
+//! let shell = weldmap::mesh_shell(&faces, &welds, &opts)?;
+//! assert!(shell.failed.is_empty());
+//! assert_eq!(shell.reports.iter().map(|r| r.welds.len()).sum::<usize>(), welds.len());
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod colour;
 pub mod coons;
