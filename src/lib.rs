@@ -52,6 +52,7 @@ pub mod spline;
 pub mod step;
 pub mod svg;
 pub mod unionfind;
+pub mod units;
 pub mod welds;
 
 pub use error::{Error, Result};

@@ -48,7 +48,8 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
             .contains("plate_with_hole.step: face 0 (STEP #17): 1 hole, cannot be mapped (failed)"),
         "{stderr}"
     );
-    for stem in ["semi_annulus", "bent_flange", "wall"] {
+    // outputs mirror the inputs' paths below the input directory
+    for stem in ["semi_annulus", "bent_flange", "sub/wall"] {
         for ext in ["glb", "inp"] {
             assert!(
                 out.join(format!("{stem}.{ext}")).exists(),

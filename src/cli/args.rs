@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
-use weldmap::export::{self, ExportOptions, Format};
+use weldmap::export::{self, ExportOptions, Format, Material};
 use weldmap::quality::{Limits, METRICS};
 use weldmap::{Error, MeshOptions, Method, Result};
 
@@ -80,16 +80,6 @@ impl Units {
             Units::In => 0.0254,
         }
     }
-}
-
-/// `--material`: the shell material of the solver decks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MaterialArg {
-    /// E 210000, ν 0.3, ρ 7.85e-9 (mm-t-s).
-    Steel,
-    /// E 70000, ν 0.33, ρ 2.70e-9 (mm-t-s).
-    #[value(alias = "aluminum")]
-    Aluminium,
 }
 
 /// What `mesh` and `batch` share: the element size, the method, and what to do with bad
@@ -209,9 +199,11 @@ pub struct MeshArgs {
     /// Shell thickness for the solver decks, in model units.
     #[arg(long, default_value_t = 1.0)]
     pub thickness: f64,
-    /// Shell material for the solver decks (mm-t-s units).
-    #[arg(long, value_enum, default_value = "steel")]
-    pub material: MaterialArg,
+    /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
+    /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
+    /// are written in the model's unit system with the material converted.
+    #[arg(long, default_value = "steel", value_parser = parse_material)]
+    pub material: Material,
     /// Print the wall time of each stage on stderr.
     #[arg(long)]
     pub timings: bool,
@@ -298,17 +290,11 @@ impl MeshArgs {
         opts.merge_tol = self.merge_tol;
         opts.weld_tol = self.weld_tol;
         opts.limits = self.limit_flags.apply(read_limits(self.limits.as_ref())?)?;
-        let material = match self.material {
-            MaterialArg::Steel => "steel",
-            MaterialArg::Aluminium => "aluminium",
-        };
-        let mut export = ExportOptions {
+        let export = ExportOptions {
             thickness: self.thickness,
+            material: self.material.clone(),
             ..Default::default()
         };
-        if let Some(m) = export::Material::named(material) {
-            export.material = m;
-        }
         let methods = if self.compare {
             Method::ALL.to_vec()
         } else {
@@ -428,4 +414,8 @@ fn parse_counts(s: &str) -> std::result::Result<(usize, usize), String> {
         ));
     }
     Ok((m, n))
+}
+
+fn parse_material(s: &str) -> std::result::Result<Material, String> {
+    Material::parse(s).map_err(|e| e.to_string())
 }

@@ -78,7 +78,7 @@ pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
                     error: Some(
                         "internal error (panic); please report it with the input file".into(),
                     ),
-                    ..FileSummary::new(f, None)
+                    ..FileSummary::new(&f.path, None)
                 });
                 if let Ok(mut t) = totals.lock() {
                     t.0 += s.faces.len();
@@ -96,8 +96,9 @@ pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
 }
 
 /// Mesh one file of the batch and write its outputs; a failure is its summary, not an error.
-fn mesh_file(path: &Path, b: &BatchArgs, opts: &MeshOptions, formats: &[Format]) -> FileSummary {
+fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format]) -> FileSummary {
     let t = std::time::Instant::now();
+    let path = input.path.as_path();
     let wf = welds_beside(path);
     let mut s = FileSummary::new(path, wf.as_deref());
     let res = (|| -> weldmap::Result<()> {
@@ -118,10 +119,20 @@ fn mesh_file(path: &Path, b: &BatchArgs, opts: &MeshOptions, formats: &[Format])
             opts.method = Method::Constrained;
         }
         let r = mesh_shell(&faces, &weld_list, &opts).map_err(|e| e.in_file(path))?;
-        let stem = path.file_stem().and_then(|x| x.to_str()).unwrap_or("mesh");
+        let stem = b.output.join(&input.stem);
+        if let Some(dir) = stem.parent() {
+            std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+                path: dir.into(),
+                source,
+            })?;
+        }
         let outs: Vec<PathBuf> = formats
             .iter()
-            .map(|f| b.output.join(format!("{stem}.{}", f.extension())))
+            .map(|f| {
+                let mut name = stem.clone().into_os_string();
+                name.push(format!(".{}", f.extension()));
+                PathBuf::from(name)
+            })
             .collect();
         let eo = export::ExportOptions {
             metres_per_unit: model.mm_per_unit / 1000.0,
@@ -148,8 +159,16 @@ fn mesh_file(path: &Path, b: &BatchArgs, opts: &MeshOptions, formats: &[Format])
     s
 }
 
-/// STEP files named directly, or found under directories (sorted, for a stable order).
-fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
+/// One STEP file of a batch and where its outputs go: `OUTDIR/<stem>.<ext>`, `stem` being its
+/// path relative to the directory it was found under (its bare name when named directly).
+struct Input {
+    path: PathBuf,
+    stem: PathBuf,
+}
+
+/// STEP files named directly, or found under directories (sorted, for a stable order), each
+/// once. Two that would write the same outputs are refused, naming both.
+fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<Input>> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
         for e in std::fs::read_dir(dir)? {
             let p = e?.path();
@@ -165,7 +184,7 @@ fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
         }
         Ok(())
     }
-    let mut files = Vec::new();
+    let mut files: Vec<Input> = Vec::new();
     for i in inputs {
         if i.is_dir() {
             let mut found = Vec::new();
@@ -174,9 +193,19 @@ fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
                 source,
             })?;
             found.sort();
-            files.extend(found);
+            files.extend(found.into_iter().map(|path| Input {
+                stem: path.strip_prefix(i).unwrap_or(&path).with_extension(""),
+                path,
+            }));
         } else if i.exists() {
-            files.push(i.clone());
+            let name = i
+                .file_name()
+                .map(PathBuf::from)
+                .unwrap_or_else(|| i.clone());
+            files.push(Input {
+                stem: name.with_extension(""),
+                path: i.clone(),
+            });
         } else {
             return Err(Error::Read {
                 path: i.clone(),
@@ -185,6 +214,20 @@ fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<PathBuf>> {
                     "no such file or directory",
                 ),
             });
+        }
+    }
+    // the same file reached twice (a directory and a file in it) is meshed once
+    let mut seen = std::collections::HashSet::new();
+    files.retain(|f| seen.insert(std::fs::canonicalize(&f.path).unwrap_or(f.path.clone())));
+    let mut by_stem: std::collections::HashMap<&Path, &Path> = Default::default();
+    for f in &files {
+        if let Some(other) = by_stem.insert(&f.stem, &f.path) {
+            return Err(Error::Options(format!(
+                "{} and {} would both write {}.*: rename one, or give their common directory as the input",
+                other.display(),
+                f.path.display(),
+                f.stem.display()
+            )));
         }
     }
     Ok(files)

@@ -7,12 +7,13 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 use weldmap::model::Face;
+use weldmap::shell::welds_on_selected;
 use weldmap::step::StepModel;
 use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
 
 pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let job = a.resolve()?;
-    let weld_list = match &a.welds {
+    let mut weld_list = match &a.welds {
         Some(p) => welds::read(p)?,
         None => Vec::new(),
     };
@@ -20,6 +21,19 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let model = step::read(&a.file)?;
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
     let selected = select_faces(a, &model)?;
+    // a weld file of the whole shell with --face: only the selected faces' welds are placed
+    let mut left_out = 0;
+    if !a.faces.is_empty() && !weld_list.is_empty() {
+        let all: Vec<&Face> = model.faces.iter().collect();
+        let (kept, left) = welds_on_selected(&all, &weld_list, |f| a.faces.contains(&f.index));
+        (weld_list, left_out) = (kept, left);
+        if left > 0 {
+            eprintln!(
+                "weldmap: note: {left} weld(s) of {} lie on faces not selected with --face: left out",
+                a.welds.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
+            );
+        }
+    }
     let runs = job
         .methods
         .iter()
@@ -35,7 +49,9 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         .unwrap_or(&runs[runs.len() - 1]);
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
-        extra.push((r.clone(), report_json(a, &job, &model, main, &runs, r)?));
+        let mut json = report_json(a, &job, &model, main, &runs)?;
+        json["welds_left_out"] = left_out.into();
+        extra.push((r.clone(), to_bytes(&json, r)?));
     }
     if let Some(p) = &a.svg {
         extra.push((p.clone(), picture(a, &job, &runs, p)?));
@@ -125,8 +141,7 @@ fn report_json(
     model: &StepModel,
     main: &ShellMesh,
     runs: &[ShellMesh],
-    path: &Path,
-) -> weldmap::Result<Vec<u8>> {
+) -> weldmap::Result<serde_json::Value> {
     let all = &main.mesh;
     let mut json = serde_json::json!({
         "input": a.file.display().to_string(),
@@ -155,7 +170,11 @@ fn report_json(
         };
         json["compare"] = serde_json::Value::Array(runs.iter().map(one).collect());
     }
-    serde_json::to_vec_pretty(&json).map_err(|e| Error::Write {
+    Ok(json)
+}
+
+fn to_bytes(json: &serde_json::Value, path: &Path) -> weldmap::Result<Vec<u8>> {
+    serde_json::to_vec_pretty(json).map_err(|e| Error::Write {
         path: path.into(),
         source: std::io::Error::other(e),
     })

@@ -2,12 +2,21 @@
 //! triangles of filled faces, numbered after the quads), *NSET WELDS, *SHELL SECTION,
 //! *MATERIAL with *ELASTIC and *DENSITY.
 
-use super::ExportOptions;
+use super::nastran::converted;
+use super::{ExportOptions, UnitSystem};
 use crate::mesh::QuadMesh;
 use std::io::Write;
 
 /// Write `mesh` as an Abaqus input deck. Ids are 1-based in mesh order.
 pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    let (sys, k) = UnitSystem::for_model(opts.metres_per_unit);
+    writeln!(
+        out,
+        "** units: {} ({}){}",
+        sys.name,
+        sys.describe,
+        converted(k)
+    )?;
     writeln!(out, "*HEADING")?;
     writeln!(
         out,
@@ -20,6 +29,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     )?;
     writeln!(out, "*NODE")?;
     for (i, p) in mesh.nodes.iter().enumerate() {
+        let p = *p * k;
         writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
     }
     let mat = opts.material.name.to_ascii_uppercase();
@@ -72,11 +82,12 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             "*SHELL SECTION, ELSET={}, MATERIAL={mat}",
             b.name.to_ascii_uppercase()
         )?;
-        writeln!(out, "{}", opts.thickness)?;
+        writeln!(out, "{}", opts.thickness * k)?;
     }
     writeln!(out, "*MATERIAL, NAME={mat}")?;
     writeln!(out, "*ELASTIC")?;
-    writeln!(out, "{}, {}", opts.material.e, opts.material.nu)?;
+    let m = &opts.material;
+    writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
     writeln!(out, "*DENSITY")?;
-    writeln!(out, "{:e}", opts.material.rho)
+    writeln!(out, "{:e}", sys.density(m.rho))
 }

@@ -11,6 +11,7 @@ pub mod vtu;
 
 use crate::error::{Error, Result};
 use crate::mesh::QuadMesh;
+pub use crate::units::{Material, UnitSystem};
 use std::io::Write;
 use std::path::Path;
 
@@ -164,40 +165,14 @@ pub fn formats_help() -> String {
         .join("; ")
 }
 
-/// Shell material for the solver decks (model units: mm, t, s for the default steel).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Material {
-    pub name: String,
-    /// Young's modulus.
-    pub e: f64,
-    pub nu: f64,
-    pub rho: f64,
-}
-
-impl Material {
-    /// Known materials by name, in mm-t-s units.
-    pub fn named(name: &str) -> Option<Material> {
-        let (e, nu, rho) = match name.to_ascii_lowercase().as_str() {
-            "steel" => (210000.0, 0.3, 7.85e-9),
-            "aluminium" | "aluminum" => (70000.0, 0.33, 2.70e-9),
-            _ => return None,
-        };
-        Some(Material {
-            name: name.to_ascii_lowercase(),
-            e,
-            nu,
-            rho,
-        })
-    }
-}
-
 /// What the writers need beyond the mesh.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExportOptions {
     /// glTF wants metres: the model's length unit in metres (0.001 for mm).
     pub metres_per_unit: f64,
-    /// Shell thickness for PSHELL / *SHELL SECTION, model units.
+    /// Shell thickness for PSHELL / *SHELL SECTION, model units (converted with the lengths).
     pub thickness: f64,
+    /// In SI; the decks convert it to their unit system ([`UnitSystem::for_model`]).
     pub material: Material,
 }
 
@@ -206,12 +181,7 @@ impl Default for ExportOptions {
         ExportOptions {
             metres_per_unit: 0.001,
             thickness: 1.0,
-            material: Material::named("steel").unwrap_or(Material {
-                name: "steel".into(),
-                e: 210000.0,
-                nu: 0.3,
-                rho: 7.85e-9,
-            }),
+            material: Material::default(),
         }
     }
 }

@@ -2,7 +2,7 @@
 //! (and CTRIA3 for filled faces, numbered after the quads) with one PSHELL per face, MAT1, and
 //! the weld nodes in a SET1.
 
-use super::ExportOptions;
+use super::{ExportOptions, UnitSystem};
 use crate::mesh::QuadMesh;
 use std::io::Write;
 
@@ -31,6 +31,15 @@ fn f8(x: f64) -> String {
     format!("{x:.1E}")
 }
 
+/// `; lengths converted from the model's unit by ×k` when k is not 1.
+pub(crate) fn converted(k: f64) -> String {
+    if k == 1.0 {
+        "; lengths in the model's unit".into()
+    } else {
+        format!("; lengths converted from the model's unit by x{k}")
+    }
+}
+
 /// Write `mesh` as Nastran bulk data. Node and element ids are 1-based in mesh order.
 pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
@@ -42,7 +51,14 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         mesh.tris.len(),
         mesh.welds.len()
     )?;
-    writeln!(out, "$ units: model units (mm, t, s for the default steel)")?;
+    let (sys, scale) = UnitSystem::for_model(opts.metres_per_unit);
+    writeln!(
+        out,
+        "$ units: {} ({}){}",
+        sys.name,
+        sys.describe,
+        converted(scale)
+    )?;
     writeln!(out, "SOL 101")?;
     writeln!(out, "CEND")?;
     writeln!(out, "BEGIN BULK")?;
@@ -52,10 +68,10 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         out,
         "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
         1,
-        f8(m.e),
+        f8(sys.stress(m.e)),
         "",
         f8(m.nu),
-        f8(m.rho)
+        f8(sys.density(m.rho))
     )?;
     for (k, b) in mesh.blocks.iter().enumerate() {
         writeln!(out, "$ PSHELL {} for {}", k + 1, b.name)?;
@@ -64,7 +80,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             "PSHELL  {:<8}{:<8}{:<8}{:<8}",
             k + 1,
             1,
-            f8(opts.thickness),
+            f8(opts.thickness * scale),
             1
         )?;
     }
@@ -74,10 +90,10 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             "GRID*   {:<16}{:<16}{}{}",
             i + 1,
             "",
-            f16(p.x),
-            f16(p.y)
+            f16(p.x * scale),
+            f16(p.y * scale)
         )?;
-        writeln!(out, "*       {}", f16(p.z))?;
+        writeln!(out, "*       {}", f16(p.z * scale))?;
     }
     for (k, b) in mesh.blocks.iter().enumerate() {
         for e in b.quads.clone() {

@@ -112,3 +112,21 @@ pub fn assign_welds(faces: &[&Face], welds: &[Weld]) -> Vec<Vec<Weld>> {
     }
     out
 }
+
+/// The welds of `welds` that lie on the faces `keep` picks among `faces` (each weld to its face
+/// as [`assign_welds`] decides over all of them), and how many lie on the others.
+pub fn welds_on_selected(
+    faces: &[&Face],
+    welds: &[Weld],
+    keep: impl Fn(&Face) -> bool,
+) -> (Vec<Weld>, usize) {
+    let per_face = assign_welds(faces, welds);
+    let mut kept = vec![];
+    for (f, fw) in faces.iter().zip(per_face) {
+        if keep(f) {
+            kept.extend(fw);
+        }
+    }
+    let left = welds.len() - kept.len();
+    (kept, left)
+}
