@@ -10,7 +10,7 @@ use crate::mesh::{Block, QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::options::{MeshOptions, Tolerances};
 use crate::param::{sample_loops, unwrap_near, Chain};
-use crate::report::{FaceReport, FaceStatus, WeldReport, WeldSkips};
+use crate::report::{FaceReport, FaceStatus, Placement, WeldReport, WeldSkips};
 use crate::welds::Weld;
 use glam::{DMat2, DVec2, DVec3};
 use spade::{
@@ -437,6 +437,8 @@ fn finish_fill(
             snap_distance: 0.0,
             node_distance: mesh.nodes[vi].distance(point),
             shared: false,
+            placement: Placement::OnNode,
+            edge_distance: f64::INFINITY,
         });
     }
     if used.iter().any(|u| !u) {
@@ -453,7 +455,7 @@ fn finish_fill(
         tris: 0..mesh.tris.len(),
     });
     warnings.extend(skips.warnings);
-    let report = FaceReport {
+    let mut report = FaceReport {
         nodes: mesh.nodes.len(),
         triangles: mesh.tris.len(),
         welds: reports,
@@ -462,6 +464,7 @@ fn finish_fill(
         triangle_quality: Some(crate::quality::tri_summary(&mesh.tri_quality())),
         ..FaceReport::new(face, FaceStatus::Ok)
     };
+    report.count_placements();
     Ok(Fill { mesh, report })
 }
 

@@ -46,6 +46,11 @@ pub struct MeshOptions {
     pub merge_tol: Option<f64>,
     /// Welds farther than this from the surface are refused (default 0.5 × size).
     pub weld_tol: Option<f64>,
+    /// A weld this near its node is `on-node` (default 1e-6 × size).
+    pub node_tol: Option<f64>,
+    /// A weld nearer the face boundary than this takes the boundary node at its foot instead of
+    /// a sliver row of elements (default 0.25 × size).
+    pub edge_tol: Option<f64>,
     /// Skip (and report) bad welds instead of failing (default false).
     pub skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this, per face (default 20 000 000).
@@ -65,6 +70,8 @@ impl Default for MeshOptions {
             method: Method::Plain,
             merge_tol: None,
             weld_tol: None,
+            node_tol: None,
+            edge_tol: None,
             skip_bad_welds: false,
             max_nodes: 20_000_000,
             fallback_tri: false,
@@ -82,8 +89,11 @@ pub struct Tolerances {
     pub merge: f64,
     /// Welds farther than this from the surface are refused: `weld_tol` or 0.5 × size.
     pub weld: f64,
-    /// A weld this near a side (3D) sits on it: 0.05 × size.
-    pub side: f64,
+    /// A weld nearer a side than this (3D) takes the boundary node at its foot: `edge_tol` or
+    /// 0.25 × size.
+    pub edge: f64,
+    /// A weld this near its node is on it: `node_tol` or 1e-6 × size.
+    pub node: f64,
 }
 
 impl Tolerances {
@@ -93,13 +103,9 @@ impl Tolerances {
             size,
             merge: opts.merge_tol.unwrap_or(0.5 * size),
             weld: opts.weld_tol.unwrap_or(0.5 * size),
-            side: 0.05 * size,
+            edge: opts.edge_tol.unwrap_or(0.25 * size),
+            node: opts.node_tol.unwrap_or(1e-6 * size),
         }
-    }
-
-    /// [`Tolerances::side`] as a fraction of a side of length `longer`.
-    pub fn side_fraction(&self, longer: f64) -> f64 {
-        self.side / longer.max(f64::MIN_POSITIVE)
     }
 }
 
@@ -129,7 +135,12 @@ impl MeshOptions {
     /// Refuse options that cannot mesh anything: call before reading any file.
     pub fn validate(&self) -> Result<()> {
         self.element_size(&[1.0, 1.0])?;
-        for (name, v) in [("merge_tol", self.merge_tol), ("weld_tol", self.weld_tol)] {
+        for (name, v) in [
+            ("merge_tol", self.merge_tol),
+            ("weld_tol", self.weld_tol),
+            ("node_tol", self.node_tol),
+            ("edge_tol", self.edge_tol),
+        ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v >= 0.0) {
                     return Err(Error::Options(format!(

@@ -31,6 +31,61 @@ impl FaceStatus {
     }
 }
 
+/// Where a weld ended up (docs/method.md, "Weld placement").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    /// On its node, within the node tolerance.
+    OnNode,
+    /// Its node is shared with other welds (their soft points merged): it sits at the group's
+    /// average location, `node_distance` from this weld.
+    Merged,
+    /// Nearer the face boundary than the edge tolerance: its node is the boundary node at its
+    /// foot, `node_distance` (about its distance to the edge) away.
+    OnBoundary,
+}
+
+impl Placement {
+    pub fn name(self) -> &'static str {
+        match self {
+            Placement::OnNode => "on-node",
+            Placement::Merged => "merged",
+            Placement::OnBoundary => "on-boundary",
+        }
+    }
+}
+
+/// How many welds of a face (or a file) ended up each way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct PlacementCounts {
+    pub on_node: usize,
+    pub merged: usize,
+    pub on_boundary: usize,
+    pub skipped: usize,
+}
+
+impl PlacementCounts {
+    /// Welds on a node or at the boundary at their foot: what a strict run accepts.
+    pub fn honoured(&self) -> usize {
+        self.on_node + self.on_boundary
+    }
+
+    pub fn add(&mut self, o: &PlacementCounts) {
+        self.on_node += o.on_node;
+        self.merged += o.merged;
+        self.on_boundary += o.on_boundary;
+        self.skipped += o.skipped;
+    }
+
+    /// `4 on-node, 1 merged, 0 on-boundary, 0 skipped`.
+    pub fn text(&self) -> String {
+        format!(
+            "{} on-node, {} merged, {} on-boundary, {} skipped",
+            self.on_node, self.merged, self.on_boundary, self.skipped
+        )
+    }
+}
+
 /// What happened to one weld.
 #[derive(Clone, Debug, Serialize)]
 pub struct WeldReport {
@@ -51,6 +106,19 @@ pub struct WeldReport {
     pub node_distance: f64,
     /// Another weld at the same spot shares this node.
     pub shared: bool,
+    pub placement: Placement,
+    /// Distance from the weld to the face boundary (infinite where not measured).
+    #[serde(serialize_with = "finite_or_null")]
+    pub edge_distance: f64,
+}
+
+/// A length that may be infinite ("not measured") as a JSON number or null.
+fn finite_or_null<S: serde::Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else {
+        s.serialize_none()
+    }
 }
 
 /// A weld left out because `skip_bad_welds` was set.
@@ -75,6 +143,8 @@ pub struct FaceReport {
     pub counts: Vec<usize>,
     pub welds: Vec<WeldReport>,
     pub skipped_welds: Vec<SkippedWeld>,
+    /// How many of the face's welds ended up each way.
+    pub weld_placements: PlacementCounts,
     /// Weld ids whose soft points merged, one list per merged group.
     pub merged_groups: Vec<Vec<String>>,
     pub warnings: Vec<String>,
@@ -106,6 +176,7 @@ impl FaceReport {
             counts: vec![],
             welds: vec![],
             skipped_welds: vec![],
+            weld_placements: PlacementCounts::default(),
             merged_groups: vec![],
             warnings: vec![],
             quality: QualitySummary::default(),
@@ -130,6 +201,22 @@ impl FaceReport {
     /// true when the face was meshed (mapped or filled).
     pub fn is_ok(&self) -> bool {
         self.status == FaceStatus::Ok
+    }
+
+    /// Count the welds' placements into `weld_placements`.
+    pub fn count_placements(&mut self) {
+        let mut c = PlacementCounts {
+            skipped: self.skipped_welds.len(),
+            ..Default::default()
+        };
+        for w in &self.welds {
+            match w.placement {
+                Placement::OnNode => c.on_node += 1,
+                Placement::Merged => c.merged += 1,
+                Placement::OnBoundary => c.on_boundary += 1,
+            }
+        }
+        self.weld_placements = c;
     }
 
     /// Shift the weld nodes by `offset` (the face's mesh appended after others).

@@ -74,7 +74,11 @@ fn readme_main_command_works() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stdout.contains("counts [13, 6]"), "{}", r.stdout);
-    assert!(r.stdout.contains("welds honoured 6"), "{}", r.stdout);
+    assert!(
+        r.stdout.contains("welds 6 on-node, 0 merged"),
+        "{}",
+        r.stdout
+    );
     assert!(out.exists());
 }
 

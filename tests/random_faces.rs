@@ -6,6 +6,7 @@ use proptest::prelude::*;
 use truck_modeling::{builder, Point3};
 use weldmap::coons::Coons;
 use weldmap::model::Face;
+use weldmap::report::Placement;
 use weldmap::sides::{analyse, Sides};
 use weldmap::welds::Weld;
 use weldmap::{mesh_face, MeshOptions, Method};
@@ -55,6 +56,51 @@ fn welds_at(face: &Face, st: &[(f64, f64)]) -> Vec<Weld> {
         .collect()
 }
 
+/// Distance from `p` to the closed polyline `poly`.
+fn polyline_distance(poly: &[glam::DVec3], p: glam::DVec3) -> f64 {
+    (0..poly.len())
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            (a + ab * t).distance(p)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The rule weld placement is held to (issue #15): no weld is farther from its node than
+/// max(node tolerance, 1.1 × its distance to the face boundary, 0.55 × its distance to the
+/// nearest other weld). Distances are measured here, from the face's sampled outer loop.
+fn placement_rule(
+    face: &Face,
+    welds: &[Weld],
+    r: &weldmap::FaceReport,
+    size: f64,
+) -> Result<(), String> {
+    let outline: Vec<glam::DVec3> = analyse(face, None).outer.pts.iter().map(|b| b.p).collect();
+    for w in &r.welds {
+        let p = welds
+            .iter()
+            .find(|x| x.id == w.id)
+            .ok_or("unknown weld")?
+            .point;
+        let edge = polyline_distance(&outline, p);
+        let other = welds
+            .iter()
+            .filter(|x| x.id != w.id)
+            .map(|x| x.point.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        let allowed = (1e-6 * size).max(1.1 * edge).max(0.55 * other.min(1e300));
+        if w.node_distance > allowed + 1e-9 * size {
+            return Err(format!(
+                "weld {} is {:.4} from its node ({:?}): more than {allowed:.4} (edge {edge:.4}, nearest weld {other:.4})",
+                w.id, w.node_distance, w.placement
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn coons_of(face: &Face) -> Coons {
     match analyse(face, None).sides.unwrap() {
         Sides::Four { p, q, r, s, .. } => Coons::new(p, q, r, s),
@@ -90,9 +136,14 @@ proptest! {
         nodes.sort_unstable();
         nodes.dedup();
         prop_assert_eq!(nodes.len(), welds.len(), "a node took two welds");
+        // a weld within the edge tolerance of a side is at its foot on the side; the others on
+        // their nodes exactly
         for w in &r.welds {
-            prop_assert!(w.node_distance <= 1e-9 * scale, "weld {} is {:.3e} from its node", w.id, w.node_distance);
+            let on_node = w.node_distance <= 1e-9 * scale;
+            let at_foot = w.placement == Placement::OnBoundary && w.node_distance <= 1.1 * w.edge_distance;
+            prop_assert!(on_node || at_foot, "weld {} is {:.3e} from its node ({:?})", w.id, w.node_distance, w.placement);
         }
+        placement_rule(&face, &welds, &r, size).map_err(TestCaseError::fail)?;
         let (mm, nn) = (r.counts[0], r.counts[1]);
         prop_assert_eq!(m.nodes.len(), (mm + 1) * (nn + 1));
         let worst = m.quad_quality().iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
@@ -203,9 +254,43 @@ proptest! {
         let (m, r) = results.remove(0).unwrap();
         let worst = m.quad_quality().iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
         prop_assert!(worst > 0.0, "inverted: {}", worst);
-        // welds closer than the merge tolerance in both directions share a node, by design
-        for w in &r.welds {
-            prop_assert!(w.node_distance < 1e-9 || w.shared, "weld {} off its node by {}", w.id, w.node_distance);
+        // welds closer than the merge tolerance in both directions share a node, by design;
+        // welds near a side are at their foot on it
+        placement_rule(&face, &welds, &r, size).map_err(TestCaseError::fail)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(48)))]
+    /// Welds anywhere on the face, however close to a side or to each other, alone or through
+    /// a shell plan: every placed weld keeps the placement rule, and no element is inverted.
+    #[test]
+    fn welds_anywhere_keep_the_placement_rule(
+        curved in any::<bool>(),
+        jit in proptest::array::uniform8(-12.0f64..12.0),
+        st in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..12),
+        pairs in proptest::collection::vec((0usize..12, 0.05f64..3.0, 0.0f64..6.3), 0..4),
+        size in 3.0f64..10.0,
+        planned in any::<bool>(),
+    ) {
+        let face = make_face(curved, jit, 10.0);
+        let mut welds = welds_at(&face, &st);
+        // some welds get a close partner
+        for (k, (i, d, a)) in pairs.iter().enumerate() {
+            let base = welds[i % st.len()].point;
+            let p = base + glam::DVec3::new(d * a.cos(), d * a.sin(), 0.0);
+            let pr = weldmap::geom::project(face.surface.as_ref(), p, glam::DVec2::ZERO);
+            welds.push(Weld { id: format!("C{k}"), point: pr.point, line: 100 + k });
         }
+        let opts = MeshOptions { size: Some(size), method: Method::Constrained, skip_bad_welds: true, ..Default::default() };
+        let (m, r) = if planned {
+            let (mut res, _) = weldmap::shell::mesh_planned(&[&face], std::slice::from_ref(&welds), &opts);
+            res.remove(0).unwrap()
+        } else {
+            mesh_face(&face, &welds, &opts).unwrap()
+        };
+        placement_rule(&face, &welds, &r, size).map_err(TestCaseError::fail)?;
+        let worst = m.quad_quality().iter().map(|q| q.scaled_jacobian).fold(f64::INFINITY, f64::min);
+        prop_assert!(worst > 0.0, "inverted: {}", worst);
     }
 }

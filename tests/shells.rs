@@ -255,7 +255,8 @@ fn assert_conforming(name: &str, s: &Shell) {
             "{name}: face {g} is not a structured {m} x {n} grid"
         );
     }
-    // every weld in the file is a node, at the weld's point
+    // every weld in the file is a node, at the weld's point; one nearer its face's boundary
+    // than the edge tolerance is at the boundary node at its foot
     for w in &s.welds {
         let r = faces
             .iter()
@@ -263,11 +264,14 @@ fn assert_conforming(name: &str, s: &Shell) {
             .find(|r| r["id"] == w.id.as_str())
             .unwrap_or_else(|| panic!("{name}: weld {} not honoured", w.id));
         let node = r["node"].as_u64().unwrap() as usize;
+        let d = dist(s.v[node], w.point);
+        let at_foot = r["placement"] == "on-boundary"
+            && d <= 1.1 * r["edge_distance"].as_f64().unwrap_or(0.0);
         assert!(
-            dist(s.v[node], w.point) < 1e-6 * s.diagonal,
-            "{name}: weld {} is {} from its node",
+            d < 1e-6 * s.diagonal || at_foot,
+            "{name}: weld {} is {d} from its node ({})",
             w.id,
-            dist(s.v[node], w.point)
+            r["placement"]
         );
     }
     // default quality limits met, and the area is OpenCASCADE's

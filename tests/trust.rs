@@ -175,15 +175,28 @@ fn face_selection_with_a_whole_shell_weld_file_places_only_that_faces_welds() {
     let (step, w) = (model("hat_channel.step"), model("hat_channel_welds.csv"));
     let s = |p: &Path| p.to_str().unwrap().to_string();
     let r = weldmap(&[
-        "mesh", &s(&step), "--welds", &s(&w), "--face", "0", "--size", "5", "-o", &s(&out),
-        "--report", &s(&rep),
+        "mesh",
+        &s(&step),
+        "--welds",
+        &s(&w),
+        "--face",
+        "0",
+        "--size",
+        "5",
+        "-o",
+        &s(&out),
+        "--report",
+        &s(&rep),
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let report = report_of(&rep);
     let placed = report["faces"][0]["welds"].as_array().unwrap().len();
     let all = weldmap::welds::read(&w).unwrap().len();
     let left = report["welds_left_out"].as_u64().unwrap() as usize;
-    assert!(placed > 0 && left > 0 && placed + left == all, "{placed} + {left} != {all}");
+    assert!(
+        placed > 0 && left > 0 && placed + left == all,
+        "{placed} + {left} != {all}"
+    );
     assert!(
         r.stderr.contains(&format!("{left} weld(s)")) && r.stderr.contains("not selected"),
         "{}",
@@ -195,4 +208,78 @@ fn face_selection_with_a_whole_shell_weld_file_places_only_that_faces_welds() {
         .unwrap()
         .iter()
         .all(|w| w["node_distance"].as_f64().unwrap() < 1e-6));
+}
+
+#[test]
+fn every_weld_states_its_placement_and_strict_refuses_merged_ones() {
+    // A and B 2.02 apart merge in both directions at size 5: they share a node, which sits
+    // at their average (each 1.01 away, not one 0 and the other 2.02); E is 1 from the floor's
+    // edge: the boundary node at its foot, not a sliver row
+    let d = tempfile::tempdir().unwrap();
+    let w = d.path().join("w.csv");
+    std::fs::write(&w, "id,x,y,z\nA,50,30,0\nB,51.43,31.43,0\nE,70,1,0\n").unwrap();
+    let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let step = model("bent_flange.step");
+    let args = [
+        "mesh",
+        &s(&step),
+        "--welds",
+        &s(&w),
+        "--size",
+        "5",
+        "-o",
+        &s(&out),
+        "--report",
+        &s(&rep),
+    ];
+    let r = weldmap(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stdout
+            .contains("welds: 0 on-node, 2 merged, 1 on-boundary, 0 skipped"),
+        "{}",
+        r.stdout
+    );
+    let report = report_of(&rep);
+    let welds: Vec<&serde_json::Value> = report["faces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|f| f["welds"].as_array().unwrap())
+        .collect();
+    let by = |id: &str| *welds.iter().find(|w| w["id"] == id).unwrap();
+    let obj = read_obj(&out);
+    let node_of = |id: &str| glam::DVec3::from(obj.v[by(id)["node"].as_u64().unwrap() as usize]);
+    let (a, b) = (
+        glam::DVec3::new(50.0, 30.0, 0.0),
+        glam::DVec3::new(51.43, 31.43, 0.0),
+    );
+    for (id, p) in [("A", a), ("B", b)] {
+        assert_eq!(by(id)["placement"], "merged");
+        let dist = node_of(id).distance(p);
+        assert!(dist <= 0.5 * a.distance(b) + 1e-9, "{id}: {dist}");
+        assert!((by(id)["node_distance"].as_f64().unwrap() - dist).abs() < 1e-9);
+    }
+    assert_eq!(by("E")["placement"], "on-boundary");
+    let e = node_of("E");
+    assert!(e.y.abs() < 1e-9, "E's node is on the edge y = 0: {e}");
+    assert!(
+        (e - glam::DVec3::new(70.0, 0.0, 0.0)).length() < 1e-6,
+        "at its foot: {e}"
+    );
+    // --strict gates on it: exit 4, the files written all the same
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    let r = weldmap(&strict);
+    assert_eq!(r.code, 4, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("--strict: 2 weld(s) merged"),
+        "{}",
+        r.stderr
+    );
+    assert!(out.exists());
+    // the welds alone on their nodes pass
+    std::fs::write(&w, "id,x,y,z\nA,50,30,0\n").unwrap();
+    assert_eq!(weldmap(&strict).code, 0);
 }

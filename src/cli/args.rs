@@ -105,6 +105,17 @@ pub struct CommonArgs {
     /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
     #[arg(long, value_enum, default_value = "none")]
     pub fallback: Fallback,
+    /// A weld this near its node is on-node (default 1e-6 × size).
+    #[arg(long)]
+    pub node_tol: Option<f64>,
+    /// A weld nearer the face boundary than this takes the boundary node at its foot instead
+    /// of a sliver row of elements (default 0.25 × size).
+    #[arg(long)]
+    pub edge_tol: Option<f64>,
+    /// Exit 4 when any weld is merged or skipped, or any element fails the quality limits
+    /// (the files are written all the same).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 impl CommonArgs {
@@ -131,8 +142,18 @@ impl CommonArgs {
             skip_bad_welds: self.skip_bad_welds,
             max_nodes: self.max_nodes,
             fallback_tri: self.fallback == Fallback::Tri,
+            node_tol: self.node_tol,
+            edge_tol: self.edge_tol,
             ..Default::default()
         };
+        for (name, v) in [("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)] {
+            if v.is_some_and(|v| !(v.is_finite() && v >= 0.0)) {
+                return Err(Error::Options(format!(
+                    "{name} must be a non-negative number, got {}",
+                    v.unwrap_or_default()
+                )));
+            }
+        }
         opts.validate()?;
         Ok(opts)
     }

@@ -7,6 +7,7 @@ use super::{message, message_in, out};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use weldmap::export::{self, Format};
+use weldmap::report::PlacementCounts;
 use weldmap::{mesh_shell, step, welds, Error, FaceReport, MeshOptions, Method};
 
 /// One input of a batch: what happened to it.
@@ -20,6 +21,10 @@ struct FileSummary {
     nodes: usize,
     quads: usize,
     seconds: f64,
+    /// How the file's welds ended up.
+    weld_placements: PlacementCounts,
+    /// What `--strict` refuses in this file (merged or skipped welds, failing elements).
+    strict_violations: Vec<String>,
     faces: Vec<FaceReport>,
 }
 
@@ -34,6 +39,8 @@ impl FileSummary {
             nodes: 0,
             quads: 0,
             seconds: 0.0,
+            weld_placements: PlacementCounts::default(),
+            strict_violations: vec![],
             faces: vec![],
         }
     }
@@ -92,7 +99,7 @@ pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
     });
     pb.finish_and_clear();
     write_summaries(&b.output, &summaries)?;
-    Ok(print_outcome(&b.output, &summaries))
+    Ok(print_outcome(&b.output, &summaries, b.common.strict))
 }
 
 /// Mesh one file of the batch and write its outputs; a failure is its summary, not an error.
@@ -142,6 +149,8 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
         s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
         s.nodes = r.mesh.nodes.len();
         s.quads = r.mesh.quads.len();
+        s.weld_placements = r.placements();
+        s.strict_violations = r.strict_violations();
         if !r.failed.is_empty() || !model.dropped.is_empty() {
             s.status = "partial".into();
             let mut why: Vec<String> = r.failed.iter().map(|e| message_in(e, path)).collect();
@@ -281,6 +290,10 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
         "quads",
         "triangles",
         "welds_honoured",
+        "welds_on_node",
+        "welds_merged",
+        "welds_on_boundary",
+        "welds_skipped",
         "min_distortion",
         "failing_elements",
         "seconds",
@@ -292,9 +305,9 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
             let mut row = vec![String::new(); head.len()];
             row[0] = s.input.clone();
             row[3] = s.status.clone();
-            row[5..9].fill("0".into());
-            row[11] = format!("{:.3}", s.seconds);
-            row[12] = s.error.clone().unwrap_or_default();
+            row[5..13].fill("0".into());
+            row[15] = format!("{:.3}", s.seconds);
+            row[16] = s.error.clone().unwrap_or_default();
             rows.push(row);
         }
         for f in &s.faces {
@@ -310,7 +323,11 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
                 f.nodes.to_string(),
                 f.quads.to_string(),
                 f.triangles.to_string(),
-                f.welds.len().to_string(),
+                f.weld_placements.honoured().to_string(),
+                f.weld_placements.on_node.to_string(),
+                f.weld_placements.merged.to_string(),
+                f.weld_placements.on_boundary.to_string(),
+                f.weld_placements.skipped.to_string(),
                 if f.quads > 0 {
                     format!("{:.4}", f.quality.get("distortion").min)
                 } else {
@@ -325,8 +342,9 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
     rows
 }
 
-/// The closing line, a line per file that failed, and the exit code (3 when any did).
-fn print_outcome(dir: &Path, summaries: &[FileSummary]) -> ExitCode {
+/// The closing line, a line per file that failed, and the exit code: 3 when any did, else 4
+/// with `--strict` when any file has what it refuses.
+fn print_outcome(dir: &Path, summaries: &[FileSummary], strict: bool) -> ExitCode {
     let failed: Vec<&FileSummary> = summaries.iter().filter(|s| s.status != "ok").collect();
     let faces: usize = summaries.iter().map(|s| s.faces.len()).sum();
     let nodes: usize = summaries.iter().map(|s| s.nodes).sum();
@@ -344,9 +362,27 @@ fn print_outcome(dir: &Path, summaries: &[FileSummary]) -> ExitCode {
         let why = why.strip_prefix(&format!("{}: ", s.input)).unwrap_or(why);
         eprintln!("weldmap: {}: {} ({})", s.input, why, s.status);
     }
-    if failed.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
+    let mut welds = PlacementCounts::default();
+    for s in summaries {
+        welds.add(&s.weld_placements);
     }
+    out!("welds: {}", welds.text());
+    if !failed.is_empty() {
+        return ExitCode::from(3);
+    }
+    let refused: Vec<&FileSummary> = summaries
+        .iter()
+        .filter(|s| !s.strict_violations.is_empty())
+        .collect();
+    if strict && !refused.is_empty() {
+        for s in &refused {
+            eprintln!(
+                "weldmap: --strict: {}: {}",
+                s.input,
+                s.strict_violations.join("; ")
+            );
+        }
+        return ExitCode::from(4);
+    }
+    ExitCode::SUCCESS
 }

@@ -246,13 +246,13 @@ fn print_faces(main: &ShellMesh) {
     let (reports, all) = (&main.reports, &main.mesh);
     if reports.len() > 20 {
         out!(
-            "{} faces meshed ({} not): {} nodes, {} quads, {} welds honoured",
+            "{} faces meshed ({} not): {} nodes, {} quads",
             main.meshed(),
             reports.len() - main.meshed(),
             all.nodes.len(),
             all.quads.len(),
-            reports.iter().map(|r| r.welds.len()).sum::<usize>()
         );
+        print_placements(main);
         return;
     }
     for r in reports {
@@ -269,17 +269,32 @@ fn print_faces(main: &ShellMesh) {
             )
         };
         out!(
-            "face {}{}: {kind}, {} nodes, {elements}, welds honoured {}, merged groups {}, largest snap distance {:.3e}",
+            "face {}{}: {kind}, {} nodes, {elements}, welds {}, merged groups {}, largest snap distance {:.3e}",
             r.face,
             r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
             r.nodes,
-            r.welds.len(),
+            r.weld_placements.text(),
             r.merged_groups.len(),
             max_snap
         );
         for w in &r.warnings {
             eprintln!("weldmap: warning: face {}: {w}", r.face);
         }
+    }
+    if reports.len() > 1 {
+        print_placements(main);
+    }
+}
+
+/// The file's weld placements in one line, with the farthest weld from its node.
+fn print_placements(main: &ShellMesh) {
+    let c = main.placements();
+    if c.honoured() + c.merged + c.skipped > 0 {
+        out!(
+            "welds: {}; farthest from its node {:.3e}",
+            c.text(),
+            main.farthest_weld()
+        );
     }
 }
 
@@ -341,6 +356,11 @@ fn exit_status(a: &MeshArgs, model: &StepModel, main: &ShellMesh) -> ExitCode {
         .count();
     let not_meshed = main.failed.len() + dropped_selected;
     if not_meshed == 0 {
+        let violations = main.strict_violations();
+        if a.common.strict && !violations.is_empty() {
+            eprintln!("weldmap: --strict: {}", violations.join("; "));
+            return ExitCode::from(4);
+        }
         return ExitCode::SUCCESS;
     }
     for f in &main.failed {

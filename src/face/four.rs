@@ -2,7 +2,7 @@
 //! the sides re-seeded (eqns 17-19), boundary-blended TFI (eqns 20-21), welds snapped onto their
 //! nodes. Welds whose merged soft point would invert an element get soft points of their own.
 
-use super::welds::{interior, place_welds, snap_to_sides, Placed};
+use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
 use crate::coons::Coons;
 use crate::counts::pair_count_or_given;
@@ -30,8 +30,6 @@ struct Four<'a, 'c> {
     longer: [f64; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
-    /// [`Tolerances::side`] as fractions of s and of t.
-    side_tol: [f64; 2],
 }
 
 /// One meshing attempt with a given set of solo welds.
@@ -61,7 +59,6 @@ pub(crate) fn mesh_four(
             0.5 * (coons.p.length() + coons.q.length()),
             0.5 * (coons.r.length() + coons.s.length()),
         ],
-        side_tol: longer.map(|l| tol.side_fraction(l)),
         longer,
         coons,
         plan,
@@ -74,8 +71,7 @@ pub(crate) fn mesh_four(
         _ => place_welds(four.surf, &four.coons, ctx.welds, tol.weld, &mut skips)?,
     };
     if ctx.opts.method == Method::Constrained {
-        let [ts, tt] = four.side_tol;
-        snap_to_sides(&mut placed, &four.coons, ts, tt);
+        near_sides(&mut placed, &four.coons, tol.edge);
     }
     // Welds whose merged node would invert an element get soft points of their own: a thin
     // element is better than an inverted one. Each pass splits at least one weld off, so the
@@ -83,7 +79,7 @@ pub(crate) fn mesh_four(
     let mut solo: BTreeSet<usize> = Default::default();
     let attempt = loop {
         let attempt = four.attempt(&placed, &solo)?;
-        let split = four.inverting_welds(&attempt, &solo);
+        let split = four.welds_to_split(&attempt, &placed, &solo);
         if split.is_empty() || plan.is_some() {
             solo.extend(split);
             break attempt;
@@ -138,15 +134,18 @@ impl Four<'_, '_> {
         })
     }
 
-    /// Soft points along pair `k` (0: s on P/Q, 1: t on R/S), merged but for the solo welds.
+    /// Soft points along pair `k` (0: s on P/Q, 1: t on R/S), merged but for the solo welds
+    /// and the welds on a side of the other pair (their node is at their foot exactly).
     fn soft_points(&self, placed: &[Placed], solo: &BTreeSet<usize>, k: usize) -> Vec<SoftPoint> {
         let pts: Vec<(f64, usize)> = placed
             .iter()
             .enumerate()
+            .filter(|(_, p)| !p.on_side[k])
             .map(|(i, p)| (p.st[k], i))
-            .filter(|&(x, _)| interior(x, self.side_tol[k]))
             .collect();
-        let (alone, rest): (Vec<_>, Vec<_>) = pts.into_iter().partition(|(_, i)| solo.contains(i));
+        let (alone, rest): (Vec<_>, Vec<_>) = pts
+            .into_iter()
+            .partition(|&(_, i)| solo.contains(&i) || placed[i].on_side[1 - k]);
         merge_with_solo(&rest, &alone, self.longer[k], self.tol.merge)
     }
 
@@ -157,12 +156,12 @@ impl Four<'_, '_> {
         &self,
         (params, idx): (&[f64], &[usize]),
         soft: &[SoftPoint],
-        k: usize,
+        on_side: bool,
         placed: usize,
         x: f64,
     ) -> usize {
         if self.plan.is_some() {
-            let on_side = !interior(x, self.side_tol[k]) || params.len() < 3;
+            let on_side = on_side || params.len() < 3;
             let range = if on_side {
                 0..params.len()
             } else {
@@ -193,8 +192,8 @@ impl Four<'_, '_> {
         let mut taken: HashMap<usize, usize> = Default::default();
         let mut assigned = Vec::with_capacity(placed.len());
         for (k, pl) in placed.iter().enumerate() {
-            let i = self.index_along(along[0], &soft[0], 0, k, pl.st.x);
-            let j = self.index_along(along[1], &soft[1], 1, k, pl.st.y);
+            let i = self.index_along(along[0], &soft[0], pl.on_side[0], k, pl.st.x);
+            let j = self.index_along(along[1], &soft[1], pl.on_side[1], k, pl.st.y);
             let node = grid.idx(i, j);
             let moved = grid.xyz[node].distance(pl.point);
             assigned.push(Assigned {
@@ -219,7 +218,25 @@ impl Four<'_, '_> {
                 self.move_node(grid, node, pl);
             }
         }
+        self.average_shared_nodes(grid, placed, &assigned);
         assigned
+    }
+
+    /// An interior node shared by several welds sits at their average location (the mean of
+    /// their (u,v) on the surface), so none of a pair is farther from it than half their spread.
+    fn average_shared_nodes(&self, grid: &mut Grid, placed: &[Placed], assigned: &[Assigned]) {
+        let (m, n) = (grid.m, grid.n);
+        for (node, members) in shared_nodes(assigned) {
+            let (i, j) = (node % (m + 1), node / (m + 1));
+            if i == 0 || j == 0 || i == m || j == n {
+                continue;
+            }
+            let uv =
+                members.iter().map(|&k| placed[k].uv).sum::<glam::DVec2>() / members.len() as f64;
+            grid.uv[node] = uv;
+            grid.xyz[node] = self.surf.eval(uv);
+            grid.nrm[node] = self.surf.normal(uv);
+        }
     }
 
     /// The paper's Fig. 5 baseline: each weld takes its nearest free interior node.
@@ -256,14 +273,33 @@ impl Four<'_, '_> {
         grid.nrm[node] = self.surf.normal(pl.uv);
     }
 
-    /// Welds (not yet solo) whose node moved and left a nearly inverted quad beside it.
-    fn inverting_welds(&self, at: &Attempt, solo: &BTreeSet<usize>) -> Vec<usize> {
+    /// Welds (not yet solo) to give soft points of their own: those whose node moved and left a
+    /// nearly inverted quad beside it, and those sharing a node that is farther from them than
+    /// 0.55 × their distance to the nearest other weld (docs/method.md, "Snap").
+    fn welds_to_split(
+        &self,
+        at: &Attempt,
+        placed: &[Placed],
+        solo: &BTreeSet<usize>,
+    ) -> Vec<usize> {
         if self.ctx.opts.method != Method::Constrained {
             return vec![];
         }
         let grid = &at.grid;
         let (m, n) = (grid.m, grid.n);
         let mut out = vec![];
+        for (node, members) in shared_nodes(&at.assigned) {
+            for &k in &members {
+                let nearest = (0..placed.len())
+                    .filter(|&o| o != k)
+                    .map(|o| placed[o].point.distance(placed[k].point))
+                    .fold(f64::INFINITY, f64::min);
+                let off = grid.xyz[node].distance(placed[k].point);
+                if off > 0.55 * nearest + 1e-9 * self.ctx.face_size && !solo.contains(&k) {
+                    out.push(k);
+                }
+            }
+        }
         for a in &at.assigned {
             let (i, j) = (a.node % (m + 1), a.node / (m + 1));
             let on_boundary = i == 0 || j == 0 || i == m || j == n;
@@ -324,6 +360,7 @@ impl Four<'_, '_> {
             warnings,
             counts,
             sides: 4,
+            node_tol: self.tol.node,
         };
         let mut report = finish(ctx, outcome, &maps[0], &mut mesh);
         if self.plan.is_some() {
@@ -332,6 +369,15 @@ impl Four<'_, '_> {
         }
         Ok((mesh, report))
     }
+}
+
+/// The nodes that several welds share, with the placed welds on each.
+fn shared_nodes(assigned: &[Assigned]) -> Vec<(usize, Vec<usize>)> {
+    let mut by_node: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for a in assigned {
+        by_node.entry(a.node).or_default().push(a.placed);
+    }
+    by_node.into_iter().filter(|(_, m)| m.len() > 1).collect()
 }
 
 /// Per placed weld whether its soft point merged, and the merged groups by weld id.

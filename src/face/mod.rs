@@ -12,7 +12,7 @@ use crate::mesh::{QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::options::MeshOptions;
 use crate::quality::summary;
-use crate::report::{FaceReport, FaceStatus, SkippedWeld, WeldReport};
+use crate::report::{FaceReport, FaceStatus, Placement, SkippedWeld, WeldReport};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
 use std::sync::Arc;
@@ -159,6 +159,8 @@ pub(crate) struct Outcome {
     pub warnings: Vec<String>,
     pub counts: Vec<usize>,
     pub sides: usize,
+    /// A weld this near its node is on it.
+    pub node_tol: f64,
 }
 
 /// The face's report, and its weld nodes in `mesh`; `map` takes an assigned node to the mesh's.
@@ -177,6 +179,14 @@ pub(crate) fn finish(
         let pl = &out.placed[a.placed];
         let node = map[a.node];
         let id = ctx.welds[pl.weld].id.clone();
+        let node_distance = mesh.nodes[node].distance(pl.point);
+        let placement = if node_distance <= out.node_tol {
+            Placement::OnNode
+        } else if pl.on_side.iter().any(|&b| b) {
+            Placement::OnBoundary
+        } else {
+            Placement::Merged
+        };
         mesh.welds.push(WeldNode {
             id: id.clone(),
             node,
@@ -190,11 +200,13 @@ pub(crate) fn finish(
             iterations: pl.iterations,
             merged: out.merged.get(a.placed).copied().unwrap_or(false),
             snap_distance: a.moved,
-            node_distance: mesh.nodes[node].distance(pl.point),
+            node_distance,
             shared: per_node.get(&node).copied().unwrap_or(0) > 1,
+            placement,
+            edge_distance: pl.edge_distance,
         });
     }
-    FaceReport {
+    let mut report = FaceReport {
         sides: out.sides,
         nodes: mesh.nodes.len(),
         quads: mesh.quads.len(),
@@ -204,5 +216,7 @@ pub(crate) fn finish(
         merged_groups: out.merged_groups,
         warnings: out.warnings,
         ..FaceReport::new(ctx.face, FaceStatus::Ok)
-    }
+    };
+    report.count_placements();
+    report
 }

@@ -66,6 +66,7 @@ pub(crate) fn mesh_three(
         warnings,
         counts: nc.to_vec(),
         sides: 3,
+        node_tol: Tolerances::for_size(size, ctx.opts).node,
     };
     let report = finish(ctx, outcome, &identity, &mut mesh);
     Ok((mesh, report))
@@ -133,6 +134,8 @@ fn project_welds(
             offset: pr.distance,
             st: DVec2::ZERO,
             iterations: 0,
+            on_side: [false; 2],
+            edge_distance: f64::INFINITY,
         });
     }
     Ok(placed)

@@ -20,6 +20,11 @@ pub struct Placed {
     /// Coons (s, t); zero where no Coons patch was used (3-sided faces).
     pub st: DVec2,
     pub iterations: usize,
+    /// Whether its s (index 0) or t (index 1) lies on a side: the weld is nearer that side than
+    /// the edge tolerance and takes the boundary node at its foot ([`near_sides`]).
+    pub on_side: [bool; 2],
+    /// Distance to the nearest of the four sides (3D); infinite where not measured.
+    pub edge_distance: f64,
 }
 
 /// The message for a weld `distance` from the surface, beyond `weld_tol`.
@@ -104,23 +109,37 @@ fn place_one(
         offset: pr.distance,
         st: inv.st.clamp(DVec2::ZERO, DVec2::ONE),
         iterations: inv.iterations,
+        on_side: [false; 2],
+        edge_distance: f64::INFINITY,
     })
 }
 
-/// A weld within `side_s` (in s) or `side_t` (in t) of a side takes, along that side, the
-/// exact fraction of its projection on it.
-pub fn snap_to_sides(placed: &mut [Placed], coons: &Coons, side_s: f64, side_t: f64) {
+/// Distance from `p` to the side `chain` (its sampled polyline).
+fn distance_to(chain: &crate::param::Chain, p: DVec3) -> f64 {
+    chain.point_at(chain.nearest_fraction(p)).p.distance(p)
+}
+
+/// Measure each weld's distance to the four sides. One nearer its nearest side than
+/// `edge_tol` is on that side: its coordinate across the side is no soft point (no sliver row),
+/// and along the side it takes the exact fraction of its foot, so its node is the boundary node
+/// at its foot and its grid line still runs through it.
+pub fn near_sides(placed: &mut [Placed], coons: &Coons, edge_tol: f64) {
     for pl in placed {
-        if pl.st.x <= side_s {
-            pl.st.y = coons.r.nearest_fraction(pl.point);
-        } else if pl.st.x >= 1.0 - side_s {
-            pl.st.y = coons.s.nearest_fraction(pl.point);
+        let d = [&coons.p, &coons.q, &coons.r, &coons.s].map(|c| distance_to(c, pl.point));
+        let k = (0..4).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
+        pl.edge_distance = d[k];
+        if d[k] >= edge_tol {
+            continue;
         }
-        if pl.st.y <= side_t {
-            pl.st.x = coons.p.nearest_fraction(pl.point);
-        } else if pl.st.y >= 1.0 - side_t {
-            pl.st.x = coons.q.nearest_fraction(pl.point);
+        match k {
+            // P (t = 0) and Q (t = 1): t is on the side, s is the foot's fraction along it
+            0 => (pl.st.y, pl.st.x) = (0.0, coons.p.nearest_fraction(pl.point)),
+            1 => (pl.st.y, pl.st.x) = (1.0, coons.q.nearest_fraction(pl.point)),
+            // R (s = 0) and S (s = 1)
+            2 => (pl.st.x, pl.st.y) = (0.0, coons.r.nearest_fraction(pl.point)),
+            _ => (pl.st.x, pl.st.y) = (1.0, coons.s.nearest_fraction(pl.point)),
         }
+        pl.on_side[usize::from(k < 2)] = true;
     }
 }
 

@@ -20,7 +20,7 @@ use crate::mesh::QuadMesh;
 use crate::model::Face;
 use crate::options::{MeshOptions, Method};
 use crate::quality::{summary, tri_summary, QualitySummary, TriSummary};
-use crate::report::FaceReport;
+use crate::report::{FaceReport, PlacementCounts};
 use crate::welds::Weld;
 use glam::DVec3;
 use std::collections::BTreeSet;
@@ -47,6 +47,46 @@ impl ShellMesh {
     /// Quality of the triangles of filled faces, if there are any.
     pub fn triangle_summary(&self) -> Option<TriSummary> {
         (!self.mesh.tris.is_empty()).then(|| tri_summary(&self.mesh.tri_quality()))
+    }
+
+    /// How the shell's welds ended up, over every face.
+    pub fn placements(&self) -> PlacementCounts {
+        let mut c = PlacementCounts::default();
+        for r in &self.reports {
+            c.add(&r.weld_placements);
+        }
+        c
+    }
+
+    /// The farthest a weld is from its node.
+    pub fn farthest_weld(&self) -> f64 {
+        self.reports
+            .iter()
+            .flat_map(|r| &r.welds)
+            .map(|w| w.node_distance)
+            .fold(0.0, f64::max)
+    }
+
+    /// What a strict run refuses: welds merged or skipped, elements failing the limits.
+    pub fn strict_violations(&self) -> Vec<String> {
+        let c = self.placements();
+        let mut out = vec![];
+        if c.merged + c.skipped > 0 {
+            out.push(format!(
+                "{} weld(s) merged and {} skipped (farthest weld {:.4} from its node)",
+                c.merged,
+                c.skipped,
+                self.farthest_weld()
+            ));
+        }
+        let tri_failing = self.triangle_summary().map_or(0, |t| t.failing_any);
+        if self.summary.failing_any + tri_failing > 0 {
+            out.push(format!(
+                "{} element(s) fail the quality limits",
+                self.summary.failing_any + tri_failing
+            ));
+        }
+        out
     }
 
     /// Faces meshed (mapped or filled).

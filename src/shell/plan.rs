@@ -7,7 +7,7 @@ use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
 use crate::coons::Coons;
 use crate::counts::chain_member_count;
-use crate::face::welds::{interior, place_welds};
+use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::model::Face;
 use crate::options::{MeshOptions, Method, Tolerances};
@@ -16,7 +16,6 @@ use crate::report::WeldSkips;
 use crate::seeding::{merge_with_solo, node_params};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
-use glam::DVec2;
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
 
@@ -98,8 +97,9 @@ struct FaceInfo {
     lens: [f64; 2],
     /// Longer side of each pair.
     longer: [f64; 2],
-    /// Coons (s, t) of the face's welds, and whether each is solo.
-    st: Vec<(DVec2, bool)>,
+    /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
+    /// is solo.
+    st: Vec<(Placed, bool)>,
 }
 
 impl FaceInfo {
@@ -143,11 +143,16 @@ fn face_info(
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out
         let mut skips = WeldSkips::new(face, true);
-        let weld_tol = Tolerances::for_size(size, opts).weld;
-        place_welds(face.surface.as_ref(), &coons, fw, weld_tol, &mut skips)
-            .unwrap_or_default()
-            .iter()
-            .map(|p| (p.st, solo.contains(&fw[p.weld].id)))
+        let tol = Tolerances::for_size(size, opts);
+        let mut placed = place_welds(face.surface.as_ref(), &coons, fw, tol.weld, &mut skips)
+            .unwrap_or_default();
+        near_sides(&mut placed, &coons, tol.edge);
+        placed
+            .into_iter()
+            .map(|p| {
+                let alone = solo.contains(&fw[p.weld].id);
+                (p, alone)
+            })
             .collect()
     } else {
         vec![]
@@ -238,12 +243,12 @@ fn chain_seeds(
             ch.count = ch.count.max(own);
             ch.longer = ch.longer.max(info.longer[pair]);
             ch.merge_tol = ch.merge_tol.max(tol.merge);
-            let side_tol = tol.side_fraction(info.longer[pair]);
-            for &(st, alone) in &info.st {
-                let x = st[pair];
-                if interior(x, side_tol) {
-                    let point = (at.to_chain(x), weld_no);
-                    if alone {
+            for (p, alone) in &info.st {
+                // a weld on a side of this pair has no soft point here; one on a side of the
+                // other pair keeps its foot's exact fraction (solo)
+                if !p.on_side[pair] {
+                    let point = (at.to_chain(p.st[pair]), weld_no);
+                    if *alone || p.on_side[1 - pair] {
                         ch.alone.push(point);
                     } else {
                         ch.points.push(point);
