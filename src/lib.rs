@@ -50,6 +50,7 @@ pub mod sides;
 pub mod snap;
 pub mod spline;
 pub mod step;
+pub mod stepscan;
 pub mod svg;
 pub mod unionfind;
 pub mod units;

@@ -31,6 +31,8 @@ pub struct StepModel {
     pub mm_per_unit: f64,
     /// Wall time of parsing, building the entity table and converting faces, milliseconds.
     pub timings_ms: std::collections::BTreeMap<String, f64>,
+    /// Entities left out and ends supplied while reading, each naming its line.
+    pub warnings: Vec<String>,
 }
 
 fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
@@ -48,8 +50,35 @@ struct Entities {
 /// Parse the first DATA section's entities. A big file's DATA section is cut at entity
 /// boundaries into chunks that ruststep parses in parallel, each wrapped in the file's own
 /// header; should any chunk fail, the whole file is parsed at once for the true error.
-fn parse_entities(text: &str) -> ruststep::error::Result<Option<Vec<EntityInstance>>> {
-    parse_entities_from(text, 1 << 20)
+fn parse_entities(text: &str) -> std::result::Result<Option<Vec<EntityInstance>>, String> {
+    parse_entities_from(text, 1 << 20).map_err(|e| parse_error_message(&e))
+}
+
+/// ruststep's error as one line: nom's rendering names the line, shows a caret under the
+/// column and says what was expected.
+fn parse_error_message(e: &ruststep::error::Error) -> String {
+    let full = format!("{e:?}");
+    let lines: Vec<&str> = full.lines().collect();
+    let at = lines.iter().position(|l| l.contains(": at line "));
+    if let Some(k) = at {
+        let line = lines[k]
+            .split(": at line ")
+            .nth(1)
+            .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
+            .unwrap_or("?");
+        let column = lines
+            .get(k + 2)
+            .and_then(|c| c.find('^'))
+            .map_or("?".to_string(), |c| (c + 1).to_string());
+        let what = lines
+            .get(k + 3)
+            .map(|w| w.trim())
+            .filter(|w| !w.is_empty())
+            .unwrap_or("malformed");
+        return format!("not valid STEP: line {line}, column {column}: {what}");
+    }
+    let first = full.lines().next().unwrap_or("parse error").trim();
+    format!("not valid STEP (truncated or malformed): {first}")
 }
 
 /// [`parse_entities`], in chunks from `min_len` bytes on.
@@ -57,8 +86,16 @@ fn parse_entities_from(
     text: &str,
     min_len: usize,
 ) -> ruststep::error::Result<Option<Vec<EntityInstance>>> {
+    // a panic inside the parser is this file's error, not the program's
     let whole = |text: &str| {
-        ruststep::parser::parse(text).map(|ex| ex.data.into_iter().next().map(|d| d.entities))
+        std::panic::catch_unwind(|| ruststep::parser::parse(text))
+            .unwrap_or_else(|p| {
+                Err(ruststep::error::Error::ExtraInputRemaining(format!(
+                    "the STEP parser failed ({})",
+                    crate::error::panic_message(p.as_ref())
+                )))
+            })
+            .map(|ex| ex.data.into_iter().next().map(|d| d.entities))
     };
     let threads = rayon::current_num_threads();
     if text.len() < min_len || threads < 2 || text.matches("\nDATA;").count() != 1 {
@@ -126,22 +163,10 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     if text.trim().is_empty() {
         return Err(step_err("the file is empty".into()));
     }
-    if !text.trim_start().starts_with("ISO-10303-21") {
-        return Err(step_err(
-            "not a STEP file (it does not start with ISO-10303-21;)".into(),
-        ));
-    }
+    let prepared = crate::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
+    let text: &str = &prepared.text;
     let t_start = std::time::Instant::now();
-    let parsed = parse_entities(text).map_err(|e| {
-        let msg = e.to_string();
-        let first = msg
-            .lines()
-            .next()
-            .unwrap_or("parse error")
-            .trim()
-            .to_string();
-        step_err(format!("not valid STEP (truncated or malformed): {first}"))
-    })?;
+    let parsed = parse_entities(text).map_err(step_err)?;
     let entities = parsed.ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
     let data = Entities { entities };
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
@@ -181,6 +206,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         dropped,
         mm_per_unit,
         timings_ms,
+        warnings: prepared.warnings,
     })
 }
 

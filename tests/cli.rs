@@ -307,8 +307,9 @@ fn bad_step_files_are_refused() {
     let e = write(d.path(), "trunc.step", &full[..full.len() / 2]);
     let r = run(&["mesh", s(&e), "--size", "5", "-o", s(&out)]);
     assert_eq!(r.code, 2);
+    // read as far as it goes, as OpenCASCADE does, and said so by line; its face is incomplete
     assert!(
-        r.stderr.contains("trunc.step: not valid STEP"),
+        r.stderr.contains("trunc.step: line ") && r.stderr.contains("a truncated file?"),
         "{}",
         r.stderr
     );

@@ -23,6 +23,8 @@ struct FileSummary {
     seconds: f64,
     /// How the file's welds ended up.
     weld_placements: PlacementCounts,
+    /// Entities left out and ends supplied while reading the STEP file.
+    step_warnings: Vec<String>,
     /// What `--strict` refuses in this file (merged or skipped welds, failing elements).
     strict_violations: Vec<String>,
     faces: Vec<FaceReport>,
@@ -41,6 +43,7 @@ impl FileSummary {
             seconds: 0.0,
             weld_placements: PlacementCounts::default(),
             strict_violations: vec![],
+            step_warnings: vec![],
             faces: vec![],
         }
     }
@@ -114,6 +117,7 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             None => vec![],
         };
         let model = step::read(path)?;
+        s.step_warnings = model.warnings.clone();
         let faces: Vec<&weldmap::model::Face> = model.faces.iter().collect();
         if faces.is_empty() {
             return Err(Error::Step {

@@ -8,6 +8,9 @@ use weldmap::step;
 
 pub fn run(file: &Path) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
+    for w in &model.warnings {
+        eprintln!("weldmap: warning: {}: {w}", file.display());
+    }
     out!(
         "{}: {} face(s), length unit {} mm",
         file.display(),

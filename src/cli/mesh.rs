@@ -20,6 +20,9 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let t_start = Instant::now();
     let model = step::read(&a.file)?;
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
+    for w in &model.warnings {
+        eprintln!("weldmap: warning: {}: {w}", a.file.display());
+    }
     let selected = select_faces(a, &model)?;
     // a weld file of the whole shell with --face: only the selected faces' welds are placed
     let mut left_out = 0;
@@ -156,6 +159,7 @@ fn report_json(
         "quality": main.summary,
         "triangle_quality": main.triangle_summary(),
         "dropped_faces": model.dropped,
+        "step_warnings": model.warnings,
         "faces": main.reports,
     });
     if a.compare {

@@ -1,0 +1,717 @@
+//! A STEP file checked before the STEP parser sees it (docs/ARCHITECTURE.md, "STEP import"):
+//! the parser (ruststep) overflows its stack on deep lists, panics on integers beyond 64 bits
+//! and refuses the whole file for one bad entity. Here every entity instance of the DATA section
+//! is read by a small bounded parser; an entity that is malformed is left out with a warning
+//! naming its `#id`, line and column (as OpenCASCADE reads past it), and what cannot be read
+//! past is refused with its line and column. B-spline entities are checked for sane degrees
+//! and knot counts. Line and column numbers are 1-based.
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+
+/// Lists nested deeper than this are refused (OpenCASCADE files nest 3 deep).
+pub const MAX_DEPTH: usize = 64;
+/// The largest B-spline degree accepted (OpenCASCADE's own limit is 25).
+pub const MAX_DEGREE: i64 = 25;
+
+/// A file that cannot be read: where, and what was expected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScanError {
+    pub line: usize,
+    pub column: usize,
+    pub what: String,
+}
+
+impl std::fmt::Display for ScanError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "line {}, column {}: {}",
+            self.line, self.column, self.what
+        )
+    }
+}
+
+/// The text to hand to the STEP parser (blanked where entities were left out, so lines keep
+/// their numbers), and what was left out or mended.
+#[derive(Debug)]
+pub struct Prepared<'a> {
+    pub text: Cow<'a, str>,
+    pub warnings: Vec<String>,
+}
+
+/// Line and column of byte `at`.
+fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let before = &text.as_bytes()[..at.min(text.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let start = before
+        .iter()
+        .rposition(|&b| b == b'\n')
+        .map_or(0, |k| k + 1);
+    (
+        line,
+        String::from_utf8_lossy(&before[start..]).chars().count() + 1,
+    )
+}
+
+fn err_at(text: &str, at: usize, what: String) -> ScanError {
+    let (line, column) = line_col(text, at);
+    ScanError { line, column, what }
+}
+
+/// Check and mend a STEP file's text: a BOM and comments before `ISO-10303-21;` are passed
+/// over, a missing `ENDSEC;` or `END-ISO-10303-21;` at the end is supplied, malformed entities
+/// are left out; NUL bytes, duplicate or out-of-range entity ids and a file with no DATA
+/// section are refused.
+pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
+    let mut warnings = vec![];
+    if let Some(at) = text.find('\0') {
+        return Err(err_at(
+            text,
+            at,
+            "a NUL byte: this is binary, not STEP text".into(),
+        ));
+    }
+    let body = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let start = skip_blank(body.as_bytes(), 0);
+    if !body[start..].starts_with("ISO-10303-21") {
+        return Err(err_at(
+            text,
+            start + text.len() - body.len(),
+            "not a STEP file (expected ISO-10303-21; at its start)".into(),
+        ));
+    }
+    check_header(body, start)?;
+    let Some(data) = find_keyword(body, "DATA;", start) else {
+        return Err(err_at(
+            text,
+            text.len(),
+            "the file has no DATA section".into(),
+        ));
+    };
+    let mut out: Vec<u8> = body.as_bytes().to_vec();
+    let (end, closed) = scan_data(body, data + "DATA;".len(), &mut out, &mut warnings)?;
+    if !closed {
+        let (line, _) = line_col(body, end);
+        warnings.push(format!(
+            "line {line}: the DATA section has no ENDSEC (a truncated file?): read as far as it goes"
+        ));
+        out.truncate(end);
+        out.extend_from_slice(b"\nENDSEC;\nEND-ISO-10303-21;\n");
+    } else if find_keyword(body, "END-ISO-10303-21;", end).is_none() {
+        warnings.push("the file has no END-ISO-10303-21; at its end".into());
+        out.extend_from_slice(b"\nEND-ISO-10303-21;\n");
+    }
+    let unchanged = warnings.is_empty() && start == 0 && body.len() == text.len();
+    let text = if unchanged {
+        Cow::Borrowed(text)
+    } else {
+        // what came before ISO-10303-21 (a BOM, comments) is dropped: the parser wants none
+        let out = out.split_off(start);
+        Cow::Owned(
+            String::from_utf8(out)
+                .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()),
+        )
+    };
+    Ok(Prepared { text, warnings })
+}
+
+/// The HEADER section's records must be well formed: they cannot be left out.
+fn check_header(text: &str, start: usize) -> Result<(), ScanError> {
+    let b = text.as_bytes();
+    let mut p = Parser {
+        b,
+        at: start + "ISO-10303-21".len(),
+        depth: 0,
+    };
+    let fail = |p: &Parser, what: String| Err(err_at(text, p.at, what));
+    if p.expect(b';').is_err() {
+        return fail(&p, "expected ';' after ISO-10303-21".into());
+    }
+    p.peek();
+    if !b[p.at..].starts_with(b"HEADER;") {
+        return fail(&p, "expected HEADER;".into());
+    }
+    p.at += "HEADER;".len();
+    loop {
+        p.peek();
+        if b[p.at..].starts_with(b"ENDSEC;") {
+            return Ok(());
+        }
+        if p.at >= b.len() {
+            return fail(&p, "the HEADER section has no ENDSEC;".into());
+        }
+        if let Err(e) = p.record().and_then(|_| p.expect(b';')) {
+            return Err(err_at(text, e.at, format!("in the HEADER: {}", e.what)));
+        }
+    }
+}
+
+/// Skip white space and `/* comments */` from `at`.
+fn skip_blank(b: &[u8], mut at: usize) -> usize {
+    loop {
+        while at < b.len() && b[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        if b[at..].starts_with(b"/*") {
+            at = match find(b, b"*/", at + 2) {
+                Some(k) => k + 2,
+                None => b.len(),
+            };
+        } else {
+            return at;
+        }
+    }
+}
+
+fn find(b: &[u8], pat: &[u8], from: usize) -> Option<usize> {
+    b.get(from..)?
+        .windows(pat.len())
+        .position(|w| w == pat)
+        .map(|k| from + k)
+}
+
+/// The first `keyword` from `from` on that is not inside a string or comment.
+fn find_keyword(text: &str, keyword: &str, from: usize) -> Option<usize> {
+    let b = text.as_bytes();
+    let mut at = from;
+    while at < b.len() {
+        match b[at] {
+            b'\'' => at = skip_string(b, at).unwrap_or(b.len()),
+            b'/' if b.get(at + 1) == Some(&b'*') => at = skip_blank(b, at),
+            _ if b[at..].starts_with(keyword.as_bytes()) => return Some(at),
+            _ => at += 1,
+        }
+    }
+    None
+}
+
+/// The byte after the string literal opening at `at` ('' is a quote inside).
+fn skip_string(b: &[u8], at: usize) -> Option<usize> {
+    let mut k = at + 1;
+    while k < b.len() {
+        if b[k] == b'\'' {
+            if b.get(k + 1) == Some(&b'\'') {
+                k += 2;
+                continue;
+            }
+            return Some(k + 1);
+        }
+        k += 1;
+    }
+    None
+}
+
+/// Read every entity instance from `at` to `ENDSEC;`, blanking in `out` those left out.
+/// Returns where the section ends and whether it was closed.
+fn scan_data(
+    text: &str,
+    mut at: usize,
+    out: &mut [u8],
+    warnings: &mut Vec<String>,
+) -> Result<(usize, bool), ScanError> {
+    let b = text.as_bytes();
+    let mut ids: HashMap<u64, usize> = HashMap::new();
+    loop {
+        at = skip_blank(b, at);
+        if at >= b.len() {
+            return Ok((b.len(), false));
+        }
+        if b[at..].starts_with(b"ENDSEC;") {
+            return Ok((at + "ENDSEC;".len(), true));
+        }
+        let start = at;
+        let mut p = Parser { b, at, depth: 0 };
+        let parsed = p.instance();
+        // the end of this instance: its ';', or the next line starting an instance
+        let end = match &parsed {
+            Ok(_) => p.at,
+            Err(_) => resync(b, p.at.max(start + 1)),
+        };
+        match parsed {
+            Ok(inst) => {
+                if let Some(first) = ids.insert(inst.id, start) {
+                    let (line, _) = line_col(text, first);
+                    return Err(err_at(
+                        text,
+                        start,
+                        format!(
+                            "entity #{} is defined again (first at line {line})",
+                            inst.id
+                        ),
+                    ));
+                }
+                if let Some(why) = check_bspline(&inst) {
+                    leave_out(
+                        text,
+                        start,
+                        end,
+                        &format!("#{}", inst.id),
+                        &why,
+                        out,
+                        warnings,
+                    );
+                }
+            }
+            Err(e) if e.fatal => return Err(err_at(text, e.at, e.what)),
+            Err(e) => {
+                let (line, column) = line_col(text, e.at);
+                let id = entity_id_at(b, start);
+                let why = format!("{} at line {line}, column {column}", e.what);
+                leave_out(text, start, end, &id, &why, out, warnings);
+            }
+        }
+        at = end;
+    }
+}
+
+/// `#123`, or what starts at `at` when it is no entity id.
+fn entity_id_at(b: &[u8], at: usize) -> String {
+    let n = b[at..]
+        .iter()
+        .skip(1)
+        .take_while(|c| c.is_ascii_digit())
+        .count();
+    if b.get(at) == Some(&b'#') && n > 0 {
+        String::from_utf8_lossy(&b[at..at + 1 + n.min(24)]).into_owned()
+    } else {
+        "an entity".into()
+    }
+}
+
+/// Blank `out[start..end]` (keeping line breaks) and say so.
+fn leave_out(
+    text: &str,
+    start: usize,
+    end: usize,
+    id: &str,
+    why: &str,
+    out: &mut [u8],
+    warnings: &mut Vec<String>,
+) {
+    let (line, _) = line_col(text, start);
+    warnings.push(format!("line {line}: entity {id} left out: {why}"));
+    let end = end.min(out.len());
+    for c in &mut out[start..end] {
+        if *c != b'\n' && *c != b'\r' {
+            *c = b' ';
+        }
+    }
+}
+
+/// After a malformed instance: the byte after the next `;` outside strings, or the start of
+/// the next line that begins an instance, whichever comes first.
+fn resync(b: &[u8], mut at: usize) -> usize {
+    while at < b.len() {
+        match b[at] {
+            b';' => return at + 1,
+            b'\'' => at = skip_string(b, at).unwrap_or(b.len()),
+            b'\n' if b.get(at + 1) == Some(&b'#') || b[at + 1..].starts_with(b"ENDSEC;") => {
+                return at + 1
+            }
+            _ => at += 1,
+        }
+    }
+    b.len()
+}
+
+/// A parameter, as much of it as the checks need.
+#[derive(Debug, Clone, PartialEq)]
+enum Param {
+    Int(i64),
+    List(Vec<Param>),
+    Other,
+}
+
+/// One entity instance: its id and its records (one, or several for a complex entity).
+struct Instance {
+    id: u64,
+    records: Vec<(String, Vec<Param>)>,
+}
+
+/// Why an instance cannot be read; `fatal` when the file cannot be read past it.
+struct Bad {
+    at: usize,
+    what: String,
+    fatal: bool,
+}
+
+struct Parser<'a> {
+    b: &'a [u8],
+    at: usize,
+    depth: usize,
+}
+
+impl Parser<'_> {
+    fn bad<T>(&self, what: impl Into<String>) -> Result<T, Bad> {
+        Err(Bad {
+            at: self.at,
+            what: what.into(),
+            fatal: false,
+        })
+    }
+
+    fn peek(&mut self) -> Option<u8> {
+        self.at = skip_blank(self.b, self.at);
+        self.b.get(self.at).copied()
+    }
+
+    fn expect(&mut self, c: u8) -> Result<(), Bad> {
+        match self.peek() {
+            Some(x) if x == c => {
+                self.at += 1;
+                Ok(())
+            }
+            Some(x) => self.bad(format!("expected '{}', found '{}'", c as char, x as char)),
+            None => self.bad(format!(
+                "expected '{}', found the end of the file",
+                c as char
+            )),
+        }
+    }
+
+    fn digits(&mut self) -> &str {
+        let s = self.at;
+        while self.at < self.b.len() && self.b[self.at].is_ascii_digit() {
+            self.at += 1;
+        }
+        std::str::from_utf8(&self.b[s..self.at]).unwrap_or("")
+    }
+
+    fn instance(&mut self) -> Result<Instance, Bad> {
+        self.expect(b'#')?;
+        let at = self.at;
+        let digits = self.digits().to_string();
+        if digits.is_empty() {
+            return self.bad("expected an entity id after '#'");
+        }
+        let id = match digits.parse::<i64>() {
+            Ok(v) => v as u64,
+            Err(_) => {
+                return Err(Bad {
+                    at,
+                    what: format!("entity id #{digits} is beyond 2^63"),
+                    fatal: true,
+                })
+            }
+        };
+        self.expect(b'=')?;
+        let mut records = vec![];
+        if self.peek() == Some(b'(') {
+            // a complex entity: records side by side in parentheses
+            self.at += 1;
+            while self.peek() != Some(b')') {
+                if self.peek().is_none() {
+                    return self.bad("expected ')' to close the complex entity");
+                }
+                records.push(self.record()?);
+            }
+            self.at += 1;
+        } else {
+            records.push(self.record()?);
+        }
+        self.expect(b';')?;
+        Ok(Instance { id, records })
+    }
+
+    fn keyword(&mut self) -> Result<String, Bad> {
+        self.peek();
+        let s = self.at;
+        while self.at < self.b.len()
+            && (self.b[self.at].is_ascii_alphanumeric() || self.b[self.at] == b'_')
+        {
+            self.at += 1;
+        }
+        if s == self.at || !self.b[s].is_ascii_alphabetic() {
+            return self.bad("expected an entity name");
+        }
+        Ok(String::from_utf8_lossy(&self.b[s..self.at]).to_ascii_uppercase())
+    }
+
+    fn record(&mut self) -> Result<(String, Vec<Param>), Bad> {
+        let name = self.keyword()?;
+        let params = self.list()?;
+        Ok((name, params))
+    }
+
+    /// `( param, param, ... )`
+    fn list(&mut self) -> Result<Vec<Param>, Bad> {
+        self.expect(b'(')?;
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return self.bad(format!("lists nested more than {MAX_DEPTH} deep"));
+        }
+        let mut out = vec![];
+        if self.peek() == Some(b')') {
+            self.at += 1;
+            self.depth -= 1;
+            return Ok(out);
+        }
+        loop {
+            out.push(self.param()?);
+            match self.peek() {
+                Some(b',') => self.at += 1,
+                Some(b')') => {
+                    self.at += 1;
+                    self.depth -= 1;
+                    return Ok(out);
+                }
+                Some(c) => return self.bad(format!("expected ',' or ')', found '{}'", c as char)),
+                None => return self.bad("expected ',' or ')', found the end of the file"),
+            }
+        }
+    }
+
+    fn param(&mut self) -> Result<Param, Bad> {
+        match self.peek() {
+            Some(b'$') | Some(b'*') => {
+                self.at += 1;
+                Ok(Param::Other)
+            }
+            Some(b'(') => self.list().map(Param::List),
+            Some(b'\'') => match skip_string(self.b, self.at) {
+                Some(k) => {
+                    self.at = k;
+                    Ok(Param::Other)
+                }
+                None => self.bad("a string that is never closed"),
+            },
+            Some(b'"') => match find(self.b, b"\"", self.at + 1) {
+                Some(k) => {
+                    self.at = k + 1;
+                    Ok(Param::Other)
+                }
+                None => self.bad("binary data that is never closed"),
+            },
+            Some(b'.') => {
+                let s = self.at;
+                self.at += 1;
+                let n = self.b[self.at..]
+                    .iter()
+                    .take_while(|c| c.is_ascii_alphanumeric() || **c == b'_')
+                    .count();
+                self.at += n;
+                if n > 0 && self.b.get(self.at) == Some(&b'.') {
+                    self.at += 1;
+                    return Ok(Param::Other);
+                }
+                if self.b.get(s + 1).is_some_and(|c| c.is_ascii_digit()) {
+                    self.at = s;
+                    return self.number();
+                }
+                self.at = s;
+                self.bad("expected an enumeration like .T.")
+            }
+            Some(b'#') => {
+                self.at += 1;
+                let d = self.digits().to_string();
+                if d.is_empty() {
+                    return self.bad("expected an entity id after '#'");
+                }
+                if d.parse::<i64>().is_err() {
+                    return self.bad(format!("reference #{d} is beyond 2^63"));
+                }
+                Ok(Param::Other)
+            }
+            Some(c) if c == b'+' || c == b'-' || c.is_ascii_digit() => self.number(),
+            Some(c) if c.is_ascii_alphabetic() => {
+                // a typed parameter: NAME(param)
+                self.keyword()?;
+                let inner = self.list()?;
+                if inner.len() != 1 {
+                    return self.bad("a typed parameter takes one value");
+                }
+                Ok(Param::Other)
+            }
+            Some(c) => self.bad(format!("unexpected '{}'", c as char)),
+            None => self.bad("the file ends inside an entity"),
+        }
+    }
+
+    /// An integer (which must fit in 64 bits) or a real (which must be finite).
+    fn number(&mut self) -> Result<Param, Bad> {
+        let s = self.at;
+        if matches!(self.b.get(self.at), Some(b'+') | Some(b'-')) {
+            self.at += 1;
+        }
+        let b = self.b;
+        let mut k = self.at;
+        while k < b.len() && (b[k].is_ascii_digit() || b[k] == b'.') {
+            k += 1;
+        }
+        let mut real = b[self.at..k].contains(&b'.');
+        if k < b.len() && (b[k] == b'E' || b[k] == b'e') {
+            real = true;
+            k += 1;
+            if matches!(b.get(k), Some(b'+') | Some(b'-')) {
+                k += 1;
+            }
+            while k < b.len() && b[k].is_ascii_digit() {
+                k += 1;
+            }
+        }
+        self.at = k;
+        let lit = String::from_utf8_lossy(&b[s..k]).into_owned();
+        if real {
+            match lit.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(Param::Other),
+                Ok(_) => Err(Bad {
+                    at: s,
+                    what: format!("the real {lit} is out of range"),
+                    fatal: false,
+                }),
+                Err(_) => Err(Bad {
+                    at: s,
+                    what: format!("'{lit}' is not a number"),
+                    fatal: false,
+                }),
+            }
+        } else {
+            lit.parse::<i64>().map(Param::Int).map_err(|_| Bad {
+                at: s,
+                what: format!("the integer {lit} does not fit in 64 bits"),
+                fatal: false,
+            })
+        }
+    }
+}
+
+/// A B-spline curve or surface whose degree, control points and knots do not agree.
+fn check_bspline(inst: &Instance) -> Option<String> {
+    let rec = |name: &str| inst.records.iter().find(|r| r.0 == name).map(|r| &r.1);
+    let int = |p: Option<&Param>| match p {
+        Some(Param::Int(v)) => Some(*v),
+        _ => None,
+    };
+    let len = |p: Option<&Param>| match p {
+        Some(Param::List(v)) => Some(v.len()),
+        _ => None,
+    };
+    let sum = |p: Option<&Param>| match p {
+        Some(Param::List(v)) => v.iter().map(|x| int(Some(x))).sum::<Option<i64>>(),
+        _ => None,
+    };
+    let degree_ok = |d: i64| (1..=MAX_DEGREE).contains(&d);
+    // simple: (name, degree, points, form, closed, self, mults, knots, spec); complex: the
+    // B_SPLINE_CURVE part (degree, points, ...) beside B_SPLINE_CURVE_WITH_KNOTS (mults, knots, spec)
+    if let Some(k) = rec("B_SPLINE_CURVE_WITH_KNOTS") {
+        let (d, n, mults) = match rec("B_SPLINE_CURVE") {
+            Some(c) => (int(c.first()), len(c.get(1)), k.first()),
+            None if k.len() >= 8 => (int(k.get(1)), len(k.get(2)), k.get(6)),
+            None => return None,
+        };
+        let (d, n) = (d?, n? as i64);
+        if !degree_ok(d) {
+            return Some(format!(
+                "B-spline curve of degree {d} (1 to {MAX_DEGREE} accepted)"
+            ));
+        }
+        let m = sum(mults)?;
+        if m != n + d + 1 {
+            return Some(format!(
+                "B-spline curve of degree {d} with {n} control points and {m} knots (multiplicities summed): they do not agree"
+            ));
+        }
+    }
+    // simple: (name, du, dv, points, form, uc, vc, self, umults, vmults, uknots, vknots, spec);
+    // complex: B_SPLINE_SURFACE (du, dv, points, ...) beside the knots part (umults, vmults, ...)
+    if let Some(k) = rec("B_SPLINE_SURFACE_WITH_KNOTS") {
+        let (du, dv, pts, mu, mv) = match rec("B_SPLINE_SURFACE") {
+            Some(c) => (int(c.first()), int(c.get(1)), c.get(2), k.first(), k.get(1)),
+            None if k.len() >= 12 => (int(k.get(1)), int(k.get(2)), k.get(3), k.get(8), k.get(9)),
+            None => return None,
+        };
+        let (du, dv) = (du?, dv?);
+        let Some(Param::List(rows)) = pts else {
+            return None;
+        };
+        let (nu, nv) = (rows.len() as i64, len(rows.first())? as i64);
+        if !degree_ok(du) || !degree_ok(dv) {
+            return Some(format!(
+                "B-spline surface of degrees {du}, {dv} (1 to {MAX_DEGREE} accepted)"
+            ));
+        }
+        let (mu, mv) = (sum(mu)?, sum(mv)?);
+        if mu != nu + du + 1 || mv != nv + dv + 1 {
+            return Some(format!(
+                "B-spline surface with {nu} x {nv} control points and {mu} x {mv} knots: they do not agree"
+            ));
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(data: &str) -> String {
+        format!("ISO-10303-21;\nHEADER;\nFILE_SCHEMA(('X'));\nENDSEC;\nDATA;\n{data}\nENDSEC;\nEND-ISO-10303-21;\n")
+    }
+
+    #[test]
+    fn a_malformed_entity_is_left_out_with_its_line_and_the_rest_kept() {
+        let t = file("#1=CARTESIAN_POINT('',(0.,0.,0.));\n#2=FOO(1,,2);\n#3=BAR((1,$,2));");
+        let p = prepare(&t).unwrap();
+        assert_eq!(p.warnings.len(), 1, "{:?}", p.warnings);
+        assert!(
+            p.warnings[0].starts_with("line 7: entity #2 left out"),
+            "{:?}",
+            p.warnings
+        );
+        assert!(p.text.contains("#1=CARTESIAN_POINT") && p.text.contains("#3=BAR"));
+        assert!(!p.text.contains("FOO"));
+        assert_eq!(p.text.lines().count(), t.lines().count());
+    }
+
+    #[test]
+    fn what_cannot_be_read_past_is_refused_with_line_and_column() {
+        let e = prepare(&file("#1=A(1);\n#99999999999999999999=B(2);")).unwrap_err();
+        assert_eq!((e.line, e.column), (7, 2), "{e}");
+        assert!(e.what.contains("beyond 2^63"));
+        let e = prepare(&file("#1=A(1);\n#1=B(2);")).unwrap_err();
+        assert!(e.what.contains("defined again (first at line 6)"), "{e}");
+        assert!(prepare("ISO-10303-21;\nHEADER;\nENDSEC;\n").is_err());
+        assert!(prepare("ISO-10303-21;\0").unwrap_err().what.contains("NUL"));
+    }
+
+    #[test]
+    fn deep_lists_big_integers_and_infinite_reals_are_left_out() {
+        let deep = format!("#1=A({}1{});", "(".repeat(10_000), ")".repeat(10_000));
+        for data in [
+            deep.as_str(),
+            "#1=A(123456789012345678901234567890);",
+            "#1=A(1.E400);",
+        ] {
+            let t = file(data);
+            let p = prepare(&t).unwrap();
+            assert_eq!(p.warnings.len(), 1, "{data:.40}: {:?}", p.warnings);
+        }
+    }
+
+    #[test]
+    fn a_bom_leading_comments_and_missing_ends_are_mended() {
+        let t = file("#1=A(1);");
+        let with_bom = format!("\u{feff}/* exported */\n{t}");
+        let p = prepare(&with_bom).unwrap();
+        assert!(p.text.trim_start().starts_with("ISO-10303-21"));
+        let cut = &t[..t.find("ENDSEC;\nEND-ISO").unwrap()];
+        let p = prepare(cut).unwrap();
+        assert!(p.text.contains("ENDSEC;\nEND-ISO-10303-21;"));
+        assert_eq!(p.warnings.len(), 1);
+    }
+
+    #[test]
+    fn b_splines_must_agree_with_their_knots() {
+        let ok = "#1=B_SPLINE_CURVE_WITH_KNOTS('',1,(#2,#3),.UNSPECIFIED.,.F.,.F.,(2,2),(0.,1.),.UNSPECIFIED.);";
+        let t = file(ok);
+        assert!(prepare(&t).unwrap().warnings.is_empty());
+        let absurd = "#1=B_SPLINE_CURVE_WITH_KNOTS('',1000000,(#2,#3,#4),.UNSPECIFIED.,.F.,.F.,(2,2),(0.,1.),.UNSPECIFIED.);";
+        let t = file(absurd);
+        let p = prepare(&t).unwrap();
+        assert!(p.warnings[0].contains("degree 1000000"), "{:?}", p.warnings);
+        let claims = "#1=B_SPLINE_CURVE_WITH_KNOTS('',3,(#2,#3,#4),.UNSPECIFIED.,.F.,.F.,(1000000,4),(0.,1.),.UNSPECIFIED.);";
+        let t = file(claims);
+        assert!(prepare(&t).unwrap().warnings[0].contains("do not agree"));
+    }
+}
