@@ -42,15 +42,14 @@ fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
     }
 }
 
-/// The entity instances of a DATA section.
-struct Entities {
-    entities: Vec<EntityInstance>,
-}
+/// The entity instances of a DATA section, in the chunks they were parsed in (joining them
+/// would hold two copies at once).
+type Chunks = Vec<Vec<EntityInstance>>;
 
 /// Parse the first DATA section's entities. A big file's DATA section is cut at entity
 /// boundaries into chunks that ruststep parses in parallel, each wrapped in the file's own
 /// header; should any chunk fail, the whole file is parsed at once for the true error.
-fn parse_entities(text: &str) -> std::result::Result<Option<Vec<EntityInstance>>, String> {
+fn parse_entities(text: &str) -> std::result::Result<Option<Chunks>, String> {
     parse_entities_from(text, 1 << 20).map_err(|e| parse_error_message(&e))
 }
 
@@ -82,10 +81,7 @@ fn parse_error_message(e: &ruststep::error::Error) -> String {
 }
 
 /// [`parse_entities`], in chunks from `min_len` bytes on.
-fn parse_entities_from(
-    text: &str,
-    min_len: usize,
-) -> ruststep::error::Result<Option<Vec<EntityInstance>>> {
+fn parse_entities_from(text: &str, min_len: usize) -> ruststep::error::Result<Option<Chunks>> {
     // a panic inside the parser is this file's error, not the program's
     let whole = |text: &str| {
         std::panic::catch_unwind(|| ruststep::parser::parse(text))
@@ -95,7 +91,7 @@ fn parse_entities_from(
                     crate::error::panic_message(p.as_ref())
                 )))
             })
-            .map(|ex| ex.data.into_iter().next().map(|d| d.entities))
+            .map(|ex| ex.data.into_iter().next().map(|d| vec![d.entities]))
     };
     let threads = rayon::current_num_threads();
     if text.len() < min_len || threads < 2 || text.matches("\nDATA;").count() != 1 {
@@ -125,7 +121,7 @@ fn parse_entities_from(
     }
     cuts.push(body.len());
     use rayon::prelude::*;
-    let chunks: Vec<ruststep::error::Result<Option<Vec<EntityInstance>>>> = cuts
+    let chunks: Vec<ruststep::error::Result<Option<Chunks>>> = cuts
         .par_windows(2)
         .map(|w| {
             let file = format!(
@@ -168,14 +164,15 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let t_start = std::time::Instant::now();
     let parsed = parse_entities(text).map_err(step_err)?;
     let entities = parsed.ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
-    let data = Entities { entities };
+    let data = entities;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
-    if let Some(id) = reference_cycle(&data.entities) {
+    if let Some(id) = reference_cycle(data.iter().flatten()) {
         return Err(step_err(format!(
             "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
         )));
     }
-    let (names, mut table) = name_and_table(&data.entities);
+    let (names, mut table) = name_and_table(&data);
+    drop(data);
     let mm_per_unit = length_unit_mm(&names, text);
     // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a
     // pcurve whose ends it finds by a global search, which takes the long way round on periodic
@@ -213,11 +210,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
 /// Convert every face of the shells `shell_ids`, each on its own (so in parallel): the faces,
 /// and those that did not convert with the reason. truck-stepio's stderr chatter is gagged
 /// once around the lot.
-fn convert_faces(
-    table: &Table,
-    shell_ids: &[u64],
-    names: &HashMap<u64, String>,
-) -> (Vec<Face>, Vec<DroppedFace>) {
+fn convert_faces(table: &Table, shell_ids: &[u64], names: &Names) -> (Vec<Face>, Vec<DroppedFace>) {
     let todo: Vec<(usize, &PlaceHolder<_>)> = shell_ids
         .iter()
         .flat_map(|sid| table.shell[sid].cfs_faces.iter())
@@ -257,13 +250,67 @@ fn convert_faces(
     (faces, dropped)
 }
 
+/// The simple entities truck-stepio 0.3's table reads, sorted.
+const KNOWN: [&str; 45] = [
+    "ADVANCED_FACE",
+    "AXIS1_PLACEMENT",
+    "AXIS2_PLACEMENT_2D",
+    "AXIS2_PLACEMENT_3D",
+    "BEZIER_CURVE",
+    "BEZIER_SURFACE",
+    "B_SPLINE_CURVE_WITH_KNOTS",
+    "B_SPLINE_SURFACE_WITH_KNOTS",
+    "CARTESIAN_POINT",
+    "CIRCLE",
+    "CLOSED_SHELL",
+    "CONICAL_SURFACE",
+    "CYLINDRICAL_SURFACE",
+    "DEFINITIONAL_REPRESENTATION",
+    "DIRECTION",
+    "EDGE_CURVE",
+    "EDGE_LOOP",
+    "ELLIPSE",
+    "FACE_BOUND",
+    "FACE_OUTER_BOUND",
+    "FACE_SURFACE",
+    "HYPERBOLA",
+    "LINE",
+    "OPEN_SHELL",
+    "ORIENTED_CLOSED_SHELL",
+    "ORIENTED_EDGE",
+    "ORIENTED_FACE",
+    "ORIENTED_OPEN_SHELL",
+    "PARABOLA",
+    "PCURVE",
+    "PLACEMENT",
+    "PLANE",
+    "POLYLINE",
+    "QUASI_UNIFORM_CURVE",
+    "QUASI_UNIFORM_SURFACE",
+    "SEAM_CURVE",
+    "SPHERICAL_SURFACE",
+    "SURFACE_CURVE",
+    "SURFACE_OF_LINEAR_EXTRUSION",
+    "SURFACE_OF_REVOLUTION",
+    "TOROIDAL_SURFACE",
+    "UNIFORM_CURVE",
+    "UNIFORM_SURFACE",
+    "VECTOR",
+    "VERTEX_POINT",
+];
+
+/// Entity names by id (complex ones joined by `+`).
+type Names = HashMap<u64, std::sync::Arc<str>>;
+
 /// Every entity's name (complex ones joined by `+`), and truck-stepio's table of those that
 /// deserialise. One that does not stays out of the table; the faces using it are then reported
 /// by STEP id, so the error itself is not needed here.
-fn name_and_table(entities: &[EntityInstance]) -> (HashMap<u64, String>, Table) {
-    let mut names: HashMap<u64, String> = HashMap::new();
+fn name_and_table(chunks: &Chunks) -> (Names, Table) {
+    let mut names: Names = HashMap::with_capacity(chunks.iter().map(|c| c.len()).sum());
+    // a file has few distinct names: each is held once
+    let mut interned: HashMap<String, std::sync::Arc<str>> = HashMap::new();
     let mut table = Table::default();
-    for inst in entities {
+    for inst in chunks.iter().flatten() {
         let (id, name) = match inst {
             EntityInstance::Simple { id, record } => (*id, record.name.clone()),
             EntityInstance::Complex { id, subsuper } => (
@@ -276,7 +323,18 @@ fn name_and_table(entities: &[EntityInstance]) -> (HashMap<u64, String>, Table) 
                     .join("+"),
             ),
         };
+        let name = interned
+            .entry(name)
+            .or_insert_with_key(|k| std::sync::Arc::from(k.as_str()))
+            .clone();
         names.insert(id, name);
+        // truck-stepio keeps an entity it does not know as the Debug text of its record: for
+        // a simple one nothing here needs it, so it stays out (a reference to it fails alike)
+        if let EntityInstance::Simple { record, .. } = inst {
+            if KNOWN.binary_search(&record.name.as_str()).is_err() {
+                continue;
+            }
+        }
         let _ = table.push_instance(inst);
     }
     (names, table)
@@ -294,8 +352,8 @@ fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {
 
 /// An entity on a cycle of references, if any (truck-stepio would recurse without end on it).
 /// Iterative depth-first search, so a long chain cannot overflow the stack here either.
-fn reference_cycle(entities: &[EntityInstance]) -> Option<u64> {
-    let mut refs: HashMap<u64, Vec<u64>> = HashMap::with_capacity(entities.len());
+fn reference_cycle<'a>(entities: impl Iterator<Item = &'a EntityInstance>) -> Option<u64> {
+    let mut refs: HashMap<u64, Vec<u64>> = HashMap::new();
     for inst in entities {
         let mut out = Vec::new();
         let id = match inst {
@@ -310,7 +368,10 @@ fn reference_cycle(entities: &[EntityInstance]) -> Option<u64> {
                 *id
             }
         };
-        refs.insert(id, out);
+        // an entity that refers to nothing closes no cycle
+        if !out.is_empty() {
+            refs.insert(id, out);
+        }
     }
     // 0 = unseen, 1 = on the current path, 2 = done
     let mut state: HashMap<u64, u8> = HashMap::with_capacity(refs.len());
@@ -356,13 +417,13 @@ fn face_surface_id(table: &Table, id: u64) -> Option<u64> {
 }
 
 /// Why a face did not convert: the first entity below it that truck-stepio does not support.
-fn why_dropped(table: &Table, names: &HashMap<u64, String>, face_id: Option<u64>) -> String {
+fn why_dropped(table: &Table, names: &Names, face_id: Option<u64>) -> String {
     let Some(fid) = face_id.and_then(|id| face_surface_id(table, id)) else {
         return "the face entity could not be read".into();
     };
     let fs = &table.face_surface[&fid];
     if let Some(sid) = entity_ref(&fs.face_geometry) {
-        let name = names.get(&sid).cloned().unwrap_or_default();
+        let name = names.get(&sid).map(|n| n.to_string()).unwrap_or_default();
         return format!("surface #{sid} ({name}) is not supported");
     }
     "its surface could not be converted".into()
@@ -386,7 +447,7 @@ fn step_loop_lengths(table: &Table, face_id: Option<u64>) -> Option<Vec<usize>> 
 fn convert_face(
     table: &Table,
     single: &ShellHolder,
-    names: &HashMap<u64, String>,
+    names: &Names,
     step_id: Option<u64>,
     index: usize,
 ) -> std::result::Result<Face, String> {
@@ -432,7 +493,7 @@ fn convert_face(
     let kind = step_id
         .and_then(|id| face_surface_id(table, id))
         .and_then(|fid| entity_ref(&table.face_surface[&fid].face_geometry))
-        .and_then(|sid| names.get(&sid).cloned())
+        .and_then(|sid| names.get(&sid).map(|n| n.to_string()))
         .unwrap_or_else(|| "SURFACE".into());
     // only B-spline kinds have a real parameter range to stay inside
     let clamp = ["B_SPLINE", "BEZIER", "RATIONAL", "UNIFORM_SURFACE"]
@@ -491,7 +552,7 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
 }
 
 /// Millimetres per length unit from the file's LENGTH_UNIT entity (truck does not apply units).
-fn length_unit_mm(names: &HashMap<u64, String>, text: &str) -> f64 {
+fn length_unit_mm(names: &Names, text: &str) -> f64 {
     let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
     if !has_length_unit {
         return 1.0;
@@ -530,6 +591,11 @@ fn length_unit_mm(names: &HashMap<u64, String>, text: &str) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_known_entities_are_sorted_for_binary_search() {
+        assert!(KNOWN.windows(2).all(|w| w[0] < w[1]));
+    }
 
     #[test]
     fn reference_cycles_are_refused() {
@@ -590,10 +656,13 @@ mod tests {
                 .entities
                 .clone();
             // every chunking from 0 bytes on: 8 chunks on 2 threads
-            let chunked = pool
+            let chunked: Vec<EntityInstance> = pool
                 .install(|| parse_entities_from(&text, 0))
                 .unwrap()
-                .unwrap();
+                .unwrap()
+                .into_iter()
+                .flatten()
+                .collect();
             assert_eq!(chunked.len(), whole.len(), "{name}");
             assert_eq!(format!("{chunked:?}"), format!("{whole:?}"), "{name}");
         }
