@@ -146,14 +146,7 @@ impl CommonArgs {
             edge_tol: self.edge_tol,
             ..Default::default()
         };
-        for (name, v) in [("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)] {
-            if v.is_some_and(|v| !(v.is_finite() && v >= 0.0)) {
-                return Err(Error::Options(format!(
-                    "{name} must be a non-negative number, got {}",
-                    v.unwrap_or_default()
-                )));
-            }
-        }
+        non_negative(&[("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)])?;
         opts.validate()?;
         Ok(opts)
     }
@@ -261,18 +254,10 @@ impl MeshArgs {
         for o in &self.output {
             Format::from_path(o)?;
         }
-        for (name, v) in [
+        non_negative(&[
             ("--merge-tol", self.merge_tol),
             ("--weld-tol", self.weld_tol),
-        ] {
-            if let Some(v) = v {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(Error::Options(format!(
-                        "{name} must be a non-negative number, got {v}"
-                    )));
-                }
-            }
-        }
+        ])?;
         if let Some(c) = &self.corners {
             if !(c.len() == 3 || c.len() == 4) {
                 return Err(Error::Options(format!(
@@ -329,6 +314,18 @@ impl MeshArgs {
             methods,
         })
     }
+}
+
+/// Each length given must be a non-negative number.
+fn non_negative(lengths: &[(&str, Option<f64>)]) -> Result<()> {
+    for &(name, v) in lengths {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(Error::Options(format!(
+                "{name} must be a non-negative number, got {v}"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The limits of a TOML file (keys as in the report's `limits`), or the defaults.
