@@ -12,7 +12,10 @@ For every fixture in models/ (with its welds where it has them) this runs
     edge in one element only on the free boundary OpenCASCADE finds (ShapeAnalysis_FreeBounds);
   * faces filled with triangles (--fallback tri): meshio and trimesh count them, and gmsh's
     maxEdge / (2 sqrt3 innerRadius) equals our triangle aspect ratio;
-  * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf.
+  * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf;
+  * tolerant STEP reading: on files made from a fixture the way parser-robustness corpora are
+    (a comment before the header, a malformed entity the geometry does not need, a missing end,
+    a BOM, CRLF, ...), weldmap reads at least the faces OpenCASCADE's STEP reader reads.
 
 Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2.5]
 Needs: pip install -r scripts/requirements.txt; (cd scripts && npm install)
@@ -97,6 +100,66 @@ def free_boundary_distance(shape, pts):
         d = BRepExtrema_DistShapeShape(v, bounds.wrapped)
         out.append(d.Value() if d.IsDone() else float("inf"))
     return np.array(out)
+
+
+def mutated_step_files(tmp):
+    """A fixture's STEP text changed the ways parser-robustness corpora change files."""
+    s = open(os.path.join(MODELS, "semi_annulus.step"), encoding="utf-8").read()
+    k = s.rindex("ENDSEC;")
+    cases = {
+        "comment_before_header": "/* written by hand */\n" + s,
+        "malformed_unit_context": s.replace("SI_UNIT($,.RADIAN.) );", "SI_UNIT($,.RADIAN.) ;", 1),
+        "malformed_product": s.replace("#100 = PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,(#7));",
+                                       "#100 = PRODUCT_RELATED_PRODUCT_CATEGORY('part',$,(#7,,));", 1),
+        "dollar_in_list": s.replace("('part',$,(#7));", "('part',$,(#7,$));", 1),
+        "missing_end_iso": s.replace("END-ISO-10303-21;", ""),
+        "missing_endsec": s[:k],
+        "utf8_bom": "\ufeff" + s,
+        "crlf": s.replace("\n", "\r\n"),
+        "x2_escape": s.replace("FILE_NAME('", "FILE_NAME('\\X2\\00E4\\X0\\", 1),
+        "ap203_schema": s.replace("AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }", "CONFIG_CONTROL_DESIGN", 1),
+        "long_string": s[:k] + "#900=PRODUCT_CATEGORY('" + "x" * 40000 + "','');\n" + s[k:],
+        "deep_list_unused": s[:k] + "#900=PRODUCT_CATEGORY(" + "(" * 200 + "1" + ")" * 200 + ");\n" + s[k:],
+    }
+    out = []
+    for name, text in cases.items():
+        path = os.path.join(tmp, f"tolerant_{name}.step")
+        with open(path, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+        out.append((name, path))
+    return out
+
+
+def occ_faces(path):
+    """Faces OpenCASCADE's STEP reader gets from a file (0 when it reads none)."""
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    r = STEPControl_Reader()
+    if r.ReadFile(path) != IFSelect_RetDone:
+        return 0
+    r.TransferRoots()
+    ex, n = TopExp_Explorer(r.OneShape(), TopAbs_FACE), 0
+    while ex.More():
+        n += 1
+        ex.Next()
+    return n
+
+
+def check_tolerant_reading(c, weldmap, tmp):
+    print("tolerant STEP reading against OpenCASCADE:")
+    both = occ_only = 0
+    for name, path in mutated_step_files(tmp):
+        occ = occ_faces(path)
+        run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
+        first = run.stdout.splitlines()[0] if run.returncode == 0 and run.stdout else ""
+        ours = int(first.split(": ")[1].split(" ")[0]) if " face(s)" in first else 0
+        both += occ > 0 and ours > 0
+        occ_only += occ > 0 and ours == 0
+        c.check(f"{name}: weldmap reads {ours} face(s), OpenCASCADE {occ}", ours >= occ,
+                f"weldmap {ours}: {run.stderr.strip()[:200]}")
+    print(f"  OpenCASCADE and weldmap both read {both} file(s); OpenCASCADE alone {occ_only}")
 
 
 def main():
@@ -243,6 +306,7 @@ def main():
                     f"{r['errors']} errors, {r['warnings']} warnings {r['messages']}")
         if node.returncode not in (0, 1):
             c.check("gltf-validator ran", False, node.stderr.strip()[:500])
+        check_tolerant_reading(c, args.weldmap, tmp)
     gmsh.finalize()
     print(f"{c.passed} passed, {len(c.failed)} failed")
     for f in c.failed:
