@@ -150,6 +150,55 @@ fn exporters(c: &mut Criterion) {
     g.finish();
 }
 
+/// Constrained smoothing: one sweep over every interior node of a 1M-node grid (nodes/s), and
+/// the 1M-node constrained pipeline with the panel's welds, smoothing off and on (default).
+fn smooth(c: &mut Criterion) {
+    let face = panel();
+    let co = coons(&face);
+    let n = 999;
+    let even: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
+    let sp = weldmap::grid::SideParams {
+        p: even.clone(),
+        q: even.clone(),
+        r: even.clone(),
+        s: even,
+    };
+    let grid = weldmap::grid::tfi(&co, &sp, face.surface.as_ref(), Some(&face));
+    let fixed = vec![false; grid.xyz.len()];
+    let centre = grid.idx(n / 2, n / 2);
+    let mut g = c.benchmark_group("smooth");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(((n - 1) * (n - 1)) as u64));
+    g.bench_function("one_sweep_1m_nodes", |b| {
+        b.iter(|| {
+            let mut gr = grid.clone();
+            let mut s = weldmap::smooth::Smoother {
+                grid: &mut gr,
+                surf: face.surface.as_ref(),
+                outward: 1.0,
+                fixed: &fixed,
+            };
+            black_box(s.smooth_near(&[centre], n, 1))
+        })
+    });
+    let welds = weldmap::welds::read(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/bspline_panel_welds.csv"),
+    )
+    .unwrap();
+    for sweeps in [0, MeshOptions::DEFAULT_SMOOTH] {
+        let o = MeshOptions {
+            smooth: sweeps,
+            ..opts(n, Method::Constrained)
+        };
+        g.bench_with_input(
+            BenchmarkId::new("pipeline_1m_welds_smooth", sweeps),
+            &o,
+            |b, o| b.iter(|| black_box(mesh_face(&face, &welds, o).unwrap())),
+        );
+    }
+    g.finish();
+}
+
 /// The whole single-face pipeline (STEP face already read, no file writing), by node count.
 fn pipeline(c: &mut Criterion) {
     let face = panel();
@@ -165,5 +214,5 @@ fn pipeline(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, floor, tfi, inverse, quality, exporters, pipeline);
+criterion_group!(benches, floor, tfi, inverse, quality, exporters, smooth, pipeline);
 criterion_main!(benches);

@@ -47,6 +47,7 @@ pub mod report;
 pub mod seeding;
 pub mod shell;
 pub mod sides;
+pub mod smooth;
 pub mod snap;
 pub mod spline;
 pub mod step;

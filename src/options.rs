@@ -57,6 +57,9 @@ pub struct MeshOptions {
     pub max_nodes: usize,
     /// Fill faces that cannot be mapped with triangles instead of leaving them out (default false).
     pub fallback_tri: bool,
+    /// Sweeps of constrained smoothing round the welds whose nodes were dragged (0 = off;
+    /// default [`MeshOptions::DEFAULT_SMOOTH`]).
+    pub smooth: usize,
     /// Quality limits for the report (default [`Limits::default`]).
     pub limits: Limits,
 }
@@ -75,6 +78,7 @@ impl Default for MeshOptions {
             skip_bad_welds: false,
             max_nodes: 20_000_000,
             fallback_tri: false,
+            smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),
         }
     }
@@ -110,6 +114,9 @@ impl Tolerances {
 }
 
 impl MeshOptions {
+    /// Smoothing sweeps by default (docs/method.md, "Constrained smoothing").
+    pub const DEFAULT_SMOOTH: usize = 20;
+
     /// The element size of a face whose opposite-side pairs have mean lengths `lens`: `size`, or
     /// with `counts` M,N the mean of the two lengths over their counts.
     pub fn element_size(&self, lens: &[f64; 2]) -> Result<f64> {

@@ -150,6 +150,9 @@ pub struct FaceReport {
     pub warnings: Vec<String>,
     /// Element quality against the limits (quads).
     pub quality: QualitySummary,
+    /// What the constrained smoothing did round the dragged weld nodes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smoothing: Option<crate::smooth::SmoothStats>,
     /// Triangle quality of a filled face.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub triangle_quality: Option<TriSummary>,
@@ -180,6 +183,7 @@ impl FaceReport {
             merged_groups: vec![],
             warnings: vec![],
             quality: QualitySummary::default(),
+            smoothing: None,
             triangle_quality: None,
             timings_ms: Default::default(),
             needs_solo: vec![],

@@ -168,15 +168,17 @@ fn compare_and_svg_on_the_semi_annulus() {
     );
     let v = report_of(&rep);
     let runs = v["compare"].as_array().unwrap();
-    assert_eq!(runs.len(), 3);
+    assert_eq!(runs.len(), 4);
     let min_d = |k: usize| runs[k]["quality"]["distortion"]["min"].as_f64().unwrap();
     assert_eq!(runs[2]["method"], "constrained");
+    assert_eq!(runs[3]["method"], "constrained+smooth");
     assert!(
         min_d(2) > min_d(1),
         "constrained {} vs snap {}",
         min_d(2),
         min_d(1)
     );
+    assert!(min_d(3) >= min_d(2), "smoothing lowered min D");
     // the picture: well-formed XML, one filled polygon per quad, one marker per weld
     let text = std::fs::read_to_string(&svg).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
@@ -198,6 +200,9 @@ fn compare_and_svg_on_the_semi_annulus() {
         .iter()
         .map(|r| r["faces"][0]["welds"].as_array().unwrap().len())
         .sum();
-    assert_eq!(welds, 12, "snap and constrained each honour 6");
+    assert_eq!(
+        welds, 18,
+        "snap, constrained and constrained+smooth each honour 6"
+    );
     assert_eq!(count("weld"), welds);
 }

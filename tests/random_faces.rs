@@ -294,3 +294,35 @@ proptest! {
         prop_assert!(worst > 0.0, "inverted: {}", worst);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(48)))]
+    /// Constrained smoothing round dragged weld nodes: the face's min D is never lower than
+    /// without it, every weld stays on its node, every node stays on the surface.
+    #[test]
+    fn smoothing_never_lowers_min_d_and_keeps_every_weld_on_its_node(
+        curved in any::<bool>(),
+        jit in proptest::array::uniform8(-12.0f64..12.0),
+        st in proptest::collection::vec((0.05f64..0.95, 0.05f64..0.95), 2..14),
+        size in 3.0f64..10.0,
+    ) {
+        let face = make_face(curved, jit, 10.0);
+        let welds = welds_at(&face, &st);
+        let opts = |smooth| MeshOptions { size: Some(size), method: Method::Constrained, smooth, ..Default::default() };
+        let (m0, r0) = mesh_face(&face, &welds, &opts(0)).unwrap();
+        let (m1, r1) = mesh_face(&face, &welds, &opts(20)).unwrap();
+        let min_d = |m: &weldmap::QuadMesh| m.quad_quality().iter().map(|q| q.distortion).fold(f64::INFINITY, f64::min);
+        prop_assert!(min_d(&m1) >= min_d(&m0) - 1e-12, "min D {} < {} unsmoothed", min_d(&m1), min_d(&m0));
+        prop_assert!(min_d(&m1) > 0.0);
+        for (a, b) in r0.welds.iter().zip(&r1.welds) {
+            prop_assert_eq!(&a.id, &b.id);
+            prop_assert!((a.node_distance - b.node_distance).abs() < 1e-9 * size, "weld {} moved off its node", a.id);
+        }
+        if let Some(s) = r1.smoothing {
+            prop_assert!(s.min_distortion_after >= s.min_distortion_before - 1e-12);
+        }
+        for (p, uv) in m1.nodes.iter().zip(&m1.uv) {
+            prop_assert!(face.surface.eval(*uv).distance(*p) < 1e-9 * size, "a node left the surface");
+        }
+    }
+}

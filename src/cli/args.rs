@@ -116,6 +116,10 @@ pub struct CommonArgs {
     /// (the files are written all the same).
     #[arg(long)]
     pub strict: bool,
+    /// Sweeps of constrained smoothing round the welds whose nodes were dragged onto them;
+    /// a move is kept only if it improves the worst element round the node (0 = off).
+    #[arg(long, default_value_t = MeshOptions::DEFAULT_SMOOTH)]
+    pub smooth: usize,
 }
 
 impl CommonArgs {
@@ -144,6 +148,7 @@ impl CommonArgs {
             fallback_tri: self.fallback == Fallback::Tri,
             node_tol: self.node_tol,
             edge_tol: self.edge_tol,
+            smooth: self.smooth,
             ..Default::default()
         };
         non_negative(&[("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)])?;
@@ -244,8 +249,9 @@ pub struct MeshJob {
     pub export: ExportOptions,
     pub units: Option<Units>,
     pub view: Option<glam::DVec3>,
-    /// The methods to run (all three with `--compare`), the main one last among equals.
-    pub methods: Vec<Method>,
+    /// The runs (plain, snap, constrained and constrained+smooth with `--compare`); the
+    /// files hold the last one of the method asked for.
+    pub runs: Vec<MeshOptions>,
 }
 
 impl MeshArgs {
@@ -301,17 +307,27 @@ impl MeshArgs {
             material: self.material.clone(),
             ..Default::default()
         };
-        let methods = if self.compare {
-            Method::ALL.to_vec()
+        let runs = if self.compare {
+            let mut runs: Vec<MeshOptions> = Method::ALL
+                .iter()
+                .map(|&m| MeshOptions {
+                    smooth: 0,
+                    ..opts.with_method(m)
+                })
+                .collect();
+            if opts.smooth > 0 {
+                runs.push(opts.with_method(Method::Constrained));
+            }
+            runs
         } else {
-            vec![opts.method]
+            vec![opts.clone()]
         };
         Ok(MeshJob {
             opts,
             export,
             units: self.units,
             view,
-            methods,
+            runs,
         })
     }
 }

@@ -38,17 +38,14 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         }
     }
     let runs = job
-        .methods
+        .runs
         .iter()
-        .map(|&m| {
-            mesh_shell(&selected, &weld_list, &job.opts.with_method(m))
-                .map_err(|e| e.in_file(&a.file))
-        })
+        .map(|o| mesh_shell(&selected, &weld_list, o).map_err(|e| e.in_file(&a.file)))
         .collect::<weldmap::Result<Vec<ShellMesh>>>()?;
     // the files hold the mesh of the method asked for (constrained by default with --welds)
     let main = runs
         .iter()
-        .find(|r| r.method == job.opts.method)
+        .rfind(|r| r.method == job.opts.method)
         .unwrap_or(&runs[runs.len() - 1]);
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
@@ -165,7 +162,7 @@ fn report_json(
     if a.compare {
         let one = |run: &ShellMesh| {
             serde_json::json!({
-                "method": run.method,
+                "method": run.label(),
                 "nodes": run.mesh.nodes.len(),
                 "quads": run.mesh.quads.len(),
                 "quality": run.summary,
@@ -197,7 +194,7 @@ fn picture(
         .zip(&quals)
         .filter(|(r, _)| a.compare || r.method == job.opts.method)
         .map(|(r, q)| svg::Panel {
-            title: r.method.name().to_string(),
+            title: r.label(),
             mesh: &r.mesh,
             quality: q,
         })
@@ -319,13 +316,13 @@ fn print_quality(main: &ShellMesh) {
 fn compare_table(runs: &[ShellMesh]) -> String {
     let mut s = format!("{:<34}", "");
     for r in runs {
-        s += &format!("{:>14}", r.method.name());
+        s += &format!("{:>20}", r.label());
     }
     s += "\n";
     let row = |name: &str, f: &dyn Fn(&ShellMesh) -> String| {
         let mut line = format!("{name:<34}");
         for r in runs {
-            line += &format!("{:>14}", f(r));
+            line += &format!("{:>20}", f(r));
         }
         line + "\n"
     };

@@ -14,6 +14,7 @@ use crate::options::{Method, Tolerances};
 use crate::quality::quad_quality;
 use crate::report::{FaceReport, WeldSkips};
 use crate::seeding::{merge_with_solo, node_params, SoftPoint};
+use crate::smooth::{SmoothStats, Smoother};
 use crate::snap::{snap_nearest, Taken};
 use glam::DVec3;
 use std::collections::{BTreeSet, HashMap};
@@ -31,6 +32,9 @@ struct Four<'a, 'c> {
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
 }
+
+/// How far round a dragged weld node the smoothing reaches, in grid rings.
+const SMOOTH_RINGS: usize = 3;
 
 /// One meshing attempt with a given set of solo welds.
 struct Attempt {
@@ -321,6 +325,33 @@ impl Four<'_, '_> {
         out
     }
 
+    /// Constrained smoothing round the weld nodes that were dragged onto their welds, weld
+    /// nodes and the boundary fixed.
+    fn smooth(&self, grid: &mut Grid, assigned: &[Assigned]) -> Option<SmoothStats> {
+        if self.ctx.opts.method != Method::Constrained || self.ctx.opts.smooth == 0 {
+            return None;
+        }
+        let seeds: Vec<usize> = assigned
+            .iter()
+            .filter(|a| a.moved > 1e-9 * self.ctx.face_size)
+            .map(|a| a.node)
+            .collect();
+        if seeds.is_empty() {
+            return None;
+        }
+        let mut fixed = vec![false; grid.xyz.len()];
+        for a in assigned {
+            fixed[a.node] = true;
+        }
+        let mut s = Smoother {
+            grid,
+            surf: self.surf,
+            outward: self.ctx.outward,
+            fixed: &fixed,
+        };
+        Some(s.smooth_near(&seeds, SMOOTH_RINGS, self.ctx.opts.smooth))
+    }
+
     /// The mesh and report from the last attempt.
     fn assemble(
         &self,
@@ -344,10 +375,12 @@ impl Four<'_, '_> {
         }
         let (merged, merged_groups) = merged_groups(&at.soft, &placed, ctx);
         let counts = vec![at.grid.m, at.grid.n];
+        let mut grid = at.grid;
+        let smoothing = self.smooth(&mut grid, &at.assigned);
         let (mut mesh, maps) = from_grids(
             ctx.face.index,
             &super::face_name(ctx.face),
-            vec![at.grid],
+            vec![grid],
             ctx.outward,
             ctx.dedup_tol,
         );
@@ -363,6 +396,7 @@ impl Four<'_, '_> {
             node_tol: self.tol.node,
         };
         let mut report = finish(ctx, outcome, &maps[0], &mut mesh);
+        report.smoothing = smoothing;
         if self.plan.is_some() {
             // the shell plan merged them: it must be made again with these welds solo
             report.needs_solo = solo_ids;

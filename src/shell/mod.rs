@@ -29,6 +29,8 @@ use std::collections::BTreeSet;
 #[derive(Debug)]
 pub struct ShellMesh {
     pub method: Method,
+    /// Smoothing sweeps asked for (constrained only).
+    pub smooth: usize,
     pub mesh: QuadMesh,
     pub reports: Vec<FaceReport>,
     /// Faces that could not be meshed (the others were), one error each.
@@ -47,6 +49,14 @@ impl ShellMesh {
     /// Quality of the triangles of filled faces, if there are any.
     pub fn triangle_summary(&self) -> Option<TriSummary> {
         (!self.mesh.tris.is_empty()).then(|| tri_summary(&self.mesh.tri_quality()))
+    }
+
+    /// `plain`, `snap`, `constrained` or `constrained+smooth`.
+    pub fn label(&self) -> String {
+        match self.method {
+            Method::Constrained if self.smooth > 0 => "constrained+smooth".into(),
+            m => m.name().into(),
+        }
     }
 
     /// How the shell's welds ended up, over every face.
@@ -104,6 +114,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     let (results, plan_ms) = mesh_until_stable(faces, &per_face, opts);
     let mut shell = ShellMesh {
         method: opts.method,
+        smooth: opts.smooth,
         mesh: QuadMesh::default(),
         reports: vec![],
         failed: vec![],
