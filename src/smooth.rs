@@ -20,6 +20,9 @@ pub struct SmoothStats {
     /// Worst distortion D over the region's quads, before and after.
     pub min_distortion_before: f64,
     pub min_distortion_after: f64,
+    /// Worst scaled Jacobian over the region's quads, before and after.
+    pub min_scaled_jacobian_before: f64,
+    pub min_scaled_jacobian_after: f64,
 }
 
 /// The smoothing problem on one grid.
@@ -36,6 +39,21 @@ impl Smoother<'_> {
     /// The quads (by their lower-left corner) round node (i, j).
     fn quads_round(&self, i: usize, j: usize) -> [(usize, usize); 4] {
         [(i - 1, j - 1), (i, j - 1), (i, j), (i - 1, j)]
+    }
+
+    /// Worst scaled Jacobian of the quads round the region's nodes.
+    fn region_min_sj(&self, region: &[(usize, usize)]) -> f64 {
+        let g = &self.grid;
+        region
+            .iter()
+            .flat_map(|&(i, j)| self.quads_round(i, j))
+            .map(|(a, b)| {
+                let q = [(a, b), (a + 1, b), (a + 1, b + 1), (a, b + 1)]
+                    .map(|(x, y)| g.xyz[g.idx(x, y)]);
+                let up = g.nrm[g.idx(a, b)] * self.outward;
+                quad_quality(&q, Some(up)).scaled_jacobian
+            })
+            .fold(1.0, f64::min)
     }
 
     /// Distortion D of the quad with lower-left corner (a, b), node `k` taken at `p`.
@@ -101,6 +119,7 @@ impl Smoother<'_> {
                 .fold(f64::INFINITY, f64::min)
         };
         let before = quads_min(self);
+        let sj_before = self.region_min_sj(&region);
         let mut moved = vec![false; region.len()];
         let mut done = 0;
         for _ in 0..sweeps {
@@ -126,6 +145,8 @@ impl Smoother<'_> {
             } else {
                 quads_min(self)
             },
+            min_scaled_jacobian_before: sj_before,
+            min_scaled_jacobian_after: self.region_min_sj(&region),
         }
     }
 
