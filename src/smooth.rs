@@ -79,14 +79,17 @@ impl Smoother<'_> {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Where node (i, j) would go: the mean of its four neighbours in (u,v).
+    /// Where node (i, j) would go in (u,v): the isoparametric Laplacian, half the sum of its
+    /// four edge neighbours less a quarter of its four diagonal ones (the node that makes the
+    /// bilinear patch of its eight neighbours regular). Measured against the plain and the
+    /// length-weighted mean of the edge neighbours and a local search maximising D, it raised
+    /// min D most on every fixture (docs/method.md, "Constrained smoothing").
     fn target(&self, i: usize, j: usize) -> DVec2 {
         let g = &self.grid;
-        [(i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1)]
-            .iter()
-            .map(|&(x, y)| g.uv[g.idx(x, y)])
-            .sum::<DVec2>()
-            / 4.0
+        let at = |x: usize, y: usize| g.uv[g.idx(x, y)];
+        let edges = at(i - 1, j) + at(i + 1, j) + at(i, j - 1) + at(i, j + 1);
+        let diagonals = at(i - 1, j - 1) + at(i + 1, j - 1) + at(i + 1, j + 1) + at(i - 1, j + 1);
+        edges * 0.5 - diagonals * 0.25
     }
 
     /// Smooth the interior nodes within `rings` of the `seeds` (grid node indices) for `sweeps`
