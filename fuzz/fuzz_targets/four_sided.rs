@@ -1,0 +1,10 @@
+#![no_main]
+//! Fuzz target `four_sided`: see `../harness.rs`.
+
+#[path = "../harness.rs"]
+mod harness;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    harness::only_escaping_panics_are_findings();
+    harness::four_sided(data)
+});
