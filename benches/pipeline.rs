@@ -62,17 +62,22 @@ fn floor(c: &mut Criterion) {
     g.finish();
 }
 
-fn tfi(c: &mut Criterion) {
-    let face = panel();
-    let co = coons(&face);
-    let n = 316;
+/// Node parameters evenly spaced on all four sides, n elements each way.
+fn even_sides(n: usize) -> weldmap::grid::SideParams {
     let even: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
-    let sp = weldmap::grid::SideParams {
+    weldmap::grid::SideParams {
         p: even.clone(),
         q: even.clone(),
         r: even.clone(),
         s: even,
-    };
+    }
+}
+
+fn tfi(c: &mut Criterion) {
+    let face = panel();
+    let co = coons(&face);
+    let n = 316;
+    let sp = even_sides(n);
     let mut g = c.benchmark_group("tfi");
     g.throughput(Throughput::Elements(((n + 1) * (n + 1)) as u64));
     g.bench_function("grid_100k_nodes", |b| {
@@ -156,13 +161,7 @@ fn smooth(c: &mut Criterion) {
     let face = panel();
     let co = coons(&face);
     let n = 999;
-    let even: Vec<f64> = (0..=n).map(|i| i as f64 / n as f64).collect();
-    let sp = weldmap::grid::SideParams {
-        p: even.clone(),
-        q: even.clone(),
-        r: even.clone(),
-        s: even,
-    };
+    let sp = even_sides(n);
     let grid = weldmap::grid::tfi(&co, &sp, face.surface.as_ref(), Some(&face));
     let fixed = vec![false; grid.xyz.len()];
     let centre = grid.idx(n / 2, n / 2);

@@ -45,16 +45,6 @@ pub enum Placement {
     OnBoundary,
 }
 
-impl Placement {
-    pub fn name(self) -> &'static str {
-        match self {
-            Placement::OnNode => "on-node",
-            Placement::Merged => "merged",
-            Placement::OnBoundary => "on-boundary",
-        }
-    }
-}
-
 /// How many welds of a face (or a file) ended up each way.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct PlacementCounts {

@@ -25,7 +25,6 @@ struct Four<'a, 'c> {
     surf: &'a dyn FaceSurface,
     coons: Coons,
     plan: Option<&'c FacePlan>,
-    size: f64,
     tol: Tolerances,
     /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
     longer: [f64; 2],
@@ -66,7 +65,6 @@ pub(crate) fn mesh_four(
         longer,
         coons,
         plan,
-        size,
         tol,
     };
     let mut skips = WeldSkips::new(ctx.face, ctx.opts.skip_bad_welds);
@@ -108,7 +106,7 @@ impl Four<'_, '_> {
             None => [0, 1].map(|k| {
                 let given = self.ctx.opts.counts.map(|c| [c.0, c.1][k]);
                 let n = soft[k].len();
-                let m = pair_count_or_given(self.mean[k], self.size, n, given, &mut warnings);
+                let m = pair_count_or_given(self.mean[k], self.tol.size, n, given, &mut warnings);
                 node_params(m, &soft[k])
             }),
         };
