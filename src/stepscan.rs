@@ -89,24 +89,35 @@ pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
             "the file has no DATA section".into(),
         ));
     };
-    let mut out: Vec<u8> = body.as_bytes().to_vec();
-    let (end, closed) = scan_data(body, data + "DATA;".len(), &mut out, &mut warnings)?;
+    let mut blanks: Vec<(usize, usize)> = vec![];
+    let (end, closed) = scan_data(body, data + "DATA;".len(), &mut blanks, &mut warnings)?;
+    let mut tail: &[u8] = b"";
     if !closed {
         let (line, _) = line_col(body, end);
         warnings.push(format!(
             "line {line}: the DATA section has no ENDSEC (a truncated file?): read as far as it goes"
         ));
-        out.truncate(end);
-        out.extend_from_slice(b"\nENDSEC;\nEND-ISO-10303-21;\n");
+        tail = b"\nENDSEC;\nEND-ISO-10303-21;\n";
     } else if find_keyword(body, "END-ISO-10303-21;", end).is_none() {
         warnings.push("the file has no END-ISO-10303-21; at its end".into());
-        out.extend_from_slice(b"\nEND-ISO-10303-21;\n");
+        tail = b"\nEND-ISO-10303-21;\n";
     }
     let unchanged = warnings.is_empty() && start == 0 && body.len() == text.len();
     let text = if unchanged {
         Cow::Borrowed(text)
     } else {
-        // what came before ISO-10303-21 (a BOM, comments) is dropped: the parser wants none
+        // only a mended file is copied: what came before ISO-10303-21 (a BOM, comments) is
+        // dropped, as the parser wants none; left-out entities become blanks, keeping lines
+        let keep = if closed { body.len() } else { end };
+        let mut out = body.as_bytes()[..keep].to_vec();
+        for &(a, b) in &blanks {
+            for c in &mut out[a..b.min(keep)] {
+                if *c != b'\n' && *c != b'\r' {
+                    *c = b' ';
+                }
+            }
+        }
+        out.extend_from_slice(tail);
         let out = out.split_off(start);
         Cow::Owned(
             String::from_utf8(out)
@@ -202,12 +213,12 @@ fn skip_string(b: &[u8], at: usize) -> Option<usize> {
     None
 }
 
-/// Read every entity instance from `at` to `ENDSEC;`, blanking in `out` those left out.
-/// Returns where the section ends and whether it was closed.
+/// Read every entity instance from `at` to `ENDSEC;`, noting in `blanks` the spans of those
+/// left out. Returns where the section ends and whether it was closed.
 fn scan_data(
     text: &str,
     mut at: usize,
-    out: &mut [u8],
+    blanks: &mut Vec<(usize, usize)>,
     warnings: &mut Vec<String>,
 ) -> Result<(usize, bool), ScanError> {
     let b = text.as_bytes();
@@ -248,7 +259,7 @@ fn scan_data(
                         end,
                         &format!("#{}", inst.id),
                         &why,
-                        out,
+                        blanks,
                         warnings,
                     );
                 }
@@ -258,7 +269,7 @@ fn scan_data(
                 let (line, column) = line_col(text, e.at);
                 let id = entity_id_at(b, start);
                 let why = format!("{} at line {line}, column {column}", e.what);
-                leave_out(text, start, end, &id, &why, out, warnings);
+                leave_out(text, start, end, &id, &why, blanks, warnings);
             }
         }
         at = end;
@@ -279,24 +290,19 @@ fn entity_id_at(b: &[u8], at: usize) -> String {
     }
 }
 
-/// Blank `out[start..end]` (keeping line breaks) and say so.
+/// Note `start..end` to be blanked, and say so.
 fn leave_out(
     text: &str,
     start: usize,
     end: usize,
     id: &str,
     why: &str,
-    out: &mut [u8],
+    blanks: &mut Vec<(usize, usize)>,
     warnings: &mut Vec<String>,
 ) {
     let (line, _) = line_col(text, start);
     warnings.push(format!("line {line}: entity {id} left out: {why}"));
-    let end = end.min(out.len());
-    for c in &mut out[start..end] {
-        if *c != b'\n' && *c != b'\r' {
-            *c = b' ';
-        }
-    }
+    blanks.push((start, end));
 }
 
 /// After a malformed instance: the byte after the next `;` outside strings, or the start of

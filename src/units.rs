@@ -71,6 +71,17 @@ impl UnitSystem {
         }
     }
 
+    /// What a deck's header comment says: the system, its units, and how lengths were written
+    /// (`scale` from [`UnitSystem::for_model`]).
+    pub fn header(&self, scale: f64) -> String {
+        let lengths = if scale == 1.0 {
+            "lengths in the model's unit".to_string()
+        } else {
+            format!("lengths converted from the model's unit by x{scale}")
+        };
+        format!("{} ({}); {lengths}", self.name, self.describe)
+    }
+
     /// A stress (or modulus) in Pa, in this system.
     pub fn stress(&self, pa: f64) -> f64 {
         pa * self.metres / self.kg

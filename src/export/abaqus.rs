@@ -2,7 +2,6 @@
 //! triangles of filled faces, numbered after the quads), *NSET WELDS, *SHELL SECTION,
 //! *MATERIAL with *ELASTIC and *DENSITY.
 
-use super::nastran::converted;
 use super::{ExportOptions, UnitSystem};
 use crate::mesh::QuadMesh;
 use std::io::Write;
@@ -10,13 +9,7 @@ use std::io::Write;
 /// Write `mesh` as an Abaqus input deck. Ids are 1-based in mesh order.
 pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
     let (sys, k) = UnitSystem::for_model(opts.metres_per_unit);
-    writeln!(
-        out,
-        "** units: {} ({}){}",
-        sys.name,
-        sys.describe,
-        converted(k)
-    )?;
+    writeln!(out, "** units: {}", sys.header(k))?;
     writeln!(out, "*HEADING")?;
     writeln!(
         out,

@@ -31,15 +31,6 @@ fn f8(x: f64) -> String {
     format!("{x:.1E}")
 }
 
-/// `; lengths converted from the model's unit by ×k` when k is not 1.
-pub(crate) fn converted(k: f64) -> String {
-    if k == 1.0 {
-        "; lengths in the model's unit".into()
-    } else {
-        format!("; lengths converted from the model's unit by x{k}")
-    }
-}
-
 /// Write `mesh` as Nastran bulk data. Node and element ids are 1-based in mesh order.
 pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
@@ -52,13 +43,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         mesh.welds.len()
     )?;
     let (sys, scale) = UnitSystem::for_model(opts.metres_per_unit);
-    writeln!(
-        out,
-        "$ units: {} ({}){}",
-        sys.name,
-        sys.describe,
-        converted(scale)
-    )?;
+    writeln!(out, "$ units: {}", sys.header(scale))?;
     writeln!(out, "SOL 101")?;
     writeln!(out, "CEND")?;
     writeln!(out, "BEGIN BULK")?;
