@@ -242,6 +242,89 @@ def t_flange():
     return cq.Shape.cast(sew.SewedShape())
 
 
+def drafted_pan():
+    """The stamped pan as a solid: a 400 x 300 x 60 box, its four walls drafted 5 deg outwards
+    about the bottom, R15 vertical and R10 bottom fillets (OpenCASCADE adds the corner blends)."""
+    from OCP.BRepOffsetAPI import BRepOffsetAPI_DraftAngle
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.TopoDS import TopoDS
+    box = cq.Workplane("XY").box(400, 300, 60, centered=(True, True, False)).val()
+    draft = BRepOffsetAPI_DraftAngle(box.wrapped)
+    for f in box.Faces():
+        if abs(f.normalAt().z) < 0.5:
+            draft.Add(TopoDS.Face_s(f.wrapped), gp_Dir(0, 0, 1), math.radians(-5),
+                      gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)))
+    draft.Build()
+    s = cq.Shape.cast(draft.Shape())
+    s = s.fillet(15, [e for e in s.Edges() if abs(e.startPoint().z - e.endPoint().z) > 1])
+    return s.fillet(10, [e for e in s.Edges()
+                         if abs(e.startPoint().z) < 1e-6 and abs(e.endPoint().z) < 1e-6])
+
+
+def open_top(solid):
+    """The solid's faces but its top (the plane at z = 60), and the top's outer wire."""
+    top = [f for f in solid.Faces() if f.geomType() == "PLANE" and abs(f.Center().z - 60) < 1e-6]
+    return [f for f in solid.Faces() if f not in top], top[0].outerWire()
+
+
+def sewn(faces):
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    for f in faces:
+        sew.Add(f.wrapped)
+    sew.Perform()
+    return cq.Shape.cast(sew.SewedShape())
+
+
+def stamped_pan():
+    """A stamped pan, open at the top: bottom, 4 drafted walls, 4 vertical and 4 bottom
+    fillets, 4 corner blends (17 faces). The bottom's loop is 4 lines and 4 arcs, all tangent."""
+    faces, _ = open_top(drafted_pan())
+    return sewn(faces)
+
+
+def pan_flange():
+    """The stamped pan with a 25 mm planar flange round its rim: the flange is a ring face
+    (its hole is the rim, a rounded rectangle), 18 faces."""
+    faces, rim = open_top(drafted_pan())
+    flange = cq.Face.makeFromWires(flange_outline(rim, 25.0), [rim])
+    return sewn(faces + [flange])
+
+
+def flange_outline(rim, width):
+    """A rounded rectangle `width` outside the rim (lines and circles: an offset curve of the
+    rim's ellipses would not be written to STEP)."""
+    bb = rim.BoundingBox()
+    w = cq.Workplane("XY", origin=(0, 0, bb.zmax)).rect(bb.xlen + 2 * width, bb.ylen + 2 * width).val()
+    return w.fillet2D(15.0 + width, w.Vertices())
+
+
+def rounded_plate():
+    """A 300 x 200 plate with R30 corners: one planar face whose loop has no corner at all."""
+    w = cq.Workplane("XY").rect(300, 200).val()
+    return cq.Face.makeFromWires(w.fillet2D(30.0, w.Vertices()))
+
+
+def hat_end_flanges():
+    """A hat section 240 long (flanges, inclined walls with R8 bends, top) with a 20 mm
+    flange turned up at each end, in the end plane: a planar strip round the hat's outline
+    (above the top and walls, beyond the flanges' ends), 11 + 2 faces."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+    V = cq.Vector
+    pts = [(-70, 0), (-40, 0), (-28, 45), (28, 45), (40, 0), (70, 0)]
+    wire = cq.Wire.makePolygon([V(0, y, z) for y, z in pts])
+    wire = wire.fillet2D(8.0, [v for v in wire.Vertices() if abs(abs(v.Y) - 70) > 1e-9])
+    body = cq.Shape.cast(BRepPrimAPI_MakePrism(wire.wrapped, gp_Vec(240, 0, 0)).Shape())
+    # the hat's outline closed along z = 0, offset by 20, less the hat and anything below z = 0
+    closed = cq.Wire.assembleEdges(wire.Edges() + [cq.Edge.makeLine(V(0, 70, 0), V(0, -70, 0))])
+    ring = cq.Face.makeFromWires(closed.offset2D(20.0, "arc")[0]).cut(cq.Face.makeFromWires(closed))
+    below = cq.Solid.makeBox(10, 400, 100, pnt=V(-5, -200, -100))
+    strip = ring.cut(below).Faces()[0]
+    ends = [strip, strip.translate(V(240, 0, 0))]
+    return sewn(body.Faces() + ends)
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -251,6 +334,34 @@ def project(face, pts):
         q = proj.NearestPoint()
         out.append((q.X(), q.Y(), q.Z()))
     return out
+
+
+def onto_shell(shape, pts):
+    """The nearest point of the shape's faces to each point (OpenCASCADE's distance)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+    out = []
+    for p in pts:
+        v = BRepBuilderAPI_MakeVertex(gp_Pnt(*p)).Vertex()
+        d = BRepExtrema_DistShapeShape(v, shape.wrapped)
+        q = d.PointOnShape2(1)
+        out.append((q.X(), q.Y(), q.Z()))
+    return out
+
+
+def along(wire, pitch, start=0.0):
+    """Points at `pitch` along a closed wire, by arc length."""
+    n = int(wire.Length() // pitch)
+    return [tuple(wire.positionAt((start + k * pitch) / wire.Length(), "length")) for k in range(n)]
+
+
+def pan_welds(shape):
+    """Welds on the pan's bottom (a 3 x 2 pattern and two near a rounded corner) and a line on
+    the front and right walls at mid-height, 40 mm pitch."""
+    pts = [(x, y, 0.0) for x in (-120, 0, 120) for y in (-70, 70)] + [(-170, -120, 0), (165, 115, 0)]
+    pts += [(-140 + 40 * k, -160, 30) for k in range(8)] + [(210, -100 + 40 * k, 30) for k in range(6)]
+    pts = onto_shell(shape, pts)
+    return [(f"P{i + 1}", p) for i, p in enumerate(pts)]
 
 
 def write_welds(name, rows):
@@ -306,6 +417,27 @@ def welds_for(name, face):
         # a line along the floor near the split edge, one on each wall
         return [("T1", (12, 10, 0)), ("T2", (12, 30, 0)), ("T3", (12, 50, 0)), ("T4", (70, 40, 0)),
                 ("T5", (0, 12, 20)), ("T6", (0, 40, 25)), ("T7", (100, 30, 15))]
+    if name == "stamped_pan":
+        return pan_welds(face)
+    if name == "pan_flange":
+        # the pan's welds, and a line round the flange at 40 mm pitch, 10 mm from its free edge
+        _, rim = open_top(drafted_pan())
+        line = flange_outline(rim, 15.0)
+        flange = [(f"F{i + 1}", p) for i, p in enumerate(onto_shell(face, along(line, 40.0)))]
+        return pan_welds(face) + flange
+    if name == "rounded_plate":
+        # lines 10 mm inside both long edges at 40 mm pitch, a 3 x 2 pattern, one in a corner
+        pts = [(-120 + 40 * k, y, 0.0) for k in range(7) for y in (-90, 90)]
+        pts += [(x, y, 0.0) for x in (-80, 0, 80) for y in (-35, 35)] + [(130, 80, 0.0)]
+        return [(f"R{i + 1}", p) for i, p in enumerate(pts)]
+    if name == "hat_end_flanges":
+        # a line along each flange at 40 mm pitch, the top's middle, and four on each end flange
+        pts = [(20 + 40 * k, y, 0.0) for k in range(6) for y in (-55, 55)]
+        pts += [(40 + 40 * k, 0.0, 45.0) for k in range(5)]
+        for x in (0.0, 240.0):
+            pts += [(x, -60, 10), (x, -35, 50), (x, 35, 50), (x, 60, 10)]
+        pts = onto_shell(face, pts)
+        return [(f"E{i + 1}", p) for i, p in enumerate(pts)]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -333,7 +465,15 @@ FIXTURES = {
     "patch_panel": patch_panel,
     "holed_flange": holed_flange,
     "t_flange": t_flange,
+    "stamped_pan": stamped_pan,
+    "pan_flange": pan_flange,
+    "rounded_plate": rounded_plate,
+    "hat_end_flanges": hat_end_flanges,
 }
+
+# fixtures of several faces (written as shells; their areas record the face count)
+SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange",
+          "stamped_pan", "pan_flange", "hat_end_flanges")
 
 
 def degenerate(models):
@@ -354,7 +494,7 @@ def main():
     areas = {}
     for name, make in FIXTURES.items():
         face = make()
-        if name in ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange"):
+        if name in SHELLS:
             if name != "mixed_shell":
                 welds = welds_for(name, face)
                 write_welds(f"{name}_welds.csv", welds)
