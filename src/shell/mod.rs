@@ -110,6 +110,12 @@ impl ShellMesh {
 /// (and an entry of `failed`); the result is an error only when no face meshed, or when the
 /// only face failed.
 pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result<ShellMesh> {
+    let split = match opts.corners {
+        None if opts.blocks => crate::blocks::split_faces(faces, opts.size),
+        _ => faces.iter().map(|&f| f.clone()).collect(),
+    };
+    let faces: Vec<&Face> = split.iter().collect();
+    let faces = &faces[..];
     let per_face = assign_welds(faces, welds);
     let (results, plan_ms) = mesh_until_stable(faces, &per_face, opts);
     let mut shell = ShellMesh {
@@ -291,7 +297,7 @@ fn merge_shared_nodes(shell: &mut ShellMesh) {
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    let map = all.merge_coincident_boundary(1e-7 * (hi - lo).length());
+    let map = all.merge_coincident_boundary(crate::shell::plan::JOIN_TOL * (hi - lo).length());
     for w in shell.reports.iter_mut().flat_map(|r| r.welds.iter_mut()) {
         w.node = map[w.node];
     }

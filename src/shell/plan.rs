@@ -6,18 +6,24 @@
 use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
 use crate::coons::Coons;
-use crate::counts::chain_member_count;
+use crate::counts::{bend_count, chain_member_count};
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::model::Face;
 use crate::options::{MeshOptions, Method, Tolerances};
 use crate::param::Chain;
 use crate::report::WeldSkips;
-use crate::seeding::{merge_with_solo, node_params};
+use crate::seeding::{apportion, merge_with_solo, node_params, params_from_counts};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
+
+/// Sides (and boundary nodes) of neighbouring faces this close, relative to the shell's
+/// largest side (the diagonal for nodes), are one. CAD kernels leave gaps at vertices up to
+/// their vertex tolerance: OpenCASCADE's fillets and corner blends about 1e-3 mm on a 400 mm
+/// pan, so the tolerance is 1e-5, not round-off.
+pub const JOIN_TOL: f64 = 1e-5;
 
 /// Plan conforming counts for a shell. Faces that are not 4-sided, or whose sizes cannot be
 /// set, get None and are meshed on their own.
@@ -53,7 +59,7 @@ pub fn plan_shell_solo(
         .flat_map(|i| i.sides())
         .map(|c| c.length())
         .fold(0.0, f64::max);
-    let tol = 1e-6 * scale.max(1e-300);
+    let tol = JOIN_TOL * scale.max(1e-300);
     let mut chains = Chains::join(faces.len(), &keys, tol);
     // Step 3: sides shared only in part, and the long sides that can dictate their pieces
     let side_chains: Vec<Vec<&Chain>> = infos
@@ -97,6 +103,8 @@ struct FaceInfo {
     lens: [f64; 2],
     /// Longer side of each pair.
     longer: [f64; 2],
+    /// Elements each pair's curved sides need ([`bend_count`]).
+    bend: [usize; 2],
     /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
     /// is solo.
     st: Vec<(Placed, bool)>,
@@ -139,6 +147,10 @@ fn face_info(
     ];
     let longer = [p.length().max(q.length()), r.length().max(s.length())];
     let size = opts.element_size(&lens).ok()?;
+    let bend = [
+        bend_count(&p, size).max(bend_count(&q, size)),
+        bend_count(&r, size).max(bend_count(&s, size)),
+    ];
     let coons = Coons::new(p, q, r, s);
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out
@@ -163,6 +175,7 @@ fn face_info(
         size,
         lens,
         longer,
+        bend,
         st,
     })
 }
@@ -175,7 +188,12 @@ struct ChainSeeds {
     alone: Vec<(f64, usize)>,
     /// Ends of pieces lying along this chain's long side: fixed soft points, never moved.
     ends: Vec<f64>,
+    /// Pieces along this chain's long side that need more elements than its spacing gives
+    /// them (curved sides): the range (fractions) and the elements it must hold.
+    mins: Vec<(f64, f64, usize)>,
     count: usize,
+    /// Elements the curved sides of the chain's members need.
+    bend: usize,
     longer: f64,
     merge_tol: f64,
 }
@@ -186,7 +204,9 @@ impl ChainSeeds {
             points: vec![],
             alone: vec![],
             ends: vec![],
+            mins: vec![],
             count: 1,
+            bend: 1,
             longer: 0.0,
             merge_tol: 0.0,
         }
@@ -221,7 +241,30 @@ impl ChainSeeds {
         alone.extend(self.ends.iter().map(|&e| (e, NO_WELD)));
         let soft = merge_with_solo(&self.points, &alone, self.longer, self.merge_tol);
         let m = self.count.max(soft.len() + 1);
-        node_params(m, &soft).0
+        if self.mins.is_empty() {
+            return node_params(m, &soft).0;
+        }
+        let mut breaks = vec![0.0];
+        breaks.extend(soft.iter().map(|s| s.at));
+        breaks.push(1.0);
+        let mut counts = apportion(m, &breaks);
+        // a piece's range gets its minimum: add elements to its longest-spaced interval
+        for &(x0, x1, need) in &self.mins {
+            let inside: Vec<usize> = (0..counts.len())
+                .filter(|&k| breaks[k] >= x0 - 1e-9 && breaks[k + 1] <= x1 + 1e-9)
+                .collect();
+            while !inside.is_empty() && inside.iter().map(|&k| counts[k]).sum::<usize>() < need {
+                let k = *inside
+                    .iter()
+                    .max_by(|&&a, &&b| {
+                        let w = |k: usize| (breaks[k + 1] - breaks[k]) / counts[k] as f64;
+                        w(a).total_cmp(&w(b))
+                    })
+                    .unwrap_or(&inside[0]);
+                counts[k] += 1;
+            }
+        }
+        params_from_counts(&breaks, &counts)
     }
 }
 
@@ -238,9 +281,10 @@ fn chain_seeds(
         for pair in 0..2 {
             let at = chains.of(f, pair);
             let ch = seeds.entry(at.root).or_insert_with(ChainSeeds::empty);
-            let own = chain_member_count(opts, pair, info.lens[pair], info.size);
+            let own = chain_member_count(opts, pair, info.lens[pair], info.size, info.bend[pair]);
             let tol = Tolerances::for_size(info.size, opts);
             ch.count = ch.count.max(own);
+            ch.bend = ch.bend.max(info.bend[pair]);
             ch.longer = ch.longer.max(info.longer[pair]);
             ch.merge_tol = ch.merge_tol.max(tol.merge);
             for (p, alone) in &info.st {
@@ -275,6 +319,9 @@ fn absorb_piece(seeds: &mut HashMap<usize, ChainSeeds>, l: &Link) {
             .map(|&(c, w)| (l.piece_to_long(c), w))
             .collect::<Vec<_>>()
     };
+    if piece.bend > 1 {
+        long.mins.push((l.x0.min(l.x1), l.x0.max(l.x1), piece.bend));
+    }
     long.points.extend(moved(&piece.points));
     long.alone.extend(moved(&piece.alone));
     long.longer = long.longer.max(piece.longer);
