@@ -5,6 +5,7 @@
 use crate::error::Result;
 use crate::model::Face;
 use crate::options::MeshOptions;
+use crate::param::Chain;
 
 /// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
 /// interior soft points, L the mean 3D length of the two sides.
@@ -86,11 +87,45 @@ pub fn spoke_counts(nc: [usize; 3]) -> [usize; 3] {
     std::array::from_fn(|k| (nc[(k + 2) % 3] + nc[(k + 1) % 3] - nc[k]) / 2)
 }
 
+/// Chord error allowed on curved sides, as a fraction of the element size: elements across a
+/// fillet keep their sagitta (and so their centres' distance from the surface) within it.
+pub const CHORD_FRACTION: f64 = 0.1;
+
+/// Elements a curved side needs so that no chord is farther than `CHORD_FRACTION × size` from
+/// it: the side's turning integrated against the largest angle a chord may span at the local
+/// radius ρ, `2 acos(1 − h/ρ)` (a circular arc of angle Θ: `Θ / (2 acos(1 − h/R))`).
+pub fn bend_count(chain: &Chain, size: f64) -> usize {
+    let h = CHORD_FRACTION * size;
+    let pts = &chain.pts;
+    let mut need = 0.0;
+    for i in 1..pts.len().saturating_sub(1) {
+        let (a, b) = (pts[i].p - pts[i - 1].p, pts[i + 1].p - pts[i].p);
+        let (la, lb) = (a.length(), b.length());
+        if la <= 0.0 || lb <= 0.0 {
+            continue;
+        }
+        let turn = (a.dot(b) / (la * lb)).clamp(-1.0, 1.0).acos();
+        if turn <= 1e-12 {
+            continue;
+        }
+        let radius = 0.5 * (la + lb) / turn;
+        need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos());
+    }
+    (need - 1e-9).ceil().max(1.0) as usize
+}
+
 /// A face's own count along pair `pair` (0: P/Q, 1: R/S) as one member of a chain: the given
-/// count, or eqn 17 without soft points. A chain takes the largest of its members'.
-pub fn chain_member_count(opts: &MeshOptions, pair: usize, mean_len: f64, size: f64) -> usize {
+/// count, or eqn 17 without soft points raised to what its curved sides need (`bend`). A
+/// chain takes the largest of its members'.
+pub fn chain_member_count(
+    opts: &MeshOptions,
+    pair: usize,
+    mean_len: f64,
+    size: f64,
+    bend: usize,
+) -> usize {
     let given = opts.counts.map(|c| if pair == 0 { c.0 } else { c.1 });
-    given.unwrap_or_else(|| pair_count(mean_len, size, 0))
+    given.unwrap_or_else(|| pair_count(mean_len, size, 0).max(bend))
 }
 
 /// Triangle size for a face filled by the triangle fallback: `size`, or with `counts` M,N the
@@ -110,6 +145,47 @@ pub fn fill_size(opts: &MeshOptions, face: &Face) -> Result<f64> {
             Ok(perimeter / (2 * (m + n)) as f64)
         }
         _ => opts.element_size(&[1.0, 1.0]),
+    }
+}
+
+#[cfg(test)]
+mod bend_tests {
+    use super::*;
+    use crate::param::BPoint;
+    use glam::{DVec2, DVec3};
+
+    fn arc(radius: f64, angle: f64, n: usize) -> Chain {
+        Chain::new(
+            (0..=n)
+                .map(|k| {
+                    let a = angle * k as f64 / n as f64;
+                    BPoint {
+                        uv: DVec2::ZERO,
+                        p: DVec3::new(radius * a.cos(), radius * a.sin(), 0.0),
+                        seg: None,
+                    }
+                })
+                .collect(),
+        )
+    }
+
+    #[test]
+    fn a_quarter_circle_gets_chords_within_a_tenth_of_the_size() {
+        use std::f64::consts::FRAC_PI_2;
+        for (r, size) in [(15.0, 8.0), (15.0, 5.0), (40.0, 8.0), (5.0, 5.0)] {
+            let n = bend_count(&arc(r, FRAC_PI_2, 400), size);
+            let sagitta = |n: usize| r * (1.0 - (FRAC_PI_2 / n as f64 / 2.0).cos());
+            assert!(
+                sagitta(n) <= 0.1 * size * (1.0 + 1e-6),
+                "R{r} size {size}: {n}"
+            );
+            assert!(
+                n == 1 || sagitta(n - 1) > 0.1 * size,
+                "R{r} size {size}: {n} is not the least"
+            );
+        }
+        // a straight side needs one element
+        assert_eq!(bend_count(&arc(1e9, 1e-7, 10), 1.0), 1);
     }
 }
 

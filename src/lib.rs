@@ -29,6 +29,7 @@
 //! # }
 //! ```
 
+pub mod blocks;
 pub mod colour;
 pub mod coons;
 pub mod counts;

@@ -34,14 +34,20 @@ pub struct Face {
     pub loops: Vec<Vec<LoopEdge>>,
     /// false when the face's outward side is opposite to the surface normal.
     pub orientation: bool,
+    /// A block of a face split for meshing (`crate::blocks`): (block number from 1, blocks).
+    pub block: Option<(usize, usize)>,
 }
 
 impl Face {
     /// "face 3 (STEP #17)" — how errors and reports name a face.
     pub fn label(&self) -> String {
-        match self.step_id {
+        let face = match self.step_id {
             Some(id) => format!("face {} (STEP #{})", self.index, id),
             None => format!("face {}", self.index),
+        };
+        match self.block {
+            Some((k, n)) => format!("{face} block {k}/{n}"),
+            None => face,
         }
     }
 
@@ -104,6 +110,7 @@ impl Face {
             edges,
             loops,
             orientation: true,
+            block: None,
         }
     }
 }

@@ -57,6 +57,9 @@ pub struct MeshOptions {
     pub max_nodes: usize,
     /// Fill faces that cannot be mapped with triangles instead of leaving them out (default false).
     pub fallback_tri: bool,
+    /// Split faces one map would mesh badly into mapped blocks: O-grids of faces without four
+    /// real corners, rings of faces with one hole (default true; needs `size`).
+    pub blocks: bool,
     /// Sweeps of constrained smoothing round the welds whose nodes were dragged (0 = off;
     /// default [`MeshOptions::DEFAULT_SMOOTH`]).
     pub smooth: usize,
@@ -78,6 +81,7 @@ impl Default for MeshOptions {
             skip_bad_welds: false,
             max_nodes: 20_000_000,
             fallback_tri: false,
+            blocks: true,
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),
         }

@@ -123,6 +123,9 @@ pub struct SkippedWeld {
 pub struct FaceReport {
     pub face: usize,
     pub step_id: Option<u64>,
+    /// The block of the face this report is for (`crate::blocks`): (number from 1, blocks).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub block: Option<(usize, usize)>,
     pub status: FaceStatus,
     pub sides: usize,
     pub nodes: usize,
@@ -161,6 +164,7 @@ impl FaceReport {
         FaceReport {
             face: face.index,
             step_id: face.step_id,
+            block: face.block,
             status,
             sides: 0,
             nodes: 0,

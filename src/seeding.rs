@@ -109,10 +109,21 @@ pub fn node_params(m: usize, soft: &[SoftPoint]) -> (Vec<f64>, Vec<usize>) {
     breaks.extend(soft.iter().map(|s| s.at));
     breaks.push(1.0);
     let counts = apportion(m, &breaks);
+    let params = params_from_counts(&breaks, &counts);
+    let mut index_of_break = vec![0];
+    let mut at = 0;
+    for &c in &counts {
+        at += c;
+        index_of_break.push(at);
+    }
+    (params, index_of_break)
+}
+
+/// Node fractions with `counts[k]` even intervals between `breaks[k]` and `breaks[k + 1]`.
+pub fn params_from_counts(breaks: &[f64], counts: &[usize]) -> Vec<f64> {
+    let m: usize = counts.iter().sum();
     let mut params = Vec::with_capacity(m + 1);
-    let mut index_of_break = Vec::with_capacity(breaks.len());
     params.push(0.0);
-    index_of_break.push(0);
     for (k, &c) in counts.iter().enumerate() {
         let (a, b) = (breaks[k], breaks[k + 1]);
         for j in 1..=c {
@@ -122,9 +133,8 @@ pub fn node_params(m: usize, soft: &[SoftPoint]) -> (Vec<f64>, Vec<usize>) {
                 a + (b - a) * j as f64 / c as f64
             });
         }
-        index_of_break.push(params.len() - 1);
     }
-    (params, index_of_break)
+    params
 }
 
 #[cfg(test)]

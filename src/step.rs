@@ -528,6 +528,7 @@ fn convert_face(
         edges,
         loops,
         orientation: cf.orientation,
+        block: None,
     })
 }
 

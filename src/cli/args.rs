@@ -24,6 +24,9 @@ pub enum Command {
     Inspect {
         /// STEP file (AP203/AP214/AP242 as OpenCASCADE writes it).
         file: PathBuf,
+        /// Also show how each face would be split into blocks at this element size.
+        #[arg(long)]
+        size: Option<f64>,
     },
     /// Mesh faces of a STEP file with structured quads.
     Mesh(Box<MeshArgs>),

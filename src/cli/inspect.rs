@@ -3,10 +3,12 @@
 use super::out;
 use std::path::Path;
 use std::process::ExitCode;
+use weldmap::blocks::{self, Layout};
+use weldmap::model::Face;
 use weldmap::sides::{analyse, Sides};
 use weldmap::step;
 
-pub fn run(file: &Path) -> weldmap::Result<ExitCode> {
+pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", file.display());
@@ -25,53 +27,79 @@ pub fn run(file: &Path) -> weldmap::Result<ExitCode> {
             d.reason
         );
     }
-    for face in &model.faces {
-        let an = analyse(face, None);
-        out!(
-            "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
-            face.label(),
-            face.kind,
-            face.loops.len(),
-            an.outer.edges.len(),
-            an.size
-        );
-        let n = an.outer.pts.len();
-        for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
-            let p = an.outer.pts[vi % n.max(1)].p;
-            out!(
-                "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
-                p.x,
-                p.y,
-                p.z,
-                an.angles[k]
-            );
-        }
-        match &an.sides {
-            Ok(Sides::Four {
+    let all: Vec<&Face> = model.faces.iter().collect();
+    let shared = blocks::shared_edges(&all);
+    for (k, face) in model.faces.iter().enumerate() {
+        describe(face);
+        let Some(size) = size else { continue };
+        let shared = |e: usize| shared[k].contains(&e);
+        match blocks::layout(face, size, &shared) {
+            Layout::Single => out!("  layout at size {size}: one block (its own corners)"),
+            Layout::OGrid {
                 corners,
-                p,
-                q,
-                r,
-                s,
-            }) => {
-                out!("  corners {corners:?}: 4 sides, mappable");
-                for (name, c) in [
-                    ("P (bottom)", p),
-                    ("S (right)", s),
-                    ("Q (top)", q),
-                    ("R (left)", r),
-                ] {
-                    out!("    side {name}: length {:.4}", c.length());
-                }
-            }
-            Ok(Sides::Three { corners, sides }) => {
-                out!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
-                for (k, c) in sides.iter().enumerate() {
-                    out!("    side {k}: length {:.4}", c.length());
-                }
-            }
-            Err(why) => out!("  not mappable: {why}"),
+                depth,
+                cut_edges,
+            } => out!(
+                "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} free edge(s) cut at the middle of their turn; ring depth {depth:.3})"
+            ),
+            Layout::Ring { outer, inner } => out!(
+                "  layout at size {size}: ring of {} blocks (cuts from outer vertices {outer:?} to hole vertices {inner:?})",
+                outer.len()
+            ),
+        }
+        for b in blocks::split(face, size, &shared).unwrap_or_default() {
+            describe(&b);
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One face's surface, outer loop, vertex angles, corners and sides.
+fn describe(face: &Face) {
+    let an = analyse(face, None);
+    out!(
+        "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
+        face.label(),
+        face.kind,
+        face.loops.len(),
+        an.outer.edges.len(),
+        an.size
+    );
+    let n = an.outer.pts.len();
+    for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
+        let p = an.outer.pts[vi % n.max(1)].p;
+        out!(
+            "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
+            p.x,
+            p.y,
+            p.z,
+            an.angles[k]
+        );
+    }
+    match &an.sides {
+        Ok(Sides::Four {
+            corners,
+            p,
+            q,
+            r,
+            s,
+        }) => {
+            out!("  corners {corners:?}: 4 sides, mappable");
+            for (name, c) in [
+                ("P (bottom)", p),
+                ("S (right)", s),
+                ("Q (top)", q),
+                ("R (left)", r),
+            ] {
+                out!("    side {name}: length {:.4}", c.length());
+            }
+        }
+        Ok(Sides::Three { corners, sides }) => {
+            out!("  corners {corners:?}: 3 sides, mappable by the tri-primitive split");
+            for (k, c) in sides.iter().enumerate() {
+                out!("    side {k}: length {:.4}", c.length());
+            }
+        }
+        Err(why) => out!("  not mappable: {why}"),
+    }
 }

@@ -5,7 +5,7 @@
 use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
 use crate::coons::Coons;
-use crate::counts::pair_count_or_given;
+use crate::counts::{bend_count, pair_count_or_given};
 use crate::error::Result;
 use crate::geom::FaceSurface;
 use crate::grid::{tfi, Grid, SideParams};
@@ -28,6 +28,8 @@ struct Four<'a, 'c> {
     tol: Tolerances,
     /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
     longer: [f64; 2],
+    /// Elements each pair's curved sides need (`bend_count`).
+    bend: [usize; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
 }
@@ -63,6 +65,10 @@ pub(crate) fn mesh_four(
             0.5 * (coons.r.length() + coons.s.length()),
         ],
         longer,
+        bend: [
+            bend_count(&coons.p, tol.size).max(bend_count(&coons.q, tol.size)),
+            bend_count(&coons.r, tol.size).max(bend_count(&coons.s, tol.size)),
+        ],
         coons,
         plan,
         tol,
@@ -107,6 +113,11 @@ impl Four<'_, '_> {
                 let given = self.ctx.opts.counts.map(|c| [c.0, c.1][k]);
                 let n = soft[k].len();
                 let m = pair_count_or_given(self.mean[k], self.tol.size, n, given, &mut warnings);
+                let m = if given.is_some() {
+                    m
+                } else {
+                    m.max(self.bend[k])
+                };
                 node_params(m, &soft[k])
             }),
         };

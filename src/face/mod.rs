@@ -133,9 +133,13 @@ impl FaceContext<'_> {
 
 /// The block name of a face in every output file: `face{index}_step{id}`.
 pub fn face_name(face: &Face) -> String {
-    match face.step_id {
+    let name = match face.step_id {
         Some(id) => format!("face{}_step{}", face.index, id),
         None => format!("face{}", face.index),
+    };
+    match face.block {
+        Some((k, _)) => format!("{name}_block{k}"),
+        None => name,
     }
 }
 
