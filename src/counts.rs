@@ -2,7 +2,9 @@
 //! ([`MeshOptions::element_size`]): the pair count of eqn 17, counts raised for soft points, the tri-primitive's even
 //! counts, a chain's count over the faces it crosses, and the triangle size of a filled face.
 
+use crate::coons::Coons;
 use crate::error::Result;
+use crate::geom::FaceSurface;
 use crate::model::Face;
 use crate::options::MeshOptions;
 use crate::param::Chain;
@@ -112,6 +114,77 @@ pub fn bend_count(chain: &Chain, size: f64) -> usize {
         need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos());
     }
     (need - 1e-9).ceil().max(1.0) as usize
+}
+
+/// Counts no face's own count rule goes past when raised for curvature.
+const MAX_BEND_COUNT: usize = 100_000;
+
+/// Elements along each pair for element centres within `CHORD_FRACTION × size` of the surface:
+/// from `start`, the count of the direction whose grid edges bow most (the distance from an
+/// edge's middle to the surface at its parametric middle: the sagitta) is raised until the two
+/// directions' largest sagittas sum to at most that (a quad's centre lies about the sum off a
+/// doubly curved surface). Grid edges are sampled (at most 64 along × 17 across).
+pub fn surface_counts(
+    surface: &dyn FaceSurface,
+    coons: &Coons,
+    start: [usize; 2],
+    size: f64,
+) -> [usize; 2] {
+    let h = CHORD_FRACTION * size;
+    let mut c = start.map(|x| x.max(1));
+    for _ in 0..64 {
+        let sag = [0, 1].map(|k| sagitta(surface, coons, k, c));
+        // (a NaN sagitta stops too)
+        if (sag[0] + sag[1]).partial_cmp(&h) != Some(std::cmp::Ordering::Greater) {
+            break;
+        }
+        let k = usize::from(sag[1] > sag[0]);
+        // the sagitta falls as 1/count²: aim the larger at what the other leaves of h
+        let target = (h - sag[1 - k]).max(0.5 * h);
+        let grow = ((sag[k] / target).sqrt() * c[k] as f64).ceil();
+        let grow = if grow.is_finite() {
+            grow as usize
+        } else {
+            c[k] * 8
+        };
+        c[k] = grow.clamp(c[k] + 1, c[k] * 8).min(MAX_BEND_COUNT);
+        if c[k] == MAX_BEND_COUNT {
+            break;
+        }
+    }
+    c
+}
+
+/// The largest sagitta of the grid edges along direction `k` (0: s, 1: t) of a uniform grid of
+/// `c` elements over the Coons map: how far an edge's middle lies off the surface.
+fn sagitta(surface: &dyn FaceSurface, coons: &Coons, k: usize, c: [usize; 2]) -> f64 {
+    let (na, nb) = (c[k], c[1 - k]);
+    let spread = |n: usize, most: usize| -> Vec<usize> {
+        if n <= most {
+            (0..n).collect()
+        } else {
+            (0..most).map(|i| i * (n - 1) / (most - 1)).collect()
+        }
+    };
+    let along = spread(na, 64);
+    let across = spread(nb + 1, 17);
+    let uv = |a: f64, b: f64| {
+        let (s, t) = if k == 0 { (a, b) } else { (b, a) };
+        coons.eval(s, t)
+    };
+    let mut worst: f64 = 0.0;
+    for &i in &along {
+        let (a, b) = (i as f64 / na as f64, (i + 1) as f64 / na as f64);
+        for &j in &across {
+            let t = j as f64 / nb as f64;
+            let chord_mid = 0.5 * (surface.eval(uv(a, t)) + surface.eval(uv(b, t)));
+            // the chord's middle off the surface: along the normal at the parametric middle
+            // (a grid line curving within a plane bows nothing off it)
+            let (p, n) = surface.eval_normal(uv(0.5 * (a + b), t));
+            worst = worst.max((chord_mid - p).dot(n).abs());
+        }
+    }
+    worst
 }
 
 /// A face's own count along pair `pair` (0: P/Q, 1: R/S) as one member of a chain: the given

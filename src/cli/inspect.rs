@@ -28,12 +28,13 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
         );
     }
     let all: Vec<&Face> = model.faces.iter().collect();
-    let shared = blocks::shared_edges(&all);
-    for (k, face) in model.faces.iter().enumerate() {
+    let split = size
+        .map(|s| blocks::split_faces(&all, Some(s)))
+        .unwrap_or_default();
+    for face in &model.faces {
         describe(face);
         let Some(size) = size else { continue };
-        let shared = |e: usize| shared[k].contains(&e);
-        match blocks::layout(face, size, &shared) {
+        match blocks::layout(face, size, &|_| true) {
             Layout::Single => out!("  layout at size {size}: one block (its own corners)"),
             Layout::OGrid {
                 corners,
@@ -47,8 +48,18 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
                 outer.len()
             ),
         }
-        for b in blocks::split(face, size, &shared).unwrap_or_default() {
-            describe(&b);
+        let mine: Vec<&Face> = split
+            .iter()
+            .filter(|b| b.index == face.index && b.block.is_some())
+            .collect();
+        if !mine.is_empty() {
+            out!(
+                "  split into {} blocks (its own layout, and chords from its neighbours' cuts):",
+                mine.len()
+            );
+        }
+        for b in mine {
+            describe(b);
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -5,7 +5,7 @@
 use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
 use crate::coons::Coons;
-use crate::counts::{bend_count, pair_count_or_given};
+use crate::counts::{pair_count_or_given, surface_counts};
 use crate::error::Result;
 use crate::geom::FaceSurface;
 use crate::grid::{tfi, Grid, SideParams};
@@ -28,7 +28,7 @@ struct Four<'a, 'c> {
     tol: Tolerances,
     /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
     longer: [f64; 2],
-    /// Elements each pair's curved sides need (`bend_count`).
+    /// Elements each pair needs for the surface's curvature (`surface_counts`).
     bend: [usize; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
@@ -57,18 +57,16 @@ pub(crate) fn mesh_four(
         coons.p.length().max(coons.q.length()),
         coons.r.length().max(coons.s.length()),
     ];
+    let mean = [
+        0.5 * (coons.p.length() + coons.q.length()),
+        0.5 * (coons.r.length() + coons.s.length()),
+    ];
     let four = Four {
         ctx,
         surf: ctx.face.surface.as_ref(),
-        mean: [
-            0.5 * (coons.p.length() + coons.q.length()),
-            0.5 * (coons.r.length() + coons.s.length()),
-        ],
+        mean,
         longer,
-        bend: [
-            bend_count(&coons.p, tol.size).max(bend_count(&coons.q, tol.size)),
-            bend_count(&coons.r, tol.size).max(bend_count(&coons.s, tol.size)),
-        ],
+        bend: surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size),
         coons,
         plan,
         tol,

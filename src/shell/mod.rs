@@ -157,7 +157,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
         return Err(shell.failed.remove(0));
     }
     if faces.len() > 1 {
-        merge_shared_nodes(&mut shell);
+        merge_shared_nodes(&mut shell, opts);
     }
     if opts.method != Method::Plain {
         audit_welds(&shell, &per_face)?;
@@ -288,7 +288,7 @@ fn fill_unmappable(
 }
 
 /// Faces that share an edge share its nodes: one node each, the welds' nodes renumbered.
-fn merge_shared_nodes(shell: &mut ShellMesh) {
+fn merge_shared_nodes(shell: &mut ShellMesh, opts: &MeshOptions) {
     let all = &mut shell.mesh;
     if all.nodes.is_empty() {
         return;
@@ -297,7 +297,10 @@ fn merge_shared_nodes(shell: &mut ShellMesh) {
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    let map = all.merge_coincident_boundary(crate::shell::plan::JOIN_TOL * (hi - lo).length());
+    use crate::shell::plan::{END_MERGE, JOIN_TOL};
+    // the ends the plan made one node (END_MERGE) are that far apart at most
+    let ends = opts.size.map_or(0.0, |s| 1.25 * END_MERGE * s);
+    let map = all.merge_coincident_boundary((JOIN_TOL * (hi - lo).length()).max(ends));
     for w in shell.reports.iter_mut().flat_map(|r| r.welds.iter_mut()) {
         w.node = map[w.node];
     }

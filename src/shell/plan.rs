@@ -6,7 +6,7 @@
 use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
 use crate::coons::Coons;
-use crate::counts::{bend_count, chain_member_count};
+use crate::counts::{chain_member_count, surface_counts};
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::model::Face;
@@ -24,6 +24,11 @@ use std::sync::Arc;
 /// their vertex tolerance: OpenCASCADE's fillets and corner blends about 1e-3 mm on a 400 mm
 /// pan, so the tolerance is 1e-5, not round-off.
 pub const JOIN_TOL: f64 = 1e-5;
+
+/// Ends of pieces on one chain closer than this × the element size are one node: two faces'
+/// arc-length fractions of what is one CAD vertex differ by the CAD's tolerances (0.01 mm on
+/// the stamped pan), and keeping both would leave an element that thin.
+pub const END_MERGE: f64 = 0.004;
 
 /// Plan conforming counts for a shell. Faces that are not 4-sided, or whose sizes cannot be
 /// set, get None and are meshed on their own.
@@ -84,7 +89,11 @@ pub fn plan_shell_solo(
         }
     }
     for l in &links.links {
-        if let Some(ys) = params.get(&l.long.root).and_then(|p| piece_params(p, l)) {
+        let tol = seeds.get(&l.long.root).map_or(JOIN_TOL, |s| s.end_tol());
+        if let Some(ys) = params
+            .get(&l.long.root)
+            .and_then(|p| piece_params(p, l, tol))
+        {
             params.insert(l.piece.root, ys);
         }
     }
@@ -103,7 +112,7 @@ struct FaceInfo {
     lens: [f64; 2],
     /// Longer side of each pair.
     longer: [f64; 2],
-    /// Elements each pair's curved sides need ([`bend_count`]).
+    /// Elements each pair needs for the surface's curvature ([`surface_counts`]).
     bend: [usize; 2],
     /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
     /// is solo.
@@ -147,11 +156,8 @@ fn face_info(
     ];
     let longer = [p.length().max(q.length()), r.length().max(s.length())];
     let size = opts.element_size(&lens).ok()?;
-    let bend = [
-        bend_count(&p, size).max(bend_count(&q, size)),
-        bend_count(&r, size).max(bend_count(&s, size)),
-    ];
     let coons = Coons::new(p, q, r, s);
+    let bend = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out
         let mut skips = WeldSkips::new(face, true);
@@ -196,6 +202,8 @@ struct ChainSeeds {
     bend: usize,
     longer: f64,
     merge_tol: f64,
+    /// Largest element size of the chain's faces.
+    size: f64,
 }
 
 impl ChainSeeds {
@@ -209,7 +217,13 @@ impl ChainSeeds {
             bend: 1,
             longer: 0.0,
             merge_tol: 0.0,
+            size: 0.0,
         }
+    }
+
+    /// Piece ends this close (a fraction of the chain) are one node ([`END_MERGE`]).
+    fn end_tol(&self) -> f64 {
+        (END_MERGE * self.size / self.longer.max(f64::MIN_POSITIVE)).max(JOIN_TOL)
     }
 
     /// A weld's soft point within a twentieth of an element of a piece's end is on it (as a
@@ -238,7 +252,12 @@ impl ChainSeeds {
         // a piece's end is a soft point of no weld
         const NO_WELD: usize = usize::MAX;
         let mut alone = self.alone.clone();
-        alone.extend(self.ends.iter().map(|&e| (e, NO_WELD)));
+        // ends of different pieces this close are one (the CAD's vertex tolerance): one node
+        let mut ends = self.ends.clone();
+        ends.sort_by(f64::total_cmp);
+        let tol = self.end_tol();
+        ends.dedup_by(|a, b| (*a - *b).abs() < tol);
+        alone.extend(ends.iter().map(|&e| (e, NO_WELD)));
         let soft = merge_with_solo(&self.points, &alone, self.longer, self.merge_tol);
         let m = self.count.max(soft.len() + 1);
         if self.mins.is_empty() {
@@ -251,7 +270,7 @@ impl ChainSeeds {
         // a piece's range gets its minimum: add elements to its longest-spaced interval
         for &(x0, x1, need) in &self.mins {
             let inside: Vec<usize> = (0..counts.len())
-                .filter(|&k| breaks[k] >= x0 - 1e-9 && breaks[k + 1] <= x1 + 1e-9)
+                .filter(|&k| breaks[k] >= x0 - JOIN_TOL && breaks[k + 1] <= x1 + JOIN_TOL)
                 .collect();
             while !inside.is_empty() && inside.iter().map(|&k| counts[k]).sum::<usize>() < need {
                 let k = *inside
@@ -287,6 +306,7 @@ fn chain_seeds(
             ch.bend = ch.bend.max(info.bend[pair]);
             ch.longer = ch.longer.max(info.longer[pair]);
             ch.merge_tol = ch.merge_tol.max(tol.merge);
+            ch.size = ch.size.max(info.size);
             for (p, alone) in &info.st {
                 // a weld on a side of this pair has no soft point here; one on a side of the
                 // other pair keeps its foot's exact fraction (solo)
@@ -320,23 +340,25 @@ fn absorb_piece(seeds: &mut HashMap<usize, ChainSeeds>, l: &Link) {
             .collect::<Vec<_>>()
     };
     if piece.bend > 1 {
-        long.mins.push((l.x0.min(l.x1), l.x0.max(l.x1), piece.bend));
+        let [a, b] = l.ends();
+        long.mins.push((a.min(b), a.max(b), piece.bend));
     }
     long.points.extend(moved(&piece.points));
     long.alone.extend(moved(&piece.alone));
     long.longer = long.longer.max(piece.longer);
     long.merge_tol = long.merge_tol.max(piece.merge_tol);
+    long.size = long.size.max(piece.size);
     seeds.insert(l.piece.root, ChainSeeds::empty());
 }
 
 /// The long chain's nodes within the piece of `l`, in the piece chain's coordinate.
-fn piece_params(long: &[f64], l: &Link) -> Option<Vec<f64>> {
+fn piece_params(long: &[f64], l: &Link, tol: f64) -> Option<Vec<f64>> {
     let (x0, x1) = (l.x0, l.x1);
     let (lo, hi) = (x0.min(x1), x0.max(x1));
     let mut ys: Vec<f64> = long
         .iter()
         .map(|&u| l.long.to_chain(u))
-        .filter(|&x| x >= lo - 1e-9 && x <= hi + 1e-9)
+        .filter(|&x| x >= lo - tol && x <= hi + tol)
         .map(|x| l.piece.to_chain(((x - x0) / (x1 - x0)).clamp(0.0, 1.0)))
         .collect();
     ys.sort_by(f64::total_cmp);

@@ -1,0 +1,241 @@
+//! Chords: where a block's corner cuts an edge another face shares, that face is cut too,
+//! along its Coons iso-line from the point to its opposite side, and so on into the next face
+//! until the line reaches a free edge or a corner. Every block then meets its neighbours along
+//! whole sides (or sides made of whole pieces), which the shell plan can make conform.
+//! docs/method.md, "Blocks".
+
+use super::build::{back, fwd, Builder, Mark};
+use crate::coons::Coons;
+use crate::model::Face;
+use crate::param::Chain;
+use crate::sides::{Analysis, Sides};
+use glam::DVec3;
+
+/// Where a 4-sided face is cut: Coons s fractions (lines from P to Q) and t fractions (from R
+/// to S).
+#[derive(Clone, Debug, Default)]
+pub(super) struct Cuts {
+    pub s: Vec<f64>,
+    pub t: Vec<f64>,
+}
+
+impl Cuts {
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty() && self.t.is_empty()
+    }
+}
+
+/// A fraction this near a side's end is the end (a corner: the chord stops there).
+const END: f64 = 1e-6;
+/// Samples along each segment of an iso-line cut.
+const ISO_SAMPLES: usize = 32;
+
+fn four(an: &Analysis) -> Option<[&Chain; 4]> {
+    match &an.sides {
+        Ok(Sides::Four { p, q, r, s, .. }) => Some([p, q, r, s]),
+        _ => None,
+    }
+}
+
+/// The side of a 4-sided face that `p` lies on inside (not at an end): side index (P, Q, R, S)
+/// and arc fraction.
+fn on_side(an: &Analysis, p: DVec3, tol: f64) -> Option<(usize, f64)> {
+    let sides = four(an)?;
+    sides.iter().enumerate().find_map(|(k, c)| {
+        let f = c.nearest_fraction(p);
+        (c.point_at(f).p.distance(p) <= tol && f > END && f < 1.0 - END).then_some((k, f))
+    })
+}
+
+/// Carry a chord from each of `starts` (a point on a boundary, the face it comes from) across
+/// the 4-sided faces; `None` when a start lands on no face that can take it (the caller then
+/// does not cut that edge). Returns each face's cuts.
+pub(super) fn propagate(
+    faces: &[Face],
+    analyses: &[Analysis],
+    starts: &[(usize, DVec3)],
+    tol: f64,
+) -> Result<Vec<Cuts>, usize> {
+    let mut cuts = vec![Cuts::default(); faces.len()];
+    for (n, &(from, p0)) in starts.iter().enumerate() {
+        let (mut from, mut p) = (from, p0);
+        let mut first = true;
+        for _ in 0..=4 * faces.len() {
+            let next = (0..faces.len())
+                .filter(|&h| h != from)
+                .find_map(|h| on_side(&analyses[h], p, tol).map(|(k, f)| (h, k, f)));
+            let Some((h, k, f)) = next else {
+                if first {
+                    return Err(n);
+                }
+                break;
+            };
+            first = false;
+            let list = if k < 2 {
+                &mut cuts[h].s
+            } else {
+                &mut cuts[h].t
+            };
+            if list.iter().any(|&x| (x - f).abs() < 1e-9) {
+                break;
+            }
+            list.push(f);
+            // on to the opposite side at the same fraction
+            let sides = four(&analyses[h]).ok_or(n)?;
+            let opposite = sides[k ^ 1].point_at(f);
+            p = match opposite.seg {
+                Some((e, t, _)) => faces[h].edges[e].curve.eval(t),
+                None => opposite.p,
+            };
+            from = h;
+        }
+    }
+    for c in &mut cuts {
+        c.s.sort_by(f64::total_cmp);
+        c.t.sort_by(f64::total_cmp);
+    }
+    Ok(cuts)
+}
+
+/// Split a 4-sided face along its cuts into a grid of blocks, row by row from corner A.
+#[allow(clippy::needless_range_loop)] // (i, j) index the grid of nodes, edges and pieces alike
+pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<Face>> {
+    let Ok(Sides::Four {
+        corners,
+        p,
+        q,
+        r,
+        s,
+    }) = &an.sides
+    else {
+        return None;
+    };
+    let lp = &an.outer;
+    let coons = Coons::new(p.clone(), q.clone(), r.clone(), s.clone());
+    let mut b = Builder::new(face);
+    // marks on the loop: P and Q at every s cut, R and S at every t cut
+    let mark_at = |c: &Chain, f: f64| -> Option<Mark> {
+        let bp = c.point_at(f);
+        let (e, t, _) = bp.seg?;
+        let k = lp.edges.iter().position(|le| le.edge == e)?;
+        Some(Mark { k, t, uv: bp.uv })
+    };
+    let mut marks = vec![];
+    for &f in &cuts.s {
+        marks.push(mark_at(p, f)?);
+        marks.push(mark_at(q, f)?);
+    }
+    for &f in &cuts.t {
+        marks.push(mark_at(r, f)?);
+        marks.push(mark_at(s, f)?);
+    }
+    let (pieces, starts) = b.cut_loop(lp, &marks);
+    let start_of_vertex = |v: usize| starts.iter().position(|st| st.loop_vertex == Some(v));
+    let start_of_mark = |m: usize| starts.iter().position(|st| st.mark == Some(m));
+    let ss: Vec<f64> = [0.0]
+        .into_iter()
+        .chain(cuts.s.iter().copied())
+        .chain([1.0])
+        .collect();
+    let ts: Vec<f64> = [0.0]
+        .into_iter()
+        .chain(cuts.t.iter().copied())
+        .chain([1.0])
+        .collect();
+    let (ni, nj) = (ss.len() - 1, ts.len() - 1);
+    // the piece each boundary node starts, and every node's vertex
+    let mut start_at = vec![vec![None; nj + 1]; ni + 1];
+    let c = corners.map(start_of_vertex);
+    start_at[0][0] = c[0];
+    start_at[ni][0] = c[1];
+    start_at[ni][nj] = c[2];
+    start_at[0][nj] = c[3];
+    for i in 1..ni {
+        start_at[i][0] = start_of_mark(2 * (i - 1));
+        start_at[i][nj] = start_of_mark(2 * (i - 1) + 1);
+    }
+    let base = 2 * cuts.s.len();
+    for j in 1..nj {
+        start_at[0][j] = start_of_mark(base + 2 * (j - 1));
+        start_at[ni][j] = start_of_mark(base + 2 * (j - 1) + 1);
+    }
+    let mut vertex = vec![vec![0; nj + 1]; ni + 1];
+    for i in 0..=ni {
+        for j in 0..=nj {
+            let boundary = i == 0 || j == 0 || i == ni || j == nj;
+            vertex[i][j] = if boundary {
+                starts[start_at[i][j]?].vertex
+            } else {
+                b.vertex(coons.eval(ss[i], ts[j]))
+            };
+        }
+    }
+    // iso-line segments inside the face: along s at inner t, along t at inner s
+    let iso = |b: &mut Builder, a: (f64, f64), z: (f64, f64), va: usize, vz: usize| {
+        let pts = (0..=ISO_SAMPLES)
+            .map(|k| {
+                let x = k as f64 / ISO_SAMPLES as f64;
+                coons.eval(a.0 + (z.0 - a.0) * x, a.1 + (z.1 - a.1) * x)
+            })
+            .collect();
+        b.path(pts, va, vz)
+    };
+    let mut along_s = vec![vec![usize::MAX; nj + 1]; ni];
+    for j in 1..nj {
+        for i in 0..ni {
+            along_s[i][j] = iso(
+                &mut b,
+                (ss[i], ts[j]),
+                (ss[i + 1], ts[j]),
+                vertex[i][j],
+                vertex[i + 1][j],
+            );
+        }
+    }
+    let mut along_t = vec![vec![usize::MAX; nj]; ni + 1];
+    for i in 1..ni {
+        for j in 0..nj {
+            along_t[i][j] = iso(
+                &mut b,
+                (ss[i], ts[j]),
+                (ss[i], ts[j + 1]),
+                vertex[i][j],
+                vertex[i][j + 1],
+            );
+        }
+    }
+    let np = pieces.len();
+    let run = |a: usize, z: usize| {
+        let len = (z + np - a) % np;
+        (0..len).map(|k| pieces[(a + k) % np]).collect::<Vec<_>>()
+    };
+    let total = ni * nj;
+    let mut blocks = Vec::with_capacity(total);
+    for j in 0..nj {
+        for i in 0..ni {
+            let mut l = vec![];
+            if j == 0 {
+                l.extend(run(start_at[i][0]?, start_at[i + 1][0]?));
+            } else {
+                l.push(fwd(along_s[i][j]));
+            }
+            if i + 1 == ni {
+                l.extend(run(start_at[ni][j]?, start_at[ni][j + 1]?));
+            } else {
+                l.push(fwd(along_t[i + 1][j]));
+            }
+            if j + 1 == nj {
+                l.extend(run(start_at[i + 1][nj]?, start_at[i][nj]?));
+            } else {
+                l.push(back(along_s[i][j + 1]));
+            }
+            if i == 0 {
+                l.extend(run(start_at[0][j + 1]?, start_at[0][j]?));
+            } else {
+                l.push(back(along_t[i][j]));
+            }
+            blocks.push(b.block(l, blocks.len() + 1, total));
+        }
+    }
+    Some(blocks)
+}

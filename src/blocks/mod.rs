@@ -1,0 +1,440 @@
+//! Faces one map would mesh badly, split into mapped blocks on the same surface: a face whose
+//! outer loop turns smoothly (a rounded rectangle: no four real corners) becomes an O-grid of an
+//! inner block and four ring blocks; a face with one hole whose loops run side by side (a flange
+//! round an opening) becomes four blocks between the loops. Each block is a [`Face`] whose loop
+//! is whole edges of the face plus straight cuts in (u,v), so the shell plan treats blocks like
+//! real faces: chains, counts and weld soft points run through them and they conform with their
+//! neighbours. docs/method.md, "Blocks".
+
+mod build;
+mod chords;
+mod curves;
+mod turning;
+
+use crate::model::{Face, LoopEdge};
+use crate::param::SampledLoop;
+use crate::sides::vertex_angles;
+use crate::sides::{analyse, Analysis};
+use build::{back, fwd, reversed_run, run, Builder, Mark};
+use glam::{DVec2, DVec3};
+use std::collections::HashSet;
+use turning::*;
+
+/// Corner sets of a ring's loops this close (squared radians) to the best are paired too.
+const RING_SLACK: f64 = 0.05;
+
+/// How a face is to be meshed, as `inspect` reports it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Layout {
+    /// One map (or the triangle fallback): the face's own corners decide.
+    Single,
+    /// Inner block and four ring blocks: the four loop vertices that split the turning
+    /// evenly, the ring's depth, and how many free edges are cut at the middle of their turn.
+    OGrid {
+        corners: [usize; 4],
+        depth: f64,
+        cut_edges: usize,
+    },
+    /// Blocks between the outer loop and the hole, one per cut: the cuts' vertices on each
+    /// loop (every vertex when the loops' vertices pair up, else four by turning).
+    Ring {
+        outer: Vec<usize>,
+        inner: Vec<usize>,
+    },
+}
+
+/// How `face` is to be meshed at element size `size`.
+/// `shared(e)` says whether the face's edge `e` is shared with another face (it cannot be cut).
+pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout {
+    layout_of(face, size, may_cut).map_or(Layout::Single, |(l, _)| l)
+}
+
+struct Split {
+    outer: SampledLoop,
+    hole: Option<SampledLoop>,
+    /// O-grid: the inner block's corners in (u,v), and the outer loop's samples they face.
+    inner_uv: Vec<DVec2>,
+    at: Vec<(usize, f64)>,
+}
+
+fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<(Layout, Split)> {
+    if !(size.is_finite() && size > 0.0) {
+        return None;
+    }
+    let (outer, holes) = oriented_loops(face)?;
+    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
+    match holes.len() {
+        0 => {
+            let (cs, at_v) = smooth_corners(face, &outer)?;
+            let side = |k: usize| outer.chain(cs[k], cs[(k + 1) % 4]).length();
+            let w = 0.5 * (side(0) + side(2)).min(side(1) + side(3));
+            if 0.25 * w < size {
+                return None;
+            }
+            let depth = size.max(0.5 * min_radius(face, &outer)).min(0.25 * w);
+            let n = outer.pts.len();
+            let mut at = Vec::with_capacity(4);
+            let mut cut_edges = 0;
+            for &v in &cs {
+                let (m, frac) = turn_middle(face, &outer, &at_v, v);
+                if frac > 0.0 || !outer.vertex_at.contains(&m) {
+                    // the middle of a fillet: cut its edge there, when no other face shares it
+                    let e = (0..outer.vertex_at.len()).find(|&k| {
+                        let (a, b) = (
+                            outer.vertex_at[k],
+                            outer.vertex_at[(k + 1) % outer.vertex_at.len()],
+                        );
+                        (m + n - a) % n < (b + n - a) % n.max(1) || b == a
+                    })?;
+                    if !may_cut(outer.edges[e].edge) {
+                        // a neighbour's side would end inside this fillet: one map instead
+                        return None;
+                    }
+                    cut_edges += 1;
+                }
+                at.push((m, frac));
+            }
+            let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % n].uv, f);
+            let inner_uv: Vec<DVec2> = at
+                .iter()
+                .map(|&(m, f)| {
+                    let uv = uv_at((m, f));
+                    uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
+                })
+                .collect();
+            // the inner block counter-clockwise, every cut inside the face
+            let quad_area: f64 = (0..4)
+                .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
+                .sum();
+            let ok = quad_area > 0.0
+                && (0..4).all(|k| {
+                    cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
+                        && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % 4])
+                });
+            ok.then_some((
+                Layout::OGrid {
+                    corners: cs,
+                    depth,
+                    cut_edges,
+                },
+                Split {
+                    outer,
+                    hole: None,
+                    inner_uv,
+                    at,
+                },
+            ))
+        }
+        1 => {
+            let hole = holes.into_iter().next()?;
+            let hole_ccw = hole.reversed();
+            // near-best corner sets of both loops, paired for the shortest cuts inside the ring
+            let near_best = |lp: &SampledLoop| {
+                let angles = vertex_angles(face, lp);
+                let (at, along) = turning(face, lp, &angles);
+                let sets = four_sets(&at, &along);
+                let best = sets.first().map_or(0.0, |s| s.1);
+                sets.into_iter()
+                    .take_while(|s| s.1 <= best + RING_SLACK)
+                    .take(64)
+                    .map(|s| s.0)
+                    .collect::<Vec<_>>()
+            };
+            let hole_poly: Vec<DVec2> = hole.pts.iter().map(|b| b.uv).collect();
+            let uv_of = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
+            let (no, nh) = (outer.vertex_at.len(), hole_ccw.vertex_at.len());
+            let mut sets: Vec<(Vec<usize>, Vec<usize>)> = vec![];
+            if no == nh {
+                // every vertex paired: each block one edge of each loop (offset loops)
+                sets.push(((0..no).collect(), (0..nh).collect()));
+            }
+            for oc in near_best(&outer) {
+                for ic in near_best(&hole_ccw) {
+                    sets.push((oc.to_vec(), ic.to_vec()));
+                }
+            }
+            let mut best: Option<(Vec<usize>, Vec<usize>, f64)> = None;
+            for (oc, ic) in sets {
+                let n = oc.len();
+                for r in 0..n {
+                    let inner: Vec<usize> = (0..n).map(|k| ic[(k + r) % n]).collect();
+                    let len: f64 = (0..n)
+                        .map(|k| uv_of(&outer, oc[k]).distance(uv_of(&hole_ccw, inner[k])))
+                        .sum::<f64>()
+                        / n as f64;
+                    if best.as_ref().is_some_and(|b| b.2 <= len) {
+                        continue;
+                    }
+                    let ok = (0..n).all(|k| {
+                        cut_inside(
+                            &poly,
+                            &[&hole_poly],
+                            uv_of(&outer, oc[k]),
+                            uv_of(&hole_ccw, inner[k]),
+                        )
+                    });
+                    if ok {
+                        best = Some((oc.clone(), inner, len));
+                    }
+                }
+                if best.is_some() && n == no && no == nh {
+                    break;
+                }
+            }
+            let (oc, inner, _) = best?;
+            Some((
+                Layout::Ring { outer: oc, inner },
+                Split {
+                    outer,
+                    hole: Some(hole_ccw),
+                    inner_uv: vec![],
+                    at: vec![],
+                },
+            ))
+        }
+        _ => None,
+    }
+}
+
+/// The blocks of `face` at element size `size`, or None when one map (or the fallback) is
+/// the face's layout. Blocks are numbered from 1: an O-grid's inner block is 1, then the ring
+/// blocks in loop order; a ring's blocks in loop order.
+pub fn split(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<Vec<Face>> {
+    split_marked(face, size, may_cut).map(|(blocks, _)| blocks)
+}
+
+/// Where a face's edge was cut: the face's edge index and the point.
+type EdgeCut = (usize, DVec3);
+
+/// [`split`], with the points where the face's edges were cut.
+fn split_marked(
+    face: &Face,
+    size: f64,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
+    let (layout, sp) = layout_of(face, size, may_cut)?;
+    let mut b = Builder::new(face);
+    let lp = &sp.outer;
+    let vid = |lp: &SampledLoop, v: usize| face.loop_edge_ends(lp.edges[v]).0;
+    let vuv = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
+    match layout {
+        Layout::Single => None,
+        Layout::OGrid { .. } => {
+            // each corner: a loop vertex, or a mark cutting its edge
+            let mut marks: Vec<Mark> = vec![];
+            let mut corner_is: Vec<Result<usize, usize>> = vec![];
+            for &(m, f) in &sp.at {
+                match lp.vertex_at.iter().position(|&v| v == m && f == 0.0) {
+                    Some(v) => corner_is.push(Err(v)),
+                    None => {
+                        corner_is.push(Ok(marks.len()));
+                        marks.push(Mark::at_sample(lp, m, f)?);
+                    }
+                }
+            }
+            let (pieces, starts) = b.cut_loop(lp, &marks);
+            let corner = |k: usize| {
+                starts.iter().position(|st| match corner_is[k] {
+                    Ok(j) => st.mark == Some(j),
+                    Err(v) => st.loop_vertex == Some(v),
+                })
+            };
+            let cs: Vec<usize> = (0..4).map(corner).collect::<Option<_>>()?;
+            let inner: Vec<(DVec2, usize)> =
+                sp.inner_uv.iter().map(|&uv| (uv, b.vertex(uv))).collect();
+            let outer: Vec<(DVec2, usize)> = cs
+                .iter()
+                .map(|&c| (starts[c].uv, starts[c].vertex))
+                .collect();
+            let radial: Vec<usize> = (0..4).map(|k| b.cut(outer[k], inner[k])).collect();
+            let ring: Vec<usize> = (0..4)
+                .map(|k| b.cut(inner[k], inner[(k + 1) % 4]))
+                .collect();
+            let mut blocks = vec![b.block(ring.iter().map(|&e| fwd(e)).collect(), 1, 5)];
+            let np = pieces.len();
+            for k in 0..4 {
+                let len = (cs[(k + 1) % 4] + np - cs[k]) % np;
+                let mut l: Vec<LoopEdge> = (0..len).map(|j| pieces[(cs[k] + j) % np]).collect();
+                l.push(fwd(radial[(k + 1) % 4]));
+                l.push(back(ring[k]));
+                l.push(back(radial[k]));
+                blocks.push(b.block(l, k + 2, 5));
+            }
+            let cut = marks
+                .iter()
+                .map(|m| {
+                    let e = lp.edges[m.k].edge;
+                    (e, face.edges[e].curve.eval(m.t))
+                })
+                .collect();
+            Some((blocks, cut))
+        }
+        Layout::Ring {
+            outer: oc,
+            inner: ic,
+        } => {
+            let hole = sp.hole.as_ref()?;
+            let n = oc.len();
+            let cuts: Vec<usize> = (0..n)
+                .map(|k| {
+                    b.cut(
+                        (vuv(lp, oc[k]), vid(lp, oc[k])),
+                        (vuv(hole, ic[k]), vid(hole, ic[k])),
+                    )
+                })
+                .collect();
+            let blocks = (0..n)
+                .map(|k| {
+                    let mut l = run(lp, oc[k], oc[(k + 1) % n]);
+                    l.push(fwd(cuts[(k + 1) % n]));
+                    l.extend(reversed_run(run(hole, ic[k], ic[(k + 1) % n])));
+                    l.push(back(cuts[k]));
+                    b.block(l, k + 1, n)
+                })
+                .collect();
+            Some((blocks, vec![]))
+        }
+    }
+}
+
+/// Every face of `faces`, the ones a single map would mesh badly replaced by their blocks,
+/// and the faces their cuts run into split along the chords ([`chords`]). A face whose cut
+/// cannot be carried into its neighbour (not a 4-sided face) does not cut its shared edges.
+pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
+    use rayon::prelude::*;
+    let Some(size) = size else {
+        return faces.iter().map(|&f| f.clone()).collect();
+    };
+    let shared = shared_edges(faces);
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in faces.iter().flat_map(|f| f.vertices.iter()) {
+        lo = lo.min(*p);
+        hi = hi.max(*p);
+    }
+    let tol = crate::shell::plan::JOIN_TOL * (hi - lo).length().max(1e-300);
+    let mut strict: HashSet<usize> = HashSet::new();
+    for _ in 0..=faces.len() {
+        let first: Vec<(Vec<Face>, Vec<DVec3>)> = faces
+            .par_iter()
+            .enumerate()
+            .map(|(k, &f)| {
+                let may_cut = |e: usize| !(strict.contains(&k) && shared[k].contains(&e));
+                match split_marked(f, size, &may_cut) {
+                    Some((blocks, cut)) => {
+                        let on_shared = cut
+                            .into_iter()
+                            .filter(|(e, _)| shared[k].contains(e))
+                            .map(|(_, p)| p)
+                            .collect();
+                        (blocks, on_shared)
+                    }
+                    None => (vec![f.clone()], vec![]),
+                }
+            })
+            .collect();
+        let (mut out, mut origin, mut starts) = (vec![], vec![], vec![]);
+        for (k, (blocks, cut)) in first.into_iter().enumerate() {
+            starts.extend(cut.into_iter().map(|p| (out.len(), p, k)));
+            origin.extend(std::iter::repeat_n(k, blocks.len()));
+            out.extend(blocks);
+        }
+        if starts.is_empty() {
+            return out;
+        }
+        let analyses: Vec<Analysis> = out.par_iter().map(|f| analyse(f, None)).collect();
+        let from: Vec<(usize, DVec3)> = starts.iter().map(|&(f, p, _)| (f, p)).collect();
+        match chords::propagate(&out, &analyses, &from, tol) {
+            Ok(cuts) => return cut_along_chords(out, &origin, &analyses, &cuts),
+            Err(n) => {
+                strict.insert(starts[n].2);
+            }
+        }
+    }
+    faces.iter().map(|&f| f.clone()).collect()
+}
+
+/// Split each face with cuts along them and number every face's blocks afresh.
+fn cut_along_chords(
+    out: Vec<Face>,
+    origin: &[usize],
+    analyses: &[Analysis],
+    cuts: &[chords::Cuts],
+) -> Vec<Face> {
+    let mut split: Vec<(usize, Face)> = vec![];
+    for (k, f) in out.into_iter().enumerate() {
+        let pieces = if cuts[k].is_empty() {
+            None
+        } else {
+            chords::split_grid(&f, &analyses[k], &cuts[k])
+        };
+        match pieces {
+            Some(p) => split.extend(p.into_iter().map(|b| (origin[k], b))),
+            None => split.push((origin[k], f)),
+        }
+    }
+    let mut count: std::collections::HashMap<usize, usize> = Default::default();
+    for (o, _) in &split {
+        *count.entry(*o).or_default() += 1;
+    }
+    let mut seen: std::collections::HashMap<usize, usize> = Default::default();
+    split
+        .into_iter()
+        .map(|(o, mut f)| {
+            let n = count[&o];
+            let k = seen.entry(o).or_default();
+            *k += 1;
+            f.block = (n > 1).then_some((*k, n));
+            f
+        })
+        .collect()
+}
+
+/// Per face, its edges whose middle point is also the middle of another face's edge.
+pub fn shared_edges(faces: &[&Face]) -> Vec<std::collections::HashSet<usize>> {
+    let mids: Vec<Vec<(usize, DVec3)>> = faces
+        .iter()
+        .map(|f| {
+            f.edges
+                .iter()
+                .enumerate()
+                .map(|(e, edge)| {
+                    let (a, b) = edge.curve.range();
+                    let (p0, p1) = (f.vertices[edge.vertices.0], f.vertices[edge.vertices.1]);
+                    let ta = edge.curve.nearest_param(p0, Some(a)).unwrap_or(a);
+                    let tb = edge.curve.nearest_param(p1, Some(b)).unwrap_or(b);
+                    let tb = if edge.vertices.0 == edge.vertices.1 {
+                        b
+                    } else {
+                        tb
+                    };
+                    (e, edge.curve.eval(0.5 * (ta + tb)))
+                })
+                .collect()
+        })
+        .collect();
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for p in mids.iter().flatten().map(|m| m.1) {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let tol = crate::shell::plan::JOIN_TOL * (hi - lo).length().max(1e-300);
+    let mut all: Vec<(f64, usize, usize, DVec3)> = mids
+        .iter()
+        .enumerate()
+        .flat_map(|(f, m)| m.iter().map(move |&(e, p)| (p.x, f, e, p)))
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out = vec![std::collections::HashSet::new(); faces.len()];
+    for i in 0..all.len() {
+        for j in i + 1..all.len() {
+            if all[j].0 - all[i].0 > tol {
+                break;
+            }
+            if all[i].1 != all[j].1 && all[i].3.distance(all[j].3) <= tol {
+                out[all[i].1].insert(all[i].2);
+                out[all[j].1].insert(all[j].2);
+            }
+        }
+    }
+    out
+}

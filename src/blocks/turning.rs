@@ -1,0 +1,210 @@
+//! The boundary's turning: corners that split it evenly, the middle of a fillet's turn, inward
+//! directions and radii (docs/method.md, "Blocks").
+
+use crate::geom::FaceSurface;
+use crate::model::Face;
+use crate::param::{sample_loops, SampledLoop};
+use crate::sides::vertex_angles;
+use glam::{DVec2, DVec3};
+
+/// A vertex whose interior angle is within this of 180° is no corner for the decomposition.
+pub(super) const SMOOTH_DEG: f64 = 30.0;
+/// Loops with more vertices than this are not searched for the best four corners.
+pub(super) const MAX_SEARCH: usize = 48;
+
+/// Signed turning (radians, left positive) of a counter-clockwise loop: at each vertex and
+/// along each edge (the sum of the turning between its samples), in the tangent plane.
+pub(super) fn turning(face: &Face, lp: &SampledLoop, angles: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = lp.pts.len();
+    let nv = lp.vertex_at.len();
+    let at_vertex: Vec<f64> = angles.iter().map(|a| (180.0 - a).to_radians()).collect();
+    let mut along = vec![0.0; nv];
+    for (k, turn) in along.iter_mut().enumerate() {
+        let (s, e) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
+        let len = (e + n - s) % n;
+        for j in 1..len {
+            let i = (s + j) % n;
+            let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
+            let nrm = face.surface.normal(b.uv);
+            let (t0, t1) = (b.p - a.p, c.p - b.p);
+            *turn += t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
+        }
+    }
+    (at_vertex, along)
+}
+
+/// The four vertices that split the loop into sides turning as near 90° each as possible (a
+/// corner's own turning counted half to each of its sides), and that sum of squares.
+pub(super) fn four_by_turning(at_vertex: &[f64], along: &[f64]) -> Option<([usize; 4], f64)> {
+    four_sets(at_vertex, along).into_iter().next()
+}
+
+/// Every choice of four vertices with its cost (see [`four_by_turning`]), best first.
+pub(super) fn four_sets(at_vertex: &[f64], along: &[f64]) -> Vec<([usize; 4], f64)> {
+    let nv = at_vertex.len();
+    if !(4..=MAX_SEARCH).contains(&nv) {
+        return vec![];
+    }
+    // side from corner i to corner j (cyclic): edges i..j-1, vertices i+1..j-1, half of i and j
+    let (mut pe, mut pv) = (vec![0.0; 2 * nv + 1], vec![0.0; 2 * nv + 1]);
+    for k in 0..2 * nv {
+        pe[k + 1] = pe[k] + along[k % nv];
+        pv[k + 1] = pv[k] + at_vertex[k % nv];
+    }
+    let side = |i: usize, j: usize| {
+        let j = if j <= i { j + nv } else { j };
+        pe[j] - pe[i] + pv[j] - pv[i + 1] + 0.5 * (at_vertex[i] + at_vertex[j % nv])
+    };
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let mut all = vec![];
+    for a in 0..nv {
+        for b in a + 1..nv {
+            for c in b + 1..nv {
+                for d in c + 1..nv {
+                    let cs = [a, b, c, d];
+                    let cost: f64 = (0..4)
+                        .map(|k| (side(cs[k], cs[(k + 1) % 4]) - quarter).powi(2))
+                        .sum();
+                    all.push((cs, cost));
+                }
+            }
+        }
+    }
+    all.sort_by(|x, y| x.1.total_cmp(&y.1));
+    all
+}
+
+/// The loop sample where the turning round vertex `v` (its two edges and itself) is half done:
+/// the middle of a fillet arc beside the vertex, or the vertex itself for a sharp corner.
+/// Returned as the sample starting the segment it lies in and the fraction along that segment:
+/// each sample's turning is spread over half a segment either side, so mirror-image fillets
+/// get mirror-image middles.
+pub(super) fn turn_middle(
+    face: &Face,
+    lp: &SampledLoop,
+    at_vertex: &[f64],
+    v: usize,
+) -> (usize, f64) {
+    let n = lp.pts.len();
+    let nv = lp.vertex_at.len();
+    let (s, e) = (lp.vertex_at[(v + nv - 1) % nv], lp.vertex_at[(v + 1) % nv]);
+    let len = (e + n - s) % n;
+    let mut acc = vec![0.0; len + 1];
+    for j in 1..len {
+        let i = (s + j) % n;
+        let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
+        let nrm = face.surface.normal(b.uv);
+        let (t0, t1) = (b.p - a.p, c.p - b.p);
+        let mut turn = t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
+        if i == lp.vertex_at[v] {
+            turn = at_vertex[v];
+        }
+        acc[j] = acc[j - 1] + turn;
+    }
+    acc[len] = acc[len - 1];
+    let half = 0.5 * acc[len];
+    // the first sample whose turning reaches the half; the half falls in its spread
+    let Some(j) = (1..len).find(|&j| acc[j] >= half) else {
+        return (s, 0.0);
+    };
+    let turn = acc[j] - acc[j - 1];
+    let x = if turn.abs() > 0.0 {
+        j as f64 - 0.5 + (half - acc[j - 1]) / turn
+    } else {
+        j as f64
+    };
+    if lp.vertex_at.contains(&((s + j) % n)) {
+        // a sharp corner takes the whole turn at its vertex
+        return ((s + j) % n, 0.0);
+    }
+    let k = x.floor().clamp(0.0, (len - 1) as f64);
+    ((s + k as usize) % n, (x - k).clamp(0.0, 1.0))
+}
+
+/// A 3D tangent direction `d` at `uv` expressed in (u,v) (least squares on Su, Sv).
+pub(super) fn to_uv(surface: &dyn FaceSurface, uv: DVec2, d: DVec3) -> DVec2 {
+    let sp = surface.derivs(uv);
+    let (e, f, g) = (sp.su.dot(sp.su), sp.su.dot(sp.sv), sp.sv.dot(sp.sv));
+    let (a, b) = (sp.su.dot(d), sp.sv.dot(d));
+    let det = e * g - f * f;
+    if det.abs() < 1e-300 {
+        return DVec2::ZERO;
+    }
+    DVec2::new((g * a - f * b) / det, (e * b - f * a) / det)
+}
+
+/// The inward unit normal of a counter-clockwise loop at sample `i`, in 3D.
+pub(super) fn inward(face: &Face, lp: &SampledLoop, i: usize) -> DVec3 {
+    let n = lp.pts.len();
+    let t = (lp.pts[(i + 1) % n].p - lp.pts[(i + n - 1) % n].p).normalize_or_zero();
+    face.surface
+        .normal(lp.pts[i].uv)
+        .cross(t)
+        .normalize_or_zero()
+}
+
+/// Smallest radius of curvature of a loop (from its samples), infinite for a polygon.
+pub(super) fn min_radius(face: &Face, lp: &SampledLoop) -> f64 {
+    let n = lp.pts.len();
+    let vertex: std::collections::HashSet<usize> = lp.vertex_at.iter().copied().collect();
+    (0..n)
+        .filter(|i| !vertex.contains(i))
+        .map(|i| {
+            let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
+            let nrm = face.surface.normal(b.uv);
+            let (t0, t1) = (b.p - a.p, c.p - b.p);
+            let turn = t0.cross(t1).dot(nrm).atan2(t0.dot(t1)).abs();
+            0.5 * (t0.length() + t1.length()) / turn.max(1e-300)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
+pub(super) fn inside(poly: &[DVec2], uv: DVec2) -> bool {
+    let mut ins = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > uv.y) != (b.y > uv.y) && uv.x < a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            ins = !ins;
+        }
+    }
+    ins
+}
+
+/// Does the open segment a→b keep inside the region (outer polygon, minus the holes)?
+pub(super) fn cut_inside(outer: &[DVec2], holes: &[&[DVec2]], a: DVec2, b: DVec2) -> bool {
+    (1..32).all(|k| {
+        let p = a.lerp(b, k as f64 / 32.0);
+        inside(outer, p) && holes.iter().all(|h| !inside(h, p))
+    })
+}
+
+/// The outer loop counter-clockwise and the holes clockwise in (u,v).
+pub(super) fn oriented_loops(face: &Face) -> Option<(SampledLoop, Vec<SampledLoop>)> {
+    let mut loops = sample_loops(face);
+    if loops.is_empty() || loops.iter().any(|l| !l.closes) {
+        return None;
+    }
+    let k =
+        (0..loops.len()).max_by(|&a, &b| loops[a].area.abs().total_cmp(&loops[b].area.abs()))?;
+    let mut outer = loops.swap_remove(k);
+    if outer.area < 0.0 {
+        outer = outer.reversed();
+    }
+    let holes = loops
+        .into_iter()
+        .map(|h| if h.area > 0.0 { h.reversed() } else { h })
+        .collect();
+    Some((outer, holes))
+}
+
+/// Corners by turning, when they are needed: None when the face's own corners serve (at
+/// least four vertices with no smooth one among the best four) or no good four exist.
+pub(super) fn smooth_corners(face: &Face, lp: &SampledLoop) -> Option<([usize; 4], Vec<f64>)> {
+    let angles = vertex_angles(face, lp);
+    let (at, along) = turning(face, lp, &angles);
+    let (cs, _) = four_by_turning(&at, &along)?;
+    let smooth = cs.iter().any(|&v| (angles[v] - 180.0).abs() < SMOOTH_DEG);
+    smooth.then_some((cs, at))
+}
