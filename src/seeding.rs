@@ -15,58 +15,64 @@ pub struct SoftPoint {
 pub fn merge_soft_points(points: &[(f64, usize)], longer: f64, tol: f64) -> Vec<SoftPoint> {
     let mut pts: Vec<(f64, usize)> = points.to_vec();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut out: Vec<SoftPoint> = Vec::new();
-    let mut group: Vec<(f64, usize)> = Vec::new();
-    let flush = |group: &mut Vec<(f64, usize)>, out: &mut Vec<SoftPoint>| {
-        if group.is_empty() {
-            return;
-        }
-        let mean = group.iter().map(|g| g.0).sum::<f64>() / group.len() as f64;
-        out.push(SoftPoint {
-            at: mean,
-            welds: group.iter().map(|g| g.1).collect(),
-        });
-        group.clear();
-    };
+    let mut groups: Vec<Vec<(f64, usize)>> = Vec::new();
     for &(at, w) in &pts {
         // a group grows while each new point is within tol of the group's first point, so a
         // long chain of close points does not merge into one line
-        if let Some(first) = group.first() {
-            if (at - first.0) * longer >= tol {
-                flush(&mut group, &mut out);
-            }
+        match groups.last_mut() {
+            Some(g) if (at - g[0].0) * longer < tol => g.push((at, w)),
+            _ => groups.push(vec![(at, w)]),
         }
-        group.push((at, w));
     }
-    flush(&mut group, &mut out);
-    out
+    let mean = |g: &[(f64, usize)]| g.iter().map(|x| x.0).sum::<f64>() / g.len() as f64;
+    groups
+        .into_iter()
+        .map(|g| SoftPoint {
+            at: mean(&g),
+            welds: g.iter().map(|x| x.1).collect(),
+        })
+        .collect()
 }
 
+/// Soft points closer than this × the merge tolerance are one, whatever their kind: a solo
+/// weld's exact fraction beside another soft point would leave an element that thin (a weld on
+/// a side 0.01 mm off a weld line's fraction gave aspect ratios of 10⁵).
+pub const SLIVER: f64 = 0.05;
+
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
-/// soft point only with welds at the very same spot (of either kind): sorted, none twice.
+/// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
+/// `tol` of another (it keeps the solo weld's fraction): sorted, none twice.
 pub fn merge_with_solo(
     points: &[(f64, usize)],
     alone: &[(f64, usize)],
     longer: f64,
     tol: f64,
 ) -> Vec<SoftPoint> {
-    let mut soft = merge_soft_points(points, longer, tol);
-    soft.extend(merge_soft_points(alone, longer, 1e-9 * longer));
-    soft.sort_by(|a, b| a.at.total_cmp(&b.at));
-    let mut out: Vec<SoftPoint> = Vec::with_capacity(soft.len());
-    for sp in soft {
+    let soft = merge_soft_points(points, longer, tol);
+    let solo = merge_soft_points(alone, longer, 1e-9 * longer);
+    let mut all: Vec<(SoftPoint, bool)> = soft
+        .into_iter()
+        .map(|s| (s, false))
+        .chain(solo.into_iter().map(|s| (s, true)))
+        .collect();
+    all.sort_by(|a, b| a.0.at.total_cmp(&b.0.at));
+    let close = (SLIVER * tol).max(1e-9 * longer);
+    let mut out: Vec<(SoftPoint, bool)> = Vec::with_capacity(all.len());
+    for (sp, fixed) in all {
         match out.last_mut() {
-            Some(last) if (sp.at - last.at) * longer <= 1e-9 * longer => {
+            Some((last, last_fixed)) if (sp.at - last.at) * longer <= close => {
+                if fixed && !*last_fixed {
+                    last.at = sp.at;
+                }
+                *last_fixed |= fixed;
                 last.welds.extend(sp.welds);
             }
-            _ => out.push(sp),
+            _ => out.push((sp, fixed)),
         }
     }
-    out
+    out.into_iter().map(|(s, _)| s).collect()
 }
 
-/// Apportion `m` elements to the sub-intervals between consecutive breakpoints `0 = b0 < b1 <
-/// ... < 1` in proportion to their lengths, at least one each (largest remainder).
 pub fn apportion(m: usize, breaks: &[f64]) -> Vec<usize> {
     let k = breaks.len().saturating_sub(1);
     if k == 0 {

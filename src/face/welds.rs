@@ -131,15 +131,25 @@ pub fn near_sides(placed: &mut [Placed], coons: &Coons, edge_tol: f64) {
         if d[k] >= edge_tol {
             continue;
         }
+        let side = [&coons.p, &coons.q, &coons.r, &coons.s][k];
+        let mut foot = side.nearest_fraction(pl.point);
+        // a foot this near the side's end is on the corner: on both sides
+        let corner = foot.min(1.0 - foot) * side.length() < edge_tol;
+        if corner {
+            foot = foot.round();
+        }
         match k {
             // P (t = 0) and Q (t = 1): t is on the side, s is the foot's fraction along it
-            0 => (pl.st.y, pl.st.x) = (0.0, coons.p.nearest_fraction(pl.point)),
-            1 => (pl.st.y, pl.st.x) = (1.0, coons.q.nearest_fraction(pl.point)),
+            0 => (pl.st.y, pl.st.x) = (0.0, foot),
+            1 => (pl.st.y, pl.st.x) = (1.0, foot),
             // R (s = 0) and S (s = 1)
-            2 => (pl.st.x, pl.st.y) = (0.0, coons.r.nearest_fraction(pl.point)),
-            _ => (pl.st.x, pl.st.y) = (1.0, coons.s.nearest_fraction(pl.point)),
+            2 => (pl.st.x, pl.st.y) = (0.0, foot),
+            _ => (pl.st.x, pl.st.y) = (1.0, foot),
         }
         pl.on_side[usize::from(k < 2)] = true;
+        if corner {
+            pl.on_side[usize::from(k >= 2)] = true;
+        }
     }
 }
 

@@ -226,13 +226,14 @@ impl ChainSeeds {
         (END_MERGE * self.size / self.longer.max(f64::MIN_POSITIVE)).max(JOIN_TOL)
     }
 
-    /// A weld's soft point within a twentieth of an element of a piece's end is on it (as a
-    /// weld that near a side is on the side); farther ones keep lines of their own.
+    /// A weld's soft point closer to a piece's end than the merge tolerance is on it, as it
+    /// would merge with another weld's (a piece's end is a line the chain must have); farther
+    /// ones keep lines of their own. A line kept 0.65 mm from an end left elements of aspect 17.
     fn snap_to_ends(&mut self) {
         if self.ends.is_empty() {
             return;
         }
-        let reach = 0.1 * self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
+        let reach = self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
         let ends = &self.ends;
         let mut moved = vec![];
         self.points.retain(
