@@ -87,7 +87,7 @@ def distances(shape, pts):
     return out
 
 
-def measure(points, cells, shape, sample=4000):
+def measure(points, cells, shape, sample=20000):
     """Failing elements, min angle and centre deviation of a mesh of quads and triangles."""
     quads = np.concatenate([c.data for c in cells if c.type == "quad"] or [np.zeros((0, 4), int)])
     tris = np.concatenate([c.data for c in cells if c.type == "triangle"] or [np.zeros((0, 3), int)])

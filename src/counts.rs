@@ -116,6 +116,25 @@ pub fn bend_count(chain: &Chain, size: f64) -> usize {
     (need - 1e-9).ceil().max(1.0) as usize
 }
 
+/// Largest ratio of neighbouring rows' widths in a face whose opposite sides differ in length:
+/// a flat trapezoid whose parallel sides differ by this has distortion (eqn 22) about 0.8; the
+/// stamped pan's curved corner blends, tapering 3:1, come out at 0.72 (0.67 with 1.8), above
+/// the default 0.7 limit.
+pub const ROW_RATIO: f64 = 1.5;
+
+/// Rows across a pair whose two sides have lengths `a` and `b` (widths vary linearly from one
+/// to the other, so the narrow end's row is the worst: `1 + (long/short − 1)/n ≤ ROW_RATIO`).
+/// At most 16: a side that short is a degenerate corner, not a taper to follow.
+pub fn taper_count(a: f64, b: f64) -> usize {
+    let (lo, hi) = (a.min(b), a.max(b));
+    if !(lo > 0.0) {
+        return 1;
+    }
+    ((hi / lo - 1.0) / (ROW_RATIO - 1.0))
+        .ceil()
+        .clamp(1.0, 16.0) as usize
+}
+
 /// Counts no face's own count rule goes past when raised for curvature.
 const MAX_BEND_COUNT: usize = 100_000;
 
@@ -224,6 +243,19 @@ pub fn fill_size(opts: &MeshOptions, face: &Face) -> Result<f64> {
 #[cfg(test)]
 mod bend_tests {
     use super::*;
+
+    #[test]
+    fn a_trapezoid_gets_rows_enough_for_its_taper() {
+        // sides 11.7 and 3.9 (a half corner blend): 4 rows, the narrow one 1 + 2/4 wide
+        assert_eq!(taper_count(11.7, 3.9), 4);
+        assert_eq!(taper_count(3.9, 11.7), 4);
+        assert_eq!(taper_count(10.0, 10.0), 1);
+        assert_eq!(taper_count(10.0, 0.0), 1);
+        for (a, b) in [(2.0, 1.0), (5.0, 1.0), (9.0, 1.0)] {
+            let n = taper_count(a, b) as f64;
+            assert!(1.0 + (a / b - 1.0) / n <= ROW_RATIO + 1e-12);
+        }
+    }
     use crate::param::BPoint;
     use glam::{DVec2, DVec3};
 

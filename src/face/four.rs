@@ -5,7 +5,7 @@
 use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
 use crate::coons::Coons;
-use crate::counts::{pair_count_or_given, surface_counts};
+use crate::counts::{pair_count_or_given, surface_counts, taper_count};
 use crate::error::Result;
 use crate::geom::FaceSurface;
 use crate::grid::{tfi, Grid, SideParams};
@@ -28,7 +28,8 @@ struct Four<'a, 'c> {
     tol: Tolerances,
     /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
     longer: [f64; 2],
-    /// Elements each pair needs for the surface's curvature (`surface_counts`).
+    /// Elements each pair needs for the surface's curvature (`surface_counts`) and for the
+    /// other pair's taper (`taper_count`).
     bend: [usize; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
@@ -66,7 +67,13 @@ pub(crate) fn mesh_four(
         surf: ctx.face.surface.as_ref(),
         mean,
         longer,
-        bend: surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size),
+        bend: {
+            let curved = surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size);
+            [
+                curved[0].max(taper_count(coons.r.length(), coons.s.length())),
+                curved[1].max(taper_count(coons.p.length(), coons.q.length())),
+            ]
+        },
         coons,
         plan,
         tol,

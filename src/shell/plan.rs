@@ -6,7 +6,7 @@
 use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
 use crate::coons::Coons;
-use crate::counts::{chain_member_count, surface_counts};
+use crate::counts::{chain_member_count, surface_counts, taper_count};
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::model::Face;
@@ -112,7 +112,8 @@ struct FaceInfo {
     lens: [f64; 2],
     /// Longer side of each pair.
     longer: [f64; 2],
-    /// Elements each pair needs for the surface's curvature ([`surface_counts`]).
+    /// Elements each pair needs for the surface's curvature ([`surface_counts`]) and for the
+    /// other pair's taper ([`taper_count`]).
     bend: [usize; 2],
     /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
     /// is solo.
@@ -157,7 +158,11 @@ fn face_info(
     let longer = [p.length().max(q.length()), r.length().max(s.length())];
     let size = opts.element_size(&lens).ok()?;
     let coons = Coons::new(p, q, r, s);
-    let bend = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
+    let curved = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
+    let bend = [
+        curved[0].max(taper_count(coons.r.length(), coons.s.length())),
+        curved[1].max(taper_count(coons.p.length(), coons.q.length())),
+    ];
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out
         let mut skips = WeldSkips::new(face, true);
@@ -268,19 +273,26 @@ impl ChainSeeds {
         breaks.extend(soft.iter().map(|s| s.at));
         breaks.push(1.0);
         let mut counts = apportion(m, &breaks);
-        // a piece's range gets its minimum: add elements to its longest-spaced interval
+        // a piece's range gets its minimum, and no element wider than 1.5 × its even share
+        // (a weld's line inside the range would leave one chord the whole fillet): elements
+        // go to its longest-spaced interval
         for &(x0, x1, need) in &self.mins {
             let inside: Vec<usize> = (0..counts.len())
                 .filter(|&k| breaks[k] >= x0 - JOIN_TOL && breaks[k + 1] <= x1 + JOIN_TOL)
                 .collect();
-            while !inside.is_empty() && inside.iter().map(|&k| counts[k]).sum::<usize>() < need {
-                let k = *inside
+            let widest = 1.5 * (x1 - x0) / need as f64;
+            let w = |k: usize, counts: &[usize]| (breaks[k + 1] - breaks[k]) / counts[k] as f64;
+            for _ in 0..4 * need + inside.len() {
+                let total: usize = inside.iter().map(|&k| counts[k]).sum();
+                let Some(&k) = inside
                     .iter()
-                    .max_by(|&&a, &&b| {
-                        let w = |k: usize| (breaks[k + 1] - breaks[k]) / counts[k] as f64;
-                        w(a).total_cmp(&w(b))
-                    })
-                    .unwrap_or(&inside[0]);
+                    .max_by(|&&a, &&b| w(a, &counts).total_cmp(&w(b, &counts)))
+                else {
+                    break;
+                };
+                if total >= need && w(k, &counts) <= widest {
+                    break;
+                }
                 counts[k] += 1;
             }
         }

@@ -1,0 +1,195 @@
+//! Faces split into blocks (docs/method.md, "Blocks"): property tests on random rounded
+//! rectangles (an O-grid) and rings (a strip of blocks between two loops) built with
+//! truck-modeling: all quads, none inverted, conforming (every edge inside the face shared by
+//! two quads, none doubled), boundary nodes on the boundary, every weld on a node.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use std::collections::HashMap;
+use truck_modeling::{builder, Point3, Wire};
+use weldmap::model::Face;
+use weldmap::welds::Weld;
+use weldmap::{mesh_shell, MeshOptions, Method, ShellMesh};
+
+/// A rounded rectangle centred at the origin, half sizes (a, b), corner radius r: 4 lines and
+/// 4 quarter arcs, counter-clockwise.
+fn rounded(a: f64, b: f64, r: f64) -> Wire {
+    let p = |x: f64, y: f64| Point3::new(x, y, 0.0);
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    // corners of the arcs, counter-clockwise from the bottom edge's start
+    let pts = [
+        p(-a + r, -b),
+        p(a - r, -b),
+        p(a, -b + r),
+        p(a, b - r),
+        p(a - r, b),
+        p(-a + r, b),
+        p(-a, b - r),
+        p(-a, -b + r),
+    ];
+    let mids = [
+        p(a - r + r * c, -b + r - r * c),
+        p(a - r + r * c, b - r + r * c),
+        p(-a + r - r * c, b - r + r * c),
+        p(-a + r - r * c, -b + r - r * c),
+    ];
+    let v: Vec<_> = pts.iter().map(|&q| builder::vertex(q)).collect();
+    (0..4)
+        .flat_map(|k| {
+            let line = builder::line(&v[2 * k], &v[2 * k + 1]);
+            let arc = builder::circle_arc(&v[2 * k + 1], &v[(2 * k + 2) % 8], mids[k]);
+            [line, arc]
+        })
+        .collect()
+}
+
+fn rounded_face(a: f64, b: f64, r: f64) -> Face {
+    Face::from_truck(&builder::try_attach_plane(&[rounded(a, b, r)]).unwrap(), 0)
+}
+
+/// A flange: the rounded rectangle less a rounded rectangle `width` inside it.
+fn ring_face(a: f64, b: f64, r: f64, width: f64) -> Face {
+    let hole = rounded(a - width, b - width, (r - width).max(2.0)).inverse();
+    Face::from_truck(
+        &builder::try_attach_plane(&[rounded(a, b, r), hole]).unwrap(),
+        0,
+    )
+}
+
+/// Welds at points of the face (x, y fractions of the half sizes), numbered.
+fn welds(pts: &[(f64, f64)]) -> Vec<Weld> {
+    pts.iter()
+        .enumerate()
+        .map(|(k, &(x, y))| Weld {
+            id: format!("B{k}"),
+            point: DVec3::new(x, y, 0.0),
+            line: k + 2,
+        })
+        .collect()
+}
+
+fn mesh(face: &Face, w: &[Weld], size: f64) -> ShellMesh {
+    let opts = MeshOptions {
+        size: Some(size),
+        method: Method::Constrained,
+        skip_bad_welds: true,
+        ..Default::default()
+    };
+    mesh_shell(&[face], w, &opts).unwrap()
+}
+
+/// Distance from `p` to the face's boundary: its nearest point on any edge curve.
+fn boundary_distance(face: &Face, p: DVec3) -> f64 {
+    face.edges
+        .iter()
+        .filter_map(|e| {
+            e.curve
+                .nearest_param(p, None)
+                .map(|t| e.curve.eval(t).distance(p))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// All quads, none inverted, conforming, boundary nodes on the boundary, welds on nodes.
+fn check(face: &Face, w: &[Weld], shell: &ShellMesh, size: f64) -> Result<(), String> {
+    let m = &shell.mesh;
+    if !m.tris.is_empty() || m.quads.is_empty() {
+        return Err(format!(
+            "{} triangles, {} quads",
+            m.tris.len(),
+            m.quads.len()
+        ));
+    }
+    let worst = m
+        .quad_quality()
+        .iter()
+        .map(|q| q.scaled_jacobian)
+        .fold(f64::INFINITY, f64::min);
+    if worst <= 0.0 {
+        return Err(format!("inverted element: scaled Jacobian {worst}"));
+    }
+    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
+    for q in &m.quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    if let Some((e, n)) = edges.iter().find(|(_, &n)| n > 2) {
+        return Err(format!("edge {e:?} in {n} quads"));
+    }
+    for (&(a, b), _) in edges.iter().filter(|(_, &n)| n == 1) {
+        for v in [a, b] {
+            let d = boundary_distance(face, m.nodes[v]);
+            if d > 1e-4 * size {
+                return Err(format!(
+                    "node {v} of a one-quad edge is {d:.2e} inside the face: a crack"
+                ));
+            }
+        }
+    }
+    let placed: usize = shell.reports.iter().map(|r| r.welds.len()).sum();
+    let skipped: usize = shell.reports.iter().map(|r| r.skipped_welds.len()).sum();
+    if placed + skipped != w.len() || skipped > 0 {
+        return Err(format!(
+            "{placed} welds placed, {skipped} skipped of {}",
+            w.len()
+        ));
+    }
+    // a weld may share a line with a neighbour within the merge tolerance (0.5 × size)
+    let far = shell.farthest_weld();
+    if far > 0.5 * size {
+        return Err(format!("a weld is {far:.3} from its node"));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(24)))]
+
+    #[test]
+    fn rounded_rectangles_mesh_as_o_grids(
+        a in 40.0..150.0f64,
+        aspect in 0.4..1.0f64,
+        radius in 0.08..0.3f64,
+        size in 4.0..10.0f64,
+        spots in proptest::collection::vec((-0.85..0.85f64, -0.85..0.85f64), 0..6),
+    ) {
+        let b = a * aspect;
+        let r = radius * b.min(a) * 2.0;
+        // a ring of blocks needs room for an element across it: smaller faces keep one map
+        let size = size.min(0.25 * b);
+        let face = rounded_face(a, b, r);
+        let w = welds(&spots.iter().map(|&(x, y)| (x * (a - r), y * (b - r))).collect::<Vec<_>>());
+        let shell = mesh(&face, &w, size);
+        prop_assert!(shell.reports.len() > 1, "not split: {} report(s)", shell.reports.len());
+        if let Err(e) = check(&face, &w, &shell, size) {
+            return Err(TestCaseError::fail(e));
+        }
+    }
+
+    #[test]
+    fn rings_mesh_as_strips_of_blocks(
+        a in 60.0..150.0f64,
+        aspect in 0.5..1.0f64,
+        radius in 0.1..0.3f64,
+        width in 12.0..30.0f64,
+        size in 4.0..10.0f64,
+        spots in proptest::collection::vec((0.0..1.0f64, 0.2..0.8f64), 0..6),
+    ) {
+        let b = a * aspect;
+        let r = (radius * b * 2.0).max(width + 3.0);
+        let face = ring_face(a, b, r, width);
+        // welds across the flange's straight bottom and top runs, `across` of its width in
+        let w = welds(&spots.iter().enumerate().map(|(k, &(x, across))| {
+            let x = (x - 0.5) * 2.0 * (a - r);
+            let y = b - across * width;
+            (x, if k % 2 == 0 { y } else { -y })
+        }).collect::<Vec<_>>());
+        let shell = mesh(&face, &w, size);
+        prop_assert!(shell.reports.len() >= 4, "not split: {} report(s)", shell.reports.len());
+        if let Err(e) = check(&face, &w, &shell, size) {
+            return Err(TestCaseError::fail(e));
+        }
+    }
+}

@@ -1,0 +1,153 @@
+//! The stamped-panel fixtures (issue #19) meshed as a shell at sizes 5 and 8: quads only,
+//! conforming (no edge in more than two quads; an edge of one quad lies on a free CAD edge),
+//! every weld on a node, element centres within 0.1 × size of their face's surface, and the
+//! share of elements failing the default limits. `scripts/panels.py` measures the same with
+//! OpenCASCADE and puts gmsh's quad-dominant meshes beside them.
+
+mod common;
+
+use std::collections::HashMap;
+use weldmap::blocks::shared_edges;
+use weldmap::geom::project;
+use weldmap::model::Face;
+use weldmap::{mesh_shell, step, welds, MeshOptions, Method, ShellMesh};
+
+fn run(name: &str, size: f64) -> (Vec<Face>, usize, ShellMesh) {
+    let model = step::read(&common::model(&format!("{name}.step"))).unwrap();
+    assert!(
+        model.dropped.is_empty(),
+        "{name}: dropped {:?}",
+        model.dropped
+    );
+    let w = welds::read(&common::model(&format!("{name}_welds.csv"))).unwrap();
+    let faces: Vec<&Face> = model.faces.iter().collect();
+    let opts = MeshOptions {
+        size: Some(size),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let shell = mesh_shell(&faces, &w, &opts).unwrap();
+    (model.faces.clone(), w.len(), shell)
+}
+
+/// Distance from `p` to the nearest free edge (an edge of one face only) of the model.
+fn free_edge_distance(faces: &[Face], p: glam::DVec3) -> f64 {
+    let refs: Vec<&Face> = faces.iter().collect();
+    let shared = shared_edges(&refs);
+    faces
+        .iter()
+        .zip(&shared)
+        .flat_map(|(f, s)| {
+            f.edges
+                .iter()
+                .enumerate()
+                .filter(move |(e, _)| !s.contains(e))
+                .map(|(_, e)| e)
+        })
+        .filter_map(|e| {
+            e.curve
+                .nearest_param(p, None)
+                .map(|t| e.curve.eval(t).distance(p))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn check(name: &str, size: f64, max_failing: f64) {
+    let (faces, n_welds, shell) = run(name, size);
+    let m = &shell.mesh;
+    assert!(shell.failed.is_empty(), "{name}: {:?}", shell.failed);
+    assert!(m.tris.is_empty(), "{name}: {} triangles", m.tris.len());
+    // conforming: no edge in three quads, and an edge of one quad only on a free CAD edge
+    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
+    for q in &m.quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    assert!(
+        edges.values().all(|&n| n <= 2),
+        "{name}: an edge in 3 quads"
+    );
+    let mut ends: Vec<usize> = edges
+        .iter()
+        .filter(|(_, &n)| n == 1)
+        .flat_map(|(&(a, b), _)| [a, b])
+        .collect();
+    ends.sort_unstable();
+    ends.dedup();
+    for v in ends {
+        let d = free_edge_distance(&faces, m.nodes[v]);
+        assert!(d <= 1e-3 * size, "{name} size {size}: node {v} of a one-quad edge is {d:.2e} off the free edges (a crack)");
+    }
+    // every weld on a node: its own, or the node on a block side within the edge tolerance
+    // (0.25 × size; reported on-boundary), or a merged one within the merge tolerance
+    let placements = shell.placements();
+    assert_eq!(placements.skipped, 0, "{name}: skipped welds");
+    assert_eq!(
+        shell.reports.iter().map(|r| r.welds.len()).sum::<usize>(),
+        n_welds
+    );
+    for w in shell.reports.iter().flat_map(|r| &r.welds) {
+        let reach = match w.placement {
+            weldmap::report::Placement::OnNode => 1e-9 * size,
+            weldmap::report::Placement::OnBoundary => 0.25 * size,
+            _ => 0.5 * size,
+        };
+        assert!(
+            w.node_distance <= reach,
+            "{name}: weld {} {:.3} from its node ({:?})",
+            w.id,
+            w.node_distance,
+            w.placement
+        );
+    }
+    assert!(
+        placements.on_node * 10 >= 9 * n_welds,
+        "{name}: {placements:?}"
+    );
+    // element centres on the surface of their face, within 0.1 × size
+    let by_index: HashMap<usize, &Face> = faces.iter().map(|f| (f.index, f)).collect();
+    let mut worst: f64 = 0.0;
+    for b in &m.blocks {
+        let surf = by_index[&b.face].surface.as_ref();
+        for q in &m.quads[b.quads.clone()] {
+            let c = q.iter().map(|&k| m.nodes[k]).sum::<glam::DVec3>() * 0.25;
+            let hint = surf.global_nearest(c).unwrap_or(m.uv[q[0]]);
+            let pr = project(surf, c, hint);
+            worst = worst.max(pr.distance);
+        }
+    }
+    assert!(
+        worst <= 0.1 * size,
+        "{name} size {size}: an element centre {worst:.3} off its surface"
+    );
+    let share = shell.summary.failing_any as f64 / shell.summary.elements as f64;
+    assert!(
+        share <= max_failing,
+        "{name} size {size}: {} of {} elements ({:.2} %) fail the default limits",
+        shell.summary.failing_any,
+        shell.summary.elements,
+        100.0 * share
+    );
+}
+
+#[test]
+fn the_stamped_pan_meshes_well_at_both_sizes() {
+    check("stamped_pan", 5.0, 0.01);
+    check("stamped_pan", 8.0, 0.01);
+}
+
+#[test]
+fn the_rounded_plate_is_an_o_grid_that_meshes_well() {
+    check("rounded_plate", 5.0, 0.01);
+    check("rounded_plate", 8.0, 0.01);
+}
+
+/// At size 8 the flange's weld lines run across the pan's bottom beside its blocks' corner
+/// lines (thin rows, aspect ratio up to 6): 2.1 % fail, above the 1 % target (issue #19).
+#[test]
+fn the_pan_with_a_rim_flange_meshes_all_quads() {
+    check("pan_flange", 5.0, 0.01);
+    check("pan_flange", 8.0, 0.025);
+}
