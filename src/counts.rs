@@ -127,7 +127,7 @@ pub const ROW_RATIO: f64 = 1.5;
 /// At most 16: a side that short is a degenerate corner, not a taper to follow.
 pub fn taper_count(a: f64, b: f64) -> usize {
     let (lo, hi) = (a.min(b), a.max(b));
-    if !(lo > 0.0) {
+    if lo.is_nan() || lo <= 0.0 {
         return 1;
     }
     ((hi / lo - 1.0) / (ROW_RATIO - 1.0))
