@@ -73,6 +73,12 @@ impl Chains {
         ChainRef { root, flipped }
     }
 
+    /// Join the chains rooted at `a` and `b`, `b`'s coordinate running opposite to `a`'s when
+    /// `flipped` (two long sides sharing a piece).
+    pub fn unite(&mut self, a: usize, b: usize, flipped: bool) {
+        self.set.union(a, b, flipped);
+    }
+
     /// true when the chain was joined in contradiction (a face's pair both ways round).
     pub fn in_conflict(&mut self, root: usize) -> bool {
         self.set.in_conflict(root)

@@ -190,34 +190,71 @@ pub struct Links {
     pub dictated: HashMap<usize, usize>,
 }
 
-/// Links for each composite side. A piece that is the long side's own chain, is dictated by
-/// another long side, or dictates pieces of its own cannot be planned this way: its composite
-/// is left to the warning.
+/// Links for each composite side. A piece that is the long side's own chain, or dictates
+/// pieces of its own, cannot be planned this way: its composite is left to the warning. A
+/// piece that two long sides would dictate (a hat's wall between two end flanges) joins the two
+/// long chains into one when the piece sits at the same place along both; otherwise the second
+/// composite is left to the warning too.
 pub fn plan_links(composites: &[Composite], chains: &mut Chains) -> Links {
+    for _ in 0..=composites.len() {
+        let (links, joins) = try_links(composites, chains);
+        if joins.is_empty() {
+            return links;
+        }
+        for (a, b, flipped) in joins {
+            chains.unite(a, b, flipped);
+        }
+    }
+    try_links(composites, chains).0
+}
+
+/// Where a piece's ends must agree for two long chains to share it (chain fractions).
+const SAME_PLACE: f64 = 1e-4;
+
+/// One round of [`plan_links`]: the links, and the long chains to join before the next.
+fn try_links(composites: &[Composite], chains: &mut Chains) -> (Links, Vec<(usize, usize, bool)>) {
     let mut out = Links {
         links: vec![],
         tiled: Default::default(),
         dictated: Default::default(),
     };
+    let mut joins = vec![];
     'composite: for c in composites {
         let long = chains.of(c.side.0, c.side.1 / 2);
         let mut mine = vec![];
         for pc in &c.pieces {
             let piece = chains.of(pc.face, pc.side / 2);
             let (rp, rx) = (piece.root, long.root);
+            let link = Link {
+                long,
+                piece,
+                x0: pc.x0,
+                x1: pc.x1,
+            };
+            if let Some(&o) = out.dictated.get(&rp).filter(|&&o| o != rx) {
+                // dictated already by another long chain: join the two if the piece agrees
+                let old = out
+                    .links
+                    .iter()
+                    .find(|l| l.piece.root == rp && l.long.root == o);
+                if let Some(old) = old {
+                    let at = |l: &Link| [0.0, 1.0].map(|c| l.piece_to_long(c));
+                    let (a, b) = (at(old), at(&link));
+                    let same = (0..2).all(|k| (a[k] - b[k]).abs() < SAME_PLACE);
+                    let flipped = (0..2).all(|k| (a[k] - (1.0 - b[k])).abs() < SAME_PLACE);
+                    if same || flipped {
+                        joins.push((o, rx, flipped && !same));
+                    }
+                }
+                continue 'composite;
+            }
             if rp == rx
-                || out.dictated.get(&rp).is_some_and(|&o| o != rx)
                 || out.links.iter().any(|l| l.long.root == rp)
                 || out.dictated.contains_key(&rx)
             {
                 continue 'composite;
             }
-            mine.push(Link {
-                long,
-                piece,
-                x0: pc.x0,
-                x1: pc.x1,
-            });
+            mine.push(link);
         }
         for l in &mine {
             out.dictated.insert(l.piece.root, l.long.root);
@@ -228,7 +265,7 @@ pub fn plan_links(composites: &[Composite], chains: &mut Chains) -> Links {
                 .insert((c.side.0.min(pc.face), c.side.0.max(pc.face)));
         }
     }
-    out
+    (out, joins)
 }
 
 impl Link {
