@@ -15,7 +15,10 @@ For every fixture in models/ (with its welds where it has them) this runs
   * the Khronos glTF validator (npm gltf-validator) reports 0 errors on every .glb and .gltf;
   * tolerant STEP reading: on files made from a fixture the way parser-robustness corpora are
     (a comment before the header, a malformed entity the geometry does not need, a missing end,
-    a BOM, CRLF, ...), weldmap reads at least the faces OpenCASCADE's STEP reader reads.
+    a BOM, CRLF, ...), weldmap reads at least the faces OpenCASCADE's STEP reader reads;
+  * the stamped panels (scripts/panels.py) at sizes 5 and 8: quads only, conforming, every
+    weld placed, element centres within 0.1 x size of the CAD surface (OpenCASCADE distance)
+    and the failing share of PANEL_TARGETS, with gmsh's quad-dominant figures printed beside.
 
 Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2.5]
 Needs: pip install -r scripts/requirements.txt; (cd scripts && npm install)
@@ -160,6 +163,42 @@ def check_tolerant_reading(c, weldmap, tmp):
         c.check(f"{name}: weldmap reads {ours} face(s), OpenCASCADE {occ}", ours >= occ,
                 f"weldmap {ours}: {run.stderr.strip()[:200]}")
     print(f"  OpenCASCADE and weldmap both read {both} file(s); OpenCASCADE alone {occ_only}")
+
+
+# The stamped panels (issue #19) and the targets each meets today (scripts/panels.py measures
+# them and gmsh's quad-dominant meshes the same way): (panel, size, largest failing share).
+PANEL_TARGETS = [("stamped_pan", 8.0, 0.0125), ("stamped_pan", 5.0, 0.01),
+                 ("rounded_plate", 8.0, 0.01), ("rounded_plate", 5.0, 0.01),
+                 ("pan_flange", 8.0, 0.025), ("pan_flange", 5.0, 0.01)]
+
+
+def check_panels(c, weldmap, tmp):
+    """Each panel against OpenCASCADE: quads only, conforming, every weld on a node, element
+    centres within 0.1 x size of the CAD surface, failing share; gmsh's figures printed beside."""
+    import panels
+    for name, size, most in PANEL_TARGETS:
+        print(f"{name} at size {size:g}:")
+        shape = occ_shape(name)
+        mesh, report, _ = panels.run_weldmap(weldmap, name, size, tmp)
+        ours = panels.measure(mesh.points, mesh.cells, shape)
+        ours.update(panels.conformity(mesh.points, mesh.cells, shape, size))
+        gm, _ = panels.run_gmsh(name, size, tmp)
+        theirs = panels.measure(gm.points, gm.cells, shape)
+        print(f"  gmsh quad-dominant: {theirs['quads']} quads + {theirs['triangles']} triangles, "
+              f"{100 * theirs['failing_share']:.2f} % failing, min angle {theirs['min_angle']:.1f}, "
+              f"centre deviation {theirs['centre_deviation'] / size:.3f} x size (no weld honoured)")
+        c.check("quads only", ours["triangles"] == 0, f"{ours['triangles']} triangles")
+        c.check("conforming", ours["duplicate_nodes"] == 0 and ours["crack_edges"] == 0
+                and ours["over_shared_edges"] == 0, str({k: ours[k] for k in ("duplicate_nodes", "crack_edges", "over_shared_edges")}))
+        c.check("element centres within 0.1 x size of the surface (OCC)", ours["centre_deviation"] <= 0.1 * size,
+                f"{ours['centre_deviation']:.3f}")
+        c.check(f"failing share <= {100 * most:g} %", ours["failing_share"] <= most,
+                f"{ours['failing']} of {ours['elements']} ({100 * ours['failing_share']:.2f} %)")
+        welds = [w for f in report["faces"] for w in f["welds"]]
+        skipped = sum(len(f["skipped_welds"]) for f in report["faces"])
+        c.check("every weld placed", skipped == 0 and len(welds) > 0, f"{len(welds)} placed, {skipped} skipped")
+        print(f"  weldmap: {ours['quads']} quads, {100 * ours['failing_share']:.2f} % failing, "
+              f"min angle {ours['min_angle']:.1f}, centre deviation {ours['centre_deviation'] / size:.3f} x size")
 
 
 def main():
@@ -307,6 +346,7 @@ def main():
         if node.returncode not in (0, 1):
             c.check("gltf-validator ran", False, node.stderr.strip()[:500])
         check_tolerant_reading(c, args.weldmap, tmp)
+        check_panels(c, args.weldmap, tmp)
     gmsh.finalize()
     print(f"{c.passed} passed, {len(c.failed)} failed")
     for f in c.failed:
