@@ -36,6 +36,9 @@ pub struct Face {
     pub orientation: bool,
     /// A block of a face split for meshing (`crate::blocks`): (block number from 1, blocks).
     pub block: Option<(usize, usize)>,
+    /// A block's four corners, known from how it was built (indices of its loop's vertices,
+    /// in loop order); corner picking by angle decides for faces without them.
+    pub corners: Option<[usize; 4]>,
 }
 
 impl Face {
@@ -111,6 +114,7 @@ impl Face {
             loops,
             orientation: true,
             block: None,
+            corners: None,
         }
     }
 }

@@ -144,9 +144,16 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
         };
     }
     let mut outer = loops.swap_remove(outer_idx);
+    // a block's own corners, in the loop's vertex numbering (which reversing changes)
+    let mut own = face.corners.map(|c| c.to_vec());
     if outer.area < 0.0 {
         outer = outer.reversed();
+        let ne = outer.vertex_at.len();
+        if let Some(c) = own.as_mut() {
+            c.iter_mut().for_each(|v| *v = (ne - *v) % ne);
+        }
     }
+    let corners = corners.or(own.as_deref());
     let angles = vertex_angles(face, &outer);
     let sides = build_sides(&outer, &angles, holes, size, corners);
     Analysis {

@@ -529,6 +529,7 @@ fn convert_face(
         loops,
         orientation: cf.orientation,
         block: None,
+        corners: None,
     })
 }
 

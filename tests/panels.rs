@@ -144,6 +144,14 @@ fn the_rounded_plate_is_an_o_grid_that_meshes_well() {
     check("rounded_plate", 8.0, 0.01);
 }
 
+/// The end flanges are strips cut into blocks; where a reflex corner faces a fillet no cut is
+/// made and that block's corner cells are poor: 5.9 % fail at size 8, 3.0 % at 5 (issue #19).
+#[test]
+fn the_hat_with_end_flanges_conforms_and_keeps_to_its_surface() {
+    check("hat_end_flanges", 5.0, 0.035);
+    check("hat_end_flanges", 8.0, 0.065);
+}
+
 /// At size 8 the flange's weld lines run across the pan's bottom beside its blocks' corner
 /// lines (thin rows, aspect ratio up to 6): 2.1 % fail, above the 1 % target (issue #19).
 #[test]

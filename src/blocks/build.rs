@@ -167,12 +167,18 @@ impl<'a> Builder<'a> {
         (pieces, starts)
     }
 
-    pub(super) fn block(&self, lp: Vec<LoopEdge>, k: usize, n: usize) -> Face {
+    /// Block `k` of `n`: its loop made of `sides`, the four runs of edges between its corners.
+    pub(super) fn block(&self, sides: [Vec<LoopEdge>; 4], k: usize, n: usize) -> Face {
+        let mut corners = [0; 4];
+        for j in 1..4 {
+            corners[j] = corners[j - 1] + sides[j - 1].len();
+        }
         Face {
             vertices: self.vertices.clone(),
             edges: self.edges.clone(),
-            loops: vec![lp],
+            loops: vec![sides.concat()],
             block: Some((k, n)),
+            corners: Some(corners),
             ..self.face.clone()
         }
     }

@@ -213,28 +213,27 @@ pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<
     let mut blocks = Vec::with_capacity(total);
     for j in 0..nj {
         for i in 0..ni {
-            let mut l = vec![];
-            if j == 0 {
-                l.extend(run(start_at[i][0]?, start_at[i + 1][0]?));
+            let bottom = if j == 0 {
+                run(start_at[i][0]?, start_at[i + 1][0]?)
             } else {
-                l.push(fwd(along_s[i][j]));
-            }
-            if i + 1 == ni {
-                l.extend(run(start_at[ni][j]?, start_at[ni][j + 1]?));
+                vec![fwd(along_s[i][j])]
+            };
+            let right = if i + 1 == ni {
+                run(start_at[ni][j]?, start_at[ni][j + 1]?)
             } else {
-                l.push(fwd(along_t[i + 1][j]));
-            }
-            if j + 1 == nj {
-                l.extend(run(start_at[i + 1][nj]?, start_at[i][nj]?));
+                vec![fwd(along_t[i + 1][j])]
+            };
+            let top = if j + 1 == nj {
+                run(start_at[i + 1][nj]?, start_at[i][nj]?)
             } else {
-                l.push(back(along_s[i][j + 1]));
-            }
-            if i == 0 {
-                l.extend(run(start_at[0][j + 1]?, start_at[0][j]?));
+                vec![back(along_s[i][j + 1])]
+            };
+            let left = if i == 0 {
+                run(start_at[0][j + 1]?, start_at[0][j]?)
             } else {
-                l.push(back(along_t[i][j]));
-            }
-            blocks.push(b.block(l, blocks.len() + 1, total));
+                vec![back(along_t[i][j])]
+            };
+            blocks.push(b.block([bottom, right, top, left], blocks.len() + 1, total));
         }
     }
     Some(blocks)

@@ -9,6 +9,7 @@
 mod build;
 mod chords;
 mod curves;
+mod strip;
 mod turning;
 
 use crate::model::{Face, LoopEdge};
@@ -35,6 +36,8 @@ pub enum Layout {
         depth: f64,
         cut_edges: usize,
     },
+    /// A long narrow face whose long sides bend, cut across at their vertices: the blocks.
+    Strip { blocks: usize },
     /// Blocks between the outer loop and the hole, one per cut: the cuts' vertices on each
     /// loop (every vertex when the loops' vertices pair up, else four by turning).
     Ring {
@@ -46,7 +49,13 @@ pub enum Layout {
 /// How `face` is to be meshed at element size `size`.
 /// `shared(e)` says whether the face's edge `e` is shared with another face (it cannot be cut).
 pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout {
-    layout_of(face, size, may_cut).map_or(Layout::Single, |(l, _)| l)
+    match layout_of(face, size, may_cut) {
+        Some((l, _)) => l,
+        None => match strip::blocks(face, size, &|e| !may_cut(e)) {
+            0 => Layout::Single,
+            blocks => Layout::Strip { blocks },
+        },
+    }
 }
 
 struct Split {
@@ -200,25 +209,28 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
 /// the face's layout. Blocks are numbered from 1: an O-grid's inner block is 1, then the ring
 /// blocks in loop order; a ring's blocks in loop order.
 pub fn split(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<Vec<Face>> {
-    split_marked(face, size, may_cut).map(|(blocks, _)| blocks)
+    split_marked(face, size, may_cut, &|_| false).map(|(blocks, _)| blocks)
 }
 
 /// Where a face's edge was cut: the face's edge index and the point.
-type EdgeCut = (usize, DVec3);
+pub(super) type EdgeCut = (usize, DVec3);
 
 /// [`split`], with the points where the face's edges were cut.
 fn split_marked(
     face: &Face,
     size: f64,
     may_cut: &dyn Fn(usize) -> bool,
+    shared: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    let (layout, sp) = layout_of(face, size, may_cut)?;
+    let Some((layout, sp)) = layout_of(face, size, may_cut) else {
+        return strip::split(face, size, shared);
+    };
     let mut b = Builder::new(face);
     let lp = &sp.outer;
     let vid = |lp: &SampledLoop, v: usize| face.loop_edge_ends(lp.edges[v]).0;
     let vuv = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
     match layout {
-        Layout::Single => None,
+        Layout::Single | Layout::Strip { .. } => None,
         Layout::OGrid { .. } => {
             // each corner: a loop vertex, or a mark cutting its edge
             let mut marks: Vec<Mark> = vec![];
@@ -247,18 +259,19 @@ fn split_marked(
                 .map(|&c| (starts[c].uv, starts[c].vertex))
                 .collect();
             let radial: Vec<usize> = (0..4).map(|k| b.cut(outer[k], inner[k])).collect();
-            let ring: Vec<usize> = (0..4)
-                .map(|k| b.cut(inner[k], inner[(k + 1) % 4]))
-                .collect();
-            let mut blocks = vec![b.block(ring.iter().map(|&e| fwd(e)).collect(), 1, 5)];
+            let ring: [usize; 4] = std::array::from_fn(|k| b.cut(inner[k], inner[(k + 1) % 4]));
+            let mut blocks = vec![b.block(ring.map(|e| vec![fwd(e)]), 1, 5)];
             let np = pieces.len();
             for k in 0..4 {
                 let len = (cs[(k + 1) % 4] + np - cs[k]) % np;
-                let mut l: Vec<LoopEdge> = (0..len).map(|j| pieces[(cs[k] + j) % np]).collect();
-                l.push(fwd(radial[(k + 1) % 4]));
-                l.push(back(ring[k]));
-                l.push(back(radial[k]));
-                blocks.push(b.block(l, k + 2, 5));
+                let outer: Vec<LoopEdge> = (0..len).map(|j| pieces[(cs[k] + j) % np]).collect();
+                let sides = [
+                    outer,
+                    vec![fwd(radial[(k + 1) % 4])],
+                    vec![back(ring[k])],
+                    vec![back(radial[k])],
+                ];
+                blocks.push(b.block(sides, k + 2, 5));
             }
             let cut = marks
                 .iter()
@@ -285,11 +298,13 @@ fn split_marked(
                 .collect();
             let blocks = (0..n)
                 .map(|k| {
-                    let mut l = run(lp, oc[k], oc[(k + 1) % n]);
-                    l.push(fwd(cuts[(k + 1) % n]));
-                    l.extend(reversed_run(run(hole, ic[k], ic[(k + 1) % n])));
-                    l.push(back(cuts[k]));
-                    b.block(l, k + 1, n)
+                    let sides = [
+                        run(lp, oc[k], oc[(k + 1) % n]),
+                        vec![fwd(cuts[(k + 1) % n])],
+                        reversed_run(run(hole, ic[k], ic[(k + 1) % n])),
+                        vec![back(cuts[k])],
+                    ];
+                    b.block(sides, k + 1, n)
                 })
                 .collect();
             Some((blocks, vec![]))
@@ -319,7 +334,7 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
             .enumerate()
             .map(|(k, &f)| {
                 let may_cut = |e: usize| !(strict.contains(&k) && shared[k].contains(&e));
-                match split_marked(f, size, &may_cut) {
+                match split_marked(f, size, &may_cut, &|e| shared[k].contains(&e)) {
                     Some((blocks, cut)) => {
                         let on_shared = cut
                             .into_iter()

@@ -43,6 +43,9 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             } => out!(
                 "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} free edge(s) cut at the middle of their turn; ring depth {depth:.3})"
             ),
+            Layout::Strip { blocks } => out!(
+                "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices)"
+            ),
             Layout::Ring { outer, inner } => out!(
                 "  layout at size {size}: ring of {} blocks (cuts from outer vertices {outer:?} to hole vertices {inner:?})",
                 outer.len()

@@ -84,7 +84,7 @@ pub(crate) fn mesh_four(
         _ => place_welds(four.surf, &four.coons, ctx.welds, tol.weld, &mut skips)?,
     };
     if ctx.opts.method == Method::Constrained {
-        near_sides(&mut placed, &four.coons, tol.edge);
+        near_sides(&mut placed, &four.coons, tol.edge, ctx.face.block.is_some());
     }
     // Welds whose merged node would invert an element get soft points of their own: a thin
     // element is better than an inverted one. Each pass splits at least one weld off, so the

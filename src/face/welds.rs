@@ -122,8 +122,9 @@ fn distance_to(chain: &crate::param::Chain, p: DVec3) -> f64 {
 /// Measure each weld's distance to the four sides. One nearer its nearest side than
 /// `edge_tol` is on that side: its coordinate across the side is no soft point (no sliver row),
 /// and along the side it takes the exact fraction of its foot, so its node is the boundary node
-/// at its foot and its grid line still runs through it.
-pub fn near_sides(placed: &mut [Placed], coons: &Coons, edge_tol: f64) {
+/// at its foot and its grid line still runs through it. With `corners` (a block of a split
+/// face), a foot within `edge_tol` of a side's end is on the corner.
+pub fn near_sides(placed: &mut [Placed], coons: &Coons, edge_tol: f64, corners: bool) {
     for pl in placed {
         let d = [&coons.p, &coons.q, &coons.r, &coons.s].map(|c| distance_to(c, pl.point));
         let k = (0..4).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
@@ -133,8 +134,9 @@ pub fn near_sides(placed: &mut [Placed], coons: &Coons, edge_tol: f64) {
         }
         let side = [&coons.p, &coons.q, &coons.r, &coons.s][k];
         let mut foot = side.nearest_fraction(pl.point);
-        // a foot this near the side's end is on the corner: on both sides
-        let corner = foot.min(1.0 - foot) * side.length() < edge_tol;
+        // on a block (`corners`), a foot this near the side's end is on the corner: on both
+        // sides (a block's corner is a point of our cuts, not of the CAD boundary)
+        let corner = corners && foot.min(1.0 - foot) * side.length() < edge_tol;
         if corner {
             foot = foot.round();
         }

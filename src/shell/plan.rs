@@ -169,7 +169,7 @@ fn face_info(
         let tol = Tolerances::for_size(size, opts);
         let mut placed = place_welds(face.surface.as_ref(), &coons, fw, tol.weld, &mut skips)
             .unwrap_or_default();
-        near_sides(&mut placed, &coons, tol.edge);
+        near_sides(&mut placed, &coons, tol.edge, face.block.is_some());
         placed
             .into_iter()
             .map(|p| {
