@@ -34,7 +34,7 @@ pub struct Face {
     pub loops: Vec<Vec<LoopEdge>>,
     /// false when the face's outward side is opposite to the surface normal.
     pub orientation: bool,
-    /// A block of a face split for meshing (`crate::blocks`): (block number from 1, blocks).
+    /// A block of a face split for meshing (docs/method.md, "Blocks"): (block number from 1, blocks).
     pub block: Option<(usize, usize)>,
     /// A block's four corners, known from how it was built (indices of its loop's vertices,
     /// in loop order); corner picking by angle decides for faces without them.

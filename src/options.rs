@@ -88,6 +88,17 @@ impl Default for MeshOptions {
     }
 }
 
+/// Sides (and boundary nodes) of neighbouring faces this close, relative to the shell's
+/// largest side (the diagonal for nodes), are one. CAD kernels leave gaps at vertices up to
+/// their vertex tolerance: OpenCASCADE's fillets and corner blends about 1e-3 mm on a 400 mm
+/// pan, so the tolerance is 1e-5, not round-off.
+pub const JOIN_TOL: f64 = 1e-5;
+
+/// Ends of pieces on one chain closer than this × the element size are one node: two faces'
+/// arc-length fractions of what is one CAD vertex differ by the CAD's tolerances (0.01 mm on
+/// the stamped pan), and keeping both would leave an element that thin.
+pub const END_MERGE: f64 = 0.004;
+
 /// Lengths derived once from a face's element size (docs/method.md, "Tolerances").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances {

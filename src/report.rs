@@ -123,7 +123,7 @@ pub struct SkippedWeld {
 pub struct FaceReport {
     pub face: usize,
     pub step_id: Option<u64>,
-    /// The block of the face this report is for (`crate::blocks`): (number from 1, blocks).
+    /// The block of the face this report is for (docs/method.md, "Blocks"): (number from 1, blocks).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub block: Option<(usize, usize)>,
     pub status: FaceStatus,

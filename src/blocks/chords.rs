@@ -170,40 +170,7 @@ pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<
             };
         }
     }
-    // iso-line segments inside the face: along s at inner t, along t at inner s
-    let iso = |b: &mut Builder, a: (f64, f64), z: (f64, f64), va: usize, vz: usize| {
-        let pts = (0..=ISO_SAMPLES)
-            .map(|k| {
-                let x = k as f64 / ISO_SAMPLES as f64;
-                coons.eval(a.0 + (z.0 - a.0) * x, a.1 + (z.1 - a.1) * x)
-            })
-            .collect();
-        b.path(pts, va, vz)
-    };
-    let mut along_s = vec![vec![usize::MAX; nj + 1]; ni];
-    for j in 1..nj {
-        for i in 0..ni {
-            along_s[i][j] = iso(
-                &mut b,
-                (ss[i], ts[j]),
-                (ss[i + 1], ts[j]),
-                vertex[i][j],
-                vertex[i + 1][j],
-            );
-        }
-    }
-    let mut along_t = vec![vec![usize::MAX; nj]; ni + 1];
-    for i in 1..ni {
-        for j in 0..nj {
-            along_t[i][j] = iso(
-                &mut b,
-                (ss[i], ts[j]),
-                (ss[i], ts[j + 1]),
-                vertex[i][j],
-                vertex[i][j + 1],
-            );
-        }
-    }
+    let (along_s, along_t) = iso_edges(&mut b, &coons, &ss, &ts, &vertex);
     let np = pieces.len();
     let run = |a: usize, z: usize| {
         let len = (z + np - a) % np;
@@ -237,4 +204,50 @@ pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<
         }
     }
     Some(blocks)
+}
+
+/// The iso-line edges inside a face cut into a grid at fractions `ss` × `ts`: along s at each
+/// inner t (`[i][j]` from node (i, j) to (i + 1, j)) and along t at each inner s (`[i][j]` from
+/// (i, j) to (i, j + 1)).
+#[allow(clippy::needless_range_loop)] // (i, j) index nodes and edges alike
+fn iso_edges(
+    b: &mut Builder,
+    coons: &Coons,
+    ss: &[f64],
+    ts: &[f64],
+    vertex: &[Vec<usize>],
+) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
+    let (ni, nj) = (ss.len() - 1, ts.len() - 1);
+    let mut iso = |a: (f64, f64), z: (f64, f64), va: usize, vz: usize| {
+        let pts = (0..=ISO_SAMPLES)
+            .map(|k| {
+                let x = k as f64 / ISO_SAMPLES as f64;
+                coons.eval(a.0 + (z.0 - a.0) * x, a.1 + (z.1 - a.1) * x)
+            })
+            .collect();
+        b.path(pts, va, vz)
+    };
+    let mut along_s = vec![vec![usize::MAX; nj + 1]; ni];
+    for j in 1..nj {
+        for i in 0..ni {
+            along_s[i][j] = iso(
+                (ss[i], ts[j]),
+                (ss[i + 1], ts[j]),
+                vertex[i][j],
+                vertex[i + 1][j],
+            );
+        }
+    }
+    let mut along_t = vec![vec![usize::MAX; nj]; ni + 1];
+    for i in 1..ni {
+        for j in 0..nj {
+            along_t[i][j] = iso(
+                (ss[i], ts[j]),
+                (ss[i], ts[j + 1]),
+                vertex[i][j],
+                vertex[i][j + 1],
+            );
+        }
+    }
+    (along_s, along_t)
 }

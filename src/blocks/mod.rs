@@ -71,138 +71,149 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
         return None;
     }
     let (outer, holes) = oriented_loops(face)?;
-    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
     match holes.len() {
-        0 => {
-            let (cs, at_v) = smooth_corners(face, &outer)?;
-            let side = |k: usize| outer.chain(cs[k], cs[(k + 1) % 4]).length();
-            let w = 0.5 * (side(0) + side(2)).min(side(1) + side(3));
-            if 0.25 * w < size {
-                return None;
-            }
-            let depth = size.max(0.5 * min_radius(face, &outer)).min(0.25 * w);
-            let n = outer.pts.len();
-            let mut at = Vec::with_capacity(4);
-            let mut cut_edges = 0;
-            for &v in &cs {
-                let (m, frac) = turn_middle(face, &outer, &at_v, v);
-                if frac > 0.0 || !outer.vertex_at.contains(&m) {
-                    // the middle of a fillet: cut its edge there, when no other face shares it
-                    let e = (0..outer.vertex_at.len()).find(|&k| {
-                        let (a, b) = (
-                            outer.vertex_at[k],
-                            outer.vertex_at[(k + 1) % outer.vertex_at.len()],
-                        );
-                        (m + n - a) % n < (b + n - a) % n.max(1) || b == a
-                    })?;
-                    if !may_cut(outer.edges[e].edge) {
-                        // a neighbour's side would end inside this fillet: one map instead
-                        return None;
-                    }
-                    cut_edges += 1;
-                }
-                at.push((m, frac));
-            }
-            let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % n].uv, f);
-            let inner_uv: Vec<DVec2> = at
-                .iter()
-                .map(|&(m, f)| {
-                    let uv = uv_at((m, f));
-                    uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
-                })
-                .collect();
-            // the inner block counter-clockwise, every cut inside the face
-            let quad_area: f64 = (0..4)
-                .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
-                .sum();
-            let ok = quad_area > 0.0
-                && (0..4).all(|k| {
-                    cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
-                        && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % 4])
-                });
-            ok.then_some((
-                Layout::OGrid {
-                    corners: cs,
-                    depth,
-                    cut_edges,
-                },
-                Split {
-                    outer,
-                    hole: None,
-                    inner_uv,
-                    at,
-                },
-            ))
-        }
-        1 => {
-            let hole = holes.into_iter().next()?;
-            let hole_ccw = hole.reversed();
-            // near-best corner sets of both loops, paired for the shortest cuts inside the ring
-            let near_best = |lp: &SampledLoop| {
-                let angles = vertex_angles(face, lp);
-                let (at, along) = turning(face, lp, &angles);
-                let sets = four_sets(&at, &along);
-                let best = sets.first().map_or(0.0, |s| s.1);
-                sets.into_iter()
-                    .take_while(|s| s.1 <= best + RING_SLACK)
-                    .take(64)
-                    .map(|s| s.0)
-                    .collect::<Vec<_>>()
-            };
-            let hole_poly: Vec<DVec2> = hole.pts.iter().map(|b| b.uv).collect();
-            let uv_of = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
-            let (no, nh) = (outer.vertex_at.len(), hole_ccw.vertex_at.len());
-            let mut sets: Vec<(Vec<usize>, Vec<usize>)> = vec![];
-            if no == nh {
-                // every vertex paired: each block one edge of each loop (offset loops)
-                sets.push(((0..no).collect(), (0..nh).collect()));
-            }
-            for oc in near_best(&outer) {
-                for ic in near_best(&hole_ccw) {
-                    sets.push((oc.to_vec(), ic.to_vec()));
-                }
-            }
-            let mut best: Option<(Vec<usize>, Vec<usize>, f64)> = None;
-            for (oc, ic) in sets {
-                let n = oc.len();
-                for r in 0..n {
-                    let inner: Vec<usize> = (0..n).map(|k| ic[(k + r) % n]).collect();
-                    let len: f64 = (0..n)
-                        .map(|k| uv_of(&outer, oc[k]).distance(uv_of(&hole_ccw, inner[k])))
-                        .sum::<f64>()
-                        / n as f64;
-                    if best.as_ref().is_some_and(|b| b.2 <= len) {
-                        continue;
-                    }
-                    let ok = (0..n).all(|k| {
-                        cut_inside(
-                            &poly,
-                            &[&hole_poly],
-                            uv_of(&outer, oc[k]),
-                            uv_of(&hole_ccw, inner[k]),
-                        )
-                    });
-                    if ok {
-                        best = Some((oc.clone(), inner, len));
-                    }
-                }
-                if best.is_some() && n == no && no == nh {
-                    break;
-                }
-            }
-            let (oc, inner, _) = best?;
-            Some((
-                Layout::Ring { outer: oc, inner },
-                Split {
-                    outer,
-                    hole: Some(hole_ccw),
-                    inner_uv: vec![],
-                    at: vec![],
-                },
-            ))
-        }
+        0 => o_grid(face, outer, size, may_cut),
+        1 => ring(face, outer, holes.into_iter().next()?),
         _ => None,
     }
+}
+
+/// The O-grid of a face without holes whose corners by turning include a smooth vertex.
+fn o_grid(
+    face: &Face,
+    outer: SampledLoop,
+    size: f64,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<(Layout, Split)> {
+    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
+    let (cs, at_v) = smooth_corners(face, &outer)?;
+    let side = |k: usize| outer.chain(cs[k], cs[(k + 1) % 4]).length();
+    let w = 0.5 * (side(0) + side(2)).min(side(1) + side(3));
+    if 0.25 * w < size {
+        return None;
+    }
+    let depth = size.max(0.5 * min_radius(face, &outer)).min(0.25 * w);
+    let n = outer.pts.len();
+    let mut at = Vec::with_capacity(4);
+    let mut cut_edges = 0;
+    for &v in &cs {
+        let (m, frac) = turn_middle(face, &outer, &at_v, v);
+        if frac > 0.0 || !outer.vertex_at.contains(&m) {
+            // the middle of a fillet: cut its edge there, when no other face shares it
+            let e = (0..outer.vertex_at.len()).find(|&k| {
+                let (a, b) = (
+                    outer.vertex_at[k],
+                    outer.vertex_at[(k + 1) % outer.vertex_at.len()],
+                );
+                (m + n - a) % n < (b + n - a) % n.max(1) || b == a
+            })?;
+            if !may_cut(outer.edges[e].edge) {
+                // a neighbour's side would end inside this fillet: one map instead
+                return None;
+            }
+            cut_edges += 1;
+        }
+        at.push((m, frac));
+    }
+    let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % n].uv, f);
+    let inner_uv: Vec<DVec2> = at
+        .iter()
+        .map(|&(m, f)| {
+            let uv = uv_at((m, f));
+            uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
+        })
+        .collect();
+    // the inner block counter-clockwise, every cut inside the face
+    let quad_area: f64 = (0..4)
+        .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
+        .sum();
+    let ok = quad_area > 0.0
+        && (0..4).all(|k| {
+            cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
+                && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % 4])
+        });
+    ok.then_some((
+        Layout::OGrid {
+            corners: cs,
+            depth,
+            cut_edges,
+        },
+        Split {
+            outer,
+            hole: None,
+            inner_uv,
+            at,
+        },
+    ))
+}
+
+/// The blocks between a face's outer loop and its one hole.
+fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, Split)> {
+    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
+    let hole_ccw = hole.reversed();
+    // near-best corner sets of both loops, paired for the shortest cuts inside the ring
+    let near_best = |lp: &SampledLoop| {
+        let angles = vertex_angles(face, lp);
+        let (at, along) = turning(face, lp, &angles);
+        let sets = four_sets(&at, &along);
+        let best = sets.first().map_or(0.0, |s| s.1);
+        sets.into_iter()
+            .take_while(|s| s.1 <= best + RING_SLACK)
+            .take(64)
+            .map(|s| s.0)
+            .collect::<Vec<_>>()
+    };
+    let hole_poly: Vec<DVec2> = hole.pts.iter().map(|b| b.uv).collect();
+    let uv_of = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
+    let (no, nh) = (outer.vertex_at.len(), hole_ccw.vertex_at.len());
+    let mut sets: Vec<(Vec<usize>, Vec<usize>)> = vec![];
+    if no == nh {
+        // every vertex paired: each block one edge of each loop (offset loops)
+        sets.push(((0..no).collect(), (0..nh).collect()));
+    }
+    for oc in near_best(&outer) {
+        for ic in near_best(&hole_ccw) {
+            sets.push((oc.to_vec(), ic.to_vec()));
+        }
+    }
+    let mut best: Option<(Vec<usize>, Vec<usize>, f64)> = None;
+    for (oc, ic) in sets {
+        let n = oc.len();
+        for r in 0..n {
+            let inner: Vec<usize> = (0..n).map(|k| ic[(k + r) % n]).collect();
+            let len: f64 = (0..n)
+                .map(|k| uv_of(&outer, oc[k]).distance(uv_of(&hole_ccw, inner[k])))
+                .sum::<f64>()
+                / n as f64;
+            if best.as_ref().is_some_and(|b| b.2 <= len) {
+                continue;
+            }
+            let ok = (0..n).all(|k| {
+                cut_inside(
+                    &poly,
+                    &[&hole_poly],
+                    uv_of(&outer, oc[k]),
+                    uv_of(&hole_ccw, inner[k]),
+                )
+            });
+            if ok {
+                best = Some((oc.clone(), inner, len));
+            }
+        }
+        if best.is_some() && n == no && no == nh {
+            break;
+        }
+    }
+    let (oc, inner, _) = best?;
+    Some((
+        Layout::Ring { outer: oc, inner },
+        Split {
+            outer,
+            hole: Some(hole_ccw),
+            inner_uv: vec![],
+            at: vec![],
+        },
+    ))
 }
 
 /// The blocks of `face` at element size `size`, or None when one map (or the fallback) is
@@ -326,7 +337,7 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
         lo = lo.min(*p);
         hi = hi.max(*p);
     }
-    let tol = crate::shell::plan::JOIN_TOL * (hi - lo).length().max(1e-300);
+    let tol = crate::options::JOIN_TOL * (hi - lo).length().max(1e-300);
     let mut strict: HashSet<usize> = HashSet::new();
     for _ in 0..=faces.len() {
         let first: Vec<(Vec<Face>, Vec<DVec3>)> = faces
@@ -432,7 +443,7 @@ pub fn shared_edges(faces: &[&Face]) -> Vec<std::collections::HashSet<usize>> {
         lo = lo.min(p);
         hi = hi.max(p);
     }
-    let tol = crate::shell::plan::JOIN_TOL * (hi - lo).length().max(1e-300);
+    let tol = crate::options::JOIN_TOL * (hi - lo).length().max(1e-300);
     let mut all: Vec<(f64, usize, usize, DVec3)> = mids
         .iter()
         .enumerate()

@@ -297,7 +297,7 @@ fn merge_shared_nodes(shell: &mut ShellMesh, opts: &MeshOptions) {
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    use crate::shell::plan::{END_MERGE, JOIN_TOL};
+    use crate::options::{END_MERGE, JOIN_TOL};
     // the ends the plan made one node (END_MERGE) are that far apart at most
     let ends = opts.size.map_or(0.0, |s| 1.25 * END_MERGE * s);
     let map = all.merge_coincident_boundary((JOIN_TOL * (hi - lo).length()).max(ends));

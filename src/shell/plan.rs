@@ -10,7 +10,7 @@ use crate::counts::{chain_member_count, surface_counts, taper_count};
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::model::Face;
-use crate::options::{MeshOptions, Method, Tolerances};
+use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::param::Chain;
 use crate::report::WeldSkips;
 use crate::seeding::{apportion, merge_with_solo, node_params, params_from_counts};
@@ -18,17 +18,6 @@ use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
-
-/// Sides (and boundary nodes) of neighbouring faces this close, relative to the shell's
-/// largest side (the diagonal for nodes), are one. CAD kernels leave gaps at vertices up to
-/// their vertex tolerance: OpenCASCADE's fillets and corner blends about 1e-3 mm on a 400 mm
-/// pan, so the tolerance is 1e-5, not round-off.
-pub const JOIN_TOL: f64 = 1e-5;
-
-/// Ends of pieces on one chain closer than this × the element size are one node: two faces'
-/// arc-length fractions of what is one CAD vertex differ by the CAD's tolerances (0.01 mm on
-/// the stamped pan), and keeping both would leave an element that thin.
-pub const END_MERGE: f64 = 0.004;
 
 /// Plan conforming counts for a shell. Faces that are not 4-sided, or whose sizes cannot be
 /// set, get None and are meshed on their own.
