@@ -41,7 +41,7 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
                 depth,
                 cut_edges,
             } => out!(
-                "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} free edge(s) cut at the middle of their turn; ring depth {depth:.3})"
+                "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} edge(s) cut at the middle of their turn, the cut running on through any neighbour sharing it; ring depth {depth:.3})"
             ),
             Layout::Strip { blocks } => out!(
                 "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices)"

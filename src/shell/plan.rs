@@ -224,6 +224,12 @@ impl ChainSeeds {
     /// would merge with another weld's (a piece's end is a line the chain must have); farther
     /// ones keep lines of their own. A line kept 0.65 mm from an end left elements of aspect 17.
     fn snap_to_ends(&mut self) {
+        // a soft point within half the merge tolerance of the chain's own ends is on the
+        // corner line there, which every member has: it is dropped (a flange weld 2.2 mm from
+        // its block's cut left a row 1.9 mm thin across the pan's bottom)
+        let corner = 0.5 * self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
+        self.points
+            .retain(|&(at, _)| at > corner && at < 1.0 - corner);
         if self.ends.is_empty() {
             return;
         }
