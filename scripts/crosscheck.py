@@ -167,10 +167,10 @@ def check_tolerant_reading(c, weldmap, tmp):
 
 # The stamped panels (issue #19) and the targets each meets today (scripts/panels.py measures
 # them and gmsh's quad-dominant meshes the same way): (panel, size, largest failing share).
-PANEL_TARGETS = [("stamped_pan", 8.0, 0.0125), ("stamped_pan", 5.0, 0.01),
+PANEL_TARGETS = [("stamped_pan", 8.0, 0.01), ("stamped_pan", 5.0, 0.01),
                  ("rounded_plate", 8.0, 0.01), ("rounded_plate", 5.0, 0.01),
-                 ("pan_flange", 8.0, 0.025), ("pan_flange", 5.0, 0.01),
-                 ("hat_end_flanges", 8.0, 0.065), ("hat_end_flanges", 5.0, 0.035)]
+                 ("pan_flange", 8.0, 0.01), ("pan_flange", 5.0, 0.01),
+                 ("hat_end_flanges", 8.0, 0.05), ("hat_end_flanges", 5.0, 0.035)]
 
 
 def check_panels(c, weldmap, tmp):

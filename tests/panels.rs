@@ -145,17 +145,15 @@ fn the_rounded_plate_is_an_o_grid_that_meshes_well() {
 }
 
 /// The end flanges are strips cut into blocks; where a reflex corner faces a fillet no cut is
-/// made and that block's corner cells are poor: 5.9 % fail at size 8, 3.0 % at 5 (issue #19).
+/// made and that block's corner cells are poor: 4.7 % fail at size 8, 3.0 % at 5 (issue #19).
 #[test]
 fn the_hat_with_end_flanges_conforms_and_keeps_to_its_surface() {
     check("hat_end_flanges", 5.0, 0.035);
-    check("hat_end_flanges", 8.0, 0.065);
+    check("hat_end_flanges", 8.0, 0.05);
 }
 
-/// At size 8 the flange's weld lines run across the pan's bottom beside its blocks' corner
-/// lines (thin rows, aspect ratio up to 6): 2.1 % fail, above the 1 % target (issue #19).
 #[test]
-fn the_pan_with_a_rim_flange_meshes_all_quads() {
+fn the_pan_with_a_rim_flange_meshes_well_at_both_sizes() {
     check("pan_flange", 5.0, 0.01);
-    check("pan_flange", 8.0, 0.025);
+    check("pan_flange", 8.0, 0.01);
 }

@@ -13,7 +13,7 @@ use crate::model::Face;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::param::Chain;
 use crate::report::WeldSkips;
-use crate::seeding::{apportion, merge_with_solo, node_params, params_from_counts};
+use crate::seeding::{apportion, merge_with_solo, params_from_counts};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
 use std::collections::{BTreeSet, HashMap};
@@ -180,6 +180,9 @@ fn face_info(
     })
 }
 
+/// No element of a chain longer than this × the element size between two of its soft points.
+const WIDEST: f64 = 1.3;
+
 /// The soft points of one chain, in the chain's coordinate, and what sets its count.
 struct ChainSeeds {
     /// (fraction, weld number) of welds whose soft points may merge.
@@ -261,13 +264,20 @@ impl ChainSeeds {
         alone.extend(ends.iter().map(|&e| (e, NO_WELD)));
         let soft = merge_with_solo(&self.points, &alone, self.longer, self.merge_tol);
         let m = self.count.max(soft.len() + 1);
-        if self.mins.is_empty() {
-            return node_params(m, &soft).0;
-        }
         let mut breaks = vec![0.0];
         breaks.extend(soft.iter().map(|s| s.at));
         breaks.push(1.0);
         let mut counts = apportion(m, &breaks);
+        // between soft points no element longer than WIDEST × the size on the chain's longer
+        // side: an 11.5 mm gap between two weld lines at size 8 kept one element
+        if self.size > 0.0 {
+            let most = WIDEST * self.size / self.longer.max(f64::MIN_POSITIVE);
+            for k in 0..counts.len() {
+                let len = breaks[k + 1] - breaks[k];
+                let need = (len / most).ceil() as usize;
+                counts[k] = counts[k].max(need.min(4 * m));
+            }
+        }
         // a piece's range gets its minimum, and no element wider than 1.5 × its even share
         // (a weld's line inside the range would leave one chord the whole fillet): elements
         // go to its longest-spaced interval
