@@ -170,7 +170,7 @@ def check_tolerant_reading(c, weldmap, tmp):
 PANEL_TARGETS = [("stamped_pan", 8.0, 0.01), ("stamped_pan", 5.0, 0.01),
                  ("rounded_plate", 8.0, 0.01), ("rounded_plate", 5.0, 0.01),
                  ("pan_flange", 8.0, 0.01), ("pan_flange", 5.0, 0.01),
-                 ("hat_end_flanges", 8.0, 0.05), ("hat_end_flanges", 5.0, 0.035)]
+                 ("hat_end_flanges", 8.0, 0.015), ("hat_end_flanges", 5.0, 0.015)]
 
 
 def check_panels(c, weldmap, tmp):

@@ -144,12 +144,13 @@ fn the_rounded_plate_is_an_o_grid_that_meshes_well() {
     check("rounded_plate", 8.0, 0.01);
 }
 
-/// The end flanges are strips cut into blocks; where a reflex corner faces a fillet no cut is
-/// made and that block's corner cells are poor: 4.7 % fail at size 8, 3.0 % at 5 (issue #19).
+/// The end flanges are strips cut into blocks; their ends are quarter arcs tangent to the outer
+/// side, so a block corner there is at 180° and its cells are poor: 1.4 % fail at size 8,
+/// 1.1 % at 5 (issue #19).
 #[test]
 fn the_hat_with_end_flanges_conforms_and_keeps_to_its_surface() {
-    check("hat_end_flanges", 5.0, 0.035);
-    check("hat_end_flanges", 8.0, 0.05);
+    check("hat_end_flanges", 5.0, 0.015);
+    check("hat_end_flanges", 8.0, 0.015);
 }
 
 #[test]

@@ -110,42 +110,9 @@ fn cuts(
             });
         }
     }
-    all.sort_by(|a, b| a.p.total_cmp(&b.p));
-    // keep cuts in order along both sides, at least half an element apart on both (a foot
-    // next to the other side's vertex is that vertex: the cut runs vertex to vertex)
     let (lp_len, lq_len) = (p.length(), q.length());
-    // cuts closer than half an element on either side are one cut when they join the same
-    // two points (a vertex of each side, found from both), and none when they differ: which of
-    // two would be kept depends on the side picked as P, and mirror-image faces (a hat's two
-    // end flanges) must be cut alike for their neighbours to conform
-    let same = |a: &Cut, b: &Cut| (a.p - b.p).abs() < 1e-9 && (a.q - b.q).abs() < 1e-9;
-    let mut groups: Vec<Vec<Cut>> = vec![];
-    for c in all {
-        match groups.last_mut() {
-            Some(g)
-                if g.iter().any(|l| {
-                    (c.p - l.p).abs() * lp_len < gap || (c.q - l.q).abs() * lq_len < gap
-                }) =>
-            {
-                g.push(c)
-            }
-            _ => groups.push(vec![c]),
-        }
-    }
-    let mut kept: Vec<Cut> = groups
-        .into_iter()
-        .filter(|g| g.iter().all(|c| same(c, &g[0])))
-        .map(|g| g[0])
-        .collect();
-    // and in order along both sides
-    let mut order_ok = vec![];
-    for c in kept.drain(..) {
-        if order_ok.last().is_none_or(|l: &Cut| c.p > l.p && c.q > l.q) {
-            order_ok.push(c);
-        }
-    }
-    let mut kept = order_ok;
-    kept.retain(|c| (1.0 - c.p) * lp_len >= gap && (1.0 - c.q) * lq_len >= gap);
+    let mark = |on_p: bool, f: f64| mark_at(if on_p { p } else { q }, f);
+    let kept = choose(all, [lp_len, lq_len], gap, &mark);
     (!kept.is_empty()).then_some((an, kept))
 }
 
@@ -240,4 +207,98 @@ pub(super) fn split(
         })
         .collect();
     Some((blocks, cut))
+}
+
+/// One cut per place along the strip, in order along both sides and clear of its ends (see
+/// [`cuts`]); `mark(on_p, f)` is the point at fraction `f` of P (or Q).
+fn choose(
+    mut all: Vec<Cut>,
+    [lp_len, lq_len]: [f64; 2],
+    gap: f64,
+    mark: &dyn Fn(bool, f64) -> Option<Mark>,
+) -> Vec<Cut> {
+    all.sort_by(|a, b| a.p.total_cmp(&b.p));
+    // keep cuts in order along both sides, at least half an element apart on both (a foot
+    // next to the other side's vertex is that vertex: the cut runs vertex to vertex)
+    // cuts closer than half an element on either side are one cut when they join the same
+    // two points (a vertex of each side, found from both), and none when they differ: which of
+    // two would be kept depends on the side picked as P, and mirror-image faces (a hat's two
+    // end flanges) must be cut alike for their neighbours to conform
+    let same = |a: &Cut, b: &Cut| (a.p - b.p).abs() < 1e-9 && (a.q - b.q).abs() < 1e-9;
+    let mut groups: Vec<Vec<Cut>> = vec![];
+    for c in all {
+        match groups.last_mut() {
+            Some(g)
+                if g.iter().any(|l| {
+                    (c.p - l.p).abs() * lp_len < gap || (c.q - l.q).abs() * lq_len < gap
+                }) =>
+            {
+                g.push(c)
+            }
+            _ => groups.push(vec![c]),
+        }
+    }
+    // a group whose cuts differ but which has one vertex on one side and two or more on the
+    // other (a reflex corner facing a fillet) is one cut, from that vertex to the middle of the
+    // other side's vertices (the fillet's middle: a point inside an edge, shared or not, so the
+    // cut runs on through the neighbour there)
+    let distinct = |g: &[Cut], on_p: bool| {
+        let mut v: Vec<(usize, f64)> = g
+            .iter()
+            .filter_map(|c| match (on_p, c.on_p, c.on_q) {
+                (true, End::Vertex(v), _) => Some((v, c.p)),
+                (false, _, End::Vertex(v)) => Some((v, c.q)),
+                _ => None,
+            })
+            .collect();
+        v.sort_by_key(|x| x.0);
+        v.dedup_by_key(|x| x.0);
+        v
+    };
+    let mut kept: Vec<Cut> = groups
+        .into_iter()
+        .filter_map(|g| {
+            if g.iter().all(|c| same(c, &g[0])) {
+                return Some(g[0]);
+            }
+            let (vp, vq) = (distinct(&g, true), distinct(&g, false));
+            let mid = |v: &[(usize, f64)]| {
+                let (lo, hi) = v
+                    .iter()
+                    .fold((1.0f64, 0.0f64), |(lo, hi), x| (lo.min(x.1), hi.max(x.1)));
+                0.5 * (lo + hi)
+            };
+            match (vp.len(), vq.len()) {
+                (1, n) if n >= 2 => {
+                    let f = mid(&vq);
+                    mark(false, f).map(|m| Cut {
+                        p: vp[0].1,
+                        q: f,
+                        on_p: End::Vertex(vp[0].0),
+                        on_q: End::Mark(m),
+                    })
+                }
+                (n, 1) if n >= 2 => {
+                    let f = mid(&vp);
+                    mark(true, f).map(|m| Cut {
+                        p: f,
+                        q: vq[0].1,
+                        on_p: End::Mark(m),
+                        on_q: End::Vertex(vq[0].0),
+                    })
+                }
+                _ => None,
+            }
+        })
+        .collect();
+    // and in order along both sides
+    let mut order_ok = vec![];
+    for c in kept.drain(..) {
+        if order_ok.last().is_none_or(|l: &Cut| c.p > l.p && c.q > l.q) {
+            order_ok.push(c);
+        }
+    }
+    let mut kept = order_ok;
+    kept.retain(|c| (1.0 - c.p) * lp_len >= gap && (1.0 - c.q) * lq_len >= gap);
+    kept
 }
