@@ -37,6 +37,30 @@ impl Mark {
     }
 }
 
+impl Mark {
+    /// The mark at arc fraction `f` of `side`, a chain of the loop `lp` (None at its last
+    /// sample, or off the loop's edges).
+    pub fn on_side(lp: &SampledLoop, side: &crate::param::Chain, f: f64) -> Option<Mark> {
+        let bp = side.point_at(f);
+        let (e, t, _) = bp.seg?;
+        let k = lp.edges.iter().position(|le| le.edge == e)?;
+        Some(Mark { k, t, uv: bp.uv })
+    }
+
+    /// Where on the face this mark cuts: the face's edge index and the point.
+    pub fn edge_cut(&self, face: &Face, lp: &SampledLoop) -> (usize, DVec3) {
+        let e = lp.edges[self.k].edge;
+        (e, face.edges[e].curve.eval(self.t))
+    }
+}
+
+/// The pieces of a cut loop from the one at `a` up to (not including) the one at `z`, cyclic.
+pub(super) fn between(pieces: &[LoopEdge], a: usize, z: usize) -> Vec<LoopEdge> {
+    let np = pieces.len();
+    let len = (z + np - a) % np;
+    (0..len).map(|k| pieces[(a + k) % np]).collect()
+}
+
 /// Where a piece of a cut loop starts: its (u,v), vertex, and the mark or loop vertex it is.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Start {

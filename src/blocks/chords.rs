@@ -4,7 +4,7 @@
 //! whole sides (or sides made of whole pieces), which the shell plan can make conform.
 //! docs/method.md, "Blocks".
 
-use super::build::{back, fwd, Builder, Mark};
+use super::build::{back, between, fwd, Builder, Mark};
 use crate::coons::Coons;
 use crate::model::Face;
 use crate::param::Chain;
@@ -114,12 +114,7 @@ pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<
     let coons = Coons::new(p.clone(), q.clone(), r.clone(), s.clone());
     let mut b = Builder::new(face);
     // marks on the loop: P and Q at every s cut, R and S at every t cut
-    let mark_at = |c: &Chain, f: f64| -> Option<Mark> {
-        let bp = c.point_at(f);
-        let (e, t, _) = bp.seg?;
-        let k = lp.edges.iter().position(|le| le.edge == e)?;
-        Some(Mark { k, t, uv: bp.uv })
-    };
+    let mark_at = |c: &Chain, f: f64| Mark::on_side(lp, c, f);
     let mut marks = vec![];
     for &f in &cuts.s {
         marks.push(mark_at(p, f)?);
@@ -171,11 +166,7 @@ pub(super) fn split_grid(face: &Face, an: &Analysis, cuts: &Cuts) -> Option<Vec<
         }
     }
     let (along_s, along_t) = iso_edges(&mut b, &coons, &ss, &ts, &vertex);
-    let np = pieces.len();
-    let run = |a: usize, z: usize| {
-        let len = (z + np - a) % np;
-        (0..len).map(|k| pieces[(a + k) % np]).collect::<Vec<_>>()
-    };
+    let run = |a: usize, z: usize| between(&pieces, a, z);
     let total = ni * nj;
     let mut blocks = Vec::with_capacity(total);
     for j in 0..nj {

@@ -12,11 +12,11 @@ mod curves;
 mod strip;
 mod turning;
 
-use crate::model::{Face, LoopEdge};
+use crate::model::Face;
 use crate::param::SampledLoop;
 use crate::sides::vertex_angles;
 use crate::sides::{analyse, Analysis};
-use build::{back, fwd, reversed_run, run, Builder, Mark};
+use build::{back, between, fwd, reversed_run, run, Builder, Mark};
 use glam::{DVec2, DVec3};
 use std::collections::HashSet;
 use turning::*;
@@ -272,10 +272,8 @@ fn split_marked(
             let radial: Vec<usize> = (0..4).map(|k| b.cut(outer[k], inner[k])).collect();
             let ring: [usize; 4] = std::array::from_fn(|k| b.cut(inner[k], inner[(k + 1) % 4]));
             let mut blocks = vec![b.block(ring.map(|e| vec![fwd(e)]), 1, 5)];
-            let np = pieces.len();
             for k in 0..4 {
-                let len = (cs[(k + 1) % 4] + np - cs[k]) % np;
-                let outer: Vec<LoopEdge> = (0..len).map(|j| pieces[(cs[k] + j) % np]).collect();
+                let outer = between(&pieces, cs[k], cs[(k + 1) % 4]);
                 let sides = [
                     outer,
                     vec![fwd(radial[(k + 1) % 4])],
@@ -284,13 +282,7 @@ fn split_marked(
                 ];
                 blocks.push(b.block(sides, k + 2, 5));
             }
-            let cut = marks
-                .iter()
-                .map(|m| {
-                    let e = lp.edges[m.k].edge;
-                    (e, face.edges[e].curve.eval(m.t))
-                })
-                .collect();
+            let cut = marks.iter().map(|m| m.edge_cut(face, lp)).collect();
             Some((blocks, cut))
         }
         Layout::Ring {

@@ -4,7 +4,7 @@
 //! whole strip pairs them by arc length instead and slants its lines where one side has a
 //! fillet and the other a sharp corner. docs/method.md, "Blocks".
 
-use super::build::{back, fwd, Builder, Mark};
+use super::build::{back, between, fwd, Builder, Mark};
 use super::EdgeCut;
 use crate::model::Face;
 use crate::param::Chain;
@@ -61,12 +61,7 @@ fn cuts(
         (1..len).map(|k| (a + k) % nv).collect()
     };
     let vertex_p = |v: usize| lp.pts[lp.vertex_at[v]].p;
-    let mark_at = |c: &Chain, f: f64| -> Option<Mark> {
-        let bp = c.point_at(f);
-        let (e, t, _) = bp.seg?;
-        let k = lp.edges.iter().position(|le| le.edge == e)?;
-        Some(Mark { k, t, uv: bp.uv })
-    };
+    let mark_at = |c: &Chain, f: f64| Mark::on_side(lp, c, f);
     let (on_p, on_q) = (
         inside(corners[0], corners[1]),
         inside(corners[2], corners[3]),
@@ -177,11 +172,7 @@ pub(super) fn split(
             )
         })
         .collect();
-    let np = pieces.len();
-    let run = |a: usize, z: usize| {
-        let len = (z + np - a) % np;
-        (0..len).map(|k| pieces[(a + k) % np]).collect::<Vec<_>>()
-    };
+    let run = |a: usize, z: usize| between(&pieces, a, z);
     let n = cuts.len() + 1;
     let mut blocks = Vec::with_capacity(n);
     for k in 0..n {
@@ -199,13 +190,7 @@ pub(super) fn split(
         };
         blocks.push(b.block([run(p0, p1), right, run(q1, q0), left], k + 1, n));
     }
-    let cut = marks
-        .iter()
-        .map(|m| {
-            let e = lp.edges[m.k].edge;
-            (e, face.edges[e].curve.eval(m.t))
-        })
-        .collect();
+    let cut = marks.iter().map(|m| m.edge_cut(face, lp)).collect();
     Some((blocks, cut))
 }
 
