@@ -315,3 +315,45 @@ fn bad_step_files_are_refused() {
     );
     assert!(!out.exists());
 }
+
+/// `--no-blocks` meshes a face without four real corners as one map; by default it is an
+/// O-grid of five blocks, each in the report, and fails far fewer elements.
+#[test]
+fn no_blocks_keeps_one_map_and_blocks_are_reported() {
+    let d = tmp();
+    let step = model("rounded_plate.step");
+    let welds = model("rounded_plate_welds.csv");
+    let mut failing = vec![];
+    for (flag, faces) in [(None, 5), (Some("--no-blocks"), 1)] {
+        let rep = d.path().join("r.json");
+        let out = d.path().join("m.obj");
+        let mut args = vec![
+            "mesh",
+            s(&step),
+            "--welds",
+            s(&welds),
+            "--size",
+            "8",
+            "-o",
+            s(&out),
+            "--report",
+            s(&rep),
+        ];
+        args.extend(flag);
+        let o = run(&args);
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let r = report_of(&rep);
+        let reports = r["faces"].as_array().unwrap();
+        assert_eq!(reports.len(), faces, "{flag:?}");
+        if faces > 1 {
+            assert!(reports.iter().all(|f| f["block"][1] == 5), "{reports:?}");
+        }
+        failing.push(r["quality"]["failing_any"].as_u64().unwrap());
+    }
+    assert!(
+        failing[0] * 10 < failing[1],
+        "blocks {} vs one map {}",
+        failing[0],
+        failing[1]
+    );
+}

@@ -123,6 +123,10 @@ pub struct CommonArgs {
     /// a move is kept only if it improves the worst element round the node (0 = off).
     #[arg(long, default_value_t = MeshOptions::DEFAULT_SMOOTH)]
     pub smooth: usize,
+    /// Mesh every face as one map: do not split faces without four real corners, rings and
+    /// bent strips into blocks (O-grids, strips; see `inspect --size`).
+    #[arg(long)]
+    pub no_blocks: bool,
 }
 
 impl CommonArgs {
@@ -152,6 +156,7 @@ impl CommonArgs {
             node_tol: self.node_tol,
             edge_tol: self.edge_tol,
             smooth: self.smooth,
+            blocks: !self.no_blocks,
             ..Default::default()
         };
         non_negative(&[("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)])?;
