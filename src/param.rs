@@ -135,6 +135,22 @@ pub fn sample_loops(face: &Face) -> Vec<SampledLoop> {
     out
 }
 
+/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
+pub fn inside_polygon(poly: &[DVec2], uv: DVec2) -> bool {
+    let mut inside = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > uv.y) != (b.y > uv.y) {
+            let x = a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if uv.x < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
 /// Shift `uv` by whole periods so that it is nearest to `near`.
 pub fn unwrap_near(surf: &dyn FaceSurface, uv: DVec2, near: DVec2) -> DVec2 {
     let (pu, pv) = surf.periods();

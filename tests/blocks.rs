@@ -3,9 +3,10 @@
 //! truck-modeling: all quads, none inverted, conforming (every edge inside the face shared by
 //! two quads, none doubled), boundary nodes on the boundary, every weld on a node.
 
+mod common;
+
 use glam::DVec3;
 use proptest::prelude::*;
-use std::collections::HashMap;
 use truck_modeling::{builder, Point3, Wire};
 use weldmap::model::Face;
 use weldmap::welds::Weld;
@@ -108,24 +109,16 @@ fn check(face: &Face, w: &[Weld], shell: &ShellMesh, size: f64) -> Result<(), St
     if worst <= 0.0 {
         return Err(format!("inverted element: scaled Jacobian {worst}"));
     }
-    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
-    for q in &m.quads {
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
+    let edges = common::edge_uses(&m.quads);
     if let Some((e, n)) = edges.iter().find(|(_, &n)| n > 2) {
         return Err(format!("edge {e:?} in {n} quads"));
     }
-    for (&(a, b), _) in edges.iter().filter(|(_, &n)| n == 1) {
-        for v in [a, b] {
-            let d = boundary_distance(face, m.nodes[v]);
-            if d > 1e-4 * size {
-                return Err(format!(
-                    "node {v} of a one-quad edge is {d:.2e} inside the face: a crack"
-                ));
-            }
+    for v in common::one_quad_edge_nodes(&edges) {
+        let d = boundary_distance(face, m.nodes[v]);
+        if d > 1e-4 * size {
+            return Err(format!(
+                "node {v} of a one-quad edge is {d:.2e} inside the face: a crack"
+            ));
         }
     }
     let placed: usize = shell.reports.iter().map(|r| r.welds.len()).sum();

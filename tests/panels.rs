@@ -58,25 +58,12 @@ fn check(name: &str, size: f64, max_failing: f64) {
     assert!(shell.failed.is_empty(), "{name}: {:?}", shell.failed);
     assert!(m.tris.is_empty(), "{name}: {} triangles", m.tris.len());
     // conforming: no edge in three quads, and an edge of one quad only on a free CAD edge
-    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
-    for q in &m.quads {
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
-        }
-    }
+    let edges = common::edge_uses(&m.quads);
     assert!(
         edges.values().all(|&n| n <= 2),
         "{name}: an edge in 3 quads"
     );
-    let mut ends: Vec<usize> = edges
-        .iter()
-        .filter(|(_, &n)| n == 1)
-        .flat_map(|(&(a, b), _)| [a, b])
-        .collect();
-    ends.sort_unstable();
-    ends.dedup();
-    for v in ends {
+    for v in common::one_quad_edge_nodes(&edges) {
         let d = free_edge_distance(&faces, m.nodes[v]);
         assert!(d <= 1e-3 * size, "{name} size {size}: node {v} of a one-quad edge is {d:.2e} off the free edges (a crack)");
     }

@@ -3,7 +3,7 @@
 
 use crate::geom::FaceSurface;
 use crate::model::Face;
-use crate::param::{sample_loops, SampledLoop};
+use crate::param::{inside_polygon, sample_loops, SampledLoop};
 use crate::sides::vertex_angles;
 use glam::{DVec2, DVec3};
 
@@ -11,6 +11,19 @@ use glam::{DVec2, DVec3};
 pub(super) const SMOOTH_DEG: f64 = 30.0;
 /// Loops with more vertices than this are not searched for the best four corners.
 pub(super) const MAX_SEARCH: usize = 48;
+
+/// Signed turning (radians, left positive) at loop sample `i`, in the tangent plane, and the
+/// mean length of the two segments beside it.
+fn sample_turn(face: &Face, lp: &SampledLoop, i: usize) -> (f64, f64) {
+    let n = lp.pts.len();
+    let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
+    let nrm = face.surface.normal(b.uv);
+    let (t0, t1) = (b.p - a.p, c.p - b.p);
+    (
+        t0.cross(t1).dot(nrm).atan2(t0.dot(t1)),
+        0.5 * (t0.length() + t1.length()),
+    )
+}
 
 /// Signed turning (radians, left positive) of a counter-clockwise loop: at each vertex and
 /// along each edge (the sum of the turning between its samples), in the tangent plane.
@@ -23,11 +36,7 @@ pub(super) fn turning(face: &Face, lp: &SampledLoop, angles: &[f64]) -> (Vec<f64
         let (s, e) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
         let len = (e + n - s) % n;
         for j in 1..len {
-            let i = (s + j) % n;
-            let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
-            let nrm = face.surface.normal(b.uv);
-            let (t0, t1) = (b.p - a.p, c.p - b.p);
-            *turn += t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
+            *turn += sample_turn(face, lp, (s + j) % n).0;
         }
     }
     (at_vertex, along)
@@ -92,10 +101,7 @@ pub(super) fn turn_middle(
     let mut acc = vec![0.0; len + 1];
     for j in 1..len {
         let i = (s + j) % n;
-        let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
-        let nrm = face.surface.normal(b.uv);
-        let (t0, t1) = (b.p - a.p, c.p - b.p);
-        let mut turn = t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
+        let mut turn = sample_turn(face, lp, i).0;
         if i == lp.vertex_at[v] {
             turn = at_vertex[v];
         }
@@ -150,33 +156,17 @@ pub(super) fn min_radius(face: &Face, lp: &SampledLoop) -> f64 {
     (0..n)
         .filter(|i| !vertex.contains(i))
         .map(|i| {
-            let (a, b, c) = (lp.pts[(i + n - 1) % n], lp.pts[i], lp.pts[(i + 1) % n]);
-            let nrm = face.surface.normal(b.uv);
-            let (t0, t1) = (b.p - a.p, c.p - b.p);
-            let turn = t0.cross(t1).dot(nrm).atan2(t0.dot(t1)).abs();
-            0.5 * (t0.length() + t1.length()) / turn.max(1e-300)
+            let (turn, len) = sample_turn(face, lp, i);
+            len / turn.abs().max(1e-300)
         })
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
-pub(super) fn inside(poly: &[DVec2], uv: DVec2) -> bool {
-    let mut ins = false;
-    let n = poly.len();
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        if (a.y > uv.y) != (b.y > uv.y) && uv.x < a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x) {
-            ins = !ins;
-        }
-    }
-    ins
 }
 
 /// Does the open segment a→b keep inside the region (outer polygon, minus the holes)?
 pub(super) fn cut_inside(outer: &[DVec2], holes: &[&[DVec2]], a: DVec2, b: DVec2) -> bool {
     (1..32).all(|k| {
         let p = a.lerp(b, k as f64 / 32.0);
-        inside(outer, p) && holes.iter().all(|h| !inside(h, p))
+        inside_polygon(outer, p) && holes.iter().all(|h| !inside_polygon(h, p))
     })
 }
 

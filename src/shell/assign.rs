@@ -4,24 +4,9 @@
 
 use crate::geom::project;
 use crate::model::Face;
+use crate::param::inside_polygon;
 use crate::welds::Weld;
 use glam::{DVec2, DVec3};
-
-/// Is `uv` inside the closed polygon `poly` (even-odd rule)?
-fn inside_polygon(poly: &[DVec2], uv: DVec2) -> bool {
-    let mut inside = false;
-    let n = poly.len();
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        if (a.y > uv.y) != (b.y > uv.y) {
-            let x = a.x + (uv.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if uv.x < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
 
 /// A face's outer loop in (u,v) and in 3D, sampled once for locating many welds.
 struct Outline {

@@ -130,3 +130,27 @@ pub fn read_obj(p: &Path) -> Obj {
     }
     o
 }
+
+/// How many quads use each edge (node pair, smaller first).
+pub fn edge_uses(quads: &[[usize; 4]]) -> std::collections::HashMap<(usize, usize), usize> {
+    let mut edges = std::collections::HashMap::new();
+    for q in quads {
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    edges
+}
+
+/// The nodes of the edges only one quad uses (the mesh's boundary, or a crack), sorted.
+pub fn one_quad_edge_nodes(edges: &std::collections::HashMap<(usize, usize), usize>) -> Vec<usize> {
+    let mut ends: Vec<usize> = edges
+        .iter()
+        .filter(|(_, &n)| n == 1)
+        .flat_map(|(&(a, b), _)| [a, b])
+        .collect();
+    ends.sort_unstable();
+    ends.dedup();
+    ends
+}
