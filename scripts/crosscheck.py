@@ -170,7 +170,7 @@ def check_tolerant_reading(c, weldmap, tmp):
 PANEL_TARGETS = [("stamped_pan", 8.0, 0.01), ("stamped_pan", 5.0, 0.01),
                  ("rounded_plate", 8.0, 0.01), ("rounded_plate", 5.0, 0.01),
                  ("pan_flange", 8.0, 0.01), ("pan_flange", 5.0, 0.01),
-                 ("hat_end_flanges", 8.0, 0.015), ("hat_end_flanges", 5.0, 0.015)]
+                 ("hat_end_flanges", 8.0, 0.01), ("hat_end_flanges", 5.0, 0.01)]
 
 
 def check_panels(c, weldmap, tmp):
@@ -195,6 +195,7 @@ def check_panels(c, weldmap, tmp):
                 f"{ours['centre_deviation']:.3f}")
         c.check(f"failing share <= {100 * most:g} %", ours["failing_share"] <= most,
                 f"{ours['failing']} of {ours['elements']} ({100 * ours['failing_share']:.2f} %)")
+        c.check("min corner angle >= 30 deg", ours["min_angle"] >= 30.0, f"{ours['min_angle']:.1f}")
         welds = [w for f in report["faces"] for w in f["welds"]]
         skipped = sum(len(f["skipped_welds"]) for f in report["faces"])
         c.check("every weld placed", skipped == 0 and len(welds) > 0, f"{len(welds)} placed, {skipped} skipped")

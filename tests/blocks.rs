@@ -57,6 +57,52 @@ fn ring_face(a: f64, b: f64, r: f64, width: f64) -> Face {
     )
 }
 
+/// A flange tab: a straight strip `len` long and `w` wide along y = 0, its long sides split at
+/// `mid` × len, whose far end is a quarter arc of radius `w` tangent to the outer side
+/// (centred on the inner side), as the end flanges of a hat section end.
+fn tab_face(len: f64, w: f64, mid: f64) -> Face {
+    let p = |x: f64, y: f64| builder::vertex(Point3::new(x, y, 0.0));
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    let v = [
+        p(0.0, 0.0),
+        p(mid * len, 0.0),
+        p(len, 0.0),
+        p(len + w, 0.0),
+        p(len, w),
+        p(mid * len, w),
+        p(0.0, w),
+    ];
+    let wire: Wire = vec![
+        builder::line(&v[0], &v[1]),
+        builder::line(&v[1], &v[2]),
+        builder::line(&v[2], &v[3]),
+        builder::circle_arc(&v[3], &v[4], Point3::new(len + w * c, w * c, 0.0)),
+        builder::line(&v[4], &v[5]),
+        builder::line(&v[5], &v[6]),
+        builder::line(&v[6], &v[0]),
+    ]
+    .into();
+    Face::from_truck(&builder::try_attach_plane(&[wire]).unwrap(), 0)
+}
+
+/// The smallest corner angle of any quad, in degrees.
+fn min_angle(shell: &ShellMesh) -> f64 {
+    let m = &shell.mesh;
+    m.quads
+        .iter()
+        .flat_map(|q| {
+            (0..4).map(move |k| {
+                let (a, b, c) = (
+                    m.nodes[q[(k + 3) % 4]],
+                    m.nodes[q[k]],
+                    m.nodes[q[(k + 1) % 4]],
+                );
+                (a - b).angle_between(c - b).to_degrees()
+            })
+        })
+        .fold(180.0, f64::min)
+}
+
 /// Welds at points of the face (x, y fractions of the half sizes), numbered.
 fn welds(pts: &[(f64, f64)]) -> Vec<Weld> {
     pts.iter()
@@ -184,5 +230,26 @@ proptest! {
         if let Err(e) = check(&face, &w, &shell, size) {
             return Err(TestCaseError::fail(e));
         }
+    }
+
+    #[test]
+    fn round_strip_ends_are_capped_with_three_blocks(
+        len in 80.0..240.0f64,
+        w in 12.0..30.0f64,
+        mid in 0.3..0.7f64,
+        size in 3.0..8.0f64,
+        spots in proptest::collection::vec((0.05..0.95f64, 0.2..0.8f64), 0..4),
+    ) {
+        let face = tab_face(len, w, mid);
+        let w_ = welds(&spots.iter().map(|&(x, y)| (x * len, y * w)).collect::<Vec<_>>());
+        let shell = mesh(&face, &w_, size);
+        // the cap's three blocks, and the rest: one block, or two when the strip is narrow
+        // enough to be cut at its long sides' vertices
+        prop_assert!(shell.reports.len() >= 4, "not capped: {} report(s)", shell.reports.len());
+        if let Err(e) = check(&face, &w_, &shell, size) {
+            return Err(TestCaseError::fail(e));
+        }
+        let worst = min_angle(&shell);
+        prop_assert!(worst >= 30.0, "a corner of {worst:.1}°");
     }
 }

@@ -109,6 +109,18 @@ fn check(name: &str, size: f64, max_failing: f64) {
         worst <= 0.1 * size,
         "{name} size {size}: an element centre {worst:.3} off its surface"
     );
+    // no corner below 30° (gmsh's quad-dominant meshes of the same panels reach 17°)
+    let angle = m
+        .quads
+        .iter()
+        .flat_map(|q| {
+            (0..4).map(move |k| {
+                let [a, b, c] = [q[(k + 3) % 4], q[k], q[(k + 1) % 4]].map(|i| m.nodes[i]);
+                (a - b).angle_between(c - b).to_degrees()
+            })
+        })
+        .fold(180.0, f64::min);
+    assert!(angle >= 30.0, "{name} size {size}: a corner of {angle:.1}°");
     let share = shell.summary.failing_any as f64 / shell.summary.elements as f64;
     assert!(
         share <= max_failing,
@@ -132,12 +144,12 @@ fn the_rounded_plate_is_an_o_grid_that_meshes_well() {
 }
 
 /// The end flanges are strips cut into blocks; their ends are quarter arcs tangent to the outer
-/// side, so a block corner there is at 180° and its cells are poor: 1.4 % fail at size 8,
-/// 1.1 % at 5 (issue #19).
+/// side, each capped with three blocks (without the caps a block corner sat at 180°: 1.4 % of
+/// elements failed at size 8 and the smallest angle was 14°).
 #[test]
-fn the_hat_with_end_flanges_conforms_and_keeps_to_its_surface() {
-    check("hat_end_flanges", 5.0, 0.015);
-    check("hat_end_flanges", 8.0, 0.015);
+fn the_hat_with_end_flanges_meshes_well_at_both_sizes() {
+    check("hat_end_flanges", 5.0, 0.01);
+    check("hat_end_flanges", 8.0, 0.01);
 }
 
 #[test]

@@ -61,6 +61,12 @@ pub(super) fn between(pieces: &[LoopEdge], a: usize, z: usize) -> Vec<LoopEdge> 
     (0..len).map(|k| pieces[(a + k) % np]).collect()
 }
 
+/// The vertices of a loop of `nv` strictly after vertex `a` and before `b`, cyclic.
+pub(super) fn inside(nv: usize, a: usize, b: usize) -> Vec<usize> {
+    let len = (b + nv - a) % nv;
+    (1..len).map(|k| (a + k) % nv).collect()
+}
+
 /// Where a piece of a cut loop starts: its (u,v), vertex, and the mark or loop vertex it is.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Start {
@@ -68,6 +74,21 @@ pub(super) struct Start {
     pub vertex: usize,
     pub mark: Option<usize>,
     pub loop_vertex: Option<usize>,
+}
+
+/// A point of a cut loop before it is cut: a loop vertex, or a mark by its index.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum At {
+    Vertex(usize),
+    Mark(usize),
+}
+
+/// The piece of a cut loop that starts at `at`.
+pub(super) fn start_of(starts: &[Start], at: At) -> Option<usize> {
+    starts.iter().position(|st| match at {
+        At::Vertex(v) => st.loop_vertex == Some(v),
+        At::Mark(j) => st.mark == Some(j),
+    })
 }
 
 /// Vertices and edges of a face's blocks: the face's own, plus the cuts.

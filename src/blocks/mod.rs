@@ -7,6 +7,7 @@
 //! neighbours. docs/method.md, "Blocks".
 
 mod build;
+mod cap;
 mod chords;
 mod curves;
 mod strip;
@@ -36,8 +37,9 @@ pub enum Layout {
         depth: f64,
         cut_edges: usize,
     },
-    /// A long narrow face whose long sides bend, cut across at their vertices: the blocks.
-    Strip { blocks: usize },
+    /// A long narrow face whose long sides bend, cut across at their vertices, and any face's
+    /// round ends capped: the blocks, and how many of the ends are capped.
+    Strip { blocks: usize, caps: usize },
     /// Blocks between the outer loop and the hole, one per cut: the cuts' vertices on each
     /// loop (every vertex when the loops' vertices pair up, else four by turning).
     Ring {
@@ -48,13 +50,11 @@ pub enum Layout {
 
 /// How `face` is to be meshed at element size `size`.
 /// `shared(e)` says whether the face's edge `e` is shared with another face (it cannot be cut).
+/// A narrow face is a strip first: an O-grid of it would squeeze its inner block.
 pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout {
-    match layout_of(face, size, may_cut) {
-        Some((l, _)) => l,
-        None => match strip::blocks(face, size, &|e| !may_cut(e)) {
-            0 => Layout::Single,
-            blocks => Layout::Strip { blocks },
-        },
+    match strip::blocks(face, size, &|e| !may_cut(e)) {
+        None => layout_of(face, size, may_cut).map_or(Layout::Single, |(l, _)| l),
+        Some((blocks, caps)) => Layout::Strip { blocks, caps },
     }
 }
 
@@ -233,9 +233,10 @@ fn split_marked(
     may_cut: &dyn Fn(usize) -> bool,
     shared: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    let Some((layout, sp)) = layout_of(face, size, may_cut) else {
-        return strip::split(face, size, shared);
-    };
+    if let Some(s) = strip::split(face, size, shared) {
+        return Some(s);
+    }
+    let (layout, sp) = layout_of(face, size, may_cut)?;
     let mut b = Builder::new(face);
     let lp = &sp.outer;
     let vid = |lp: &SampledLoop, v: usize| face.loop_edge_ends(lp.edges[v]).0;

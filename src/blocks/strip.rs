@@ -4,41 +4,83 @@
 //! whole strip pairs them by arc length instead and slants its lines where one side has a
 //! fillet and the other a sharp corner. docs/method.md, "Blocks".
 
-use super::build::{back, between, fwd, Builder, Mark};
-use super::EdgeCut;
-use crate::model::Face;
+use super::build::{back, between, fwd, inside, start_of, At, Builder, Mark};
+use super::{cap, EdgeCut};
+use crate::model::{Face, LoopEdge};
 use crate::param::Chain;
-use crate::sides::{analyse, Sides};
+use crate::sides::{analyse, Analysis, Sides};
 
 /// A face is a strip when its short sides are at most this fraction of its long ones.
 const NARROW: f64 = 0.25;
 
 /// One end of a cut on a long side: a loop vertex of the face, or a point inside an edge.
 #[derive(Clone, Copy, Debug)]
-enum End {
+pub(super) enum End {
     Vertex(usize),
     Mark(Mark),
 }
 
 /// A cut across the strip: where it meets P and Q (their arc fractions) and how.
 #[derive(Clone, Copy, Debug)]
-struct Cut {
-    p: f64,
-    q: f64,
+pub(super) struct Cut {
+    pub p: f64,
+    pub q: f64,
     on_p: End,
     on_q: End,
 }
 
-/// The cuts of a strip at element size `size`, P to Q, in order along it; empty when the face
-/// is no strip or its long sides have no vertex inside them. A foot inside an edge another face
-/// shares (`shared`) makes no cut: strips end their cuts at vertices there, so they never cut
-/// a neighbour.
-fn cuts(
-    face: &Face,
-    size: f64,
-    shared: &dyn Fn(usize) -> bool,
-) -> Option<(crate::sides::Analysis, Vec<Cut>)> {
-    let an = analyse(face, None);
+/// A strip's analysis (4-sided), its cuts and its round ends: None when the face has neither.
+type Plan = (Analysis, Vec<Cut>, [Option<cap::Cap>; 2]);
+
+/// The strip layout of `face` at element size `size`: a narrow face is cut across, and a
+/// round end of any face is capped. A face that is not narrow has no cuts, and its round end
+/// may be either pair of opposite sides.
+fn plan(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Plan> {
+    let an = round_end_corner(face, analyse(face, None));
+    if an.holes > 0 {
+        return None;
+    }
+    let cuts = cuts(&an, size, shared)?;
+    let caps = cap::find(&an, &cuts, size, shared);
+    if !cuts.is_empty() || caps.iter().any(Option::is_some) {
+        return Some((an, cuts, caps));
+    }
+    let turned = turned(&an)?;
+    let caps = cap::find(&turned, &[], size, shared);
+    caps.iter()
+        .any(Option::is_some)
+        .then_some((turned, vec![], caps))
+}
+
+/// The analysis of a 4-sided face with its corners turned by one: S becomes P.
+fn turned(an: &Analysis) -> Option<Analysis> {
+    let Ok(Sides::Four {
+        corners,
+        p,
+        q,
+        r,
+        s,
+    }) = &an.sides
+    else {
+        return None;
+    };
+    Some(Analysis {
+        sides: Ok(Sides::Four {
+            corners: [corners[1], corners[2], corners[3], corners[0]],
+            p: s.clone(),
+            s: q.reversed(),
+            q: r.clone(),
+            r: p.reversed(),
+        }),
+        ..an.clone()
+    })
+}
+
+/// The cuts of a strip at element size `size`, P to Q, in order along it: none when the face
+/// is not narrow or its long sides have no vertex inside them; None when it is not 4-sided.
+/// A foot inside an edge another face shares (`shared`) makes no cut: strips end their cuts
+/// at vertices there, so they never cut a neighbour.
+fn cuts(an: &Analysis, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Vec<Cut>> {
     let Ok(Sides::Four {
         corners,
         p,
@@ -51,15 +93,12 @@ fn cuts(
         return None;
     };
     if 0.5 * (r.length() + s.length()) > NARROW * 0.5 * (p.length() + q.length()) {
-        return None;
+        return Some(vec![]);
     }
     let lp = &an.outer;
     let nv = lp.vertex_at.len();
     // loop vertices strictly inside P (corner 0 → 1) and inside Q (corner 3 → 2, loop order 2 → 3)
-    let inside = |a: usize, b: usize| -> Vec<usize> {
-        let len = (b + nv - a) % nv;
-        (1..len).map(|k| (a + k) % nv).collect()
-    };
+    let inside = |a: usize, b: usize| inside(nv, a, b);
     let vertex_p = |v: usize| lp.pts[lp.vertex_at[v]].p;
     let mark_at = |c: &Chain, f: f64| Mark::on_side(lp, c, f);
     let (on_p, on_q) = (
@@ -108,59 +147,119 @@ fn cuts(
     let (lp_len, lq_len) = (p.length(), q.length());
     let mark = |on_p: bool, f: f64| mark_at(if on_p { p } else { q }, f);
     let kept = choose(all, [lp_len, lq_len], gap, &mark);
-    (!kept.is_empty()).then_some((an, kept))
+    Some(kept)
 }
 
-/// How many blocks the strip layout makes of `face` (0 when it is no strip).
-pub(super) fn blocks(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> usize {
-    cuts(face, size, shared).map_or(0, |(_, c)| c.len() + 1)
+/// A 3-sided face one of whose sides runs straight into a round end (a tab: three right
+/// angles and a quarter arc tangent to a long side) as a 4-sided one, the tangent vertex its
+/// fourth corner, so that end can be capped; any other analysis as it is.
+fn round_end_corner(face: &Face, an: Analysis) -> Analysis {
+    let Ok(Sides::Three { corners, .. }) = &an.sides else {
+        return an;
+    };
+    let lp = &an.outer;
+    let (n, nv) = (lp.pts.len(), lp.vertex_at.len());
+    // loop edge k, from vertex k to k + 1, is an arc: longer than its chord
+    let round = |k: usize| {
+        let (a, b) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
+        let span = match (b + n - a) % n {
+            0 => n,
+            s => s,
+        };
+        let len: f64 = (0..span)
+            .map(|j| lp.pts[(a + j) % n].p.distance(lp.pts[(a + j + 1) % n].p))
+            .sum();
+        len >= cap::ROUND * lp.pts[a].p.distance(lp.pts[b].p)
+    };
+    let tangent = (0..nv).find(|&v| {
+        !corners.contains(&v)
+            && an.angles[v] >= cap::SMOOTH
+            && ((round(v) && corners.contains(&((v + 1) % nv)))
+                || (round((v + nv - 1) % nv) && corners.contains(&((v + nv - 1) % nv))))
+    });
+    match tangent {
+        Some(v) => {
+            let mut four = corners.to_vec();
+            four.push(v);
+            four.sort_unstable();
+            let an4 = analyse(face, Some(&four));
+            if matches!(an4.sides, Ok(Sides::Four { .. })) {
+                an4
+            } else {
+                an
+            }
+        }
+        None => an,
+    }
 }
 
-/// The blocks of a strip, and the points where its edges were cut.
+/// How many blocks the strip layout makes of `face`, and how many round ends it caps (None
+/// when it is no strip).
+pub(super) fn blocks(
+    face: &Face,
+    size: f64,
+    shared: &dyn Fn(usize) -> bool,
+) -> Option<(usize, usize)> {
+    plan(face, size, shared).map(|(_, c, caps)| {
+        let caps = caps.iter().flatten().count();
+        (c.len() + 1 + 3 * caps, caps)
+    })
+}
+
+/// The blocks of a strip, and the points where its edges were cut: one block between
+/// consecutive cuts, and three at each round end ([`cap`]).
 pub(super) fn split(
     face: &Face,
     size: f64,
     shared: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    let (an, cuts) = cuts(face, size, shared)?;
+    let (an, cuts, caps) = plan(face, size, shared)?;
     let Ok(Sides::Four { corners, .. }) = &an.sides else {
         return None;
     };
     let lp = &an.outer;
     let mut marks = vec![];
-    for c in &cuts {
-        for end in [c.on_p, c.on_q] {
-            if let End::Mark(m) = end {
-                marks.push(m);
-            }
-        }
-    }
-    let mut b = Builder::new(face);
-    let (pieces, starts) = b.cut_loop(lp, &marks);
-    // the piece each cut end starts, in mark order
-    let mut next_mark = 0;
-    let mut start_of = |end: End| -> Option<usize> {
-        match end {
-            End::Vertex(v) => starts.iter().position(|st| st.loop_vertex == Some(v)),
-            End::Mark(_) => {
-                let j = next_mark;
-                next_mark += 1;
-                starts.iter().position(|st| st.mark == Some(j))
-            }
+    let mut at = |end: End| match end {
+        End::Vertex(v) => At::Vertex(v),
+        End::Mark(m) => {
+            marks.push(m);
+            At::Mark(marks.len() - 1)
         }
     };
-    let mut ends = vec![];
-    for c in &cuts {
-        let a = start_of(c.on_p)?;
-        let z = start_of(c.on_q)?;
-        ends.push((a, z));
+    let cut_at: Vec<(At, At)> = cuts.iter().map(|c| (at(c.on_p), at(c.on_q))).collect();
+    let cap_at: Vec<Option<[At; 3]>> = caps
+        .iter()
+        .map(|c| c.map(|c| [at(c.foot), at(c.long_mid), at(c.end_mid)]))
+        .collect();
+    let mut b = Builder::new(face);
+    let (pieces, starts) = b.cut_loop(lp, &marks);
+    let start = |a: At| start_of(&starts, a);
+    let ends: Vec<(usize, usize)> = cut_at
+        .iter()
+        .map(|&(p, q)| Some((start(p)?, start(q)?)))
+        .collect::<Option<_>>()?;
+    let [ca, cb, cc, cd] = [0, 1, 2, 3].map(|k| start(At::Vertex(corners[k])));
+    let (ca, cb, cc, cd) = (ca?, cb?, cc?, cd?);
+    let cap_starts: Vec<Option<[usize; 3]>> = cap_at
+        .iter()
+        .map(|c| c.map(|c| c.map(start)))
+        .map(|c| match c {
+            None => Some(None),
+            Some([Some(f), Some(l), Some(e)]) => Some(Some([f, l, e])),
+            Some(_) => None,
+        })
+        .collect::<Option<_>>()?;
+    // the ends of the strip: its corners, or the cut to a cap's foot
+    let mut end_cut = [None, None];
+    let corner_pairs = [(ca, cd), (cb, cc)];
+    for k in 0..2 {
+        if let (Some(c), Some(st)) = (&caps[k], cap_starts[k]) {
+            end_cut[k] = Some(cap::cut(&mut b, &starts, c, st[0], corner_pairs[k]));
+        }
     }
-    let corner = |v: usize| starts.iter().position(|st| st.loop_vertex == Some(v));
-    let (ca, cb, cc, cd) = (
-        corner(corners[0])?,
-        corner(corners[1])?,
-        corner(corners[2])?,
-        corner(corners[3])?,
+    let (first, last) = (
+        end_cut[0].as_ref().map_or((ca, cd), |c| c.ends),
+        end_cut[1].as_ref().map_or((cb, cc), |c| c.ends),
     );
     // cut edges P → Q
     let edges: Vec<usize> = ends
@@ -174,22 +273,42 @@ pub(super) fn split(
         .collect();
     let run = |a: usize, z: usize| between(&pieces, a, z);
     let n = cuts.len() + 1;
-    let mut blocks = Vec::with_capacity(n);
+    let mut sides: Vec<[Vec<LoopEdge>; 4]> = Vec::with_capacity(n + 6);
     for k in 0..n {
-        let (p0, q0) = if k == 0 { (ca, cd) } else { ends[k - 1] };
-        let (p1, q1) = if k + 1 == n { (cb, cc) } else { ends[k] };
-        let right = if k + 1 == n {
-            run(cb, cc)
-        } else {
-            vec![fwd(edges[k])]
+        let (p0, q0) = if k == 0 { first } else { ends[k - 1] };
+        let (p1, q1) = if k + 1 == n { last } else { ends[k] };
+        let right = match (&end_cut[1], k + 1 == n) {
+            (Some(c), true) => c.halves.map(fwd).to_vec(),
+            (None, true) => run(cb, cc),
+            _ => vec![fwd(edges[k])],
         };
-        let left = if k == 0 {
-            run(cd, ca)
-        } else {
-            vec![back(edges[k - 1])]
+        let left = match (&end_cut[0], k == 0) {
+            (Some(c), true) => c.halves.map(fwd).to_vec(),
+            (None, true) => run(cd, ca),
+            _ => vec![back(edges[k - 1])],
         };
-        blocks.push(b.block([run(p0, p1), right, run(q1, q0), left], k + 1, n));
+        sides.push([run(p0, p1), right, run(q1, q0), left]);
     }
+    // the caps' blocks, before the first block and after the last
+    for k in 0..2 {
+        let (Some(c), Some(st), Some(cc_)) = (&caps[k], cap_starts[k], &end_cut[k]) else {
+            continue;
+        };
+        let (pc, qc) = corner_pairs[k];
+        let x = if c.tangent_on_p { qc } else { pc };
+        let three = cap::blocks(&mut b, &pieces, &starts, c, cc_, st, x);
+        if k == 0 {
+            sides.splice(0..0, three);
+        } else {
+            sides.extend(three);
+        }
+    }
+    let total = sides.len();
+    let blocks = sides
+        .into_iter()
+        .enumerate()
+        .map(|(k, s)| b.block(s, k + 1, total))
+        .collect();
     let cut = marks.iter().map(|m| m.edge_cut(face, lp)).collect();
     Some((blocks, cut))
 }

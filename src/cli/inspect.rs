@@ -43,8 +43,8 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             } => out!(
                 "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} edge(s) cut at the middle of their turn, the cut running on through any neighbour sharing it; ring depth {depth:.3})"
             ),
-            Layout::Strip { blocks } => out!(
-                "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices)"
+            Layout::Strip { blocks, caps } => out!(
+                "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices; {caps} round end(s) capped with three blocks)"
             ),
             Layout::Ring { outer, inner } => out!(
                 "  layout at size {size}: ring of {} blocks (cuts from outer vertices {outer:?} to hole vertices {inner:?})",
