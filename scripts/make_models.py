@@ -325,6 +325,43 @@ def hat_end_flanges():
     return sewn(body.Faces() + ends)
 
 
+def bearing_sector():
+    """The paper's Fig. 7-8 solid: a 120 deg sector of a bearing ring, radii 30 and 50, height
+    25 (six faces: two cylinders, two annular sectors, two end planes)."""
+    section = cq.Workplane("XZ").moveTo(30, 0).lineTo(50, 0).lineTo(50, 25).lineTo(30, 25).close()
+    return section.revolve(120, (0, 0, 0), (0, 1, 0)).val()
+
+
+def lofted_block():
+    """A block lofted (ruled) from a 60 x 40 rectangle at z = 0 to a 40 x 30 one turned 15 deg
+    at z = 35: its four sides are twisted ruled surfaces."""
+    bottom = cq.Wire.makePolygon([cq.Vector(x, y, 0) for x, y in
+                                  [(-30, -20), (30, -20), (30, 20), (-30, 20)]], close=True)
+    c, s_ = math.cos(math.radians(15)), math.sin(math.radians(15))
+    top = cq.Wire.makePolygon([cq.Vector(c * x - s_ * y, s_ * x + c * y, 35) for x, y in
+                               [(-20, -15), (20, -15), (20, 15), (-20, 15)]], close=True)
+    return cq.Solid.makeLoft([bottom, top], True)
+
+
+def bspline_top_block():
+    """An 80 x 60 block whose top is a B-spline surface (a bump and a slope, 30-46 mm high):
+    a box split by the surface, its lower part."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Splitter
+    from OCP.TopTools import TopTools_ListOfShape
+    surf = bspline_surface(nu=6, nv=5, lx=120.0, ly=100.0, amp=8.0)
+    sheet = cq.Face(BRepBuilderAPI_MakeFace(surf, 1e-6).Face()).translate(cq.Vector(-20, -20, 32))
+    box = cq.Solid.makeBox(80, 60, 60)
+    sp = BRepAlgoAPI_Splitter()
+    args, tools = TopTools_ListOfShape(), TopTools_ListOfShape()
+    args.Append(box.wrapped)
+    tools.Append(sheet.wrapped)
+    sp.SetArguments(args)
+    sp.SetTools(tools)
+    sp.Build()
+    solids = cq.Shape.cast(sp.Shape()).Solids()
+    return min(solids, key=lambda x: x.Center().z)
+
+
 def project(face, pts):
     """Project points onto the face's surface with OpenCASCADE."""
     surf = BRep_Tool.Surface_s(face.wrapped)
@@ -372,6 +409,20 @@ def write_welds(name, rows):
         w.writerow(["id", "x", "y", "z"])
         for wid, (x, y, z) in rows:
             w.writerow([wid, f"{x:.9f}", f"{y:.9f}", f"{z:.9f}"])
+
+
+def loads_for(name, solid):
+    """Points on a solid's walls: the bearing's three radial loads on its outer wall; welds on
+    the lofted block's front side; points on the B-spline top."""
+    if name == "bearing_sector":
+        pts = [(50 * math.cos(math.radians(a)), 50 * math.sin(math.radians(a)), z)
+               for a, z in [(27, 7.0), (61, 15.5), (97, 10.5)]]
+    elif name == "lofted_block":
+        pts = [(-12, -19, 9), (4, -18, 17), (14, -17, 26)]
+    else:
+        pts = [(23, 17, 40), (47, 33, 40), (61, 44, 40)]
+    pts = onto_shell(solid, pts)
+    return [(f"L{i + 1}", p) for i, p in enumerate(pts)]
 
 
 def welds_for(name, face):
@@ -469,7 +520,13 @@ FIXTURES = {
     "pan_flange": pan_flange,
     "rounded_plate": rounded_plate,
     "hat_end_flanges": hat_end_flanges,
+    "bearing_sector": bearing_sector,
+    "lofted_block": lofted_block,
+    "bspline_top_block": bspline_top_block,
 }
+
+# solids (hex blocks): their volumes in areas.json, their points in NAME_loads.csv
+SOLIDS = ("bearing_sector", "lofted_block", "bspline_top_block")
 
 # fixtures of several faces (written as shells; their areas record the face count)
 SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange",
@@ -490,10 +547,28 @@ def degenerate(models):
 
 
 def main():
+    """Write every fixture, or those named on the command line (the others' entries in
+    areas.json are kept)."""
     os.makedirs(MODELS, exist_ok=True)
+    only = sys.argv[1:]
     areas = {}
+    if only:
+        with open(os.path.join(MODELS, "areas.json")) as f:
+            areas = json.load(f)
     for name, make in FIXTURES.items():
+        if only and name not in only:
+            continue
         face = make()
+        if name in SOLIDS:
+            if not face.isValid():
+                sys.exit(f"{name}: OpenCASCADE says the solid is not valid")
+            cq.exporters.export(face, os.path.join(MODELS, f"{name}.step"))
+            write_welds(f"{name}_loads.csv", loads_for(name, face))
+            bb = face.BoundingBox()
+            areas[name] = {"volume": face.Volume(), "area": face.Area(), "diagonal": bb.DiagonalLength,
+                           "faces": len(face.Faces())}
+            print(f"{name}: volume {face.Volume():.6f}, {len(face.Faces())} faces")
+            continue
         if name in SHELLS:
             if name != "mixed_shell":
                 welds = welds_for(name, face)
@@ -514,7 +589,8 @@ def main():
         if welds:
             write_welds(f"{name}_welds.csv", welds)
         print(f"{name}: area {face.Area():.6f}, {len(face.Edges())} edges, {len(welds)} welds")
-    degenerate(MODELS)
+    if not only:
+        degenerate(MODELS)
     with open(os.path.join(MODELS, "areas.json"), "w") as f:
         json.dump(areas, f, indent=2, sort_keys=True)
         f.write("\n")

@@ -50,6 +50,7 @@ pub mod shell;
 pub mod sides;
 pub mod smooth;
 pub mod snap;
+pub mod solid;
 pub mod spline;
 pub mod step;
 pub mod stepscan;

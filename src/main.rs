@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         Command::Inspect { file, size } => cli::inspect::run(&file, size),
         Command::Mesh(a) => cli::mesh::run(&a),
         Command::Batch(a) => cli::batch::run(&a),
+        Command::Sweep(a) => cli::sweep::run(&a),
     })
     .unwrap_or_else(|p| {
         Err(Error::Internal {

@@ -65,6 +65,10 @@ pub struct MeshOptions {
     pub smooth: usize,
     /// Quality limits for the report (default [`Limits::default`]).
     pub limits: Limits,
+    /// Counts fixed per chain: a chain through a side whose middle (arc fraction 0.5 of the
+    /// face's own side) is within 1e-9 × size of the point has that count, or more where its
+    /// soft points need more (a hex block's L, M, N; default none).
+    pub chain_counts: Vec<(glam::DVec3, usize)>,
 }
 
 impl Default for MeshOptions {
@@ -84,6 +88,7 @@ impl Default for MeshOptions {
             blocks: true,
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),
+            chain_counts: vec![],
         }
     }
 }

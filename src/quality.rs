@@ -468,7 +468,7 @@ fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) ->
 }
 
 /// One metric's summary over `values` against `limit`.
-fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> MetricSummary {
+pub(crate) fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> MetricSummary {
     summarise(values, m.big_is_bad, |v| {
         if m.big_is_bad {
             v > limit

@@ -26,6 +26,9 @@ pub struct DroppedFace {
 /// What a STEP file holds: the faces converted, and the ones that were not.
 pub struct StepModel {
     pub faces: Vec<Face>,
+    /// The faces of each shell of the file (OPEN_SHELL or CLOSED_SHELL, in entity order) by
+    /// [`Face::index`]: a solid's closed shell is one entry.
+    pub shells: Vec<std::ops::Range<usize>>,
     pub dropped: Vec<DroppedFace>,
     /// Millimetres per model length unit (1 for mm, 25.4 for inch, 1000 for m).
     pub mm_per_unit: f64,
@@ -190,6 +193,11 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     }
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
     let (faces, dropped) = convert_faces(&table, &shell_ids, &names);
+    let mut shells = Vec::with_capacity(shell_ids.len());
+    for sid in &shell_ids {
+        let start = shells.last().map_or(0, |r: &std::ops::Range<usize>| r.end);
+        shells.push(start..start + table.shell[sid].cfs_faces.len());
+    }
     let timings_ms = [
         ("parse", t_parse),
         ("table", t_table - t_parse),
@@ -200,6 +208,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     .collect();
     Ok(StepModel {
         faces,
+        shells,
         dropped,
         mm_per_unit,
         timings_ms,

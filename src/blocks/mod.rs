@@ -410,6 +410,16 @@ fn cut_along_chords(
 
 /// Per face, its edges whose middle point is also the middle of another face's edge.
 pub fn shared_edges(faces: &[&Face]) -> Vec<std::collections::HashSet<usize>> {
+    let mut out = vec![std::collections::HashSet::new(); faces.len()];
+    for ((fa, ea), (fb, eb)) in shared_edge_pairs(faces) {
+        out[fa].insert(ea);
+        out[fb].insert(eb);
+    }
+    out
+}
+
+/// Every pair of (face, edge) of different faces whose edges' middle points coincide.
+pub fn shared_edge_pairs(faces: &[&Face]) -> Vec<((usize, usize), (usize, usize))> {
     let mids: Vec<Vec<(usize, DVec3)>> = faces
         .iter()
         .map(|f| {
@@ -443,15 +453,14 @@ pub fn shared_edges(faces: &[&Face]) -> Vec<std::collections::HashSet<usize>> {
         .flat_map(|(f, m)| m.iter().map(move |&(e, p)| (p.x, f, e, p)))
         .collect();
     all.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut out = vec![std::collections::HashSet::new(); faces.len()];
+    let mut out = vec![];
     for i in 0..all.len() {
         for j in i + 1..all.len() {
             if all[j].0 - all[i].0 > tol {
                 break;
             }
             if all[i].1 != all[j].1 && all[i].3.distance(all[j].3) <= tol {
-                out[all[i].1].insert(all[i].2);
-                out[all[j].1].insert(all[j].2);
+                out.push(((all[i].1, all[i].2), (all[j].1, all[j].2)));
             }
         }
     }

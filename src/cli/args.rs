@@ -32,6 +32,9 @@ pub enum Command {
     Mesh(Box<MeshArgs>),
     /// Mesh many STEP files (or directories of them) in parallel into one output directory.
     Batch(Box<BatchArgs>),
+    /// Mesh a solid (a logical hex block: six 4-sided faces meeting as a cube) with
+    /// hexahedra whose wall grid lines pass through the points on its faces.
+    Sweep(Box<SweepArgs>),
 }
 
 /// `--method`.
@@ -250,6 +253,126 @@ pub struct MeshArgs {
     pub limit_flags: LimitArgs,
 }
 
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    /// STEP file holding the solid.
+    pub file: PathBuf,
+    /// Points (loads, welds) on the solid's faces: CSV with x,y,z and optional id.
+    #[arg(long)]
+    pub welds: Option<PathBuf>,
+    /// Which solid (closed shell) of the file, 0-based.
+    #[arg(long, default_value_t = 0)]
+    pub solid: usize,
+    /// Target element size, in model units.
+    #[arg(long, conflicts_with = "counts", allow_hyphen_values = true)]
+    pub size: Option<f64>,
+    /// Hexes L,M,N along the block's three directions, as `sweep` reports them.
+    #[arg(long, value_parser = parse_counts3)]
+    pub counts: Option<[usize; 3]>,
+    /// constrained (default with points), snap (plain, then the nearest wall node moves onto
+    /// each point: the paper's Fig. 7) or plain (points ignored).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Mesh with plain, snap and constrained and print one table side by side.
+    #[arg(long)]
+    pub compare: bool,
+    /// Skip bad points with a warning instead of failing.
+    #[arg(long)]
+    pub skip_bad_welds: bool,
+    /// Points farther than this from every face are refused (default 0.5 × size).
+    #[arg(long)]
+    pub weld_tol: Option<f64>,
+    /// Soft points closer than this merge (default 0.5 × size).
+    #[arg(long)]
+    pub merge_tol: Option<f64>,
+    /// Refuse meshes with more nodes than this.
+    #[arg(long, default_value_t = 20_000_000)]
+    pub max_nodes: usize,
+    /// Output file(s), repeatable: .vtu .inp .bdf .msh, or .glb/.gltf of the skin.
+    #[arg(short, long = "output", required = true)]
+    pub output: Vec<PathBuf>,
+    /// JSON report.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// Length unit of the model, overriding the STEP file's.
+    #[arg(long, value_enum)]
+    pub units: Option<Units>,
+    /// Material for the solver decks (as for `mesh`).
+    #[arg(long, default_value = "steel", value_parser = parse_material)]
+    pub material: Material,
+    /// Quality limits from a TOML file (keys as in the report's limits object).
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    #[command(flatten)]
+    pub limit_flags: LimitArgs,
+}
+
+impl SweepArgs {
+    /// The runs' options (three with `--compare`, the one asked for last of its method),
+    /// every argument checked; nothing is read but the limits file.
+    pub fn resolve(&self) -> Result<(Vec<MeshOptions>, Option<[usize; 3]>)> {
+        for o in &self.output {
+            let ext = o.extension().and_then(|e| e.to_str()).unwrap_or_default();
+            let known = export::hexes::HEX_FORMATS
+                .iter()
+                .any(|(e, _)| e.eq_ignore_ascii_case(ext));
+            if !known {
+                return Err(Error::Options(format!(
+                    "{}: unknown output format '{ext}' for a hex mesh (known: {})",
+                    o.display(),
+                    export::hexes::hex_extensions()
+                )));
+            }
+        }
+        match self.size {
+            Some(s) if !(s.is_finite() && s > 0.0) => {
+                return Err(Error::Options(format!(
+                    "--size must be a positive number, got {s}"
+                )))
+            }
+            None if self.counts.is_none() => {
+                return Err(Error::Options("give --size S or --counts L,M,N".into()))
+            }
+            _ => {}
+        }
+        non_negative(&[
+            ("--merge-tol", self.merge_tol),
+            ("--weld-tol", self.weld_tol),
+        ])?;
+        let default = if self.welds.is_some() {
+            Method::Constrained
+        } else {
+            Method::Plain
+        };
+        let method = self.method.map_or(default, Method::from);
+        let opts = MeshOptions {
+            size: self.size,
+            method,
+            skip_bad_welds: self.skip_bad_welds,
+            max_nodes: self.max_nodes,
+            merge_tol: self.merge_tol,
+            weld_tol: self.weld_tol,
+            limits: self.limit_flags.apply(read_limits(self.limits.as_ref())?)?,
+            ..Default::default()
+        };
+        if self.size.is_some() {
+            opts.validate()?;
+        }
+        let runs = if self.compare {
+            let mut runs: Vec<MeshOptions> = Method::ALL
+                .iter()
+                .filter(|&&m| m != method)
+                .map(|&m| opts.with_method(m))
+                .collect();
+            runs.push(opts);
+            runs
+        } else {
+            vec![opts]
+        };
+        Ok((runs, self.counts))
+    }
+}
+
 /// A `mesh` run, every argument checked.
 pub struct MeshJob {
     pub opts: MeshOptions,
@@ -456,6 +579,24 @@ fn parse_counts(s: &str) -> std::result::Result<(usize, usize), String> {
         ));
     }
     Ok((m, n))
+}
+
+fn parse_counts3(s: &str) -> std::result::Result<[usize; 3], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!("expected L,M,N, got '{s}'"));
+    }
+    let mut c = [0; 3];
+    for (k, x) in parts.iter().enumerate() {
+        c[k] = x
+            .trim()
+            .parse::<usize>()
+            .map_err(|_| format!("'{x}' is not a whole number"))?;
+        if !(1..=10_000).contains(&c[k]) {
+            return Err(format!("counts must be 1 to 10000, got {s}"));
+        }
+    }
+    Ok(c)
 }
 
 fn parse_material(s: &str) -> std::result::Result<Material, String> {

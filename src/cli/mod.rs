@@ -1,10 +1,11 @@
-//! The commands of the binary: `mesh`, `batch`, `inspect`, over the library's
-//! [`weldmap::mesh_shell`]. Arguments are checked by [`args`] before any file is read.
+//! The commands of the binary: `mesh`, `batch`, `inspect` over the library's
+//! [`weldmap::mesh_shell`], and `sweep` over [`weldmap::solid::mesh_solid`]. Arguments are checked by [`args`] before any file is read.
 
 pub mod args;
 pub mod batch;
 pub mod inspect;
 pub mod mesh;
+pub mod sweep;
 
 use weldmap::Error;
 

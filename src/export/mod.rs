@@ -4,6 +4,7 @@
 
 pub mod abaqus;
 pub mod gltf;
+pub mod hexes;
 pub mod msh;
 pub mod nastran;
 pub mod obj;
@@ -194,6 +195,45 @@ pub fn write(
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     (format.0.write)(mesh, opts, out)
+}
+
+/// Write a hex mesh in every output (formats by extension, [`hexes::HEX_FORMATS`]): the
+/// decks from [`hexes`], GLB and glTF of the skin coloured by the adjacent hex's D; all or
+/// nothing, as [`write_all`].
+pub fn write_hex_all(
+    mesh: &crate::solid::HexMesh,
+    opts: &ExportOptions,
+    outputs: &[std::path::PathBuf],
+    extra: &[(std::path::PathBuf, Vec<u8>)],
+) -> Result<()> {
+    let mut files = extra.to_vec();
+    let mut skins = vec![];
+    for path in outputs {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
+        match hexes::HEX_FORMATS.iter().find(|(e, _)| *e == ext) {
+            Some((_, Some(w))) => {
+                let mut bytes = vec![];
+                w(mesh, opts, &mut bytes).map_err(|source| Error::Write {
+                    path: path.clone(),
+                    source,
+                })?;
+                files.push((path.clone(), bytes));
+            }
+            Some((_, None)) => skins.push(path.clone()),
+            None => {
+                return Err(Error::Options(format!(
+                    "{}: unknown output format '{ext}' for a hex mesh (known: {})",
+                    path.display(),
+                    hexes::hex_extensions()
+                )))
+            }
+        }
+    }
+    write_all(&mesh.coloured_skin(), opts, &skins, &files)
 }
 
 /// Write every output to a temporary file beside its target, then rename them all: on any

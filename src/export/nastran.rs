@@ -7,12 +7,12 @@ use crate::mesh::QuadMesh;
 use std::io::Write;
 
 /// A real in at most 16 characters.
-fn f16(x: f64) -> String {
+pub(super) fn f16(x: f64) -> String {
     format!("{x:16.9E}")
 }
 
 /// A real in at most 8 characters (Nastran short field), e.g. `210000.`, `.3`, `7.85E-9`.
-fn f8(x: f64) -> String {
+pub(super) fn f8(x: f64) -> String {
     for p in 0..=6 {
         let s = format!("{x:.p$}");
         let s = if s.contains('.') { s } else { format!("{s}.") };
@@ -110,21 +110,25 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     if !mesh.welds.is_empty() {
         writeln!(out, "$ weld nodes: {}", mesh.weld_node_list())?;
         let ids: Vec<usize> = mesh.weld_node_ids().iter().map(|i| i + 1).collect();
-        // SET1 SID G1 ... G7, then continuation lines of 8 fields
-        let mut line = format!("SET1    {:<8}", 1);
-        let mut fields = 1;
-        for id in ids {
-            if fields == 8 {
-                writeln!(out, "{line}+")?;
-                line = "+       ".to_string();
-                fields = 0;
-            }
-            line += &format!("{id:<8}");
-            fields += 1;
-        }
-        writeln!(out, "{line}")?;
+        set1(out, 1, &ids)?;
     }
     writeln!(out, "ENDDATA")
+}
+
+/// A SET1 of `ids`: SID, then 7 ids on the first line and 8 on each continuation.
+pub(super) fn set1(out: &mut dyn Write, sid: usize, ids: &[usize]) -> std::io::Result<()> {
+    let mut line = format!("SET1    {sid:<8}");
+    let mut fields = 1;
+    for id in ids {
+        if fields == 8 {
+            writeln!(out, "{line}+")?;
+            line = "+       ".to_string();
+            fields = 0;
+        }
+        line += &format!("{id:<8}");
+        fields += 1;
+    }
+    writeln!(out, "{line}")
 }
 
 #[cfg(test)]

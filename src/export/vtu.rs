@@ -8,7 +8,7 @@ use crate::mesh::QuadMesh;
 use crate::quality::METRICS;
 use std::io::Write;
 
-fn array<T: std::fmt::Display>(
+pub(super) fn array<T: std::fmt::Display>(
     out: &mut dyn Write,
     ty: &str,
     name: &str,

@@ -201,6 +201,8 @@ struct ChainSeeds {
     merge_tol: f64,
     /// Largest element size of the chain's faces.
     size: f64,
+    /// The count `MeshOptions::chain_counts` gives the chain.
+    fixed: Option<usize>,
 }
 
 impl ChainSeeds {
@@ -215,6 +217,7 @@ impl ChainSeeds {
             longer: 0.0,
             merge_tol: 0.0,
             size: 0.0,
+            fixed: None,
         }
     }
 
@@ -269,8 +272,9 @@ impl ChainSeeds {
         breaks.push(1.0);
         let mut counts = apportion(m, &breaks);
         // between soft points no element longer than WIDEST × the size on the chain's longer
-        // side: an 11.5 mm gap between two weld lines at size 8 kept one element
-        if self.size > 0.0 {
+        // side (an 11.5 mm gap between two weld lines at size 8 kept one element), unless
+        // the count is fixed
+        if self.size > 0.0 && self.fixed.is_none() {
             let most = WIDEST * self.size / self.longer.max(f64::MIN_POSITIVE);
             for k in 0..counts.len() {
                 let len = breaks[k + 1] - breaks[k];
@@ -325,6 +329,9 @@ fn chain_seeds(
             ch.longer = ch.longer.max(info.longer[pair]);
             ch.merge_tol = ch.merge_tol.max(tol.merge);
             ch.size = ch.size.max(info.size);
+            if let Some(n) = fixed_count(info, pair, opts) {
+                ch.fixed = Some(n);
+            }
             for (p, alone) in &info.st {
                 // a weld on a side of this pair has no soft point here; one on a side of the
                 // other pair keeps its foot's exact fraction (solo)
@@ -340,7 +347,23 @@ fn chain_seeds(
             }
         }
     }
+    for ch in seeds.values_mut() {
+        if let Some(n) = ch.fixed {
+            ch.count = n;
+        }
+    }
     seeds
+}
+
+/// The count `opts.chain_counts` fixes for a pair of a face's sides.
+fn fixed_count(info: &FaceInfo, pair: usize, opts: &MeshOptions) -> Option<usize> {
+    let sides = [&info.coons.p, &info.coons.q, &info.coons.r, &info.coons.s];
+    let mids = [0, 1].map(|k| sides[2 * pair + k].point_at(0.5).p);
+    let tol = 1e-9 * info.size;
+    opts.chain_counts
+        .iter()
+        .find(|(m, _)| mids.iter().any(|x| x.distance(*m) <= tol))
+        .map(|c| c.1)
 }
 
 /// The long chain of `l` takes the piece's ends as fixed soft points and the piece's soft

@@ -1,0 +1,338 @@
+//! Writers of a hex block ([`HexMesh`]): VTU (VTK_HEXAHEDRON with the hex quality as cell
+//! data), Abaqus INP (C3D8R, *SOLID SECTION), Nastran BDF (CHEXA, PSOLID, MAT1), gmsh MSH 4.1
+//! (type 5 in a physical volume, the walls' quads and the load nodes as physical groups), and
+//! GLB of the skin (its quads coloured by the adjacent hex's D, the loads as markers). Node
+//! order is VTK's, which Abaqus, Nastran and gmsh share for 8-node hexahedra. Load nodes are
+//! named in every deck (SET1 / NSET / physical group).
+
+use super::nastran::{f16, f8, set1};
+use super::vtu::array;
+use super::{ExportOptions, UnitSystem};
+use crate::solid::quality::HEX_METRICS;
+use crate::solid::HexMesh;
+use std::io::Write;
+
+/// A hex writer.
+pub type HexWriter = fn(&HexMesh, &ExportOptions, &mut dyn Write) -> std::io::Result<()>;
+
+/// The formats a hex mesh is written in: extension, writer (None: the skin, by the surface
+/// writers).
+pub const HEX_FORMATS: &[(&str, Option<HexWriter>)] = &[
+    ("vtu", Some(vtu)),
+    ("inp", Some(inp)),
+    ("bdf", Some(bdf)),
+    ("nas", Some(bdf)),
+    ("dat", Some(bdf)),
+    ("msh", Some(msh)),
+    ("glb", None),
+    ("gltf", None),
+];
+
+/// `.vtu .inp ...`: every extension a hex mesh is written in.
+pub fn hex_extensions() -> String {
+    HEX_FORMATS
+        .iter()
+        .map(|(e, _)| format!(".{e}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The load nodes, sorted, 1-based.
+fn load_ids(mesh: &HexMesh) -> Vec<usize> {
+    let mut ids: Vec<usize> = mesh.loads.iter().map(|w| w.node + 1).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids
+}
+
+/// `L1=73 L2=61 ...`: which point sits on which 1-based node.
+fn load_list(mesh: &HexMesh) -> String {
+    mesh.loads
+        .iter()
+        .map(|w| format!("{}={}", w.id, w.node + 1))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The nodes of each wall face's quads, 1-based and sorted, with the face's name.
+fn wall_nodes(mesh: &HexMesh) -> Vec<(String, Vec<usize>)> {
+    let skin = &mesh.skin;
+    skin.blocks
+        .iter()
+        .map(|b| {
+            let mut ids: Vec<usize> = skin.quads[b.quads.clone()]
+                .iter()
+                .flatten()
+                .map(|&i| i + 1)
+                .collect();
+            ids.sort_unstable();
+            ids.dedup();
+            (b.name.clone(), ids)
+        })
+        .collect()
+}
+
+pub fn vtu(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    let (np, nc) = (mesh.nodes.len(), mesh.hexes.len());
+    writeln!(out, r#"<?xml version="1.0"?>"#)?;
+    writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
+    writeln!(
+        out,
+        r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
+    )?;
+    writeln!(out, "  <UnstructuredGrid>")?;
+    writeln!(
+        out,
+        r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{nc}">"#
+    )?;
+    writeln!(out, r#"      <PointData Scalars="load">"#)?;
+    let mut load = vec![0i32; np];
+    for w in &mesh.loads {
+        load[w.node] = 1;
+    }
+    array(out, "Int32", "load", 1, load.iter())?;
+    writeln!(out, "      </PointData>")?;
+    writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
+    for (key, f) in HEX_METRICS {
+        let finite = |v: f64| if v.is_finite() { v } else { f64::MAX };
+        array(
+            out,
+            "Float64",
+            key,
+            1,
+            mesh.quality.iter().map(f).map(finite),
+        )?;
+    }
+    writeln!(out, "      </CellData>")?;
+    writeln!(out, "      <Points>")?;
+    let coords = mesh.nodes.iter().flat_map(|p| [p.x, p.y, p.z]);
+    array(
+        out,
+        "Float64",
+        "Points",
+        3,
+        coords.map(|x| format!("{x:.17e}")),
+    )?;
+    writeln!(out, "      </Points>")?;
+    writeln!(out, "      <Cells>")?;
+    array(out, "Int64", "connectivity", 1, mesh.hexes.iter().flatten())?;
+    array(out, "Int64", "offsets", 1, (1..=nc).map(|k| 8 * k))?;
+    array(out, "UInt8", "types", 1, std::iter::repeat_n(12u8, nc))?;
+    writeln!(out, "      </Cells>")?;
+    writeln!(out, "    </Piece>")?;
+    writeln!(out, "  </UnstructuredGrid>")?;
+    writeln!(out, "</VTKFile>")
+}
+
+/// Comma-separated ids, 16 to a line (Abaqus data lines).
+fn id_lines(out: &mut dyn Write, ids: &[usize]) -> std::io::Result<()> {
+    for chunk in ids.chunks(16) {
+        let s: Vec<String> = chunk.iter().map(|i| i.to_string()).collect();
+        writeln!(out, "{}", s.join(", "))?;
+    }
+    Ok(())
+}
+
+pub fn inp(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    let (sys, k) = UnitSystem::for_model(opts.metres_per_unit);
+    writeln!(out, "** units: {}", sys.header(k))?;
+    writeln!(out, "*HEADING")?;
+    writeln!(
+        out,
+        "weldmap {}: {} nodes, {} C3D8R ({} x {} x {}), {} load points",
+        env!("CARGO_PKG_VERSION"),
+        mesh.nodes.len(),
+        mesh.hexes.len(),
+        mesh.counts[0],
+        mesh.counts[1],
+        mesh.counts[2],
+        mesh.loads.len()
+    )?;
+    writeln!(out, "*NODE")?;
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        let p = *p * k;
+        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
+    }
+    writeln!(out, "*ELEMENT, TYPE=C3D8R, ELSET=SOLID")?;
+    for (e, h) in mesh.hexes.iter().enumerate() {
+        let ids: Vec<String> = h.iter().map(|i| (i + 1).to_string()).collect();
+        writeln!(out, "{}, {}", e + 1, ids.join(", "))?;
+    }
+    for (name, ids) in wall_nodes(mesh) {
+        writeln!(out, "*NSET, NSET={}", name.to_ascii_uppercase())?;
+        id_lines(out, &ids)?;
+    }
+    if !mesh.loads.is_empty() {
+        writeln!(out, "** load nodes: {}", load_list(mesh))?;
+        writeln!(out, "*NSET, NSET=LOADS")?;
+        id_lines(out, &load_ids(mesh))?;
+    }
+    let mat = opts.material.name.to_ascii_uppercase();
+    writeln!(out, "*SOLID SECTION, ELSET=SOLID, MATERIAL={mat}")?;
+    writeln!(out, "*MATERIAL, NAME={mat}")?;
+    writeln!(out, "*ELASTIC")?;
+    let m = &opts.material;
+    writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
+    writeln!(out, "*DENSITY")?;
+    writeln!(out, "{:e}", sys.density(m.rho))
+}
+
+pub fn bdf(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "$ weldmap {}: {} nodes, {} CHEXA ({} x {} x {}), {} load points",
+        env!("CARGO_PKG_VERSION"),
+        mesh.nodes.len(),
+        mesh.hexes.len(),
+        mesh.counts[0],
+        mesh.counts[1],
+        mesh.counts[2],
+        mesh.loads.len()
+    )?;
+    let (sys, scale) = UnitSystem::for_model(opts.metres_per_unit);
+    writeln!(out, "$ units: {}", sys.header(scale))?;
+    writeln!(out, "SOL 101\nCEND\nBEGIN BULK")?;
+    let m = &opts.material;
+    writeln!(out, "$ material {}", m.name)?;
+    writeln!(
+        out,
+        "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
+        1,
+        f8(sys.stress(m.e)),
+        "",
+        f8(m.nu),
+        f8(sys.density(m.rho))
+    )?;
+    writeln!(out, "PSOLID  {:<8}{:<8}", 1, 1)?;
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        writeln!(
+            out,
+            "GRID*   {:<16}{:<16}{}{}",
+            i + 1,
+            "",
+            f16(p.x * scale),
+            f16(p.y * scale)
+        )?;
+        writeln!(out, "*       {}", f16(p.z * scale))?;
+    }
+    for (e, h) in mesh.hexes.iter().enumerate() {
+        let g = h.map(|i| i + 1);
+        writeln!(
+            out,
+            "CHEXA   {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}{:<8}{:<8}+",
+            e + 1,
+            1,
+            g[0],
+            g[1],
+            g[2],
+            g[3],
+            g[4],
+            g[5]
+        )?;
+        writeln!(out, "+       {:<8}{:<8}", g[6], g[7])?;
+    }
+    if !mesh.loads.is_empty() {
+        writeln!(out, "$ load nodes: {}", load_list(mesh))?;
+        set1(out, 1, &load_ids(mesh))?;
+    }
+    for (k, (name, ids)) in wall_nodes(mesh).into_iter().enumerate() {
+        writeln!(out, "$ wall {name}")?;
+        set1(out, k + 2, &ids)?;
+    }
+    writeln!(out, "ENDDATA")
+}
+
+pub fn msh(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
+    let skin = &mesh.skin;
+    let loads = load_ids(mesh);
+    let walls = skin.blocks.len();
+    writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
+    writeln!(out, "$PhysicalNames")?;
+    writeln!(out, "{}", 1 + walls + usize::from(!loads.is_empty()))?;
+    writeln!(out, "3 1 \"solid\"")?;
+    for (k, b) in skin.blocks.iter().enumerate() {
+        writeln!(out, "2 {} \"{}\"", k + 1, b.name)?;
+    }
+    if !loads.is_empty() {
+        writeln!(out, "0 1 \"loads\"")?;
+    }
+    writeln!(out, "$EndPhysicalNames")?;
+    let (lo, hi) = mesh.nodes.iter().fold(
+        (
+            glam::DVec3::splat(f64::INFINITY),
+            glam::DVec3::splat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let bbox = format!(
+        "{:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e}",
+        lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+    );
+    writeln!(out, "$Entities")?;
+    writeln!(out, "{} 0 {walls} 1", loads.len())?;
+    for (k, &n) in loads.iter().enumerate() {
+        let p = mesh.nodes[n - 1];
+        writeln!(out, "{} {:.17e} {:.17e} {:.17e} 1 1", k + 1, p.x, p.y, p.z)?;
+    }
+    for k in 0..walls {
+        writeln!(out, "{} {bbox} 1 {} 0", k + 1, k + 1)?;
+    }
+    writeln!(out, "1 {bbox} 1 1 0")?;
+    writeln!(out, "$EndEntities")?;
+    // each node in one entity: the load nodes in their points, every other in the volume
+    let n = mesh.nodes.len();
+    writeln!(out, "$Nodes")?;
+    writeln!(out, "{} {n} 1 {n}", 1 + loads.len())?;
+    for (k, &i) in loads.iter().enumerate() {
+        let p = mesh.nodes[i - 1];
+        writeln!(
+            out,
+            "0 {} 0 1\n{}\n{:.17e} {:.17e} {:.17e}",
+            k + 1,
+            i,
+            p.x,
+            p.y,
+            p.z
+        )?;
+    }
+    let rest: Vec<usize> = (1..=n)
+        .filter(|i| loads.binary_search(i).is_err())
+        .collect();
+    writeln!(out, "3 1 0 {}", rest.len())?;
+    for i in &rest {
+        writeln!(out, "{i}")?;
+    }
+    for &i in &rest {
+        let p = mesh.nodes[i - 1];
+        writeln!(out, "{:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;
+    }
+    writeln!(out, "$EndNodes")?;
+    let (nh, nq) = (mesh.hexes.len(), skin.quads.len());
+    let ne = nh + nq + loads.len();
+    writeln!(out, "$Elements")?;
+    writeln!(out, "{} {ne} 1 {ne}", 1 + walls + loads.len())?;
+    writeln!(out, "3 1 5 {nh}")?;
+    for (e, h) in mesh.hexes.iter().enumerate() {
+        let ids: Vec<String> = h.iter().map(|i| (i + 1).to_string()).collect();
+        writeln!(out, "{} {}", e + 1, ids.join(" "))?;
+    }
+    for (k, b) in skin.blocks.iter().enumerate() {
+        writeln!(out, "2 {} 3 {}", k + 1, b.quads.len())?;
+        for e in b.quads.clone() {
+            let q = skin.quads[e];
+            writeln!(
+                out,
+                "{} {} {} {} {}",
+                nh + e + 1,
+                q[0] + 1,
+                q[1] + 1,
+                q[2] + 1,
+                q[3] + 1
+            )?;
+        }
+    }
+    for (k, &i) in loads.iter().enumerate() {
+        writeln!(out, "0 {} 15 1\n{} {i}", k + 1, nh + nq + k + 1)?;
+    }
+    writeln!(out, "$EndElements")
+}

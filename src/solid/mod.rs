@@ -1,0 +1,370 @@
+//! Solids as logical hex blocks (the paper's Fig. 7–8): a solid of six mappable faces that
+//! meet as a topological cube. The six faces are meshed first as one conforming shell by the
+//! shell plan, so every point's soft points ride the chains round the block; the skin is read
+//! back as a structured box ([`skin`]) and the interior filled by 3-D TFI ([`tfi`]).
+//! docs/method.md, "Solids"; docs/ARCHITECTURE.md, "Solids".
+
+pub mod quality;
+pub mod skin;
+pub mod tfi;
+
+use crate::blocks::shared_edge_pairs;
+use crate::error::{Error, Result};
+use crate::geom::project;
+use crate::mesh::{QuadMesh, WeldNode};
+use crate::model::Face;
+use crate::options::{MeshOptions, Method, JOIN_TOL};
+use crate::quality::QualitySummary;
+use crate::shell::{assign_welds, mesh_shell, ShellMesh};
+use crate::sides::{analyse, Sides};
+use crate::unionfind::UnionFind;
+use crate::welds::Weld;
+use glam::DVec3;
+use quality::{hex_quality, hex_summary, HexQuality};
+
+/// A hex mesh of one block.
+#[derive(Debug)]
+pub struct HexMesh {
+    /// The skin's nodes first (in the skin's order), then the interior's.
+    pub nodes: Vec<DVec3>,
+    /// Hexahedra in VTK order, positive volume.
+    pub hexes: Vec<[usize; 8]>,
+    /// (L, M, N): hexes along the block's three directions.
+    pub counts: [usize; 3],
+    /// The wall meshes: the shell of the six faces, node for node the first of `nodes`.
+    pub skin: QuadMesh,
+    /// The points (loads, welds) on nodes.
+    pub loads: Vec<WeldNode>,
+    pub quality: Vec<HexQuality>,
+}
+
+impl HexMesh {
+    /// The skin with each quad's distortion the adjacent hex's D (for the viewers' colours)
+    /// and the loads as its welds.
+    pub fn coloured_skin(&self) -> QuadMesh {
+        let mut skin = self.skin.clone();
+        let mut quality = skin.quad_quality();
+        let key = |v: [usize; 4]| {
+            let mut k = v;
+            k.sort_unstable();
+            k
+        };
+        let of_quad: std::collections::HashMap<[usize; 4], usize> = skin
+            .quads
+            .iter()
+            .enumerate()
+            .map(|(e, q)| (key(*q), e))
+            .collect();
+        const FACES: [[usize; 4]; 6] = [
+            [0, 1, 2, 3],
+            [4, 5, 6, 7],
+            [0, 1, 5, 4],
+            [1, 2, 6, 5],
+            [2, 3, 7, 6],
+            [3, 0, 4, 7],
+        ];
+        for (h, q) in self.hexes.iter().zip(&self.quality) {
+            for f in FACES {
+                if let Some(&e) = of_quad.get(&key(f.map(|c| h[c]))) {
+                    quality[e].distortion = q.distortion;
+                }
+            }
+        }
+        skin.quality = quality;
+        skin.welds = self.loads.clone();
+        skin
+    }
+}
+
+/// A meshed solid: the hexes, the shell that gave their walls, and their quality.
+#[derive(Debug)]
+pub struct SolidMesh {
+    pub hex: HexMesh,
+    pub shell: ShellMesh,
+    pub method: Method,
+    pub summary: QualitySummary,
+    /// Largest distance from a point to its node.
+    pub point_to_node: f64,
+    /// Largest distance a wall node moved onto a point (snap).
+    pub max_snap: f64,
+}
+
+/// Each point's nearest wall node (the plain walls honour no point), with the point's
+/// projection onto the face it was assigned to.
+fn nearest_nodes(faces: &[&Face], points: &[Weld], nodes: &[DVec3]) -> Vec<WeldNode> {
+    let mut out = vec![];
+    for (f, pts) in faces.iter().zip(assign_welds(faces, points)) {
+        let surf = f.surface.as_ref();
+        for w in pts {
+            let hint = surf.global_nearest(w.point).unwrap_or_default();
+            let at = project(surf, w.point, hint).point;
+            let node = (0..nodes.len())
+                .min_by(|&a, &b| nodes[a].distance(at).total_cmp(&nodes[b].distance(at)));
+            if let Some(node) = node {
+                out.push(WeldNode {
+                    id: w.id.clone(),
+                    node,
+                    position: at,
+                });
+            }
+        }
+    }
+    out
+}
+
+fn refuse(solid: &str, what: String) -> Error {
+    Error::Unmappable {
+        face: solid.into(),
+        what,
+    }
+}
+
+/// Refuse a solid that is no logical hex block, naming the face that breaks it: six faces,
+/// each 4-sided without holes, each meeting four others and opposite the sixth.
+pub fn check_block(solid: &str, faces: &[&Face]) -> Result<()> {
+    if faces.len() != 6 {
+        return Err(refuse(
+            solid,
+            format!(
+                "has {} faces; a hex block needs 6 meeting as a topological cube",
+                faces.len()
+            ),
+        ));
+    }
+    for f in faces {
+        let an = analyse(f, None);
+        let why = match &an.sides {
+            _ if an.holes > 0 => Some(format!("{} has a hole", f.label())),
+            Ok(Sides::Four { .. }) => None,
+            Ok(Sides::Three { .. }) => Some(format!("{} has 3 corners, not 4", f.label())),
+            Err(e) => Some(format!("{}: {e}", f.label())),
+        };
+        if let Some(w) = why {
+            return Err(refuse(solid, format!("is no hex block: {w}")));
+        }
+    }
+    let mut meets = [[false; 6]; 6];
+    for ((a, _), (b, _)) in shared_edge_pairs(faces) {
+        meets[a][b] = true;
+        meets[b][a] = true;
+    }
+    for (k, f) in faces.iter().enumerate() {
+        let n = meets[k].iter().filter(|&&m| m).count();
+        if n != 4 {
+            return Err(refuse(
+                solid,
+                format!(
+                    "is no hex block: {} meets {n} of the other faces, not 4",
+                    f.label()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Side middles with their direction, and each direction's mean length.
+type Directions = (Vec<(DVec3, usize)>, [f64; 3]);
+
+/// The block's three edge directions: each face's four sides (their middles, as the shell
+/// plan sees them) by direction, 0 the longest on average, and each direction's mean length.
+/// Opposite sides of a face run alike, and so do the two faces' sides on one edge.
+fn directions(solid: &str, faces: &[&Face]) -> Result<Directions> {
+    let mut slots = vec![]; // (middle, length), 4 per face in P, Q, R, S order
+    for f in faces {
+        let Ok(Sides::Four { p, q, r, s, .. }) = &analyse(f, None).sides else {
+            return Err(refuse(solid, format!("{} is not 4-sided", f.label())));
+        };
+        slots.extend([p, q, r, s].map(|c| (c.point_at(0.5).p, c.length())));
+    }
+    let scale = slots.iter().map(|s| s.1).fold(0.0, f64::max);
+    let mut uf = UnionFind::new(slots.len());
+    for f in 0..faces.len() {
+        uf.union(4 * f, 4 * f + 1, false);
+        uf.union(4 * f + 2, 4 * f + 3, false);
+    }
+    for a in 0..slots.len() {
+        for b in a + 1..slots.len() {
+            if slots[a].0.distance(slots[b].0) <= JOIN_TOL * scale {
+                uf.union(a, b, false);
+            }
+        }
+    }
+    let mut roots: Vec<usize> = (0..slots.len()).map(|k| uf.find(k).0).collect();
+    let mut classes = roots.clone();
+    classes.sort_unstable();
+    classes.dedup();
+    if classes.len() != 3 {
+        return Err(refuse(
+            solid,
+            format!(
+                "is no hex block: its faces' sides run in {} directions, not 3",
+                classes.len()
+            ),
+        ));
+    }
+    let mean = |c: usize| {
+        let l: Vec<f64> = (0..slots.len())
+            .filter(|&k| roots[k] == c)
+            .map(|k| slots[k].1)
+            .collect();
+        l.iter().sum::<f64>() / l.len() as f64
+    };
+    classes.sort_by(|&a, &b| mean(b).total_cmp(&mean(a)));
+    let lens = [mean(classes[0]), mean(classes[1]), mean(classes[2])];
+    for r in roots.iter_mut() {
+        *r = classes.iter().position(|c| c == r).unwrap_or(0);
+    }
+    Ok((
+        slots.iter().zip(roots).map(|(s, d)| (s.0, d)).collect(),
+        lens,
+    ))
+}
+
+/// Mesh `faces`, one solid's, as a hex block with `points` on its walls. `Constrained`
+/// meshes the walls with the points on nodes, then the interior; `Plain` ignores them; `Snap`
+/// is plain, then the nearest wall node moves onto each point (Fig. 7). `counts` fixes the
+/// hexes along the three directions, longest first (soft points may add to them); else
+/// `opts.size` decides.
+pub fn mesh_solid(
+    solid: &str,
+    faces: &[&Face],
+    points: &[Weld],
+    opts: &MeshOptions,
+    counts: Option<[usize; 3]>,
+) -> Result<SolidMesh> {
+    check_block(solid, faces)?;
+    let (size, chain_counts) = match counts {
+        Some(c) => {
+            let (slots, lens) = directions(solid, faces)?;
+            let size = (0..3).map(|d| lens[d] / c[d] as f64).sum::<f64>() / 3.0;
+            (
+                Some(size),
+                slots.into_iter().map(|(m, d)| (m, c[d])).collect(),
+            )
+        }
+        None => (opts.size, vec![]),
+    };
+    let walls = MeshOptions {
+        size,
+        chain_counts,
+        blocks: false,
+        fallback_tri: false,
+        method: match opts.method {
+            Method::Constrained => Method::Constrained,
+            _ => Method::Plain,
+        },
+        ..opts.clone()
+    };
+    let shell = mesh_shell(faces, points, &walls)?;
+    if let Some(e) = shell.failed.first() {
+        return Err(refuse(solid, format!("a wall could not be meshed: {e}")));
+    }
+    let g = skin::box_grid(&shell.mesh)
+        .map_err(|w| refuse(solid, format!("its wall meshes are no block: {w}")))?;
+    let [l, m, n] = g.counts;
+    if g.len() > opts.max_nodes {
+        return Err(Error::TooManyNodes {
+            face: solid.into(),
+            nodes: g.len(),
+            max: opts.max_nodes,
+        });
+    }
+    let skin_nodes = &shell.mesh.nodes;
+    let wall = |i: usize, j: usize, k: usize| {
+        skin_nodes[g.ids[g.idx(i, j, k)].expect("wall positions are skin nodes")]
+    };
+    let all = tfi::interior(&g, &wall);
+    let mut nodes = skin_nodes.clone();
+    let mut id = vec![0; g.len()];
+    for (at, p) in all.iter().enumerate() {
+        id[at] = match g.ids[at] {
+            Some(s) => s,
+            None => {
+                nodes.push(*p);
+                nodes.len() - 1
+            }
+        };
+    }
+    let mut hexes = Vec::with_capacity(l * m * n);
+    for k in 0..n {
+        for j in 0..m {
+            for i in 0..l {
+                let v = |a: usize, b: usize, c: usize| id[g.idx(i + a, j + b, k + c)];
+                hexes.push([
+                    v(0, 0, 0),
+                    v(1, 0, 0),
+                    v(1, 1, 0),
+                    v(0, 1, 0),
+                    v(0, 0, 1),
+                    v(1, 0, 1),
+                    v(1, 1, 1),
+                    v(0, 1, 1),
+                ]);
+            }
+        }
+    }
+    let mut skin = shell.mesh.clone();
+    let loads = match opts.method {
+        Method::Constrained => skin.welds.clone(),
+        _ => nearest_nodes(faces, points, &skin.nodes),
+    };
+    let mut max_snap: f64 = 0.0;
+    if opts.method == Method::Snap {
+        for w in &loads {
+            max_snap = max_snap.max(nodes[w.node].distance(w.position));
+            nodes[w.node] = w.position;
+            skin.nodes[w.node] = w.position;
+        }
+        skin.quality.clear();
+    }
+    let point_to_node = loads
+        .iter()
+        .map(|w| nodes[w.node].distance(w.position))
+        .fold(0.0, f64::max);
+    // the counts longest direction first, as `counts` takes them
+    let edge_len = |d: usize| {
+        let c = [l, m, n];
+        let at = |a: [usize; 3]| nodes[id[g.idx(a[0], a[1], a[2])]];
+        let others: Vec<usize> = (0..3).filter(|&k| k != d).collect();
+        let mut total = 0.0;
+        for (x, y) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let mut a = [0; 3];
+            a[others[0]] = x * c[others[0]];
+            a[others[1]] = y * c[others[1]];
+            for t in 0..c[d] {
+                let (mut p, mut q) = (a, a);
+                p[d] = t;
+                q[d] = t + 1;
+                total += at(p).distance(at(q));
+            }
+        }
+        total
+    };
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| edge_len(b).total_cmp(&edge_len(a)));
+    let counts = order.map(|d| g.counts[d]);
+    let quality: Vec<HexQuality> = {
+        use rayon::prelude::*;
+        hexes
+            .par_iter()
+            .map(|h| hex_quality(&h.map(|v| nodes[v])))
+            .collect()
+    };
+    let summary = hex_summary(&quality, &opts.limits);
+    Ok(SolidMesh {
+        hex: HexMesh {
+            nodes,
+            hexes,
+            counts,
+            skin,
+            loads,
+            quality,
+        },
+        shell,
+        method: opts.method,
+        summary,
+        point_to_node,
+        max_snap,
+    })
+}

@@ -1,0 +1,189 @@
+//! Hex blocks (the paper's Fig. 7–8; docs/method.md, "Solids") on the solid fixtures of
+//! scripts/make_models.py: the bearing sector with three radial loads, a twisted lofted block
+//! and a block with a B-spline top. Volumes are OpenCASCADE's (models/areas.json).
+
+mod common;
+
+use glam::DVec3;
+use std::collections::HashMap;
+use weldmap::model::Face;
+use weldmap::solid::{mesh_solid, SolidMesh};
+use weldmap::{step, welds, MeshOptions, Method};
+
+const SOLIDS: [&str; 3] = ["bearing_sector", "lofted_block", "bspline_top_block"];
+
+fn run(name: &str, size: f64, method: Method, counts: Option<[usize; 3]>) -> SolidMesh {
+    let model = step::read(&common::model(&format!("{name}.step"))).unwrap();
+    let pts = welds::read(&common::model(&format!("{name}_loads.csv"))).unwrap();
+    let faces: Vec<&Face> = model.faces.iter().collect();
+    let opts = MeshOptions {
+        size: Some(size),
+        method,
+        ..Default::default()
+    };
+    mesh_solid(name, &faces, &pts, &opts, counts).unwrap()
+}
+
+fn occ_volume(name: &str) -> f64 {
+    let text = std::fs::read_to_string(common::model("areas.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v[name]["volume"].as_f64().unwrap()
+}
+
+/// A hexahedron's volume from its 12 faces' triangles (divergence theorem), VTK order.
+fn hex_volume(p: &[DVec3; 8]) -> f64 {
+    const FACES: [[usize; 4]; 6] = [
+        [0, 3, 2, 1],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+    ];
+    FACES
+        .iter()
+        .map(|f| {
+            let c = (p[f[0]] + p[f[1]] + p[f[2]] + p[f[3]]) * 0.25;
+            (0..4)
+                .map(|k| c.dot(p[f[k]].cross(p[f[(k + 1) % 4]])) / 6.0)
+                .sum::<f64>()
+        })
+        .sum()
+}
+
+/// The hex faces that belong to one hex only, as sorted node sets.
+fn outer_faces(hexes: &[[usize; 8]]) -> Vec<[usize; 4]> {
+    const FACES: [[usize; 4]; 6] = [
+        [0, 1, 2, 3],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+    ];
+    let mut uses: HashMap<[usize; 4], usize> = HashMap::new();
+    for h in hexes {
+        for f in FACES {
+            let mut k = f.map(|c| h[c]);
+            k.sort_unstable();
+            *uses.entry(k).or_default() += 1;
+        }
+    }
+    let mut out: Vec<[usize; 4]> = uses
+        .into_iter()
+        .filter(|(_, n)| *n == 1)
+        .map(|(k, _)| k)
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+fn check(name: &str, s: &SolidMesh, size: f64) {
+    let h = &s.hex;
+    let [l, m, n] = h.counts;
+    assert_eq!(h.hexes.len(), l * m * n, "{name}");
+    let worst = s.summary.get("scaled_jacobian").min;
+    assert!(
+        worst > 0.0,
+        "{name}: an inverted hex (scaled Jacobian {worst})"
+    );
+    let vol: f64 = h
+        .hexes
+        .iter()
+        .map(|x| hex_volume(&x.map(|v| h.nodes[v])))
+        .sum();
+    let occ = occ_volume(name);
+    assert!(
+        (vol - occ).abs() <= 0.01 * occ,
+        "{name}: volume {vol:.1} against OpenCASCADE's {occ:.1}"
+    );
+    // the hex mesh's boundary is the wall meshes, node for node
+    let mut skin: Vec<[usize; 4]> = h
+        .skin
+        .quads
+        .iter()
+        .map(|q| {
+            let mut k = *q;
+            k.sort_unstable();
+            k
+        })
+        .collect();
+    skin.sort_unstable();
+    assert_eq!(
+        outer_faces(&h.hexes),
+        skin,
+        "{name}: boundary is not the walls"
+    );
+    assert_eq!(h.loads.len(), 3, "{name}");
+    if s.method != Method::Plain {
+        for w in &h.loads {
+            let d = h.nodes[w.node].distance(w.position);
+            assert!(
+                d <= 1e-6 * size,
+                "{name}: point {} {d:.2e} off its node",
+                w.id
+            );
+        }
+    }
+}
+
+#[test]
+fn every_solid_meshes_as_a_block_with_its_points_on_nodes() {
+    for name in SOLIDS {
+        let snap = run(name, 5.0, Method::Snap, None);
+        let ours = run(name, 5.0, Method::Constrained, None);
+        check(name, &snap, 5.0);
+        check(name, &ours, 5.0);
+        let (a, b) = (
+            ours.summary.get("scaled_jacobian").min,
+            snap.summary.get("scaled_jacobian").min,
+        );
+        assert!(
+            a >= b,
+            "{name}: constrained min SJ {a:.3} below snap's {b:.3}"
+        );
+    }
+}
+
+/// The paper's Fig. 7 vs Fig. 8: snapping the nearest wall node to each load ruins the hexes
+/// round it (min SJ about 0.55; gmsh's transfinite + moved node: 0.58), the constrained walls
+/// keep them (≥ 0.9), and plain TFI leaves the loads off the nodes.
+#[test]
+fn the_bearing_keeps_its_hexes_where_snap_ruins_them() {
+    let plain = run("bearing_sector", 5.0, Method::Plain, None);
+    let snap = run("bearing_sector", 5.0, Method::Snap, None);
+    let ours = run("bearing_sector", 5.0, Method::Constrained, None);
+    assert!(plain.point_to_node > 0.5, "{}", plain.point_to_node);
+    let sj = |s: &SolidMesh| s.summary.get("scaled_jacobian").min;
+    assert!(sj(&ours) >= 0.9, "constrained {}", sj(&ours));
+    assert!(sj(&snap) < 0.8, "snap {}", sj(&snap));
+    assert!(snap.max_snap > 0.5);
+    assert_eq!(ours.point_to_node, 0.0);
+}
+
+/// `counts` fixes the hexes along each direction, longest first; the constrained points
+/// may add to them.
+#[test]
+fn counts_fix_the_three_directions() {
+    let s = run("lofted_block", 5.0, Method::Plain, Some([9, 7, 5]));
+    assert_eq!(s.hex.counts, [9, 7, 5]);
+    check("lofted_block", &s, 5.0);
+    let c = run("bearing_sector", 5.0, Method::Constrained, Some([20, 4, 4]));
+    let [l, m, n] = c.hex.counts;
+    assert!(l >= 20 && m >= 4 && n >= 4, "{:?}", c.hex.counts);
+    check("bearing_sector", &c, 5.0);
+}
+
+#[test]
+fn a_shell_that_is_no_block_is_refused_naming_it() {
+    let model = step::read(&common::model("stamped_pan.step")).unwrap();
+    let faces: Vec<&Face> = model.faces.iter().collect();
+    let opts = MeshOptions {
+        size: Some(8.0),
+        ..Default::default()
+    };
+    let e = mesh_solid("solid 0", &faces, &[], &opts, None).unwrap_err();
+    assert_eq!(e.exit_code(), 3);
+    let msg = e.to_string();
+    assert!(msg.contains("solid 0") && msg.contains("17 faces"), "{msg}");
+}
