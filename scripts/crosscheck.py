@@ -203,6 +203,121 @@ def check_panels(c, weldmap, tmp):
               f"min angle {ours['min_angle']:.1f}, centre deviation {ours['centre_deviation'] / size:.3f} x size")
 
 
+SOLIDS = ["bearing_sector", "lofted_block", "bspline_top_block"]
+HEX_SIGN = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
+                     [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]], float)
+HEX_CORNERS = [[0, 1, 3, 4], [1, 2, 0, 5], [2, 3, 1, 6], [3, 0, 2, 7],
+               [4, 7, 5, 0], [5, 4, 6, 1], [6, 5, 7, 2], [7, 6, 4, 3]]
+
+
+def hex_det_j(P, r, s, t):
+    """det J of trilinear hexes P (n x 8 x 3, VTK order) at (r, s, t) in [-1, 1]^3."""
+    a, b, c = HEX_SIGN[:, 0], HEX_SIGN[:, 1], HEX_SIGN[:, 2]
+    jr = np.einsum("ekd,k->ed", P, a * (1 + b * s) * (1 + c * t) / 8)
+    js = np.einsum("ekd,k->ed", P, b * (1 + a * r) * (1 + c * t) / 8)
+    jt = np.einsum("ekd,k->ed", P, c * (1 + a * r) * (1 + b * s) / 8)
+    return np.einsum("ed,ed->e", jr, np.cross(js, jt))
+
+
+def hex_scaled_jacobian(P):
+    """Verdict's: min over the corners of e1.(e2 x e3) / (|e1||e2||e3|)."""
+    out = []
+    for c, a, b, d in HEX_CORNERS:
+        e1, e2, e3 = P[:, a] - P[:, c], P[:, b] - P[:, c], P[:, d] - P[:, c]
+        out.append(np.einsum("ed,ed->e", e1, np.cross(e2, e3))
+                   / (np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) * np.linalg.norm(e3, axis=1)))
+    return np.min(out, axis=0)
+
+
+def check_solids(c, weldmap, tmp, gltf_files):
+    """Hex blocks: every deck read by meshio with the report's counts; our scaled Jacobian
+    recomputed; gmsh's minSJ per hex (for trilinear hexes gmsh gives min det J at the corners
+    over det J at the centre, not Verdict's corner measure: both are checked); every node in or
+    on the solid (BRepClass3d_SolidClassifier); volume and points against OpenCASCADE."""
+    from OCP.BRepClass3d import BRepClass3d_SolidClassifier
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+    for name in SOLIDS:
+        print(f"{name} (hex block):")
+        out = {e: os.path.join(tmp, f"{name}_hex.{e}") for e in ["vtu", "inp", "bdf", "msh", "glb"]}
+        report = os.path.join(tmp, f"{name}_hex.json")
+        cmd = [weldmap, "sweep", os.path.join(MODELS, f"{name}.step"), "--welds",
+               os.path.join(MODELS, f"{name}_loads.csv"), "--size", "5", "--compare", "--report", report]
+        for e in out.values():
+            cmd += ["-o", e]
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        c.check("weldmap sweep", run.returncode == 0, run.stderr.strip())
+        if run.returncode != 0:
+            continue
+        rep = json.load(open(report))
+        for e in ["vtu", "inp", "bdf", "msh"]:
+            m = meshio.read(out[e])
+            hexes = sum(len(cl.data) for cl in m.cells if cl.type == "hexahedron")
+            c.check(f"meshio {e}: hexes and nodes as the report", len(m.points) == rep["nodes"]
+                    and hexes == rep["hexes"], f"{len(m.points)} / {hexes}, report {rep['nodes']} / {rep['hexes']}")
+        vtu = meshio.read(out["vtu"])
+        P = vtu.points[vtu.cells[0].data]
+        sj = hex_scaled_jacobian(P)
+        ours = np.ravel(vtu.cell_data["scaled_jacobian"][0])
+        c.check("scaled Jacobian recomputed (numpy)", np.abs(sj - ours).max() <= 1e-9,
+                f"max difference {np.abs(sj - ours).max():.2e}")
+        gmsh.clear()
+        gmsh.open(out["msh"])
+        _, etags, _ = gmsh.model.mesh.getElements(3)
+        tags = np.sort(np.asarray(etags[0]))
+        g = np.asarray(gmsh.model.mesh.getElementQualities(tags, "minSJ"))
+        corner_over_centre = np.min([hex_det_j(P, *HEX_SIGN[k]) for k in range(8)], axis=0) / hex_det_j(P, 0, 0, 0)
+        c.check("gmsh minSJ = min corner det J / centre det J", np.abs(g - corner_over_centre).max() <= 1e-9,
+                f"max difference {np.abs(g - corner_over_centre).max():.2e}")
+        c.check("gmsh: no inverted hex", g.min() > 0, f"min {g.min():.4f}")
+        runs = {r["method"]: r for r in rep["compare"]}
+        print(f"  gmsh minSJ min {g.min():.4f}; weldmap scaled Jacobian min: plain "
+              f"{runs['plain']['quality']['scaled_jacobian']['min']:.4f}, snap "
+              f"{runs['snap']['quality']['scaled_jacobian']['min']:.4f}, constrained "
+              f"{rep['quality']['scaled_jacobian']['min']:.4f}")
+        c.check("constrained min SJ >= snap's", rep["quality"]["scaled_jacobian"]["min"]
+                >= runs["snap"]["quality"]["scaled_jacobian"]["min"])
+        if name == "bearing_sector":
+            c.check("bearing: constrained min SJ >= 0.9", rep["quality"]["scaled_jacobian"]["min"] >= 0.9,
+                    f"{rep['quality']['scaled_jacobian']['min']:.4f}")
+        shape = occ_shape(name)
+        solid = shape.Solids()[0].wrapped
+        size = shape.BoundingBox().DiagonalLength
+        outside = 0
+        for p in vtu.points:
+            cl = BRepClass3d_SolidClassifier(solid, gp_Pnt(*map(float, p)), 1e-6 * size)
+            if cl.State() not in (TopAbs_IN, TopAbs_ON):
+                outside += 1
+        c.check("OCC: every node in or on the solid", outside == 0, f"{outside} of {len(vtu.points)} outside")
+        props = GProp_GProps()
+        BRepGProp.VolumeProperties_s(shape.wrapped, props)
+        vol = float(np.sum(np.abs([hex_volume(h) for h in P])))
+        rel = abs(vol - props.Mass()) / props.Mass()
+        c.check("OCC: volume within 1%", rel < 0.01, f"{vol:.1f} vs {props.Mass():.1f} ({100 * rel:.3f}%)")
+        far = 0
+        for pt in rep["points"]:
+            d = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*vtu.points[pt["node"]])).Vertex(),
+                                           shape.wrapped)
+            q = gp_Pnt(*pt["position"])
+            if d.Value() > 1e-6 * size or q.Distance(gp_Pnt(*vtu.points[pt["node"]])) > 1e-6 * size:
+                far += 1
+        c.check("OCC: every point on a wall node", far == 0 and len(rep["points"]) == 3,
+                f"{far} of {len(rep['points'])} off")
+        keep = os.path.join(tmp, f"keep_{name}_skin.glb")
+        os.replace(out["glb"], keep)
+        gltf_files.append(keep)
+
+
+def hex_volume(p):
+    """A hexahedron's volume from its faces' triangles about each face's centre."""
+    total = 0.0
+    for f in [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]:
+        cen = p[f].mean(axis=0)
+        for k in range(4):
+            total += np.dot(cen, np.cross(p[f[k]], p[f[(k + 1) % 4]])) / 6.0
+    return total
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--weldmap", default=os.path.join(ROOT, "target", "release", "weldmap"))
@@ -338,6 +453,7 @@ def main():
                 os.replace(out[e], keep)
                 gltf_files.append(keep)
 
+        check_solids(c, args.weldmap, tmp, gltf_files)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
                               capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))

@@ -357,3 +357,87 @@ fn no_blocks_keeps_one_map_and_blocks_are_reported() {
         failing[1]
     );
 }
+
+/// `sweep` writes every hex format, and the report names each load's node.
+#[test]
+fn sweep_writes_every_hex_format() {
+    let d = tmp();
+    let outs: Vec<PathBuf> = ["vtu", "inp", "bdf", "msh", "glb"]
+        .iter()
+        .map(|e| d.path().join(format!("b.{e}")))
+        .collect();
+    let rep = d.path().join("b.json");
+    let step = model("bearing_sector.step");
+    let loads = model("bearing_sector_loads.csv");
+    let mut args = vec!["sweep", s(&step), "--welds", s(&loads), "--size", "6"];
+    for o in &outs {
+        args.extend(["-o", s(o)]);
+    }
+    args.extend(["--report", s(&rep)]);
+    let out = run(&args);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("hexes"), "{}", out.stdout);
+    for o in &outs {
+        assert!(std::fs::metadata(o).unwrap().len() > 0, "{}", o.display());
+    }
+    let r = report_of(&rep);
+    let hexes = r["hexes"].as_u64().unwrap() as usize;
+    let c: Vec<usize> = r["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap() as usize)
+        .collect();
+    assert_eq!(hexes, c[0] * c[1] * c[2]);
+    assert_eq!(r["points"].as_array().unwrap().len(), 3);
+    let bdf = std::fs::read_to_string(&outs[2]).unwrap();
+    assert_eq!(
+        bdf.lines().filter(|l| l.starts_with("CHEXA")).count(),
+        hexes
+    );
+    let inp = std::fs::read_to_string(&outs[1]).unwrap();
+    assert!(inp.contains("*ELEMENT, TYPE=C3D8R") && inp.contains("*NSET, NSET=LOADS"));
+}
+
+/// A shell that is no hex block, a solid that does not exist and a surface format: one line
+/// each, the right exit code, no file left behind.
+#[test]
+fn sweep_refuses_what_it_cannot_mesh() {
+    let d = tmp();
+    let out = d.path().join("x.vtu");
+    let pan = model("stamped_pan.step");
+    let bearing = model("bearing_sector.step");
+    let cases: [(Vec<&str>, i32, &str); 3] = [
+        (
+            vec!["sweep", s(&pan), "--size", "8", "-o", s(&out)],
+            3,
+            "17 faces",
+        ),
+        (
+            vec![
+                "sweep",
+                s(&bearing),
+                "--size",
+                "5",
+                "--solid",
+                "4",
+                "-o",
+                s(&out),
+            ],
+            2,
+            "--solid 4 does not exist",
+        ),
+        (
+            vec!["sweep", s(&bearing), "--size", "5", "-o", "x.obj"],
+            2,
+            "unknown output format 'obj' for a hex mesh",
+        ),
+    ];
+    for (args, code, needle) in cases {
+        let r = run(&args);
+        assert_eq!(r.code, code, "{args:?}: {}", r.stderr);
+        assert!(r.stderr.contains(needle), "{args:?}: {}", r.stderr);
+        assert_eq!(r.stderr.trim().lines().count(), 1, "{}", r.stderr);
+        assert!(!out.exists());
+    }
+}

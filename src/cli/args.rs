@@ -300,6 +300,13 @@ pub struct SweepArgs {
     /// Material for the solver decks (as for `mesh`).
     #[arg(long, default_value = "steel", value_parser = parse_material)]
     pub material: Material,
+    /// SVG picture of the skin coloured by the adjacent hex's D (a panel per method with
+    /// --compare).
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// View direction x,y,z for the picture (default 1,1,1).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub view: Option<Vec<f64>>,
     /// Quality limits from a TOML file (keys as in the report's limits object).
     #[arg(long)]
     pub limits: Option<PathBuf>,
@@ -308,9 +315,18 @@ pub struct SweepArgs {
 }
 
 impl SweepArgs {
+    /// The picture's view direction, checked.
+    pub fn view_dir(&self) -> Result<glam::DVec3> {
+        let v = self.view.clone().unwrap_or(vec![1.0, 1.0, 1.0]);
+        let d = (v.len() == 3).then(|| glam::DVec3::new(v[0], v[1], v[2]));
+        d.filter(|d| d.is_finite() && d.length() > 0.0)
+            .ok_or_else(|| Error::Options("--view takes a non-zero direction x,y,z".into()))
+    }
+
     /// The runs' options (three with `--compare`, the one asked for last of its method),
     /// every argument checked; nothing is read but the limits file.
     pub fn resolve(&self) -> Result<(Vec<MeshOptions>, Option<[usize; 3]>)> {
+        self.view_dir()?;
         for o in &self.output {
             let ext = o.extension().and_then(|e| e.to_str()).unwrap_or_default();
             let known = export::hexes::HEX_FORMATS

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use weldmap::model::Face;
 use weldmap::solid::{mesh_solid, SolidMesh};
-use weldmap::{export, step, welds, Error};
+use weldmap::{export, step, svg, welds, Error};
 
 pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     let (runs, counts) = a.resolve()?;
@@ -54,6 +54,24 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
             source: std::io::Error::other(e),
         })?;
         extra.push((r.clone(), bytes));
+    }
+    if let Some(p) = &a.svg {
+        let skins: Vec<_> = meshes.iter().map(|m| m.hex.coloured_skin()).collect();
+        let panels: Vec<svg::Panel> = meshes
+            .iter()
+            .zip(&skins)
+            .map(|(m, s)| svg::Panel {
+                title: m.method.name().into(),
+                mesh: s,
+                quality: &s.quality,
+            })
+            .collect();
+        let mut buf = Vec::new();
+        svg::write(&panels, Some(a.view_dir()?), &mut buf).map_err(|source| Error::Write {
+            path: p.clone(),
+            source,
+        })?;
+        extra.push((p.clone(), buf));
     }
     let export_opts = export::ExportOptions {
         metres_per_unit: a.units.map_or(model.mm_per_unit / 1000.0, |u| u.metres()),

@@ -21,6 +21,7 @@ use crate::unionfind::UnionFind;
 use crate::welds::Weld;
 use glam::DVec3;
 use quality::{hex_quality, hex_summary, HexQuality};
+use skin::BoxGrid;
 
 /// A hex mesh of one block.
 #[derive(Debug)]
@@ -221,6 +222,68 @@ fn directions(solid: &str, faces: &[&Face]) -> Result<Directions> {
     ))
 }
 
+/// Every node of the box numbered (the skin's own, then the interior's in box order), each
+/// box position's node, and the hexes.
+fn number(g: &BoxGrid, skin: &[DVec3], all: &[DVec3]) -> (Vec<DVec3>, Vec<usize>, Vec<[usize; 8]>) {
+    let [l, m, n] = g.counts;
+    let mut nodes = skin.to_vec();
+    let mut id = vec![0; g.len()];
+    for (at, p) in all.iter().enumerate() {
+        id[at] = match g.ids[at] {
+            Some(s) => s,
+            None => {
+                nodes.push(*p);
+                nodes.len() - 1
+            }
+        };
+    }
+    let mut hexes = Vec::with_capacity(l * m * n);
+    for k in 0..n {
+        for j in 0..m {
+            for i in 0..l {
+                let v = |a: usize, b: usize, c: usize| id[g.idx(i + a, j + b, k + c)];
+                hexes.push([
+                    v(0, 0, 0),
+                    v(1, 0, 0),
+                    v(1, 1, 0),
+                    v(0, 1, 0),
+                    v(0, 0, 1),
+                    v(1, 0, 1),
+                    v(1, 1, 1),
+                    v(0, 1, 1),
+                ]);
+            }
+        }
+    }
+    (nodes, id, hexes)
+}
+
+/// The box's counts, its longest direction first (by the four edges' summed polyline
+/// lengths), as `counts` takes them.
+fn longest_first(g: &BoxGrid, nodes: &[DVec3], id: &[usize]) -> [usize; 3] {
+    let c = g.counts;
+    let at = |a: [usize; 3]| nodes[id[g.idx(a[0], a[1], a[2])]];
+    let edge_len = |d: usize| {
+        let others: Vec<usize> = (0..3).filter(|&k| k != d).collect();
+        let mut total = 0.0;
+        for (x, y) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let mut a = [0; 3];
+            a[others[0]] = x * c[others[0]];
+            a[others[1]] = y * c[others[1]];
+            for t in 0..c[d] {
+                let (mut p, mut q) = (a, a);
+                p[d] = t;
+                q[d] = t + 1;
+                total += at(p).distance(at(q));
+            }
+        }
+        total
+    };
+    let mut order = [0, 1, 2];
+    order.sort_by(|&a, &b| edge_len(b).total_cmp(&edge_len(a)));
+    order.map(|d| c[d])
+}
+
 /// Mesh `faces`, one solid's, as a hex block with `points` on its walls. `Constrained`
 /// meshes the walls with the points on nodes, then the interior; `Plain` ignores them; `Snap`
 /// is plain, then the nearest wall node moves onto each point (Fig. 7). `counts` fixes the
@@ -262,7 +325,6 @@ pub fn mesh_solid(
     }
     let g = skin::box_grid(&shell.mesh)
         .map_err(|w| refuse(solid, format!("its wall meshes are no block: {w}")))?;
-    let [l, m, n] = g.counts;
     if g.len() > opts.max_nodes {
         return Err(Error::TooManyNodes {
             face: solid.into(),
@@ -275,35 +337,7 @@ pub fn mesh_solid(
         skin_nodes[g.ids[g.idx(i, j, k)].expect("wall positions are skin nodes")]
     };
     let all = tfi::interior(&g, &wall);
-    let mut nodes = skin_nodes.clone();
-    let mut id = vec![0; g.len()];
-    for (at, p) in all.iter().enumerate() {
-        id[at] = match g.ids[at] {
-            Some(s) => s,
-            None => {
-                nodes.push(*p);
-                nodes.len() - 1
-            }
-        };
-    }
-    let mut hexes = Vec::with_capacity(l * m * n);
-    for k in 0..n {
-        for j in 0..m {
-            for i in 0..l {
-                let v = |a: usize, b: usize, c: usize| id[g.idx(i + a, j + b, k + c)];
-                hexes.push([
-                    v(0, 0, 0),
-                    v(1, 0, 0),
-                    v(1, 1, 0),
-                    v(0, 1, 0),
-                    v(0, 0, 1),
-                    v(1, 0, 1),
-                    v(1, 1, 1),
-                    v(0, 1, 1),
-                ]);
-            }
-        }
-    }
+    let (mut nodes, id, hexes) = number(&g, skin_nodes, &all);
     let mut skin = shell.mesh.clone();
     let loads = match opts.method {
         Method::Constrained => skin.welds.clone(),
@@ -322,28 +356,7 @@ pub fn mesh_solid(
         .iter()
         .map(|w| nodes[w.node].distance(w.position))
         .fold(0.0, f64::max);
-    // the counts longest direction first, as `counts` takes them
-    let edge_len = |d: usize| {
-        let c = [l, m, n];
-        let at = |a: [usize; 3]| nodes[id[g.idx(a[0], a[1], a[2])]];
-        let others: Vec<usize> = (0..3).filter(|&k| k != d).collect();
-        let mut total = 0.0;
-        for (x, y) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-            let mut a = [0; 3];
-            a[others[0]] = x * c[others[0]];
-            a[others[1]] = y * c[others[1]];
-            for t in 0..c[d] {
-                let (mut p, mut q) = (a, a);
-                p[d] = t;
-                q[d] = t + 1;
-                total += at(p).distance(at(q));
-            }
-        }
-        total
-    };
-    let mut order = [0, 1, 2];
-    order.sort_by(|&a, &b| edge_len(b).total_cmp(&edge_len(a)));
-    let counts = order.map(|d| g.counts[d]);
+    let counts = longest_first(&g, &nodes, &id);
     let quality: Vec<HexQuality> = {
         use rayon::prelude::*;
         hexes
