@@ -308,6 +308,131 @@ def check_solids(c, weldmap, tmp, gltf_files):
         gltf_files.append(keep)
 
 
+ASSEMBLIES = [(["lap_joint.step"], "lap_joint_welds.csv", "cweld"),
+              (["hat_floor_hat.step", "hat_floor_floor.step"], "hat_floor_welds.csv", "rbe2"),
+              (["stack3.step"], "stack3_welds.csv", "bar")]
+
+
+def deck_connectors(bdf):
+    """(card, GA, GB) of every CWELD / RBE2 / CBAR of a small-field Nastran deck, and its GRID
+    ids with their coordinates (GRID* large field)."""
+    grids, conns = {}, []
+    lines = open(bdf).read().splitlines()
+    for k, l in enumerate(lines):
+        f = [l[i:i + 8].strip() for i in range(0, 80, 8)]
+        if l.startswith("GRID*"):
+            z = float(lines[k + 1][8:24])
+            grids[int(l[8:24])] = (float(l[40:56]), float(l[56:72]), z)
+        elif f[0] == "CWELD":
+            conns.append(("CWELD", int(f[5]), int(f[6])))
+        elif f[0] == "RBE2":
+            conns.append(("RBE2", int(f[2]), int(f[4])))
+        elif f[0] == "CBAR":
+            conns.append(("CBAR", int(f[3]), int(f[4])))
+    return grids, conns
+
+
+def inp_without_connectors(inp, out):
+    """The Abaqus deck less its connector cards (meshio has no CONN3D2), and the connectors'
+    node pairs parsed from them (CONN3D2 / B31 element lines, *MPC BEAM lines)."""
+    keep, pairs, skip = [], [], None
+    for l in open(inp).read().splitlines():
+        if l.startswith("*"):
+            up = l.upper().replace(" ", "")
+            skip = None
+            if "TYPE=CONN3D2" in up or ("TYPE=B31" in up):
+                skip = "element"
+            elif up.startswith("*MPC"):
+                skip = "mpc"
+            elif up.startswith("*CONNECTORSECTION") or up.startswith("*BEAMSECTION"):
+                skip = "section"
+            if skip:
+                continue
+        elif skip == "element":
+            f = [x.strip() for x in l.split(",")]
+            pairs.append((int(f[1]), int(f[2])))
+            continue
+        elif skip == "mpc":
+            f = [x.strip() for x in l.split(",")]
+            pairs.append((int(f[2]), int(f[1])))
+            continue
+        elif skip == "section":
+            continue
+        keep.append(l)
+    with open(out, "w") as f:
+        f.write("\n".join(keep) + "\n")
+    return pairs
+
+
+def check_assemblies(c, weldmap, tmp, gltf_files):
+    """Sheets joined by connectors: one per weld and sheet pair; the decks read by meshio (the
+    shells) and by this script (the connector cards); each connector's nodes on two different
+    sheets at the weld's OpenCASCADE projection onto each (1e-6 x size)."""
+    for files, welds_csv, connect in ASSEMBLIES:
+        name = files[0].replace(".step", "")
+        print(f"{name} (assembly, --connect {connect}):")
+        out = {e: os.path.join(tmp, f"{name}_asm.{e}") for e in ["bdf", "inp", "vtu", "msh", "glb"]}
+        report = os.path.join(tmp, f"{name}_asm.json")
+        cmd = [weldmap, "mesh", *[os.path.join(MODELS, f) for f in files], "--welds",
+               os.path.join(MODELS, welds_csv), "--size", "5", "--connect", connect, "--report", report]
+        for e in out.values():
+            cmd += ["-o", e]
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        c.check("weldmap mesh (assembly)", run.returncode == 0, run.stderr.strip())
+        if run.returncode != 0:
+            continue
+        rep = json.load(open(report))
+        pairs = sum(len(w["joints"]) - 1 for w in rep["welds"])
+        c.check("one connector per weld and sheet pair", rep["connectors"] == pairs and pairs > 0,
+                f"{rep['connectors']} connectors, {pairs} pairs")
+        grids, conns = deck_connectors(out["bdf"])
+        m = meshio.read(out["bdf"])
+        c.check("meshio bdf: shells as the report", quads_of(m) == rep["quads"] and len(m.points) == rep["nodes"],
+                f"{quads_of(m)} quads / {len(m.points)} nodes")
+        c.check("bdf: connector cards, GRIDs present", len(conns) == pairs
+                and all(a in grids and b in grids for _, a, b in conns), f"{len(conns)} cards")
+        stripped = os.path.join(tmp, f"{name}_asm_shells.inp")
+        inp_pairs = inp_without_connectors(out["inp"], stripped)
+        m = meshio.read(stripped)
+        c.check("meshio inp (less connectors): shells as the report", quads_of(m) == rep["quads"],
+                f"{quads_of(m)} quads")
+        c.check("inp: connectors as the bdf's", sorted(inp_pairs) == sorted((a, b) for _, a, b in conns)
+                or sorted(inp_pairs) == sorted((b, a) for _, a, b in conns), f"{len(inp_pairs)} in the inp")
+        for e in ["vtu", "msh"]:
+            m = meshio.read(out[e])
+            lines = sum(len(cl.data) for cl in m.cells if cl.type == "line")
+            c.check(f"meshio {e}: connector lines", lines == pairs, f"{lines} lines")
+        shapes = [cq.importers.importStep(os.path.join(MODELS, f)) for f in files]
+        sheets = [f for sh in shapes for f in sh.faces().vals()]
+        size = 5.0
+        import csv
+        welds = {r["id"]: (float(r["x"]), float(r["y"]), float(r["z"]))
+                 for r in csv.DictReader(l for l in open(os.path.join(MODELS, welds_csv)) if not l.startswith("#"))}
+        # each connector end: on a sheet, at the weld's projection onto that sheet
+        by_node = {}
+        for w in rep["welds"]:
+            for j in w["joints"]:
+                by_node[j["node"] + 1] = w["id"]
+        bad = 0
+        for _, a, b in conns:
+            ends = []
+            for g in (a, b):
+                p = gp_Pnt(*grids[g])
+                d = [BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(p).Vertex(), f.wrapped) for f in sheets]
+                k = int(np.argmin([x.Value() for x in d]))
+                wid = by_node.get(g)
+                foot = GeomAPI_ProjectPointOnSurf(gp_Pnt(*welds[wid]), BRep_Tool.Surface_s(sheets[k].wrapped)).NearestPoint() if wid else None
+                ok = wid is not None and d[k].Value() <= 1e-6 * size and foot.Distance(p) <= 1e-6 * size
+                ends.append((k, ok))
+            if not (ends[0][1] and ends[1][1]) or ends[0][0] == ends[1][0]:
+                bad += 1
+        c.check("OCC: connector ends on two sheets at the weld's projections", bad == 0,
+                f"{bad} of {len(conns)} off")
+        keep = os.path.join(tmp, f"keep_{name}_asm.glb")
+        os.replace(out["glb"], keep)
+        gltf_files.append(keep)
+
+
 def hex_volume(p):
     """A hexahedron's volume from its faces' triangles about each face's centre."""
     total = 0.0
@@ -454,6 +579,7 @@ def main():
                 gltf_files.append(keep)
 
         check_solids(c, args.weldmap, tmp, gltf_files)
+        check_assemblies(c, args.weldmap, tmp, gltf_files)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
                               capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))

@@ -411,6 +411,30 @@ def write_welds(name, rows):
             w.writerow([wid, f"{x:.9f}", f"{y:.9f}", f"{z:.9f}"])
 
 
+def plate(x0, x1, y0, y1, z):
+    return cq.Face.makeFromWires(cq.Wire.makePolygon(
+        [cq.Vector(x, y, z) for x, y in [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]], close=True))
+
+
+def assemblies():
+    """Sheets joined by spot welds (each STEP shell a part), with their weld files: a lap joint
+    (two 200 x 100 plates 1.5 mm apart overlapping in a 30 mm strip, one file), a hat channel
+    on a floor panel 1.2 mm below its flanges (two files), and a stack of three 100 x 60
+    sheets 1.2 mm apart (one file). Welds at mid-gap, so each is within 0.75 of its sheets."""
+    lap = cq.Compound.makeCompound([plate(0, 200, 0, 100, 0.0), plate(170, 370, 0, 100, 1.5)])
+    cq.exporters.export(lap, os.path.join(MODELS, "lap_joint.step"))
+    write_welds("lap_joint_welds.csv", [(f"S{k + 1}", (185.0, 20.0 + 20 * k, 0.75)) for k in range(4)])
+    cq.exporters.export(hat_channel(), os.path.join(MODELS, "hat_floor_hat.step"))
+    cq.exporters.export(plate(-10, 310, -90, 90, -1.2), os.path.join(MODELS, "hat_floor_floor.step"))
+    left = [(f"L{k + 1}", (20 + 40 * k, -55.0, -0.6)) for k in range(7)]
+    right = [(f"R{k + 1}", (40 + 40 * k, 55.0, -0.6)) for k in range(7)]
+    write_welds("hat_floor_welds.csv", left + right)
+    stack = cq.Compound.makeCompound([plate(0, 100, 0, 60, 1.2 * k) for k in range(3)])
+    cq.exporters.export(stack, os.path.join(MODELS, "stack3.step"))
+    write_welds("stack3_welds.csv", [(f"T{k + 1}", (20.0 + 30 * k, 30.0, 1.2)) for k in range(3)])
+    print("assemblies: lap_joint, hat_floor_hat + hat_floor_floor, stack3")
+
+
 def loads_for(name, solid):
     """Points on a solid's walls: the bearing's three radial loads on its outer wall; welds on
     the lofted block's front side; points on the B-spline top."""
@@ -589,6 +613,8 @@ def main():
         if welds:
             write_welds(f"{name}_welds.csv", welds)
         print(f"{name}: area {face.Area():.6f}, {len(face.Edges())} edges, {len(welds)} welds")
+    if not only or "assemblies" in only:
+        assemblies()
     if not only:
         degenerate(MODELS)
     with open(os.path.join(MODELS, "areas.json"), "w") as f:

@@ -448,6 +448,7 @@ fn finish_fill(
         }
     }
     mesh.blocks.push(Block {
+        part: 0,
         face: face.index,
         name: crate::face::face_name(face),
         nodes: 0..mesh.nodes.len(),

@@ -29,6 +29,7 @@
 //! # }
 //! ```
 
+pub mod assembly;
 pub mod blocks;
 pub mod colour;
 pub mod coons;

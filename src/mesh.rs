@@ -12,6 +12,8 @@ use std::ops::Range;
 #[derive(Clone, Debug)]
 pub struct Block {
     pub face: usize,
+    /// The part of an assembly the face belongs to (0 for one part).
+    pub part: usize,
     pub name: String,
     pub nodes: Range<usize>,
     pub quads: Range<usize>,
@@ -28,6 +30,26 @@ pub struct WeldNode {
     pub position: DVec3,
 }
 
+/// A connector element between two nodes on different sheets (a spot weld's), for the
+/// decks: CWELD / RBE2 / CBAR, Abaqus CONN3D2 / *MPC / B31, line cells elsewhere.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connector {
+    /// The weld's id.
+    pub id: String,
+    pub a: usize,
+    pub b: usize,
+    /// The weld's diameter, model units.
+    pub diameter: f64,
+}
+
+/// The distinct diameters of `cs`, sorted: one weld or bar property each.
+pub fn connector_diameters(cs: &[Connector]) -> Vec<f64> {
+    let mut d: Vec<f64> = cs.iter().map(|c| c.diameter).collect();
+    d.sort_by(f64::total_cmp);
+    d.dedup();
+    d
+}
+
 /// A quad mesh of one or more faces.
 #[derive(Clone, Debug, Default)]
 pub struct QuadMesh {
@@ -41,6 +63,8 @@ pub struct QuadMesh {
     pub welds: Vec<WeldNode>,
     /// Per-quad quality, once computed by the pipeline (empty until then).
     pub quality: Vec<QuadQuality>,
+    /// Connectors between the sheets of an assembly (empty for one part).
+    pub connectors: Vec<Connector>,
 }
 
 impl QuadMesh {
@@ -70,6 +94,12 @@ impl QuadMesh {
             node: w.node + n0,
             ..w
         }));
+        self.connectors
+            .extend(other.connectors.into_iter().map(|c| Connector {
+                a: c.a + n0,
+                b: c.b + n0,
+                ..c
+            }));
         // keep the cache only while it covers every quad
         if self.quality.len() + other.quality.len() == self.quads.len() {
             self.quality.extend(other.quality);
@@ -208,6 +238,7 @@ pub fn from_grids(
         }
         mesh.blocks.push(Block {
             face,
+            part: 0,
             name: name.to_string(),
             nodes: 0..count,
             quads: 0..mesh.quads.len(),
@@ -248,6 +279,7 @@ pub fn from_grids(
     }
     mesh.blocks.push(Block {
         face,
+        part: 0,
         name: name.to_string(),
         nodes: 0..mesh.nodes.len(),
         quads: 0..mesh.quads.len(),

@@ -39,9 +39,13 @@ pub fn merge_soft_points(points: &[(f64, usize)], longer: f64, tol: f64) -> Vec<
 /// a side 0.01 mm off a weld line's fraction gave aspect ratios of 10⁵).
 pub const SLIVER: f64 = 0.05;
 
+/// The weld number of a soft point that is a piece's end (a fixed node of no weld).
+pub const PIECE_END: usize = usize::MAX;
+
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
 /// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
-/// `tol` of another (it keeps the solo weld's fraction): sorted, none twice.
+/// `tol` of another (it keeps the solo weld's fraction, and a piece's end, weld number
+/// [`PIECE_END`], keeps its own: a block's side ends there): sorted, none twice.
 pub fn merge_with_solo(
     points: &[(f64, usize)],
     alone: &[(f64, usize)],
@@ -58,10 +62,11 @@ pub fn merge_with_solo(
     all.sort_by(|a, b| a.0.at.total_cmp(&b.0.at));
     let close = (SLIVER * tol).max(1e-9 * longer);
     let mut out: Vec<(SoftPoint, bool)> = Vec::with_capacity(all.len());
+    let end = |s: &SoftPoint| s.welds.contains(&PIECE_END);
     for (sp, fixed) in all {
         match out.last_mut() {
             Some((last, last_fixed)) if (sp.at - last.at) * longer <= close => {
-                if fixed && !*last_fixed {
+                if (fixed && !*last_fixed && !end(last)) || (end(&sp) && !end(last)) {
                     last.at = sp.at;
                 }
                 *last_fixed |= fixed;

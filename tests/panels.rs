@@ -7,7 +7,6 @@
 mod common;
 
 use std::collections::HashMap;
-use weldmap::blocks::shared_edges;
 use weldmap::geom::project;
 use weldmap::model::Face;
 use weldmap::{mesh_shell, step, welds, MeshOptions, Method, ShellMesh};
@@ -30,28 +29,6 @@ fn run(name: &str, size: f64) -> (Vec<Face>, usize, ShellMesh) {
     (model.faces.clone(), w.len(), shell)
 }
 
-/// Distance from `p` to the nearest free edge (an edge of one face only) of the model.
-fn free_edge_distance(faces: &[Face], p: glam::DVec3) -> f64 {
-    let refs: Vec<&Face> = faces.iter().collect();
-    let shared = shared_edges(&refs);
-    faces
-        .iter()
-        .zip(&shared)
-        .flat_map(|(f, s)| {
-            f.edges
-                .iter()
-                .enumerate()
-                .filter(move |(e, _)| !s.contains(e))
-                .map(|(_, e)| e)
-        })
-        .filter_map(|e| {
-            e.curve
-                .nearest_param(p, None)
-                .map(|t| e.curve.eval(t).distance(p))
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 fn check(name: &str, size: f64, max_failing: f64) {
     let (faces, n_welds, shell) = run(name, size);
     let m = &shell.mesh;
@@ -64,7 +41,7 @@ fn check(name: &str, size: f64, max_failing: f64) {
         "{name}: an edge in 3 quads"
     );
     for v in common::one_quad_edge_nodes(&edges) {
-        let d = free_edge_distance(&faces, m.nodes[v]);
+        let d = common::free_edge_distance(&faces, m.nodes[v]);
         assert!(d <= 1e-3 * size, "{name} size {size}: node {v} of a one-quad edge is {d:.2e} off the free edges (a crack)");
     }
     // every weld on a node: its own, or the node on a block side within the edge tolerance

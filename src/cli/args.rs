@@ -58,6 +58,26 @@ impl From<MethodArg> for Method {
     }
 }
 
+/// `--connect`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ConnectArg {
+    Cweld,
+    Rbe2,
+    Bar,
+    None,
+}
+
+impl From<ConnectArg> for export::Connect {
+    fn from(c: ConnectArg) -> export::Connect {
+        match c {
+            ConnectArg::Cweld => export::Connect::Cweld,
+            ConnectArg::Rbe2 => export::Connect::Rbe2,
+            ConnectArg::Bar => export::Connect::Bar,
+            ConnectArg::None => export::Connect::None,
+        }
+    }
+}
+
 /// `--fallback`: what becomes of a face that cannot be mapped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Fallback {
@@ -198,8 +218,10 @@ impl BatchArgs {
 
 #[derive(clap::Args)]
 pub struct MeshArgs {
-    /// STEP file.
-    pub file: PathBuf,
+    /// STEP file; several files (or a file of several shells) are an assembly, each shell a
+    /// part, joined by connectors at the welds.
+    #[arg(required = true, num_args = 1..)]
+    pub files: Vec<PathBuf>,
     /// Weld CSV (header with x,y,z and optional id).
     #[arg(long)]
     pub welds: Option<PathBuf>,
@@ -226,9 +248,22 @@ pub struct MeshArgs {
     /// Length unit of the model, overriding the STEP file's.
     #[arg(long, value_enum)]
     pub units: Option<Units>,
-    /// Shell thickness for the solver decks, in model units.
-    #[arg(long, default_value_t = 1.0)]
-    pub thickness: f64,
+    /// Shell thickness for the solver decks, in model units: one for all, or one per part
+    /// (comma separated, in part order).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1.0",
+        allow_hyphen_values = true
+    )]
+    pub thickness: Vec<f64>,
+    /// Connectors between the parts at each weld: cweld (Nastran CWELD + PWELD, Abaqus
+    /// CONN3D2 BEAM), rbe2 (RBE2, *MPC BEAM), bar (CBAR + PBAR, B31), or none.
+    #[arg(long, value_enum, default_value = "cweld")]
+    pub connect: ConnectArg,
+    /// Spot-weld diameter for the connectors, model units.
+    #[arg(long, default_value_t = 5.0)]
+    pub weld_diameter: f64,
     /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
     /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
     /// are written in the model's unit system with the material converted.
@@ -389,6 +424,13 @@ impl SweepArgs {
     }
 }
 
+impl MeshArgs {
+    /// The first (or only) file.
+    pub fn file(&self) -> &PathBuf {
+        &self.files[0]
+    }
+}
+
 /// A `mesh` run, every argument checked.
 pub struct MeshJob {
     pub opts: MeshOptions,
@@ -399,6 +441,8 @@ pub struct MeshJob {
     /// The runs (plain, snap, constrained and constrained+smooth with `--compare`); the
     /// files hold the last one of the method asked for.
     pub runs: Vec<MeshOptions>,
+    /// Spot-weld diameter for an assembly's connectors.
+    pub weld_diameter: f64,
 }
 
 impl MeshArgs {
@@ -419,10 +463,19 @@ impl MeshArgs {
                 )));
             }
         }
-        if !(self.thickness.is_finite() && self.thickness > 0.0) {
+        if let Some(t) = self
+            .thickness
+            .iter()
+            .find(|t| !(t.is_finite() && **t > 0.0))
+        {
             return Err(Error::Options(format!(
-                "--thickness must be a positive number, got {}",
-                self.thickness
+                "--thickness must be a positive number, got {t}"
+            )));
+        }
+        if !(self.weld_diameter.is_finite() && self.weld_diameter > 0.0) {
+            return Err(Error::Options(format!(
+                "--weld-diameter must be a positive number, got {}",
+                self.weld_diameter
             )));
         }
         let view = match &self.view {
@@ -450,7 +503,9 @@ impl MeshArgs {
         opts.weld_tol = self.weld_tol;
         opts.limits = self.limit_flags.apply(read_limits(self.limits.as_ref())?)?;
         let export = ExportOptions {
-            thickness: self.thickness,
+            thickness: self.thickness[0],
+            part_thickness: self.thickness.clone(),
+            connect: self.connect.into(),
             material: self.material.clone(),
             ..Default::default()
         };
@@ -475,6 +530,7 @@ impl MeshArgs {
             units: self.units,
             view,
             runs,
+            weld_diameter: self.weld_diameter,
         })
     }
 }

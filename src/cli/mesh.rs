@@ -18,10 +18,21 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         None => Vec::new(),
     };
     let t_start = Instant::now();
-    let model = step::read(&a.file)?;
+    if a.files.len() > 1 {
+        let models = a
+            .files
+            .iter()
+            .map(|f| step::read(f))
+            .collect::<weldmap::Result<_>>()?;
+        return super::assembly::run(a, &job, &weld_list, models);
+    }
+    let model = step::read(a.file())?;
+    if super::assembly::parts_in(&model) > 1 {
+        return super::assembly::run(a, &job, &weld_list, vec![model]);
+    }
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
     for w in &model.warnings {
-        eprintln!("weldmap: warning: {}: {w}", a.file.display());
+        eprintln!("weldmap: warning: {}: {w}", a.file().display());
     }
     let selected = select_faces(a, &model)?;
     // a weld file of the whole shell with --face: only the selected faces' welds are placed
@@ -40,7 +51,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let runs = job
         .runs
         .iter()
-        .map(|o| mesh_shell(&selected, &weld_list, o).map_err(|e| e.in_file(&a.file)))
+        .map(|o| mesh_shell(&selected, &weld_list, o).map_err(|e| e.in_file(a.file())))
         .collect::<weldmap::Result<Vec<ShellMesh>>>()?;
     // the files hold the mesh of the method asked for (constrained by default with --welds)
     let main = runs
@@ -68,7 +79,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     for d in &model.dropped {
         eprintln!(
             "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
-            a.file.display(),
+            a.file().display(),
             d.index,
             d.step_id.unwrap_or(0),
             d.reason
@@ -94,13 +105,13 @@ fn select_faces<'m>(a: &MeshArgs, model: &'m StepModel) -> weldmap::Result<Vec<&
         if f >= total {
             return Err(Error::Options(format!(
                 "{}: --face {f} does not exist (the file has {total} faces, 0..{})",
-                a.file.display(),
+                a.file().display(),
                 total.saturating_sub(1)
             )));
         }
         if let Some(d) = model.dropped.iter().find(|d| d.index == f) {
             return Err(Error::Face {
-                path: a.file.clone(),
+                path: a.file().clone(),
                 face: format!("face {} (STEP #{})", f, d.step_id.unwrap_or(0)),
                 what: format!("not converted: {}", d.reason),
             });
@@ -114,7 +125,7 @@ fn select_faces<'m>(a: &MeshArgs, model: &'m StepModel) -> weldmap::Result<Vec<&
     if selected.is_empty() {
         let why: Vec<String> = model.dropped.iter().map(dropped_line).collect();
         return Err(Error::Step {
-            path: a.file.clone(),
+            path: a.file().clone(),
             what: format!(
                 "no face could be converted, nothing to mesh: {}",
                 why.join("; ")
@@ -144,7 +155,7 @@ fn report_json(
 ) -> weldmap::Result<serde_json::Value> {
     let all = &main.mesh;
     let mut json = serde_json::json!({
-        "input": a.file.display().to_string(),
+        "input": a.file().display().to_string(),
         "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
         "method": job.opts.method,
         "size": job.opts.size,
@@ -365,7 +376,7 @@ fn exit_status(a: &MeshArgs, model: &StepModel, main: &ShellMesh) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     for f in &main.failed {
-        eprintln!("weldmap: {}", message_in(f, &a.file));
+        eprintln!("weldmap: {}", message_in(f, a.file()));
     }
     eprintln!(
         "weldmap: {} of {} faces not meshed; the files hold the others",

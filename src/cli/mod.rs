@@ -2,6 +2,7 @@
 //! [`weldmap::mesh_shell`], and `sweep` over [`weldmap::solid::mesh_solid`]. Arguments are checked by [`args`] before any file is read.
 
 pub mod args;
+pub mod assembly;
 pub mod batch;
 pub mod inspect;
 pub mod mesh;

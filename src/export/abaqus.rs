@@ -75,12 +75,86 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             "*SHELL SECTION, ELSET={}, MATERIAL={mat}",
             b.name.to_ascii_uppercase()
         )?;
-        writeln!(out, "{}", opts.thickness * k)?;
+        writeln!(out, "{}", opts.thickness_of(b.part) * k)?;
     }
+    connectors(mesh, opts, k, &mat, out)?;
     writeln!(out, "*MATERIAL, NAME={mat}")?;
     writeln!(out, "*ELASTIC")?;
     let m = &opts.material;
     writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
     writeln!(out, "*DENSITY")?;
     writeln!(out, "{:e}", sys.density(m.rho))
+}
+
+/// The connectors, numbered after the quads and triangles, in ELSET CONNECTORS: CONN3D2 with a
+/// BEAM connector section, *MPC BEAM, or B31 with a circular *BEAM SECTION of the weld's
+/// diameter (one section per diameter).
+fn connectors(
+    mesh: &QuadMesh,
+    opts: &ExportOptions,
+    scale: f64,
+    mat: &str,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let cs = opts.connectors(mesh);
+    if cs.is_empty() {
+        return Ok(());
+    }
+    let first = mesh.quads.len() + mesh.tris.len() + 1;
+    let list: Vec<String> = cs
+        .iter()
+        .map(|c| format!("{}={}-{}", c.id, c.a + 1, c.b + 1))
+        .collect();
+    writeln!(
+        out,
+        "** connectors ({:?}): {}",
+        opts.connect,
+        list.join(" ")
+    )?;
+    let elements = |out: &mut dyn Write, ty: &str, set: &str, which: &[usize]| {
+        writeln!(out, "*ELEMENT, TYPE={ty}, ELSET={set}")?;
+        for &k in which {
+            writeln!(out, "{}, {}, {}", first + k, cs[k].a + 1, cs[k].b + 1)?;
+        }
+        Ok::<(), std::io::Error>(())
+    };
+    let all: Vec<usize> = (0..cs.len()).collect();
+    match opts.connect {
+        super::Connect::Cweld => {
+            elements(out, "CONN3D2", "CONNECTORS", &all)?;
+            writeln!(out, "*CONNECTOR SECTION, ELSET=CONNECTORS")?;
+            writeln!(out, "BEAM,")?;
+        }
+        super::Connect::Rbe2 => {
+            writeln!(out, "*MPC")?;
+            for c in cs {
+                writeln!(out, "BEAM, {}, {}", c.b + 1, c.a + 1)?;
+            }
+        }
+        super::Connect::Bar => {
+            let diameters = crate::mesh::connector_diameters(cs);
+            for (s, &d) in diameters.iter().enumerate() {
+                let set = format!("CONNECTORS_{}", s + 1);
+                let which: Vec<usize> = all
+                    .iter()
+                    .copied()
+                    .filter(|&k| cs[k].diameter == d)
+                    .collect();
+                elements(out, "B31", &set, &which)?;
+                let mean = which
+                    .iter()
+                    .map(|&k| (mesh.nodes[cs[k].b] - mesh.nodes[cs[k].a]).normalize_or_zero())
+                    .sum::<glam::DVec3>();
+                let n1 = super::across(mean);
+                writeln!(
+                    out,
+                    "*BEAM SECTION, ELSET={set}, MATERIAL={mat}, SECTION=CIRC"
+                )?;
+                writeln!(out, "{}", 0.5 * d * scale)?;
+                writeln!(out, "{}, {}, {}", n1.x, n1.y, n1.z)?;
+            }
+        }
+        super::Connect::None => {}
+    }
+    Ok(())
 }

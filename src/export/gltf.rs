@@ -336,6 +336,32 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             ..Default::default()
         }));
     }
+    let cs = opts.connectors(mesh);
+    if !cs.is_empty() {
+        // the connectors as line segments of their own, in a node named `connectors`
+        let pos: Vec<[f32; 3]> = cs
+            .iter()
+            .flat_map(|c| [to_m(mesh.nodes[c.a]), to_m(mesh.nodes[c.b])])
+            .collect();
+        let p = b.vec3(&pos, true);
+        let m = b.root.push(json::Mesh {
+            extensions: Default::default(),
+            extras: Default::default(),
+            name: Some("connectors".into()),
+            primitives: vec![primitive(
+                vec![(json::mesh::Semantic::Positions, p)],
+                None,
+                mats.welds,
+                json::mesh::Mode::Lines,
+            )],
+            weights: None,
+        });
+        nodes.push(b.root.push(json::Node {
+            mesh: Some(m),
+            name: Some("connectors".into()),
+            ..Default::default()
+        }));
+    }
     let scene = b.root.push(json::Scene {
         extensions: Default::default(),
         extras: Default::default(),

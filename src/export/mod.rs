@@ -175,6 +175,53 @@ pub struct ExportOptions {
     pub thickness: f64,
     /// In SI; the decks convert it to their unit system ([`UnitSystem::for_model`]).
     pub material: Material,
+    /// Thickness per part of an assembly (model units); parts beyond it take `thickness`.
+    pub part_thickness: Vec<f64>,
+    /// How the mesh's connectors are written in the decks.
+    pub connect: Connect,
+}
+
+/// How spot-weld connectors are written (`--connect`): Nastran CWELD (ALIGN) with a PWELD,
+/// RBE2 (123456), or CBAR with a PBAR; Abaqus CONN3D2 with a BEAM connector section, *MPC
+/// BEAM, or B31 with a circular *BEAM SECTION; or not at all.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Connect {
+    #[default]
+    Cweld,
+    Rbe2,
+    Bar,
+    None,
+}
+
+impl ExportOptions {
+    /// The shell thickness of part `k`.
+    pub fn thickness_of(&self, k: usize) -> f64 {
+        self.part_thickness
+            .get(k)
+            .copied()
+            .unwrap_or(self.thickness)
+    }
+
+    /// The connectors the decks write (none with [`Connect::None`]).
+    pub fn connectors<'m>(&self, mesh: &'m QuadMesh) -> &'m [crate::mesh::Connector] {
+        match self.connect {
+            Connect::None => &[],
+            _ => &mesh.connectors,
+        }
+    }
+}
+
+/// A unit direction not near `d`: the global axis least along it (a beam's orientation).
+pub fn across(d: glam::DVec3) -> glam::DVec3 {
+    let a = d.abs();
+    if a.x <= a.y && a.x <= a.z {
+        glam::DVec3::X
+    } else if a.y <= a.z {
+        glam::DVec3::Y
+    } else {
+        glam::DVec3::Z
+    }
 }
 
 impl Default for ExportOptions {
@@ -183,6 +230,8 @@ impl Default for ExportOptions {
             metres_per_unit: 0.001,
             thickness: 1.0,
             material: Material::default(),
+            part_thickness: vec![],
+            connect: Connect::default(),
         }
     }
 }

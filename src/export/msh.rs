@@ -6,32 +6,39 @@ use crate::mesh::QuadMesh;
 use glam::DVec3;
 use std::io::Write;
 
-/// Write `mesh` as gmsh MSH 4.1. Node and element tags are 1-based in mesh order.
+/// Write `mesh` as gmsh MSH 4.1. Node and element tags are 1-based in mesh order; the
+/// connectors of an assembly are 2-node lines (type 1) on one curve entity, physical group
+/// "connectors", tagged after the points.
 pub fn write(
     mesh: &QuadMesh,
-    _opts: &super::ExportOptions,
+    opts: &super::ExportOptions,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     let weld_nodes = mesh.weld_node_ids();
+    let cs = opts.connectors(mesh);
     writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
-    physical_names(mesh, &weld_nodes, out)?;
-    entities(mesh, &weld_nodes, out)?;
+    physical_names(mesh, &weld_nodes, !cs.is_empty(), out)?;
+    entities(mesh, &weld_nodes, cs, out)?;
     nodes(mesh, &weld_nodes, out)?;
-    elements(mesh, &weld_nodes, out)
+    elements(mesh, &weld_nodes, cs, out)
 }
 
 /// A physical group per face (dimension 2) and one for the weld nodes (dimension 0).
 fn physical_names(
     mesh: &QuadMesh,
     weld_nodes: &[usize],
+    connectors: bool,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     writeln!(out, "$PhysicalNames")?;
     writeln!(
         out,
         "{}",
-        mesh.blocks.len() + usize::from(!weld_nodes.is_empty())
+        mesh.blocks.len() + usize::from(!weld_nodes.is_empty()) + usize::from(connectors)
     )?;
+    if connectors {
+        writeln!(out, "1 1 \"connectors\"")?;
+    }
     for (k, b) in mesh.blocks.iter().enumerate() {
         writeln!(out, "2 {} \"{}\"", k + 1, b.name)?;
     }
@@ -41,13 +48,34 @@ fn physical_names(
     writeln!(out, "$EndPhysicalNames")
 }
 
-/// Entities: a point per weld node, a surface per face (with its bounding box).
-fn entities(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io::Result<()> {
+/// Entities: a point per weld node, a curve for the connectors, a surface per face (with
+/// its bounding box).
+fn entities(
+    mesh: &QuadMesh,
+    weld_nodes: &[usize],
+    cs: &[crate::mesh::Connector],
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     writeln!(out, "$Entities")?;
-    writeln!(out, "{} 0 {} 0", weld_nodes.len(), mesh.blocks.len())?;
+    let curves = usize::from(!cs.is_empty());
+    writeln!(out, "{} {curves} {} 0", weld_nodes.len(), mesh.blocks.len())?;
     for (k, &n) in weld_nodes.iter().enumerate() {
         let p = mesh.nodes[n];
         writeln!(out, "{} {:.17e} {:.17e} {:.17e} 1 1", k + 1, p.x, p.y, p.z)?;
+    }
+    if !cs.is_empty() {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for c in cs {
+            for i in [c.a, c.b] {
+                lo = lo.min(mesh.nodes[i]);
+                hi = hi.max(mesh.nodes[i]);
+            }
+        }
+        writeln!(
+            out,
+            "1 {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} {:.17e} 1 1 0",
+            lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
+        )?;
     }
     for (k, b) in mesh.blocks.iter().enumerate() {
         let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
@@ -132,9 +160,14 @@ fn nodes(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io:
 
 /// Elements: a block per face and element type (a face with neither keeps an empty quad
 /// block), then a point element per weld node.
-fn elements(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io::Result<()> {
+fn elements(
+    mesh: &QuadMesh,
+    weld_nodes: &[usize],
+    cs: &[crate::mesh::Connector],
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
     let (nq, nt) = (mesh.quads.len(), mesh.tris.len());
-    let ne = nq + nt + weld_nodes.len();
+    let ne = nq + nt + weld_nodes.len() + cs.len();
     let tri_blocks = mesh.blocks.iter().filter(|b| !b.tris.is_empty()).count();
     let quad_blocks = mesh
         .blocks
@@ -145,7 +178,7 @@ fn elements(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::
     writeln!(
         out,
         "{} {ne} 1 {ne}",
-        weld_nodes.len() + quad_blocks + tri_blocks
+        weld_nodes.len() + quad_blocks + tri_blocks + usize::from(!cs.is_empty())
     )?;
     for (k, b) in mesh.blocks.iter().enumerate() {
         if !b.tris.is_empty() {
@@ -175,6 +208,13 @@ fn elements(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::
     for (k, &i) in weld_nodes.iter().enumerate() {
         writeln!(out, "0 {} 15 1", k + 1)?;
         writeln!(out, "{} {}", nq + nt + k + 1, i + 1)?;
+    }
+    if !cs.is_empty() {
+        writeln!(out, "1 1 1 {}", cs.len())?;
+        let first = nq + nt + weld_nodes.len() + 1;
+        for (k, c) in cs.iter().enumerate() {
+            writeln!(out, "{} {} {}", first + k, c.a + 1, c.b + 1)?;
+        }
     }
     writeln!(out, "$EndElements")
 }

@@ -65,7 +65,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             "PSHELL  {:<8}{:<8}{:<8}{:<8}",
             k + 1,
             1,
-            f8(opts.thickness * scale),
+            f8(opts.thickness_of(b.part) * scale),
             1
         )?;
     }
@@ -107,6 +107,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             )?;
         }
     }
+    connectors(mesh, opts, scale, out)?;
     if !mesh.welds.is_empty() {
         writeln!(out, "$ weld nodes: {}", mesh.weld_node_list())?;
         let ids: Vec<usize> = mesh.weld_node_ids().iter().map(|i| i + 1).collect();
@@ -116,6 +117,85 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
 }
 
 /// A SET1 of `ids`: SID, then 7 ids on the first line and 8 on each continuation.
+/// The connectors, numbered after the quads and triangles: CWELD (ALIGN) with one PWELD per
+/// diameter, RBE2, or CBAR with one PBAR per diameter (a solid circle of the weld's diameter).
+fn connectors(
+    mesh: &QuadMesh,
+    opts: &ExportOptions,
+    scale: f64,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let cs = opts.connectors(mesh);
+    if cs.is_empty() {
+        return Ok(());
+    }
+    let first = mesh.quads.len() + mesh.tris.len() + 1;
+    let diameters = crate::mesh::connector_diameters(cs);
+    let pid = |d: f64| mesh.blocks.len() + 1 + diameters.iter().position(|&x| x == d).unwrap_or(0);
+    writeln!(
+        out,
+        "$ {} connectors ({:?}), one per weld and sheet pair",
+        cs.len(),
+        opts.connect
+    )?;
+    for &dia in &diameters {
+        let d = dia * scale;
+        match opts.connect {
+            super::Connect::Cweld => writeln!(out, "PWELD   {:<8}{:<8}{:<8}", pid(dia), 1, f8(d))?,
+            super::Connect::Bar => {
+                let pi = std::f64::consts::PI;
+                let (a, i) = (pi * d * d / 4.0, pi * d.powi(4) / 64.0);
+                writeln!(
+                    out,
+                    "PBAR    {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}",
+                    pid(dia),
+                    1,
+                    f8(a),
+                    f8(i),
+                    f8(i),
+                    f8(2.0 * i)
+                )?
+            }
+            _ => {}
+        }
+    }
+    for (k, c) in cs.iter().enumerate() {
+        let (eid, ga, gb) = (first + k, c.a + 1, c.b + 1);
+        writeln!(out, "$ weld {}", c.id)?;
+        match opts.connect {
+            super::Connect::Cweld => writeln!(
+                out,
+                "CWELD   {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}",
+                eid,
+                pid(c.diameter),
+                "",
+                "ALIGN",
+                ga,
+                gb
+            )?,
+            super::Connect::Rbe2 => {
+                writeln!(out, "RBE2    {:<8}{:<8}{:<8}{:<8}", eid, ga, 123456, gb)?
+            }
+            super::Connect::Bar => {
+                let x = super::across(mesh.nodes[c.b] - mesh.nodes[c.a]);
+                writeln!(
+                    out,
+                    "CBAR    {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}{:<8}",
+                    eid,
+                    pid(c.diameter),
+                    ga,
+                    gb,
+                    f8(x.x),
+                    f8(x.y),
+                    f8(x.z)
+                )?
+            }
+            super::Connect::None => {}
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn set1(out: &mut dyn Write, sid: usize, ids: &[usize]) -> std::io::Result<()> {
     let mut line = format!("SET1    {sid:<8}");
     let mut fields = 1;

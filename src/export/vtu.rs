@@ -30,16 +30,23 @@ pub(super) fn array<T: std::fmt::Display>(
     writeln!(out, "\n        </DataArray>")
 }
 
-/// Write `mesh` as VTU (ASCII).
+/// Write `mesh` as VTU (ASCII). Connectors follow the triangles as line cells (type 3), every
+/// quality value -1, face -1, corners 2.
 pub fn write(
     mesh: &QuadMesh,
-    _opts: &super::ExportOptions,
+    opts: &super::ExportOptions,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     let q = mesh.quality();
     let tq = mesh.tri_quality();
-    let (np, nq, nt) = (mesh.nodes.len(), mesh.quads.len(), mesh.tris.len());
-    let nc = nq + nt;
+    let cs = opts.connectors(mesh);
+    let (np, nq, nt, nl) = (
+        mesh.nodes.len(),
+        mesh.quads.len(),
+        mesh.tris.len(),
+        cs.len(),
+    );
+    let nc = nq + nt + nl;
     writeln!(out, r#"<?xml version="1.0"?>"#)?;
     writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
     writeln!(
@@ -69,10 +76,11 @@ pub fn write(
     let finite = |v: f64| if v.is_finite() { v } else { f64::MAX };
     for m in &METRICS {
         let tri = tq.iter().map(|t| m.of_tri.map_or(-1.0, |f| f(t)));
-        let values = q.iter().map(m.of_quad).chain(tri).map(finite);
+        let line = std::iter::repeat_n(-1.0, nl);
+        let values = q.iter().map(m.of_quad).chain(tri).chain(line).map(finite);
         array(out, "Float64", m.key, 1, values)?;
     }
-    let mut face = vec![0i32; nc];
+    let mut face = vec![-1i32; nc];
     for b in &mesh.blocks {
         for e in b.quads.clone() {
             face[e] = b.face as i32;
@@ -82,7 +90,9 @@ pub fn write(
         }
     }
     array(out, "Int32", "face", 1, face.iter())?;
-    let corners = std::iter::repeat_n(4u8, nq).chain(std::iter::repeat_n(3u8, nt));
+    let corners = std::iter::repeat_n(4u8, nq)
+        .chain(std::iter::repeat_n(3u8, nt))
+        .chain(std::iter::repeat_n(2u8, nl));
     array(out, "UInt8", "corners", 1, corners)?;
     writeln!(out, "      </CellData>")?;
     writeln!(out, "      <Points>")?;
@@ -102,13 +112,18 @@ pub fn write(
         .quads
         .iter()
         .flatten()
-        .chain(mesh.tris.iter().flatten());
+        .copied()
+        .chain(mesh.tris.iter().flatten().copied())
+        .chain(cs.iter().flat_map(|c| [c.a, c.b]));
     array(out, "Int64", "connectivity", 1, conn)?;
     let offsets = (1..=nq)
         .map(|k| 4 * k)
-        .chain((1..=nt).map(|k| 4 * nq + 3 * k));
+        .chain((1..=nt).map(|k| 4 * nq + 3 * k))
+        .chain((1..=nl).map(|k| 4 * nq + 3 * nt + 2 * k));
     array(out, "Int64", "offsets", 1, offsets)?;
-    let types = std::iter::repeat_n(9u8, nq).chain(std::iter::repeat_n(5u8, nt));
+    let types = std::iter::repeat_n(9u8, nq)
+        .chain(std::iter::repeat_n(5u8, nt))
+        .chain(std::iter::repeat_n(3u8, nl));
     array(out, "UInt8", "types", 1, types)?;
     writeln!(out, "      </Cells>")?;
     writeln!(out, "    </Piece>")?;

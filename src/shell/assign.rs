@@ -3,6 +3,7 @@
 //! which then reports it.
 
 use crate::geom::project;
+use crate::mesh::WeldNode;
 use crate::model::Face;
 use crate::param::inside_polygon;
 use crate::welds::Weld;
@@ -114,4 +115,44 @@ pub fn welds_on_selected(
     }
     let left = welds.len() - kept.len();
     (kept, left)
+}
+
+/// Each weld's nearest node of `nodes` (a plain mesh honours no weld), with the weld's
+/// projection onto the face [`assign_welds`] gives it.
+pub fn nearest_nodes(faces: &[&Face], points: &[Weld], nodes: &[DVec3]) -> Vec<WeldNode> {
+    let mut out = vec![];
+    for (f, pts) in faces.iter().zip(assign_welds(faces, points)) {
+        let surf = f.surface.as_ref();
+        for w in pts {
+            let hint = surf.global_nearest(w.point).unwrap_or_default();
+            let at = project(surf, w.point, hint).point;
+            let node = (0..nodes.len())
+                .min_by(|&a, &b| nodes[a].distance(at).total_cmp(&nodes[b].distance(at)));
+            if let Some(node) = node {
+                out.push(WeldNode {
+                    id: w.id.clone(),
+                    node,
+                    position: at,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Each weld's distance to `faces`: the smallest offset of a projection inside a face's
+/// outer loop, None when it projects inside none.
+pub fn weld_offsets(faces: &[&Face], welds: &[Weld]) -> Vec<Option<f64>> {
+    use rayon::prelude::*;
+    let outlines: Vec<Option<Outline>> = faces.par_iter().map(|f| Outline::of(f)).collect();
+    welds
+        .par_iter()
+        .map(|w| {
+            faces
+                .iter()
+                .zip(&outlines)
+                .filter_map(|(f, o)| o.as_ref()?.offset(f, w.point))
+                .min_by(f64::total_cmp)
+        })
+        .collect()
 }

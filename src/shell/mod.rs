@@ -9,7 +9,7 @@ pub mod chains;
 pub mod partial;
 pub mod plan;
 
-pub use assign::{assign_welds, welds_on_selected};
+pub use assign::{assign_welds, nearest_nodes, weld_offsets, welds_on_selected};
 pub use plan::{plan_shell, plan_shell_solo};
 
 use crate::counts::fill_size;

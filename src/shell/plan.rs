@@ -77,6 +77,7 @@ pub fn plan_shell_solo(
             params.insert(root, ch.node_params());
         }
     }
+
     for l in &links.links {
         let tol = seeds.get(&l.long.root).map_or(JOIN_TOL, |s| s.end_tol());
         if let Some(ys) = params
@@ -257,7 +258,7 @@ impl ChainSeeds {
     /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends.
     fn node_params(&self) -> Vec<f64> {
         // a piece's end is a soft point of no weld
-        const NO_WELD: usize = usize::MAX;
+        use crate::seeding::PIECE_END as NO_WELD;
         let mut alone = self.alone.clone();
         // ends of different pieces this close are one (the CAD's vertex tolerance): one node
         let mut ends = self.ends.clone();

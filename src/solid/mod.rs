@@ -10,12 +10,11 @@ pub mod tfi;
 
 use crate::blocks::shared_edge_pairs;
 use crate::error::{Error, Result};
-use crate::geom::project;
 use crate::mesh::{QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::options::{MeshOptions, Method, JOIN_TOL};
 use crate::quality::QualitySummary;
-use crate::shell::{assign_welds, mesh_shell, ShellMesh};
+use crate::shell::{mesh_shell, nearest_nodes, ShellMesh};
 use crate::sides::{analyse, Sides};
 use crate::unionfind::UnionFind;
 use crate::welds::Weld;
@@ -88,29 +87,6 @@ pub struct SolidMesh {
     pub point_to_node: f64,
     /// Largest distance a wall node moved onto a point (snap).
     pub max_snap: f64,
-}
-
-/// Each point's nearest wall node (the plain walls honour no point), with the point's
-/// projection onto the face it was assigned to.
-fn nearest_nodes(faces: &[&Face], points: &[Weld], nodes: &[DVec3]) -> Vec<WeldNode> {
-    let mut out = vec![];
-    for (f, pts) in faces.iter().zip(assign_welds(faces, points)) {
-        let surf = f.surface.as_ref();
-        for w in pts {
-            let hint = surf.global_nearest(w.point).unwrap_or_default();
-            let at = project(surf, w.point, hint).point;
-            let node = (0..nodes.len())
-                .min_by(|&a, &b| nodes[a].distance(at).total_cmp(&nodes[b].distance(at)));
-            if let Some(node) = node {
-                out.push(WeldNode {
-                    id: w.id.clone(),
-                    node,
-                    position: at,
-                });
-            }
-        }
-    }
-    out
 }
 
 fn refuse(solid: &str, what: String) -> Error {

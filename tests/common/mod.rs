@@ -154,3 +154,25 @@ pub fn one_quad_edge_nodes(edges: &std::collections::HashMap<(usize, usize), usi
     ends.dedup();
     ends
 }
+
+/// Distance from `p` to the nearest free edge (an edge of one face only) of the model.
+pub fn free_edge_distance(faces: &[weldmap::model::Face], p: glam::DVec3) -> f64 {
+    let refs: Vec<&weldmap::model::Face> = faces.iter().collect();
+    let shared = weldmap::blocks::shared_edges(&refs);
+    faces
+        .iter()
+        .zip(&shared)
+        .flat_map(|(f, s)| {
+            f.edges
+                .iter()
+                .enumerate()
+                .filter(move |(e, _)| !s.contains(e))
+                .map(|(_, e)| e)
+        })
+        .filter_map(|e| {
+            e.curve
+                .nearest_param(p, None)
+                .map(|t| e.curve.eval(t).distance(p))
+        })
+        .fold(f64::INFINITY, f64::min)
+}

@@ -1,0 +1,186 @@
+//! `weldmap mesh A.step B.step …`: an assembly, each shell of each file a part, through
+//! `mesh_assembly` into every output file (the connectors included) and the report.
+
+use super::args::{MeshArgs, MeshJob};
+use super::out;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use weldmap::assembly::{mesh_assembly, Part};
+use weldmap::step::StepModel;
+use weldmap::welds::Weld;
+use weldmap::{export, Error};
+
+/// A part's name in decks and messages: `P<k>_<file stem>`, with the shell's number when the
+/// file holds several.
+fn part_name(k: usize, file: &std::path::Path, shell: usize, shells: usize) -> String {
+    let stem: String = file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if shells > 1 {
+        format!("P{}_{stem}_{}", k + 1, shell + 1)
+    } else {
+        format!("P{}_{stem}", k + 1)
+    }
+}
+
+/// How many parts a file holds: its shells with a face that converted.
+pub fn parts_in(model: &StepModel) -> usize {
+    model
+        .shells
+        .iter()
+        .filter(|r| model.faces.iter().any(|f| r.contains(&f.index)))
+        .count()
+}
+
+pub fn run(
+    a: &MeshArgs,
+    job: &MeshJob,
+    welds: &[Weld],
+    models: Vec<StepModel>,
+) -> weldmap::Result<ExitCode> {
+    if !a.faces.is_empty() || a.corners.is_some() || a.compare || a.svg.is_some() {
+        return Err(Error::Options(
+            "--face, --corners, --compare and --svg mesh one part: not with several parts".into(),
+        ));
+    }
+    let mut parts: Vec<Part> = vec![];
+    let mut origin: Vec<(PathBuf, usize)> = vec![];
+    for (file, model) in a.files.iter().zip(&models) {
+        for w in &model.warnings {
+            eprintln!("weldmap: warning: {}: {w}", file.display());
+        }
+        for (s, range) in model.shells.iter().enumerate() {
+            let faces: Vec<_> = model
+                .faces
+                .iter()
+                .filter(|f| range.contains(&f.index))
+                .collect();
+            if faces.is_empty() {
+                continue;
+            }
+            parts.push(Part {
+                name: part_name(parts.len(), file, s, model.shells.len()),
+                faces,
+            });
+            origin.push((file.clone(), s));
+        }
+    }
+    let t = &job.export.part_thickness;
+    if t.len() > 1 && t.len() != parts.len() {
+        return Err(Error::Options(format!(
+            "--thickness gives {} values for {} parts (give one, or one per part)",
+            t.len(),
+            parts.len()
+        )));
+    }
+    let asm = mesh_assembly(&parts, welds, &job.opts, job.weld_diameter)?;
+    let mut mesh = asm.mesh.clone();
+    for b in &mut mesh.blocks {
+        b.name = format!("{}_{}", parts[b.part].name, b.name);
+    }
+    let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    if let Some(r) = &a.report {
+        let json = report_json(a, job, &parts, &origin, &asm, &mesh);
+        let bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Write {
+            path: r.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        extra.push((r.clone(), bytes));
+    }
+    let export_opts = export::ExportOptions {
+        metres_per_unit: job
+            .units
+            .map_or(models[0].mm_per_unit / 1000.0, |u| u.metres()),
+        ..job.export.clone()
+    };
+    export::write_all(&mesh, &export_opts, &a.output, &extra)?;
+    for w in &asm.warnings {
+        eprintln!("weldmap: warning: {w}");
+    }
+    for (p, s) in parts.iter().zip(&asm.parts) {
+        out!(
+            "{}: {} faces, {} quads, {} failing the limits, {} welds on nodes",
+            p.name,
+            p.faces.len(),
+            s.mesh.quads.len(),
+            s.summary.failing_any,
+            s.mesh.welds.len()
+        );
+    }
+    out!(
+        "{} welds, {} connectors ({:?}); widest gap {:.3}",
+        asm.welds.len(),
+        mesh.connectors.len(),
+        job.export.connect,
+        asm.welds
+            .iter()
+            .flat_map(|w| w.gaps.iter())
+            .fold(0.0f64, |a, &b| a.max(b))
+    );
+    for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
+        out!("wrote {}", o.display());
+    }
+    let failed: Vec<&weldmap::Error> = asm.parts.iter().flat_map(|s| s.failed.iter()).collect();
+    for f in &failed {
+        eprintln!("weldmap: {}", super::message(f));
+    }
+    let mut dropped = 0;
+    for (file, model) in a.files.iter().zip(&models) {
+        for d in &model.dropped {
+            dropped += 1;
+            eprintln!(
+                "weldmap: {}: {} not converted; the files hold the others",
+                file.display(),
+                super::mesh::dropped_line(d)
+            );
+        }
+    }
+    Ok(if failed.is_empty() && dropped == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+/// The assembly's report: inputs, options, each part (file, shell, thickness, quality, face
+/// reports), each weld's joints and gaps, and the warnings.
+fn report_json(
+    a: &MeshArgs,
+    job: &MeshJob,
+    parts: &[Part],
+    origin: &[(PathBuf, usize)],
+    asm: &weldmap::assembly::AssemblyMesh,
+    mesh: &weldmap::mesh::QuadMesh,
+) -> serde_json::Value {
+    let part = |k: usize| {
+        let (p, s, o) = (&parts[k], &asm.parts[k], &origin[k]);
+        serde_json::json!({
+            "name": p.name,
+            "file": o.0.display().to_string(),
+            "shell": o.1,
+            "thickness": job.export.thickness_of(k),
+            "quads": s.mesh.quads.len(),
+            "quality": s.summary,
+            "faces": s.reports,
+        })
+    };
+    serde_json::json!({
+        "inputs": a.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
+        "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
+        "method": job.opts.method,
+        "size": job.opts.size,
+        "connect": job.export.connect,
+        "weld_diameter": job.weld_diameter,
+        "nodes": mesh.nodes.len(),
+        "quads": mesh.quads.len(),
+        "triangles": mesh.tris.len(),
+        "connectors": mesh.connectors.len(),
+        "parts": (0..parts.len()).map(part).collect::<Vec<_>>(),
+        "welds": asm.welds,
+        "warnings": asm.warnings,
+    })
+}
