@@ -187,6 +187,10 @@ fn the_nastran_deck_names_existing_grids_in_its_cwelds() {
         "5",
         "--thickness",
         "1.2,0.8",
+        "--material",
+        "steel",
+        "--material",
+        "aluminium",
         "-o",
         bdf.to_str().unwrap(),
     ]);
@@ -212,10 +216,19 @@ fn the_nastran_deck_names_existing_grids_in_its_cwelds() {
     }
     let pweld = text.lines().find(|l| l.starts_with("PWELD")).unwrap();
     assert_eq!(field(pweld, 3), "5.");
-    let pshell: Vec<String> = text
+    let pshell: Vec<[String; 2]> = text
         .lines()
         .filter(|l| l.starts_with("PSHELL"))
-        .map(|l| field(l, 3))
+        .map(|l| [field(l, 2), field(l, 3)])
         .collect();
-    assert_eq!(pshell, ["1.2", "0.8"]);
+    assert_eq!(
+        pshell,
+        [["1", "1.2"], ["2", "0.8"]].map(|p| p.map(String::from))
+    );
+    let mat1: Vec<String> = text
+        .lines()
+        .filter(|l| l.starts_with("MAT1"))
+        .map(|l| field(l, 2))
+        .collect();
+    assert_eq!(mat1, ["210000.", "70000."], "steel and aluminium, MPa");
 }

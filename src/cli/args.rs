@@ -266,9 +266,10 @@ pub struct MeshArgs {
     pub weld_diameter: f64,
     /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
     /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
-    /// are written in the model's unit system with the material converted.
+    /// are written in the model's unit system with the material converted. Repeat it once per
+    /// part of an assembly, in part order (or give one for all).
     #[arg(long, default_value = "steel", value_parser = parse_material)]
-    pub material: Material,
+    pub material: Vec<Material>,
     /// Print the wall time of each stage on stderr.
     #[arg(long)]
     pub timings: bool,
@@ -506,7 +507,8 @@ impl MeshArgs {
             thickness: self.thickness[0],
             part_thickness: self.thickness.clone(),
             connect: self.connect.into(),
-            material: self.material.clone(),
+            material: self.material[0].clone(),
+            part_material: self.material.clone(),
             ..Default::default()
         };
         let runs = if self.compare {

@@ -77,6 +77,14 @@ pub fn run(
             parts.len()
         )));
     }
+    let mats = &job.export.part_material;
+    if mats.len() > 1 && mats.len() != parts.len() {
+        return Err(Error::Options(format!(
+            "--material is given {} times for {} parts (give one, or one per part)",
+            mats.len(),
+            parts.len()
+        )));
+    }
     let asm = mesh_assembly(&parts, welds, &job.opts, job.weld_diameter)?;
     let mut mesh = asm.mesh.clone();
     for b in &mut mesh.blocks {
@@ -163,6 +171,7 @@ fn report_json(
             "file": o.0.display().to_string(),
             "shell": o.1,
             "thickness": job.export.thickness_of(k),
+            "material": job.export.materials()[job.export.material_of(k)].0,
             "quads": s.mesh.quads.len(),
             "quality": s.summary,
             "faces": s.reports,

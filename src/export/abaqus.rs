@@ -25,7 +25,8 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         let p = *p * k;
         writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
     }
-    let mat = opts.material.name.to_ascii_uppercase();
+    let materials = opts.materials();
+    let mat = materials[0].0.clone();
     for b in &mesh.blocks {
         let set = b.name.to_ascii_uppercase();
         if !b.tris.is_empty() {
@@ -72,18 +73,21 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     for b in &mesh.blocks {
         writeln!(
             out,
-            "*SHELL SECTION, ELSET={}, MATERIAL={mat}",
-            b.name.to_ascii_uppercase()
+            "*SHELL SECTION, ELSET={}, MATERIAL={}",
+            b.name.to_ascii_uppercase(),
+            materials[opts.material_of(b.part)].0
         )?;
         writeln!(out, "{}", opts.thickness_of(b.part) * k)?;
     }
     connectors(mesh, opts, k, &mat, out)?;
-    writeln!(out, "*MATERIAL, NAME={mat}")?;
-    writeln!(out, "*ELASTIC")?;
-    let m = &opts.material;
-    writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
-    writeln!(out, "*DENSITY")?;
-    writeln!(out, "{:e}", sys.density(m.rho))
+    for (name, m) in &materials {
+        writeln!(out, "*MATERIAL, NAME={name}")?;
+        writeln!(out, "*ELASTIC")?;
+        writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
+        writeln!(out, "*DENSITY")?;
+        writeln!(out, "{:e}", sys.density(m.rho))?;
+    }
+    Ok(())
 }
 
 /// The connectors, numbered after the quads and triangles, in ELSET CONNECTORS: CONN3D2 with a

@@ -177,6 +177,8 @@ pub struct ExportOptions {
     pub material: Material,
     /// Thickness per part of an assembly (model units); parts beyond it take `thickness`.
     pub part_thickness: Vec<f64>,
+    /// Material per part of an assembly; with one or none, every part takes `material`.
+    pub part_material: Vec<Material>,
     /// How the mesh's connectors are written in the decks.
     pub connect: Connect,
 }
@@ -201,6 +203,41 @@ impl ExportOptions {
             .get(k)
             .copied()
             .unwrap_or(self.thickness)
+    }
+
+    /// The decks' materials, each with its name in the deck (unique, upper case) and its id
+    /// from 1: `material`, or one per part.
+    pub fn materials(&self) -> Vec<(String, &Material)> {
+        let list: Vec<&Material> = if self.part_material.len() > 1 {
+            self.part_material.iter().collect()
+        } else {
+            vec![&self.material]
+        };
+        let names: Vec<String> = list.iter().map(|m| m.name.to_ascii_uppercase()).collect();
+        list.iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let n = &names[k];
+                let unique = names.iter().filter(|x| *x == n).count() == 1;
+                (
+                    if unique {
+                        n.clone()
+                    } else {
+                        format!("{n}_{}", k + 1)
+                    },
+                    *m,
+                )
+            })
+            .collect()
+    }
+
+    /// The index into [`ExportOptions::materials`] of part `k`'s material.
+    pub fn material_of(&self, k: usize) -> usize {
+        if self.part_material.len() > 1 {
+            k.min(self.part_material.len() - 1)
+        } else {
+            0
+        }
     }
 
     /// The connectors the decks write (none with [`Connect::None`]).
@@ -231,6 +268,7 @@ impl Default for ExportOptions {
             thickness: 1.0,
             material: Material::default(),
             part_thickness: vec![],
+            part_material: vec![],
             connect: Connect::default(),
         }
     }

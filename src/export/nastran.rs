@@ -47,26 +47,28 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     writeln!(out, "SOL 101")?;
     writeln!(out, "CEND")?;
     writeln!(out, "BEGIN BULK")?;
-    let m = &opts.material;
-    writeln!(out, "$ material {}", m.name)?;
-    writeln!(
-        out,
-        "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
-        1,
-        f8(sys.stress(m.e)),
-        "",
-        f8(m.nu),
-        f8(sys.density(m.rho))
-    )?;
+    for (k, (_, m)) in opts.materials().into_iter().enumerate() {
+        writeln!(out, "$ material {}", m.name)?;
+        writeln!(
+            out,
+            "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
+            k + 1,
+            f8(sys.stress(m.e)),
+            "",
+            f8(m.nu),
+            f8(sys.density(m.rho))
+        )?;
+    }
     for (k, b) in mesh.blocks.iter().enumerate() {
+        let mid = opts.material_of(b.part) + 1;
         writeln!(out, "$ PSHELL {} for {}", k + 1, b.name)?;
         writeln!(
             out,
             "PSHELL  {:<8}{:<8}{:<8}{:<8}",
             k + 1,
-            1,
+            mid,
             f8(opts.thickness_of(b.part) * scale),
-            1
+            mid
         )?;
     }
     for (i, p) in mesh.nodes.iter().enumerate() {
