@@ -78,6 +78,7 @@ pub fn four_sided(data: &[u8]) {
                 b.range(-2.0, 2.0),
             ),
             line: k + 2,
+            diameter: None,
         })
         .collect();
     let size = b.range(2.0, 40.0);

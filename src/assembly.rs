@@ -48,8 +48,8 @@ pub struct AssemblyMesh {
 }
 
 /// Mesh `parts` with `welds`, each weld on every part within the weld tolerance
-/// (`opts.weld_tol`, default 0.5 × size), and a connector of `diameter` per weld and pair of
-/// consecutive sheets. A weld on no part is an error (or skipped with `skip_bad_welds`).
+/// (`opts.weld_tol`, default 0.5 × size), and a connector per weld and pair of consecutive
+/// sheets, of the weld's own diameter (its file's) or else `diameter`. A weld on no part is an error (or skipped with `skip_bad_welds`).
 pub fn mesh_assembly(
     parts: &[Part],
     welds: &[Weld],
@@ -127,7 +127,7 @@ pub fn mesh_assembly(
                 id: id.clone(),
                 a,
                 b,
-                diameter,
+                diameter: welds[w].diameter.unwrap_or(diameter),
             });
         }
         out.push(WeldJoin {

@@ -438,6 +438,7 @@ fn finish_fill(
             node_distance: mesh.nodes[vi].distance(point),
             shared: false,
             placement: Placement::OnNode,
+            diameter: w.diameter,
             edge_distance: f64::INFINITY,
         });
     }

@@ -97,6 +97,8 @@ pub struct WeldReport {
     /// Another weld at the same spot shares this node.
     pub shared: bool,
     pub placement: Placement,
+    /// The weld's diameter when its file gives one.
+    pub diameter: Option<f64>,
     /// Distance from the weld to the face boundary (infinite where not measured).
     #[serde(serialize_with = "finite_or_null")]
     pub edge_distance: f64,

@@ -1,4 +1,4 @@
-//! Weld files (CSV of points) → welds.
+//! Weld files (CSV of points, or MCF master connection files) → welds.
 
 use crate::error::{Error, Result};
 use glam::DVec3;
@@ -12,16 +12,134 @@ pub struct Weld {
     pub point: DVec3,
     /// 1-based line in its file.
     pub line: usize,
+    /// The weld's diameter when its file gives one (an MCF `<info> dia 5. </info>`, a CSV
+    /// `diameter` column), model units.
+    pub diameter: Option<f64>,
 }
 
-/// Read a weld CSV: a header naming at least `x,y,z` (optional `id`), `#` comments, extra
-/// columns ignored. Ids default to W1, W2, … in file order.
+/// Read a weld file: CSV, or an XML master connection file (MCF), told apart by content.
 pub fn read(path: &Path) -> Result<Vec<Weld>> {
+    read_file(path).map(|f| f.welds)
+}
+
+/// A weld file's welds, and the connections it holds that are not point welds (MCF 1-D and
+/// 2-D connections: seams, adhesive lines and faces) by kind and type, with their counts.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WeldFile {
+    pub welds: Vec<Weld>,
+    pub not_used: Vec<(String, usize)>,
+}
+
+/// Read a weld file: an MCF when its first character is `<` (`.mcf` or `.xml`), else CSV.
+pub fn read_file(path: &Path) -> Result<WeldFile> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.into(),
         source,
     })?;
-    parse(&text, path)
+    if text
+        .trim_start_matches('\u{feff}')
+        .trim_start()
+        .starts_with('<')
+    {
+        parse_mcf(&text, path)
+    } else {
+        parse(&text, path).map(|welds| WeldFile {
+            welds,
+            not_used: vec![],
+        })
+    }
+}
+
+/// Parse an MCF (`<xml_connection_file>`): every `<connection_0d>` of every connection group
+/// is a weld, its `<id>`, `<loc> x y z </loc>` and `<info> dia D </info>`; 1-D and 2-D
+/// connections are counted as not used. Errors name the file and line.
+pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
+    let err = |line: usize, what: String| Error::WeldFile {
+        path: path.into(),
+        line,
+        what,
+    };
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| err(e.pos().row as usize, format!("not well-formed XML: {e}")))?;
+    let line_of = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row as usize;
+    let root = doc.root_element();
+    match root.tag_name().name() {
+        "xml_connection_file" => {}
+        "xmcf" | "xMCF" => {
+            return Err(err(
+                line_of(root),
+                "xMCF connection files are not read yet (MCF <xml_connection_file> and CSV are)"
+                    .into(),
+            ))
+        }
+        other => {
+            return Err(err(
+                line_of(root),
+                format!("<{other}> is no connection file (expected <xml_connection_file>)"),
+            ))
+        }
+    }
+    let text_of = |n: roxmltree::Node, tag: &str| {
+        n.children()
+            .find(|c| c.has_tag_name(tag))
+            .map(|c| c.text().unwrap_or("").trim().to_string())
+    };
+    let mut out = WeldFile::default();
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    for c in root.descendants().filter(|n| n.is_element()) {
+        let kind = c.tag_name().name();
+        if kind == "connection_1d" || kind == "connection_2d" {
+            let ty = text_of(c, "type").unwrap_or_default();
+            let key = format!("{kind} {ty}");
+            match out.not_used.iter_mut().find(|(k, _)| *k == key) {
+                Some(e) => e.1 += 1,
+                None => out.not_used.push((key, 1)),
+            }
+            continue;
+        }
+        if kind != "connection_0d" {
+            continue;
+        }
+        let line = line_of(c);
+        let id = text_of(c, "id")
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| format!("W{}", out.welds.len() + 1));
+        let loc =
+            text_of(c, "loc").ok_or_else(|| err(line, format!("connection {id} has no <loc>")))?;
+        let xyz: Vec<f64> = loc
+            .split_whitespace()
+            .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect::<Option<_>>()
+            .filter(|v: &Vec<f64>| v.len() == 3)
+            .ok_or_else(|| {
+                err(
+                    line,
+                    format!("connection {id}: <loc> '{loc}' is not three numbers"),
+                )
+            })?;
+        let diameter = c
+            .children()
+            .filter(|n| n.has_tag_name("info"))
+            .filter_map(|n| {
+                let t = n.text().unwrap_or("");
+                let mut w = t.split_whitespace();
+                (w.next()? == "dia").then(|| w.next()?.parse::<f64>().ok())?
+            })
+            .find(|d| d.is_finite() && *d > 0.0);
+        if let Some(first) = seen.insert(id.clone(), line) {
+            return Err(err(
+                line,
+                format!("duplicate weld id '{id}' (first on line {first})"),
+            ));
+        }
+        out.welds.push(Weld {
+            id,
+            point: DVec3::new(xyz[0], xyz[1], xyz[2]),
+            line,
+            diameter,
+        });
+    }
+    Ok(out)
 }
 
 /// Parse weld CSV text; `path` only names the file in errors.
@@ -82,6 +200,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
         })?;
     }
     let id_col = col("id");
+    let dia_col = col("diameter").or_else(|| col("dia"));
     // csv's line counter skips comment lines; the byte offset does not
     let line_of = |pos: Option<&csv::Position>| {
         pos.map(|p| {
@@ -137,10 +256,25 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
             ));
         }
         seen.insert(id.clone(), line);
+        let diameter = match dia_col.and_then(|c| rec.get(c)).filter(|s| !s.is_empty()) {
+            Some(f) => Some(
+                f.parse::<f64>()
+                    .ok()
+                    .filter(|d| d.is_finite() && *d > 0.0)
+                    .ok_or_else(|| {
+                        err(
+                            line,
+                            format!("'{f}' in column 'diameter' is not a positive number"),
+                        )
+                    })?,
+            ),
+            None => None,
+        };
         welds.push(Weld {
             id,
             point: DVec3::from_array(p),
             line,
+            diameter,
         });
     }
     Ok(welds)

@@ -153,6 +153,7 @@ fn a_weld_on_one_sheet_warns_and_one_on_none_is_refused() {
         id: id.into(),
         point: DVec3::new(x, 50.0, z),
         line: 2,
+        diameter: None,
     };
     let opts = MeshOptions {
         size: Some(SIZE),

@@ -111,6 +111,7 @@ fn welds(pts: &[(f64, f64)]) -> Vec<Weld> {
             id: format!("B{k}"),
             point: DVec3::new(x, y, 0.0),
             line: k + 2,
+            diameter: None,
         })
         .collect()
 }

@@ -97,7 +97,7 @@ proptest! {
                 let ang = std::f64::consts::TAU * a;
                 let (r0, r1) = (24.0, 33.0);
                 let r = r0 + t * (r1 - r0);
-                Weld { id: format!("W{k}"), point: glam::DVec3::new(r * ang.cos(), r * ang.sin(), 0.0), line: k + 2 }
+                Weld { id: format!("W{k}"), point: glam::DVec3::new(r * ang.cos(), r * ang.sin(), 0.0), line: k + 2, diameter: None }
             })
             .filter(|w| {
                 let p = (w.point.x, w.point.y);

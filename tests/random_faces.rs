@@ -52,6 +52,7 @@ fn welds_at(face: &Face, st: &[(f64, f64)]) -> Vec<Weld> {
             id: format!("R{k}"),
             point: face.surface.eval(coons.eval(s, t)),
             line: k + 2,
+            diameter: None,
         })
         .collect()
 }
@@ -125,7 +126,7 @@ proptest! {
         for (k, &(s, t)) in st.iter().enumerate() {
             let p = face.surface.eval(coons.eval(s, t));
             if welds.iter().all(|w| w.point.distance(p) >= size) {
-                welds.push(Weld { id: format!("R{k}"), point: p, line: k + 2 });
+                welds.push(Weld { id: format!("R{k}"), point: p, line: k + 2, diameter: None });
             }
         }
         let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
@@ -280,7 +281,7 @@ proptest! {
             let base = welds[i % st.len()].point;
             let p = base + glam::DVec3::new(d * a.cos(), d * a.sin(), 0.0);
             let pr = weldmap::geom::project(face.surface.as_ref(), p, glam::DVec2::ZERO);
-            welds.push(Weld { id: format!("C{k}"), point: pr.point, line: 100 + k });
+            welds.push(Weld { id: format!("C{k}"), point: pr.point, line: 100 + k, diameter: None });
         }
         let opts = MeshOptions { size: Some(size), method: Method::Constrained, skip_bad_welds: true, ..Default::default() };
         let (m, r) = if planned {

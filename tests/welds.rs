@@ -117,6 +117,7 @@ fn a_weld_next_to_a_side_becomes_a_boundary_node_there() {
         id: "E".into(),
         point: glam::DVec3::new(20.0, 0.1, 0.0),
         line: 2,
+        diameter: None,
     }];
     let opts = weldmap::MeshOptions {
         size: Some(5.0),
@@ -140,4 +141,111 @@ fn a_weld_next_to_a_side_becomes_a_boundary_node_there() {
         p.y.abs() < 1e-9 && (p.x - 20.0).abs() < 1e-6,
         "node at {p:?}"
     );
+}
+
+const MCF: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<xml_connection_file>
+  <connection_group>
+    <connected_to> <pid> 1 </pid> <pid> 2 </pid> </connected_to>
+    <connection_list>
+      <connection_0d> <id> 100001 </id> <type>spotweld</type> <loc> 42.39 83.91 1.94 </loc>
+        <info> dia 5. </info> <info> comment first </info> </connection_0d>
+      <connection_0d> <id> 100002 </id> <type>spotweld</type> <loc> 74.29 49.12 1.94 </loc> </connection_0d>
+      <connection_1d> <id> 9 </id> <type>adhesive</type>
+        <loc_list> <loc> 1 50 0 </loc> <loc> 2 50 0 </loc> </loc_list> </connection_1d>
+      <connection_2d> <id> 10 </id> <type>adhesive</type> <loc_list> <loc> 0 0 0 </loc> </loc_list> </connection_2d>
+    </connection_list>
+  </connection_group>
+</xml_connection_file>
+"#;
+
+/// An MCF: its point welds with ids, diameters and lines; seams and adhesive counted apart.
+#[test]
+fn mcf_files_give_their_point_welds_with_diameters() {
+    let f = weldmap::welds::parse_mcf(MCF, std::path::Path::new("c.mcf")).unwrap();
+    let ids: Vec<&str> = f.welds.iter().map(|w| w.id.as_str()).collect();
+    assert_eq!(ids, ["100001", "100002"]);
+    assert_eq!(f.welds[0].point, glam::DVec3::new(42.39, 83.91, 1.94));
+    assert_eq!(
+        [f.welds[0].diameter, f.welds[1].diameter],
+        [Some(5.0), None]
+    );
+    assert_eq!(f.welds[1].line, 8);
+    assert_eq!(
+        f.not_used,
+        [
+            ("connection_1d adhesive".to_string(), 1),
+            ("connection_2d adhesive".to_string(), 1)
+        ]
+    );
+}
+
+/// Bad MCFs: one line naming the file, the line and what is wrong.
+#[test]
+fn bad_mcf_files_name_the_line() {
+    let path = std::path::Path::new("c.mcf");
+    let bad = MCF.replace("74.29 49.12 1.94", "74.29 x 1.94");
+    let e = weldmap::welds::parse_mcf(&bad, path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("c.mcf:8") && e.contains("100002"), "{e}");
+    let e = weldmap::welds::parse_mcf("<xml_connection_file><a>", path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not well-formed XML"), "{e}");
+    let e = weldmap::welds::parse_mcf("<xmcf version=\"3.0\"/>", path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("xMCF"), "{e}");
+    let dup = MCF.replace("100002", "100001");
+    let e = weldmap::welds::parse_mcf(&dup, path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("duplicate weld id '100001'"), "{e}");
+}
+
+/// The lap joint's welds as an MCF land on the same nodes as the CSV, and its diameter
+/// reaches the PWELD.
+#[test]
+fn an_mcf_gives_the_same_nodes_as_its_csv() {
+    let d = tempfile::tempdir().unwrap();
+    let step = model("lap_joint.step");
+    let mut nodes = vec![];
+    for (file, ext) in [
+        ("lap_joint_welds.csv", "csv"),
+        ("lap_joint_welds.mcf", "mcf"),
+    ] {
+        let rep = d.path().join(format!("{ext}.json"));
+        let bdf = d.path().join(format!("{ext}.bdf"));
+        let out = weldmap(&[
+            "mesh",
+            step.to_str().unwrap(),
+            "--welds",
+            model(file).to_str().unwrap(),
+            "--size",
+            "5",
+            "-o",
+            bdf.to_str().unwrap(),
+            "--report",
+            rep.to_str().unwrap(),
+        ]);
+        assert_eq!(out.code, 0, "{}", out.stderr);
+        nodes.push(report_of(&rep)["welds"].to_string());
+        let pweld = std::fs::read_to_string(&bdf).unwrap();
+        let pweld = pweld
+            .lines()
+            .find(|l| l.starts_with("PWELD"))
+            .unwrap()
+            .to_string();
+        assert_eq!(pweld[24..32].trim(), if ext == "mcf" { "6." } else { "5." });
+        if ext == "mcf" {
+            assert!(
+                out.stderr
+                    .contains("1 connection_1d adhesive connection(s) not used"),
+                "{}",
+                out.stderr
+            );
+        }
+    }
+    assert_eq!(nodes[0], nodes[1]);
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use weldmap::assembly::{mesh_assembly, Part};
 use weldmap::step::StepModel;
-use weldmap::welds::Weld;
+use weldmap::welds::WeldFile;
 use weldmap::{export, Error};
 
 /// A part's name in decks and messages: `P<k>_<file stem>`, with the shell's number when the
@@ -39,9 +39,10 @@ pub fn parts_in(model: &StepModel) -> usize {
 pub fn run(
     a: &MeshArgs,
     job: &MeshJob,
-    welds: &[Weld],
+    weld_file: &WeldFile,
     models: Vec<StepModel>,
 ) -> weldmap::Result<ExitCode> {
+    let welds = &weld_file.welds;
     if !a.faces.is_empty() || a.corners.is_some() || a.compare || a.svg.is_some() {
         return Err(Error::Options(
             "--face, --corners, --compare and --svg mesh one part: not with several parts".into(),
@@ -92,7 +93,12 @@ pub fn run(
     }
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
-        let json = report_json(a, job, &parts, &origin, &asm, &mesh);
+        let mut json = report_json(a, job, &parts, &origin, &asm, &mesh);
+        json["welds_not_used"] = weld_file
+            .not_used
+            .iter()
+            .map(|(k, n)| serde_json::json!({"kind": k, "count": n}))
+            .collect();
         let bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Write {
             path: r.clone(),
             source: std::io::Error::other(e),

@@ -13,10 +13,20 @@ use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
 
 pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let job = a.resolve()?;
-    let mut weld_list = match &a.welds {
-        Some(p) => welds::read(p)?,
-        None => Vec::new(),
+    let weld_file = match &a.welds {
+        Some(p) => welds::read_file(p)?,
+        None => Default::default(),
     };
+    for (kind, n) in &weld_file.not_used {
+        eprintln!(
+            "weldmap: note: {}: {n} {kind} connection(s) not used (only point welds are meshed)",
+            a.welds
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        );
+    }
+    let mut weld_list = weld_file.welds.clone();
     let t_start = Instant::now();
     if a.files.len() > 1 {
         let models = a
@@ -24,11 +34,11 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
             .iter()
             .map(|f| step::read(f))
             .collect::<weldmap::Result<_>>()?;
-        return super::assembly::run(a, &job, &weld_list, models);
+        return super::assembly::run(a, &job, &weld_file, models);
     }
     let model = step::read(a.file())?;
     if super::assembly::parts_in(&model) > 1 {
-        return super::assembly::run(a, &job, &weld_list, vec![model]);
+        return super::assembly::run(a, &job, &weld_file, vec![model]);
     }
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
     for w in &model.warnings {
@@ -62,6 +72,11 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     if let Some(r) = &a.report {
         let mut json = report_json(a, &job, &model, main, &runs)?;
         json["welds_left_out"] = left_out.into();
+        json["welds_not_used"] = weld_file
+            .not_used
+            .iter()
+            .map(|(k, n)| serde_json::json!({"kind": k, "count": n}))
+            .collect();
         extra.push((r.clone(), to_bytes(&json, r)?));
     }
     if let Some(p) = &a.svg {

@@ -207,6 +207,7 @@ pub(crate) fn finish(
             node_distance,
             shared: per_node.get(&node).copied().unwrap_or(0) > 1,
             placement,
+            diameter: ctx.welds[pl.weld].diameter,
             edge_distance: pl.edge_distance,
         });
     }
