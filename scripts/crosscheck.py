@@ -480,7 +480,8 @@ def main():
             for e in ["glb", "obj"]:
                 s = trimesh.load(out[e], process=False)
                 meshes = s.geometry.values() if isinstance(s, trimesh.Scene) else [s]
-                tris = sum(len(g.faces) for g in meshes if isinstance(g, trimesh.Trimesh))
+                tris = sum(len(g.faces) for k, g in (s.geometry.items() if isinstance(s, trimesh.Scene) else [("", s)])
+                           if isinstance(g, trimesh.Trimesh) and not k.startswith("welds"))
                 c.check(f"trimesh {e}", tris == 2 * quads + rep.get("triangles", 0),
                         f"{tris} triangles for {quads} quads and {rep.get('triangles', 0)} triangles")
 

@@ -142,6 +142,25 @@ pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
     Ok(out)
 }
 
+/// The finite number in column `col` of `rec`: None when the field is missing or empty, Err
+/// saying why when it is no finite number.
+fn number(
+    rec: &csv::StringRecord,
+    col: usize,
+    name: &str,
+) -> std::result::Result<Option<f64>, String> {
+    let Some(field) = rec.get(col).filter(|f| !f.is_empty()) else {
+        return Ok(None);
+    };
+    match field.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(Some(v)),
+        Ok(_) => Err(format!(
+            "'{field}' in column '{name}' is not a finite number"
+        )),
+        Err(_) => Err(format!("'{field}' in column '{name}' is not a number")),
+    }
+}
+
 /// Parse weld CSV text; `path` only names the file in errors.
 pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
     let err = |line: usize, what: String| Error::WeldFile {
@@ -227,23 +246,9 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
         }
         let mut p = [0.0; 3];
         for k in 0..3 {
-            let name = ["x", "y", "z"][k];
-            let field = rec
-                .get(xyz[k])
-                .ok_or_else(|| err(line, format!("no value in column '{name}'")))?;
-            let v: f64 = field.parse().map_err(|_| {
-                err(
-                    line,
-                    format!("'{field}' in column '{name}' is not a number"),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(err(
-                    line,
-                    format!("'{field}' in column '{name}' is not a finite number"),
-                ));
-            }
-            p[k] = v;
+            p[k] = number(&rec, xyz[k], ["x", "y", "z"][k])
+                .map_err(|what| err(line, what))?
+                .ok_or_else(|| err(line, format!("no value in column '{}'", ["x", "y", "z"][k])))?;
         }
         let id = match id_col.and_then(|c| rec.get(c)).filter(|s| !s.is_empty()) {
             Some(s) => s.to_string(),
@@ -256,18 +261,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<Weld>> {
             ));
         }
         seen.insert(id.clone(), line);
-        let diameter = match dia_col.and_then(|c| rec.get(c)).filter(|s| !s.is_empty()) {
-            Some(f) => Some(
-                f.parse::<f64>()
-                    .ok()
-                    .filter(|d| d.is_finite() && *d > 0.0)
-                    .ok_or_else(|| {
-                        err(
-                            line,
-                            format!("'{f}' in column 'diameter' is not a positive number"),
-                        )
-                    })?,
-            ),
+        let diameter = match dia_col {
+            Some(c) => number(&rec, c, "diameter")
+                .map_err(|what| err(line, what))?
+                .map(|d| {
+                    (d > 0.0).then_some(d).ok_or_else(|| {
+                        err(line, format!("'{d}' in column 'diameter' is not positive"))
+                    })
+                })
+                .transpose()?,
             None => None,
         };
         welds.push(Weld {

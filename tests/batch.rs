@@ -168,32 +168,28 @@ fn batch_with_fallback_tri_fills_the_holed_plate_and_exits_0() {
 fn batch_refuses_bad_arguments_in_one_line() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("out");
-    let o = Command::new(bin())
-        .args([
+    let semi = model("semi_annulus.step");
+    let refused = |input: &std::path::Path, extra: &[&str], needle: &str| {
+        let mut args = vec![
             "batch",
-            model("semi_annulus.step").to_str().unwrap(),
+            input.to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
             "--size",
             "5",
-            "--format",
-            "xyz",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--format: unknown format 'xyz'"));
-    let o = Command::new(bin())
-        .args([
-            "batch",
-            d.path().to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--size",
-            "5",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no STEP files"));
+        ];
+        args.extend(extra);
+        let o = Command::new(bin()).args(&args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists());
+    };
+    refused(
+        &semi,
+        &["--format", "xyz"],
+        "--format: unknown format 'xyz'",
+    );
+    refused(d.path(), &[], "no STEP files");
+    refused(&semi, &["--jobs", "0"], "--jobs must be at least 1");
 }

@@ -15,11 +15,36 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
     let mut tris = 0;
     let mut points = 0;
     let mut lines = 0;
-    assert_eq!(doc.nodes().count(), mesh.blocks.len(), "{name}");
-    for node in doc.nodes() {
+    let markers = usize::from(!mesh.welds.is_empty());
+    assert_eq!(doc.nodes().count(), mesh.blocks.len() + markers, "{name}");
+    for node in doc.nodes().take(mesh.blocks.len()) {
         assert_eq!(node.name(), Some(mesh.blocks[0].name.as_str()));
     }
-    for m in doc.meshes() {
+    // the weld markers: an octahedron (8 triangles) round each weld node
+    if let Some(w) = doc.meshes().find(|m| m.name() == Some("welds")) {
+        let p = w.primitives().next().unwrap();
+        let r = p.reader(|_| Some(bin));
+        let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
+        assert_eq!(
+            r.read_indices().unwrap().into_u32().count(),
+            24 * mesh.welds.len()
+        );
+        for (k, wn) in mesh.welds.iter().enumerate() {
+            let c = pos[6 * k..6 * k + 6]
+                .iter()
+                .fold(glam::DVec3::ZERO, |a, q| {
+                    a + glam::DVec3::new(q[0] as f64, q[1] as f64, q[2] as f64)
+                })
+                / 6.0;
+            assert!(
+                c.distance(mesh.nodes[wn.node] * 0.001) < 1e-6,
+                "{name}: marker {k} off its weld"
+            );
+        }
+    } else {
+        assert_eq!(markers, 0, "{name}: no weld markers");
+    }
+    for m in doc.meshes().filter(|m| m.name() != Some("welds")) {
         for p in m.primitives() {
             let r = p.reader(|_| Some(bin));
             let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();

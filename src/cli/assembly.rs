@@ -27,6 +27,22 @@ fn part_name(k: usize, file: &std::path::Path, shell: usize, shells: usize) -> S
     }
 }
 
+/// `--thickness` and `--material` give one value, or one per part.
+fn per_part(job: &MeshJob, parts: usize) -> weldmap::Result<()> {
+    let (t, m) = (
+        job.export.part_thickness.len(),
+        job.export.part_material.len(),
+    );
+    for (flag, n) in [("--thickness gives", t), ("--material is given", m)] {
+        if n > 1 && n != parts {
+            return Err(Error::Options(format!(
+                "{flag} {n} values for {parts} parts (give one, or one per part)"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// How many parts a file holds: its shells with a face that converted.
 pub fn parts_in(model: &StepModel) -> usize {
     model
@@ -70,22 +86,7 @@ pub fn run(
             origin.push((file.clone(), s));
         }
     }
-    let t = &job.export.part_thickness;
-    if t.len() > 1 && t.len() != parts.len() {
-        return Err(Error::Options(format!(
-            "--thickness gives {} values for {} parts (give one, or one per part)",
-            t.len(),
-            parts.len()
-        )));
-    }
-    let mats = &job.export.part_material;
-    if mats.len() > 1 && mats.len() != parts.len() {
-        return Err(Error::Options(format!(
-            "--material is given {} times for {} parts (give one, or one per part)",
-            mats.len(),
-            parts.len()
-        )));
-    }
+    per_part(job, parts.len())?;
     let asm = mesh_assembly(&parts, welds, &job.opts, job.weld_diameter)?;
     let mut mesh = asm.mesh.clone();
     for b in &mut mesh.blocks {

@@ -50,6 +50,11 @@ impl FileSummary {
 }
 
 pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
+    if b.jobs == Some(0) {
+        return Err(Error::Options(
+            "--jobs must be at least 1 (leave it out for one per core)".into(),
+        ));
+    }
     let opts = b.common.resolve(false)?;
     let formats = b.formats()?;
     let files = collect_inputs(&b.inputs)?;

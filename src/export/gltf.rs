@@ -3,7 +3,8 @@
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
 //! COLOR_0 by distortion D on the SVG's scale: each node takes the worst D of its quads), a
 //! LINES primitive with the quad edges over the same positions (the structured grid), and the
-//! weld nodes as POINTS. A face filled with triangles (the triangle fallback) has its triangles in
+//! weld nodes as POINTS (and an octahedron at each in a node named `welds`, as viewers draw
+//! points a pixel wide; an assembly's connectors are LINES in a node `connectors`). A face filled with triangles (the triangle fallback) has its triangles in
 //! the TRIANGLES primitive, coloured by their scaled Jacobian, and their edges in LINES.
 //! Positions are in metres, as glTF requires.
 
@@ -298,6 +299,76 @@ fn block_primitives(
     prims
 }
 
+/// A small octahedron at every weld node (a fifth of the mean element edge across), in a node
+/// named `welds`: viewers draw a POINTS primitive one pixel wide, so the points alone vanish.
+fn weld_markers(
+    b: &mut Builder,
+    mesh: &QuadMesh,
+    material: json::Index<json::Material>,
+    to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
+) -> Option<json::Index<json::Node>> {
+    if mesh.welds.is_empty() || mesh.quads.is_empty() {
+        return None;
+    }
+    let step = (mesh.quads.len() / 4096).max(1);
+    let (sum, n) = mesh
+        .quads
+        .iter()
+        .step_by(step)
+        .map(|q| mesh.nodes[q[0]].distance(mesh.nodes[q[1]]))
+        .fold((0.0, 0usize), |(s, n), l| (s + l, n + 1));
+    let r = 0.1 * sum / n.max(1) as f64;
+    let dirs = [
+        glam::DVec3::X,
+        -glam::DVec3::X,
+        glam::DVec3::Y,
+        -glam::DVec3::Y,
+        glam::DVec3::Z,
+        -glam::DVec3::Z,
+    ];
+    // the eight faces, counter-clockwise seen from outside
+    const FACES: [[u32; 3]; 8] = [
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    let (mut pos, mut nrm, mut idx) = (vec![], vec![], vec![]);
+    for (k, w) in mesh.welds.iter().enumerate() {
+        let c = mesh.nodes[w.node];
+        for d in dirs {
+            pos.push(to_m(c + d * r));
+            nrm.push(d.as_vec3().to_array());
+        }
+        idx.extend(FACES.iter().flatten().map(|&i| i + 6 * k as u32));
+    }
+    let (p, n, t) = (b.vec3(&pos, true), b.vec3(&nrm, false), b.indices(&idx));
+    let m = b.root.push(json::Mesh {
+        extensions: Default::default(),
+        extras: Default::default(),
+        name: Some("welds".into()),
+        primitives: vec![primitive(
+            vec![
+                (json::mesh::Semantic::Positions, p),
+                (json::mesh::Semantic::Normals, n),
+            ],
+            Some(t),
+            material,
+            json::mesh::Mode::Triangles,
+        )],
+        weights: None,
+    });
+    Some(b.root.push(json::Node {
+        mesh: Some(m),
+        name: Some("welds".into()),
+        ..Default::default()
+    }))
+}
+
 /// The glTF document and its binary buffer.
 fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let s = opts.metres_per_unit;
@@ -335,6 +406,9 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             name: Some(block.name.clone()),
             ..Default::default()
         }));
+    }
+    if let Some(n) = weld_markers(&mut b, mesh, mats.welds, &to_m) {
+        nodes.push(n);
     }
     let cs = opts.connectors(mesh);
     if !cs.is_empty() {
