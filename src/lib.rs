@@ -56,6 +56,7 @@ pub mod spline;
 pub mod step;
 pub mod stepscan;
 pub mod svg;
+pub mod truck_json;
 pub mod unionfind;
 pub mod units;
 pub mod welds;

@@ -144,12 +144,20 @@ fn parse_entities_from(text: &str, min_len: usize) -> ruststep::error::Result<Op
     Ok(Some(out))
 }
 
-/// Read and convert every face of every shell of a STEP file.
+/// Read and convert every face of every shell of a STEP file, or of a truck-modeling shape
+/// saved as JSON (told apart by content: JSON starts with `{`).
 pub fn read(path: &Path) -> Result<StepModel> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.into(),
         source,
     })?;
+    if text
+        .trim_start_matches('\u{feff}')
+        .trim_start()
+        .starts_with('{')
+    {
+        return crate::truck_json::parse(&text, path);
+    }
     parse(&text, path)
 }
 
