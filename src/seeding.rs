@@ -44,7 +44,7 @@ pub const PIECE_END: usize = usize::MAX;
 
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
 /// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
-/// `tol` of another (it keeps the solo weld's fraction, and a piece's end, weld number
+/// `tol` of another (it takes the solo welds' mean fraction, and a piece's end, weld number
 /// [`PIECE_END`], keeps its own: a block's side ends there): sorted, none twice.
 pub fn merge_with_solo(
     points: &[(f64, usize)],
@@ -61,21 +61,30 @@ pub fn merge_with_solo(
         .collect();
     all.sort_by(|a, b| a.0.at.total_cmp(&b.0.at));
     let close = (SLIVER * tol).max(1e-9 * longer);
-    let mut out: Vec<(SoftPoint, bool)> = Vec::with_capacity(all.len());
+    // (soft point, fixed, the fixed members' fractions summed and counted)
+    let mut out: Vec<(SoftPoint, bool, f64, usize)> = Vec::with_capacity(all.len());
     let end = |s: &SoftPoint| s.welds.contains(&PIECE_END);
     for (sp, fixed) in all {
         match out.last_mut() {
-            Some((last, last_fixed)) if (sp.at - last.at) * longer <= close => {
-                if (fixed && !*last_fixed && !end(last)) || (end(&sp) && !end(last)) {
+            Some((last, last_fixed, sum, n)) if (sp.at - last.at) * longer <= close => {
+                if end(&sp) && !end(last) {
                     last.at = sp.at;
+                } else if fixed && !end(last) {
+                    // solo welds this close share the middle of their fractions
+                    *sum += sp.at;
+                    *n += 1;
+                    last.at = *sum / *n as f64;
                 }
                 *last_fixed |= fixed;
                 last.welds.extend(sp.welds);
             }
-            _ => out.push((sp, fixed)),
+            _ => {
+                let (sum, n) = if fixed { (sp.at, 1) } else { (0.0, 0) };
+                out.push((sp, fixed, sum, n))
+            }
         }
     }
-    out.into_iter().map(|(s, _)| s).collect()
+    out.into_iter().map(|(s, ..)| s).collect()
 }
 
 pub fn apportion(m: usize, breaks: &[f64]) -> Vec<usize> {

@@ -72,7 +72,7 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
 fn describe(face: &Face) {
     let an = analyse(face, None);
     out!(
-        "{}: {}, {} loop(s), {} edge(s) in the outer loop, size {:.4}",
+        "{}: {}, {} loop(s), {} edge(s) in the outer loop, bounding-box diagonal {:.4}",
         face.label(),
         face.kind,
         face.loops.len(),

@@ -27,6 +27,9 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         );
     }
     let mut weld_list = weld_file.welds.clone();
+    if weld_list.is_empty() && a.common.method == Some(super::args::MethodArg::Constrained) {
+        eprintln!("weldmap: note: --method constrained without welds meshes as plain TFI");
+    }
     let t_start = Instant::now();
     if a.files.len() > 1 {
         let models = a
@@ -296,7 +299,7 @@ fn print_faces(main: &ShellMesh) {
             )
         };
         out!(
-            "face {}{}: {kind}, {} nodes, {elements}, welds {}, merged groups {}, largest snap distance {:.3e}",
+            "face {}{}: {kind}, {} nodes, {elements}, welds {}, merged groups {}, largest snap distance {:.4}",
             r.face,
             r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
             r.nodes,
@@ -318,7 +321,7 @@ fn print_placements(main: &ShellMesh) {
     let c = main.placements();
     if c.honoured() + c.merged + c.skipped > 0 {
         out!(
-            "welds: {}; farthest from its node {:.3e}",
+            "welds: {}; farthest from its node {:.4}",
             c.text(),
             main.farthest_weld()
         );
@@ -366,10 +369,10 @@ fn compare_table(runs: &[ShellMesh]) -> String {
         r.summary.failing_any.to_string()
     });
     s += &row("largest weld-to-node distance", &|r| {
-        format!("{:.3e}", r.weld_to_node)
+        format!("{:.4}", r.weld_to_node)
     });
     s += &row("largest node drag onto a weld", &|r| {
-        format!("{:.3e}", r.max_snap)
+        format!("{:.4}", r.max_snap)
     });
     s
 }

@@ -81,7 +81,7 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     export::write_hex_all(&main.hex, &export_opts, &a.output, &extra)?;
     let h = &main.hex;
     out!(
-        "{label}: {} x {} x {} = {} hexes, {} nodes, {} points on nodes (farthest {:.3e}), method {}",
+        "{label}: {} x {} x {} = {} hexes, {} nodes, {} points on nodes (farthest {:.4}), method {}",
         h.counts[0],
         h.counts[1],
         h.counts[2],
@@ -162,10 +162,10 @@ fn compare_table(runs: &[SolidMesh]) -> String {
         r.summary.failing_any.to_string()
     });
     s += &row("largest point-to-node distance", &|r| {
-        format!("{:.3e}", r.point_to_node)
+        format!("{:.4}", r.point_to_node)
     });
     s += &row("largest node drag onto a point", &|r| {
-        format!("{:.3e}", r.max_snap)
+        format!("{:.4}", r.max_snap)
     });
     s
 }
