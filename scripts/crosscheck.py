@@ -433,6 +433,38 @@ def check_assemblies(c, weldmap, tmp, gltf_files):
         gltf_files.append(keep)
 
 
+def check_build123d(c, weldmap, tmp):
+    """The build123d fixtures against build123d's own API: the mesh's area against the shape's,
+    every node on the shape (its distance_to), every weld on a node."""
+    import build123d as bd
+    import csv
+    for name, size in [("bd_bracket", 4.0), ("bd_door", 8.0)]:
+        print(f"{name} (build123d):")
+        obj, vtu, rep = (os.path.join(tmp, f"{name}.{e}") for e in ["obj", "vtu", "json"])
+        welds_csv = os.path.join(MODELS, f"{name}_welds.csv")
+        run = subprocess.run([weldmap, "mesh", os.path.join(MODELS, f"{name}.step"), "--welds", welds_csv,
+                              "--size", str(size), "-o", obj, "-o", vtu, "--report", rep], capture_output=True, text=True)
+        c.check("weldmap mesh", run.returncode == 0, run.stderr.strip())
+        if run.returncode != 0:
+            continue
+        shape = bd.import_step(os.path.join(MODELS, f"{name}.step"))
+        area = shape.area
+        tm = trimesh.load(obj, process=False)
+        rel = abs(tm.area - area) / area
+        c.check("build123d: mesh area within 1%", rel < 0.01, f"{tm.area:.1f} vs {area:.1f} ({100 * rel:.3f}%)")
+        pts = meshio.read(vtu).points
+        diag = shape.bounding_box().diagonal
+        far = max(shape.distance_to(bd.Vector(*map(float, p))) for p in pts[:: max(1, len(pts) // 400)])
+        c.check("build123d: nodes on the shape", far <= 1e-6 * diag, f"farthest {far:.2e}")
+        off = 0
+        rows = list(csv.DictReader(l for l in open(welds_csv) if not l.startswith("#")))
+        for r in rows:
+            w = np.array([float(r["x"]), float(r["y"]), float(r["z"])])
+            if np.min(np.linalg.norm(pts - w, axis=1)) > 1e-6 * size:
+                off += 1
+        c.check("build123d: every weld on a node", off == 0, f"{off} of {len(rows)} off")
+
+
 def hex_volume(p):
     """A hexahedron's volume from its faces' triangles about each face's centre."""
     total = 0.0
@@ -581,6 +613,7 @@ def main():
 
         check_solids(c, args.weldmap, tmp, gltf_files)
         check_assemblies(c, args.weldmap, tmp, gltf_files)
+        check_build123d(c, args.weldmap, tmp)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
                               capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))

@@ -145,18 +145,30 @@ fn parse_entities_from(text: &str, min_len: usize) -> ruststep::error::Result<Op
 }
 
 /// Read and convert every face of every shell of a STEP file, or of a truck-modeling shape
-/// saved as JSON (told apart by content: JSON starts with `{`).
+/// saved as JSON (told apart by content: JSON starts with a brace).
 pub fn read(path: &Path) -> Result<StepModel> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.into(),
         source,
     })?;
-    if text
+    // JSON opens with a brace (0x7b), STEP with ISO-10303-21
+    let first = text
         .trim_start_matches('\u{feff}')
         .trim_start()
-        .starts_with('{')
-    {
-        return crate::truck_json::parse(&text, path);
+        .bytes()
+        .next();
+    if first == Some(0x7b) {
+        let t0 = std::time::Instant::now();
+        let (faces, shells) = crate::truck_json::parse(&text, path)?;
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        return Ok(StepModel {
+            faces,
+            shells,
+            dropped: vec![],
+            mm_per_unit: 1.0,
+            timings_ms: [("convert".to_string(), ms)].into_iter().collect(),
+            warnings: vec![],
+        });
     }
     parse(&text, path)
 }

@@ -1,16 +1,16 @@
 //! Shapes built in code with truck-modeling and saved as its serde JSON (a `Solid`, `Shell` or
 //! `Face`, as `serde_json::to_writer(file, &shape)` writes them): read wherever a STEP file is,
-//! each shell one shell of the model. truck's shapes carry no unit: lengths are taken as mm.
+//! each shell one shell of the model (the STEP reader tells the two apart). truck's
+//! shapes carry no unit: lengths are taken as mm.
 
 use crate::error::{Error, Result};
 use crate::model::Face;
-use crate::step::StepModel;
 use std::path::Path;
 
-/// The faces of a truck-modeling JSON shape, as a [`StepModel`] (one shell per shell of a
-/// solid; a face or shell is one shell). Faces are numbered in order, like a STEP file's.
-pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
-    let t0 = std::time::Instant::now();
+/// The faces of a truck-modeling JSON shape and each shell's range of them (one shell per
+/// shell of a solid; a face or shell is one shell). Faces are numbered in order, like a STEP
+/// file's.
+pub fn parse(text: &str, path: &Path) -> Result<(Vec<Face>, Vec<std::ops::Range<usize>>)> {
     let shells: Vec<Vec<truck_modeling::Face>> =
         if let Ok(solid) = serde_json::from_str::<truck_modeling::Solid>(text) {
             solid
@@ -50,14 +50,5 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             what: "the truck-modeling shape has no face: nothing to mesh".into(),
         });
     }
-    Ok(StepModel {
-        faces,
-        shells: ranges,
-        dropped: vec![],
-        mm_per_unit: 1.0,
-        timings_ms: [("convert".to_string(), t0.elapsed().as_secs_f64() * 1e3)]
-            .into_iter()
-            .collect(),
-        warnings: vec![],
-    })
+    Ok((faces, ranges))
 }

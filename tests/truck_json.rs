@@ -43,12 +43,7 @@ fn a_truck_json_panel_meshes_like_a_step_face() {
         shell.farthest_weld()
     );
     let m = &shell.mesh;
-    let area: f64 = (0..m.quads.len())
-        .map(|k| {
-            let [a, b, c, d] = m.quad_points(k);
-            0.5 * (c - a).cross(d - b).length()
-        })
-        .sum();
+    let area = common::quad_area(m);
     let exact = r * 2.0 * (half / r).asin() * 200.0;
     assert!(
         (area - exact).abs() <= 2e-3 * exact,

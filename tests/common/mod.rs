@@ -176,3 +176,13 @@ pub fn free_edge_distance(faces: &[weldmap::model::Face], p: glam::DVec3) -> f64
         })
         .fold(f64::INFINITY, f64::min)
 }
+
+/// The area of a quad mesh: each quad's by its diagonals.
+pub fn quad_area(m: &weldmap::QuadMesh) -> f64 {
+    (0..m.quads.len())
+        .map(|k| {
+            let [a, b, c, d] = m.quad_points(k);
+            0.5 * (c - a).cross(d - b).length()
+        })
+        .sum()
+}
