@@ -53,17 +53,9 @@ fn hex_volume(p: &[DVec3; 8]) -> f64 {
 
 /// The hex faces that belong to one hex only, as sorted node sets.
 fn outer_faces(hexes: &[[usize; 8]]) -> Vec<[usize; 4]> {
-    const FACES: [[usize; 4]; 6] = [
-        [0, 1, 2, 3],
-        [4, 5, 6, 7],
-        [0, 1, 5, 4],
-        [1, 2, 6, 5],
-        [2, 3, 7, 6],
-        [3, 0, 4, 7],
-    ];
     let mut uses: HashMap<[usize; 4], usize> = HashMap::new();
     for h in hexes {
-        for f in FACES {
+        for f in weldmap::solid::quality::HEX_FACES {
             let mut k = f.map(|c| h[c]);
             k.sort_unstable();
             *uses.entry(k).or_default() += 1;

@@ -20,11 +20,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         mesh.tris.len(),
         mesh.welds.len()
     )?;
-    writeln!(out, "*NODE")?;
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        let p = *p * k;
-        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
-    }
+    node_cards(out, &mesh.nodes, k)?;
     let materials = opts.materials();
     let mat = materials[0].0.clone();
     for b in &mesh.blocks {
@@ -80,7 +76,30 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         writeln!(out, "{}", opts.thickness_of(b.part) * k)?;
     }
     connectors(mesh, opts, k, &mat, out)?;
-    for (name, m) in &materials {
+    material_cards(out, &materials, sys)
+}
+
+/// *NODE with ids from 1, lengths scaled by `k`.
+pub(super) fn node_cards(
+    out: &mut dyn Write,
+    nodes: &[glam::DVec3],
+    k: f64,
+) -> std::io::Result<()> {
+    writeln!(out, "*NODE")?;
+    for (i, p) in nodes.iter().enumerate() {
+        let p = *p * k;
+        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
+    }
+    Ok(())
+}
+
+/// *MATERIAL with *ELASTIC and *DENSITY for each (name, material), in the deck's system.
+pub(super) fn material_cards(
+    out: &mut dyn Write,
+    materials: &[(String, &super::Material)],
+    sys: UnitSystem,
+) -> std::io::Result<()> {
+    for (name, m) in materials {
         writeln!(out, "*MATERIAL, NAME={name}")?;
         writeln!(out, "*ELASTIC")?;
         writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;

@@ -5,7 +5,7 @@
 //! order is VTK's, which Abaqus, Nastran and gmsh share for 8-node hexahedra. Load nodes are
 //! named in every deck (SET1 / NSET / physical group).
 
-use super::nastran::{f16, f8, set1};
+use super::nastran::{grids, mat1s, set1};
 use super::vtu::array;
 use super::{ExportOptions, UnitSystem};
 use crate::solid::quality::HEX_METRICS;
@@ -35,6 +35,18 @@ pub fn hex_extensions() -> String {
         .map(|(e, _)| format!(".{e}"))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// `weldmap V: N nodes, H <element> (L x M x N), P load points`, the decks' first line.
+fn summary(mesh: &HexMesh, element: &str) -> String {
+    let [l, m, n] = mesh.counts;
+    format!(
+        "weldmap {}: {} nodes, {} {element} ({l} x {m} x {n}), {} load points",
+        env!("CARGO_PKG_VERSION"),
+        mesh.nodes.len(),
+        mesh.hexes.len(),
+        mesh.loads.len()
+    )
 }
 
 /// The load nodes, sorted, 1-based.
@@ -74,17 +86,7 @@ fn wall_nodes(mesh: &HexMesh) -> Vec<(String, Vec<usize>)> {
 
 pub fn vtu(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
     let (np, nc) = (mesh.nodes.len(), mesh.hexes.len());
-    writeln!(out, r#"<?xml version="1.0"?>"#)?;
-    writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
-    writeln!(
-        out,
-        r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
-    )?;
-    writeln!(out, "  <UnstructuredGrid>")?;
-    writeln!(
-        out,
-        r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{nc}">"#
-    )?;
+    super::vtu::open(out, np, nc)?;
     writeln!(out, r#"      <PointData Scalars="load">"#)?;
     let mut load = vec![0i32; np];
     for w in &mesh.loads {
@@ -118,10 +120,7 @@ pub fn vtu(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::i
     array(out, "Int64", "connectivity", 1, mesh.hexes.iter().flatten())?;
     array(out, "Int64", "offsets", 1, (1..=nc).map(|k| 8 * k))?;
     array(out, "UInt8", "types", 1, std::iter::repeat_n(12u8, nc))?;
-    writeln!(out, "      </Cells>")?;
-    writeln!(out, "    </Piece>")?;
-    writeln!(out, "  </UnstructuredGrid>")?;
-    writeln!(out, "</VTKFile>")
+    super::vtu::close(out)
 }
 
 /// Comma-separated ids, 16 to a line (Abaqus data lines).
@@ -137,22 +136,8 @@ pub fn inp(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io
     let (sys, k) = UnitSystem::for_model(opts.metres_per_unit);
     writeln!(out, "** units: {}", sys.header(k))?;
     writeln!(out, "*HEADING")?;
-    writeln!(
-        out,
-        "weldmap {}: {} nodes, {} C3D8R ({} x {} x {}), {} load points",
-        env!("CARGO_PKG_VERSION"),
-        mesh.nodes.len(),
-        mesh.hexes.len(),
-        mesh.counts[0],
-        mesh.counts[1],
-        mesh.counts[2],
-        mesh.loads.len()
-    )?;
-    writeln!(out, "*NODE")?;
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        let p = *p * k;
-        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
-    }
+    writeln!(out, "{}", summary(mesh, "C3D8R"))?;
+    super::abaqus::node_cards(out, &mesh.nodes, k)?;
     writeln!(out, "*ELEMENT, TYPE=C3D8R, ELSET=SOLID")?;
     for (e, h) in mesh.hexes.iter().enumerate() {
         let ids: Vec<String> = h.iter().map(|i| (i + 1).to_string()).collect();
@@ -167,54 +152,23 @@ pub fn inp(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io
         writeln!(out, "*NSET, NSET=LOADS")?;
         id_lines(out, &load_ids(mesh))?;
     }
-    let mat = opts.material.name.to_ascii_uppercase();
-    writeln!(out, "*SOLID SECTION, ELSET=SOLID, MATERIAL={mat}")?;
-    writeln!(out, "*MATERIAL, NAME={mat}")?;
-    writeln!(out, "*ELASTIC")?;
-    let m = &opts.material;
-    writeln!(out, "{}, {}", sys.stress(m.e), m.nu)?;
-    writeln!(out, "*DENSITY")?;
-    writeln!(out, "{:e}", sys.density(m.rho))
+    let materials = opts.materials();
+    writeln!(
+        out,
+        "*SOLID SECTION, ELSET=SOLID, MATERIAL={}",
+        materials[0].0
+    )?;
+    super::abaqus::material_cards(out, &materials[..1], sys)
 }
 
 pub fn bdf(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io::Result<()> {
-    writeln!(
-        out,
-        "$ weldmap {}: {} nodes, {} CHEXA ({} x {} x {}), {} load points",
-        env!("CARGO_PKG_VERSION"),
-        mesh.nodes.len(),
-        mesh.hexes.len(),
-        mesh.counts[0],
-        mesh.counts[1],
-        mesh.counts[2],
-        mesh.loads.len()
-    )?;
+    writeln!(out, "$ {}", summary(mesh, "CHEXA"))?;
     let (sys, scale) = UnitSystem::for_model(opts.metres_per_unit);
     writeln!(out, "$ units: {}", sys.header(scale))?;
     writeln!(out, "SOL 101\nCEND\nBEGIN BULK")?;
-    let m = &opts.material;
-    writeln!(out, "$ material {}", m.name)?;
-    writeln!(
-        out,
-        "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
-        1,
-        f8(sys.stress(m.e)),
-        "",
-        f8(m.nu),
-        f8(sys.density(m.rho))
-    )?;
+    mat1s(out, opts, sys)?;
     writeln!(out, "PSOLID  {:<8}{:<8}", 1, 1)?;
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        writeln!(
-            out,
-            "GRID*   {:<16}{:<16}{}{}",
-            i + 1,
-            "",
-            f16(p.x * scale),
-            f16(p.y * scale)
-        )?;
-        writeln!(out, "*       {}", f16(p.z * scale))?;
-    }
+    grids(out, &mesh.nodes, scale)?;
     for (e, h) in mesh.hexes.iter().enumerate() {
         let g = h.map(|i| i + 1);
         writeln!(

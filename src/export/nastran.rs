@@ -47,18 +47,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     writeln!(out, "SOL 101")?;
     writeln!(out, "CEND")?;
     writeln!(out, "BEGIN BULK")?;
-    for (k, (_, m)) in opts.materials().into_iter().enumerate() {
-        writeln!(out, "$ material {}", m.name)?;
-        writeln!(
-            out,
-            "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
-            k + 1,
-            f8(sys.stress(m.e)),
-            "",
-            f8(m.nu),
-            f8(sys.density(m.rho))
-        )?;
-    }
+    mat1s(out, opts, sys)?;
     for (k, b) in mesh.blocks.iter().enumerate() {
         let mid = opts.material_of(b.part) + 1;
         writeln!(out, "$ PSHELL {} for {}", k + 1, b.name)?;
@@ -71,17 +60,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             mid
         )?;
     }
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        writeln!(
-            out,
-            "GRID*   {:<16}{:<16}{}{}",
-            i + 1,
-            "",
-            f16(p.x * scale),
-            f16(p.y * scale)
-        )?;
-        writeln!(out, "*       {}", f16(p.z * scale))?;
-    }
+    grids(out, &mesh.nodes, scale)?;
     for (k, b) in mesh.blocks.iter().enumerate() {
         for e in b.quads.clone() {
             let q = mesh.quads[e];
@@ -194,6 +173,43 @@ fn connectors(
             }
             super::Connect::None => {}
         }
+    }
+    Ok(())
+}
+
+/// GRID* cards (large field: 16 characters keep the coordinates), ids from 1.
+pub(super) fn grids(out: &mut dyn Write, nodes: &[glam::DVec3], scale: f64) -> std::io::Result<()> {
+    for (i, p) in nodes.iter().enumerate() {
+        writeln!(
+            out,
+            "GRID*   {:<16}{:<16}{}{}",
+            i + 1,
+            "",
+            f16(p.x * scale),
+            f16(p.y * scale)
+        )?;
+        writeln!(out, "*       {}", f16(p.z * scale))?;
+    }
+    Ok(())
+}
+
+/// One MAT1 per material of `opts` (ids from 1), in the deck's unit system.
+pub(super) fn mat1s(
+    out: &mut dyn Write,
+    opts: &ExportOptions,
+    sys: UnitSystem,
+) -> std::io::Result<()> {
+    for (k, (_, m)) in opts.materials().into_iter().enumerate() {
+        writeln!(out, "$ material {}", m.name)?;
+        writeln!(
+            out,
+            "MAT1    {:<8}{:<8}{:<8}{:<8}{:<8}",
+            k + 1,
+            f8(sys.stress(m.e)),
+            "",
+            f8(m.nu),
+            f8(sys.density(m.rho))
+        )?;
     }
     Ok(())
 }

@@ -30,6 +30,29 @@ pub(super) fn array<T: std::fmt::Display>(
     writeln!(out, "\n        </DataArray>")
 }
 
+/// The file up to the piece's data: the XML header and a piece of `np` points, `nc` cells.
+pub(super) fn open(out: &mut dyn Write, np: usize, nc: usize) -> std::io::Result<()> {
+    writeln!(out, r#"<?xml version="1.0"?>"#)?;
+    writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
+    writeln!(
+        out,
+        r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
+    )?;
+    writeln!(out, "  <UnstructuredGrid>")?;
+    writeln!(
+        out,
+        r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{nc}">"#
+    )
+}
+
+/// The file after the cells' arrays.
+pub(super) fn close(out: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(out, "      </Cells>")?;
+    writeln!(out, "    </Piece>")?;
+    writeln!(out, "  </UnstructuredGrid>")?;
+    writeln!(out, "</VTKFile>")
+}
+
 /// Write `mesh` as VTU (ASCII). Connectors follow the triangles as line cells (type 3), every
 /// quality value -1, face -1, corners 2.
 pub fn write(
@@ -47,17 +70,7 @@ pub fn write(
         cs.len(),
     );
     let nc = nq + nt + nl;
-    writeln!(out, r#"<?xml version="1.0"?>"#)?;
-    writeln!(out, r#"<!-- weldmap {} -->"#, env!("CARGO_PKG_VERSION"))?;
-    writeln!(
-        out,
-        r#"<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">"#
-    )?;
-    writeln!(out, "  <UnstructuredGrid>")?;
-    writeln!(
-        out,
-        r#"    <Piece NumberOfPoints="{np}" NumberOfCells="{nc}">"#
-    )?;
+    open(out, np, nc)?;
     writeln!(out, r#"      <PointData Scalars="weld" Normals="normal">"#)?;
     let mut weld = vec![0i32; np];
     for w in &mesh.welds {
@@ -125,8 +138,5 @@ pub fn write(
         .chain(std::iter::repeat_n(5u8, nt))
         .chain(std::iter::repeat_n(3u8, nl));
     array(out, "UInt8", "types", 1, types)?;
-    writeln!(out, "      </Cells>")?;
-    writeln!(out, "    </Piece>")?;
-    writeln!(out, "  </UnstructuredGrid>")?;
-    writeln!(out, "</VTKFile>")
+    close(out)
 }

@@ -55,16 +55,8 @@ impl HexMesh {
             .enumerate()
             .map(|(e, q)| (key(*q), e))
             .collect();
-        const FACES: [[usize; 4]; 6] = [
-            [0, 1, 2, 3],
-            [4, 5, 6, 7],
-            [0, 1, 5, 4],
-            [1, 2, 6, 5],
-            [2, 3, 7, 6],
-            [3, 0, 4, 7],
-        ];
         for (h, q) in self.hexes.iter().zip(&self.quality) {
-            for f in FACES {
+            for f in quality::HEX_FACES {
                 if let Some(&e) = of_quad.get(&key(f.map(|c| h[c]))) {
                     quality[e].distortion = q.distortion;
                 }

@@ -29,6 +29,16 @@ const CORNERS: [[usize; 4]; 8] = [
     [7, 6, 4, 3],
 ];
 
+/// The six faces of a hexahedron (VTK order), each a cycle of its corners.
+pub const HEX_FACES: [[usize; 4]; 6] = [
+    [0, 1, 2, 3],
+    [4, 5, 6, 7],
+    [0, 1, 5, 4],
+    [1, 2, 6, 5],
+    [2, 3, 7, 6],
+    [3, 0, 4, 7],
+];
+
 const EDGES: [[usize; 2]; 12] = [
     [0, 1],
     [1, 2],
