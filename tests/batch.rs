@@ -193,3 +193,51 @@ fn batch_refuses_bad_arguments_in_one_line() {
     refused(d.path(), &[], "no STEP files");
     refused(&semi, &["--jobs", "0"], "--jobs must be at least 1");
 }
+
+/// The options `batch` shares with `mesh` reach its decks: thickness, material and units.
+#[test]
+fn batch_options_reach_the_decks() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            model("semi_annulus.step").to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+            "--format",
+            "bdf,inp",
+            "--thickness",
+            "2.5",
+            "--material",
+            "aluminium",
+            "--units",
+            "m",
+            "--weld-tol",
+            "0.4",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let bdf = std::fs::read_to_string(out.join("semi_annulus.bdf")).unwrap();
+    assert!(bdf.contains("$ units: m-kg-s"), "SI deck for --units m");
+    let pshell = bdf.lines().find(|l| l.starts_with("PSHELL")).unwrap();
+    assert_eq!(pshell[24..32].trim(), "2.5");
+    let mat1 = bdf.lines().find(|l| l.starts_with("MAT1")).unwrap();
+    let e: f64 = mat1[8..]
+        .split_whitespace()
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((e - 7.0e10).abs() < 1e6, "aluminium's E in Pa: {e}");
+    let inp = std::fs::read_to_string(out.join("semi_annulus.inp")).unwrap();
+    assert!(inp.contains("*MATERIAL, NAME=ALUMINIUM"));
+}

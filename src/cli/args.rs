@@ -150,9 +150,59 @@ pub struct CommonArgs {
     /// bent strips into blocks (O-grids, strips; see `inspect --size`).
     #[arg(long)]
     pub no_blocks: bool,
+    /// Soft points closer than this merge (default 0.5 × size).
+    #[arg(long)]
+    pub merge_tol: Option<f64>,
+    /// Welds farther than this from the face are refused (default 0.5 × size).
+    #[arg(long)]
+    pub weld_tol: Option<f64>,
+    /// Quality limits from a TOML file (keys as in the report's limits object).
+    #[arg(long)]
+    pub limits: Option<PathBuf>,
+    #[command(flatten)]
+    pub limit_flags: LimitArgs,
+    /// Length unit of the model, overriding the STEP file's.
+    #[arg(long, value_enum)]
+    pub units: Option<Units>,
+    /// Shell thickness for the solver decks, in model units: one for all, or one per part
+    /// (comma separated, in part order).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1.0",
+        allow_hyphen_values = true
+    )]
+    pub thickness: Vec<f64>,
+    /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
+    /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
+    /// are written in the model's unit system with the material converted. Repeat it once per
+    /// part of an assembly, in part order (or give one for all).
+    #[arg(long, default_value = "steel", value_parser = parse_material)]
+    pub material: Vec<Material>,
 }
 
 impl CommonArgs {
+    /// The decks' thickness and material (one, or one per part), checked; the length unit is
+    /// the model's unless `units` is given.
+    pub fn export(&self) -> Result<ExportOptions> {
+        if let Some(t) = self
+            .thickness
+            .iter()
+            .find(|t| !(t.is_finite() && **t > 0.0))
+        {
+            return Err(Error::Options(format!(
+                "--thickness must be a positive number, got {t}"
+            )));
+        }
+        Ok(ExportOptions {
+            thickness: self.thickness[0],
+            part_thickness: self.thickness.clone(),
+            material: self.material[0].clone(),
+            part_material: self.material.clone(),
+            ..Default::default()
+        })
+    }
+
     /// The mesh options, checked; the method defaults to constrained when there are welds.
     pub fn resolve(&self, has_welds: bool) -> Result<MeshOptions> {
         if let Some(s) = self.size {
@@ -180,9 +230,17 @@ impl CommonArgs {
             edge_tol: self.edge_tol,
             smooth: self.smooth,
             blocks: !self.no_blocks,
+            merge_tol: self.merge_tol,
+            weld_tol: self.weld_tol,
+            limits: self.limit_flags.apply(read_limits(self.limits.as_ref())?)?,
             ..Default::default()
         };
-        non_negative(&[("--node-tol", self.node_tol), ("--edge-tol", self.edge_tol)])?;
+        non_negative(&[
+            ("--node-tol", self.node_tol),
+            ("--edge-tol", self.edge_tol),
+            ("--merge-tol", self.merge_tol),
+            ("--weld-tol", self.weld_tol),
+        ])?;
         opts.validate()?;
         Ok(opts)
     }
@@ -231,12 +289,6 @@ pub struct MeshArgs {
     /// Corner vertex indices i,j,k,l (or i,j,k) of the outer loop.
     #[arg(long, value_delimiter = ',')]
     pub corners: Option<Vec<usize>>,
-    /// Soft points closer than this merge (default 0.5 × size).
-    #[arg(long)]
-    pub merge_tol: Option<f64>,
-    /// Welds farther than this from the face are refused (default 0.5 × size).
-    #[arg(long)]
-    pub weld_tol: Option<f64>,
     #[command(flatten)]
     pub common: CommonArgs,
     /// Output file(s), repeatable; the format follows the extension.
@@ -245,18 +297,6 @@ pub struct MeshArgs {
     /// JSON report.
     #[arg(long)]
     pub report: Option<PathBuf>,
-    /// Length unit of the model, overriding the STEP file's.
-    #[arg(long, value_enum)]
-    pub units: Option<Units>,
-    /// Shell thickness for the solver decks, in model units: one for all, or one per part
-    /// (comma separated, in part order).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "1.0",
-        allow_hyphen_values = true
-    )]
-    pub thickness: Vec<f64>,
     /// Connectors between the parts at each weld: cweld (Nastran CWELD + PWELD, Abaqus
     /// CONN3D2 BEAM), rbe2 (RBE2, *MPC BEAM), bar (CBAR + PBAR, B31), or none.
     #[arg(long, value_enum, default_value = "cweld")]
@@ -264,12 +304,6 @@ pub struct MeshArgs {
     /// Spot-weld diameter for the connectors, model units.
     #[arg(long, default_value_t = 5.0)]
     pub weld_diameter: f64,
-    /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
-    /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
-    /// are written in the model's unit system with the material converted. Repeat it once per
-    /// part of an assembly, in part order (or give one for all).
-    #[arg(long, default_value = "steel", value_parser = parse_material)]
-    pub material: Vec<Material>,
     /// Print the wall time of each stage on stderr.
     #[arg(long)]
     pub timings: bool,
@@ -282,11 +316,6 @@ pub struct MeshArgs {
     /// View direction x,y,z for the picture (default: the mesh's mean normal).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     pub view: Option<Vec<f64>>,
-    /// Quality limits from a TOML file (keys as in the report's limits object).
-    #[arg(long)]
-    pub limits: Option<PathBuf>,
-    #[command(flatten)]
-    pub limit_flags: LimitArgs,
 }
 
 #[derive(clap::Args)]
@@ -452,10 +481,6 @@ impl MeshArgs {
         for o in &self.output {
             Format::from_path(o)?;
         }
-        non_negative(&[
-            ("--merge-tol", self.merge_tol),
-            ("--weld-tol", self.weld_tol),
-        ])?;
         if let Some(c) = &self.corners {
             if !(c.len() == 3 || c.len() == 4) {
                 return Err(Error::Options(format!(
@@ -463,15 +488,6 @@ impl MeshArgs {
                     c.len()
                 )));
             }
-        }
-        if let Some(t) = self
-            .thickness
-            .iter()
-            .find(|t| !(t.is_finite() && **t > 0.0))
-        {
-            return Err(Error::Options(format!(
-                "--thickness must be a positive number, got {t}"
-            )));
         }
         if !(self.weld_diameter.is_finite() && self.weld_diameter > 0.0) {
             return Err(Error::Options(format!(
@@ -500,16 +516,9 @@ impl MeshArgs {
         };
         let mut opts = self.common.resolve(self.welds.is_some())?;
         opts.corners = self.corners.clone();
-        opts.merge_tol = self.merge_tol;
-        opts.weld_tol = self.weld_tol;
-        opts.limits = self.limit_flags.apply(read_limits(self.limits.as_ref())?)?;
         let export = ExportOptions {
-            thickness: self.thickness[0],
-            part_thickness: self.thickness.clone(),
             connect: self.connect.into(),
-            material: self.material[0].clone(),
-            part_material: self.material.clone(),
-            ..Default::default()
+            ..self.common.export()?
         };
         let runs = if self.compare {
             let mut runs: Vec<MeshOptions> = Method::ALL
@@ -529,7 +538,7 @@ impl MeshArgs {
         Ok(MeshJob {
             opts,
             export,
-            units: self.units,
+            units: self.common.units,
             view,
             runs,
             weld_diameter: self.weld_diameter,

@@ -56,6 +56,8 @@ pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
         ));
     }
     let opts = b.common.resolve(false)?;
+    // the decks' options, checked before any file is read
+    b.common.export()?;
     let formats = b.formats()?;
     let files = collect_inputs(&b.inputs)?;
     if files.is_empty() {
@@ -151,8 +153,11 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             })
             .collect();
         let eo = export::ExportOptions {
-            metres_per_unit: model.mm_per_unit / 1000.0,
-            ..Default::default()
+            metres_per_unit: b
+                .common
+                .units
+                .map_or(model.mm_per_unit / 1000.0, |u| u.metres()),
+            ..b.common.export()?
         };
         export::write_all(&r.mesh, &eo, &outs, &[])?;
         s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
