@@ -4,20 +4,8 @@
 
 mod common;
 
-use weldmap::model::Face;
-use weldmap::{mesh_shell, step, welds, MeshOptions, Method};
-
 fn check(name: &str, size: f64) {
-    let model = step::read(&common::model(&format!("{name}.step"))).unwrap();
-    assert!(model.dropped.is_empty(), "{name}: {:?}", model.dropped);
-    let w = welds::read(&common::model(&format!("{name}_welds.csv"))).unwrap();
-    let faces: Vec<&Face> = model.faces.iter().collect();
-    let opts = MeshOptions {
-        size: Some(size),
-        method: Method::Constrained,
-        ..Default::default()
-    };
-    let shell = mesh_shell(&faces, &w, &opts).unwrap();
+    let (_, w, shell) = common::mesh_fixture(name, size);
     assert!(shell.failed.is_empty(), "{name}: {:?}", shell.failed);
     assert!(shell.mesh.tris.is_empty(), "{name}: triangles");
     assert_eq!(

@@ -9,24 +9,11 @@ mod common;
 use std::collections::HashMap;
 use weldmap::geom::project;
 use weldmap::model::Face;
-use weldmap::{mesh_shell, step, welds, MeshOptions, Method, ShellMesh};
+use weldmap::ShellMesh;
 
 fn run(name: &str, size: f64) -> (Vec<Face>, usize, ShellMesh) {
-    let model = step::read(&common::model(&format!("{name}.step"))).unwrap();
-    assert!(
-        model.dropped.is_empty(),
-        "{name}: dropped {:?}",
-        model.dropped
-    );
-    let w = welds::read(&common::model(&format!("{name}_welds.csv"))).unwrap();
-    let faces: Vec<&Face> = model.faces.iter().collect();
-    let opts = MeshOptions {
-        size: Some(size),
-        method: Method::Constrained,
-        ..Default::default()
-    };
-    let shell = mesh_shell(&faces, &w, &opts).unwrap();
-    (model.faces.clone(), w.len(), shell)
+    let (faces, w, shell) = common::mesh_fixture(name, size);
+    (faces, w.len(), shell)
 }
 
 fn check(name: &str, size: f64, max_failing: f64) {

@@ -87,8 +87,8 @@ pub fn run(
         }
     }
     per_part(job, parts.len())?;
-    let asm = mesh_assembly(&parts, welds, &job.opts, job.weld_diameter)?;
-    let mut mesh = asm.mesh.clone();
+    let mut asm = mesh_assembly(&parts, welds, &job.opts, job.weld_diameter)?;
+    let mut mesh = std::mem::take(&mut asm.mesh);
     for b in &mut mesh.blocks {
         b.name = format!("{}_{}", parts[b.part].name, b.name);
     }

@@ -54,6 +54,16 @@ impl Outline {
     }
 }
 
+/// The face `p` projects onto inside its outer loop with the smallest offset, and the offset.
+fn nearest_inside(faces: &[&Face], outlines: &[Option<Outline>], p: DVec3) -> Option<(usize, f64)> {
+    faces
+        .iter()
+        .zip(outlines)
+        .enumerate()
+        .filter_map(|(k, (f, o))| o.as_ref()?.offset(f, p).map(|d| (k, d)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
 /// Give each weld to the face it projects onto (inside) with the smallest offset; a weld on
 /// none goes to the face whose boundary it is nearest to, which then reports it. Each face's
 /// outline is sampled once, however many welds there are.
@@ -71,12 +81,7 @@ pub fn assign_welds(faces: &[&Face], welds: &[Weld]) -> Vec<Vec<Weld>> {
         faces.par_iter().map(|f| Outline::of(f)).collect()
     };
     for w in welds {
-        let inside = faces
-            .iter()
-            .zip(&outlines)
-            .enumerate()
-            .filter_map(|(k, (f, o))| o.as_ref()?.offset(f, w.point).map(|d| (k, d)))
-            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let inside = nearest_inside(faces, &outlines, w.point);
         let nearest = || {
             outlines
                 .iter()
@@ -147,12 +152,6 @@ pub fn weld_offsets(faces: &[&Face], welds: &[Weld]) -> Vec<Option<f64>> {
     let outlines: Vec<Option<Outline>> = faces.par_iter().map(|f| Outline::of(f)).collect();
     welds
         .par_iter()
-        .map(|w| {
-            faces
-                .iter()
-                .zip(&outlines)
-                .filter_map(|(f, o)| o.as_ref()?.offset(f, w.point))
-                .min_by(f64::total_cmp)
-        })
+        .map(|w| nearest_inside(faces, &outlines, w.point).map(|(_, d)| d))
         .collect()
 }

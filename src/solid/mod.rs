@@ -72,6 +72,7 @@ impl HexMesh {
 #[derive(Debug)]
 pub struct SolidMesh {
     pub hex: HexMesh,
+    /// The walls' shell: its reports and summary (its mesh is `hex.skin`).
     pub shell: ShellMesh,
     pub method: Method,
     pub summary: QualitySummary,
@@ -287,7 +288,7 @@ pub fn mesh_solid(
         },
         ..opts.clone()
     };
-    let shell = mesh_shell(faces, points, &walls)?;
+    let mut shell = mesh_shell(faces, points, &walls)?;
     if let Some(e) = shell.failed.first() {
         return Err(refuse(solid, format!("a wall could not be meshed: {e}")));
     }
@@ -306,7 +307,8 @@ pub fn mesh_solid(
     };
     let all = tfi::interior(&g, &wall);
     let (mut nodes, id, hexes) = number(&g, skin_nodes, &all);
-    let mut skin = shell.mesh.clone();
+    // the walls' mesh is the skin: moved, not copied (the shell keeps its reports)
+    let mut skin = std::mem::take(&mut shell.mesh);
     let loads = match opts.method {
         Method::Constrained => skin.welds.clone(),
         _ => nearest_nodes(faces, points, &skin.nodes),

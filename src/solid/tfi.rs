@@ -38,9 +38,9 @@ pub fn interior(g: &BoxGrid, wall: &(dyn Fn(usize, usize, usize) -> DVec3 + Sync
     let ez: [Vec<DVec3>; 4] =
         [(0, 0), (l, 0), (0, m), (l, m)].map(|(i, j)| (0..=n).map(|k| wall(i, j, k)).collect());
     let (fx, fy, fz) = (
-        ex.clone().map(|e| fractions(&e)),
-        ey.clone().map(|e| fractions(&e)),
-        ez.clone().map(|e| fractions(&e)),
+        ex.each_ref().map(|e| fractions(e)),
+        ey.each_ref().map(|e| fractions(e)),
+        ez.each_ref().map(|e| fractions(e)),
     );
     // bilinear blend of four values at (a, b) ∈ {0,1}², in the order 00, 10, 01, 11
     let blend = |v: [f64; 4], a: f64, b: f64| {

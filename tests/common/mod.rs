@@ -186,3 +186,26 @@ pub fn quad_area(m: &weldmap::QuadMesh) -> f64 {
         })
         .sum()
 }
+
+/// A shell fixture `NAME.step` with its `NAME_welds.csv`, every face converted, meshed by the
+/// constrained method at `size`: its faces, its welds and the mesh.
+pub fn mesh_fixture(
+    name: &str,
+    size: f64,
+) -> (
+    Vec<weldmap::model::Face>,
+    Vec<weldmap::welds::Weld>,
+    weldmap::ShellMesh,
+) {
+    let m = weldmap::step::read(&model(&format!("{name}.step"))).unwrap();
+    assert!(m.dropped.is_empty(), "{name}: dropped {:?}", m.dropped);
+    let w = weldmap::welds::read(&model(&format!("{name}_welds.csv"))).unwrap();
+    let faces: Vec<&weldmap::model::Face> = m.faces.iter().collect();
+    let opts = weldmap::MeshOptions {
+        size: Some(size),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let shell = weldmap::mesh_shell(&faces, &w, &opts).unwrap();
+    (m.faces.clone(), w, shell)
+}
