@@ -1,4 +1,4 @@
-//! Weld files (CSV of points, or MCF master connection files) → welds.
+//! Weld files (CSV of points, MCF or xMCF connection files) → welds.
 
 use crate::error::{Error, Result};
 use glam::DVec3;
@@ -17,7 +17,8 @@ pub struct Weld {
     pub diameter: Option<f64>,
 }
 
-/// Read a weld file: CSV, or an XML master connection file (MCF), told apart by content.
+/// Read a weld file: CSV, or an XML connection file (MCF, xMCF), told apart by content; the
+/// points as written (see [`WeldFile::welds_in`] for a file that declares its unit).
 pub fn read(path: &Path) -> Result<Vec<Weld>> {
     read_file(path).map(|f| f.welds)
 }
@@ -28,9 +29,30 @@ pub fn read(path: &Path) -> Result<Vec<Weld>> {
 pub struct WeldFile {
     pub welds: Vec<Weld>,
     pub not_used: Vec<(String, usize)>,
+    /// Millimetres per length unit the file declares (an xMCF's `<units length>`); None for
+    /// CSV and MCF, whose points are in the model's units.
+    pub mm_per_unit: Option<f64>,
 }
 
-/// Read a weld file: an MCF when its first character is `<` (`.mcf` or `.xml`), else CSV.
+impl WeldFile {
+    /// The welds in the length unit of a model with `model_mm_per_unit` millimetres per unit:
+    /// points and diameters of a file that declares its unit are scaled to the model's.
+    pub fn welds_in(&self, model_mm_per_unit: f64) -> Vec<Weld> {
+        let k = self.mm_per_unit.map_or(1.0, |f| f / model_mm_per_unit);
+        if k == 1.0 {
+            return self.welds.clone();
+        }
+        let scale = |w: &Weld| Weld {
+            point: w.point * k,
+            diameter: w.diameter.map(|d| d * k),
+            ..w.clone()
+        };
+        self.welds.iter().map(scale).collect()
+    }
+}
+
+/// Read a weld file: an MCF or xMCF when its first character is `<` (`.mcf` or `.xml`), else
+/// CSV.
 pub fn read_file(path: &Path) -> Result<WeldFile> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
         path: path.into(),
@@ -45,14 +67,14 @@ pub fn read_file(path: &Path) -> Result<WeldFile> {
     } else {
         parse(&text, path).map(|welds| WeldFile {
             welds,
-            not_used: vec![],
+            ..Default::default()
         })
     }
 }
 
-/// Parse an MCF (`<xml_connection_file>`): every `<connection_0d>` of every connection group
-/// is a weld, its `<id>`, `<loc> x y z </loc>` and `<info> dia D </info>`; 1-D and 2-D
-/// connections are counted as not used. Errors name the file and line.
+/// Parse an XML connection file: an MCF (`<xml_connection_file>`) or an xMCF (`<xmcf>`, the
+/// automotive format of ISO/PAS 8329). Every 0-D connection is a weld; 1-D and 2-D connections
+/// are counted as not used. Errors name the file and line.
 pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
     let err = |line: usize, what: String| Error::WeldFile {
         path: path.into(),
@@ -61,36 +83,34 @@ pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
     };
     let doc = roxmltree::Document::parse(text)
         .map_err(|e| err(e.pos().row as usize, format!("not well-formed XML: {e}")))?;
-    let line_of = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row as usize;
     let root = doc.root_element();
-    match root.tag_name().name() {
-        "xml_connection_file" => {}
-        "xmcf" | "xMCF" => {
-            return Err(err(
-                line_of(root),
-                "xMCF connection files are not read yet (MCF <xml_connection_file> and CSV are)"
-                    .into(),
-            ))
-        }
+    let line_of = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row as usize;
+    let xmcf = match root.tag_name().name() {
+        "xml_connection_file" => false,
+        "xmcf" | "xMCF" => true,
         other => {
             return Err(err(
                 line_of(root),
-                format!("<{other}> is no connection file (expected <xml_connection_file>)"),
+                format!(
+                    "<{other}> is no connection file (expected <xml_connection_file> or <xmcf>)"
+                ),
             ))
         }
-    }
-    let text_of = |n: roxmltree::Node, tag: &str| {
-        n.children()
-            .find(|c| c.has_tag_name(tag))
-            .map(|c| c.text().unwrap_or("").trim().to_string())
     };
     let mut out = WeldFile::default();
+    if xmcf {
+        out.mm_per_unit = Some(xmcf_length_unit(root).map_err(|(n, what)| err(line_of(n), what))?);
+    }
     let mut seen: HashMap<String, usize> = HashMap::new();
     for c in root.descendants().filter(|n| n.is_element()) {
         let kind = c.tag_name().name();
         if kind == "connection_1d" || kind == "connection_2d" {
-            let ty = text_of(c, "type").unwrap_or_default();
-            let key = format!("{kind} {ty}");
+            let ty = if xmcf {
+                xmcf_type(c).map(|t| t.tag_name().name().to_string())
+            } else {
+                text_of(c, "type")
+            };
+            let key = format!("{kind} {}", ty.unwrap_or_default());
             match out.not_used.iter_mut().find(|(k, _)| *k == key) {
                 Some(e) => e.1 += 1,
                 None => out.not_used.push((key, 1)),
@@ -101,7 +121,15 @@ pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
             continue;
         }
         let line = line_of(c);
-        let id = text_of(c, "id")
+        let named = if xmcf {
+            c.attribute("ident")
+                .or(c.attribute("label"))
+                .map(str::to_string)
+        } else {
+            text_of(c, "id")
+        };
+        let id = named
+            .map(|s| s.trim().to_string())
             .filter(|s| !s.is_empty())
             .unwrap_or_else(|| format!("W{}", out.welds.len() + 1));
         let loc =
@@ -117,15 +145,11 @@ pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
                     format!("connection {id}: <loc> '{loc}' is not three numbers"),
                 )
             })?;
-        let diameter = c
-            .children()
-            .filter(|n| n.has_tag_name("info"))
-            .filter_map(|n| {
-                let t = n.text().unwrap_or("");
-                let mut w = t.split_whitespace();
-                (w.next()? == "dia").then(|| w.next()?.parse::<f64>().ok())?
-            })
-            .find(|d| d.is_finite() && *d > 0.0);
+        let diameter = if xmcf {
+            xmcf_diameter(c).map_err(|what| err(line, format!("connection {id}: {what}")))?
+        } else {
+            mcf_diameter(c)
+        };
         if let Some(first) = seen.insert(id.clone(), line) {
             return Err(err(
                 line,
@@ -140,6 +164,82 @@ pub fn parse_mcf(text: &str, path: &Path) -> Result<WeldFile> {
         });
     }
     Ok(out)
+}
+
+/// The trimmed text of `n`'s first child element named `tag`.
+fn text_of(n: roxmltree::Node, tag: &str) -> Option<String> {
+    n.children()
+        .find(|c| c.has_tag_name(tag))
+        .map(|c| c.text().unwrap_or("").trim().to_string())
+}
+
+/// An MCF connection's diameter: its `<info> dia D </info>`.
+fn mcf_diameter(c: roxmltree::Node) -> Option<f64> {
+    c.children()
+        .filter(|n| n.has_tag_name("info"))
+        .filter_map(|n| {
+            let mut w = n.text().unwrap_or("").split_whitespace();
+            (w.next()? == "dia").then(|| w.next()?.parse::<f64>().ok())?
+        })
+        .find(|d| d.is_finite() && *d > 0.0)
+}
+
+/// Children of an xMCF connection that are not its type element.
+const XMCF_NOT_TYPE: [&str; 8] = [
+    "loc",
+    "loc_list",
+    "appdata",
+    "femdata",
+    "contact_list",
+    "custom_attributes_list",
+    "stacking",
+    "face_list",
+];
+
+/// An xMCF connection's type element (`<spotweld>`, `<rivet>`, `<seamweld>`, ...).
+fn xmcf_type<'a, 'i>(c: roxmltree::Node<'a, 'i>) -> Option<roxmltree::Node<'a, 'i>> {
+    c.children()
+        .find(|n| n.is_element() && !XMCF_NOT_TYPE.contains(&n.tag_name().name()))
+}
+
+/// An xMCF 0-D connection's diameter: the type element's `diameter` (spotweld, gumdrop,
+/// threaded connection, heat stake), `shaft_diameter` (rivet) or `button_diameter` (clinch).
+fn xmcf_diameter(c: roxmltree::Node) -> std::result::Result<Option<f64>, String> {
+    let Some(t) = xmcf_type(c) else {
+        return Ok(None);
+    };
+    let Some((name, v)) = ["diameter", "shaft_diameter", "button_diameter"]
+        .iter()
+        .find_map(|a| t.attribute(*a).map(|v| (*a, v.trim())))
+    else {
+        return Ok(None);
+    };
+    match v.parse::<f64>() {
+        Ok(d) if d.is_finite() && d > 0.0 => Ok(Some(d)),
+        _ => Err(format!(
+            "<{} {name}=\"{v}\"> is no positive number",
+            t.tag_name().name()
+        )),
+    }
+}
+
+/// Millimetres per length unit of an xMCF (`<units length="mm|m|in|ft">`, mm by default).
+fn xmcf_length_unit<'a, 'i>(
+    root: roxmltree::Node<'a, 'i>,
+) -> std::result::Result<f64, (roxmltree::Node<'a, 'i>, String)> {
+    let Some(u) = root.children().find(|n| n.has_tag_name("units")) else {
+        return Ok(1.0);
+    };
+    match u.attribute("length").map(str::trim) {
+        None | Some("mm") => Ok(1.0),
+        Some("m") => Ok(1000.0),
+        Some("in") => Ok(25.4),
+        Some("ft") => Ok(304.8),
+        Some(other) => Err((
+            u,
+            format!("<units length=\"{other}\"> is none of mm, m, in, ft"),
+        )),
+    }
 }
 
 /// The finite number in column `col` of `rec`: None when the field is missing or empty, Err

@@ -241,3 +241,72 @@ fn batch_options_reach_the_decks() {
     let inp = std::fs::read_to_string(out.join("semi_annulus.inp")).unwrap();
     assert!(inp.contains("*MATERIAL, NAME=ALUMINIUM"));
 }
+
+/// A face that could not be converted from STEP gets its own row in summary.csv ("not
+/// converted", with the reason), every row says how its file went, and summary.json gives each
+/// file's method, size and limits. An xMCF beside a file (`X_welds.xml`) is its weld file.
+#[test]
+fn batch_rows_name_faces_not_converted_and_the_files_status() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("in");
+    std::fs::create_dir_all(&input).unwrap();
+    std::fs::copy(model("mixed_shell.step"), input.join("mixed_shell.step")).unwrap();
+    std::fs::copy(model("lap_joint.step"), input.join("lap.step")).unwrap();
+    std::fs::copy(model("lap_joint_welds.xml"), input.join("lap_welds.xml")).unwrap();
+    let out = d.path().join("out");
+    let o = Command::new(bin())
+        .args([
+            "batch",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--size",
+            "5",
+            "--format",
+            "bdf",
+            "--min-distortion",
+            "0.3",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{stderr}");
+    let (head, rows) = summary_rows(&out);
+    let mixed: Vec<_> = rows
+        .iter()
+        .filter(|r| r[0].ends_with("mixed_shell.step"))
+        .collect();
+    assert_eq!(mixed.len(), 2, "{rows:?}");
+    for r in &mixed {
+        assert_eq!(&r[head["file_status"]], "partial");
+    }
+    let dropped = mixed
+        .iter()
+        .find(|r| &r[head["status"]] == "not converted")
+        .expect("a row for the face not converted");
+    assert_eq!(&dropped[head["face"]], "1");
+    assert_eq!(&dropped[head["step_id"]], "138");
+    assert!(
+        dropped[head["error"]].contains("OFFSET_SURFACE"),
+        "{dropped:?}"
+    );
+    let lap: Vec<_> = rows.iter().filter(|r| r[0].ends_with("lap.step")).collect();
+    assert_eq!(lap.len(), 2);
+    let welds: usize = lap
+        .iter()
+        .map(|r| r[head["welds_on_node"]].parse::<usize>().unwrap())
+        .sum();
+    // batch meshes a file as one shell: each weld goes to the nearer sheet
+    assert_eq!(welds, 4, "the xMCF's four welds: {lap:?}");
+    for r in &lap {
+        assert_eq!(&r[head["file_status"]], "ok");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for f in v.as_array().unwrap() {
+        assert_eq!(f["size"], 5.0);
+        assert_eq!(f["limits"]["min_distortion"], 0.3);
+        let lap = f["input"].as_str().unwrap().ends_with("lap.step");
+        assert_eq!(f["method"], if lap { "constrained" } else { "plain" });
+    }
+}

@@ -193,10 +193,10 @@ fn bad_mcf_files_name_the_line() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not well-formed XML"), "{e}");
-    let e = weldmap::welds::parse_mcf("<xmcf version=\"3.0\"/>", path)
+    let e = weldmap::welds::parse_mcf("<connections/>", path)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("xMCF"), "{e}");
+    assert!(e.contains("<connections> is no connection file"), "{e}");
     let dup = MCF.replace("100002", "100001");
     let e = weldmap::welds::parse_mcf(&dup, path)
         .unwrap_err()
@@ -204,8 +204,91 @@ fn bad_mcf_files_name_the_line() {
     assert!(e.contains("duplicate weld id '100001'"), "{e}");
 }
 
-/// The lap joint's welds as an MCF land on the same nodes as the CSV, and its diameter
-/// reaches the PWELD.
+/// An xMCF 3.x (ISO/PAS 8329), abridged from the format's examples: a spot weld with a label,
+/// one with an ident, a clinch and a bolt (0-D: welds), a seam and an adhesive face (not used).
+const XMCF: &str = r#"<?xml version="1.0" encoding="iso-8859-1" standalone="no"?>
+<xmcf xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="xmcf_3_1_1.xsd">
+	<date> 2014-08-07 </date>
+	<version> 3.1.1 </version>
+	<units length="in" angle="rad" mass="kg" force="N" time="s"/>
+	<connection_group id="1">
+		<connected_to> <part index="1" pid="1"/> <part index="2" pid="2"/> </connected_to>
+		<connection_list>
+			<connection_0d label="SPOt_Left_Gh_2123921">
+				<spotweld diameter="0.25"/>
+				<loc> 1645.83 821.145 616.585 </loc>
+				<appdata> </appdata>
+			</connection_0d>
+			<connection_0d ident="7f3a" label="ignored"> <loc>1 2 3</loc> <spotweld/> </connection_0d>
+			<connection_0d> <clinch button_diameter="0.5"/> <loc>4 5 6</loc> </connection_0d>
+			<connection_0d> <loc>7 8 9</loc>
+				<threaded_connection diameter="0.3"><bolt/></threaded_connection> </connection_0d>
+			<connection_1d> <loc_list> <loc>0 0 0</loc> <loc>1 0 0</loc> </loc_list>
+				<seamweld> <overlap_weld/> </seamweld> </connection_1d>
+			<connection_2d> <loc_list> <loc>0 0 0</loc> </loc_list> <adhesive_face/> </connection_2d>
+		</connection_list>
+	</connection_group>
+</xmcf>
+"#;
+
+/// An xMCF: every 0-D connection a weld (ident, else label, else a number), its diameter from
+/// the type element, its unit applied by `welds_in`; seams and adhesive faces counted apart.
+#[test]
+fn xmcf_files_give_their_point_connections_in_the_model_unit() {
+    let f = weldmap::welds::parse_mcf(XMCF, std::path::Path::new("c.xml")).unwrap();
+    let ids: Vec<&str> = f.welds.iter().map(|w| w.id.as_str()).collect();
+    assert_eq!(ids, ["SPOt_Left_Gh_2123921", "7f3a", "W3", "W4"]);
+    assert_eq!(f.welds[0].line, 9);
+    assert_eq!(f.mm_per_unit, Some(25.4));
+    let diameters: Vec<Option<f64>> = f.welds.iter().map(|w| w.diameter).collect();
+    assert_eq!(diameters, [Some(0.25), None, Some(0.5), Some(0.3)]);
+    // a model in mm: inches scaled by 25.4; a model in inches: as written
+    let mm = f.welds_in(1.0);
+    assert!(mm[1].point.distance(glam::DVec3::new(25.4, 50.8, 76.2)) < 1e-12);
+    assert_eq!(mm[0].diameter, Some(6.35));
+    assert_eq!(f.welds_in(25.4), f.welds);
+    assert_eq!(
+        f.not_used,
+        [
+            ("connection_1d seamweld".to_string(), 1),
+            ("connection_2d adhesive_face".to_string(), 1)
+        ]
+    );
+}
+
+/// Bad xMCFs: one line naming the file, the line and what is wrong.
+#[test]
+fn bad_xmcf_files_name_the_line() {
+    let path = std::path::Path::new("c.xml");
+    let e = weldmap::welds::parse_mcf(&XMCF.replace("length=\"in\"", "length=\"yd\""), path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("c.xml:5") && e.contains("none of mm, m, in, ft"),
+        "{e}"
+    );
+    let e = weldmap::welds::parse_mcf(&XMCF.replace("\"0.25\"", "\"-1\""), path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("c.xml:9") && e.contains("SPOt_Left_Gh_2123921") && e.contains("diameter"),
+        "{e}"
+    );
+    let e = weldmap::welds::parse_mcf(&XMCF.replace("<loc>1 2 3</loc>", ""), path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("c.xml:14") && e.contains("7f3a has no <loc>"),
+        "{e}"
+    );
+    let e = weldmap::welds::parse_mcf(&XMCF.replace("7f3a", "SPOt_Left_Gh_2123921"), path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("duplicate weld id"), "{e}");
+}
+
+/// The lap joint's welds as an MCF and as an xMCF in metres land on the same nodes as the CSV,
+/// and their diameter reaches the PWELD.
 #[test]
 fn an_mcf_gives_the_same_nodes_as_its_csv() {
     let d = tempfile::tempdir().unwrap();
@@ -214,6 +297,7 @@ fn an_mcf_gives_the_same_nodes_as_its_csv() {
     for (file, ext) in [
         ("lap_joint_welds.csv", "csv"),
         ("lap_joint_welds.mcf", "mcf"),
+        ("lap_joint_welds.xml", "xml"),
     ] {
         let rep = d.path().join(format!("{ext}.json"));
         let bdf = d.path().join(format!("{ext}.bdf"));
@@ -230,22 +314,32 @@ fn an_mcf_gives_the_same_nodes_as_its_csv() {
             rep.to_str().unwrap(),
         ]);
         assert_eq!(out.code, 0, "{}", out.stderr);
-        nodes.push(report_of(&rep)["welds"].to_string());
+        let nodes_of: Vec<(String, Vec<u64>)> = report_of(&rep)["welds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| {
+                let joints = w["joints"].as_array().unwrap();
+                let at = joints.iter().map(|j| j["node"].as_u64().unwrap()).collect();
+                (w["id"].as_str().unwrap().into(), at)
+            })
+            .collect();
+        assert_eq!(nodes_of.len(), 4, "{ext}");
+        nodes.push(nodes_of);
         let pweld = std::fs::read_to_string(&bdf).unwrap();
         let pweld = pweld
             .lines()
             .find(|l| l.starts_with("PWELD"))
             .unwrap()
             .to_string();
-        assert_eq!(pweld[24..32].trim(), if ext == "mcf" { "6." } else { "5." });
-        if ext == "mcf" {
-            assert!(
-                out.stderr
-                    .contains("1 connection_1d adhesive connection(s) not used"),
-                "{}",
-                out.stderr
-            );
-        }
+        assert_eq!(pweld[24..32].trim(), if ext == "csv" { "5." } else { "6." });
+        let seam = match ext {
+            "mcf" => "1 connection_1d adhesive connection(s) not used",
+            "xml" => "1 connection_1d seamweld connection(s) not used",
+            _ => "",
+        };
+        assert!(out.stderr.contains(seam), "{}", out.stderr);
     }
     assert_eq!(nodes[0], nodes[1]);
+    assert_eq!(nodes[0], nodes[2]);
 }

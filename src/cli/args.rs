@@ -475,6 +475,14 @@ pub struct MeshJob {
     pub weld_diameter: f64,
 }
 
+impl MeshJob {
+    /// Millimetres per model length unit: `--units`, else the STEP file's.
+    pub fn mm_per_unit(&self, model: &weldmap::step::StepModel) -> f64 {
+        self.units
+            .map_or(model.mm_per_unit, |u| u.metres() * 1000.0)
+    }
+}
+
 impl MeshArgs {
     /// Check every argument; nothing is read but the limits file.
     pub fn resolve(&self) -> Result<MeshJob> {

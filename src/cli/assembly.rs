@@ -58,7 +58,7 @@ pub fn run(
     weld_file: &WeldFile,
     models: Vec<StepModel>,
 ) -> weldmap::Result<ExitCode> {
-    let welds = &weld_file.welds;
+    let welds = &weld_file.welds_in(job.mm_per_unit(&models[0]));
     if !a.faces.is_empty() || a.corners.is_some() || a.compare || a.svg.is_some() {
         return Err(Error::Options(
             "--face, --corners, --compare and --svg mesh one part: not with several parts".into(),

@@ -15,6 +15,7 @@ use weldmap::{mesh_shell, step, welds, Error, FaceReport, MeshOptions, Method};
 struct FileSummary {
     input: String,
     welds_file: Option<String>,
+    /// ok, partial (some faces not meshed or not converted) or failed.
     status: String,
     error: Option<String>,
     outputs: Vec<String>,
@@ -27,11 +28,26 @@ struct FileSummary {
     step_warnings: Vec<String>,
     /// What `--strict` refuses in this file (merged or skipped welds, failing elements).
     strict_violations: Vec<String>,
+    /// The method, element size or counts and quality limits the file was meshed with.
+    method: Method,
+    size: Option<f64>,
+    counts: Option<(usize, usize)>,
+    limits: weldmap::quality::Limits,
+    /// Faces of the STEP file that could not be converted, so were not meshed.
+    not_converted: Vec<NotConverted>,
     faces: Vec<FaceReport>,
 }
 
+/// A face of a batch input that could not be converted from STEP.
+#[derive(serde::Serialize)]
+struct NotConverted {
+    face: usize,
+    step_id: Option<u64>,
+    reason: String,
+}
+
 impl FileSummary {
-    fn new(path: &Path, welds_file: Option<&Path>) -> FileSummary {
+    fn new(path: &Path, welds_file: Option<&Path>, opts: &MeshOptions) -> FileSummary {
         FileSummary {
             input: path.display().to_string(),
             welds_file: welds_file.map(|p| p.display().to_string()),
@@ -44,6 +60,11 @@ impl FileSummary {
             weld_placements: PlacementCounts::default(),
             strict_violations: vec![],
             step_warnings: vec![],
+            method: opts.method,
+            size: opts.size,
+            counts: opts.counts,
+            limits: opts.limits,
+            not_converted: vec![],
             faces: vec![],
         }
     }
@@ -95,7 +116,7 @@ pub fn run(b: &BatchArgs) -> weldmap::Result<ExitCode> {
                     error: Some(
                         "internal error (panic); please report it with the input file".into(),
                     ),
-                    ..FileSummary::new(&f.path, None)
+                    ..FileSummary::new(&f.path, None, &opts)
                 });
                 if let Ok(mut t) = totals.lock() {
                     t.0 += s.faces.len();
@@ -117,14 +138,28 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
     let t = std::time::Instant::now();
     let path = input.path.as_path();
     let wf = welds_beside(path);
-    let mut s = FileSummary::new(path, wf.as_deref());
+    let mut s = FileSummary::new(path, wf.as_deref(), opts);
     let res = (|| -> weldmap::Result<()> {
-        let weld_list = match &wf {
-            Some(p) => welds::read(p)?,
-            None => vec![],
+        let weld_file = match &wf {
+            Some(p) => welds::read_file(p)?,
+            None => Default::default(),
         };
         let model = step::read(path)?;
+        let weld_list = weld_file.welds_in(
+            b.common
+                .units
+                .map_or(model.mm_per_unit, |u| u.metres() * 1000.0),
+        );
         s.step_warnings = model.warnings.clone();
+        s.not_converted = model
+            .dropped
+            .iter()
+            .map(|d| NotConverted {
+                face: d.index,
+                step_id: d.step_id,
+                reason: d.reason.clone(),
+            })
+            .collect();
         let faces: Vec<&weldmap::model::Face> = model.faces.iter().collect();
         if faces.is_empty() {
             return Err(Error::Step {
@@ -135,6 +170,7 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
         let mut opts = opts.clone();
         if b.common.method.is_none() && wf.is_some() {
             opts.method = Method::Constrained;
+            s.method = opts.method;
         }
         let r = mesh_shell(&faces, &weld_list, &opts).map_err(|e| e.in_file(path))?;
         let stem = b.output.join(&input.stem);
@@ -260,8 +296,9 @@ fn collect_inputs(inputs: &[PathBuf]) -> weldmap::Result<Vec<Input>> {
 fn welds_beside(step: &Path) -> Option<PathBuf> {
     let stem = step.file_stem()?.to_str()?;
     let dir = step.parent().unwrap_or(Path::new("."));
-    [format!("{stem}_welds.csv"), format!("{stem}.welds.csv")]
-        .into_iter()
+    ["_welds", ".welds"]
+        .iter()
+        .flat_map(|sep| ["csv", "mcf", "xml"].map(|ext| format!("{stem}{sep}.{ext}")))
         .map(|n| dir.join(n))
         .find(|p| p.exists())
 }
@@ -296,6 +333,7 @@ fn write_summaries(dir: &Path, summaries: &[FileSummary]) -> weldmap::Result<()>
 fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
     let head = [
         "input",
+        "file_status",
         "face",
         "step_id",
         "status",
@@ -315,13 +353,25 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
     ];
     let mut rows = vec![head.map(String::from).to_vec()];
     for s in summaries {
-        if s.faces.is_empty() {
+        if s.faces.is_empty() && s.not_converted.is_empty() {
             let mut row = vec![String::new(); head.len()];
             row[0] = s.input.clone();
-            row[3] = s.status.clone();
-            row[5..13].fill("0".into());
-            row[15] = format!("{:.3}", s.seconds);
-            row[16] = s.error.clone().unwrap_or_default();
+            row[1] = s.status.clone();
+            row[4] = s.status.clone();
+            row[6..14].fill("0".into());
+            row[16] = format!("{:.3}", s.seconds);
+            row[17] = s.error.clone().unwrap_or_default();
+            rows.push(row);
+        }
+        for d in &s.not_converted {
+            let mut row = vec![String::new(); head.len()];
+            row[0] = s.input.clone();
+            row[1] = s.status.clone();
+            row[2] = d.face.to_string();
+            row[3] = d.step_id.map(|i| i.to_string()).unwrap_or_default();
+            row[4] = "not converted".into();
+            row[6..14].fill("0".into());
+            row[17] = d.reason.clone();
             rows.push(row);
         }
         for f in &s.faces {
@@ -330,6 +380,7 @@ fn csv_rows(summaries: &[FileSummary]) -> Vec<Vec<String>> {
             let tri_failing = f.triangle_quality.as_ref().map_or(0, |t| t.failing_any);
             rows.push(vec![
                 s.input.clone(),
+                s.status.clone(),
                 f.face.to_string(),
                 f.step_id.map(|i| i.to_string()).unwrap_or_default(),
                 f.status.name().to_string(),

@@ -26,8 +26,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
                 .unwrap_or_default()
         );
     }
-    let mut weld_list = weld_file.welds.clone();
-    if weld_list.is_empty() && a.common.method == Some(super::args::MethodArg::Constrained) {
+    if weld_file.welds.is_empty() && a.common.method == Some(super::args::MethodArg::Constrained) {
         eprintln!("weldmap: note: --method constrained without welds meshes as plain TFI");
     }
     let t_start = Instant::now();
@@ -44,6 +43,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         return super::assembly::run(a, &job, &weld_file, vec![model]);
     }
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
+    let mut weld_list = weld_file.welds_in(job.mm_per_unit(&model));
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file().display());
     }

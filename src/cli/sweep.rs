@@ -11,11 +11,12 @@ use weldmap::{export, step, svg, welds, Error};
 
 pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     let (runs, counts) = a.resolve()?;
-    let points = match &a.welds {
-        Some(p) => welds::read(p)?,
-        None => Vec::new(),
+    let point_file = match &a.welds {
+        Some(p) => welds::read_file(p)?,
+        None => Default::default(),
     };
     let model = step::read(&a.file)?;
+    let points = point_file.welds_in(a.units.map_or(model.mm_per_unit, |u| u.metres() * 1000.0));
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file.display());
     }
