@@ -24,6 +24,7 @@ Usage: python scripts/crosscheck.py [--weldmap target/release/weldmap] [--size 2
 Needs: pip install -r scripts/requirements.txt; (cd scripts && npm install)
 """
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -296,10 +297,10 @@ def check_solids(c, weldmap, tmp, gltf_files):
         c.check("OCC: volume within 1%", rel < 0.01, f"{vol:.1f} vs {props.Mass():.1f} ({100 * rel:.3f}%)")
         far = 0
         for pt in rep["points"]:
-            d = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*vtu.points[pt["node"]])).Vertex(),
+            d = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*vtu.points[pt["node"] - 1])).Vertex(),
                                            shape.wrapped)
             q = gp_Pnt(*pt["position"])
-            if d.Value() > 1e-6 * size or q.Distance(gp_Pnt(*vtu.points[pt["node"]])) > 1e-6 * size:
+            if d.Value() > 1e-6 * size or q.Distance(gp_Pnt(*vtu.points[pt["node"] - 1])) > 1e-6 * size:
                 far += 1
         c.check("OCC: every point on a wall node", far == 0 and len(rep["points"]) == 3,
                 f"{far} of {len(rep['points'])} off")
@@ -405,14 +406,13 @@ def check_assemblies(c, weldmap, tmp, gltf_files):
         shapes = [cq.importers.importStep(os.path.join(MODELS, f)) for f in files]
         sheets = [f for sh in shapes for f in sh.faces().vals()]
         size = 5.0
-        import csv
         welds = {r["id"]: (float(r["x"]), float(r["y"]), float(r["z"]))
                  for r in csv.DictReader(l for l in open(os.path.join(MODELS, welds_csv)) if not l.startswith("#"))}
         # each connector end: on a sheet, at the weld's projection onto that sheet
         by_node = {}
         for w in rep["welds"]:
             for j in w["joints"]:
-                by_node[j["node"] + 1] = w["id"]
+                by_node[j["node"]] = w["id"]
         bad = 0
         for _, a, b in conns:
             ends = []
@@ -437,7 +437,6 @@ def check_build123d(c, weldmap, tmp):
     """The build123d fixtures against build123d's own API: the mesh's area against the shape's,
     every node on the shape (its distance_to), every weld on a node."""
     import build123d as bd
-    import csv
     for name, size in [("bd_bracket", 4.0), ("bd_door", 8.0)]:
         print(f"{name} (build123d):")
         obj, vtu, rep = (os.path.join(tmp, f"{name}.{e}") for e in ["obj", "vtu", "json"])
@@ -509,6 +508,23 @@ def main():
                 c.check(f"meshio {e}", len(m.points) == nodes and quads_of(m) == quads and tris_of(m) == tris,
                         f"{len(m.points)} nodes / {quads_of(m)} quads / {tris_of(m)} triangles, "
                         f"report {nodes} / {quads} / {tris}")
+            # the report's node ids are the decks' (1-based): gmsh's msh node tag N, meshio's
+            # INP and BDF point N - 1 and the OBJ vertex N are one node, at the weld
+            if has_welds:
+                gmsh.clear()
+                gmsh.open(out["msh"])
+                decks = [meshio.read(out["inp"]).points, meshio.read(out["bdf"]).points,
+                         trimesh.load(out["obj"], process=False).vertices]
+                wpts = {r["id"]: np.array([float(r["x"]), float(r["y"]), float(r["z"])])
+                        for r in csv.DictReader(l for l in open(welds_csv) if not l.startswith("#"))}
+                bad = []
+                for w in (w for f in rep["faces"] for w in f["welds"]):
+                    at = np.array(gmsh.model.mesh.getNode(w["node"])[0])
+                    spread = max(float(np.abs(d[w["node"] - 1] - at).max()) for d in decks)
+                    far = np.linalg.norm(at - wpts[w["id"]]) - w["offset"] - w["node_distance"]
+                    if spread > 1e-6 * max(1.0, float(np.abs(at).max())) or far > 1e-6 * float(args.size):
+                        bad.append(f"{w['id']} node {w['node']}: decks {spread:.1e} apart, {far:.1e} off")
+                c.check("report node ids = msh tags = INP/BDF/OBJ node numbers", not bad, "; ".join(bad[:3]))
             for e in ["glb", "obj"]:
                 s = trimesh.load(out[e], process=False)
                 meshes = s.geometry.values() if isinstance(s, trimesh.Scene) else [s]
@@ -575,7 +591,6 @@ def main():
             c.check("OCC: nodes on the surface", worst <= 1e-6 * size, f"worst {worst:.2e} (tol {1e-6 * size:.2e})")
             c.check("OCC: nodes inside the face", outside == 0, f"{outside} of {len(pts)} outside")
             if has_welds:
-                import csv
                 rows = [r for r in csv.DictReader(l for l in open(welds_csv) if not l.startswith("#"))]
                 far = 0
                 for r in rows:

@@ -21,6 +21,8 @@ pub struct Part<'a> {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Joint {
     pub part: usize,
+    /// 0-based node index; the JSON report gives the decks' 1-based id.
+    #[serde(serialize_with = "crate::report::one_based")]
     pub node: usize,
     pub position: [f64; 3],
 }

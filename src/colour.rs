@@ -1,5 +1,7 @@
 //! The colour map of quality pictures, shared by the SVG and glTF writers: viridis over
-//! [0, 1] (distortion D or a triangle's scaled Jacobian), red for inverted elements.
+//! [0, 1], red for inverted elements. Quads are coloured by distortion D; triangles of filled
+//! faces on their own scale, their smallest angle from 20° (0) to 60° (1)
+//! ([`triangle_value`]). `docs/colour_legend.svg` shows both.
 
 /// Viridis, sampled at nine stops (perceptually uniform, readable in grey and by most colour-blind
 /// readers).
@@ -34,4 +36,19 @@ pub fn viridis(d: f64) -> [u8; 3] {
 pub fn colour(d: f64) -> String {
     let c = viridis(d);
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+}
+
+/// The smallest angles that map to 0 and 1 on a fill triangle's colour scale (the default
+/// min-angle limit, and the equilateral triangle).
+pub const TRIANGLE_ANGLES: (f64, f64) = (20.0, 60.0);
+
+/// A fill triangle's colour value: its smallest angle on [`TRIANGLE_ANGLES`] as [0, 1], -1
+/// (red) when it is inverted. D has no triangle form, and a triangle's scaled Jacobian on D's
+/// scale makes good triangles look middling.
+pub fn triangle_value(q: &crate::quality::TriQuality) -> f64 {
+    if q.scaled_jacobian.is_nan() || q.scaled_jacobian <= 0.0 {
+        return -1.0;
+    }
+    let (lo, hi) = TRIANGLE_ANGLES;
+    ((q.min_angle_deg - lo) / (hi - lo)).clamp(0.0, 1.0)
 }

@@ -80,7 +80,9 @@ impl PlacementCounts {
 #[derive(Clone, Debug, Serialize)]
 pub struct WeldReport {
     pub id: String,
-    /// Global 0-based node index (in the written OBJ's vertex order).
+    /// Global 0-based node index (in the written OBJ's vertex order); the JSON report gives
+    /// the decks' 1-based id (BDF GRID, INP *NODE, msh node tag, OBJ vertex number).
+    #[serde(serialize_with = "one_based")]
     pub node: usize,
     /// Distance from the weld to the surface.
     pub offset: f64,
@@ -102,6 +104,11 @@ pub struct WeldReport {
     /// Distance from the weld to the face boundary (infinite where not measured).
     #[serde(serialize_with = "finite_or_null")]
     pub edge_distance: f64,
+}
+
+/// A 0-based node index as the 1-based id the decks, msh and OBJ use.
+pub fn one_based<S: serde::Serializer>(n: &usize, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_u64(*n as u64 + 1)
 }
 
 /// A length that may be infinite ("not measured") as a JSON number or null.

@@ -1,5 +1,6 @@
 //! An SVG picture of a mesh: quads filled by distortion D on the viridis scale (triangles of
-//! filled faces by their scaled Jacobian), welds marked.
+//! filled faces by their smallest angle, on their own scale), welds marked; and the legend of
+//! those colours on their own (`docs/colour_legend.svg`).
 
 use crate::colour::{colour, VIRIDIS};
 use crate::mesh::QuadMesh;
@@ -126,6 +127,83 @@ pub fn write(panels: &[Panel], view: Option<DVec3>, out: &mut dyn Write) -> std:
     out.write_all(s.as_bytes())
 }
 
+/// The colour legend of the SVG and glTF pictures on its own: the D scale of quads, the
+/// smallest-angle scale of fill triangles, inverted elements, welds and grid lines.
+pub fn legend_picture() -> String {
+    let (w, x0, bar) = (460.0, 190.0, 240.0);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="210" viewBox="0 0 {w:.0} 210" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<defs><linearGradient id="viridis" x1="0" y1="0" x2="1" y2="0">"#
+    );
+    for (t, _) in VIRIDIS {
+        let _ = writeln!(s, r#"<stop offset="{t}" stop-color="{}"/>"#, colour(t));
+    }
+    let _ = writeln!(s, "</linearGradient></defs>");
+    let (lo, hi) = crate::colour::TRIANGLE_ANGLES;
+    let scales = [
+        (
+            "quads: distortion D",
+            [0.0, 0.25, 0.5, 0.75, 1.0].map(|t| (t, format!("{t:.2}"))),
+        ),
+        (
+            "fill triangles: smallest angle",
+            [0.0, 0.25, 0.5, 0.75, 1.0].map(|t| (t, format!("{:.0}°", lo + t * (hi - lo)))),
+        ),
+    ];
+    for (k, (name, ticks)) in scales.iter().enumerate() {
+        let y = 24.0 + 52.0 * k as f64;
+        let _ = writeln!(s, r#"<text x="12" y="{:.1}">{name}</text>"#, y + 13.0);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{x0}" y="{y}" width="{bar}" height="16" fill="url(#viridis)" stroke="#1a1a1a" stroke-width="0.5"/>"##
+        );
+        for (t, label) in ticks {
+            let x = x0 + bar * t;
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#1a1a1a"/><text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{label}</text>"##,
+                y + 16.0,
+                y + 20.0,
+                y + 32.0
+            );
+        }
+    }
+    let y = 132.0;
+    let _ = writeln!(
+        s,
+        r##"<rect x="12" y="{y}" width="16" height="12" fill="#d62728"/><text x="34" y="{:.1}">inverted (either kind)</text>"##,
+        y + 10.0
+    );
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{:.1}" cy="{:.1}" r="5" fill="#ff2a6d"/><text x="{:.1}" y="{:.1}">weld node</text>"##,
+        x0 + 8.0,
+        y + 6.0,
+        x0 + 20.0,
+        y + 10.0
+    );
+    let _ = writeln!(
+        s,
+        r##"<line x1="12" y1="{:.1}" x2="28" y2="{:.1}" stroke="#141414" stroke-width="1.5"/><text x="34" y="{:.1}">grid line (element edge)</text>"##,
+        y + 34.0,
+        y + 34.0,
+        y + 38.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="12" y="{:.1}" font-size="11">yellow is ideal: a square quad (D = 1), an equilateral triangle (60°)</text>"#,
+        y + 64.0
+    );
+    let _ = writeln!(s, "</svg>");
+    s
+}
+
 /// Panel `k`: its title, its elements farthest first, its welds.
 fn panel(s: &mut String, l: &Layout, k: usize, p: &Panel) {
     let ox = l.margin + k as f64 * (l.pw + l.margin);
@@ -186,11 +264,12 @@ fn panel(s: &mut String, l: &Layout, k: usize, p: &Panel) {
         } else {
             let t = &p.mesh.tris[e - nq];
             let up = t.iter().map(|&i| p.mesh.normals[i]).sum::<DVec3>();
-            let sj = crate::quality::tri_quality(&[c[0], c[1], c[2]], Some(up)).scaled_jacobian;
+            let q = crate::quality::tri_quality(&[c[0], c[1], c[2]], Some(up));
             let _ = writeln!(
                 s,
-                r#"<polygon class="tri" points="{pts}" fill="{}"><title>triangle {e} scaled Jacobian {sj:.3}</title></polygon>"#,
-                colour(sj),
+                r#"<polygon class="tri" points="{pts}" fill="{}"><title>triangle {e} smallest angle {:.1}°</title></polygon>"#,
+                colour(crate::colour::triangle_value(&q)),
+                q.min_angle_deg,
             );
         }
     }

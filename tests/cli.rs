@@ -116,11 +116,11 @@ fn inspect_and_mesh_work_on_every_fixture() {
             .map(|w| weldmap::welds::read(&w).unwrap().len())
             .unwrap_or(0);
         assert_eq!(f["welds"].as_array().unwrap().len(), nw, "{name}");
-        // the report's node index is the OBJ vertex index
+        // the report's node id is the OBJ vertex number (1-based)
         let verts = read_obj(&out).v;
         for w in f["welds"].as_array().unwrap() {
             let node = w["node"].as_u64().unwrap() as usize;
-            assert!(node < verts.len(), "{name}");
+            assert!((1..=verts.len()).contains(&node), "{name}");
         }
     }
 }
@@ -440,4 +440,128 @@ fn sweep_refuses_what_it_cannot_mesh() {
         assert_eq!(r.stderr.trim().lines().count(), 1, "{}", r.stderr);
         assert!(!out.exists());
     }
+}
+
+/// Node ids are the decks' 1-based ids everywhere: a weld's `node` in the report is the number
+/// in the OBJ's `# weld` comment, the OBJ vertex number, the BDF GRID, the INP *NODE and the
+/// msh node tag, all at the same point (the hat channel: three faces, shared edges).
+#[test]
+fn node_ids_are_the_same_in_the_report_and_every_deck() {
+    let d = tempfile::tempdir().unwrap();
+    let path = |ext: &str| d.path().join(format!("h.{ext}"));
+    let s = |p: std::path::PathBuf| p.to_str().unwrap().to_string();
+    let (step, welds) = (model("hat_channel.step"), model("hat_channel_welds.csv"));
+    let args = [
+        "mesh".to_string(),
+        s(step),
+        "--welds".into(),
+        s(welds),
+        "--size".into(),
+        "5".into(),
+        "-o".into(),
+        s(path("obj")),
+        "-o".into(),
+        s(path("bdf")),
+        "-o".into(),
+        s(path("inp")),
+        "-o".into(),
+        s(path("msh")),
+        "--report".into(),
+        s(path("json")),
+    ];
+    let out = weldmap(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let text = |ext: &str| std::fs::read_to_string(path(ext)).unwrap();
+    let num = |f: &str| f.trim().parse::<f64>().unwrap();
+    let mut bdf = std::collections::HashMap::new();
+    let bdf_text = text("bdf");
+    let mut lines = bdf_text.lines();
+    while let Some(l) = lines.next() {
+        if let Some(rest) = l.strip_prefix("GRID*") {
+            let id: usize = rest[3..19].trim().parse().unwrap();
+            let z = num(&lines.next().unwrap()[8..24]);
+            bdf.insert(id, [num(&l[40..56]), num(&l[56..72]), z]);
+        }
+    }
+    let inp_text = text("inp");
+    let inp: std::collections::HashMap<usize, [f64; 3]> = inp_text
+        .lines()
+        .skip_while(|l| !l.starts_with("*NODE"))
+        .skip(1)
+        .take_while(|l| !l.starts_with('*'))
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (
+                f[0].trim().parse().unwrap(),
+                [num(f[1]), num(f[2]), num(f[3])],
+            )
+        })
+        .collect();
+    let msh_text = text("msh");
+    let mut msh = std::collections::HashMap::new();
+    let mut it = msh_text
+        .lines()
+        .skip_while(|l| *l != "$Nodes")
+        .skip(1)
+        .take_while(|l| *l != "$EndNodes");
+    let blocks: usize = it
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    for _ in 0..blocks {
+        let n: usize = it
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .nth(3)
+            .unwrap()
+            .parse()
+            .unwrap();
+        let tags: Vec<usize> = (0..n)
+            .map(|_| it.next().unwrap().parse().unwrap())
+            .collect();
+        for t in tags {
+            let c: Vec<f64> = it.next().unwrap().split_whitespace().map(num).collect();
+            msh.insert(t, [c[0], c[1], c[2]]);
+        }
+    }
+    let obj = read_obj(&path("obj"));
+    let obj_text = text("obj");
+    let report = report_of(&path("json"));
+    let mut n = 0;
+    for f in report["faces"].as_array().unwrap() {
+        for w in f["welds"].as_array().unwrap() {
+            let (id, node) = (
+                w["id"].as_str().unwrap(),
+                w["node"].as_u64().unwrap() as usize,
+            );
+            assert!(
+                obj_text.contains(&format!("# weld {id} node {node}\n")),
+                "{id}"
+            );
+            let at = obj.v[node - 1];
+            for (deck, p) in [
+                ("bdf", bdf[&node]),
+                ("inp", inp[&node]),
+                ("msh", msh[&node]),
+            ] {
+                let d = (0..3).map(|k| (p[k] - at[k]).abs()).fold(0.0, f64::max);
+                assert!(
+                    d < 1e-6,
+                    "weld {id}: {deck} node {node} at {p:?}, OBJ at {at:?}"
+                );
+            }
+            n += 1;
+        }
+    }
+    assert_eq!(
+        n,
+        weldmap::welds::read(&model("hat_channel_welds.csv"))
+            .unwrap()
+            .len()
+    );
 }

@@ -45,6 +45,9 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
         assert_eq!(markers, 0, "{name}: no weld markers");
     }
     for m in doc.meshes().filter(|m| m.name() != Some("welds")) {
+        // the triangles' vertices and normals, which the lifted grid lines follow
+        let mut surface: Vec<([f32; 3], [f32; 3])> = vec![];
+        let mut lifts: Vec<glam::DVec3> = vec![];
         for p in m.primitives() {
             let r = p.reader(|_| Some(bin));
             let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
@@ -80,6 +83,7 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
                         }
                     }
                     assert_eq!(pos.len(), mesh.nodes.len(), "{name}: one vertex per node");
+                    surface = pos.iter().copied().zip(nrm.iter().copied()).collect();
                     let acc = p.get(&gltf::Semantic::Positions).unwrap();
                     assert!(
                         acc.min().is_some() && acc.max().is_some(),
@@ -87,12 +91,41 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
                     );
                 }
                 gltf::mesh::Mode::Lines => {
-                    lines += r.read_indices().unwrap().into_u32().count() / 2
+                    lines += r.read_indices().unwrap().into_u32().count() / 2;
+                    // over the surface's vertices, lifted along the normal, all by one amount
+                    assert_eq!(pos.len(), surface.len(), "{name}: lines over the nodes");
+                    let off = |v: usize| {
+                        let (a, b) = (pos[v], surface[v].0);
+                        glam::DVec3::new(
+                            (a[0] - b[0]) as f64,
+                            (a[1] - b[1]) as f64,
+                            (a[2] - b[2]) as f64,
+                        )
+                    };
+                    let n = |v: usize| glam::Vec3::from(surface[v].1).as_dvec3();
+                    let lift = off(0).dot(n(0));
+                    for v in 0..pos.len() {
+                        let o = off(v);
+                        assert!(
+                            (o - n(v) * lift).length() < 1e-7,
+                            "{name}: line vertex {v} not lifted along the normal"
+                        );
+                    }
+                    lifts.push(n(0) * lift);
                 }
                 gltf::mesh::Mode::Points => points += pos.len(),
                 other => panic!("{name}: unexpected mode {other:?}"),
             }
         }
+        // lifted to either side, by a hundredth of an element edge (a few µm at size 5)
+        assert_eq!(lifts.len(), 2, "{name}: grid lines on both sides");
+        let edge = mesh.nodes[mesh.quads[0][0]].distance(mesh.nodes[mesh.quads[0][1]]) * 0.001;
+        assert!((lifts[0] + lifts[1]).length() < 1e-8, "{name}: {lifts:?}");
+        let l = lifts[0].length();
+        assert!(
+            l > 0.002 * edge && l < 0.05 * edge,
+            "{name}: lift {l} for edge {edge}"
+        );
     }
     assert_eq!(tris, 2 * mesh.quads.len(), "{name}");
     assert_eq!(points, mesh.welds.len(), "{name}");
@@ -103,7 +136,7 @@ fn check_gltf(name: &str, mesh: &weldmap::QuadMesh, doc: &gltf::Document, bin: &
             e.insert((q[k].min(q[(k + 1) % 4]), q[k].max(q[(k + 1) % 4])));
         }
     }
-    assert_eq!(lines, e.len(), "{name}");
+    assert_eq!(lines, 2 * e.len(), "{name}");
 }
 
 #[test]
@@ -231,5 +264,169 @@ fn vtu_is_wellformed_with_quality_cell_data() {
         "weld",
     ] {
         assert!(names.contains(&k), "missing {k}");
+    }
+}
+
+/// The VTU fields of a filled face's triangles, as README "VTU fields" documents them:
+/// `element_nodes` 3, `distortion` their scaled Jacobian, `warp_deg` 0, `skew_deg` and `taper`
+/// -1; a quad face beside it keeps 4 and its own values.
+#[test]
+fn vtu_triangle_fields_are_as_documented() {
+    let d = tempfile::tempdir().unwrap();
+    let vtu = d.path().join("f.vtu");
+    let out = weldmap(&[
+        "mesh",
+        model("holed_flange.step").to_str().unwrap(),
+        "--size",
+        "5",
+        "--fallback",
+        "tri",
+        "-o",
+        vtu.to_str().unwrap(),
+    ]);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let text = std::fs::read_to_string(&vtu).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let field = |name: &str| -> Vec<f64> {
+        let n = doc
+            .descendants()
+            .find(|n| n.attribute("Name") == Some(name))
+            .unwrap_or_else(|| panic!("no {name}"));
+        n.text()
+            .unwrap()
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let kind = field("element_nodes");
+    let (d_, sj, warp, skew, taper) = (
+        field("distortion"),
+        field("scaled_jacobian"),
+        field("warp_deg"),
+        field("skew_deg"),
+        field("taper"),
+    );
+    let tris: Vec<usize> = (0..kind.len()).filter(|&c| kind[c] == 3.0).collect();
+    let quads = kind.iter().filter(|&&k| k == 4.0).count();
+    assert!(
+        !tris.is_empty() && quads > 0,
+        "{} triangles, {quads} quads",
+        tris.len()
+    );
+    for c in tris {
+        assert_eq!(d_[c], sj[c], "cell {c}");
+        assert!(sj[c] > 0.0 && sj[c] <= 1.0);
+        assert_eq!((warp[c], skew[c], taper[c]), (0.0, -1.0, -1.0), "cell {c}");
+    }
+    for c in (0..kind.len()).filter(|&c| kind[c] == 4.0) {
+        assert!(skew[c] >= 0.0 && taper[c] >= 0.0, "cell {c}");
+    }
+}
+
+/// The colour legend in docs is the one the code draws (`cargo run --example colour_legend`).
+#[test]
+fn the_colour_legend_in_docs_is_current() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/colour_legend.svg");
+    assert_eq!(
+        std::fs::read_to_string(path).unwrap(),
+        weldmap::svg::legend_picture(),
+        "run: cargo run --example colour_legend"
+    );
+}
+
+/// `--colour-by element`: every element its own vertices and one flat colour, D's on the
+/// colour map for a quad, the smallest angle's for a fill triangle; per node (the default) one
+/// vertex per node. The grid lines are the same either way.
+#[test]
+fn glb_colours_by_element_are_flat_and_by_node_shared() {
+    let d = tempfile::tempdir().unwrap();
+    let rgb = |v: f64| weldmap::colour::viridis(v).map(|x| x as f32 / 255.0);
+    // D from the f32 positions may round to the next of 255 steps
+    let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1.5 / 255.0);
+    for by in ["element", "node"] {
+        let glb = d.path().join(format!("{by}.glb"));
+        let out = weldmap(&[
+            "mesh",
+            model("holed_flange.step").to_str().unwrap(),
+            "--size",
+            "5",
+            "--fallback",
+            "tri",
+            "--colour-by",
+            by,
+            "-o",
+            glb.to_str().unwrap(),
+        ]);
+        assert_eq!(out.code, 0, "{}", out.stderr);
+        let g = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
+        let (doc, blob) = (g.document, g.blob.unwrap());
+        let (mut quads, mut tris) = (0, 0);
+        for m in doc.meshes().filter(|m| m.name() != Some("welds")) {
+            let lines = m
+                .primitives()
+                .filter(|p| p.mode() == gltf::mesh::Mode::Lines);
+            assert_eq!(lines.count(), 2, "{by}");
+            let p = m
+                .primitives()
+                .find(|p| p.mode() == gltf::mesh::Mode::Triangles)
+                .unwrap();
+            let r = p.reader(|_| Some(&blob));
+            let pos: Vec<[f32; 3]> = r.read_positions().unwrap().collect();
+            let col: Vec<[f32; 3]> = r.read_colors(0).unwrap().into_rgb_f32().collect();
+            let idx: Vec<u32> = r.read_indices().unwrap().into_u32().collect();
+            let distinct: std::collections::HashSet<u32> = idx.iter().copied().collect();
+            assert_eq!(distinct.len(), pos.len(), "{by}: every vertex used");
+            if by == "node" {
+                // shared: a structured grid has about one vertex per two triangles
+                assert!(
+                    pos.len() < 3 * idx.len() / 3 / 2 + 64,
+                    "{by}: {} vertices",
+                    pos.len()
+                );
+                continue;
+            }
+            let at = |v: u32| glam::Vec3::from(pos[v as usize]).as_dvec3() * 1000.0;
+            // own vertices: a quad is (b b+1 b+2)(b b+2 b+3), a triangle (b b+1 b+2)
+            let (mut k, mut vertices) = (0, 0);
+            while k < idx.len() {
+                let quad = k + 6 <= idx.len() && idx[k + 3] == idx[k] && idx[k + 4] == idx[k + 2];
+                let vs: Vec<u32> = if quad {
+                    vec![idx[k], idx[k + 1], idx[k + 2], idx[k + 5]]
+                } else {
+                    idx[k..k + 3].to_vec()
+                };
+                let base = vertices as u32;
+                assert_eq!(
+                    vs,
+                    (base..base + vs.len() as u32).collect::<Vec<_>>(),
+                    "{by}"
+                );
+                vertices += vs.len();
+                let c: Vec<glam::DVec3> = vs.iter().map(|&v| at(v)).collect();
+                let want = if quad {
+                    weldmap::quality::quad_quality(&[c[0], c[1], c[2], c[3]], None).distortion
+                } else {
+                    let q = weldmap::quality::tri_quality(&[c[0], c[1], c[2]], None);
+                    weldmap::colour::triangle_value(&q)
+                };
+                for &v in &vs {
+                    assert!(close(col[v as usize], rgb(want)), "{by}: element at {k}");
+                }
+                if quad {
+                    quads += 1;
+                    k += 6;
+                } else {
+                    tris += 1;
+                    k += 3;
+                }
+            }
+            assert_eq!(vertices, pos.len(), "{by}");
+        }
+        if by == "element" {
+            assert!(
+                quads > 0 && tris > 0,
+                "{by}: {quads} quads, {tris} triangles"
+            );
+        }
     }
 }

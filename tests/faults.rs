@@ -363,13 +363,13 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
         .flat_map(|f| f["welds"].as_array().unwrap().iter())
         .find(|w| w["id"] == "E")
         .unwrap();
-    let n = verts[e["node"].as_u64().unwrap() as usize];
+    let n = verts[e["node"].as_u64().unwrap() as usize - 1];
     assert!(
         n[0].abs() < 1e-9 && n[2].abs() < 1e-9 && (n[1] - 25.0).abs() < 1e-6,
         "weld E node at {n:?}"
     );
     // the node is used by quads of both faces
-    let node = e["node"].as_u64().unwrap() as usize;
+    let node = e["node"].as_u64().unwrap() as usize - 1;
     let users = obj.f.iter().filter(|q| q.contains(&node)).count();
     assert_eq!(
         users, 4,
@@ -420,7 +420,7 @@ fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
     assert_eq!(f["skipped_welds"][0]["id"], "IN");
     assert_eq!(f["welds"][0]["id"], "OK");
     let obj = read_obj(&out);
-    let n = obj.v[f["welds"][0]["node"].as_u64().unwrap() as usize];
+    let n = obj.v[f["welds"][0]["node"].as_u64().unwrap() as usize - 1];
     assert!((n[0] - 30.0).abs() < 1e-9 && (n[1] - 20.0).abs() < 1e-9 && n[2].abs() < 1e-9);
     assert!(obj.f.is_empty() && !obj.t.is_empty());
     // a zero-area face cannot be filled either: named, with both reasons, exit 3

@@ -263,7 +263,7 @@ fn assert_conforming(name: &str, s: &Shell) {
             .flat_map(|f| f["welds"].as_array().unwrap().iter())
             .find(|r| r["id"] == w.id.as_str())
             .unwrap_or_else(|| panic!("{name}: weld {} not honoured", w.id));
-        let node = r["node"].as_u64().unwrap() as usize;
+        let node = r["node"].as_u64().unwrap() as usize - 1;
         let d = dist(s.v[node], w.point);
         let at_foot = r["placement"] == "on-boundary"
             && d <= 1.1 * r["edge_distance"].as_f64().unwrap_or(0.0);

@@ -250,7 +250,8 @@ fn every_weld_states_its_placement_and_strict_refuses_merged_ones() {
         .collect();
     let by = |id: &str| *welds.iter().find(|w| w["id"] == id).unwrap();
     let obj = read_obj(&out);
-    let node_of = |id: &str| glam::DVec3::from(obj.v[by(id)["node"].as_u64().unwrap() as usize]);
+    let node_of =
+        |id: &str| glam::DVec3::from(obj.v[by(id)["node"].as_u64().unwrap() as usize - 1]);
     let (a, b) = (
         glam::DVec3::new(50.0, 30.0, 0.0),
         glam::DVec3::new(51.43, 31.43, 0.0),

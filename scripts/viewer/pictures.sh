@@ -24,3 +24,8 @@ $w sweep models/bearing_sector.step --welds models/bearing_sector_loads.csv --si
 $w sweep models/bearing_sector.step --welds models/bearing_sector_loads.csv --size 5 -o "$t/b_con.glb" > /dev/null
 $r docs/view_bearing.png "$t/b_snap.glb" "$t/b_con.glb" --view 0.5,0.87,0.45 --size 600x400 \
   --title "snap (Fig. 7)","constrained (Fig. 8)"
+for c in node element; do
+  $w mesh models/holed_flange.step --size 4 --fallback tri --colour-by $c -o "$t/flange_$c.glb" > /dev/null
+done
+$r docs/view_holed_flange.png "$t/flange_node.glb" "$t/flange_element.glb" --view 0.5,-1,0.8 --size 700x400 \
+  --title "--colour-by node (default)","--colour-by element"

@@ -179,6 +179,17 @@ pub struct CommonArgs {
     /// part of an assembly, in part order (or give one for all).
     #[arg(long, default_value = "steel", value_parser = parse_material)]
     pub material: Vec<Material>,
+    /// glTF colours: node (each node the worst quality round it, compact) or element (each
+    /// element one flat colour; vertices repeated).
+    #[arg(long, value_enum, default_value = "node")]
+    pub colour_by: ColourByArg,
+}
+
+/// `--colour-by`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ColourByArg {
+    Node,
+    Element,
 }
 
 impl CommonArgs {
@@ -199,6 +210,10 @@ impl CommonArgs {
             part_thickness: self.thickness.clone(),
             material: self.material[0].clone(),
             part_material: self.material.clone(),
+            colour_by: match self.colour_by {
+                ColourByArg::Node => weldmap::export::ColourBy::Node,
+                ColourByArg::Element => weldmap::export::ColourBy::Element,
+            },
             ..Default::default()
         })
     }

@@ -113,7 +113,7 @@ fn one_run(m: &SolidMesh) -> serde_json::Value {
         "max_snap": m.max_snap,
         "points": m.hex.loads.iter().map(|w| serde_json::json!({
             "id": w.id,
-            "node": w.node,
+            "node": w.node + 1,
             "position": [w.position.x, w.position.y, w.position.z],
             "node_distance": m.hex.nodes[w.node].distance(w.position),
         })).collect::<Vec<_>>(),

@@ -1,15 +1,17 @@
 //! glTF 2.0 (binary `.glb`, or `.gltf` with the buffer embedded as a data URI), via gltf-json.
 //!
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
-//! COLOR_0 by distortion D on the SVG's scale: each node takes the worst D of its quads), a
-//! LINES primitive with the quad edges over the same positions (the structured grid), and the
-//! weld nodes as POINTS (and an octahedron at each in a node named `welds`, as viewers draw
-//! points a pixel wide; an assembly's connectors are LINES in a node `connectors`). A face filled with triangles (the triangle fallback) has its triangles in
-//! the TRIANGLES primitive, coloured by their scaled Jacobian, and their edges in LINES.
-//! Positions are in metres, as glTF requires.
+//! COLOR_0 by distortion D on the SVG's scale: by default each node takes the worst D of its
+//! quads; with [`ColourBy::Element`](super::ColourBy) each element has its own vertices and one
+//! flat colour), two LINES primitives with the quad edges (the structured grid) lifted off
+//! either side of the surface, and the weld nodes as POINTS (and an octahedron at each in a
+//! node named `welds`, as viewers draw points a pixel wide; an assembly's connectors are LINES
+//! in a node `connectors`). A face filled with triangles (the triangle fallback) has its
+//! triangles in the TRIANGLES primitive, coloured on their own scale (smallest angle, see
+//! `colour.rs`), and their edges in LINES. Positions are in metres, as glTF requires.
 
 use super::ExportOptions;
-use crate::colour::viridis;
+use crate::colour::{triangle_value, viridis};
 use crate::mesh::QuadMesh;
 use crate::quality::tri_quality;
 use gltf_json as json;
@@ -146,13 +148,20 @@ fn primitive(
     }
 }
 
-/// One face's arrays: one vertex per node it uses, two triangles per quad, the grid's edges.
+/// One face's arrays: a vertex per node it uses (the lines'; the triangles' too when colours
+/// are per node), per-element corner vertices when colours are per element, the triangles (two
+/// per quad) and the grid's edges.
 struct BlockArrays {
-    /// Mesh node of each local vertex.
+    /// Mesh node of each node-local vertex.
     used: Vec<usize>,
-    /// Worst (lowest) D of the quads (scaled Jacobian of the triangles) round each vertex.
-    worst: Vec<f64>,
+    /// Per element colours: the node-local vertex of each triangle vertex (corners repeat).
+    corners: Option<Vec<u32>>,
+    /// Colour value of each triangle vertex: per node the worst (lowest) of the elements round
+    /// it, per element the element's own (D for a quad, [`triangle_value`] for a triangle).
+    value: Vec<f64>,
+    /// Triangles, into the triangle vertices.
     tri: Vec<u32>,
+    /// Grid edges, into the node-local vertices.
     lines: Vec<u32>,
 }
 
@@ -162,6 +171,7 @@ fn block_arrays(
     mesh: &QuadMesh,
     block: &crate::mesh::Block,
     quality: &[crate::quality::QuadQuality],
+    by_element: bool,
     local: &mut [u32],
 ) -> BlockArrays {
     let quads = &mesh.quads[block.quads.clone()];
@@ -173,7 +183,9 @@ fn block_arrays(
             used.push(i);
         }
     }
-    let mut worst = vec![f64::INFINITY; used.len()];
+    let corner_count = 4 * quads.len() + 3 * tris.len();
+    let mut value = vec![f64::INFINITY; if by_element { 0 } else { used.len() }];
+    let mut corners = by_element.then(|| Vec::with_capacity(corner_count));
     let mut tri = Vec::with_capacity(6 * quads.len() + 3 * tris.len());
     // unique edges without sorting: each is kept at its smaller end, which has few
     let mut at_min: Vec<[u32; 6]> = vec![[u32::MAX; 6]; used.len()];
@@ -193,33 +205,44 @@ fn block_arrays(
             lines.extend_from_slice(&[a, b]);
         }
     };
-    let mut element = |l: &[u32], d: f64, lines: &mut Vec<u32>| {
-        for &v in l {
-            let w = &mut worst[v as usize];
-            *w = w.min(d);
-        }
+    // an element's corners (node-local), its colour value, and its triangles by corner number
+    let mut element = |l: &[u32], d: f64, fan: &[u32], lines: &mut Vec<u32>| {
         for c in 0..l.len() {
             edge(l[c], l[(c + 1) % l.len()], lines);
+        }
+        match corners.as_mut() {
+            Some(cs) => {
+                let base = cs.len() as u32;
+                cs.extend_from_slice(l);
+                value.extend(std::iter::repeat_n(d, l.len()));
+                tri.extend(fan.iter().map(|&k| base + k));
+            }
+            None => {
+                for &v in l {
+                    let w = &mut value[v as usize];
+                    *w = w.min(d);
+                }
+                tri.extend(fan.iter().map(|&k| l[k as usize]));
+            }
         }
     };
     for (k, q) in quads.iter().enumerate() {
         let l = q.map(|i| local[i]);
-        element(&l, quality[block.quads.start + k].distortion, &mut lines);
-        tri.extend_from_slice(&[l[0], l[1], l[2], l[0], l[2], l[3]]);
+        let d = quality[block.quads.start + k].distortion;
+        element(&l, d, &[0, 1, 2, 0, 2, 3], &mut lines);
     }
     for t in tris {
         let up = t.iter().map(|&i| mesh.normals[i]).sum::<glam::DVec3>();
-        let d = tri_quality(&t.map(|i| mesh.nodes[i]), Some(up)).scaled_jacobian;
-        let l = t.map(|i| local[i]);
-        element(&l, d, &mut lines);
-        tri.extend_from_slice(&l);
+        let d = triangle_value(&tri_quality(&t.map(|i| mesh.nodes[i]), Some(up)));
+        element(&t.map(|i| local[i]), d, &[0, 1, 2], &mut lines);
     }
     for &i in &used {
         local[i] = u32::MAX;
     }
     BlockArrays {
         used,
-        worst,
+        corners,
+        value,
         tri,
         lines,
     }
@@ -232,31 +255,36 @@ struct Materials {
     welds: json::Index<json::Material>,
 }
 
-/// The primitives of one face: triangles coloured by quality, the grid as lines over the same
-/// positions, the weld nodes as points. Each array is dropped once it is in the buffer, to keep
-/// the peak low.
+/// The primitives of one face: triangles coloured by quality, the grid as lines lifted off
+/// both sides of the surface by `lift` (model units) along the normal, so that they neither
+/// depth-fight with the triangles nor hide from the back, and the weld nodes as points. Each
+/// array is dropped once it is in the buffer, to keep the peak low.
 fn block_primitives(
     b: &mut Builder,
     mesh: &QuadMesh,
     block: &crate::mesh::Block,
     arrays: BlockArrays,
     mats: &Materials,
+    lift: f64,
     to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
 ) -> Vec<json::mesh::Primitive> {
     let mut prims = Vec::new();
     if !arrays.tri.is_empty() {
-        let pos: Vec<[f32; 3]> = arrays.used.iter().map(|&i| to_m(mesh.nodes[i])).collect();
+        let node_of = |v: usize| match &arrays.corners {
+            Some(cs) => arrays.used[cs[v] as usize],
+            None => arrays.used[v],
+        };
+        let nv = arrays.value.len();
+        let pos: Vec<[f32; 3]> = (0..nv).map(|v| to_m(mesh.nodes[node_of(v)])).collect();
         let p = b.vec3(&pos, true);
         drop(pos);
-        let nrm: Vec<[f32; 3]> = arrays
-            .used
-            .iter()
-            .map(|&i| mesh.normals[i].as_vec3().to_array())
+        let nrm: Vec<[f32; 3]> = (0..nv)
+            .map(|v| mesh.normals[node_of(v)].as_vec3().to_array())
             .collect();
         let n = b.vec3(&nrm, false);
         drop(nrm);
         let col: Vec<[f32; 3]> = arrays
-            .worst
+            .value
             .iter()
             .map(|&d| viridis(d).map(|x| x as f32 / 255.0))
             .collect();
@@ -274,12 +302,20 @@ fn block_primitives(
             json::mesh::Mode::Triangles,
         ));
         let li = b.indices(&arrays.lines);
-        prims.push(primitive(
-            vec![(json::mesh::Semantic::Positions, p)],
-            Some(li),
-            mats.grid,
-            json::mesh::Mode::Lines,
-        ));
+        for side in [1.0, -1.0] {
+            let lifted: Vec<[f32; 3]> = arrays
+                .used
+                .iter()
+                .map(|&i| to_m(mesh.nodes[i] + mesh.normals[i] * (side * lift)))
+                .collect();
+            let lp = b.vec3(&lifted, true);
+            prims.push(primitive(
+                vec![(json::mesh::Semantic::Positions, lp)],
+                Some(li),
+                mats.grid,
+                json::mesh::Mode::Lines,
+            ));
+        }
     }
     let welds: Vec<[f32; 3]> = mesh
         .welds
@@ -299,6 +335,21 @@ fn block_primitives(
     prims
 }
 
+/// The mean element edge (sampled from at most 4096 quads, or triangles), model units.
+fn mean_edge(mesh: &QuadMesh) -> f64 {
+    let edges = mesh
+        .quads
+        .iter()
+        .map(|q| (q[0], q[1]))
+        .chain(mesh.tris.iter().map(|t| (t[0], t[1])));
+    let step = ((mesh.quads.len() + mesh.tris.len()) / 4096).max(1);
+    let (sum, n) = edges
+        .step_by(step)
+        .map(|(a, b)| mesh.nodes[a].distance(mesh.nodes[b]))
+        .fold((0.0, 0usize), |(s, n), l| (s + l, n + 1));
+    sum / n.max(1) as f64
+}
+
 /// A small octahedron at every weld node (a fifth of the mean element edge across), in a node
 /// named `welds`: viewers draw a POINTS primitive one pixel wide, so the points alone vanish.
 fn weld_markers(
@@ -307,17 +358,10 @@ fn weld_markers(
     material: json::Index<json::Material>,
     to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
 ) -> Option<json::Index<json::Node>> {
-    if mesh.welds.is_empty() || mesh.quads.is_empty() {
+    if mesh.welds.is_empty() || (mesh.quads.is_empty() && mesh.tris.is_empty()) {
         return None;
     }
-    let step = (mesh.quads.len() / 4096).max(1);
-    let (sum, n) = mesh
-        .quads
-        .iter()
-        .step_by(step)
-        .map(|q| mesh.nodes[q[0]].distance(mesh.nodes[q[1]]))
-        .fold((0.0, 0usize), |(s, n), l| (s + l, n + 1));
-    let r = 0.1 * sum / n.max(1) as f64;
+    let r = 0.1 * mean_edge(mesh);
     let dirs = [
         glam::DVec3::X,
         -glam::DVec3::X,
@@ -369,6 +413,10 @@ fn weld_markers(
     }))
 }
 
+/// How far the grid lines stand off the surface, as a fraction of the mean element edge: far
+/// enough for a 24-bit depth buffer at any sensible view, too little to see.
+const LINE_LIFT: f64 = 0.01;
+
 /// The glTF document and its binary buffer.
 fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     let s = opts.metres_per_unit;
@@ -388,9 +436,11 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
     };
     let mut nodes = Vec::new();
     let mut local = vec![u32::MAX; mesh.nodes.len()];
+    let by_element = opts.colour_by == super::ColourBy::Element;
+    let lift = LINE_LIFT * mean_edge(mesh);
     for block in &mesh.blocks {
-        let arrays = block_arrays(mesh, block, &quality, &mut local);
-        let prims = block_primitives(&mut b, mesh, block, arrays, &mats, &to_m);
+        let arrays = block_arrays(mesh, block, &quality, by_element, &mut local);
+        let prims = block_primitives(&mut b, mesh, block, arrays, &mats, lift, &to_m);
         if prims.is_empty() {
             continue;
         }

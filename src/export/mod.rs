@@ -181,6 +181,18 @@ pub struct ExportOptions {
     pub part_material: Vec<Material>,
     /// How the mesh's connectors are written in the decks.
     pub connect: Connect,
+    /// How glTF colours the elements: per node (compact) or per element (flat).
+    pub colour_by: ColourBy,
+}
+
+/// glTF colours (`--colour-by`): each node the worst value of the elements round it (one vertex
+/// per node, smooth shading between), or each element its own flat colour (its own vertices:
+/// up to four times as many).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColourBy {
+    #[default]
+    Node,
+    Element,
 }
 
 /// How spot-weld connectors are written (`--connect`): Nastran CWELD (ALIGN) with a PWELD,
@@ -270,6 +282,7 @@ impl Default for ExportOptions {
             part_thickness: vec![],
             part_material: vec![],
             connect: Connect::default(),
+            colour_by: ColourBy::default(),
         }
     }
 }

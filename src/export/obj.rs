@@ -1,6 +1,6 @@
 //! Wavefront OBJ: `v`, `vn` (outward surface normals), `f a//a b//b c//c d//d` quads (and
 //! `f a//a b//b c//c` triangles of filled faces), `o` per face, and a `# weld ID node N` comment
-//! per weld node.
+//! per weld node (N the 1-based vertex number, as in the `f` lines and the decks' node ids).
 
 use crate::mesh::QuadMesh;
 use std::io::Write;
@@ -21,7 +21,7 @@ pub fn write(
         mesh.welds.len()
     )?;
     for w in &mesh.welds {
-        writeln!(out, "# weld {} node {}", w.id, w.node)?;
+        writeln!(out, "# weld {} node {}", w.id, w.node + 1)?;
     }
     for p in &mesh.nodes {
         writeln!(out, "v {:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;

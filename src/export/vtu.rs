@@ -2,7 +2,8 @@
 //! index as cell data, the weld flag and the normal as point data. Triangles of filled faces
 //! (the triangle fallback) follow the quads: their scaled Jacobian, aspect ratio and angles are the
 //! triangle metrics, distortion is their scaled Jacobian, warp is 0 (a triangle is flat), and
-//! skew and taper, which have no triangle form, are -1. Cell array `corners` tells 4 from 3.
+//! skew and taper, which have no triangle form, are -1. Cell array `element_nodes` tells 4 from 3
+//! (and 2, a connector). README "VTU fields" lists them all.
 
 use crate::mesh::QuadMesh;
 use crate::quality::METRICS;
@@ -54,7 +55,7 @@ pub(super) fn close(out: &mut dyn Write) -> std::io::Result<()> {
 }
 
 /// Write `mesh` as VTU (ASCII). Connectors follow the triangles as line cells (type 3), every
-/// quality value -1, face -1, corners 2.
+/// quality value -1, face -1, element_nodes 2.
 pub fn write(
     mesh: &QuadMesh,
     opts: &super::ExportOptions,
@@ -103,10 +104,10 @@ pub fn write(
         }
     }
     array(out, "Int32", "face", 1, face.iter())?;
-    let corners = std::iter::repeat_n(4u8, nq)
+    let element_nodes = std::iter::repeat_n(4u8, nq)
         .chain(std::iter::repeat_n(3u8, nt))
         .chain(std::iter::repeat_n(2u8, nl));
-    array(out, "UInt8", "corners", 1, corners)?;
+    array(out, "UInt8", "element_nodes", 1, element_nodes)?;
     writeln!(out, "      </CellData>")?;
     writeln!(out, "      <Points>")?;
     array(
