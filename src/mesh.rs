@@ -290,9 +290,11 @@ pub fn from_grids(
 
 impl QuadMesh {
     /// Element edges used by one element only (the mesh's free boundary), as sorted node pairs.
+    /// Each edge is counted at its smaller node, which has a few (a map takes the rare rest):
+    /// linear in the elements, no sort of all the edges.
     pub fn boundary_edges(&self) -> Vec<[usize; 2]> {
-        let mut edges: Vec<(usize, usize)> =
-            Vec::with_capacity(4 * self.quads.len() + 3 * self.tris.len());
+        const FREE: u32 = u32::MAX;
+        let n = self.nodes.len();
         let sides = self
             .quads
             .iter()
@@ -302,22 +304,30 @@ impl QuadMesh {
                     .iter()
                     .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3]))),
             );
+        let mut other = vec![[FREE; 4]; n];
+        let mut count = vec![[0u8; 4]; n];
+        let mut spill: std::collections::HashMap<(usize, usize), usize> = Default::default();
         for (a, b) in sides {
-            edges.push((a.min(b), a.max(b)));
-        }
-        edges.sort_unstable();
-        let mut out = Vec::new();
-        let mut k = 0;
-        while k < edges.len() {
-            let mut j = k + 1;
-            while j < edges.len() && edges[j] == edges[k] {
-                j += 1;
+            let (a, b) = (a.min(b), a.max(b));
+            let slots = &mut other[a];
+            match slots.iter().position(|&x| x == b as u32 || x == FREE) {
+                Some(k) if b < FREE as usize => {
+                    slots[k] = b as u32;
+                    count[a][k] = count[a][k].saturating_add(1);
+                }
+                _ => *spill.entry((a, b)).or_default() += 1,
             }
-            if j - k == 1 {
-                out.push([edges[k].0, edges[k].1]);
-            }
-            k = j;
         }
+        let mut out: Vec<[usize; 2]> = (0..n)
+            .flat_map(|a| {
+                let (o, c) = (other[a], count[a]);
+                (0..4)
+                    .filter(move |&k| o[k] != FREE && c[k] == 1)
+                    .map(move |k| [a, o[k] as usize])
+            })
+            .chain(spill.iter().filter(|e| *e.1 == 1).map(|e| [e.0 .0, e.0 .1]))
+            .collect();
+        out.sort_unstable();
         out
     }
 
@@ -436,5 +446,42 @@ impl QuadMesh {
                 tri_quality(&t.map(|i| self.nodes[i]), Some(up))
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The free edges by a plain count of every edge, sorted.
+    fn counted(m: &QuadMesh) -> Vec<[usize; 2]> {
+        let mut all: std::collections::BTreeMap<[usize; 2], usize> = Default::default();
+        let quads = m.quads.iter().flat_map(|q| (0..4).map(move |k| (q[k], q[(k + 1) % 4])));
+        let tris = m.tris.iter().flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])));
+        for (a, b) in quads.chain(tris) {
+            *all.entry([a.min(b), a.max(b)]).or_default() += 1;
+        }
+        all.into_iter().filter(|e| e.1 == 1).map(|e| e.0).collect()
+    }
+
+    #[test]
+    fn boundary_edges_of_a_grid_and_a_fan() {
+        // a 3 × 2 grid of quads: 10 free edges round it
+        let mut m = QuadMesh::default();
+        m.nodes = vec![DVec3::ZERO; 12];
+        for j in 0..2 {
+            for i in 0..3 {
+                let a = 4 * j + i;
+                m.quads.push([a, a + 1, a + 5, a + 4]);
+            }
+        }
+        assert_eq!(m.boundary_edges().len(), 10);
+        assert_eq!(m.boundary_edges(), counted(&m));
+        // a fan of 9 triangles round node 0: more edges at one node than its slots hold
+        let mut f = QuadMesh::default();
+        f.nodes = vec![DVec3::ZERO; 11];
+        f.tris = (1..10).map(|k| [0, k, k + 1]).collect();
+        assert_eq!(f.boundary_edges(), counted(&f));
+        assert_eq!(f.boundary_edges().len(), 11);
     }
 }
