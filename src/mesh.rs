@@ -456,8 +456,14 @@ mod tests {
     /// The free edges by a plain count of every edge, sorted.
     fn counted(m: &QuadMesh) -> Vec<[usize; 2]> {
         let mut all: std::collections::BTreeMap<[usize; 2], usize> = Default::default();
-        let quads = m.quads.iter().flat_map(|q| (0..4).map(move |k| (q[k], q[(k + 1) % 4])));
-        let tris = m.tris.iter().flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])));
+        let quads = m
+            .quads
+            .iter()
+            .flat_map(|q| (0..4).map(move |k| (q[k], q[(k + 1) % 4])));
+        let tris = m
+            .tris
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])));
         for (a, b) in quads.chain(tris) {
             *all.entry([a.min(b), a.max(b)]).or_default() += 1;
         }

@@ -2,6 +2,7 @@
 //! triangles of filled faces, numbered after the quads), *NSET WELDS, *SHELL SECTION,
 //! *MATERIAL with *ELASTIC and *DENSITY.
 
+use super::text::{int, ints_sep, par_lines, xyz_line};
 use super::{ExportOptions, UnitSystem};
 use crate::mesh::QuadMesh;
 use std::io::Write;
@@ -27,28 +28,20 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         let set = b.name.to_ascii_uppercase();
         if !b.tris.is_empty() {
             writeln!(out, "*ELEMENT, TYPE=S3R, ELSET={set}")?;
-            for e in b.tris.clone() {
-                let t = mesh.tris[e];
+            par_lines(out, b.tris.len(), |j, buf| {
+                let (e, t) = (b.tris.start + j, mesh.tris[b.tris.start + j]);
                 let id = mesh.quads.len() + e + 1;
-                writeln!(out, "{id}, {}, {}, {}", t[0] + 1, t[1] + 1, t[2] + 1)?;
-            }
+                ints_sep(buf, &[id, t[0] + 1, t[1] + 1, t[2] + 1], b", ");
+            })?;
             if b.quads.is_empty() {
                 continue;
             }
         }
         writeln!(out, "*ELEMENT, TYPE=S4R, ELSET={set}")?;
-        for e in b.quads.clone() {
-            let q = mesh.quads[e];
-            writeln!(
-                out,
-                "{}, {}, {}, {}, {}",
-                e + 1,
-                q[0] + 1,
-                q[1] + 1,
-                q[2] + 1,
-                q[3] + 1
-            )?;
-        }
+        par_lines(out, b.quads.len(), |j, buf| {
+            let (e, q) = (b.quads.start + j, mesh.quads[b.quads.start + j]);
+            ints_sep(buf, &[e + 1, q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1], b", ");
+        })?;
     }
     if !mesh.welds.is_empty() {
         let ids: Vec<usize> = mesh.weld_node_ids().iter().map(|i| i + 1).collect();
@@ -86,11 +79,11 @@ pub(super) fn node_cards(
     k: f64,
 ) -> std::io::Result<()> {
     writeln!(out, "*NODE")?;
-    for (i, p) in nodes.iter().enumerate() {
-        let p = *p * k;
-        writeln!(out, "{}, {:.12e}, {:.12e}, {:.12e}", i + 1, p.x, p.y, p.z)?;
-    }
-    Ok(())
+    par_lines(out, nodes.len(), |i, buf| {
+        int(buf, i + 1);
+        buf.extend_from_slice(b", ");
+        xyz_line(buf, nodes[i] * k, b", ");
+    })
 }
 
 /// *MATERIAL with *ELASTIC and *DENSITY for each (name, material), in the deck's system.

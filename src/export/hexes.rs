@@ -6,6 +6,7 @@
 //! named in every deck (SET1 / NSET / physical group).
 
 use super::nastran::{grids, mat1s, set1};
+use super::text::{int_field, ints_line, ints_sep, par_lines, xyz_line};
 use super::vtu::array;
 use super::{ExportOptions, UnitSystem};
 use crate::solid::quality::HEX_METRICS;
@@ -92,7 +93,7 @@ pub fn vtu(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::i
     for w in &mesh.loads {
         load[w.node] = 1;
     }
-    array(out, "Int32", "load", 1, load.iter())?;
+    array(out, "Int32", "load", 1, load.iter().copied())?;
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
     for (key, f) in HEX_METRICS {
@@ -108,16 +109,16 @@ pub fn vtu(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::i
     writeln!(out, "      </CellData>")?;
     writeln!(out, "      <Points>")?;
     let coords = mesh.nodes.iter().flat_map(|p| [p.x, p.y, p.z]);
-    array(
-        out,
-        "Float64",
-        "Points",
-        3,
-        coords.map(|x| format!("{x:.17e}")),
-    )?;
+    array(out, "Float64", "Points", 3, coords)?;
     writeln!(out, "      </Points>")?;
     writeln!(out, "      <Cells>")?;
-    array(out, "Int64", "connectivity", 1, mesh.hexes.iter().flatten())?;
+    array(
+        out,
+        "Int64",
+        "connectivity",
+        1,
+        mesh.hexes.iter().flatten().copied(),
+    )?;
     array(out, "Int64", "offsets", 1, (1..=nc).map(|k| 8 * k))?;
     array(out, "UInt8", "types", 1, std::iter::repeat_n(12u8, nc))?;
     super::vtu::close(out)
@@ -139,10 +140,11 @@ pub fn inp(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io
     writeln!(out, "{}", summary(mesh, "C3D8R"))?;
     super::abaqus::node_cards(out, &mesh.nodes, k)?;
     writeln!(out, "*ELEMENT, TYPE=C3D8R, ELSET=SOLID")?;
-    for (e, h) in mesh.hexes.iter().enumerate() {
-        let ids: Vec<String> = h.iter().map(|i| (i + 1).to_string()).collect();
-        writeln!(out, "{}, {}", e + 1, ids.join(", "))?;
-    }
+    par_lines(out, mesh.hexes.len(), |e, buf| {
+        let h = mesh.hexes[e];
+        let ids = [e, h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]].map(|i| i + 1);
+        ints_sep(buf, &ids, b", ");
+    })?;
     for (name, ids) in wall_nodes(mesh) {
         writeln!(out, "*NSET, NSET={}", name.to_ascii_uppercase())?;
         id_lines(out, &ids)?;
@@ -169,22 +171,17 @@ pub fn bdf(mesh: &HexMesh, opts: &ExportOptions, out: &mut dyn Write) -> std::io
     mat1s(out, opts, sys)?;
     writeln!(out, "PSOLID  {:<8}{:<8}", 1, 1)?;
     grids(out, &mesh.nodes, scale)?;
-    for (e, h) in mesh.hexes.iter().enumerate() {
-        let g = h.map(|i| i + 1);
-        writeln!(
-            out,
-            "CHEXA   {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}{:<8}{:<8}+",
-            e + 1,
-            1,
-            g[0],
-            g[1],
-            g[2],
-            g[3],
-            g[4],
-            g[5]
-        )?;
-        writeln!(out, "+       {:<8}{:<8}", g[6], g[7])?;
-    }
+    par_lines(out, mesh.hexes.len(), |e, buf| {
+        let g = mesh.hexes[e].map(|i| i + 1);
+        buf.extend_from_slice(b"CHEXA   ");
+        for id in [e + 1, 1, g[0], g[1], g[2], g[3], g[4], g[5]] {
+            int_field(buf, id, 8);
+        }
+        buf.extend_from_slice(b"+\n+       ");
+        int_field(buf, g[6], 8);
+        int_field(buf, g[7], 8);
+        buf.push(b'\n');
+    })?;
     if !mesh.loads.is_empty() {
         writeln!(out, "$ load nodes: {}", load_list(mesh))?;
         set1(out, 1, &load_ids(mesh))?;
@@ -253,23 +250,23 @@ pub fn msh(mesh: &HexMesh, _opts: &ExportOptions, out: &mut dyn Write) -> std::i
         .filter(|i| loads.binary_search(i).is_err())
         .collect();
     writeln!(out, "3 1 0 {}", rest.len())?;
-    for i in &rest {
-        writeln!(out, "{i}")?;
-    }
-    for &i in &rest {
-        let p = mesh.nodes[i - 1];
-        writeln!(out, "{:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;
-    }
+    par_lines(out, rest.len(), |k, buf| ints_line(buf, &[rest[k]]))?;
+    par_lines(out, rest.len(), |k, buf| {
+        xyz_line(buf, mesh.nodes[rest[k] - 1], b" ")
+    })?;
     writeln!(out, "$EndNodes")?;
     let (nh, nq) = (mesh.hexes.len(), skin.quads.len());
     let ne = nh + nq + loads.len();
     writeln!(out, "$Elements")?;
     writeln!(out, "{} {ne} 1 {ne}", 1 + walls + loads.len())?;
     writeln!(out, "3 1 5 {nh}")?;
-    for (e, h) in mesh.hexes.iter().enumerate() {
-        let ids: Vec<String> = h.iter().map(|i| (i + 1).to_string()).collect();
-        writeln!(out, "{} {}", e + 1, ids.join(" "))?;
-    }
+    par_lines(out, mesh.hexes.len(), |e, buf| {
+        let h = mesh.hexes[e];
+        ints_line(
+            buf,
+            &[e, h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7]].map(|i| i + 1),
+        );
+    })?;
     for (k, b) in skin.blocks.iter().enumerate() {
         writeln!(out, "2 {} 3 {}", k + 1, b.quads.len())?;
         for e in b.quads.clone() {

@@ -8,6 +8,7 @@ pub mod hexes;
 pub mod msh;
 pub mod nastran;
 pub mod obj;
+mod text;
 pub mod vtu;
 
 use crate::error::{Error, Result};

@@ -2,6 +2,7 @@
 //! point entities in a physical group "welds". Quads are type 3; triangles of filled faces
 //! (the triangle fallback) are type 2, tagged after every quad.
 
+use super::text::{ints_line, par_lines, xyz_line};
 use crate::mesh::QuadMesh;
 use glam::DVec3;
 use std::io::Write;
@@ -130,14 +131,8 @@ fn nodes(mesh: &QuadMesh, weld_nodes: &[usize], out: &mut dyn Write) -> std::io:
     writeln!(out, "$Nodes")?;
     writeln!(out, "{blocks} {n} 1 {n}")?;
     let coords = |out: &mut dyn Write, ids: &[usize]| -> std::io::Result<()> {
-        for &i in ids {
-            writeln!(out, "{}", i + 1)?;
-        }
-        for &i in ids {
-            let p = mesh.nodes[i];
-            writeln!(out, "{:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;
-        }
-        Ok(())
+        par_lines(out, ids.len(), |k, b| ints_line(b, &[ids[k] + 1]))?;
+        par_lines(out, ids.len(), |k, b| xyz_line(b, mesh.nodes[ids[k]], b" "))
     };
     for (k, &i) in weld_nodes.iter().enumerate() {
         writeln!(out, "0 {} 0 1", k + 1)?;
@@ -183,27 +178,19 @@ fn elements(
     for (k, b) in mesh.blocks.iter().enumerate() {
         if !b.tris.is_empty() {
             writeln!(out, "2 {} 2 {}", k + 1, b.tris.len())?;
-            for e in b.tris.clone() {
-                let t = mesh.tris[e];
-                writeln!(out, "{} {} {} {}", nq + e + 1, t[0] + 1, t[1] + 1, t[2] + 1)?;
-            }
+            par_lines(out, b.tris.len(), |j, buf| {
+                let (e, t) = (b.tris.start + j, mesh.tris[b.tris.start + j]);
+                ints_line(buf, &[nq + e + 1, t[0] + 1, t[1] + 1, t[2] + 1]);
+            })?;
             if b.quads.is_empty() {
                 continue;
             }
         }
         writeln!(out, "2 {} 3 {}", k + 1, b.quads.len())?;
-        for e in b.quads.clone() {
-            let q = mesh.quads[e];
-            writeln!(
-                out,
-                "{} {} {} {} {}",
-                e + 1,
-                q[0] + 1,
-                q[1] + 1,
-                q[2] + 1,
-                q[3] + 1
-            )?;
-        }
+        par_lines(out, b.quads.len(), |j, buf| {
+            let (e, q) = (b.quads.start + j, mesh.quads[b.quads.start + j]);
+            ints_line(buf, &[e + 1, q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1]);
+        })?;
     }
     for (k, &i) in weld_nodes.iter().enumerate() {
         writeln!(out, "0 {} 15 1", k + 1)?;

@@ -2,14 +2,10 @@
 //! (and CTRIA3 for filled faces, numbered after the quads) with one PSHELL per face, MAT1, and
 //! the weld nodes in a SET1.
 
+use super::text::{int_field, nastran16, par_lines};
 use super::{ExportOptions, UnitSystem};
 use crate::mesh::QuadMesh;
 use std::io::Write;
-
-/// A real in at most 16 characters.
-pub(super) fn f16(x: f64) -> String {
-    format!("{x:16.9E}")
-}
 
 /// A real in at most 8 characters (Nastran short field), e.g. `210000.`, `.3`, `7.85E-9`.
 pub(super) fn f8(x: f64) -> String {
@@ -62,31 +58,29 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     }
     grids(out, &mesh.nodes, scale)?;
     for (k, b) in mesh.blocks.iter().enumerate() {
-        for e in b.quads.clone() {
-            let q = mesh.quads[e];
-            writeln!(
-                out,
-                "CQUAD4  {:<8}{:<8}{:<8}{:<8}{:<8}{:<8}",
-                e + 1,
-                k + 1,
-                q[0] + 1,
-                q[1] + 1,
-                q[2] + 1,
-                q[3] + 1
-            )?;
-        }
-        for e in b.tris.clone() {
-            let t = mesh.tris[e];
-            writeln!(
-                out,
-                "CTRIA3  {:<8}{:<8}{:<8}{:<8}{:<8}",
+        let card = |buf: &mut Vec<u8>, name: &[u8], ids: &[usize]| {
+            buf.extend_from_slice(name);
+            for &id in ids {
+                int_field(buf, id, 8);
+            }
+            buf.push(b'\n');
+        };
+        par_lines(out, b.quads.len(), |j, buf| {
+            let (e, q) = (b.quads.start + j, mesh.quads[b.quads.start + j]);
+            let ids = [e + 1, k + 1, q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1];
+            card(buf, b"CQUAD4  ", &ids);
+        })?;
+        par_lines(out, b.tris.len(), |j, buf| {
+            let (e, t) = (b.tris.start + j, mesh.tris[b.tris.start + j]);
+            let ids = [
                 mesh.quads.len() + e + 1,
                 k + 1,
                 t[0] + 1,
                 t[1] + 1,
-                t[2] + 1
-            )?;
-        }
+                t[2] + 1,
+            ];
+            card(buf, b"CTRIA3  ", &ids);
+        })?;
     }
     connectors(mesh, opts, scale, out)?;
     if !mesh.welds.is_empty() {
@@ -179,18 +173,17 @@ fn connectors(
 
 /// GRID* cards (large field: 16 characters keep the coordinates), ids from 1.
 pub(super) fn grids(out: &mut dyn Write, nodes: &[glam::DVec3], scale: f64) -> std::io::Result<()> {
-    for (i, p) in nodes.iter().enumerate() {
-        writeln!(
-            out,
-            "GRID*   {:<16}{:<16}{}{}",
-            i + 1,
-            "",
-            f16(p.x * scale),
-            f16(p.y * scale)
-        )?;
-        writeln!(out, "*       {}", f16(p.z * scale))?;
-    }
-    Ok(())
+    par_lines(out, nodes.len(), |i, buf| {
+        let p = nodes[i] * scale;
+        buf.extend_from_slice(b"GRID*   ");
+        int_field(buf, i + 1, 16);
+        buf.extend_from_slice(&[b' '; 16]);
+        nastran16(buf, p.x);
+        nastran16(buf, p.y);
+        buf.extend_from_slice(b"\n*       ");
+        nastran16(buf, p.z);
+        buf.push(b'\n');
+    })
 }
 
 /// One MAT1 per material of `opts` (ids from 1), in the deck's unit system.
@@ -241,6 +234,5 @@ mod tests {
         assert_eq!(f8(1.0), "1.");
         assert!(f8(7.85e-9).len() <= 8);
         assert!((f8(7.85e-9).parse::<f64>().unwrap() - 7.85e-9).abs() < 1e-12);
-        assert_eq!(f16(-12.5).len(), 16);
     }
 }

@@ -2,6 +2,7 @@
 //! `f a//a b//b c//c` triangles of filled faces), `o` per face, and a `# weld ID node N` comment
 //! per weld node (N the 1-based vertex number, as in the `f` lines and the decks' node ids).
 
+use super::text::{int, par_lines, real32, xyz_line};
 use crate::mesh::QuadMesh;
 use std::io::Write;
 
@@ -23,22 +24,37 @@ pub fn write(
     for w in &mesh.welds {
         writeln!(out, "# weld {} node {}", w.id, w.node + 1)?;
     }
-    for p in &mesh.nodes {
-        writeln!(out, "v {:.17e} {:.17e} {:.17e}", p.x, p.y, p.z)?;
-    }
-    for n in &mesh.normals {
-        writeln!(out, "vn {:.9} {:.9} {:.9}", n.x, n.y, n.z)?;
-    }
+    par_lines(out, mesh.nodes.len(), |i, buf| {
+        buf.extend_from_slice(b"v ");
+        xyz_line(buf, mesh.nodes[i], b" ");
+    })?;
+    par_lines(out, mesh.normals.len(), |i, buf| {
+        let n = mesh.normals[i];
+        buf.extend_from_slice(b"vn ");
+        for (k, c) in [n.x, n.y, n.z].into_iter().enumerate() {
+            if k > 0 {
+                buf.push(b' ');
+            }
+            real32(buf, c);
+        }
+        buf.push(b'\n');
+    })?;
+    // `f a//a b//b ...`: each corner's vertex and normal
+    let face = |buf: &mut Vec<u8>, ids: &[usize]| {
+        buf.push(b'f');
+        for &i in ids {
+            buf.push(b' ');
+            int(buf, i + 1);
+            buf.extend_from_slice(b"//");
+            int(buf, i + 1);
+        }
+        buf.push(b'\n');
+    };
     for b in &mesh.blocks {
         writeln!(out, "o {}", b.name)?;
-        for q in &mesh.quads[b.quads.clone()] {
-            let [a, b, c, d] = q.map(|i| i + 1);
-            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c} {d}//{d}")?;
-        }
-        for t in &mesh.tris[b.tris.clone()] {
-            let [a, b, c] = t.map(|i| i + 1);
-            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")?;
-        }
+        let (quads, tris) = (&mesh.quads[b.quads.clone()], &mesh.tris[b.tris.clone()]);
+        par_lines(out, quads.len(), |k, buf| face(buf, &quads[k]))?;
+        par_lines(out, tris.len(), |k, buf| face(buf, &tris[k]))?;
     }
     Ok(())
 }

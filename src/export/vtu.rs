@@ -5,11 +5,12 @@
 //! skew and taper, which have no triangle form, are -1. Cell array `element_nodes` tells 4 from 3
 //! (and 2, a connector). README "VTU fields" lists them all.
 
+use super::text::{par_values, Num};
 use crate::mesh::QuadMesh;
 use crate::quality::METRICS;
 use std::io::Write;
 
-pub(super) fn array<T: std::fmt::Display>(
+pub(super) fn array<T: Num>(
     out: &mut dyn Write,
     ty: &str,
     name: &str,
@@ -20,14 +21,7 @@ pub(super) fn array<T: std::fmt::Display>(
         out,
         r#"        <DataArray type="{ty}" Name="{name}" NumberOfComponents="{comps}" format="ascii">"#
     )?;
-    let mut line = 0;
-    for v in vals {
-        write!(out, "{v} ")?;
-        line += 1;
-        if line % 12 == 0 {
-            writeln!(out)?;
-        }
-    }
+    par_values(out, vals, 12)?;
     writeln!(out, "\n        </DataArray>")
 }
 
@@ -77,7 +71,7 @@ pub fn write(
     for w in &mesh.welds {
         weld[w.node] = 1;
     }
-    array(out, "Int32", "weld", 1, weld.iter())?;
+    array(out, "Int32", "weld", 1, weld.iter().copied())?;
     array(
         out,
         "Float64",
@@ -103,7 +97,7 @@ pub fn write(
             face[nq + e] = b.face as i32;
         }
     }
-    array(out, "Int32", "face", 1, face.iter())?;
+    array(out, "Int32", "face", 1, face.iter().copied())?;
     let element_nodes = std::iter::repeat_n(4u8, nq)
         .chain(std::iter::repeat_n(3u8, nt))
         .chain(std::iter::repeat_n(2u8, nl));
@@ -115,10 +109,7 @@ pub fn write(
         "Float64",
         "Points",
         3,
-        mesh.nodes
-            .iter()
-            .flat_map(|p| [p.x, p.y, p.z])
-            .map(|x| format!("{x:.17e}")),
+        mesh.nodes.iter().flat_map(|p| [p.x, p.y, p.z]),
     )?;
     writeln!(out, "      </Points>")?;
     writeln!(out, "      <Cells>")?;
