@@ -473,8 +473,10 @@ mod tests {
     #[test]
     fn boundary_edges_of_a_grid_and_a_fan() {
         // a 3 × 2 grid of quads: 10 free edges round it
-        let mut m = QuadMesh::default();
-        m.nodes = vec![DVec3::ZERO; 12];
+        let mut m = QuadMesh {
+            nodes: vec![DVec3::ZERO; 12],
+            ..Default::default()
+        };
         for j in 0..2 {
             for i in 0..3 {
                 let a = 4 * j + i;
@@ -484,9 +486,11 @@ mod tests {
         assert_eq!(m.boundary_edges().len(), 10);
         assert_eq!(m.boundary_edges(), counted(&m));
         // a fan of 9 triangles round node 0: more edges at one node than its slots hold
-        let mut f = QuadMesh::default();
-        f.nodes = vec![DVec3::ZERO; 11];
-        f.tris = (1..10).map(|k| [0, k, k + 1]).collect();
+        let f = QuadMesh {
+            nodes: vec![DVec3::ZERO; 11],
+            tris: (1..10).map(|k| [0, k, k + 1]).collect(),
+            ..Default::default()
+        };
         assert_eq!(f.boundary_edges(), counted(&f));
         assert_eq!(f.boundary_edges().len(), 11);
     }
