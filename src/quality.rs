@@ -35,6 +35,21 @@ pub fn mean_normal(q: &[DVec3; 4], reference: Option<DVec3>) -> DVec3 {
     }
 }
 
+/// A number that grows with the angle `atan2(sin, cos)` taken over [0°, 360°), in [0, 4): the
+/// "diamond angle", for ordering angles without trigonometry.
+fn pseudo_angle(sin: f64, cos: f64) -> f64 {
+    let l = sin.abs() + cos.abs();
+    if l == 0.0 {
+        return 0.0;
+    }
+    let (s, c) = (sin / l, cos / l);
+    if s >= 0.0 {
+        1.0 - c
+    } else {
+        3.0 + c
+    }
+}
+
 /// All metrics of one quad; `reference` is the outward surface normal there (orientation).
 pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let n = mean_normal(q, reference);
@@ -65,26 +80,42 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
     let distortion = if dmax > 0.0 { dmin / dmax } else { 0.0 };
 
-    // corners: scaled Jacobian and angles
+    // corners: scaled Jacobian and angles; the corners are ordered by a pseudo-angle that
+    // grows with the angle over [0°, 360°) and needs no trigonometry, so that only the
+    // smallest and the largest take an atan2
     let mut sj = f64::INFINITY;
-    let (mut amin, mut amax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut edge_len = [0.0; 4];
+    let edge_len: [f64; 4] = std::array::from_fn(|i| (q[(i + 1) % 4] - q[i]).length());
+    let mut sc = [(0.0, 0.0); 4];
+    let (mut kmin, mut kmax, mut pmin, mut pmax) = (0, 0, f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..4 {
         let a = q[(i + 1) % 4] - q[i];
         let b = q[(i + 3) % 4] - q[i];
-        edge_len[i] = a.length();
-        let (la, lb) = (a.length(), b.length());
+        let (la, lb) = (edge_len[i], edge_len[(i + 3) % 4]);
+        let (sin, cos) = (a.cross(b).dot(n), a.dot(b));
         let s = if la > 0.0 && lb > 0.0 {
-            a.cross(b).dot(n) / (la * lb)
+            sin / (la * lb)
         } else {
             0.0
         };
         sj = sj.min(s);
-        let ang = a.cross(b).dot(n).atan2(a.dot(b)).to_degrees();
-        let ang = if ang < 0.0 { ang + 360.0 } else { ang };
-        amin = amin.min(ang);
-        amax = amax.max(ang);
+        sc[i] = (sin, cos);
+        let pseudo = pseudo_angle(sin, cos);
+        if pseudo < pmin {
+            (pmin, kmin) = (pseudo, i);
+        }
+        if pseudo > pmax {
+            (pmax, kmax) = (pseudo, i);
+        }
     }
+    let degrees = |(sin, cos): (f64, f64)| {
+        let ang = f64::atan2(sin, cos).to_degrees();
+        if ang < 0.0 {
+            ang + 360.0
+        } else {
+            ang
+        }
+    };
+    let (amin, amax) = (degrees(sc[kmin]), degrees(sc[kmax]));
     let lmin = edge_len.iter().copied().fold(f64::INFINITY, f64::min);
     let lmax = edge_len.iter().copied().fold(0.0, f64::max);
     let aspect_ratio = if lmin > 0.0 {
@@ -103,20 +134,19 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
         90.0
     };
 
-    // warp: angle between the two triangles' normals, worst of both diagonal splits
-    let tri_angle = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
+    // warp: angle between the two triangles' normals, worst of both diagonal splits (the
+    // larger angle is the smaller cosine: one acos)
+    let tri_cos = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
         let n1 = (b - a).cross(c - a);
         let n2 = (c - a).cross(d - a);
         if n1.length() > 0.0 && n2.length() > 0.0 {
-            (n1.dot(n2) / (n1.length() * n2.length()))
-                .clamp(-1.0, 1.0)
-                .acos()
-                .to_degrees()
+            (n1.dot(n2) / (n1.length() * n2.length())).clamp(-1.0, 1.0)
         } else {
-            0.0
+            1.0
         }
     };
-    let warp_deg = tri_angle(q[0], q[1], q[2], q[3]).max(tri_angle(q[1], q[2], q[3], q[0]));
+    let warp_cos = tri_cos(q[0], q[1], q[2], q[3]).min(tri_cos(q[1], q[2], q[3], q[0]));
+    let warp_deg = warp_cos.acos().to_degrees();
 
     // taper: corner triangle areas against their mean
     let areas: [f64; 4] = std::array::from_fn(|i| {
@@ -483,14 +513,19 @@ pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
     QualitySummary {
         elements: quads.len(),
         failing_any: quads.iter().filter(|q| !limits.passes(q)).count(),
-        metrics: METRICS
-            .iter()
-            .zip(limits.0)
-            .map(|(m, l)| {
-                let values = quads.iter().map(m.of_quad).collect();
-                (m.key, summarise_metric(m, values, l))
-            })
-            .collect(),
+        metrics: {
+            use rayon::prelude::*;
+            METRICS
+                .par_iter()
+                .zip(limits.0)
+                .map(|(m, l)| {
+                    let values = quads.iter().map(m.of_quad).collect();
+                    (m.key, summarise_metric(m, values, l))
+                })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .collect()
+        },
     }
 }
 

@@ -22,51 +22,84 @@ use std::io::Write;
 #[cfg(target_endian = "big")]
 compile_error!("the glTF writer copies buffers as they lie in memory: little-endian targets only");
 
-struct Builder {
+/// The document and the binary chunk's layout, built twice over the same calls: first to plan
+/// (no sink: offsets, counts and bounds only), then to stream the bytes to the sink. Only the
+/// index arrays are held; vertex data is made in small chunks as it is written.
+struct Builder<'w> {
     root: json::Root,
-    bin: Vec<u8>,
+    /// Bytes of the binary chunk so far.
+    len: usize,
+    out: Option<&'w mut dyn Write>,
 }
 
-impl Builder {
-    /// Append raw bytes as a buffer view (4-byte aligned).
+/// Vertices per chunk when streaming vertex data.
+const VERTEX_CHUNK: usize = 16 * 1024;
+
+impl Builder<'_> {
+    /// Bytes to the binary chunk (none while planning).
+    fn put(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.len += bytes.len();
+        match self.out.as_mut() {
+            Some(o) => o.write_all(bytes),
+            None => Ok(()),
+        }
+    }
+
+    /// A buffer view of `bytes` bytes at the next 4-byte boundary; the caller puts them.
     fn view(
         &mut self,
-        bytes: &[u8],
+        bytes: usize,
         target: json::buffer::Target,
-    ) -> json::Index<json::buffer::View> {
-        while !self.bin.len().is_multiple_of(4) {
-            self.bin.push(0);
-        }
-        let offset = self.bin.len();
-        self.bin.extend_from_slice(bytes);
-        self.root.push(json::buffer::View {
+    ) -> std::io::Result<json::Index<json::buffer::View>> {
+        let pad = (4 - self.len % 4) % 4;
+        self.put(&[0u8; 3][..pad])?;
+        Ok(self.root.push(json::buffer::View {
             buffer: json::Index::new(0),
-            byte_length: USize64::from(bytes.len()),
-            byte_offset: Some(USize64::from(offset)),
+            byte_length: USize64::from(bytes),
+            byte_offset: Some(USize64::from(self.len)),
             byte_stride: None,
             name: None,
             target: Some(Valid(target)),
             extensions: Default::default(),
             extras: Default::default(),
-        })
+        }))
     }
 
-    fn vec3(&mut self, data: &[[f32; 3]], with_bounds: bool) -> json::Index<json::Accessor> {
-        let bytes: Vec<u8> = data
-            .iter()
-            .flatten()
-            .flat_map(|x| x.to_le_bytes())
-            .collect();
-        let view = self.view(&bytes, json::buffer::Target::ArrayBuffer);
-        let (min, max) = if with_bounds {
-            let mut lo = [f32::INFINITY; 3];
-            let mut hi = [f32::NEG_INFINITY; 3];
-            for p in data {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(p[k]);
-                    hi[k] = hi[k].max(p[k]);
+    /// `n` VEC3 floats, vertex `v` being `at(v)`; with bounds (POSITION needs them) those are
+    /// found while planning and while writing alike.
+    fn vec3(
+        &mut self,
+        n: usize,
+        with_bounds: bool,
+        at: impl Fn(usize) -> [f32; 3],
+    ) -> std::io::Result<json::Index<json::Accessor>> {
+        let view = self.view(12 * n, json::buffer::Target::ArrayBuffer)?;
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        let writing = self.out.is_some();
+        let mut chunk: Vec<[f32; 3]> = Vec::with_capacity(VERTEX_CHUNK.min(n));
+        for start in (0..n).step_by(VERTEX_CHUNK) {
+            if !writing && !with_bounds {
+                break;
+            }
+            chunk.clear();
+            chunk.extend((start..(start + VERTEX_CHUNK).min(n)).map(&at));
+            if with_bounds {
+                for p in &chunk {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(p[k]);
+                        hi[k] = hi[k].max(p[k]);
+                    }
                 }
             }
+            if writing {
+                self.put(bytemuck::cast_slice(&chunk))?;
+            }
+        }
+        if !writing {
+            self.len += 12 * n;
+        }
+        let (min, max) = if with_bounds {
             (
                 Some(json::Value::from(lo.to_vec())),
                 Some(json::Value::from(hi.to_vec())),
@@ -74,10 +107,10 @@ impl Builder {
         } else {
             (None, None)
         };
-        self.root.push(json::Accessor {
+        Ok(self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
-            count: USize64::from(data.len()),
+            count: USize64::from(n),
             component_type: Valid(json::accessor::GenericComponentType(
                 json::accessor::ComponentType::F32,
             )),
@@ -89,15 +122,17 @@ impl Builder {
             name: None,
             normalized: false,
             sparse: None,
-        })
+        }))
     }
 
-    fn indices(&mut self, data: &[u32]) -> json::Index<json::Accessor> {
-        let view = self.view(
-            bytemuck::cast_slice(data),
-            json::buffer::Target::ElementArrayBuffer,
-        );
-        self.root.push(json::Accessor {
+    fn indices(&mut self, data: &[u32]) -> std::io::Result<json::Index<json::Accessor>> {
+        let view = self.view(4 * data.len(), json::buffer::Target::ElementArrayBuffer)?;
+        if self.out.is_some() {
+            self.put(bytemuck::cast_slice(data))?;
+        } else {
+            self.len += 4 * data.len();
+        }
+        Ok(self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
             count: USize64::from(data.len()),
@@ -112,7 +147,7 @@ impl Builder {
             name: None,
             normalized: false,
             sparse: None,
-        })
+        }))
     }
 
     fn material(&mut self, name: &str, rgba: [f32; 4]) -> json::Index<json::Material> {
@@ -158,7 +193,7 @@ struct BlockArrays {
     corners: Option<Vec<u32>>,
     /// Colour value of each triangle vertex: per node the worst (lowest) of the elements round
     /// it, per element the element's own (D for a quad, [`triangle_value`] for a triangle).
-    value: Vec<f64>,
+    value: Vec<f32>,
     /// Triangles, into the triangle vertices.
     tri: Vec<u32>,
     /// Grid edges, into the node-local vertices.
@@ -184,7 +219,7 @@ fn block_arrays(
         }
     }
     let corner_count = 4 * quads.len() + 3 * tris.len();
-    let mut value = vec![f64::INFINITY; if by_element { 0 } else { used.len() }];
+    let mut value = vec![f32::INFINITY; if by_element { 0 } else { used.len() }];
     let mut corners = by_element.then(|| Vec::with_capacity(corner_count));
     let mut tri = Vec::with_capacity(6 * quads.len() + 3 * tris.len());
     // unique edges without sorting: each is kept at its smaller end, which has few
@@ -207,6 +242,7 @@ fn block_arrays(
     };
     // an element's corners (node-local), its colour value, and its triangles by corner number
     let mut element = |l: &[u32], d: f64, fan: &[u32], lines: &mut Vec<u32>| {
+        let d = d as f32;
         for c in 0..l.len() {
             edge(l[c], l[(c + 1) % l.len()], lines);
         }
@@ -263,11 +299,11 @@ fn block_primitives(
     b: &mut Builder,
     mesh: &QuadMesh,
     block: &crate::mesh::Block,
-    arrays: BlockArrays,
+    arrays: &BlockArrays,
     mats: &Materials,
     lift: f64,
     to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
-) -> Vec<json::mesh::Primitive> {
+) -> std::io::Result<Vec<json::mesh::Primitive>> {
     let mut prims = Vec::new();
     if !arrays.tri.is_empty() {
         let node_of = |v: usize| match &arrays.corners {
@@ -275,22 +311,12 @@ fn block_primitives(
             None => arrays.used[v],
         };
         let nv = arrays.value.len();
-        let pos: Vec<[f32; 3]> = (0..nv).map(|v| to_m(mesh.nodes[node_of(v)])).collect();
-        let p = b.vec3(&pos, true);
-        drop(pos);
-        let nrm: Vec<[f32; 3]> = (0..nv)
-            .map(|v| mesh.normals[node_of(v)].as_vec3().to_array())
-            .collect();
-        let n = b.vec3(&nrm, false);
-        drop(nrm);
-        let col: Vec<[f32; 3]> = arrays
-            .value
-            .iter()
-            .map(|&d| viridis(d).map(|x| x as f32 / 255.0))
-            .collect();
-        let c = b.vec3(&col, false);
-        drop(col);
-        let t = b.indices(&arrays.tri);
+        let p = b.vec3(nv, true, |v| to_m(mesh.nodes[node_of(v)]))?;
+        let n = b.vec3(nv, false, |v| mesh.normals[node_of(v)].as_vec3().to_array())?;
+        let c = b.vec3(nv, false, |v| {
+            viridis(arrays.value[v] as f64).map(|x| x as f32 / 255.0)
+        })?;
+        let t = b.indices(&arrays.tri)?;
         prims.push(primitive(
             vec![
                 (json::mesh::Semantic::Positions, p),
@@ -301,14 +327,12 @@ fn block_primitives(
             mats.shell,
             json::mesh::Mode::Triangles,
         ));
-        let li = b.indices(&arrays.lines);
+        let li = b.indices(&arrays.lines)?;
         for side in [1.0, -1.0] {
-            let lifted: Vec<[f32; 3]> = arrays
-                .used
-                .iter()
-                .map(|&i| to_m(mesh.nodes[i] + mesh.normals[i] * (side * lift)))
-                .collect();
-            let lp = b.vec3(&lifted, true);
+            let lp = b.vec3(arrays.used.len(), true, |v| {
+                let i = arrays.used[v];
+                to_m(mesh.nodes[i] + mesh.normals[i] * (side * lift))
+            })?;
             prims.push(primitive(
                 vec![(json::mesh::Semantic::Positions, lp)],
                 Some(li),
@@ -324,7 +348,7 @@ fn block_primitives(
         .map(|w| to_m(mesh.nodes[w.node]))
         .collect();
     if !welds.is_empty() {
-        let wp = b.vec3(&welds, true);
+        let wp = b.vec3(welds.len(), true, |k| welds[k])?;
         prims.push(primitive(
             vec![(json::mesh::Semantic::Positions, wp)],
             None,
@@ -332,7 +356,7 @@ fn block_primitives(
             json::mesh::Mode::Points,
         ));
     }
-    prims
+    Ok(prims)
 }
 
 /// The mean element edge (sampled from at most 4096 quads, or triangles), model units.
@@ -357,9 +381,9 @@ fn weld_markers(
     mesh: &QuadMesh,
     material: json::Index<json::Material>,
     to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
-) -> Option<json::Index<json::Node>> {
+) -> std::io::Result<Option<json::Index<json::Node>>> {
     if mesh.welds.is_empty() || (mesh.quads.is_empty() && mesh.tris.is_empty()) {
-        return None;
+        return Ok(None);
     }
     let r = 0.1 * mean_edge(mesh);
     let dirs = [
@@ -390,7 +414,9 @@ fn weld_markers(
         }
         idx.extend(FACES.iter().flatten().map(|&i| i + 6 * k as u32));
     }
-    let (p, n, t) = (b.vec3(&pos, true), b.vec3(&nrm, false), b.indices(&idx));
+    let p = b.vec3(pos.len(), true, |k| pos[k])?;
+    let n = b.vec3(nrm.len(), false, |k| nrm[k])?;
+    let t = b.indices(&idx)?;
     let m = b.root.push(json::Mesh {
         extensions: Default::default(),
         extras: Default::default(),
@@ -406,27 +432,42 @@ fn weld_markers(
         )],
         weights: None,
     });
-    Some(b.root.push(json::Node {
+    Ok(Some(b.root.push(json::Node {
         mesh: Some(m),
         name: Some("welds".into()),
         ..Default::default()
-    }))
+    })))
 }
 
 /// How far the grid lines stand off the surface, as a fraction of the mean element edge: far
 /// enough for a 24-bit depth buffer at any sensible view, too little to see.
 const LINE_LIFT: f64 = 0.01;
 
-/// The glTF document and its binary buffer.
-fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
+/// Every block's arrays, made once for both passes of [`build`].
+fn all_block_arrays(mesh: &QuadMesh, opts: &ExportOptions) -> Vec<BlockArrays> {
+    let quality = mesh.quality();
+    let by_element = opts.colour_by == super::ColourBy::Element;
+    let mut local = vec![u32::MAX; mesh.nodes.len()];
+    mesh.blocks
+        .iter()
+        .map(|block| block_arrays(mesh, block, &quality, by_element, &mut local))
+        .collect()
+}
+
+/// The glTF document and the binary chunk's length, the bytes streamed to `out` (planning
+/// only, when `out` is None: the same document, nothing written).
+fn build(
+    mesh: &QuadMesh,
+    opts: &ExportOptions,
+    arrays: &[BlockArrays],
+    out: Option<&mut dyn Write>,
+) -> std::io::Result<(json::Root, usize)> {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
-    let quality = mesh.quality();
-    // the whole buffer, reserved once: growing it by doubling would hold two copies at a time
-    let estimate = 36 * mesh.nodes.len() + 40 * mesh.quads.len() + 12 * mesh.welds.len() + 1024;
     let mut b = Builder {
         root: json::Root::default(),
-        bin: Vec::with_capacity(estimate),
+        len: 0,
+        out,
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
     let mats = Materials {
@@ -435,12 +476,9 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
         welds: b.material("welds", [1.0, 0.16, 0.43, 1.0]),
     };
     let mut nodes = Vec::new();
-    let mut local = vec![u32::MAX; mesh.nodes.len()];
-    let by_element = opts.colour_by == super::ColourBy::Element;
     let lift = LINE_LIFT * mean_edge(mesh);
-    for block in &mesh.blocks {
-        let arrays = block_arrays(mesh, block, &quality, by_element, &mut local);
-        let prims = block_primitives(&mut b, mesh, block, arrays, &mats, lift, &to_m);
+    for (block, arrays) in mesh.blocks.iter().zip(arrays) {
+        let prims = block_primitives(&mut b, mesh, block, arrays, &mats, lift, &to_m)?;
         if prims.is_empty() {
             continue;
         }
@@ -457,7 +495,7 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             ..Default::default()
         }));
     }
-    if let Some(n) = weld_markers(&mut b, mesh, mats.welds, &to_m) {
+    if let Some(n) = weld_markers(&mut b, mesh, mats.welds, &to_m)? {
         nodes.push(n);
     }
     let cs = opts.connectors(mesh);
@@ -467,7 +505,7 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
             .iter()
             .flat_map(|c| [to_m(mesh.nodes[c.a]), to_m(mesh.nodes[c.b])])
             .collect();
-        let p = b.vec3(&pos, true);
+        let p = b.vec3(pos.len(), true, |k| pos[k])?;
         let m = b.root.push(json::Mesh {
             extensions: Default::default(),
             extras: Default::default(),
@@ -493,38 +531,54 @@ fn build(mesh: &QuadMesh, opts: &ExportOptions) -> (json::Root, Vec<u8>) {
         nodes,
     });
     b.root.scene = Some(scene);
-    while !b.bin.len().is_multiple_of(4) {
-        b.bin.push(0);
-    }
+    let pad = (4 - b.len % 4) % 4;
+    b.put(&[0u8; 3][..pad])?;
     b.root.push(json::Buffer {
-        byte_length: USize64::from(b.bin.len()),
+        byte_length: USize64::from(b.len),
         name: None,
         uri: None,
         extensions: Default::default(),
         extras: Default::default(),
     });
-    (b.root, b.bin)
+    Ok((b.root, b.len))
 }
 
-/// Binary glTF.
+/// Binary glTF, streamed: the document is planned first (offsets and bounds follow from the
+/// counts), written, then the binary chunk is written as it is made. Only the index arrays
+/// are held, never the whole buffer.
 pub fn write_glb(
     mesh: &QuadMesh,
     opts: &ExportOptions,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
-    let (root, bin) = build(mesh, opts);
-    let json = json::serialize::to_vec(&root).map_err(std::io::Error::other)?;
-    let glb = gltf::binary::Glb {
-        header: gltf::binary::Header {
-            magic: *b"glTF",
-            version: 2,
-            // filled in by to_writer
-            length: 0,
-        },
-        json: std::borrow::Cow::Owned(json),
-        bin: Some(std::borrow::Cow::Owned(bin)),
-    };
-    glb.to_writer(out).map_err(std::io::Error::other)
+    let arrays = all_block_arrays(mesh, opts);
+    let (root, bin_len) = build(mesh, opts, &arrays, None)?;
+    let mut json = json::serialize::to_vec(&root).map_err(std::io::Error::other)?;
+    while json.len() % 4 != 0 {
+        json.push(b' ');
+    }
+    let total = 12 + 8 + json.len() + 8 + bin_len;
+    let total = u32::try_from(total).map_err(|_| {
+        std::io::Error::other(format!(
+            "the GLB would be {total} bytes, beyond glTF's 4 GiB: write .msh, .vtu or a deck"
+        ))
+    })?;
+    out.write_all(b"glTF")?;
+    out.write_all(&2u32.to_le_bytes())?;
+    out.write_all(&total.to_le_bytes())?;
+    out.write_all(&(json.len() as u32).to_le_bytes())?;
+    out.write_all(b"JSON")?;
+    out.write_all(&json)?;
+    out.write_all(&(bin_len as u32).to_le_bytes())?;
+    out.write_all(b"BIN\0")?;
+    let (_, written) = build(mesh, opts, &arrays, Some(out))?;
+    debug_assert_eq!(written, bin_len);
+    if written != bin_len {
+        return Err(std::io::Error::other(
+            "GLB binary chunk differs from its plan (internal error)",
+        ));
+    }
+    Ok(())
 }
 
 /// JSON glTF with the buffer embedded as a base64 data URI.
@@ -534,7 +588,9 @@ pub fn write_gltf(
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     use base64::Engine;
-    let (mut root, bin) = build(mesh, opts);
+    let arrays = all_block_arrays(mesh, opts);
+    let mut bin = Vec::new();
+    let (mut root, _) = build(mesh, opts, &arrays, Some(&mut bin))?;
     let uri = format!(
         "data:application/octet-stream;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(&bin)

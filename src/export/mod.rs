@@ -378,7 +378,7 @@ pub fn write_all(
         };
         let mut tmp = tmp_beside(path)?;
         {
-            let mut w = std::io::BufWriter::new(tmp.as_file_mut());
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
             write(mesh, format, opts, &mut w).map_err(werr)?;
             w.flush().map_err(werr)?;
         }
