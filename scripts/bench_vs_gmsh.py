@@ -2,10 +2,14 @@
 """weldmap against gmsh, side by side in one run: the same STEP face, the same node counts.
 
 gmsh 4.15 (the pip wheel, through its Python API in a child process) meshes the face as a
-transfinite, recombined surface and writes .msh; weldmap meshes it with --counts and writes .msh
-and, separately, .glb. Each configuration runs --reps times, alternating tools; the script prints
-medians of wall time and peak memory (max RSS of the child, by GNU time) and their ratios.
-gmsh's own import / mesh / write times are printed too (they exclude Python's start-up).
+transfinite, recombined surface and writes .msh, ASCII and binary (Mesh.Binary = 1); weldmap
+meshes it with --counts and writes .msh (ASCII) and, separately, .glb. Each configuration runs
+--reps times, alternating tools; the script prints medians of wall time and peak memory (max
+RSS of the child, by GNU time) and their ratios, weldmap's cost per node (time and memory) and
+its distance from the floor: the surface evaluation of every node with its normal on all
+cores (examples/eval_floor.rs) plus writing the GLB's bytes (a plain write of that many bytes
+to the same directory). gmsh's own import / mesh / write times are printed too (they exclude
+Python's start-up).
 
 With --many N it also writes a STEP of N copies of the B-spline panel (cadquery) and times
 gmsh's import of it against weldmap meshing all of it (size 20) to GLB, `weldmap batch` on it
@@ -13,9 +17,11 @@ with --jobs 1 and 2 (faces per second), and, when the example is built
 (cargo build --release --example step_convert), STEP conversion by truck-stepio's
 to_compressed_shell against weldmap's reader.
 
-Usage: python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
-                                       [--step models/bspline_panel.step] [--n 100,316,1000] [--reps 3]
-                                       [--many 1000]
+Usage: cargo build --release --examples
+       python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
+                                       [--step models/bspline_panel.step] [--n 100,316,1000,2000]
+                                       [--reps 3] [--many 1000]
+(--n 4000 meshes 16M nodes: about 5 GB for gmsh, 2.5 for weldmap.)
 """
 import argparse
 import json
@@ -32,7 +38,7 @@ GMSH_CHILD = r"""
 import sys, time, json
 t0 = time.perf_counter()
 import gmsh
-step, n, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+step, n, out, binary = sys.argv[1], int(sys.argv[2]), sys.argv[3], int(sys.argv[4])
 gmsh.initialize()
 gmsh.option.setNumber("General.Terminal", 0)
 t1 = time.perf_counter()
@@ -47,6 +53,7 @@ for _, s in gmsh.model.getEntities(2):
 gmsh.model.mesh.generate(2)
 t3 = time.perf_counter()
 gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+gmsh.option.setNumber("Mesh.Binary", binary)
 gmsh.write(out)
 t4 = time.perf_counter()
 nodes = len(gmsh.model.mesh.getNodes()[0])
@@ -103,39 +110,79 @@ def run(cmd):
     return wall, rss, out
 
 
+def disk_floor(path, nbytes, reps):
+    """Median seconds to write `nbytes` to `path` in 1 MiB blocks (the page cache, as weldmap
+    writes: no fsync)."""
+    block = b"\0" * (1 << 20)
+    times = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        with open(path, "wb") as f:
+            left = nbytes
+            while left > 0:
+                f.write(block[: min(left, len(block))])
+                left -= len(block)
+        times.append(time.perf_counter() - t)
+        os.remove(path)
+    return statistics.median(times)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--weldmap", default=os.path.join(ROOT, "target", "release", "weldmap"))
     ap.add_argument("--step", default=os.path.join(ROOT, "models", "bspline_panel.step"))
-    ap.add_argument("--n", default="100,316,1000", help="elements per side, comma separated")
+    ap.add_argument("--n", default="100,316,1000,2000", help="elements per side, comma separated")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--many", type=int, default=0, help="also time an N-face file (gmsh import vs weldmap mesh)")
     args = ap.parse_args()
     print(f"machine: {os.cpu_count()} cores; gmsh via {sys.executable}; weldmap {args.weldmap}")
+    floor_bin = os.path.join(os.path.dirname(args.weldmap), "examples", "eval_floor")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in [int(x) for x in args.n.split(",")]:
-            res = {"gmsh_msh": [], "weldmap_msh": [], "weldmap_glb": []}
-            inner = []
+            res = {"gmsh_msh": [], "gmsh_bin": [], "weldmap_msh": [], "weldmap_glb": []}
+            inner = {"gmsh_msh": [], "gmsh_bin": []}
+            big = ["--max-nodes", str(2 * (n + 1) ** 2)]
             for _ in range(args.reps):
-                w, m, out = run([sys.executable, "-c", GMSH_CHILD, args.step, str(n), os.path.join(tmp, "g.msh")])
-                res["gmsh_msh"].append((w, m))
-                inner.append(json.loads(out.strip().splitlines()[-1]))
-                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", "-o", os.path.join(tmp, "w.msh")])
+                for key, binary in (("gmsh_msh", 0), ("gmsh_bin", 1)):
+                    w, m, out = run([sys.executable, "-c", GMSH_CHILD, args.step, str(n),
+                                     os.path.join(tmp, "g.msh"), str(binary)])
+                    res[key].append((w, m))
+                    inner[key].append(json.loads(out.strip().splitlines()[-1]))
+                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", *big,
+                               "-o", os.path.join(tmp, "w.msh")])
                 res["weldmap_msh"].append((w, m))
-                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", "-o", os.path.join(tmp, "w.glb")])
+                w, m, _ = run([args.weldmap, "mesh", args.step, "--counts", f"{n},{n}", *big,
+                               "-o", os.path.join(tmp, "w.glb")])
                 res["weldmap_glb"].append((w, m))
+            glb_bytes = os.path.getsize(os.path.join(tmp, "w.glb"))
             med = {k: (statistics.median(x[0] for x in v), statistics.median(x[1] for x in v)) for k, v in res.items()}
-            gi = {k: statistics.median(x[k] for x in inner) for k in ("import", "mesh", "write")}
-            nodes = inner[0]["nodes"]
-            rows.append((n, nodes, med, gi))
+            gi = {key: {k: statistics.median(x[k] for x in v) for k in ("import", "mesh", "write")}
+                  for key, v in inner.items()}
+            nodes = inner["gmsh_msh"][0]["nodes"]
+            floor = None
+            if os.path.exists(floor_bin):
+                ev = json.loads(subprocess.run([floor_bin, args.step, str(n), str(args.reps)],
+                                               capture_output=True, text=True, check=True).stdout)
+                floor = (ev["seconds"], disk_floor(os.path.join(tmp, "floor.bin"), glb_bytes, args.reps))
+            rows.append((n, nodes, med, gi, glb_bytes, floor))
     print()
-    print(f"{'nodes':>9} {'gmsh STEP->msh':>16} {'weldmap ->msh':>15} {'weldmap ->glb':>15} {'speed-up glb':>13} {'memory glb/gmsh':>16}")
-    for n, nodes, med, gi in rows:
-        g, wm, wg = med["gmsh_msh"], med["weldmap_msh"], med["weldmap_glb"]
-        print(f"{nodes:>9} {g[0]:>8.3f}s {g[1]:>5.0f}MB {wm[0]:>7.3f}s {wm[1]:>5.0f}MB {wg[0]:>7.3f}s {wg[1]:>5.0f}MB "
-              f"{g[0] / wg[0]:>12.1f}x {wg[1] / g[1]:>15.2f}")
-        print(f"{'':>9} gmsh inside: import {gi['import']:.3f}s mesh {gi['mesh']:.3f}s write {gi['write']:.3f}s")
+    print(f"{'nodes':>9} {'gmsh ->msh ASCII':>17} {'gmsh ->msh binary':>18} {'weldmap ->msh':>15} {'weldmap ->glb':>15}"
+          f" {'glb vs gmsh bin':>16} {'msh vs gmsh ASCII':>18} {'memory glb/gmsh bin':>20}")
+    for n, nodes, med, gi, glb_bytes, floor in rows:
+        ga, gb, wm, wg = med["gmsh_msh"], med["gmsh_bin"], med["weldmap_msh"], med["weldmap_glb"]
+        print(f"{nodes:>9} {ga[0]:>8.3f}s {ga[1]:>5.0f}MB {gb[0]:>9.3f}s {gb[1]:>5.0f}MB {wm[0]:>7.3f}s {wm[1]:>5.0f}MB "
+              f"{wg[0]:>7.3f}s {wg[1]:>5.0f}MB {gb[0] / wg[0]:>15.1f}x {ga[0] / wm[0]:>17.1f}x {wg[1] / gb[1]:>19.2f}")
+    print()
+    print(f"{'nodes':>9} {'glb µs/node':>12} {'glb bytes RSS/node':>19} {'eval floor':>11} {'disk floor':>11} {'glb / floor':>12}"
+          f"   gmsh inside (import / mesh / write, ASCII | binary)")
+    for n, nodes, med, gi, glb_bytes, floor in rows:
+        wg = med["weldmap_glb"]
+        a, b = gi["gmsh_msh"], gi["gmsh_bin"]
+        fl = (f"{floor[0]:>10.3f}s {floor[1]:>10.3f}s {wg[0] / (floor[0] + floor[1]):>11.1f}x" if floor
+              else f"{'(build':>11} {'examples)':>11} {'':>12}")
+        print(f"{nodes:>9} {1e6 * wg[0] / nodes:>12.3f} {wg[1] * 1e6 / nodes:>19.0f} {fl}   "
+              f"{a['import']:.3f} / {a['mesh']:.3f} / {a['write']:.3f} | {b['import']:.3f} / {b['mesh']:.3f} / {b['write']:.3f}")
     if args.many:
         with tempfile.TemporaryDirectory() as tmp:
             step = os.path.join(tmp, f"panels_{args.many}.step")

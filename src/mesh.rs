@@ -423,6 +423,23 @@ impl QuadMesh {
             .collect()
     }
 
+    /// Distortion D of every quad alone (in parallel): the glTF colours.
+    pub fn quad_distortions(&self) -> Vec<f32> {
+        use rayon::prelude::*;
+        (0..self.quads.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|k| {
+                let r = self.quads[k]
+                    .iter()
+                    .map(|&i| self.normals.get(i).copied().unwrap_or(DVec3::ZERO))
+                    .sum::<DVec3>();
+                let q = self.quad_points(k);
+                crate::quality::quad_distortion(&q, (r.length() > 0.0).then_some(r)) as f32
+            })
+            .collect()
+    }
+
     /// Compute and keep the quality of every quad ([`QuadMesh::quality`] then borrows it).
     pub fn compute_quality(&mut self) {
         self.quality = self.quad_quality();

@@ -50,8 +50,9 @@ fn pseudo_angle(sin: f64, cos: f64) -> f64 {
     }
 }
 
-/// All metrics of one quad; `reference` is the outward surface normal there (orientation).
-pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
+/// The quad's mean normal (turned to `reference`) and its corners in the plane through its
+/// centre normal to it.
+fn in_plane(q: &[DVec3; 4], reference: Option<DVec3>) -> (DVec3, [DVec2; 4]) {
     let n = mean_normal(q, reference);
     let c = (q[0] + q[1] + q[2] + q[3]) * 0.25;
     let e1 = {
@@ -64,9 +65,17 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
         }
     };
     let e2 = n.cross(e1);
-    let p: [DVec2; 4] = q.map(|x| DVec2::new((x - c).dot(e1), (x - c).dot(e2)));
+    (n, q.map(|x| DVec2::new((x - c).dot(e1), (x - c).dot(e2))))
+}
 
-    // distortion: det J of the bilinear map at the Gauss points
+/// Distortion D of one quad alone (paper eqn 22), as [`quad_quality`] gives it: what the
+/// glTF colours need, without the other seven metrics.
+pub fn quad_distortion(q: &[DVec3; 4], reference: Option<DVec3>) -> f64 {
+    distortion_in_plane(&in_plane(q, reference).1)
+}
+
+/// D from the in-plane corners: min det J over max |det J| at the 2 × 2 Gauss points.
+fn distortion_in_plane(p: &[DVec2; 4]) -> f64 {
     let g = 1.0 / 3f64.sqrt();
     let mut dets = [0.0; 4];
     for (k, &(xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].iter().enumerate() {
@@ -78,7 +87,17 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     }
     let dmin = dets.iter().copied().fold(f64::INFINITY, f64::min);
     let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
-    let distortion = if dmax > 0.0 { dmin / dmax } else { 0.0 };
+    if dmax > 0.0 {
+        dmin / dmax
+    } else {
+        0.0
+    }
+}
+
+/// All metrics of one quad; `reference` is the outward surface normal there (orientation).
+pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
+    let (n, p) = in_plane(q, reference);
+    let distortion = distortion_in_plane(&p);
 
     // corners: scaled Jacobian and angles; the corners are ordered by a pseudo-angle that
     // grows with the angle over [0°, 360°) and needs no trigonometry, so that only the

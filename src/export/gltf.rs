@@ -205,7 +205,7 @@ struct BlockArrays {
 fn block_arrays(
     mesh: &QuadMesh,
     block: &crate::mesh::Block,
-    quality: &[crate::quality::QuadQuality],
+    distortion: &[f32],
     by_element: bool,
     local: &mut [u32],
 ) -> BlockArrays {
@@ -264,7 +264,7 @@ fn block_arrays(
     };
     for (k, q) in quads.iter().enumerate() {
         let l = q.map(|i| local[i]);
-        let d = quality[block.quads.start + k].distortion;
+        let d = distortion[block.quads.start + k] as f64;
         element(&l, d, &[0, 1, 2, 0, 2, 3], &mut lines);
     }
     for t in tris {
@@ -445,12 +445,16 @@ const LINE_LIFT: f64 = 0.01;
 
 /// Every block's arrays, made once for both passes of [`build`].
 fn all_block_arrays(mesh: &QuadMesh, opts: &ExportOptions) -> Vec<BlockArrays> {
-    let quality = mesh.quality();
+    let distortion = if mesh.quality.len() == mesh.quads.len() {
+        mesh.quality.iter().map(|q| q.distortion as f32).collect()
+    } else {
+        mesh.quad_distortions()
+    };
     let by_element = opts.colour_by == super::ColourBy::Element;
     let mut local = vec![u32::MAX; mesh.nodes.len()];
     mesh.blocks
         .iter()
-        .map(|block| block_arrays(mesh, block, &quality, by_element, &mut local))
+        .map(|block| block_arrays(mesh, block, &distortion, by_element, &mut local))
         .collect()
 }
 

@@ -66,7 +66,7 @@ pub fn mesh_face_planned(
         face_size: an.size,
         dedup_tol: 1e-7 * an.size,
     };
-    let (mut mesh, mut report) = match sides {
+    let (mesh, mut report) = match sides {
         Sides::Four { p, q, r, s, .. } => {
             let lens = [
                 0.5 * (p.length() + q.length()),
@@ -85,8 +85,9 @@ pub fn mesh_face_planned(
     if let Some(p) = plan {
         report.warnings.extend(p.warnings.iter().cloned());
     }
-    mesh.compute_quality();
-    report.quality = summary(&mesh.quality, &opts.limits);
+    // summarised, not kept: 64 bytes a quad that the writers do not need (glTF takes D
+    // alone, VTU computes its own)
+    report.quality = summary(&mesh.quad_quality(), &opts.limits);
     let t_quality = ms_since(t0) - t_analyse - t_grid;
     report.timings_ms = [
         ("analyse", t_analyse),
