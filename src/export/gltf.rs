@@ -71,29 +71,44 @@ impl Builder<'_> {
         &mut self,
         n: usize,
         with_bounds: bool,
-        at: impl Fn(usize) -> [f32; 3],
+        at: impl Fn(usize) -> [f32; 3] + Sync,
     ) -> std::io::Result<json::Index<json::Accessor>> {
+        use rayon::prelude::*;
         let view = self.view(12 * n, json::buffer::Target::ArrayBuffer)?;
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
         let writing = self.out.is_some();
-        let mut chunk: Vec<[f32; 3]> = Vec::with_capacity(VERTEX_CHUNK.min(n));
-        for start in (0..n).step_by(VERTEX_CHUNK) {
-            if !writing && !with_bounds {
-                break;
-            }
-            chunk.clear();
-            chunk.extend((start..(start + VERTEX_CHUNK).min(n)).map(&at));
-            if with_bounds {
-                for p in &chunk {
+        if writing || with_bounds {
+            // chunks made in parallel a window at a time, bounded in parallel, written in order
+            let starts: Vec<usize> = (0..n).step_by(VERTEX_CHUNK).collect();
+            let window = 4 * rayon::current_num_threads().max(1);
+            for group in starts.chunks(window) {
+                let made: Vec<(Vec<[f32; 3]>, [f32; 3], [f32; 3])> = group
+                    .par_iter()
+                    .map(|&start| {
+                        let chunk: Vec<[f32; 3]> =
+                            (start..(start + VERTEX_CHUNK).min(n)).map(&at).collect();
+                        let (mut l, mut h) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+                        if with_bounds {
+                            for p in &chunk {
+                                for k in 0..3 {
+                                    l[k] = l[k].min(p[k]);
+                                    h[k] = h[k].max(p[k]);
+                                }
+                            }
+                        }
+                        (chunk, l, h)
+                    })
+                    .collect();
+                for (chunk, l, h) in made {
                     for k in 0..3 {
-                        lo[k] = lo[k].min(p[k]);
-                        hi[k] = hi[k].max(p[k]);
+                        lo[k] = lo[k].min(l[k]);
+                        hi[k] = hi[k].max(h[k]);
+                    }
+                    if writing {
+                        self.put(bytemuck::cast_slice(&chunk))?;
                     }
                 }
-            }
-            if writing {
-                self.put(bytemuck::cast_slice(&chunk))?;
             }
         }
         if !writing {
@@ -302,7 +317,7 @@ fn block_primitives(
     arrays: &BlockArrays,
     mats: &Materials,
     lift: f64,
-    to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
+    to_m: &(dyn Fn(glam::DVec3) -> [f32; 3] + Sync),
 ) -> std::io::Result<Vec<json::mesh::Primitive>> {
     let mut prims = Vec::new();
     if !arrays.tri.is_empty() {
@@ -380,7 +395,7 @@ fn weld_markers(
     b: &mut Builder,
     mesh: &QuadMesh,
     material: json::Index<json::Material>,
-    to_m: &dyn Fn(glam::DVec3) -> [f32; 3],
+    to_m: &(dyn Fn(glam::DVec3) -> [f32; 3] + Sync),
 ) -> std::io::Result<Option<json::Index<json::Node>>> {
     if mesh.welds.is_empty() || (mesh.quads.is_empty() && mesh.tris.is_empty()) {
         return Ok(None);
