@@ -32,6 +32,9 @@ struct Builder<'w> {
     out: Option<&'w mut dyn Write>,
 }
 
+/// A chunk of vertex data and its bounds (low, high corner).
+type BoundedChunk = (Vec<[f32; 3]>, [f32; 3], [f32; 3]);
+
 /// Vertices per chunk when streaming vertex data.
 const VERTEX_CHUNK: usize = 16 * 1024;
 
@@ -83,7 +86,7 @@ impl Builder<'_> {
             let starts: Vec<usize> = (0..n).step_by(VERTEX_CHUNK).collect();
             let window = 4 * rayon::current_num_threads().max(1);
             for group in starts.chunks(window) {
-                let made: Vec<(Vec<[f32; 3]>, [f32; 3], [f32; 3])> = group
+                let made: Vec<BoundedChunk> = group
                     .par_iter()
                     .map(|&start| {
                         let chunk: Vec<[f32; 3]> =
