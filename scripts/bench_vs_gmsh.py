@@ -97,13 +97,13 @@ def run(cmd):
     full = [GNU_TIME, "-f", "WELDMAP_MAXRSS_KB=%M", *cmd] if use_time else cmd
     t = time.perf_counter()
     p = subprocess.Popen(full, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _, status, ru = os.wait4(p.pid, 0)
+    # read both pipes to the end before reaping: a child with much to say would fill a pipe
+    # and wait on it for ever
+    out, err = p.communicate()
     wall = time.perf_counter() - t
-    out = p.stdout.read()
-    err = p.stderr.read()
-    if os.waitstatus_to_exitcode(status) != 0:
+    if p.returncode != 0:
         sys.exit(f"failed: {' '.join(cmd)}\n{err}")
-    rss = ru.ru_maxrss / 1024.0
+    rss = float("nan")
     for line in err.splitlines():
         if line.startswith("WELDMAP_MAXRSS_KB="):
             rss = int(line.split("=", 1)[1]) / 1024.0

@@ -83,15 +83,27 @@ pub fn mesh_assembly(
             });
         }
     }
+    // the parts are meshed in parallel (a file of many small parts is as fast as one shell of
+    // as many faces), then joined in part order
+    let mine_of = |k: usize| -> Vec<Weld> {
+        (0..welds.len())
+            .filter(|&w| on_part(k, w))
+            .map(|w| welds[w].clone())
+            .collect()
+    };
+    let meshed: Vec<ShellMesh> = {
+        use rayon::prelude::*;
+        parts
+            .par_iter()
+            .enumerate()
+            .map(|(k, part)| mesh_shell(&part.faces, &mine_of(k), opts))
+            .collect::<Result<_>>()?
+    };
     let mut shells = Vec::with_capacity(parts.len());
     let mut mesh = QuadMesh::default();
     let mut joints: Vec<Vec<Joint>> = vec![vec![]; welds.len()];
-    for (k, part) in parts.iter().enumerate() {
-        let mine: Vec<Weld> = (0..welds.len())
-            .filter(|&w| on_part(k, w))
-            .map(|w| welds[w].clone())
-            .collect();
-        let shell = mesh_shell(&part.faces, &mine, opts)?;
+    for ((k, part), shell) in parts.iter().enumerate().zip(meshed) {
+        let mine = mine_of(k);
         let mut m = shell.mesh.clone();
         for b in &mut m.blocks {
             b.part = k;
