@@ -61,8 +61,11 @@ pub struct QuadMesh {
     pub tris: Vec<[usize; 3]>,
     pub blocks: Vec<Block>,
     pub welds: Vec<WeldNode>,
-    /// Per-quad quality, once computed by the pipeline (empty until then).
+    /// Per-quad quality when a caller keeps it (the pipeline does not: it summarises it).
     pub quality: Vec<QuadQuality>,
+    /// Per-quad distortion D as f32, kept by the pipeline for the glTF colours (4 bytes a
+    /// quad; empty when not computed, or no longer valid).
+    pub distortion: Vec<f32>,
     /// Connectors between the sheets of an assembly (empty for one part).
     pub connectors: Vec<Connector>,
 }
@@ -100,11 +103,16 @@ impl QuadMesh {
                 b: c.b + n0,
                 ..c
             }));
-        // keep the cache only while it covers every quad
+        // keep the caches only while they cover every quad
         if self.quality.len() + other.quality.len() == self.quads.len() {
             self.quality.extend(other.quality);
         } else {
             self.quality.clear();
+        }
+        if self.distortion.len() + other.distortion.len() == self.quads.len() {
+            self.distortion.extend(other.distortion);
+        } else {
+            self.distortion.clear();
         }
     }
 
@@ -423,8 +431,12 @@ impl QuadMesh {
             .collect()
     }
 
-    /// Distortion D of every quad alone (in parallel): the glTF colours.
+    /// Distortion D of every quad (the kept values when they cover every quad, else computed
+    /// alone, in parallel): the glTF colours.
     pub fn quad_distortions(&self) -> Vec<f32> {
+        if self.distortion.len() == self.quads.len() {
+            return self.distortion.clone();
+        }
         use rayon::prelude::*;
         (0..self.quads.len())
             .into_par_iter()

@@ -66,7 +66,7 @@ pub fn mesh_face_planned(
         face_size: an.size,
         dedup_tol: 1e-7 * an.size,
     };
-    let (mesh, mut report) = match sides {
+    let (mut mesh, mut report) = match sides {
         Sides::Four { p, q, r, s, .. } => {
             let lens = [
                 0.5 * (p.length() + q.length()),
@@ -85,9 +85,11 @@ pub fn mesh_face_planned(
     if let Some(p) = plan {
         report.warnings.extend(p.warnings.iter().cloned());
     }
-    // summarised, not kept: 64 bytes a quad that the writers do not need (glTF takes D
-    // alone, VTU computes its own)
-    report.quality = summary(&mesh.quad_quality(), &opts.limits);
+    // summarised, not kept: 64 bytes a quad that the writers do not need; D is kept as f32
+    // for the glTF colours, VTU computes its own
+    let quality = mesh.quad_quality();
+    report.quality = summary(&quality, &opts.limits);
+    mesh.distortion = quality.iter().map(|q| q.distortion as f32).collect();
     let t_quality = ms_since(t0) - t_analyse - t_grid;
     report.timings_ms = [
         ("analyse", t_analyse),
