@@ -260,6 +260,9 @@ fn fill_unmappable(
             .map(|[a, b]| [m.nodes[a], m.nodes[b]])
             .collect()
     };
+    if to_fill.is_empty() {
+        return Ok(());
+    }
     let mut fixed = edges_of(&shell.mesh);
     for (k, why) in to_fill {
         let face = faces[k];
