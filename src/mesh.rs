@@ -421,14 +421,31 @@ impl QuadMesh {
         (0..self.quads.len())
             .into_par_iter()
             .with_min_len(1024)
-            .map(|k| {
-                let r = self.quads[k]
-                    .iter()
-                    .map(|&i| self.normals.get(i).copied().unwrap_or(DVec3::ZERO))
-                    .sum::<DVec3>();
-                quad_quality(&self.quad_points(k), (r.length() > 0.0).then_some(r))
-            })
+            .map(|k| self.quality_of(k))
             .collect()
+    }
+
+    /// The quality summary of every quad against `limits` and D of each, computed in
+    /// parallel without keeping the quads' qualities ([`crate::quality::summarise_quads`]).
+    pub fn quality_summary(
+        &self,
+        limits: &crate::quality::Limits,
+    ) -> (crate::quality::QualitySummary, Vec<f32>) {
+        crate::quality::summarise_quads(self.quads.len(), |k| self.quality_of(k), limits)
+    }
+
+    /// Quality of quad `k`, oriented by its nodes' outward normals.
+    fn quality_of(&self, k: usize) -> QuadQuality {
+        quad_quality(&self.quad_points(k), self.quad_reference(k))
+    }
+
+    /// The sum of quad `k`'s nodes' normals (its outward side), None where they cancel.
+    fn quad_reference(&self, k: usize) -> Option<DVec3> {
+        let r = self.quads[k]
+            .iter()
+            .map(|&i| self.normals.get(i).copied().unwrap_or(DVec3::ZERO))
+            .sum::<DVec3>();
+        (r.length() > 0.0).then_some(r)
     }
 
     /// Distortion D of every quad (the kept values when they cover every quad, else computed
@@ -442,12 +459,7 @@ impl QuadMesh {
             .into_par_iter()
             .with_min_len(1024)
             .map(|k| {
-                let r = self.quads[k]
-                    .iter()
-                    .map(|&i| self.normals.get(i).copied().unwrap_or(DVec3::ZERO))
-                    .sum::<DVec3>();
-                let q = self.quad_points(k);
-                crate::quality::quad_distortion(&q, (r.length() > 0.0).then_some(r)) as f32
+                crate::quality::quad_distortion(&self.quad_points(k), self.quad_reference(k)) as f32
             })
             .collect()
     }
@@ -497,6 +509,48 @@ mod tests {
             *all.entry([a.min(b), a.max(b)]).or_default() += 1;
         }
         all.into_iter().filter(|e| e.1 == 1).map(|e| e.0).collect()
+    }
+
+    /// The streamed summary is the kept one's, the percentiles to f32, and D is every quad's.
+    #[test]
+    fn quality_summary_matches_the_summary_of_every_quad() {
+        let mut m = QuadMesh::default();
+        let n = 40;
+        for j in 0..=n {
+            for i in 0..=n {
+                // a wavy, sheared sheet: every metric varies
+                let (x, y) = (i as f64 + 0.3 * j as f64, j as f64);
+                m.nodes
+                    .push(DVec3::new(x, y, 0.4 * (0.5 * x).sin() * (0.3 * y).cos()));
+                m.normals.push(DVec3::Z);
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * (n + 1) + i;
+                m.quads.push([a, a + 1, a + n + 2, a + n + 1]);
+            }
+        }
+        let limits = crate::quality::Limits::default();
+        let all = m.quad_quality();
+        let want = crate::quality::summary(&all, &limits);
+        let (got, d) = m.quality_summary(&limits);
+        assert_eq!(
+            (got.elements, got.failing_any),
+            (want.elements, want.failing_any)
+        );
+        for ((k, g), (_, w)) in got.metrics.iter().zip(&want.metrics) {
+            assert_eq!((g.min, g.max, g.failing), (w.min, w.max, w.failing), "{k}");
+            assert!(
+                (g.mean - w.mean).abs() <= 1e-12 * w.mean.abs().max(1.0),
+                "{k}"
+            );
+            assert!(
+                (g.percentile - w.percentile).abs() <= 1e-6 * w.percentile.abs().max(1.0),
+                "{k}"
+            );
+        }
+        assert!(d.iter().zip(&all).all(|(d, q)| *d == q.distortion as f32));
     }
 
     #[test]

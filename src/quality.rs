@@ -527,6 +527,89 @@ pub(crate) fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> M
     })
 }
 
+/// Summarise the quality of `n` quads, quad `k`'s being `quality_of(k)`, against `limits`,
+/// without keeping the quads' qualities: counts, minima, maxima and means are taken in one
+/// parallel pass, the percentiles by selection over each metric's values as f32 (32 bytes a
+/// quad in all, against 64 for the qualities). Also gives D of every quad (the glTF colours).
+/// Equal to [`summary`] but for the percentiles' last digits.
+pub fn summarise_quads(
+    n: usize,
+    quality_of: impl Fn(usize) -> QuadQuality + Sync,
+    limits: &Limits,
+) -> (QualitySummary, Vec<f32>) {
+    use rayon::prelude::*;
+    const K: usize = METRICS.len();
+    /// min, max, sum and failing count of each metric, and the elements failing any limit
+    #[derive(Clone, Copy)]
+    struct Acc([(f64, f64, f64, usize); K], usize);
+    let empty = Acc([(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); K], 0);
+    let add = |mut a: Acc, b: Acc| {
+        for k in 0..K {
+            let (x, y) = (a.0[k], b.0[k]);
+            a.0[k] = (x.0.min(y.0), x.1.max(y.1), x.2 + y.2, x.3 + y.3);
+        }
+        a.1 += b.1;
+        a
+    };
+    let mut rows = vec![[0f32; K]; n];
+    let acc = rows
+        .par_chunks_mut(4096)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let mut a = empty;
+            for (j, row) in chunk.iter_mut().enumerate() {
+                let q = quality_of(c * 4096 + j);
+                a.1 += usize::from(!limits.passes(&q));
+                for (k, m) in METRICS.iter().enumerate() {
+                    let v = (m.of_quad)(&q);
+                    row[k] = v as f32;
+                    let fails = if m.big_is_bad {
+                        v > limits.0[k]
+                    } else {
+                        v < limits.0[k]
+                    };
+                    let s = &mut a.0[k];
+                    *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
+                }
+            }
+            a
+        })
+        .reduce(|| empty, add);
+    let mut metrics = Vec::with_capacity(K);
+    let mut distortion = vec![];
+    let mut column = Vec::with_capacity(n);
+    for (k, m) in METRICS.iter().enumerate() {
+        column.clear();
+        column.extend(rows.iter().map(|r| r[k]));
+        if m.key == "distortion" {
+            distortion = column.clone();
+        }
+        let (min, max, sum, failing) = acc.0[k];
+        let summary = if n == 0 {
+            MetricSummary::default()
+        } else {
+            let rank = if m.big_is_bad { 0.95 } else { 0.05 };
+            let at = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
+            let (_, pct, _) = column.select_nth_unstable_by(at, f32::total_cmp);
+            MetricSummary {
+                min,
+                mean: sum / n as f64,
+                max,
+                percentile: *pct as f64,
+                percentile_rank: if m.big_is_bad { 95 } else { 5 },
+                failing,
+            }
+        };
+        metrics.push((m.key, summary));
+    }
+    let summary = QualitySummary {
+        elements: n,
+        failing_any: acc.1,
+        metrics,
+    };
+    (summary, distortion)
+}
+
 /// Summarise the quality of `quads` against `limits`.
 pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
     QualitySummary {

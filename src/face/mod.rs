@@ -11,7 +11,6 @@ use crate::error::{Error, Result};
 use crate::mesh::{QuadMesh, WeldNode};
 use crate::model::Face;
 use crate::options::MeshOptions;
-use crate::quality::summary;
 use crate::report::{FaceReport, FaceStatus, Placement, SkippedWeld, WeldReport};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
@@ -87,9 +86,7 @@ pub fn mesh_face_planned(
     }
     // summarised, not kept: 64 bytes a quad that the writers do not need; D is kept as f32
     // for the glTF colours, VTU computes its own
-    let quality = mesh.quad_quality();
-    report.quality = summary(&quality, &opts.limits);
-    mesh.distortion = quality.iter().map(|q| q.distortion as f32).collect();
+    (report.quality, mesh.distortion) = mesh.quality_summary(&opts.limits);
     let t_quality = ms_since(t0) - t_analyse - t_grid;
     report.timings_ms = [
         ("analyse", t_analyse),
