@@ -533,13 +533,18 @@ mod tests {
         }
         let limits = crate::quality::Limits::default();
         let all = m.quad_quality();
-        let want = crate::quality::summary(&all, &limits);
+        // each metric on its own, from the kept qualities, as the hex summaries do it
+        let want: Vec<crate::quality::MetricSummary> = crate::quality::METRICS
+            .iter()
+            .zip(limits.0)
+            .map(|(d, l)| {
+                crate::quality::summarise_metric(d, all.iter().map(d.of_quad).collect(), l)
+            })
+            .collect();
+        let failing_any = all.iter().filter(|q| !limits.passes(q)).count();
         let (got, d) = m.quality_summary(&limits);
-        assert_eq!(
-            (got.elements, got.failing_any),
-            (want.elements, want.failing_any)
-        );
-        for ((k, g), (_, w)) in got.metrics.iter().zip(&want.metrics) {
+        assert_eq!((got.elements, got.failing_any), (all.len(), failing_any));
+        for ((k, g), w) in got.metrics.iter().zip(&want) {
             assert_eq!((g.min, g.max, g.failing), (w.min, w.max, w.failing), "{k}");
             assert!(
                 (g.mean - w.mean).abs() <= 1e-12 * w.mean.abs().max(1.0),

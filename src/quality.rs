@@ -610,25 +610,9 @@ pub fn summarise_quads(
     (summary, distortion)
 }
 
-/// Summarise the quality of `quads` against `limits`.
+/// Summarise the quality of `quads` against `limits` (as [`summarise_quads`]).
 pub fn summary(quads: &[QuadQuality], limits: &Limits) -> QualitySummary {
-    QualitySummary {
-        elements: quads.len(),
-        failing_any: quads.iter().filter(|q| !limits.passes(q)).count(),
-        metrics: {
-            use rayon::prelude::*;
-            METRICS
-                .par_iter()
-                .zip(limits.0)
-                .map(|(m, l)| {
-                    let values = quads.iter().map(m.of_quad).collect();
-                    (m.key, summarise_metric(m, values, l))
-                })
-                .collect::<Vec<_>>()
-                .into_iter()
-                .collect()
-        },
-    }
+    summarise_quads(quads.len(), |k| quads[k], limits).0
 }
 
 /// Quality of a triangle of a filled face (the triangle fallback), by Verdict's definitions: each is

@@ -267,6 +267,23 @@ fn vtu_is_wellformed_with_quality_cell_data() {
     }
 }
 
+/// The holed flange at size 5, its holed faces filled with triangles, written to `out`.
+fn filled_flange(out: &std::path::Path, extra: &[&str]) {
+    let step = model("holed_flange.step");
+    let mut args = vec![
+        "mesh",
+        step.to_str().unwrap(),
+        "--size",
+        "5",
+        "--fallback",
+        "tri",
+    ];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["-o", out.to_str().unwrap()]);
+    let run = weldmap(&args);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+}
+
 /// The VTU fields of a filled face's triangles, as README "VTU fields" documents them:
 /// `element_nodes` 3, `distortion` their scaled Jacobian, `warp_deg` 0, `skew_deg` and `taper`
 /// -1; a quad face beside it keeps 4 and its own values.
@@ -274,17 +291,7 @@ fn vtu_is_wellformed_with_quality_cell_data() {
 fn vtu_triangle_fields_are_as_documented() {
     let d = tempfile::tempdir().unwrap();
     let vtu = d.path().join("f.vtu");
-    let out = weldmap(&[
-        "mesh",
-        model("holed_flange.step").to_str().unwrap(),
-        "--size",
-        "5",
-        "--fallback",
-        "tri",
-        "-o",
-        vtu.to_str().unwrap(),
-    ]);
-    assert_eq!(out.code, 0, "{}", out.stderr);
+    filled_flange(&vtu, &[]);
     let text = std::fs::read_to_string(&vtu).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let field = |name: &str| -> Vec<f64> {
@@ -345,19 +352,7 @@ fn glb_colours_by_element_are_flat_and_by_node_shared() {
     let close = |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1.5 / 255.0);
     for by in ["element", "node"] {
         let glb = d.path().join(format!("{by}.glb"));
-        let out = weldmap(&[
-            "mesh",
-            model("holed_flange.step").to_str().unwrap(),
-            "--size",
-            "5",
-            "--fallback",
-            "tri",
-            "--colour-by",
-            by,
-            "-o",
-            glb.to_str().unwrap(),
-        ]);
-        assert_eq!(out.code, 0, "{}", out.stderr);
+        filled_flange(&glb, &["--colour-by", by]);
         let g = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
         let (doc, blob) = (g.document, g.blob.unwrap());
         let (mut quads, mut tris) = (0, 0);

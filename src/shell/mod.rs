@@ -19,7 +19,7 @@ use crate::fill::{fill_face, FillOptions};
 use crate::mesh::QuadMesh;
 use crate::model::Face;
 use crate::options::{MeshOptions, Method};
-use crate::quality::{summary, tri_summary, QualitySummary, TriSummary};
+use crate::quality::{tri_summary, QualitySummary, TriSummary};
 use crate::report::{FaceReport, PlacementCounts};
 use crate::welds::Weld;
 use glam::DVec3;
@@ -336,7 +336,7 @@ fn finish_stats(shell: &mut ShellMesh, welds: &[Weld], opts: &MeshOptions) {
     // one face: its summary is the file's
     shell.summary = match shell.reports.as_slice() {
         [one] if one.is_ok() => one.quality.clone(),
-        _ => summary(&all.quality(), &opts.limits),
+        _ => all.quality_summary(&opts.limits).0,
     };
     let welds_of = || shell.reports.iter().flat_map(|r| r.welds.iter());
     shell.max_snap = welds_of().map(|w| w.snap_distance).fold(0.0, f64::max);
