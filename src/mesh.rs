@@ -448,20 +448,26 @@ impl QuadMesh {
         (r.length() > 0.0).then_some(r)
     }
 
-    /// Distortion D of every quad (the kept values when they cover every quad, else computed
-    /// alone, in parallel): the glTF colours.
-    pub fn quad_distortions(&self) -> Vec<f32> {
+    /// Distortion D of every quad, for the glTF colours: a kept quality's (a hex skin sets its
+    /// own), else the kept D (borrowed), else computed alone, in parallel.
+    pub fn quad_distortions(&self) -> Cow<'_, [f32]> {
+        if self.quality.len() == self.quads.len() {
+            return Cow::Owned(self.quality.iter().map(|q| q.distortion as f32).collect());
+        }
         if self.distortion.len() == self.quads.len() {
-            return self.distortion.clone();
+            return Cow::Borrowed(&self.distortion);
         }
         use rayon::prelude::*;
-        (0..self.quads.len())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|k| {
-                crate::quality::quad_distortion(&self.quad_points(k), self.quad_reference(k)) as f32
-            })
-            .collect()
+        Cow::Owned(
+            (0..self.quads.len())
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|k| {
+                    crate::quality::quad_distortion(&self.quad_points(k), self.quad_reference(k))
+                        as f32
+                })
+                .collect(),
+        )
     }
 
     /// Compute and keep the quality of every quad ([`QuadMesh::quality`] then borrows it).

@@ -97,6 +97,11 @@ pub enum Units {
     In,
 }
 
+/// Metres per model length unit: `--units` when given, else the STEP file's.
+pub fn metres_per_unit(units: Option<Units>, model: &weldmap::step::StepModel) -> f64 {
+    units.map_or(model.mm_per_unit / 1000.0, |u| u.metres())
+}
+
 impl Units {
     pub fn metres(self) -> f64 {
         match self {
@@ -488,14 +493,6 @@ pub struct MeshJob {
     pub runs: Vec<MeshOptions>,
     /// Spot-weld diameter for an assembly's connectors.
     pub weld_diameter: f64,
-}
-
-impl MeshJob {
-    /// Millimetres per model length unit: `--units`, else the STEP file's.
-    pub fn mm_per_unit(&self, model: &weldmap::step::StepModel) -> f64 {
-        self.units
-            .map_or(model.mm_per_unit, |u| u.metres() * 1000.0)
-    }
 }
 
 impl MeshArgs {

@@ -1,7 +1,7 @@
 //! `weldmap mesh A.step B.step …`: an assembly, each shell of each file a part, through
 //! `mesh_assembly` into every output file (the connectors included) and the report.
 
-use super::args::{MeshArgs, MeshJob};
+use super::args::{metres_per_unit, MeshArgs, MeshJob};
 use super::out;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -58,7 +58,7 @@ pub fn run(
     weld_file: &WeldFile,
     models: Vec<StepModel>,
 ) -> weldmap::Result<ExitCode> {
-    let welds = &weld_file.welds_in(job.mm_per_unit(&models[0]));
+    let welds = &weld_file.welds_in(1000.0 * metres_per_unit(job.units, &models[0]));
     if !a.faces.is_empty() || a.corners.is_some() || a.compare || a.svg.is_some() {
         return Err(Error::Options(
             "--face, --corners, --compare and --svg mesh one part: not with several parts".into(),
@@ -107,9 +107,7 @@ pub fn run(
         extra.push((r.clone(), bytes));
     }
     let export_opts = export::ExportOptions {
-        metres_per_unit: job
-            .units
-            .map_or(models[0].mm_per_unit / 1000.0, |u| u.metres()),
+        metres_per_unit: metres_per_unit(job.units, &models[0]),
         ..job.export.clone()
     };
     export::write_all(&mesh, &export_opts, &a.output, &extra)?;

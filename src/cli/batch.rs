@@ -145,11 +145,8 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             None => Default::default(),
         };
         let model = step::read(path)?;
-        let weld_list = weld_file.welds_in(
-            b.common
-                .units
-                .map_or(model.mm_per_unit, |u| u.metres() * 1000.0),
-        );
+        let metres = super::args::metres_per_unit(b.common.units, &model);
+        let weld_list = weld_file.welds_in(1000.0 * metres);
         s.step_warnings = model.warnings.clone();
         s.not_converted = model
             .dropped
@@ -189,10 +186,7 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             })
             .collect();
         let eo = export::ExportOptions {
-            metres_per_unit: b
-                .common
-                .units
-                .map_or(model.mm_per_unit / 1000.0, |u| u.metres()),
+            metres_per_unit: metres,
             ..b.common.export()?
         };
         export::write_all(&r.mesh, &eo, &outs, &[])?;

@@ -1,7 +1,7 @@
 //! `weldmap mesh`: one STEP file's faces (all or those given) through `mesh_shell`, once per
 //! method (three with `--compare`), into every output file, the report and the picture.
 
-use super::args::{MeshArgs, MeshJob};
+use super::args::{metres_per_unit, MeshArgs, MeshJob};
 use super::{message_in, out, out_part};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -43,7 +43,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         return super::assembly::run(a, &job, &weld_file, vec![model]);
     }
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
-    let mut weld_list = weld_file.welds_in(job.mm_per_unit(&model));
+    let mut weld_list = weld_file.welds_in(1000.0 * metres_per_unit(job.units, &model));
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file().display());
     }
@@ -86,7 +86,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         extra.push((p.clone(), picture(a, &job, &runs, p)?));
     }
     let export_opts = export::ExportOptions {
-        metres_per_unit: job.units.map_or(model.mm_per_unit / 1000.0, |u| u.metres()),
+        metres_per_unit: metres_per_unit(job.units, &model),
         ..job.export.clone()
     };
     let t_write = Instant::now();

@@ -1,7 +1,7 @@
 //! `weldmap sweep`: one solid of a STEP file through `mesh_solid` (three runs with
 //! `--compare`), into every output file and the report.
 
-use super::args::SweepArgs;
+use super::args::{metres_per_unit, SweepArgs};
 use super::{out, out_part};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,7 +16,7 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
         None => Default::default(),
     };
     let model = step::read(&a.file)?;
-    let points = point_file.welds_in(a.units.map_or(model.mm_per_unit, |u| u.metres() * 1000.0));
+    let points = point_file.welds_in(1000.0 * metres_per_unit(a.units, &model));
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file.display());
     }
@@ -75,7 +75,7 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
         extra.push((p.clone(), buf));
     }
     let export_opts = export::ExportOptions {
-        metres_per_unit: a.units.map_or(model.mm_per_unit / 1000.0, |u| u.metres()),
+        metres_per_unit: metres_per_unit(a.units, &model),
         material: a.material.clone(),
         ..Default::default()
     };

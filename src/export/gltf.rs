@@ -463,11 +463,7 @@ const LINE_LIFT: f64 = 0.01;
 
 /// Every block's arrays, made once for both passes of [`build`].
 fn all_block_arrays(mesh: &QuadMesh, opts: &ExportOptions) -> Vec<BlockArrays> {
-    let distortion = if mesh.quality.len() == mesh.quads.len() {
-        mesh.quality.iter().map(|q| q.distortion as f32).collect()
-    } else {
-        mesh.quad_distortions()
-    };
+    let distortion = mesh.quad_distortions();
     let by_element = opts.colour_by == super::ColourBy::Element;
     let mut local = vec![u32::MAX; mesh.nodes.len()];
     mesh.blocks

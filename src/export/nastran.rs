@@ -91,7 +91,6 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     writeln!(out, "ENDDATA")
 }
 
-/// A SET1 of `ids`: SID, then 7 ids on the first line and 8 on each continuation.
 /// The connectors, numbered after the quads and triangles: CWELD (ALIGN) with one PWELD per
 /// diameter, RBE2, or CBAR with one PBAR per diameter (a solid circle of the weld's diameter).
 fn connectors(
@@ -207,6 +206,7 @@ pub(super) fn mat1s(
     Ok(())
 }
 
+/// A SET1 of `ids`: SID, then 7 ids on the first line and 8 on each continuation.
 pub(super) fn set1(out: &mut dyn Write, sid: usize, ids: &[usize]) -> std::io::Result<()> {
     let mut line = format!("SET1    {sid:<8}");
     let mut fields = 1;
