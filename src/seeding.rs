@@ -10,8 +10,7 @@ pub struct SoftPoint {
 }
 
 /// Merge soft points closer than `tol` (3D, measured on the longer side of length `longer`)
-/// into their mean; points within `edge_tol` of 0 or 1 lie on a corner line and are dropped
-/// (their welds sit on the boundary pair's end, which already has a node).
+/// into their mean.
 pub fn merge_soft_points(points: &[(f64, usize)], longer: f64, tol: f64) -> Vec<SoftPoint> {
     let mut pts: Vec<(f64, usize)> = points.to_vec();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -45,7 +44,8 @@ pub const PIECE_END: usize = usize::MAX;
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
 /// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
 /// `tol` of another (it takes the solo welds' mean fraction, and a piece's end, weld number
-/// [`PIECE_END`], keeps its own: a block's side ends there): sorted, none twice.
+/// [`PIECE_END`], keeps its own: a block's side ends there): sorted, none twice, none within
+/// that distance of the side's ends (their welds are on the corner line).
 pub fn merge_with_solo(
     points: &[(f64, usize)],
     alone: &[(f64, usize)],
@@ -84,7 +84,13 @@ pub fn merge_with_solo(
             }
         }
     }
-    out.into_iter().map(|(s, ..)| s).collect()
+    // the side's ends are soft points already (its corners): one this close to an end is on
+    // the corner line, not a sliver row beside it (a weld projected onto a corner gave a row of
+    // width zero); its welds take the corner's node
+    out.into_iter()
+        .map(|(s, ..)| s)
+        .filter(|s| end(s) || (s.at * longer > close && (1.0 - s.at) * longer > close))
+        .collect()
 }
 
 pub fn apportion(m: usize, breaks: &[f64]) -> Vec<usize> {
@@ -160,6 +166,30 @@ pub fn params_from_counts(breaks: &[f64], counts: &[usize]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_weld_on_a_corner_adds_no_row_of_width_zero() {
+        // welds at the side's ends (a weld projected onto a corner), or a sliver from them
+        let close = SLIVER * 2.0 / 100.0;
+        let soft = merge_with_solo(
+            &[],
+            &[(0.0, 0), (0.5 * close, 1), (0.4, 2), (1.0, 3)],
+            100.0,
+            2.0,
+        );
+        assert_eq!(
+            soft,
+            vec![SoftPoint {
+                at: 0.4,
+                welds: vec![2]
+            }]
+        );
+        // just beyond the sliver distance, a weld keeps its own line
+        let soft = merge_with_solo(&[], &[(2.0 * close, 0)], 100.0, 2.0);
+        assert_eq!(soft.len(), 1);
+        let (params, _) = node_params(10, &soft);
+        assert!(params.windows(2).all(|w| w[1] > w[0]), "{params:?}");
+    }
 
     #[test]
     fn a_solo_weld_at_a_merged_welds_spot_shares_its_soft_point() {

@@ -71,7 +71,10 @@ fn polyline_distance(poly: &[glam::DVec3], p: glam::DVec3) -> f64 {
 
 /// The rule weld placement is held to (issue #15): no weld is farther from its node than
 /// max(node tolerance, 1.1 × its distance to the face boundary, 0.55 × its distance to the
-/// nearest other weld). Distances are measured here, from the face's sampled outer loop.
+/// nearest other weld). Two refinements (docs/method.md, "Placement"): welds at a side that
+/// share its node are off it by both at once, across the side and along it, so their bound is
+/// the hypotenuse of the two; a weld within the sliver distance of a face corner is on the
+/// corner's node. Distances are measured here, from the face's sampled outer loop.
 fn placement_rule(
     face: &Face,
     welds: &[Weld],
@@ -79,6 +82,15 @@ fn placement_rule(
     size: f64,
 ) -> Result<(), String> {
     let outline: Vec<glam::DVec3> = analyse(face, None).outer.pts.iter().map(|b| b.p).collect();
+    let c = coons_of(face);
+    let corners = [
+        c.p.point_at(0.0).p,
+        c.p.point_at(1.0).p,
+        c.q.point_at(0.0).p,
+        c.q.point_at(1.0).p,
+    ];
+    // the sliver distance: SLIVER × the merge tolerance (0.5 × size by default)
+    let sliver = weldmap::seeding::SLIVER * 0.5 * size;
     for w in &r.welds {
         let p = welds
             .iter()
@@ -91,7 +103,17 @@ fn placement_rule(
             .filter(|x| x.id != w.id)
             .map(|x| x.point.distance(p))
             .fold(f64::INFINITY, f64::min);
-        let allowed = (1e-6 * size).max(1.1 * edge).max(0.55 * other.min(1e300));
+        let mut allowed = (1e-6 * size).max(1.1 * edge).max(0.55 * other.min(1e300));
+        if w.placement == Placement::OnBoundary && w.shared {
+            allowed = allowed.max((1.1 * edge).hypot(0.55 * other));
+        }
+        let corner = corners
+            .iter()
+            .map(|k| k.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        if corner <= sliver {
+            allowed = allowed.max(corner);
+        }
         if w.node_distance > allowed + 1e-9 * size {
             return Err(format!(
                 "weld {} is {:.4} from its node ({:?}): more than {allowed:.4} (edge {edge:.4}, nearest weld {other:.4})",
