@@ -168,26 +168,40 @@ impl Four<'_, '_> {
     }
 
     /// Grid index along pair `k` of the weld `placed` at parameter `x`: its soft point's node,
-    /// or on a planned face the nearest node parameter (an interior one unless the weld sits
-    /// on a side: its merged soft point may lie nearer the side than to any interior line).
+    /// or on a planned face the node at the fraction the plan gave its soft point (a line
+    /// nearer the weld may be another's), else the nearest node parameter (an interior one
+    /// unless the weld sits on a side: its merged soft point may lie nearer the side than to
+    /// any interior line).
     fn index_along(
         &self,
         (params, idx): (&[f64], &[usize]),
         soft: &[SoftPoint],
-        on_side: bool,
-        placed: usize,
+        (k, on_side): (usize, bool),
+        (placed, weld): (usize, usize),
         x: f64,
     ) -> usize {
-        if self.plan.is_some() {
+        if let Some(plan) = self.plan {
+            let nearest = |x: f64, range: std::ops::Range<usize>| {
+                range
+                    .min_by(|&a, &b| (params[a] - x).abs().total_cmp(&(params[b] - x).abs()))
+                    .unwrap_or(0)
+            };
+            // the plan's line, unless it is farther from the weld than a merge would move it
+            // (a chain's fractions need not be this face's: a weld near the end of a piece
+            // of a long chain)
+            let planned = plan.weld_at[k].get(&weld).copied();
+            if let Some(at) =
+                planned.filter(|at| !on_side && (at - x).abs() * self.longer[k] <= self.tol.merge)
+            {
+                return nearest(at, 0..params.len());
+            }
             let on_side = on_side || params.len() < 3;
             let range = if on_side {
                 0..params.len()
             } else {
                 1..params.len() - 1
             };
-            return range
-                .min_by(|&a, &b| (params[a] - x).abs().total_cmp(&(params[b] - x).abs()))
-                .unwrap_or(0);
+            return nearest(x, range);
         }
         let last = params.len() - 1;
         soft.iter()
@@ -210,8 +224,20 @@ impl Four<'_, '_> {
         let mut taken: HashMap<usize, usize> = Default::default();
         let mut assigned = Vec::with_capacity(placed.len());
         for (k, pl) in placed.iter().enumerate() {
-            let i = self.index_along(along[0], &soft[0], pl.on_side[0], k, pl.st.x);
-            let j = self.index_along(along[1], &soft[1], pl.on_side[1], k, pl.st.y);
+            let i = self.index_along(
+                along[0],
+                &soft[0],
+                (0, pl.on_side[0]),
+                (k, pl.weld),
+                pl.st.x,
+            );
+            let j = self.index_along(
+                along[1],
+                &soft[1],
+                (1, pl.on_side[1]),
+                (k, pl.weld),
+                pl.st.y,
+            );
             let node = grid.idx(i, j);
             let moved = grid.xyz[node].distance(pl.point);
             assigned.push(Assigned {

@@ -14,6 +14,7 @@ use crate::options::MeshOptions;
 use crate::report::{FaceReport, FaceStatus, Placement, SkippedWeld, WeldReport};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
+use std::collections::HashMap;
 use std::sync::Arc;
 use welds::Placed;
 
@@ -26,6 +27,10 @@ pub struct FacePlan {
     pub t: Vec<f64>,
     /// The face's boundary analysis the plan was made from, so meshing need not redo it.
     pub analysis: Arc<Analysis>,
+    /// Per pair (s, t): each weld's (index into the face's welds) fraction on the chain, where
+    /// the plan put its soft point (merged, moved onto a piece's end or a corner): the weld's
+    /// node is on the line there, not on whichever line is nearest the weld.
+    pub weld_at: [HashMap<usize, f64>; 2],
     /// Neighbours that share only part of a side with this face (a vertex of one inside a
     /// side of the other): the plan cannot make the meshes conform there.
     pub warnings: Vec<String>,

@@ -179,6 +179,14 @@ impl Link {
         let y = self.piece.to_chain(c);
         self.long.to_chain(self.x0 + (self.x1 - self.x0) * y)
     }
+
+    /// The piece chain's coordinate of the long chain's `u` (the inverse of
+    /// [`Link::piece_to_long`]), clamped to the piece.
+    pub fn long_to_piece(&self, u: f64) -> f64 {
+        let x = self.long.to_chain(u);
+        self.piece
+            .to_chain(((x - self.x0) / (self.x1 - self.x0)).clamp(0.0, 1.0))
+    }
 }
 
 /// The links that can be planned, and the face pairs whose partly shared sides they settle.

@@ -13,7 +13,7 @@ use crate::model::Face;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::param::Chain;
 use crate::report::WeldSkips;
-use crate::seeding::{apportion, merge_with_solo, params_from_counts};
+use crate::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint};
 use crate::sides::{analyse, Analysis, Sides};
 use crate::welds::Weld;
 use std::collections::{BTreeSet, HashMap};
@@ -63,7 +63,7 @@ pub fn plan_shell_solo(
     let partial = partial_sides(&side_chains, tol);
     let links = plan_links(&composite_sides(&side_chains, &partial, tol), &mut chains);
     // Step 4: soft points and counts per chain; pieces' soft points move to their long chain
-    let mut seeds = chain_seeds(&infos, &mut chains, opts);
+    let (mut seeds, owners) = chain_seeds(&infos, &mut chains, opts);
     for l in &links.links {
         absorb_piece(&mut seeds, l);
     }
@@ -72,9 +72,11 @@ pub fn plan_shell_solo(
     }
     // Step 5: node fractions per chain, then each piece's from its long chain's
     let mut params: HashMap<usize, Vec<f64>> = HashMap::new();
+    let mut weld_at: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
     for (&root, ch) in &seeds {
         if !chains.in_conflict(root) && !links.dictated.contains_key(&root) {
             params.insert(root, ch.node_params());
+            weld_at.insert(root, ch.weld_at());
         }
     }
 
@@ -85,11 +87,23 @@ pub fn plan_shell_solo(
             .and_then(|p| piece_params(p, l, tol))
         {
             params.insert(l.piece.root, ys);
+            // the long chain's welds in the piece's coordinate (only the piece's own are used)
+            let on_long = weld_at.get(&l.long.root).cloned().unwrap_or_default();
+            let [a, b] = l.ends();
+            let on_piece = on_long
+                .into_iter()
+                .filter(|&(_, u)| u >= a.min(b) - tol && u <= a.max(b) + tol)
+                .map(|(w, u)| (w, l.long_to_piece(u)));
+            weld_at.entry(l.piece.root).or_default().extend(on_piece);
         }
     }
     // Step 6: each face's plan, in its own sides' directions
     (0..faces.len())
-        .map(|f| face_plan(f, faces, &infos, &mut chains, &params, &partial, &links))
+        .map(|f| {
+            let mut plan = face_plan(f, faces, &infos, &mut chains, &params, &partial, &links)?;
+            plan.weld_at = face_weld_at(f, &owners, &weld_at, &mut chains);
+            Some(plan)
+        })
         .collect()
 }
 
@@ -190,6 +204,8 @@ struct ChainSeeds {
     points: Vec<(f64, usize)>,
     /// Solo welds: they share a soft point only with welds at the very same spot.
     alone: Vec<(f64, usize)>,
+    /// Welds whose soft points were on the chain's corner lines (dropped from `points`).
+    cornered: Vec<(f64, usize)>,
     /// Ends of pieces lying along this chain's long side: fixed soft points, never moved.
     ends: Vec<f64>,
     /// Pieces along this chain's long side that need more elements than its spacing gives
@@ -211,6 +227,7 @@ impl ChainSeeds {
         ChainSeeds {
             points: vec![],
             alone: vec![],
+            cornered: vec![],
             ends: vec![],
             mins: vec![],
             count: 1,
@@ -235,8 +252,12 @@ impl ChainSeeds {
         // corner line there, which every member has: it is dropped (a flange weld 2.2 mm from
         // its block's cut left a row 1.9 mm thin across the pan's bottom)
         let corner = 0.5 * self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
-        self.points
-            .retain(|&(at, _)| at > corner && at < 1.0 - corner);
+        let (kept, cornered) = self
+            .points
+            .iter()
+            .partition(|&&(at, _)| at > corner && at < 1.0 - corner);
+        self.points = kept;
+        self.cornered = cornered;
         if self.ends.is_empty() {
             return;
         }
@@ -255,8 +276,8 @@ impl ChainSeeds {
         self.alone.extend(moved);
     }
 
-    /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends.
-    fn node_params(&self) -> Vec<f64> {
+    /// The soft points of [`ChainSeeds::node_params`], piece ends among them.
+    fn soft_points(&self) -> Vec<SoftPoint> {
         // a piece's end is a soft point of no weld
         use crate::seeding::PIECE_END as NO_WELD;
         let mut alone = self.alone.clone();
@@ -266,7 +287,24 @@ impl ChainSeeds {
         let tol = self.end_tol();
         ends.dedup_by(|a, b| (*a - *b).abs() < tol);
         alone.extend(ends.iter().map(|&e| (e, NO_WELD)));
-        let soft = merge_with_solo(&self.points, &alone, self.longer, self.merge_tol);
+        merge_with_solo(&self.points, &alone, self.longer, self.merge_tol)
+    }
+
+    /// Each weld's fraction where its soft point is: its merged soft point, a piece's end it
+    /// moved onto, or the corner line (0 or 1) it is on.
+    fn weld_at(&self) -> Vec<(usize, f64)> {
+        let soft = self.soft_points();
+        let all = self.points.iter().chain(&self.alone).chain(&self.cornered);
+        all.map(|&(at, w)| {
+            let line = soft.iter().find(|s| s.welds.contains(&w));
+            (w, line.map_or(at.round(), |s| s.at))
+        })
+        .collect()
+    }
+
+    /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends.
+    fn node_params(&self) -> Vec<f64> {
+        let soft = self.soft_points();
         let m = self.count.max(soft.len() + 1);
         let mut breaks = vec![0.0];
         breaks.extend(soft.iter().map(|s| s.at));
@@ -310,13 +348,23 @@ impl ChainSeeds {
     }
 }
 
-/// Every face's soft points gathered on the chains its two pairs belong to.
+/// Whose a chain's weld number is: the face, its pair, and the weld's index in the face's welds.
+#[derive(Clone, Copy)]
+struct Owner {
+    face: usize,
+    pair: usize,
+    weld: usize,
+}
+
+/// Every face's soft points gathered on the chains its two pairs belong to, and the owner of
+/// each weld number they use.
 fn chain_seeds(
     infos: &[Option<FaceInfo>],
     chains: &mut Chains,
     opts: &MeshOptions,
-) -> HashMap<usize, ChainSeeds> {
+) -> (HashMap<usize, ChainSeeds>, Vec<Owner>) {
     let mut seeds: HashMap<usize, ChainSeeds> = HashMap::new();
+    let mut owners = vec![];
     let mut weld_no = 0;
     for (f, info) in infos.iter().enumerate() {
         let Some(info) = info else { continue };
@@ -336,6 +384,11 @@ fn chain_seeds(
             for (p, alone) in &info.st {
                 // a weld on a side of this pair has no soft point here; one on a side of the
                 // other pair keeps its foot's exact fraction (solo)
+                owners.push(Owner {
+                    face: f,
+                    pair,
+                    weld: p.weld,
+                });
                 if !p.on_side[pair] {
                     let point = (at.to_chain(p.st[pair]), weld_no);
                     if *alone || p.on_side[1 - pair] {
@@ -353,7 +406,28 @@ fn chain_seeds(
             ch.count = n;
         }
     }
-    seeds
+    (seeds, owners)
+}
+
+/// Face `f`'s welds' fractions per pair, in the pair's own direction, from the fractions
+/// `weld_at` gives them on each chain.
+fn face_weld_at(
+    f: usize,
+    owners: &[Owner],
+    weld_at: &HashMap<usize, Vec<(usize, f64)>>,
+    chains: &mut Chains,
+) -> [HashMap<usize, f64>; 2] {
+    [0, 1].map(|pair| {
+        let at = chains.of(f, pair);
+        let on_chain = weld_at.get(&at.root).map_or(&[][..], |v| &v[..]);
+        on_chain
+            .iter()
+            .filter_map(|&(w, x)| {
+                let o = owners.get(w)?;
+                (o.face == f && o.pair == pair).then(|| (o.weld, at.to_chain(x)))
+            })
+            .collect()
+    })
 }
 
 /// The count `opts.chain_counts` fixes for a pair of a face's sides.
@@ -451,6 +525,7 @@ fn face_plan(
         s,
         t,
         analysis: info.analysis.clone(),
+        weld_at: Default::default(),
         warnings,
     })
 }
