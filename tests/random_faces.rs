@@ -349,3 +349,46 @@ proptest! {
         }
     }
 }
+
+/// Welds on the face's corners (one, or several at one corner, as a weld list projected onto a
+/// corner gives): the corner's node, no row of width zero beside it.
+#[test]
+fn welds_on_corners_take_the_corner_nodes() {
+    for curved in [false, true] {
+        let face = make_face(curved, [0.0; 8], 10.0);
+        for st in [
+            vec![(0.0, 0.0); 6],
+            vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)],
+        ] {
+            let welds = welds_at(&face, &st);
+            let opts = MeshOptions {
+                size: Some(3.0),
+                method: Method::Constrained,
+                ..Default::default()
+            };
+            for planned in [false, true] {
+                let (m, r) = if planned {
+                    let (mut res, _) =
+                        weldmap::shell::mesh_planned(&[&face], std::slice::from_ref(&welds), &opts);
+                    res.remove(0).unwrap()
+                } else {
+                    mesh_face(&face, &welds, &opts).unwrap()
+                };
+                let worst = m
+                    .quad_quality()
+                    .iter()
+                    .map(|q| q.scaled_jacobian)
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    worst > 0.9,
+                    "curved {curved} planned {planned} {st:?}: scaled Jacobian {worst}"
+                );
+                assert!(
+                    r.welds.iter().all(|w| w.node_distance <= 1e-6 * 3.0),
+                    "{:?}",
+                    r.welds
+                );
+            }
+        }
+    }
+}
