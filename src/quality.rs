@@ -529,7 +529,8 @@ pub(crate) fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> M
 
 /// Summarise the quality of `n` quads, quad `k`'s being `quality_of(k)`, against `limits`,
 /// without keeping the quads' qualities: counts, minima, maxima and means are taken in one
-/// parallel pass, the percentiles by selection over each metric's values as f32 (32 bytes a
+/// parallel pass into a column of f32 per metric, the percentiles by selection in each column,
+/// the columns in parallel (32 bytes a
 /// quad in all, against 64 for the qualities). Also gives D of every quad (the glTF colours).
 /// Equal to [`summary`] but for the percentiles' last digits.
 pub fn summarise_quads(
@@ -551,57 +552,66 @@ pub fn summarise_quads(
         a.1 += b.1;
         a
     };
-    let mut rows = vec![[0f32; K]; n];
-    let acc = rows
-        .par_chunks_mut(4096)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let mut a = empty;
-            for (j, row) in chunk.iter_mut().enumerate() {
-                let q = quality_of(c * 4096 + j);
-                a.1 += usize::from(!limits.passes(&q));
-                for (k, m) in METRICS.iter().enumerate() {
-                    let v = (m.of_quad)(&q);
-                    row[k] = v as f32;
-                    let fails = if m.big_is_bad {
-                        v > limits.0[k]
-                    } else {
-                        v < limits.0[k]
-                    };
-                    let s = &mut a.0[k];
-                    *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
-                }
+    // one column of f32 per metric, filled chunk by chunk in parallel
+    let mut columns: Vec<Vec<f32>> = (0..K).map(|_| vec![0f32; n]).collect();
+    let acc = {
+        const CHUNK: usize = 4096;
+        let mut parts: Vec<Vec<&mut [f32]>> = (0..n.div_ceil(CHUNK)).map(|_| vec![]).collect();
+        for col in columns.iter_mut() {
+            for (c, piece) in col.chunks_mut(CHUNK).enumerate() {
+                parts[c].push(piece);
             }
-            a
-        })
-        .reduce(|| empty, add);
-    let mut metrics = Vec::with_capacity(K);
-    let mut distortion = vec![];
-    let mut column = Vec::with_capacity(n);
-    for (k, m) in METRICS.iter().enumerate() {
-        column.clear();
-        column.extend(rows.iter().map(|r| r[k]));
-        if m.key == "distortion" {
-            distortion = column.clone();
         }
-        let (min, max, sum, failing) = acc.0[k];
-        let summary = if n == 0 {
-            MetricSummary::default()
-        } else {
+        parts
+            .into_par_iter()
+            .enumerate()
+            .map(|(c, mut cols)| {
+                let mut a = empty;
+                for j in 0..cols.first().map_or(0, |x| x.len()) {
+                    let q = quality_of(c * CHUNK + j);
+                    a.1 += usize::from(!limits.passes(&q));
+                    for (k, m) in METRICS.iter().enumerate() {
+                        let v = (m.of_quad)(&q);
+                        cols[k][j] = v as f32;
+                        let fails = if m.big_is_bad {
+                            v > limits.0[k]
+                        } else {
+                            v < limits.0[k]
+                        };
+                        let s = &mut a.0[k];
+                        *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
+                    }
+                }
+                a
+            })
+            .reduce(|| empty, add)
+    };
+    let distortion_at = METRICS.iter().position(|m| m.key == "distortion");
+    let distortion = distortion_at.map_or(vec![], |k| columns[k].clone());
+    // each metric's percentile by selection in its own column, the columns in parallel
+    let metrics: Vec<(&'static str, MetricSummary)> = columns
+        .par_iter_mut()
+        .zip(METRICS.par_iter())
+        .enumerate()
+        .map(|(k, (column, m))| {
+            let (min, max, sum, failing) = acc.0[k];
+            if n == 0 {
+                return (m.key, MetricSummary::default());
+            }
             let rank = if m.big_is_bad { 0.95 } else { 0.05 };
             let at = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
             let (_, pct, _) = column.select_nth_unstable_by(at, f32::total_cmp);
-            MetricSummary {
+            let summary = MetricSummary {
                 min,
                 mean: sum / n as f64,
                 max,
                 percentile: *pct as f64,
                 percentile_rank: if m.big_is_bad { 95 } else { 5 },
                 failing,
-            }
-        };
-        metrics.push((m.key, summary));
-    }
+            };
+            (m.key, summary)
+        })
+        .collect();
     let summary = QualitySummary {
         elements: n,
         failing_any: acc.1,
