@@ -50,6 +50,13 @@ impl Coons {
     pub fn eval(&self, s: f64, t: f64) -> DVec2 {
         let (ps, qs) = (self.p.uv_at(s), self.q.uv_at(s));
         let (rt, st) = (self.r.uv_at(t), self.s.uv_at(t));
+        self.blend(s, t, [ps, qs, rt, st])
+    }
+
+    /// E(s,t) from the sides' points P(s), Q(s), R(t), S(t) (eqn 10): a grid whose lines
+    /// share their parameters on opposite sides finds them once per row and column.
+    #[inline]
+    pub fn blend(&self, s: f64, t: f64, [ps, qs, rt, st]: [DVec2; 4]) -> DVec2 {
         (1.0 - t) * ps + t * qs + (1.0 - s) * rt + s * st
             - ((1.0 - s) * (1.0 - t) * self.a
                 + s * (1.0 - t) * self.b

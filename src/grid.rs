@@ -52,6 +52,21 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
     let mut uv = vec![DVec2::ZERO; count];
     let mut xyz = vec![DVec3::ZERO; count];
     let mut nrm = vec![DVec3::ZERO; count];
+    // opposite sides with the same parameters (no blending): the sides' points once per
+    // column and row, not per node
+    let plain = sp.p == sp.q && sp.r == sp.s;
+    let (cols, rows): (Vec<[DVec2; 2]>, Vec<[DVec2; 2]>) = if plain {
+        (
+            sp.p.iter()
+                .map(|&s| [coons.p.uv_at(s), coons.q.uv_at(s)])
+                .collect(),
+            sp.r.iter()
+                .map(|&t| [coons.r.uv_at(t), coons.s.uv_at(t)])
+                .collect(),
+        )
+    } else {
+        (vec![], vec![])
+    };
     let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3], nrm: &mut [DVec3]| {
         for i in 0..=m {
             let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
@@ -69,8 +84,13 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
             let (w, p, nv) = match boundary {
                 Some((w, p)) => (w, p, surf.normal(w)),
                 None => {
-                    let c = blended_st(u1, u2, v1, v2);
-                    let w = coons.eval(c.x, c.y);
+                    let w = if plain {
+                        let ([ps, qs], [rt, st]) = (cols[i], rows[j]);
+                        coons.blend(u1, v1, [ps, qs, rt, st])
+                    } else {
+                        let c = blended_st(u1, u2, v1, v2);
+                        coons.eval(c.x, c.y)
+                    };
                     let (p, nv) = surf.eval_normal(w);
                     (w, p, nv)
                 }
