@@ -144,16 +144,38 @@ impl Builder<'_> {
     }
 
     fn indices(&mut self, data: &[u32]) -> std::io::Result<json::Index<json::Accessor>> {
-        let view = self.view(4 * data.len(), json::buffer::Target::ElementArrayBuffer)?;
+        self.indices_with(data.len(), |k| data[k])
+    }
+
+    /// `n` indices, index `k` being `at(k)`: made in parallel chunks as they are written, so
+    /// a structured grid's triangles and lines are never held.
+    fn indices_with(
+        &mut self,
+        n: usize,
+        at: impl Fn(usize) -> u32 + Sync,
+    ) -> std::io::Result<json::Index<json::Accessor>> {
+        use rayon::prelude::*;
+        let view = self.view(4 * n, json::buffer::Target::ElementArrayBuffer)?;
         if self.out.is_some() {
-            self.put(bytemuck::cast_slice(data))?;
+            const CHUNK: usize = 4 * VERTEX_CHUNK;
+            let starts: Vec<usize> = (0..n).step_by(CHUNK).collect();
+            let window = 4 * rayon::current_num_threads().max(1);
+            for group in starts.chunks(window) {
+                let made: Vec<Vec<u32>> = group
+                    .par_iter()
+                    .map(|&start| (start..(start + CHUNK).min(n)).map(&at).collect())
+                    .collect();
+                for chunk in made {
+                    self.put(bytemuck::cast_slice(&chunk))?;
+                }
+            }
         } else {
-            self.len += 4 * data.len();
+            self.len += 4 * n;
         }
         Ok(self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
-            count: USize64::from(data.len()),
+            count: USize64::from(n),
             component_type: Valid(json::accessor::GenericComponentType(
                 json::accessor::ComponentType::U32,
             )),
@@ -216,11 +238,162 @@ struct BlockArrays {
     tri: Vec<u32>,
     /// Grid edges, into the node-local vertices.
     lines: Vec<u32>,
+    /// A structured grid block coloured per node: `used`, `tri` and `lines` are empty and
+    /// follow from its shape, so they are made as they are written.
+    grid: Option<GridShape>,
+}
+
+/// A block whose nodes are its own, `m` × `n` quads row by row over them ([`grid_shape`]).
+#[derive(Clone, Copy)]
+struct GridShape {
+    start: usize,
+    m: usize,
+    n: usize,
+    /// Quads go (i,j), (i,j+1), (i+1,j+1), (i+1,j) (the face's normal against the grid's).
+    flipped: bool,
+}
+
+impl GridShape {
+    /// Node-local corners of quad `k`, in the mesh's order.
+    fn corners(&self, k: usize) -> [u32; 4] {
+        let (i, j) = (k % self.m, k / self.m);
+        let a = (j * (self.m + 1) + i) as u32;
+        let up = (self.m + 1) as u32;
+        if self.flipped {
+            [a, a + up, a + up + 1, a + 1]
+        } else {
+            [a, a + 1, a + up + 1, a + up]
+        }
+    }
+
+    fn edge_count(&self) -> usize {
+        self.m * (self.n + 1) + self.n * (self.m + 1)
+    }
+
+    /// End `k % 2` of grid edge `k / 2`: the rows' edges, then the columns'.
+    fn edge_end(&self, k: usize) -> u32 {
+        let (e, end) = (k / 2, k % 2);
+        let (m, row_edges) = (self.m, self.m * (self.n + 1));
+        let (a, step) = if e < row_edges {
+            ((e / m) * (m + 1) + e % m, 1)
+        } else {
+            let c = e - row_edges;
+            (c, m + 1)
+        };
+        (a + end * step) as u32
+    }
+}
+
+/// The shape of `block` when it is one structured grid over nodes of its own (a single face's
+/// mesh), checked quad by quad; None for shells whose faces share nodes, and for triangles.
+fn grid_shape(mesh: &QuadMesh, block: &crate::mesh::Block) -> Option<GridShape> {
+    use rayon::prelude::*;
+    let quads = &mesh.quads[block.quads.clone()];
+    let (first, start) = (quads.first()?, block.nodes.start);
+    if !block.tris.is_empty() || first[0] != start {
+        return None;
+    }
+    let flipped = first[1] != start + 1;
+    let up = if flipped { first[1] } else { first[3] }.checked_sub(start)?;
+    let m = up.checked_sub(1).filter(|&m| m > 0)?;
+    let n = quads.len() / m;
+    if n * m != quads.len() || (m + 1) * (n + 1) != block.nodes.len() {
+        return None;
+    }
+    let shape = GridShape {
+        start,
+        m,
+        n,
+        flipped,
+    };
+    let same = quads.par_iter().enumerate().all(|(k, q)| {
+        q.iter()
+            .zip(shape.corners(k))
+            .all(|(&a, b)| a == start + b as usize)
+    });
+    same.then_some(shape)
+}
+
+/// Per node of a grid block, the worst D of the quads round it.
+fn grid_values(shape: GridShape, distortion: &[f32], quads_start: usize) -> Vec<f32> {
+    use rayon::prelude::*;
+    let (m, n) = (shape.m, shape.n);
+    (0..(m + 1) * (n + 1))
+        .into_par_iter()
+        .map(|v| {
+            let (i, j) = (v % (m + 1), v / (m + 1));
+            let mut d = f32::INFINITY;
+            for qj in j.saturating_sub(1)..j.min(n - 1) + 1 {
+                for qi in i.saturating_sub(1)..i.min(m - 1) + 1 {
+                    d = d.min(distortion[quads_start + qj * m + qi]);
+                }
+            }
+            d
+        })
+        .collect()
+}
+
+impl BlockArrays {
+    fn used_len(&self) -> usize {
+        self.grid.map_or(self.used.len(), |g| (g.m + 1) * (g.n + 1))
+    }
+
+    /// Mesh node of node-local vertex `v`.
+    fn used_at(&self, v: usize) -> usize {
+        self.grid.map_or_else(|| self.used[v], |g| g.start + v)
+    }
+
+    /// Mesh node of triangle vertex `v`.
+    fn node_of(&self, v: usize) -> usize {
+        match &self.corners {
+            Some(cs) => self.used[cs[v] as usize],
+            None => self.used_at(v),
+        }
+    }
+
+    fn tri_len(&self) -> usize {
+        self.grid.map_or(self.tri.len(), |g| 6 * g.m * g.n)
+    }
+
+    fn tri_at(&self, k: usize) -> u32 {
+        const FAN: [usize; 6] = [0, 1, 2, 0, 2, 3];
+        self.grid
+            .map_or_else(|| self.tri[k], |g| g.corners(k / 6)[FAN[k % 6]])
+    }
+
+    fn lines_len(&self) -> usize {
+        self.grid.map_or(self.lines.len(), |g| 2 * g.edge_count())
+    }
+
+    fn line_at(&self, k: usize) -> u32 {
+        self.grid.map_or_else(|| self.lines[k], |g| g.edge_end(k))
+    }
 }
 
 /// The arrays of `block`; `local` maps mesh nodes to local vertices (all `u32::MAX` between
 /// blocks: it is reset before returning).
 fn block_arrays(
+    mesh: &QuadMesh,
+    block: &crate::mesh::Block,
+    distortion: &[f32],
+    by_element: bool,
+    local: &mut [u32],
+) -> BlockArrays {
+    match grid_shape(mesh, block).filter(|_| !by_element) {
+        Some(g) => BlockArrays {
+            used: vec![],
+            corners: None,
+            value: grid_values(g, distortion, block.quads.start),
+            tri: vec![],
+            lines: vec![],
+            grid: Some(g),
+        },
+        None => listed_arrays(mesh, block, distortion, by_element, local),
+    }
+}
+
+/// [`block_arrays`] for any block: the arrays listed, edges found once each.
+fn listed_arrays(
     mesh: &QuadMesh,
     block: &crate::mesh::Block,
     distortion: &[f32],
@@ -299,6 +472,7 @@ fn block_arrays(
         value,
         tri,
         lines,
+        grid: None,
     }
 }
 
@@ -323,18 +497,15 @@ fn block_primitives(
     to_m: &(dyn Fn(glam::DVec3) -> [f32; 3] + Sync),
 ) -> std::io::Result<Vec<json::mesh::Primitive>> {
     let mut prims = Vec::new();
-    if !arrays.tri.is_empty() {
-        let node_of = |v: usize| match &arrays.corners {
-            Some(cs) => arrays.used[cs[v] as usize],
-            None => arrays.used[v],
-        };
+    if arrays.tri_len() > 0 {
+        let node_of = |v: usize| arrays.node_of(v);
         let nv = arrays.value.len();
         let p = b.vec3(nv, true, |v| to_m(mesh.nodes[node_of(v)]))?;
         let n = b.vec3(nv, false, |v| mesh.normals[node_of(v)].as_vec3().to_array())?;
         let c = b.vec3(nv, false, |v| {
             viridis(arrays.value[v] as f64).map(|x| x as f32 / 255.0)
         })?;
-        let t = b.indices(&arrays.tri)?;
+        let t = b.indices_with(arrays.tri_len(), |k| arrays.tri_at(k))?;
         prims.push(primitive(
             vec![
                 (json::mesh::Semantic::Positions, p),
@@ -345,10 +516,10 @@ fn block_primitives(
             mats.shell,
             json::mesh::Mode::Triangles,
         ));
-        let li = b.indices(&arrays.lines)?;
+        let li = b.indices_with(arrays.lines_len(), |k| arrays.line_at(k))?;
         for side in [1.0, -1.0] {
-            let lp = b.vec3(arrays.used.len(), true, |v| {
-                let i = arrays.used[v];
+            let lp = b.vec3(arrays.used_len(), true, |v| {
+                let i = arrays.used_at(v);
                 to_m(mesh.nodes[i] + mesh.normals[i] * (side * lift))
             })?;
             prims.push(primitive(
@@ -618,4 +789,94 @@ pub fn write_gltf(
     }
     json::serialize::to_writer_pretty(&mut *out, &root).map_err(std::io::Error::other)?;
     out.write_all(b"\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Block;
+    use glam::DVec3;
+
+    /// A 3 × 2 grid of quads, in either orientation, and a distortion per quad.
+    fn grid_mesh(flipped: bool) -> (QuadMesh, Vec<f32>) {
+        let (m, n) = (3, 2);
+        let mut mesh = QuadMesh::default();
+        for j in 0..=n {
+            for i in 0..=m {
+                mesh.nodes
+                    .push(DVec3::new(i as f64, j as f64 + 0.1 * i as f64, 0.0));
+                mesh.normals.push(DVec3::Z);
+            }
+        }
+        for j in 0..n {
+            for i in 0..m {
+                let a = j * (m + 1) + i;
+                let (b, c, d) = (a + 1, a + m + 2, a + m + 1);
+                mesh.quads
+                    .push(if flipped { [a, d, c, b] } else { [a, b, c, d] });
+            }
+        }
+        mesh.blocks.push(Block {
+            face: 0,
+            part: 0,
+            name: "f".into(),
+            nodes: 0..mesh.nodes.len(),
+            quads: 0..mesh.quads.len(),
+            tris: 0..0,
+        });
+        let d = (0..mesh.quads.len())
+            .map(|k| 0.5 + 0.07 * k as f32)
+            .collect();
+        (mesh, d)
+    }
+
+    #[test]
+    fn a_structured_grid_makes_the_arrays_the_listing_makes() {
+        for flipped in [false, true] {
+            let (mesh, d) = grid_mesh(flipped);
+            let mut local = vec![u32::MAX; mesh.nodes.len()];
+            let fast = block_arrays(&mesh, &mesh.blocks[0], &d, false, &mut local);
+            let listed = listed_arrays(&mesh, &mesh.blocks[0], &d, false, &mut local);
+            assert!(fast.grid.is_some() && listed.grid.is_none());
+            // the same triangles, in the same order and orientation, by mesh node
+            let tris = |a: &BlockArrays| -> Vec<usize> {
+                (0..a.tri_len())
+                    .map(|k| a.node_of(a.tri_at(k) as usize))
+                    .collect()
+            };
+            assert_eq!(tris(&fast), tris(&listed));
+            // the same edges, each once
+            let edges = |a: &BlockArrays| {
+                let mut e: Vec<(usize, usize)> = (0..a.lines_len() / 2)
+                    .map(|k| {
+                        let (x, y) = (a.line_at(2 * k), a.line_at(2 * k + 1));
+                        let (x, y) = (a.used_at(x as usize), a.used_at(y as usize));
+                        (x.min(y), x.max(y))
+                    })
+                    .collect();
+                e.sort();
+                e
+            };
+            assert_eq!(edges(&fast), edges(&listed));
+            assert_eq!(edges(&fast).len(), 3 * 3 + 2 * 4);
+            // each node's colour value: the worst D of its quads
+            for v in 0..fast.used_len() {
+                let node = fast.used_at(v);
+                let w = (0..listed.used_len())
+                    .find(|&w| listed.used_at(w) == node)
+                    .unwrap();
+                assert_eq!(fast.value[v], listed.value[w], "node {node}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_shared_or_irregular_block_is_not_taken_for_a_grid() {
+        let (mut mesh, _) = grid_mesh(false);
+        mesh.quads.swap(0, 1);
+        assert!(grid_shape(&mesh, &mesh.blocks[0]).is_none());
+        let (mut mesh, _) = grid_mesh(false);
+        mesh.blocks[0].nodes = 0..mesh.nodes.len() - 1;
+        assert!(grid_shape(&mesh, &mesh.blocks[0]).is_none());
+    }
 }
