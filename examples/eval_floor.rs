@@ -25,22 +25,26 @@ fn main() {
         eprintln!("eval_floor: {path}: face 0's surface is unbounded or periodic");
         std::process::exit(2)
     };
+    let us: Vec<f64> = (0..=n)
+        .map(|i| u0 + (u1 - u0) * i as f64 / n as f64)
+        .collect();
     let mut times = vec![];
     let mut check = 0.0;
     for _ in 0..reps {
         let t = Instant::now();
-        // one row per task, its points and normals reduced so the work cannot be skipped
+        // one row per task, with the surface's best evaluator for a tensor grid (each
+        // column's basis found once); its points and normals reduced so the work is not skipped
+        let row = face.surface.grid_rows(&us);
         let sum: f64 = (0..=n)
             .into_par_iter()
             .map(|j| {
                 let v = v0 + (v1 - v0) * j as f64 / n as f64;
-                (0..=n)
-                    .map(|i| {
-                        let u = u0 + (u1 - u0) * i as f64 / n as f64;
-                        let (p, nrm) = face.surface.eval_normal(glam::DVec2::new(u, v));
-                        p.x + nrm.z
-                    })
-                    .sum::<f64>()
+                let (mut p, mut nrm) = (
+                    vec![glam::DVec3::ZERO; n + 1],
+                    vec![glam::DVec3::ZERO; n + 1],
+                );
+                row(v, &mut p, &mut nrm);
+                p.iter().zip(&nrm).map(|(p, q)| p.x + q.z).sum::<f64>()
             })
             .sum();
         times.push(t.elapsed().as_secs_f64());

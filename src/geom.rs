@@ -50,6 +50,20 @@ pub trait FaceSurface: Send + Sync {
     fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {
         (self.eval(uv), self.normal(uv))
     }
+    /// Points and unit normals of grid rows over the columns `us`: the evaluator's
+    /// `row(v, p, n)` fills `p[k]`, `n[k]` at `(us[k], v)`. A tensor-product surface finds each
+    /// column's basis once ([`crate::spline::FastSpline`]); by default, node by node.
+    #[allow(clippy::type_complexity)]
+    fn grid_rows<'a>(
+        &'a self,
+        us: &'a [f64],
+    ) -> Box<dyn Fn(f64, &mut [DVec3], &mut [DVec3]) + Sync + 'a> {
+        Box::new(move |v, p, n| {
+            for (k, &u) in us.iter().enumerate() {
+                (p[k], n[k]) = self.eval_normal(DVec2::new(u, v));
+            }
+        })
+    }
     /// Periods of u and v where the surface is closed in that direction.
     fn periods(&self) -> (Option<f64>, Option<f64>);
     /// Bounded parameter ranges (None where unbounded or periodic).

@@ -67,37 +67,68 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
     } else {
         (vec![], vec![])
     };
+    // E(s,t) of node (i, j), an interior one
+    let interior_uv = |i: usize, j: usize| {
+        let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
+        if plain {
+            let ([ps, qs], [rt, st]) = (cols[i], rows[j]);
+            coons.blend(u1, v1, [ps, qs, rt, st])
+        } else {
+            let c = blended_st(u1, u2, v1, v2);
+            coons.eval(c.x, c.y)
+        }
+    };
+    // a face whose sides are iso-lines of its surface has its interior at the columns' u by
+    // the rows' v: the surface evaluates such a row with each column's basis found once
+    let us: Vec<f64> = if plain && m >= 2 && n >= 2 {
+        (0..=m).map(|i| interior_uv(i, 1).x).collect()
+    } else {
+        vec![]
+    };
+    let rows_of = (!us.is_empty()).then(|| surf.grid_rows(&us));
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()));
     let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3], nrm: &mut [DVec3]| {
-        for i in 0..=m {
-            let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
-            let boundary = if j == 0 {
-                Some(coons.p.exact_at(u1, surf, face))
-            } else if j == n {
-                Some(coons.q.exact_at(u2, surf, face))
-            } else if i == 0 {
-                Some(coons.r.exact_at(v1, surf, face))
-            } else if i == m {
-                Some(coons.s.exact_at(v2, surf, face))
-            } else {
-                None
-            };
-            let (w, p, nv) = match boundary {
-                Some((w, p)) => (w, p, surf.normal(w)),
-                None => {
-                    let w = if plain {
-                        let ([ps, qs], [rt, st]) = (cols[i], rows[j]);
-                        coons.blend(u1, v1, [ps, qs, rt, st])
-                    } else {
-                        let c = blended_st(u1, u2, v1, v2);
-                        coons.eval(c.x, c.y)
-                    };
-                    let (p, nv) = surf.eval_normal(w);
-                    (w, p, nv)
+        if j > 0 && j < n {
+            for i in 1..m {
+                uv[i] = interior_uv(i, j);
+            }
+            let v = uv[1].y;
+            let on_iso = |i: usize| same(uv[i].x, us[i]) && same(uv[i].y, v);
+            match rows_of.as_ref().filter(|_| (1..m).all(on_iso)) {
+                Some(eval_row) => {
+                    eval_row(v, xyz, nrm);
+                    for i in 1..m {
+                        uv[i] = DVec2::new(us[i], v);
+                    }
                 }
+                None => {
+                    for i in 1..m {
+                        (xyz[i], nrm[i]) = surf.eval_normal(uv[i]);
+                    }
+                }
+            }
+        }
+        // boundary nodes exactly on their CAD curves
+        let ends = [0, m];
+        let boundary: &mut dyn Iterator<Item = usize> = if j == 0 || j == n {
+            &mut (0..=m)
+        } else {
+            &mut ends.into_iter()
+        };
+        for i in boundary {
+            let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
+            let (w, p) = if j == 0 {
+                coons.p.exact_at(u1, surf, face)
+            } else if j == n {
+                coons.q.exact_at(u2, surf, face)
+            } else if i == 0 {
+                coons.r.exact_at(v1, surf, face)
+            } else {
+                coons.s.exact_at(v2, surf, face)
             };
             uv[i] = w;
             xyz[i] = p;
-            nrm[i] = nv;
+            nrm[i] = surf.normal(w);
         }
     };
     if count < 4096 {

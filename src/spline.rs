@@ -199,6 +199,17 @@ impl FastSpline {
         let sv = find_span(self.pv, &self.kv, uv.y);
         let bu = ders_basis(su, uv.x, self.pu, &self.ku, order);
         let bv = ders_basis(sv, uv.y, self.pv, &self.kv, order);
+        self.tensor((su, &bu), (sv, &bv), order)
+    }
+
+    /// [`FastSpline::homogeneous`] from the spans and bases of u and v (eqn 10 of A3.5's form).
+    #[inline]
+    fn tensor(
+        &self,
+        (su, bu): (usize, &[[f64; W]; 3]),
+        (sv, bv): (usize, &[[f64; W]; 3]),
+        order: usize,
+    ) -> [DVec4; 6] {
         let mut out = [DVec4::ZERO; 6];
         for a in 0..=self.pu {
             let row = (su - self.pu + a) * self.nv + (sv - self.pv);
@@ -230,7 +241,12 @@ impl FastSpline {
 
     #[inline]
     fn derivs_impl(&self, uv: DVec2, order: usize) -> SurfacePoint {
-        let h = self.homogeneous(uv, order);
+        self.from_homogeneous(&self.homogeneous(uv, order))
+    }
+
+    /// The point and derivatives from the homogeneous ones (the quotient rule when rational).
+    #[inline]
+    fn from_homogeneous(&self, h: &[DVec4; 6]) -> SurfacePoint {
         let xyz = |v: DVec4| DVec3::new(v.x, v.y, v.z);
         if !self.rational {
             return SurfacePoint {
@@ -284,17 +300,29 @@ impl FaceSurface for FastSpline {
     }
     #[inline]
     fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {
-        let d = self.derivs_impl(uv, 1);
-        let n = d.su.cross(d.sv);
-        let l = n.length();
-        (
-            d.p,
-            if l > 0.0 {
-                n / l
-            } else {
-                self.fallback.normal(uv)
-            },
-        )
+        self.point_normal(&self.derivs_impl(uv, 1), uv)
+    }
+    /// Each column's span and basis found once, each row's once: a grid node costs the tensor
+    /// sum alone.
+    fn grid_rows<'a>(
+        &'a self,
+        us: &'a [f64],
+    ) -> Box<dyn Fn(f64, &mut [DVec3], &mut [DVec3]) + Sync + 'a> {
+        let cols: Vec<(usize, [[f64; W]; 3])> = us
+            .iter()
+            .map(|&u| {
+                let su = find_span(self.pu, &self.ku, u);
+                (su, ders_basis(su, u, self.pu, &self.ku, 1))
+            })
+            .collect();
+        Box::new(move |v, p, n| {
+            let sv = find_span(self.pv, &self.kv, v);
+            let bv = ders_basis(sv, v, self.pv, &self.kv, 1);
+            for (k, (su, bu)) in cols.iter().enumerate() {
+                let d = self.from_homogeneous(&self.tensor((*su, bu), (sv, &bv), 1));
+                (p[k], n[k]) = self.point_normal(&d, DVec2::new(us[k], v));
+            }
+        })
     }
     fn periods(&self) -> (Option<f64>, Option<f64>) {
         self.fallback.periods()
@@ -307,6 +335,23 @@ impl FaceSurface for FastSpline {
     }
     fn global_nearest(&self, p: DVec3) -> Option<DVec2> {
         self.fallback.global_nearest(p)
+    }
+}
+
+impl FastSpline {
+    /// The point, and the unit normal `Su × Sv` (the fallback's where that vanishes).
+    #[inline]
+    fn point_normal(&self, d: &SurfacePoint, uv: DVec2) -> (DVec3, DVec3) {
+        let n = d.su.cross(d.sv);
+        let l = n.length();
+        (
+            d.p,
+            if l > 0.0 {
+                n / l
+            } else {
+                self.fallback.normal(uv)
+            },
+        )
     }
 }
 
@@ -366,6 +411,23 @@ mod tests {
                     );
                 }
                 assert!(close(fast.normal(uv), slow.normal(uv), 1.0));
+            }
+        }
+        // whole grid rows, the columns' bases found once: the same points and normals, on
+        // knots and at the ends too
+        let mut us: Vec<f64> = (0..=12)
+            .map(|i| range.0 + (range.1 - range.0) * (i as f64 + 0.37) / 13.0)
+            .collect();
+        us.extend([range.0, range.1, range.0 + 0.3 * (range.1 - range.0)]);
+        let row = fast.grid_rows(&us);
+        for j in 0..=13 {
+            let v = range.2 + (range.3 - range.2) * j as f64 / 13.0;
+            let (mut p, mut n) = (vec![DVec3::ZERO; us.len()], vec![DVec3::ZERO; us.len()]);
+            row(v, &mut p, &mut n);
+            for (k, &u) in us.iter().enumerate() {
+                let uv = DVec2::new(u, v);
+                assert!(close(p[k], slow.eval(uv), 100.0), "row point at {uv}");
+                assert!(close(n[k], slow.normal(uv), 1.0), "row normal at {uv}");
             }
         }
     }
