@@ -89,16 +89,16 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()));
     let row = |j: usize, uv: &mut [DVec2], xyz: &mut [DVec3], nrm: &mut [DVec3]| {
         if j > 0 && j < n {
-            for i in 1..m {
-                uv[i] = interior_uv(i, j);
+            for (i, w) in uv.iter_mut().enumerate().take(m).skip(1) {
+                *w = interior_uv(i, j);
             }
             let v = uv[1].y;
             let on_iso = |i: usize| same(uv[i].x, us[i]) && same(uv[i].y, v);
             match rows_of.as_ref().filter(|_| (1..m).all(on_iso)) {
                 Some(eval_row) => {
                     eval_row(v, xyz, nrm);
-                    for i in 1..m {
-                        uv[i] = DVec2::new(us[i], v);
+                    for (w, &u) in uv.iter_mut().zip(&us).take(m).skip(1) {
+                        *w = DVec2::new(u, v);
                     }
                 }
                 None => {

@@ -241,12 +241,12 @@ impl FastSpline {
 
     #[inline]
     fn derivs_impl(&self, uv: DVec2, order: usize) -> SurfacePoint {
-        self.from_homogeneous(&self.homogeneous(uv, order))
+        self.dehomogenise(&self.homogeneous(uv, order))
     }
 
     /// The point and derivatives from the homogeneous ones (the quotient rule when rational).
     #[inline]
-    fn from_homogeneous(&self, h: &[DVec4; 6]) -> SurfacePoint {
+    fn dehomogenise(&self, h: &[DVec4; 6]) -> SurfacePoint {
         let xyz = |v: DVec4| DVec3::new(v.x, v.y, v.z);
         if !self.rational {
             return SurfacePoint {
@@ -319,7 +319,7 @@ impl FaceSurface for FastSpline {
             let sv = find_span(self.pv, &self.kv, v);
             let bv = ders_basis(sv, v, self.pv, &self.kv, 1);
             for (k, (su, bu)) in cols.iter().enumerate() {
-                let d = self.from_homogeneous(&self.tensor((*su, bu), (sv, &bv), 1));
+                let d = self.dehomogenise(&self.tensor((*su, bu), (sv, &bv), 1));
                 (p[k], n[k]) = self.point_normal(&d, DVec2::new(us[k], v));
             }
         })
