@@ -1,7 +1,7 @@
 //! glTF 2.0 (binary `.glb`, or `.gltf` with the buffer embedded as a data URI), via gltf-json.
 //!
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
-//! COLOR_0 by distortion D on the SVG's scale: by default each node takes the worst D of its
+//! COLOR_0 (normalised bytes) by distortion D on the SVG's scale: by default each node takes the worst D of its
 //! quads; with [`ColourBy::Element`](super::ColourBy) each element has its own vertices and one
 //! flat colour), two LINES primitives with the quad edges (the structured grid) lifted off
 //! either side of the surface, and the weld nodes as POINTS (and an octahedron at each in a
@@ -39,6 +39,51 @@ type BoundedChunk = (Vec<[f32; 3]>, [f32; 3], [f32; 3]);
 const VERTEX_CHUNK: usize = 16 * 1024;
 
 impl Builder<'_> {
+    /// Items `0..n` made `chunk` at a time by `make` (in parallel, a window of chunks at once)
+    /// and handed to `take` in order. A long array is made on a thread of its own while this
+    /// one writes the window before, so making and writing overlap.
+    fn stream<C: Send>(
+        &mut self,
+        n: usize,
+        chunk: usize,
+        make: impl Fn(std::ops::Range<usize>) -> C + Sync,
+        mut take: impl FnMut(&mut Self, C) -> std::io::Result<()>,
+    ) -> std::io::Result<()> {
+        use rayon::prelude::*;
+        let starts: Vec<usize> = (0..n).step_by(chunk).collect();
+        let window = 4 * rayon::current_num_threads().max(1);
+        let made = |group: &[usize]| -> Vec<C> {
+            group
+                .par_iter()
+                .map(|&s| make(s..(s + chunk).min(n)))
+                .collect()
+        };
+        if starts.len() <= window {
+            for c in made(&starts) {
+                take(self, c)?;
+            }
+            return Ok(());
+        }
+        std::thread::scope(|sc| {
+            let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<C>>(1);
+            let (made, starts) = (&made, &starts);
+            sc.spawn(move || {
+                for group in starts.chunks(window) {
+                    // the writer has stopped (an error): nothing more to make
+                    if tx.send(made(group)).is_err() {
+                        return;
+                    }
+                }
+            });
+            for group in rx {
+                for c in group {
+                    take(self, c)?;
+                }
+            }
+            Ok(())
+        })
+    }
+
     /// Bytes to the binary chunk (none while planning).
     fn put(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         self.len += bytes.len();
@@ -76,43 +121,35 @@ impl Builder<'_> {
         with_bounds: bool,
         at: impl Fn(usize) -> [f32; 3] + Sync,
     ) -> std::io::Result<json::Index<json::Accessor>> {
-        use rayon::prelude::*;
         let view = self.view(12 * n, json::buffer::Target::ArrayBuffer)?;
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
         let writing = self.out.is_some();
         if writing || with_bounds {
-            // chunks made in parallel a window at a time, bounded in parallel, written in order
-            let starts: Vec<usize> = (0..n).step_by(VERTEX_CHUNK).collect();
-            let window = 4 * rayon::current_num_threads().max(1);
-            for group in starts.chunks(window) {
-                let made: Vec<BoundedChunk> = group
-                    .par_iter()
-                    .map(|&start| {
-                        let chunk: Vec<[f32; 3]> =
-                            (start..(start + VERTEX_CHUNK).min(n)).map(&at).collect();
-                        let (mut l, mut h) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-                        if with_bounds {
-                            for p in &chunk {
-                                for k in 0..3 {
-                                    l[k] = l[k].min(p[k]);
-                                    h[k] = h[k].max(p[k]);
-                                }
-                            }
+            // chunks made and bounded in parallel, written in order
+            let make = |r: std::ops::Range<usize>| -> BoundedChunk {
+                let chunk: Vec<[f32; 3]> = r.map(&at).collect();
+                let (mut l, mut h) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+                if with_bounds {
+                    for p in &chunk {
+                        for k in 0..3 {
+                            l[k] = l[k].min(p[k]);
+                            h[k] = h[k].max(p[k]);
                         }
-                        (chunk, l, h)
-                    })
-                    .collect();
-                for (chunk, l, h) in made {
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(l[k]);
-                        hi[k] = hi[k].max(h[k]);
-                    }
-                    if writing {
-                        self.put(bytemuck::cast_slice(&chunk))?;
                     }
                 }
-            }
+                (chunk, l, h)
+            };
+            self.stream(n, VERTEX_CHUNK, make, |b, (chunk, l, h)| {
+                for k in 0..3 {
+                    lo[k] = lo[k].min(l[k]);
+                    hi[k] = hi[k].max(h[k]);
+                }
+                if writing {
+                    b.put(bytemuck::cast_slice(&chunk))?;
+                }
+                Ok(())
+            })?;
         }
         if !writing {
             self.len += 12 * n;
@@ -143,6 +180,46 @@ impl Builder<'_> {
         }))
     }
 
+    /// `n` colours as normalised unsigned bytes (VEC4, opaque), colour `v` being `at(v)`: a
+    /// third of float RGB's bytes, and what the colour scale has anyway.
+    fn rgba8(
+        &mut self,
+        n: usize,
+        at: impl Fn(usize) -> [u8; 3] + Sync,
+    ) -> std::io::Result<json::Index<json::Accessor>> {
+        let view = self.view(4 * n, json::buffer::Target::ArrayBuffer)?;
+        if self.out.is_some() {
+            let make = |r: std::ops::Range<usize>| -> Vec<[u8; 4]> {
+                r.map(|v| {
+                    let [x, y, z] = at(v);
+                    [x, y, z, 255]
+                })
+                .collect()
+            };
+            self.stream(n, 4 * VERTEX_CHUNK, make, |b, chunk| {
+                b.put(bytemuck::cast_slice(&chunk))
+            })?;
+        } else {
+            self.len += 4 * n;
+        }
+        Ok(self.root.push(json::Accessor {
+            buffer_view: Some(view),
+            byte_offset: Some(USize64(0)),
+            count: USize64::from(n),
+            component_type: Valid(json::accessor::GenericComponentType(
+                json::accessor::ComponentType::U8,
+            )),
+            extensions: Default::default(),
+            extras: Default::default(),
+            type_: Valid(json::accessor::Type::Vec4),
+            min: None,
+            max: None,
+            name: None,
+            normalized: true,
+            sparse: None,
+        }))
+    }
+
     fn indices(&mut self, data: &[u32]) -> std::io::Result<json::Index<json::Accessor>> {
         self.indices_with(data.len(), |k| data[k])
     }
@@ -154,21 +231,12 @@ impl Builder<'_> {
         n: usize,
         at: impl Fn(usize) -> u32 + Sync,
     ) -> std::io::Result<json::Index<json::Accessor>> {
-        use rayon::prelude::*;
         let view = self.view(4 * n, json::buffer::Target::ElementArrayBuffer)?;
         if self.out.is_some() {
-            const CHUNK: usize = 4 * VERTEX_CHUNK;
-            let starts: Vec<usize> = (0..n).step_by(CHUNK).collect();
-            let window = 4 * rayon::current_num_threads().max(1);
-            for group in starts.chunks(window) {
-                let made: Vec<Vec<u32>> = group
-                    .par_iter()
-                    .map(|&start| (start..(start + CHUNK).min(n)).map(&at).collect())
-                    .collect();
-                for chunk in made {
-                    self.put(bytemuck::cast_slice(&chunk))?;
-                }
-            }
+            let make = |r: std::ops::Range<usize>| -> Vec<u32> { r.map(&at).collect() };
+            self.stream(n, 4 * VERTEX_CHUNK, make, |b, chunk| {
+                b.put(bytemuck::cast_slice(&chunk))
+            })?;
         } else {
             self.len += 4 * n;
         }
@@ -502,9 +570,7 @@ fn block_primitives(
         let nv = arrays.value.len();
         let p = b.vec3(nv, true, |v| to_m(mesh.nodes[node_of(v)]))?;
         let n = b.vec3(nv, false, |v| mesh.normals[node_of(v)].as_vec3().to_array())?;
-        let c = b.vec3(nv, false, |v| {
-            viridis(arrays.value[v] as f64).map(|x| x as f32 / 255.0)
-        })?;
+        let c = b.rgba8(nv, |v| viridis(arrays.value[v] as f64))?;
         let t = b.indices_with(arrays.tri_len(), |k| arrays.tri_at(k))?;
         prims.push(primitive(
             vec![
