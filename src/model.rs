@@ -39,6 +39,25 @@ pub struct Face {
     /// A block's four corners, known from how it was built (indices of its loop's vertices,
     /// in loop order); corner picking by angle decides for faces without them.
     pub corners: Option<[usize; 4]>,
+    /// The face's loops sampled and inverted onto its surface, made on first use
+    /// (`param::sample_loops`): the boundary analysis, the block split, the weld outlines and
+    /// the counts all read the same samples. A face is not changed once built.
+    pub sampled: Memo,
+}
+
+/// A value made once on first use and kept (type-erased, so that the module that makes it
+/// need not be known here).
+#[derive(Clone, Default)]
+pub struct Memo(std::sync::OnceLock<Arc<dyn std::any::Any + Send + Sync>>);
+
+impl Memo {
+    /// The kept value, made by `make` the first time; None if it was kept as another type.
+    pub fn get_or_make<T: std::any::Any + Send + Sync>(
+        &self,
+        make: impl FnOnce() -> T,
+    ) -> Option<&T> {
+        self.0.get_or_init(|| Arc::new(make())).downcast_ref::<T>()
+    }
 }
 
 impl Face {
@@ -115,6 +134,7 @@ impl Face {
             orientation: true,
             block: None,
             corners: None,
+            sampled: Memo::default(),
         }
     }
 }

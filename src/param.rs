@@ -67,8 +67,16 @@ fn edge_param_range(face: &Face, le: LoopEdge) -> (f64, f64) {
     }
 }
 
-/// Sample every loop of a face and invert the samples onto the surface.
+/// Sample every loop of a face and invert the samples onto the surface (once per face: the
+/// samples are kept with it, [`Face::sampled`]).
 pub fn sample_loops(face: &Face) -> Vec<SampledLoop> {
+    match face.sampled.get_or_make(|| sample_loops_now(face)) {
+        Some(loops) => loops.clone(),
+        None => sample_loops_now(face),
+    }
+}
+
+fn sample_loops_now(face: &Face) -> Vec<SampledLoop> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let mut out = Vec::with_capacity(face.loops.len());
     for lp in &face.loops {

@@ -559,6 +559,7 @@ fn convert_face(
         orientation: cf.orientation,
         block: None,
         corners: None,
+        sampled: Default::default(),
     })
 }
 

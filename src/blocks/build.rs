@@ -224,6 +224,7 @@ impl<'a> Builder<'a> {
             loops: vec![sides.concat()],
             block: Some((k, n)),
             corners: Some(corners),
+            sampled: Default::default(),
             ..self.face.clone()
         }
     }
