@@ -20,7 +20,7 @@ to_compressed_shell against weldmap's reader.
 Usage: cargo build --release --examples
        python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
                                        [--step models/bspline_panel.step] [--n 100,316,1000,2000]
-                                       [--reps 3] [--many 1000]
+                                       [--reps 3] [--many 1000] [--dir /dev/shm]
 (--n 4000 meshes 16M nodes: about 5 GB for gmsh, 2.5 for weldmap.)
 """
 import argparse
@@ -134,11 +134,15 @@ def main():
     ap.add_argument("--n", default="100,316,1000,2000", help="elements per side, comma separated")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--many", type=int, default=0, help="also time an N-face file (gmsh import vs weldmap mesh)")
+    ap.add_argument("--dir", default=None,
+                    help="where both tools write (default: the system's temporary directory); "
+                         "/dev/shm takes the disk's own noise out of both")
     args = ap.parse_args()
-    print(f"machine: {os.cpu_count()} cores; gmsh via {sys.executable}; weldmap {args.weldmap}")
+    print(f"machine: {os.cpu_count()} cores; gmsh via {sys.executable}; weldmap {args.weldmap}; "
+          f"outputs in {args.dir or tempfile.gettempdir()}")
     floor_bin = os.path.join(os.path.dirname(args.weldmap), "examples", "eval_floor")
     rows = []
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory(dir=args.dir) as tmp:
         for n in [int(x) for x in args.n.split(",")]:
             res = {"gmsh_msh": [], "gmsh_bin": [], "weldmap_msh": [], "weldmap_glb": []}
             inner = {"gmsh_msh": [], "gmsh_bin": []}
@@ -184,7 +188,7 @@ def main():
         print(f"{nodes:>9} {1e6 * wg[0] / nodes:>12.3f} {wg[1] * 1e6 / nodes:>19.0f} {fl}   "
               f"{a['import']:.3f} / {a['mesh']:.3f} / {a['write']:.3f} | {b['import']:.3f} / {b['mesh']:.3f} / {b['write']:.3f}")
     if args.many:
-        with tempfile.TemporaryDirectory() as tmp:
+        with tempfile.TemporaryDirectory(dir=args.dir) as tmp:
             step = os.path.join(tmp, f"panels_{args.many}.step")
             many_panels(args.many, step)
             mb = os.path.getsize(step) / 1e6

@@ -254,3 +254,22 @@ proptest! {
         prop_assert!(worst >= 30.0, "a corner of {worst:.1}°");
     }
 }
+
+/// Two welds 2.6 apart on a round-ended tab, which the shell plan merges onto one line across
+/// the strip (a piece's end): they share one node, and no corner is sharper than 30°. The
+/// faces had put each on its nearest line, 1 mm apart, and the line between them bent to 23°.
+#[test]
+fn welds_the_plan_merges_share_their_node() {
+    let (len, w, size) = (157.734, 12.0, 6.756);
+    let face = tab_face(len, w, 0.3);
+    let w_ = welds(&[(0.8143 * len, 0.4852 * w), (0.7987 * len, 0.5686 * w)]);
+    let shell = mesh(&face, &w_, size);
+    if let Err(e) = check(&face, &w_, &shell, size) {
+        panic!("{e}");
+    }
+    let placed: Vec<_> = shell.reports.iter().flat_map(|r| &r.welds).collect();
+    assert_eq!(placed.len(), 2);
+    assert_eq!(placed[0].node, placed[1].node, "{placed:?}");
+    let worst = min_angle(&shell);
+    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+}
