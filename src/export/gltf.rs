@@ -30,7 +30,15 @@ struct Builder<'w> {
     /// Bytes of the binary chunk so far.
     len: usize,
     out: Option<&'w mut dyn Write>,
+    /// Bounds of the arrays that need them, in the order they are made: found while planning
+    /// (without the arrays), reused while writing.
+    bounds: Vec<Bounds>,
+    /// The next of `bounds` to reuse while writing.
+    next_bound: usize,
 }
+
+/// Low and high corners of an array of VEC3.
+type Bounds = ([f32; 3], [f32; 3]);
 
 /// A chunk of vertex data and its bounds (low, high corner).
 type BoundedChunk = (Vec<[f32; 3]>, [f32; 3], [f32; 3]);
@@ -114,7 +122,7 @@ impl Builder<'_> {
     }
 
     /// `n` VEC3 floats, vertex `v` being `at(v)`; with bounds (POSITION needs them) those are
-    /// found while planning and while writing alike.
+    /// found while planning, in one parallel pass that keeps nothing, and reused while writing.
     fn vec3(
         &mut self,
         n: usize,
@@ -125,12 +133,38 @@ impl Builder<'_> {
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
         let writing = self.out.is_some();
-        if writing || with_bounds {
-            // chunks made and bounded in parallel, written in order
+        let planned = (writing && with_bounds)
+            .then(|| self.bounds.get(self.next_bound).copied())
+            .flatten();
+        if let Some((l, h)) = planned {
+            self.next_bound += 1;
+            (lo, hi) = (l, h);
+        } else if with_bounds && !writing {
+            use rayon::prelude::*;
+            let grow = |(mut l, mut h): Bounds, p: [f32; 3]| {
+                for k in 0..3 {
+                    l[k] = l[k].min(p[k]);
+                    h[k] = h[k].max(p[k]);
+                }
+                (l, h)
+            };
+            let join = |a: Bounds, b: Bounds| (grow(a, b.0).0, grow(a, b.1).1);
+            let empty = || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+            (lo, hi) = (0..n)
+                .into_par_iter()
+                .with_min_len(VERTEX_CHUNK)
+                .fold(empty, |b, v| grow(b, at(v)))
+                .reduce(empty, join);
+            self.bounds.push((lo, hi));
+        }
+        // written without a plan (the .gltf writer): bounds found while writing
+        let measure = with_bounds && planned.is_none();
+        if writing {
+            // chunks made (and bounded) in parallel, written in order
             let make = |r: std::ops::Range<usize>| -> BoundedChunk {
                 let chunk: Vec<[f32; 3]> = r.map(&at).collect();
                 let (mut l, mut h) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-                if with_bounds {
+                if measure {
                     for p in &chunk {
                         for k in 0..3 {
                             l[k] = l[k].min(p[k]);
@@ -145,10 +179,7 @@ impl Builder<'_> {
                     lo[k] = lo[k].min(l[k]);
                     hi[k] = hi[k].max(h[k]);
                 }
-                if writing {
-                    b.put(bytemuck::cast_slice(&chunk))?;
-                }
-                Ok(())
+                b.put(bytemuck::cast_slice(&chunk))
             })?;
         }
         if !writing {
@@ -709,20 +740,24 @@ fn all_block_arrays(mesh: &QuadMesh, opts: &ExportOptions) -> Vec<BlockArrays> {
         .collect()
 }
 
-/// The glTF document and the binary chunk's length, the bytes streamed to `out` (planning
-/// only, when `out` is None: the same document, nothing written).
+/// The glTF document, the binary chunk's length and the arrays' bounds, the bytes streamed to
+/// `out` (planning only, when `out` is None: the same document, nothing written; `bounds` from
+/// the plan are reused).
 fn build(
     mesh: &QuadMesh,
     opts: &ExportOptions,
     arrays: &[BlockArrays],
     out: Option<&mut dyn Write>,
-) -> std::io::Result<(json::Root, usize)> {
+    bounds: Vec<Bounds>,
+) -> std::io::Result<(json::Root, usize, Vec<Bounds>)> {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
     let mut b = Builder {
         root: json::Root::default(),
         len: 0,
         out,
+        bounds,
+        next_bound: 0,
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
     let mats = Materials {
@@ -795,7 +830,7 @@ fn build(
         extensions: Default::default(),
         extras: Default::default(),
     });
-    Ok((b.root, b.len))
+    Ok((b.root, b.len, b.bounds))
 }
 
 /// Binary glTF, streamed: the document is planned first (offsets and bounds follow from the
@@ -807,7 +842,7 @@ pub fn write_glb(
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     let arrays = all_block_arrays(mesh, opts);
-    let (root, bin_len) = build(mesh, opts, &arrays, None)?;
+    let (root, bin_len, bounds) = build(mesh, opts, &arrays, None, vec![])?;
     let mut json = json::serialize::to_vec(&root).map_err(std::io::Error::other)?;
     while json.len() % 4 != 0 {
         json.push(b' ');
@@ -826,7 +861,7 @@ pub fn write_glb(
     out.write_all(&json)?;
     out.write_all(&(bin_len as u32).to_le_bytes())?;
     out.write_all(b"BIN\0")?;
-    let (_, written) = build(mesh, opts, &arrays, Some(out))?;
+    let (_, written, _) = build(mesh, opts, &arrays, Some(out), bounds)?;
     debug_assert_eq!(written, bin_len);
     if written != bin_len {
         return Err(std::io::Error::other(
@@ -845,7 +880,7 @@ pub fn write_gltf(
     use base64::Engine;
     let arrays = all_block_arrays(mesh, opts);
     let mut bin = Vec::new();
-    let (mut root, _) = build(mesh, opts, &arrays, Some(&mut bin))?;
+    let (mut root, ..) = build(mesh, opts, &arrays, Some(&mut bin), vec![])?;
     let uri = format!(
         "data:application/octet-stream;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(&bin)
