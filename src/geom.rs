@@ -52,7 +52,7 @@ pub trait FaceSurface: Send + Sync {
     }
     /// Points and unit normals of grid rows over the columns `us`: the evaluator's
     /// `row(v, p, n)` fills `p[k]`, `n[k]` at `(us[k], v)`. A tensor-product surface finds each
-    /// column's basis once ([`crate::spline::FastSpline`]); by default, node by node.
+    /// column's basis once (the B-spline evaluator does); by default, node by node.
     #[allow(clippy::type_complexity)]
     fn grid_rows<'a>(
         &'a self,
