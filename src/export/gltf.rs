@@ -15,6 +15,7 @@ use crate::colour::{triangle_value, viridis};
 use crate::mesh::QuadMesh;
 use crate::quality::tri_quality;
 use gltf_json as json;
+use json::accessor::{ComponentType, Type};
 use json::validation::{Checked::Valid, USize64};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -193,22 +194,7 @@ impl Builder<'_> {
         } else {
             (None, None)
         };
-        Ok(self.root.push(json::Accessor {
-            buffer_view: Some(view),
-            byte_offset: Some(USize64(0)),
-            count: USize64::from(n),
-            component_type: Valid(json::accessor::GenericComponentType(
-                json::accessor::ComponentType::F32,
-            )),
-            extensions: Default::default(),
-            extras: Default::default(),
-            type_: Valid(json::accessor::Type::Vec3),
-            min,
-            max,
-            name: None,
-            normalized: false,
-            sparse: None,
-        }))
+        Ok(self.accessor(view, n, (ComponentType::F32, Type::Vec3, false), (min, max)))
     }
 
     /// `n` colours as normalised unsigned bytes (VEC4, opaque), colour `v` being `at(v)`: a
@@ -233,22 +219,7 @@ impl Builder<'_> {
         } else {
             self.len += 4 * n;
         }
-        Ok(self.root.push(json::Accessor {
-            buffer_view: Some(view),
-            byte_offset: Some(USize64(0)),
-            count: USize64::from(n),
-            component_type: Valid(json::accessor::GenericComponentType(
-                json::accessor::ComponentType::U8,
-            )),
-            extensions: Default::default(),
-            extras: Default::default(),
-            type_: Valid(json::accessor::Type::Vec4),
-            min: None,
-            max: None,
-            name: None,
-            normalized: true,
-            sparse: None,
-        }))
+        Ok(self.accessor(view, n, (ComponentType::U8, Type::Vec4, true), (None, None)))
     }
 
     fn indices(&mut self, data: &[u32]) -> std::io::Result<json::Index<json::Accessor>> {
@@ -271,22 +242,36 @@ impl Builder<'_> {
         } else {
             self.len += 4 * n;
         }
-        Ok(self.root.push(json::Accessor {
+        Ok(self.accessor(
+            view,
+            n,
+            (ComponentType::U32, Type::Scalar, false),
+            (None, None),
+        ))
+    }
+
+    /// An accessor of `n` elements over all of `view`: (component, type, normalised), bounds.
+    fn accessor(
+        &mut self,
+        view: json::Index<json::buffer::View>,
+        n: usize,
+        (component, type_, normalized): (ComponentType, Type, bool),
+        (min, max): (Option<json::Value>, Option<json::Value>),
+    ) -> json::Index<json::Accessor> {
+        self.root.push(json::Accessor {
             buffer_view: Some(view),
             byte_offset: Some(USize64(0)),
             count: USize64::from(n),
-            component_type: Valid(json::accessor::GenericComponentType(
-                json::accessor::ComponentType::U32,
-            )),
+            component_type: Valid(json::accessor::GenericComponentType(component)),
             extensions: Default::default(),
             extras: Default::default(),
-            type_: Valid(json::accessor::Type::Scalar),
-            min: None,
-            max: None,
+            type_: Valid(type_),
+            min,
+            max,
             name: None,
-            normalized: false,
+            normalized,
             sparse: None,
-        }))
+        })
     }
 
     fn material(&mut self, name: &str, rgba: [f32; 4]) -> json::Index<json::Material> {

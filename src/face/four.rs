@@ -224,20 +224,10 @@ impl Four<'_, '_> {
         let mut taken: HashMap<usize, usize> = Default::default();
         let mut assigned = Vec::with_capacity(placed.len());
         for (k, pl) in placed.iter().enumerate() {
-            let i = self.index_along(
-                along[0],
-                &soft[0],
-                (0, pl.on_side[0]),
-                (k, pl.weld),
-                pl.st.x,
-            );
-            let j = self.index_along(
-                along[1],
-                &soft[1],
-                (1, pl.on_side[1]),
-                (k, pl.weld),
-                pl.st.y,
-            );
+            let [i, j] = [0, 1].map(|d| {
+                let on_side = (d, pl.on_side[d]);
+                self.index_along(along[d], &soft[d], on_side, (k, pl.weld), pl.st[d])
+            });
             let node = grid.idx(i, j);
             let moved = grid.xyz[node].distance(pl.point);
             assigned.push(Assigned {

@@ -75,8 +75,9 @@ pub fn plan_shell_solo(
     let mut weld_at: HashMap<usize, Vec<(usize, f64)>> = HashMap::new();
     for (&root, ch) in &seeds {
         if !chains.in_conflict(root) && !links.dictated.contains_key(&root) {
-            params.insert(root, ch.node_params());
-            weld_at.insert(root, ch.weld_at());
+            let soft = ch.soft_points();
+            params.insert(root, ch.node_params(&soft));
+            weld_at.insert(root, ch.weld_at(&soft));
         }
     }
 
@@ -292,8 +293,7 @@ impl ChainSeeds {
 
     /// Each weld's fraction where its soft point is: its merged soft point, a piece's end it
     /// moved onto, or the corner line (0 or 1) it is on.
-    fn weld_at(&self) -> Vec<(usize, f64)> {
-        let soft = self.soft_points();
+    fn weld_at(&self, soft: &[SoftPoint]) -> Vec<(usize, f64)> {
         let all = self.points.iter().chain(&self.alone).chain(&self.cornered);
         all.map(|&(at, w)| {
             let line = soft.iter().find(|s| s.welds.contains(&w));
@@ -302,9 +302,9 @@ impl ChainSeeds {
         .collect()
     }
 
-    /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends.
-    fn node_params(&self) -> Vec<f64> {
-        let soft = self.soft_points();
+    /// The chain's node fractions: eqns 17-19 over its merged soft points and fixed ends
+    /// ([`ChainSeeds::soft_points`]).
+    fn node_params(&self, soft: &[SoftPoint]) -> Vec<f64> {
         let m = self.count.max(soft.len() + 1);
         let mut breaks = vec![0.0];
         breaks.extend(soft.iter().map(|s| s.at));
