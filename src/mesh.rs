@@ -183,7 +183,8 @@ pub fn coincident(points: &[DVec3], tol: f64) -> Vec<usize> {
 }
 
 /// One face's mesh from one or more structured grids. Boundary nodes of the grids that
-/// coincide (a seam, or the spokes of a tri-primitive split) become one node.
+/// coincide (a seam, or the spokes of a tri-primitive split) become one node. The maps take
+/// each grid's node to the mesh's; an empty map is the identity (one grid and no seam).
 /// `outward` is +1 when the face's outside is the surface normal's side, −1 otherwise.
 pub fn from_grids(
     face: usize,
@@ -218,31 +219,32 @@ pub fn from_grids(
     if grids.len() == 1 && rep.is_empty() {
         // one grid and no seam: its arrays become the mesh's as they are
         let grid = grids.into_iter().next().unwrap_or_else(|| unreachable!());
+        use rayon::prelude::*;
         let (m, n) = (grid.m, grid.n);
-        mesh.quads.reserve(m * n);
-        for j in 0..n {
-            for i in 0..m {
+        mesh.quads = (0..m * n)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|k| {
+                let (i, j) = (k % m, k / m);
                 let (a, b, c, d) = (
                     grid.idx(i, j),
                     grid.idx(i + 1, j),
                     grid.idx(i + 1, j + 1),
                     grid.idx(i, j + 1),
                 );
-                mesh.quads.push(if outward >= 0.0 {
+                if outward >= 0.0 {
                     [a, b, c, d]
                 } else {
                     [a, d, c, b]
-                });
-            }
-        }
+                }
+            })
+            .collect();
         let count = grid.xyz.len();
         mesh.nodes = grid.xyz;
         mesh.uv = grid.uv;
         mesh.normals = grid.nrm;
         if outward < 0.0 {
-            for v in &mut mesh.normals {
-                *v = -*v;
-            }
+            mesh.normals.par_iter_mut().for_each(|v| *v = -*v);
         }
         mesh.blocks.push(Block {
             face,
@@ -252,7 +254,7 @@ pub fn from_grids(
             quads: 0..mesh.quads.len(),
             tris: 0..0,
         });
-        maps.push((0..count).collect());
+        maps.push(vec![]);
         return (mesh, maps);
     }
     for (g, grid) in grids.iter().enumerate() {

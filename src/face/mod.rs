@@ -172,21 +172,23 @@ pub(crate) struct Outcome {
     pub node_tol: f64,
 }
 
-/// The face's report, and its weld nodes in `mesh`; `map` takes an assigned node to the mesh's.
+/// The face's report, and its weld nodes in `mesh`; `map` takes an assigned node to the mesh's
+/// (empty: the identity).
 pub(crate) fn finish(
     ctx: &FaceContext,
     out: Outcome,
     map: &[usize],
     mesh: &mut QuadMesh,
 ) -> FaceReport {
+    let node_of = |n: usize| if map.is_empty() { n } else { map[n] };
     let mut per_node: std::collections::HashMap<usize, usize> = Default::default();
     for a in &out.assigned {
-        *per_node.entry(map[a.node]).or_default() += 1;
+        *per_node.entry(node_of(a.node)).or_default() += 1;
     }
     let mut reports = Vec::with_capacity(out.assigned.len());
     for a in &out.assigned {
         let pl = &out.placed[a.placed];
-        let node = map[a.node];
+        let node = node_of(a.node);
         let id = ctx.welds[pl.weld].id.clone();
         let node_distance = mesh.nodes[node].distance(pl.point);
         let placement = if node_distance <= out.node_tol {

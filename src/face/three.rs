@@ -56,7 +56,6 @@ pub(crate) fn mesh_three(
         (vec![], vec![])
     };
     warnings.splice(0..0, std::mem::take(&mut skips.warnings));
-    let identity: Vec<usize> = (0..mesh.nodes.len()).collect();
     let outcome = Outcome {
         merged: vec![false; placed.len()],
         placed,
@@ -68,7 +67,7 @@ pub(crate) fn mesh_three(
         sides: 3,
         node_tol: Tolerances::for_size(size, ctx.opts).node,
     };
-    let report = finish(ctx, outcome, &identity, &mut mesh);
+    let report = finish(ctx, outcome, &[], &mut mesh);
     Ok((mesh, report))
 }
 
