@@ -109,13 +109,8 @@ pub fn tfi(coons: &Coons, sp: &SideParams, surf: &dyn FaceSurface, face: Option<
             }
         }
         // boundary nodes exactly on their CAD curves
-        let ends = [0, m];
-        let boundary: &mut dyn Iterator<Item = usize> = if j == 0 || j == n {
-            &mut (0..=m)
-        } else {
-            &mut ends.into_iter()
-        };
-        for i in boundary {
+        let edge_row = j == 0 || j == n;
+        for i in (0..=m).filter(|&i| edge_row || i == 0 || i == m) {
             let (u1, u2, v1, v2) = (sp.p[i], sp.q[i], sp.r[j], sp.s[j]);
             let (w, p) = if j == 0 {
                 coons.p.exact_at(u1, surf, face)

@@ -530,8 +530,7 @@ pub(crate) fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> M
 /// Summarise the quality of `n` quads, quad `k`'s being `quality_of(k)`, against `limits`,
 /// without keeping the quads' qualities: counts, minima, maxima and means are taken in one
 /// parallel pass into a column of f32 per metric, the percentiles by selection in each column,
-/// the columns in parallel (32 bytes a
-/// quad in all, against 64 for the qualities). Also gives D of every quad (the glTF colours).
+/// the columns in parallel (32 bytes a quad in all, against 64 for the qualities). Also gives D of every quad (the glTF colours).
 /// Equal to [`summary`] but for the percentiles' last digits.
 pub fn summarise_quads(
     n: usize,

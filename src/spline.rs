@@ -289,14 +289,7 @@ impl FaceSurface for FastSpline {
     }
     #[inline]
     fn normal(&self, uv: DVec2) -> DVec3 {
-        let d = self.derivs_impl(uv, 1);
-        let n = d.su.cross(d.sv);
-        let l = n.length();
-        if l > 0.0 {
-            n / l
-        } else {
-            self.fallback.normal(uv)
-        }
+        self.eval_normal(uv).1
     }
     #[inline]
     fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {

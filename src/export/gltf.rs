@@ -1,9 +1,9 @@
 //! glTF 2.0 (binary `.glb`, or `.gltf` with the buffer embedded as a data URI), via gltf-json.
 //!
 //! Per face one mesh and one named node: a TRIANGLES primitive (two per quad, POSITION, NORMAL,
-//! COLOR_0 (normalised bytes) by distortion D on the SVG's scale: by default each node takes the worst D of its
-//! quads; with [`ColourBy::Element`](super::ColourBy) each element has its own vertices and one
-//! flat colour), two LINES primitives with the quad edges (the structured grid) lifted off
+//! COLOR_0 as normalised bytes, by distortion D on the SVG's scale: by default each node takes
+//! the worst D of its quads; with [`ColourBy::Element`](super::ColourBy) each element has its
+//! own vertices and one flat colour), two LINES primitives with the quad edges (the structured grid) lifted off
 //! either side of the surface, and the weld nodes as POINTS (and an octahedron at each in a
 //! node named `welds`, as viewers draw points a pixel wide; an assembly's connectors are LINES
 //! in a node `connectors`). A face filled with triangles (the triangle fallback) has its
@@ -40,9 +40,6 @@ struct Builder<'w> {
 
 /// Low and high corners of an array of VEC3.
 type Bounds = ([f32; 3], [f32; 3]);
-
-/// A chunk of vertex data and its bounds (low, high corner).
-type BoundedChunk = (Vec<[f32; 3]>, [f32; 3], [f32; 3]);
 
 /// Vertices per chunk when streaming vertex data.
 const VERTEX_CHUNK: usize = 16 * 1024;
@@ -122,8 +119,7 @@ impl Builder<'_> {
         }))
     }
 
-    /// `n` VEC3 floats, vertex `v` being `at(v)`; with bounds (POSITION needs them) those are
-    /// found while planning, in one parallel pass that keeps nothing, and reused while writing.
+    /// `n` VEC3 floats, vertex `v` being `at(v)`; with bounds (POSITION needs them).
     fn vec3(
         &mut self,
         n: usize,
@@ -131,16 +127,15 @@ impl Builder<'_> {
         at: impl Fn(usize) -> [f32; 3] + Sync,
     ) -> std::io::Result<json::Index<json::Accessor>> {
         let view = self.view(12 * n, json::buffer::Target::ArrayBuffer)?;
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
         let writing = self.out.is_some();
-        let planned = (writing && with_bounds)
-            .then(|| self.bounds.get(self.next_bound).copied())
-            .flatten();
-        if let Some((l, h)) = planned {
+        // the plan's bounds while writing; else found here in one parallel pass that keeps
+        // nothing (and kept for the writing pass when planning)
+        let bounds = if !with_bounds {
+            None
+        } else if let Some(&b) = self.bounds.get(self.next_bound).filter(|_| writing) {
             self.next_bound += 1;
-            (lo, hi) = (l, h);
-        } else if with_bounds && !writing {
+            Some(b)
+        } else {
             use rayon::prelude::*;
             let grow = |(mut l, mut h): Bounds, p: [f32; 3]| {
                 for k in 0..3 {
@@ -151,48 +146,32 @@ impl Builder<'_> {
             };
             let join = |a: Bounds, b: Bounds| (grow(a, b.0).0, grow(a, b.1).1);
             let empty = || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-            (lo, hi) = (0..n)
+            let b = (0..n)
                 .into_par_iter()
                 .with_min_len(VERTEX_CHUNK)
                 .fold(empty, |b, v| grow(b, at(v)))
                 .reduce(empty, join);
-            self.bounds.push((lo, hi));
-        }
-        // written without a plan (the .gltf writer): bounds found while writing
-        let measure = with_bounds && planned.is_none();
+            if !writing {
+                self.bounds.push(b);
+            }
+            Some(b)
+        };
         if writing {
-            // chunks made (and bounded) in parallel, written in order
-            let make = |r: std::ops::Range<usize>| -> BoundedChunk {
-                let chunk: Vec<[f32; 3]> = r.map(&at).collect();
-                let (mut l, mut h) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-                if measure {
-                    for p in &chunk {
-                        for k in 0..3 {
-                            l[k] = l[k].min(p[k]);
-                            h[k] = h[k].max(p[k]);
-                        }
-                    }
-                }
-                (chunk, l, h)
-            };
-            self.stream(n, VERTEX_CHUNK, make, |b, (chunk, l, h)| {
-                for k in 0..3 {
-                    lo[k] = lo[k].min(l[k]);
-                    hi[k] = hi[k].max(h[k]);
-                }
+            // chunks made in parallel, written in order
+            let make = |r: std::ops::Range<usize>| -> Vec<[f32; 3]> { r.map(&at).collect() };
+            self.stream(n, VERTEX_CHUNK, make, |b, chunk| {
                 b.put(bytemuck::cast_slice(&chunk))
             })?;
         }
         if !writing {
             self.len += 12 * n;
         }
-        let (min, max) = if with_bounds {
-            (
+        let (min, max) = match bounds {
+            Some((lo, hi)) => (
                 Some(json::Value::from(lo.to_vec())),
                 Some(json::Value::from(hi.to_vec())),
-            )
-        } else {
-            (None, None)
+            ),
+            None => (None, None),
         };
         Ok(self.accessor(view, n, (ComponentType::F32, Type::Vec3, false), (min, max)))
     }
@@ -463,7 +442,8 @@ fn block_arrays(
     by_element: bool,
     local: &mut [u32],
 ) -> BlockArrays {
-    match grid_shape(mesh, block).filter(|_| !by_element) {
+    // per element colours give each element vertices of its own: listed
+    match (!by_element).then(|| grid_shape(mesh, block)).flatten() {
         Some(g) => BlockArrays {
             used: vec![],
             corners: None,
