@@ -43,6 +43,7 @@ pub mod grid;
 pub mod mesh;
 pub mod model;
 pub mod options;
+pub mod par;
 pub mod param;
 pub mod quality;
 pub mod report;

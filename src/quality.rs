@@ -502,8 +502,7 @@ fn summarise(values: Vec<f64>, big_is_bad: bool, fails: impl Fn(f64) -> bool) ->
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mean = values.iter().sum::<f64>() / n as f64;
     // the percentile by selection, not a full sort
-    let rank = if big_is_bad { 0.95 } else { 0.05 };
-    let k = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
+    let k = percentile_at(n, big_is_bad);
     let mut v = values;
     let (_, pct, _) = v.select_nth_unstable_by(k, f64::total_cmp);
     MetricSummary {
@@ -527,96 +526,229 @@ pub(crate) fn summarise_metric(m: &MetricDef, values: Vec<f64>, limit: f64) -> M
     })
 }
 
+/// The values of one metric nearest its bad end, as f32: enough to give its percentile
+/// exactly without a column of every value (at most twice the percentile's rank is held).
+#[derive(Clone, Debug)]
+struct Tail {
+    /// How many of the worst values the percentile needs.
+    keep: usize,
+    /// Values are kept negated when a big value is bad, so that the kept are the smallest.
+    negate: bool,
+    kept: Vec<f32>,
+    /// Values above this (in `f32::total_cmp`) cannot be among the `keep` smallest.
+    bound: f32,
+}
+
+impl Tail {
+    /// The tail of `n` values that gives the percentile [`MetricSummary`] reports.
+    fn new(n: usize, big_is_bad: bool) -> Self {
+        let at = percentile_at(n, big_is_bad);
+        Tail {
+            keep: if big_is_bad { n - at } else { at + 1 }.max(1),
+            negate: big_is_bad,
+            kept: vec![],
+            bound: f32::NAN,
+        }
+    }
+
+    fn push(&mut self, v: f32) {
+        let v = if self.negate { -v } else { v };
+        if v.total_cmp(&self.bound).is_le() {
+            self.kept.push(v);
+            if self.kept.len() >= 2 * self.keep.max(512) {
+                self.shrink();
+            }
+        }
+    }
+
+    /// Keep the `keep` smallest; the bound is the largest of them.
+    fn shrink(&mut self) {
+        if self.kept.len() > self.keep {
+            self.kept
+                .select_nth_unstable_by(self.keep - 1, f32::total_cmp);
+            self.kept.truncate(self.keep);
+        }
+        if let Some(&b) = self.kept.iter().max_by(|a, b| a.total_cmp(b)) {
+            if self.kept.len() == self.keep {
+                self.bound = b;
+            }
+        }
+    }
+
+    /// The percentile: the largest of the `keep` smallest (kept) values.
+    fn value(mut self) -> f32 {
+        self.shrink();
+        let v = self
+            .kept
+            .iter()
+            .copied()
+            .max_by(|a, b| a.total_cmp(b))
+            .unwrap_or(0.0);
+        if self.negate {
+            -v
+        } else {
+            v
+        }
+    }
+}
+
+/// Index in sorted order of the percentile reported for `n` values: the 95th where a big
+/// value is bad, else the 5th.
+fn percentile_at(n: usize, big_is_bad: bool) -> usize {
+    let rank = if big_is_bad { 0.95 } else { 0.05 };
+    ((rank * n.saturating_sub(1) as f64).round() as usize).min(n.saturating_sub(1))
+}
+
+/// The quality summary of `n` quads accumulated as they are made, in order, a chunk at a
+/// time ([`QualityAcc::add_chunk`]): counts, minima, maxima, sums and the [`Tail`]s, so
+/// nothing per quad is kept. Its summary is [`summary`]'s, the percentiles included.
+#[derive(Clone, Debug)]
+pub struct QualityAcc {
+    n: usize,
+    limits: Limits,
+    /// Per metric: min, max, sum, failing count.
+    stats: [(f64, f64, f64, usize); METRICS.len()],
+    failing_any: usize,
+    tails: Vec<Tail>,
+}
+
+/// One chunk of quads' metrics, made on any thread, to add to a [`QualityAcc`] in order.
+pub struct QualityChunk {
+    stats: [(f64, f64, f64, usize); METRICS.len()],
+    failing_any: usize,
+    /// Metric `k` of the chunk's quad `j` at `k * len + j`.
+    values: Vec<f32>,
+}
+
+impl QualityChunk {
+    /// The metrics of `quads` against `limits`.
+    pub fn of(quads: impl ExactSizeIterator<Item = QuadQuality>, limits: &Limits) -> Self {
+        const K: usize = METRICS.len();
+        let len = quads.len();
+        let mut c = QualityChunk {
+            stats: [(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); K],
+            failing_any: 0,
+            values: vec![0.0; K * len],
+        };
+        for (j, q) in quads.enumerate() {
+            c.failing_any += usize::from(!limits.passes(&q));
+            for (k, m) in METRICS.iter().enumerate() {
+                let v = (m.of_quad)(&q);
+                c.values[k * len + j] = v as f32;
+                let s = &mut c.stats[k];
+                *s = (
+                    s.0.min(v),
+                    s.1.max(v),
+                    s.2 + v,
+                    s.3 + usize::from(if m.big_is_bad {
+                        v > limits.0[k]
+                    } else {
+                        v < limits.0[k]
+                    }),
+                );
+            }
+        }
+        c
+    }
+
+    /// D of the chunk's quads (the glTF colours).
+    pub fn distortion(&self) -> &[f32] {
+        let len = self.values.len() / METRICS.len();
+        let k = METRICS
+            .iter()
+            .position(|m| m.key == "distortion")
+            .unwrap_or(0);
+        &self.values[k * len..(k + 1) * len]
+    }
+}
+
+impl QualityAcc {
+    /// An empty summary of `n` quads (the percentiles' ranks follow from `n`).
+    pub fn new(n: usize, limits: &Limits) -> Self {
+        QualityAcc {
+            n,
+            limits: *limits,
+            stats: [(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); METRICS.len()],
+            failing_any: 0,
+            tails: METRICS.iter().map(|m| Tail::new(n, m.big_is_bad)).collect(),
+        }
+    }
+
+    /// The limits the quads are held to.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// Add the next chunk's metrics.
+    pub fn add_chunk(&mut self, c: &QualityChunk) {
+        let len = c.values.len() / METRICS.len();
+        for k in 0..METRICS.len() {
+            let (x, y) = (self.stats[k], c.stats[k]);
+            self.stats[k] = (x.0.min(y.0), x.1.max(y.1), x.2 + y.2, x.3 + y.3);
+            let tail = &mut self.tails[k];
+            for &v in &c.values[k * len..(k + 1) * len] {
+                tail.push(v);
+            }
+        }
+        self.failing_any += c.failing_any;
+    }
+
+    /// The summary of the `n` quads added.
+    pub fn finish(self) -> QualitySummary {
+        let n = self.n;
+        let metrics = METRICS
+            .iter()
+            .zip(self.stats)
+            .zip(self.tails)
+            .map(|((m, (min, max, sum, failing)), tail)| {
+                let summary = if n == 0 {
+                    MetricSummary::default()
+                } else {
+                    MetricSummary {
+                        min,
+                        mean: sum / n as f64,
+                        max,
+                        percentile: tail.value() as f64,
+                        percentile_rank: if m.big_is_bad { 95 } else { 5 },
+                        failing,
+                    }
+                };
+                (m.key, summary)
+            })
+            .collect();
+        QualitySummary {
+            elements: n,
+            failing_any: self.failing_any,
+            metrics,
+        }
+    }
+}
+
+/// Quads per chunk of a quality summary.
+const QUALITY_CHUNK: usize = 16 * 1024;
+
 /// Summarise the quality of `n` quads, quad `k`'s being `quality_of(k)`, against `limits`,
-/// without keeping the quads' qualities: counts, minima, maxima and means are taken in one
-/// parallel pass into a column of f32 per metric, the percentiles by selection in each column,
-/// the columns in parallel (32 bytes a quad in all, against 64 for the qualities). Also gives D of every quad (the glTF colours).
-/// Equal to [`summary`] but for the percentiles' last digits.
+/// without keeping the quads' qualities: chunks are measured in parallel and added in order
+/// to a [`QualityAcc`]. Also gives D of every quad (the glTF colours).
+/// Equal to [`summary`] but for the percentiles' last digits (they are of f32 values).
 pub fn summarise_quads(
     n: usize,
     quality_of: impl Fn(usize) -> QuadQuality + Sync,
     limits: &Limits,
 ) -> (QualitySummary, Vec<f32>) {
-    use rayon::prelude::*;
-    const K: usize = METRICS.len();
-    /// min, max, sum and failing count of each metric, and the elements failing any limit
-    #[derive(Clone, Copy)]
-    struct Acc([(f64, f64, f64, usize); K], usize);
-    let empty = Acc([(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); K], 0);
-    let add = |mut a: Acc, b: Acc| {
-        for k in 0..K {
-            let (x, y) = (a.0[k], b.0[k]);
-            a.0[k] = (x.0.min(y.0), x.1.max(y.1), x.2 + y.2, x.3 + y.3);
-        }
-        a.1 += b.1;
-        a
+    let mut acc = QualityAcc::new(n, limits);
+    let mut distortion = Vec::with_capacity(n);
+    let make = |c: usize| {
+        let r = c * QUALITY_CHUNK..((c + 1) * QUALITY_CHUNK).min(n);
+        QualityChunk::of(r.map(&quality_of), limits)
     };
-    // one column of f32 per metric, filled chunk by chunk in parallel
-    let mut columns: Vec<Vec<f32>> = (0..K).map(|_| vec![0f32; n]).collect();
-    let acc = {
-        const CHUNK: usize = 4096;
-        let mut parts: Vec<Vec<&mut [f32]>> = (0..n.div_ceil(CHUNK)).map(|_| vec![]).collect();
-        for col in columns.iter_mut() {
-            for (c, piece) in col.chunks_mut(CHUNK).enumerate() {
-                parts[c].push(piece);
-            }
-        }
-        parts
-            .into_par_iter()
-            .enumerate()
-            .map(|(c, mut cols)| {
-                let mut a = empty;
-                for j in 0..cols.first().map_or(0, |x| x.len()) {
-                    let q = quality_of(c * CHUNK + j);
-                    a.1 += usize::from(!limits.passes(&q));
-                    for (k, m) in METRICS.iter().enumerate() {
-                        let v = (m.of_quad)(&q);
-                        cols[k][j] = v as f32;
-                        let fails = if m.big_is_bad {
-                            v > limits.0[k]
-                        } else {
-                            v < limits.0[k]
-                        };
-                        let s = &mut a.0[k];
-                        *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
-                    }
-                }
-                a
-            })
-            .reduce(|| empty, add)
+    let take = |c: QualityChunk| -> Result<(), ()> {
+        acc.add_chunk(&c);
+        distortion.extend_from_slice(c.distortion());
+        Ok(())
     };
-    let distortion_at = METRICS.iter().position(|m| m.key == "distortion");
-    let distortion = distortion_at.map_or(vec![], |k| columns[k].clone());
-    // each metric's percentile by selection in its own column, the columns in parallel
-    let metrics: Vec<(&'static str, MetricSummary)> = columns
-        .par_iter_mut()
-        .zip(METRICS.par_iter())
-        .enumerate()
-        .map(|(k, (column, m))| {
-            let (min, max, sum, failing) = acc.0[k];
-            if n == 0 {
-                return (m.key, MetricSummary::default());
-            }
-            let rank = if m.big_is_bad { 0.95 } else { 0.05 };
-            let at = ((rank * (n - 1) as f64).round() as usize).min(n - 1);
-            let (_, pct, _) = column.select_nth_unstable_by(at, f32::total_cmp);
-            let summary = MetricSummary {
-                min,
-                mean: sum / n as f64,
-                max,
-                percentile: *pct as f64,
-                percentile_rank: if m.big_is_bad { 95 } else { 5 },
-                failing,
-            };
-            (m.key, summary)
-        })
-        .collect();
-    let summary = QualitySummary {
-        elements: n,
-        failing_any: acc.1,
-        metrics,
-    };
-    (summary, distortion)
+    let _ = crate::par::ordered(n.div_ceil(QUALITY_CHUNK), make, take);
+    (acc.finish(), distortion)
 }
 
 /// Summarise the quality of `quads` against `limits` (as [`summarise_quads`]).
@@ -704,6 +836,38 @@ pub fn tri_summary(tris: &[TriQuality]) -> TriSummary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The tails give the percentile a full selection gives, in any order of values,
+        /// with ties and NaN, for either end and any count.
+        #[test]
+        fn a_tail_gives_the_selected_percentile(
+            values in proptest::collection::vec(
+                prop_oneof![8 => -1e3f32..1e3, 1 => Just(0.5f32), 1 => Just(f32::NAN)],
+                1..3000,
+            ),
+            big_is_bad: bool,
+            sorted: Option<bool>,
+        ) {
+            let mut values = values;
+            if let Some(up) = sorted {
+                values.sort_by(f32::total_cmp);
+                if !up {
+                    values.reverse();
+                }
+            }
+            let mut tail = Tail::new(values.len(), big_is_bad);
+            for &v in &values {
+                tail.push(v);
+            }
+            let mut all = values.clone();
+            let at = percentile_at(all.len(), big_is_bad);
+            let (_, want, _) = all.select_nth_unstable_by(at, f32::total_cmp);
+            let got = tail.value();
+            prop_assert!(got.total_cmp(want).is_eq(), "{got} against {want}");
+        }
+    }
 
     fn quad(pts: [(f64, f64, f64); 4]) -> [DVec3; 4] {
         pts.map(|(x, y, z)| DVec3::new(x, y, z))

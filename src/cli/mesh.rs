@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 use weldmap::model::Face;
+use weldmap::shell::deferred::defer_shell;
 use weldmap::shell::welds_on_selected;
 use weldmap::step::StepModel;
 use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
@@ -61,6 +62,22 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
             );
         }
     }
+    let export_opts = export::ExportOptions {
+        metres_per_unit: metres_per_unit(job.units, &model),
+        ..job.export.clone()
+    };
+    let ctx = Ran {
+        a,
+        job: &job,
+        model: &model,
+        weld_file: &weld_file,
+        left_out,
+        t_read,
+        t_start,
+    };
+    if let Some(code) = deferred(&ctx, &selected, &weld_list, &export_opts)? {
+        return Ok(code);
+    }
     let runs = job
         .runs
         .iter()
@@ -71,49 +88,117 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         .iter()
         .rfind(|r| r.method == job.opts.method)
         .unwrap_or(&runs[runs.len() - 1]);
-    let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    if let Some(r) = &a.report {
-        let mut json = report_json(a, &job, &model, main, &runs)?;
-        json["welds_left_out"] = left_out.into();
-        json["welds_not_used"] = weld_file
+    let mut extra = ctx.report(main, &runs)?;
+    if let Some(p) = &a.svg {
+        extra.push((p.clone(), picture(a, &job, &runs, p)?));
+    }
+    let t_write = Instant::now();
+    export::write_all(&main.mesh, &export_opts, &a.output, &extra)?;
+    let written: Vec<PathBuf> = extra.into_iter().map(|e| e.0).collect();
+    Ok(ctx.conclude(main, &runs, t_write, &written))
+}
+
+/// What a run of `mesh` has read and decided, for its report and its ending.
+struct Ran<'r> {
+    a: &'r MeshArgs,
+    job: &'r MeshJob,
+    model: &'r StepModel,
+    weld_file: &'r welds::WeldFile,
+    /// Welds of the file on faces not selected.
+    left_out: usize,
+    t_read: f64,
+    t_start: Instant,
+}
+
+impl Ran<'_> {
+    /// The `--report` file's bytes, if one was asked for.
+    fn report(
+        &self,
+        main: &ShellMesh,
+        runs: &[ShellMesh],
+    ) -> weldmap::Result<Vec<(PathBuf, Vec<u8>)>> {
+        let Some(r) = &self.a.report else {
+            return Ok(vec![]);
+        };
+        let mut json = report_json(self.a, self.job, self.model, main, runs)?;
+        json["welds_left_out"] = self.left_out.into();
+        json["welds_not_used"] = self
+            .weld_file
             .not_used
             .iter()
             .map(|(k, n)| serde_json::json!({"kind": k, "count": n}))
             .collect();
-        extra.push((r.clone(), to_bytes(&json, r)?));
+        Ok(vec![(r.clone(), to_bytes(&json, r)?)])
     }
-    if let Some(p) = &a.svg {
-        extra.push((p.clone(), picture(a, &job, &runs, p)?));
+
+    /// Timings, warnings, the faces and their quality, the files written; the exit status.
+    fn conclude(
+        &self,
+        main: &ShellMesh,
+        runs: &[ShellMesh],
+        t_write: Instant,
+        extra: &[PathBuf],
+    ) -> ExitCode {
+        let (a, model) = (self.a, self.model);
+        if a.timings {
+            print_timings(model, main, self.t_read, t_write, self.t_start);
+        }
+        for d in &model.dropped {
+            eprintln!(
+                "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
+                a.file().display(),
+                d.index,
+                d.step_id.unwrap_or(0),
+                d.reason
+            );
+        }
+        print_faces(main);
+        if main.reports.len() > 1 || !a.compare {
+            print_quality(main);
+        }
+        if a.compare {
+            out_part!("{}", compare_table(runs));
+        }
+        for o in a.output.iter().chain(extra) {
+            out!("wrote {}", o.display());
+        }
+        exit_status(a, model, main)
     }
-    let export_opts = export::ExportOptions {
-        metres_per_unit: metres_per_unit(job.units, &model),
-        ..job.export.clone()
+}
+
+/// The run as a deferred grid when it can be one (one face, one method, no welds, no
+/// picture, every output binary glTF; see `shell::deferred`): its rows are written as they
+/// are made and never held. None: mesh it as usual.
+fn deferred(
+    ctx: &Ran,
+    selected: &[&Face],
+    weld_list: &[welds::Weld],
+    export_opts: &export::ExportOptions,
+) -> weldmap::Result<Option<ExitCode>> {
+    let (a, job) = (ctx.a, ctx.job);
+    let opts = match job.runs.as_slice() {
+        [one] if a.svg.is_none() && export::can_defer(&a.output) => one,
+        _ => return Ok(None),
+    };
+    let Some(face) = defer_shell(selected, weld_list, opts).map_err(|e| e.in_file(a.file()))?
+    else {
+        return Ok(None);
     };
     let t_write = Instant::now();
-    export::write_all(&main.mesh, &export_opts, &a.output, &extra)?;
-    if a.timings {
-        print_timings(&model, main, t_read, t_write, t_start);
-    }
-    for d in &model.dropped {
-        eprintln!(
-            "weldmap: warning: {}: face {} (STEP #{}) not converted: {}",
-            a.file().display(),
-            d.index,
-            d.step_id.unwrap_or(0),
-            d.reason
-        );
-    }
-    print_faces(main);
-    if main.reports.len() > 1 || !a.compare {
-        print_quality(main);
-    }
-    if a.compare {
-        out_part!("{}", compare_table(&runs));
-    }
-    for o in a.output.iter().chain(extra.iter().map(|e| &e.0)) {
-        out!("wrote {}", o.display());
-    }
-    Ok(exit_status(a, &model, main))
+    let mut report_files = vec![];
+    let summary = export::write_all_deferred(&face, &opts.limits, export_opts, &a.output, |q| {
+        let shell = face.finish(q.clone(), 0.0);
+        let files = ctx.report(&shell, std::slice::from_ref(&shell))?;
+        report_files = files.iter().map(|f| f.0.clone()).collect();
+        Ok(files)
+    })?;
+    let main = face.finish(summary, t_write.elapsed().as_secs_f64() * 1e3);
+    Ok(Some(ctx.conclude(
+        &main,
+        std::slice::from_ref(&main),
+        t_write,
+        &report_files,
+    )))
 }
 
 /// The faces `--face` names (all when none), each checked to exist and to have converted.
@@ -171,7 +256,6 @@ fn report_json(
     main: &ShellMesh,
     runs: &[ShellMesh],
 ) -> weldmap::Result<serde_json::Value> {
-    let all = &main.mesh;
     let mut json = serde_json::json!({
         "input": a.file().display().to_string(),
         "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
@@ -179,9 +263,9 @@ fn report_json(
         "size": job.opts.size,
         "counts": job.opts.counts.map(|(m, n)| [m, n]),
         "limits": job.opts.limits,
-        "nodes": all.nodes.len(),
-        "quads": all.quads.len(),
-        "triangles": all.tris.len(),
+        "nodes": main.counts()[0],
+        "quads": main.counts()[1],
+        "triangles": main.counts()[2],
         "quality": main.summary,
         "triangle_quality": main.triangle_summary(),
         "dropped_faces": model.dropped,
@@ -192,8 +276,8 @@ fn report_json(
         let one = |run: &ShellMesh| {
             serde_json::json!({
                 "method": run.label(),
-                "nodes": run.mesh.nodes.len(),
-                "quads": run.mesh.quads.len(),
+                "nodes": run.counts()[0],
+                "quads": run.counts()[1],
                 "quality": run.summary,
                 "faces": run.reports,
             })
@@ -273,14 +357,14 @@ fn print_timings(
 /// A line per face and its warnings, or one summary line for a big shell (the report has
 /// every face).
 fn print_faces(main: &ShellMesh) {
-    let (reports, all) = (&main.reports, &main.mesh);
+    let reports = &main.reports;
     if reports.len() > 20 {
         out!(
             "{} faces meshed ({} not): {} nodes, {} quads",
             main.meshed(),
             reports.len() - main.meshed(),
-            all.nodes.len(),
-            all.quads.len(),
+            main.counts()[0],
+            main.counts()[1],
         );
         print_placements(main);
         return;
@@ -330,12 +414,12 @@ fn print_placements(main: &ShellMesh) {
 
 /// The quality tables of quads and of triangles.
 fn print_quality(main: &ShellMesh) {
-    out!("quality ({} quads):", main.mesh.quads.len());
+    out!("quality ({} quads):", main.counts()[1]);
     out_part!("{}", main.summary.table());
     if let Some(t) = main.triangle_summary() {
         out!(
             "triangle quality ({} triangles of filled faces):",
-            main.mesh.tris.len()
+            main.counts()[2]
         );
         out_part!("{}", t.tri_table());
     }
@@ -356,7 +440,7 @@ fn compare_table(runs: &[ShellMesh]) -> String {
         line + "\n"
     };
     let d = |r: &ShellMesh| r.summary.get("distortion");
-    s += &row("elements", &|r| r.mesh.quads.len().to_string());
+    s += &row("elements", &|r| r.counts()[1].to_string());
     s += &row("min D", &|r| format!("{:.4}", d(r).min));
     s += &row("mean D", &|r| format!("{:.4}", d(r).mean));
     s += &row("worst skew (deg)", &|r| {

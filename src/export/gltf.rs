@@ -20,6 +20,9 @@ use json::validation::{Checked::Valid, USize64};
 use std::collections::BTreeMap;
 use std::io::Write;
 
+mod deferred;
+pub use deferred::write_glb_deferred;
+
 #[cfg(target_endian = "big")]
 compile_error!("the glTF writer copies buffers as they lie in memory: little-endian targets only");
 
@@ -36,18 +39,39 @@ struct Builder<'w> {
     bounds: Vec<Bounds>,
     /// The next of `bounds` to reuse while writing.
     next_bound: usize,
+    /// Planning a document whose arrays are made later (a deferred grid): bounds are
+    /// placeholders, set once the arrays are written.
+    deferred: bool,
 }
 
 /// Low and high corners of an array of VEC3.
 type Bounds = ([f32; 3], [f32; 3]);
 
+/// The bounds of nothing.
+fn no_bounds() -> Bounds {
+    ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3])
+}
+
+/// `b` grown to hold `p`.
+fn grow((mut l, mut h): Bounds, p: [f32; 3]) -> Bounds {
+    for k in 0..3 {
+        l[k] = l[k].min(p[k]);
+        h[k] = h[k].max(p[k]);
+    }
+    (l, h)
+}
+
+/// Bounds holding both.
+fn join(a: Bounds, b: Bounds) -> Bounds {
+    (grow(a, b.0).0, grow(a, b.1).1)
+}
+
 /// Vertices per chunk when streaming vertex data.
 const VERTEX_CHUNK: usize = 16 * 1024;
 
 impl Builder<'_> {
-    /// Items `0..n` made `chunk` at a time by `make` (in parallel, a window of chunks at once)
-    /// and handed to `take` in order. A long array is made on a thread of its own while this
-    /// one writes the window before, so making and writing overlap.
+    /// Items `0..n` made `chunk` at a time by `make` (in parallel) and handed to `take` in
+    /// order ([`crate::par::ordered`]: making and writing overlap).
     fn stream<C: Send>(
         &mut self,
         n: usize,
@@ -55,39 +79,8 @@ impl Builder<'_> {
         make: impl Fn(std::ops::Range<usize>) -> C + Sync,
         mut take: impl FnMut(&mut Self, C) -> std::io::Result<()>,
     ) -> std::io::Result<()> {
-        use rayon::prelude::*;
-        let starts: Vec<usize> = (0..n).step_by(chunk).collect();
-        let window = 4 * rayon::current_num_threads().max(1);
-        let made = |group: &[usize]| -> Vec<C> {
-            group
-                .par_iter()
-                .map(|&s| make(s..(s + chunk).min(n)))
-                .collect()
-        };
-        if starts.len() <= window {
-            for c in made(&starts) {
-                take(self, c)?;
-            }
-            return Ok(());
-        }
-        std::thread::scope(|sc| {
-            let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<C>>(1);
-            let (made, starts) = (&made, &starts);
-            sc.spawn(move || {
-                for group in starts.chunks(window) {
-                    // the writer has stopped (an error): nothing more to make
-                    if tx.send(made(group)).is_err() {
-                        return;
-                    }
-                }
-            });
-            for group in rx {
-                for c in group {
-                    take(self, c)?;
-                }
-            }
-            Ok(())
-        })
+        let made = |c: usize| make(c * chunk..((c + 1) * chunk).min(n));
+        crate::par::ordered(n.div_ceil(chunk), made, |c| take(self, c))
     }
 
     /// Bytes to the binary chunk (none while planning).
@@ -132,25 +125,18 @@ impl Builder<'_> {
         // nothing (and kept for the writing pass when planning)
         let bounds = if !with_bounds {
             None
+        } else if self.deferred {
+            Some(([0.0; 3], [0.0; 3]))
         } else if let Some(&b) = self.bounds.get(self.next_bound).filter(|_| writing) {
             self.next_bound += 1;
             Some(b)
         } else {
             use rayon::prelude::*;
-            let grow = |(mut l, mut h): Bounds, p: [f32; 3]| {
-                for k in 0..3 {
-                    l[k] = l[k].min(p[k]);
-                    h[k] = h[k].max(p[k]);
-                }
-                (l, h)
-            };
-            let join = |a: Bounds, b: Bounds| (grow(a, b.0).0, grow(a, b.1).1);
-            let empty = || ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
             let b = (0..n)
                 .into_par_iter()
                 .with_min_len(VERTEX_CHUNK)
-                .fold(empty, |b, v| grow(b, at(v)))
-                .reduce(empty, join);
+                .fold(no_bounds, |b, v| grow(b, at(v)))
+                .reduce(no_bounds, join);
             if !writing {
                 self.bounds.push(b);
             }
@@ -397,6 +383,12 @@ fn grid_values(shape: GridShape, distortion: &[f32], quads_start: usize) -> Vec<
 }
 
 impl BlockArrays {
+    /// Triangle vertices: a corner each per element when colours are per element, else a
+    /// vertex per node.
+    fn vertex_len(&self) -> usize {
+        self.corners.as_ref().map_or(self.used_len(), |c| c.len())
+    }
+
     fn used_len(&self) -> usize {
         self.grid.map_or(self.used.len(), |g| (g.m + 1) * (g.n + 1))
     }
@@ -563,7 +555,7 @@ fn block_primitives(
     let mut prims = Vec::new();
     if arrays.tri_len() > 0 {
         let node_of = |v: usize| arrays.node_of(v);
-        let nv = arrays.value.len();
+        let nv = arrays.vertex_len();
         let p = b.vec3(nv, true, |v| to_m(mesh.nodes[node_of(v)]))?;
         let n = b.vec3(nv, false, |v| mesh.normals[node_of(v)].as_vec3().to_array())?;
         let c = b.rgba8(nv, |v| viridis(arrays.value[v] as f64))?;
@@ -623,6 +615,25 @@ fn mean_edge(mesh: &QuadMesh) -> f64 {
         .map(|(a, b)| mesh.nodes[a].distance(mesh.nodes[b]))
         .fold((0.0, 0usize), |(s, n), l| (s + l, n + 1));
     sum / n.max(1) as f64
+}
+
+/// A structured grid's mean element edge: the mean of the edges along its node rows at the
+/// quad rows [`sample_rows`] names (a grid made as it is written evaluates only those), model
+/// units; `row(j)` is node row j.
+fn grid_mean_edge<'r>(n: usize, row: impl Fn(usize) -> &'r [glam::DVec3]) -> f64 {
+    let (sum, count) = sample_rows(n)
+        .into_iter()
+        .flat_map(|j| row(j).windows(2).map(|e| e[0].distance(e[1])))
+        .fold((0.0, 0usize), |(s, c), l| (s + l, c + 1));
+    sum / count.max(1) as f64
+}
+
+/// At most nine node rows of a grid of `n` quad rows, evenly spread from the first to the
+/// last quad row.
+fn sample_rows(n: usize) -> Vec<usize> {
+    let mut rows: Vec<usize> = (0..=8).map(|k| k * n.saturating_sub(1) / 8).collect();
+    rows.dedup();
+    rows
 }
 
 /// A small octahedron at every weld node (a fifth of the mean element edge across), in a node
@@ -714,6 +725,7 @@ fn build(
     arrays: &[BlockArrays],
     out: Option<&mut dyn Write>,
     bounds: Vec<Bounds>,
+    deferred: bool,
 ) -> std::io::Result<(json::Root, usize, Vec<Bounds>)> {
     let s = opts.metres_per_unit;
     let to_m = |p: glam::DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
@@ -723,6 +735,7 @@ fn build(
         out,
         bounds,
         next_bound: 0,
+        deferred,
     };
     b.root.asset.generator = Some(format!("weldmap {}", env!("CARGO_PKG_VERSION")));
     let mats = Materials {
@@ -731,7 +744,19 @@ fn build(
         welds: b.material("welds", [1.0, 0.16, 0.43, 1.0]),
     };
     let mut nodes = Vec::new();
-    let lift = LINE_LIFT * mean_edge(mesh);
+    let lift = match arrays {
+        // planning a deferred grid: no vertex is made, the writer finds its own lift
+        _ if deferred => 0.0,
+        [one] if mesh.blocks.len() == 1 => one.grid.map_or_else(
+            || mean_edge(mesh),
+            |g| {
+                let w = g.m + 1;
+                let row = |j: usize| &mesh.nodes[g.start + j * w..g.start + (j + 1) * w];
+                grid_mean_edge(g.n, row)
+            },
+        ),
+        _ => mean_edge(mesh),
+    } * LINE_LIFT;
     for (block, arrays) in mesh.blocks.iter().zip(arrays) {
         let prims = block_primitives(&mut b, mesh, block, arrays, &mats, lift, &to_m)?;
         if prims.is_empty() {
@@ -807,7 +832,7 @@ pub fn write_glb(
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     let arrays = all_block_arrays(mesh, opts);
-    let (root, bin_len, bounds) = build(mesh, opts, &arrays, None, vec![])?;
+    let (root, bin_len, bounds) = build(mesh, opts, &arrays, None, vec![], false)?;
     let mut json = json::serialize::to_vec(&root).map_err(std::io::Error::other)?;
     while json.len() % 4 != 0 {
         json.push(b' ');
@@ -826,7 +851,7 @@ pub fn write_glb(
     out.write_all(&json)?;
     out.write_all(&(bin_len as u32).to_le_bytes())?;
     out.write_all(b"BIN\0")?;
-    let (_, written, _) = build(mesh, opts, &arrays, Some(out), bounds)?;
+    let (_, written, _) = build(mesh, opts, &arrays, Some(out), bounds, false)?;
     debug_assert_eq!(written, bin_len);
     if written != bin_len {
         return Err(std::io::Error::other(
@@ -845,7 +870,7 @@ pub fn write_gltf(
     use base64::Engine;
     let arrays = all_block_arrays(mesh, opts);
     let mut bin = Vec::new();
-    let (mut root, ..) = build(mesh, opts, &arrays, Some(&mut bin), vec![])?;
+    let (mut root, ..) = build(mesh, opts, &arrays, Some(&mut bin), vec![], false)?;
     let uri = format!(
         "data:application/octet-stream;base64,{}",
         base64::engine::general_purpose::STANDARD.encode(&bin)

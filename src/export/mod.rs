@@ -13,6 +13,8 @@ pub mod vtu;
 
 use crate::error::{Error, Result};
 use crate::mesh::QuadMesh;
+use crate::quality::QualitySummary;
+use crate::shell::deferred::DeferredFace;
 pub use crate::units::{Material, UnitSystem};
 use std::io::Write;
 use std::path::Path;
@@ -337,6 +339,62 @@ pub fn write_hex_all(
     write_all(&mesh.coloured_skin(), opts, &skins, &files)
 }
 
+/// Files written to temporary files beside their targets, renamed together by
+/// [`Staged::commit`]: a run that fails on the way leaves nothing behind.
+#[derive(Default)]
+struct Staged {
+    temps: Vec<(tempfile::NamedTempFile, std::path::PathBuf)>,
+}
+
+impl Staged {
+    /// A temporary file for `path`, written by `fill`.
+    fn file(
+        &mut self,
+        path: &Path,
+        fill: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+    ) -> Result<()> {
+        let werr = |source| Error::Write {
+            path: path.into(),
+            source,
+        };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        let mut tmp = tempfile::Builder::new()
+            .prefix(".weldmap-")
+            .tempfile_in(&dir)
+            .map_err(werr)?;
+        fill(tmp.as_file_mut()).map_err(werr)?;
+        self.temps.push((tmp, path.into()));
+        Ok(())
+    }
+
+    /// `bytes` for `path`.
+    fn bytes(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
+        self.file(path, |f| f.write_all(bytes))
+    }
+
+    /// Every file renamed to its target.
+    fn commit(self) -> Result<()> {
+        for (tmp, path) in self.temps {
+            // temporary files are created 0600; the results are ordinary files
+            #[cfg(unix)]
+            {
+                use std::os::unix::fs::PermissionsExt;
+                let _ = tmp
+                    .as_file()
+                    .set_permissions(std::fs::Permissions::from_mode(0o644));
+            }
+            tmp.persist(&path).map_err(|e| Error::Write {
+                path: path.clone(),
+                source: e.error,
+            })?;
+        }
+        Ok(())
+    }
+}
+
 /// Write every output to a temporary file beside its target, then rename them all: on any
 /// error nothing of the run is left behind.
 /// `extra` are further files (report, picture) already rendered, committed with the meshes.
@@ -346,57 +404,53 @@ pub fn write_all(
     outputs: &[std::path::PathBuf],
     extra: &[(std::path::PathBuf, Vec<u8>)],
 ) -> Result<()> {
-    let mut temps = Vec::new();
-    let tmp_beside = |path: &Path| {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        tempfile::Builder::new()
-            .prefix(".weldmap-")
-            .tempfile_in(&dir)
-            .map_err(|source| Error::Write {
-                path: path.into(),
-                source,
-            })
-    };
+    let mut staged = Staged::default();
     for (path, bytes) in extra {
-        let mut tmp = tmp_beside(path)?;
-        tmp.as_file_mut()
-            .write_all(bytes)
-            .map_err(|source| Error::Write {
-                path: path.clone(),
-                source,
-            })?;
-        temps.push((tmp, path.clone()));
+        staged.bytes(path, bytes)?;
     }
     for path in outputs {
         let format = Format::from_path(path)?;
-        let werr = |source| Error::Write {
-            path: path.clone(),
-            source,
-        };
-        let mut tmp = tmp_beside(path)?;
-        {
-            let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
-            write(mesh, format, opts, &mut w).map_err(werr)?;
-            w.flush().map_err(werr)?;
-        }
-        temps.push((tmp, path.clone()));
-    }
-    for (tmp, path) in temps {
-        // temporary files are created 0600; the results are ordinary files
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = tmp
-                .as_file()
-                .set_permissions(std::fs::Permissions::from_mode(0o644));
-        }
-        tmp.persist(&path).map_err(|e| Error::Write {
-            path: path.clone(),
-            source: e.error,
+        staged.file(path, |f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            write(mesh, format, opts, &mut w)?;
+            w.flush()
         })?;
     }
-    Ok(())
+    staged.commit()
+}
+
+/// The outputs a deferred grid can be written to as it is made ([`write_all_deferred`]):
+/// binary glTF only, for now.
+pub fn can_defer(outputs: &[std::path::PathBuf]) -> bool {
+    !outputs.is_empty()
+        && outputs
+            .iter()
+            .all(|p| Format::from_path(p).is_ok_and(|f| f.0.name == "glb"))
+}
+
+/// [`write_all`] for a deferred grid: each output (see [`can_defer`]) written as the rows are
+/// made, the quality measured on the way against `limits`; then the files `extra` renders from
+/// that summary (the report needs it), and all renamed at once. Returns the summary.
+pub fn write_all_deferred(
+    face: &DeferredFace,
+    limits: &crate::quality::Limits,
+    opts: &ExportOptions,
+    outputs: &[std::path::PathBuf],
+    extra: impl FnOnce(&QualitySummary) -> Result<Vec<(std::path::PathBuf, Vec<u8>)>>,
+) -> Result<QualitySummary> {
+    let mut staged = Staged::default();
+    let mut summary = None;
+    for path in outputs {
+        staged.file(path, |f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            summary = Some(gltf::write_glb_deferred(face, limits, opts, &mut w)?);
+            w.flush()
+        })?;
+    }
+    let summary = summary.unwrap_or_default();
+    for (path, bytes) in extra(&summary)? {
+        staged.bytes(&path, &bytes)?;
+    }
+    staged.commit()?;
+    Ok(summary)
 }

@@ -53,31 +53,8 @@ pub(crate) fn mesh_four(
     plan: Option<&FacePlan>,
     size: f64,
 ) -> Result<(QuadMesh, FaceReport)> {
-    let tol = Tolerances::for_size(size, ctx.opts);
-    let longer = [
-        coons.p.length().max(coons.q.length()),
-        coons.r.length().max(coons.s.length()),
-    ];
-    let mean = [
-        0.5 * (coons.p.length() + coons.q.length()),
-        0.5 * (coons.r.length() + coons.s.length()),
-    ];
-    let four = Four {
-        ctx,
-        surf: ctx.face.surface.as_ref(),
-        mean,
-        longer,
-        bend: {
-            let curved = surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size);
-            [
-                curved[0].max(taper_count(coons.r.length(), coons.s.length())),
-                curved[1].max(taper_count(coons.p.length(), coons.q.length())),
-            ]
-        },
-        coons,
-        plan,
-        tol,
-    };
+    let four = Four::new(ctx, coons, plan, size);
+    let tol = four.tol;
     let mut skips = WeldSkips::new(ctx.face, ctx.opts.skip_bad_welds);
     let mut placed = match ctx.opts.method {
         Method::Plain => vec![],
@@ -102,6 +79,49 @@ pub(crate) fn mesh_four(
     four.assemble(placed, attempt, skips, &solo)
 }
 
+/// The side parameters of a face meshed with no welds and no plan: what the grid of
+/// [`mesh_four`] is made from, for a writer that makes its rows itself (`face::deferred`).
+pub(crate) fn plain_side_params(
+    ctx: &FaceContext,
+    coons: Coons,
+    size: f64,
+) -> Result<(Coons, SideParams, Vec<String>)> {
+    let four = Four::new(ctx, coons, None, size);
+    let mut warnings = vec![];
+    let (sp, _) = four.side_params(&[vec![], vec![]], &mut warnings)?;
+    Ok((four.coons, sp, warnings))
+}
+
+impl<'a, 'c> Four<'a, 'c> {
+    fn new(ctx: &'c FaceContext<'a>, coons: Coons, plan: Option<&'c FacePlan>, size: f64) -> Self {
+        let tol = Tolerances::for_size(size, ctx.opts);
+        let longer = [
+            coons.p.length().max(coons.q.length()),
+            coons.r.length().max(coons.s.length()),
+        ];
+        let mean = [
+            0.5 * (coons.p.length() + coons.q.length()),
+            0.5 * (coons.r.length() + coons.s.length()),
+        ];
+        Four {
+            ctx,
+            surf: ctx.face.surface.as_ref(),
+            mean,
+            longer,
+            bend: {
+                let curved = surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size);
+                [
+                    curved[0].max(taper_count(coons.r.length(), coons.s.length())),
+                    curved[1].max(taper_count(coons.p.length(), coons.q.length())),
+                ]
+            },
+            coons,
+            plan,
+            tol,
+        }
+    }
+}
+
 impl Four<'_, '_> {
     /// Soft points, node parameters, TFI and the welds' nodes, with the welds in `solo` kept
     /// on soft points of their own.
@@ -111,35 +131,12 @@ impl Four<'_, '_> {
             Method::Constrained => [0, 1].map(|k| self.soft_points(placed, solo, k)),
             _ => [vec![], vec![]],
         };
-        let params: [(Vec<f64>, Vec<usize>); 2] = match self.plan {
-            // the shell's plan: soft points of every face on the chain are in it already
-            Some(plan) => [(plan.s.clone(), vec![]), (plan.t.clone(), vec![])],
-            None => [0, 1].map(|k| {
-                let given = self.ctx.opts.counts.map(|c| [c.0, c.1][k]);
-                let n = soft[k].len();
-                let m = pair_count_or_given(self.mean[k], self.tol.size, n, given, &mut warnings);
-                let m = if given.is_some() {
-                    m
-                } else {
-                    m.max(self.bend[k])
-                };
-                node_params(m, &soft[k])
-            }),
-        };
-        let [(ps, idx_s), (pt, idx_t)] = params;
-        let (m, n) = (ps.len() - 1, pt.len() - 1);
-        self.ctx.check_nodes((m + 1).saturating_mul(n + 1))?;
-        let sp = SideParams {
-            p: ps.clone(),
-            q: ps.clone(),
-            r: pt.clone(),
-            s: pt.clone(),
-        };
+        let (sp, [idx_s, idx_t]) = self.side_params(&soft, &mut warnings)?;
         let mut grid = tfi(&self.coons, &sp, self.surf, Some(self.ctx.face));
         let assigned = match self.ctx.opts.method {
             Method::Plain => vec![],
             Method::Constrained => {
-                let along = [(&ps[..], &idx_s[..]), (&pt[..], &idx_t[..])];
+                let along = [(&sp.p[..], &idx_s[..]), (&sp.r[..], &idx_t[..])];
                 self.assign_constrained(&mut grid, placed, &soft, along, &mut warnings)
             }
             Method::Snap => self.assign_snap(&mut grid, placed),
@@ -150,6 +147,39 @@ impl Four<'_, '_> {
             soft,
             warnings,
         })
+    }
+
+    /// The sides' node parameters (the plan's, or from the counts and the soft points) and
+    /// each soft point's node index along its pair; refused beyond `max_nodes`.
+    fn side_params(
+        &self,
+        soft: &[Vec<SoftPoint>; 2],
+        warnings: &mut Vec<String>,
+    ) -> Result<(SideParams, [Vec<usize>; 2])> {
+        let params: [(Vec<f64>, Vec<usize>); 2] = match self.plan {
+            // the shell's plan: soft points of every face on the chain are in it already
+            Some(plan) => [(plan.s.clone(), vec![]), (plan.t.clone(), vec![])],
+            None => [0, 1].map(|k| {
+                let given = self.ctx.opts.counts.map(|c| [c.0, c.1][k]);
+                let n = soft[k].len();
+                let m = pair_count_or_given(self.mean[k], self.tol.size, n, given, warnings);
+                let m = if given.is_some() {
+                    m
+                } else {
+                    m.max(self.bend[k])
+                };
+                node_params(m, &soft[k])
+            }),
+        };
+        let [(ps, idx_s), (pt, idx_t)] = params;
+        self.ctx.check_nodes(ps.len().saturating_mul(pt.len()))?;
+        let sp = SideParams {
+            p: ps.clone(),
+            q: ps,
+            r: pt.clone(),
+            s: pt,
+        };
+        Ok((sp, [idx_s, idx_t]))
     }
 
     /// Soft points along pair `k` (0: s on P/Q, 1: t on R/S), merged but for the solo welds

@@ -58,18 +58,11 @@ pub fn mesh_face_planned(
         None => analyse(face, opts.corners.as_deref()),
     };
     let t_analyse = ms_since(t0);
+    let ctx = FaceContext::new(face, welds, opts, &an);
     let sides = an.sides.map_err(|what| Error::Unmappable {
         face: face.label(),
         what,
     })?;
-    let ctx = FaceContext {
-        face,
-        welds,
-        opts,
-        outward: if face.orientation { 1.0 } else { -1.0 },
-        face_size: an.size,
-        dedup_tol: 1e-7 * an.size,
-    };
     let (mut mesh, mut report) = match sides {
         Sides::Four { p, q, r, s, .. } => {
             let lens = [
@@ -122,7 +115,18 @@ pub(crate) struct FaceContext<'a> {
     pub dedup_tol: f64,
 }
 
-impl FaceContext<'_> {
+impl<'a> FaceContext<'a> {
+    pub fn new(face: &'a Face, welds: &'a [Weld], opts: &'a MeshOptions, an: &Analysis) -> Self {
+        FaceContext {
+            face,
+            welds,
+            opts,
+            outward: if face.orientation { 1.0 } else { -1.0 },
+            face_size: an.size,
+            dedup_tol: 1e-7 * an.size,
+        }
+    }
+
     /// Refuse a mesh of more than `max_nodes` nodes before building it.
     pub fn check_nodes(&self, nodes: usize) -> Result<()> {
         if nodes > self.opts.max_nodes {

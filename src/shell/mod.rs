@@ -6,6 +6,7 @@
 
 pub mod assign;
 pub mod chains;
+pub mod deferred;
 pub mod partial;
 pub mod plan;
 
@@ -46,6 +47,18 @@ pub struct ShellMesh {
 }
 
 impl ShellMesh {
+    /// Nodes, quads and triangles of the shell: its mesh's, or its reports' when the mesh was
+    /// written as it was made and not kept (a deferred grid, [`deferred`]).
+    pub fn counts(&self) -> [usize; 3] {
+        let m = &self.mesh;
+        if m.nodes.is_empty() && !self.reports.is_empty() {
+            let sum = |f: fn(&FaceReport) -> usize| self.reports.iter().map(f).sum();
+            [sum(|r| r.nodes), sum(|r| r.quads), sum(|r| r.triangles)]
+        } else {
+            [m.nodes.len(), m.quads.len(), m.tris.len()]
+        }
+    }
+
     /// Quality of the triangles of filled faces, if there are any.
     pub fn triangle_summary(&self) -> Option<TriSummary> {
         (!self.mesh.tris.is_empty()).then(|| tri_summary(&self.mesh.tri_quality()))
