@@ -29,7 +29,8 @@ pub fn viridis(d: f64) -> [u8; 3] {
         .unwrap_or(VIRIDIS.len() - 2);
     let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
     let l = (d - a.0) / (b.0 - a.0);
-    std::array::from_fn(|i| (a.1[i] as f64 + (b.1[i] as f64 - a.1[i] as f64) * l).round() as u8)
+    // + 0.5 and truncation: round() of a value in [0, 255] without a libm call
+    std::array::from_fn(|i| (a.1[i] as f64 + (b.1[i] as f64 - a.1[i] as f64) * l + 0.5) as u8)
 }
 
 /// The same colour as `#rrggbb`.

@@ -24,11 +24,8 @@ pub struct QuadQuality {
 /// `reference` when given.
 pub fn mean_normal(q: &[DVec3; 4], reference: Option<DVec3>) -> DVec3 {
     let n = (q[2] - q[0]).cross(q[3] - q[1]);
-    let n = if n.length() > 0.0 {
-        n.normalize()
-    } else {
-        DVec3::Z
-    };
+    let l = n.length();
+    let n = if l > 0.0 { n / l } else { DVec3::Z };
     match reference {
         Some(r) if n.dot(r) < 0.0 => -n,
         _ => n,
@@ -58,8 +55,9 @@ fn in_plane(q: &[DVec3; 4], reference: Option<DVec3>) -> (DVec3, [DVec2; 4]) {
     let e1 = {
         let d = q[1] - q[0] + (q[2] - q[3]);
         let d = d - n * d.dot(n);
-        if d.length() > 0.0 {
-            d.normalize()
+        let l = d.length();
+        if l > 0.0 {
+            d / l
         } else {
             n.any_orthonormal_vector()
         }
@@ -146,8 +144,9 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     // skew: 90° − the smaller angle between the lines joining opposite edge mid-points
     let m1 = (q[1] + q[2]) * 0.5 - (q[0] + q[3]) * 0.5;
     let m2 = (q[2] + q[3]) * 0.5 - (q[0] + q[1]) * 0.5;
-    let skew_deg = if m1.length() > 0.0 && m2.length() > 0.0 {
-        let cosang = (m1.dot(m2) / (m1.length() * m2.length())).abs().min(1.0);
+    let (l1, l2) = (m1.length(), m2.length());
+    let skew_deg = if l1 > 0.0 && l2 > 0.0 {
+        let cosang = (m1.dot(m2) / (l1 * l2)).abs().min(1.0);
         90.0 - cosang.acos().to_degrees()
     } else {
         90.0
@@ -158,8 +157,9 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let tri_cos = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
         let n1 = (b - a).cross(c - a);
         let n2 = (c - a).cross(d - a);
-        if n1.length() > 0.0 && n2.length() > 0.0 {
-            (n1.dot(n2) / (n1.length() * n2.length())).clamp(-1.0, 1.0)
+        let (l1, l2) = (n1.length(), n2.length());
+        if l1 > 0.0 && l2 > 0.0 {
+            (n1.dot(n2) / (l1 * l2)).clamp(-1.0, 1.0)
         } else {
             1.0
         }
@@ -168,11 +168,7 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let warp_deg = warp_cos.acos().to_degrees();
 
     // taper: corner triangle areas against their mean
-    let areas: [f64; 4] = std::array::from_fn(|i| {
-        let a = q[(i + 1) % 4] - q[i];
-        let b = q[(i + 3) % 4] - q[i];
-        0.5 * a.cross(b).dot(n)
-    });
+    let areas: [f64; 4] = sc.map(|(sin, _)| 0.5 * sin);
     let mean_a = areas.iter().sum::<f64>() / 4.0;
     let taper = if mean_a.abs() > 0.0 {
         areas
@@ -551,8 +547,13 @@ impl Tail {
         }
     }
 
+    #[cfg(test)]
     fn push(&mut self, v: f32) {
-        let v = if self.negate { -v } else { v };
+        self.push_key(if self.negate { -v } else { v });
+    }
+
+    /// Add a value already in the tail's order (negated where a big value is bad).
+    fn push_key(&mut self, v: f32) {
         if v.total_cmp(&self.bound).is_le() {
             self.kept.push(v);
             if self.kept.len() >= 2 * self.keep.max(512) {
@@ -602,93 +603,117 @@ fn percentile_at(n: usize, big_is_bad: bool) -> usize {
 /// The quality summary of `n` quads accumulated as they are made, in order, a chunk at a
 /// time ([`QualityAcc::add_chunk`]): counts, minima, maxima, sums and the [`Tail`]s, so
 /// nothing per quad is kept. Its summary is [`summary`]'s, the percentiles included.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct QualityAcc {
     n: usize,
-    limits: Limits,
     /// Per metric: min, max, sum, failing count.
     stats: [(f64, f64, f64, usize); METRICS.len()],
     failing_any: usize,
     tails: Vec<Tail>,
+    gate: std::sync::Arc<Gate>,
+}
+
+/// The tails' bounds as they stand, for the threads making chunks: a value beyond its
+/// metric's bound cannot be in the tail, so a chunk need not keep it (a bound read late is
+/// only looser).
+#[derive(Debug)]
+pub struct Gate {
+    limits: Limits,
+    /// Per metric, the f32 bits of its tail's bound (in the tail's order: negated where a
+    /// big value is bad).
+    bounds: [std::sync::atomic::AtomicU32; METRICS.len()],
+}
+
+impl Gate {
+    fn bound(&self, k: usize) -> f32 {
+        f32::from_bits(self.bounds[k].load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 /// One chunk of quads' metrics, made on any thread, to add to a [`QualityAcc`] in order.
 pub struct QualityChunk {
     stats: [(f64, f64, f64, usize); METRICS.len()],
     failing_any: usize,
-    /// Metric `k` of the chunk's quad `j` at `k * len + j`.
-    values: Vec<f32>,
+    /// Per metric, the chunk's values that passed the gate (in the tail's order).
+    kept: Vec<Vec<f32>>,
+    /// D of every quad of the chunk (the glTF colours).
+    distortion: Vec<f32>,
 }
 
 impl QualityChunk {
-    /// The metrics of `quads` against `limits`.
-    pub fn of(quads: impl ExactSizeIterator<Item = QuadQuality>, limits: &Limits) -> Self {
+    /// The metrics of `quads` against the gate's limits, keeping the values the gate lets by.
+    pub fn of(quads: impl ExactSizeIterator<Item = QuadQuality>, gate: &Gate) -> Self {
         const K: usize = METRICS.len();
-        let len = quads.len();
+        let limits = &gate.limits;
+        let bounds: [f32; K] = std::array::from_fn(|k| gate.bound(k));
         let mut c = QualityChunk {
             stats: [(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); K],
             failing_any: 0,
-            values: vec![0.0; K * len],
+            kept: vec![vec![]; K],
+            distortion: Vec::with_capacity(quads.len()),
         };
-        for (j, q) in quads.enumerate() {
-            c.failing_any += usize::from(!limits.passes(&q));
-            for (k, m) in METRICS.iter().enumerate() {
-                let v = (m.of_quad)(&q);
-                c.values[k * len + j] = v as f32;
+        for q in quads {
+            c.distortion.push(q.distortion as f32);
+            let values: [f64; K] = std::array::from_fn(|k| (METRICS[k].of_quad)(&q));
+            let mut passes = true;
+            for (k, (m, v)) in METRICS.iter().zip(values).enumerate() {
+                // as Limits::passes (NaN fails it); the metric's own count does not take NaN
+                passes &= m.passes(v, limits.0[k]);
+                let fails = if m.big_is_bad {
+                    v > limits.0[k]
+                } else {
+                    v < limits.0[k]
+                };
                 let s = &mut c.stats[k];
-                *s = (
-                    s.0.min(v),
-                    s.1.max(v),
-                    s.2 + v,
-                    s.3 + usize::from(if m.big_is_bad {
-                        v > limits.0[k]
-                    } else {
-                        v < limits.0[k]
-                    }),
-                );
+                *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
+                let key = if m.big_is_bad { -v as f32 } else { v as f32 };
+                if key.total_cmp(&bounds[k]).is_le() {
+                    c.kept[k].push(key);
+                }
             }
+            c.failing_any += usize::from(!passes);
         }
         c
     }
 
     /// D of the chunk's quads (the glTF colours).
     pub fn distortion(&self) -> &[f32] {
-        let len = self.values.len() / METRICS.len();
-        let k = METRICS
-            .iter()
-            .position(|m| m.key == "distortion")
-            .unwrap_or(0);
-        &self.values[k * len..(k + 1) * len]
+        &self.distortion
     }
 }
 
 impl QualityAcc {
     /// An empty summary of `n` quads (the percentiles' ranks follow from `n`).
     pub fn new(n: usize, limits: &Limits) -> Self {
+        let tails: Vec<Tail> = METRICS.iter().map(|m| Tail::new(n, m.big_is_bad)).collect();
+        let gate = Gate {
+            limits: *limits,
+            bounds: std::array::from_fn(|k| tails[k].bound.to_bits().into()),
+        };
         QualityAcc {
             n,
-            limits: *limits,
             stats: [(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); METRICS.len()],
             failing_any: 0,
-            tails: METRICS.iter().map(|m| Tail::new(n, m.big_is_bad)).collect(),
+            tails,
+            gate: std::sync::Arc::new(gate),
         }
     }
 
-    /// The limits the quads are held to.
-    pub fn limits(&self) -> &Limits {
-        &self.limits
+    /// What the threads making chunks read ([`QualityChunk::of`]).
+    pub fn gate(&self) -> std::sync::Arc<Gate> {
+        self.gate.clone()
     }
 
     /// Add the next chunk's metrics.
     pub fn add_chunk(&mut self, c: &QualityChunk) {
-        let len = c.values.len() / METRICS.len();
         for k in 0..METRICS.len() {
             let (x, y) = (self.stats[k], c.stats[k]);
             self.stats[k] = (x.0.min(y.0), x.1.max(y.1), x.2 + y.2, x.3 + y.3);
             let tail = &mut self.tails[k];
-            for &v in &c.values[k * len..(k + 1) * len] {
-                tail.push(v);
+            for &v in &c.kept[k] {
+                tail.push_key(v);
             }
+            self.gate.bounds[k].store(tail.bound.to_bits(), std::sync::atomic::Ordering::Relaxed);
         }
         self.failing_any += c.failing_any;
     }
@@ -737,10 +762,11 @@ pub fn summarise_quads(
     limits: &Limits,
 ) -> (QualitySummary, Vec<f32>) {
     let mut acc = QualityAcc::new(n, limits);
+    let gate = acc.gate();
     let mut distortion = Vec::with_capacity(n);
     let make = |c: usize| {
         let r = c * QUALITY_CHUNK..((c + 1) * QUALITY_CHUNK).min(n);
-        QualityChunk::of(r.map(&quality_of), limits)
+        QualityChunk::of(r.map(&quality_of), &gate)
     };
     let take = |c: QualityChunk| -> Result<(), ()> {
         acc.add_chunk(&c);

@@ -69,6 +69,9 @@ fn join(a: Bounds, b: Bounds) -> Bounds {
 /// Vertices per chunk when streaming vertex data.
 const VERTEX_CHUNK: usize = 16 * 1024;
 
+/// Indices per chunk when streaming index data: whole quads (6) and edges (2).
+const INDEX_CHUNK: usize = 6 * 8 * 1024;
+
 impl Builder<'_> {
     /// Items `0..n` made `chunk` at a time by `make` (in parallel) and handed to `take` in
     /// order ([`crate::par::ordered`]: making and writing overlap).
@@ -188,20 +191,19 @@ impl Builder<'_> {
     }
 
     fn indices(&mut self, data: &[u32]) -> std::io::Result<json::Index<json::Accessor>> {
-        self.indices_with(data.len(), |k| data[k])
+        self.indices_with(data.len(), |r| data[r].to_vec())
     }
 
-    /// `n` indices, index `k` being `at(k)`: made in parallel chunks as they are written, so
-    /// a structured grid's triangles and lines are never held.
+    /// `n` indices, those of `r` being `run(r)` ([`INDEX_CHUNK`] at a time): made in parallel
+    /// chunks as they are written, so a structured grid's triangles and lines are never held.
     fn indices_with(
         &mut self,
         n: usize,
-        at: impl Fn(usize) -> u32 + Sync,
+        run: impl Fn(std::ops::Range<usize>) -> Vec<u32> + Sync,
     ) -> std::io::Result<json::Index<json::Accessor>> {
         let view = self.view(4 * n, json::buffer::Target::ElementArrayBuffer)?;
         if self.out.is_some() {
-            let make = |r: std::ops::Range<usize>| -> Vec<u32> { r.map(&at).collect() };
-            self.stream(n, 4 * VERTEX_CHUNK, make, |b, chunk| {
+            self.stream(n, INDEX_CHUNK, run, |b, chunk| {
                 b.put(bytemuck::cast_slice(&chunk))
             })?;
         } else {
@@ -305,7 +307,33 @@ struct GridShape {
 impl GridShape {
     /// Node-local corners of quad `k`, in the mesh's order.
     fn corners(&self, k: usize) -> [u32; 4] {
-        let (i, j) = (k % self.m, k / self.m);
+        self.corners_at(k % self.m, k / self.m)
+    }
+
+    fn edge_count(&self) -> usize {
+        self.m * (self.n + 1) + self.n * (self.m + 1)
+    }
+
+    /// Triangle indices `r` (two triangles, six indices, a quad; `r` in whole quads but at
+    /// the end), quad after quad along the rows.
+    fn tri_run(&self, r: std::ops::Range<usize>) -> Vec<u32> {
+        const FAN: [usize; 6] = [0, 1, 2, 0, 2, 3];
+        let (q0, q1) = (r.start / 6, r.end.div_ceil(6));
+        let mut out = Vec::with_capacity(6 * (q1 - q0));
+        let (mut i, mut j) = (q0 % self.m, q0 / self.m);
+        for _ in q0..q1 {
+            let c = self.corners_at(i, j);
+            out.extend(FAN.map(|f| c[f]));
+            i += 1;
+            if i == self.m {
+                (i, j) = (0, j + 1);
+            }
+        }
+        out
+    }
+
+    /// Corners of quad (i, j), node-local, in the mesh's order.
+    fn corners_at(&self, i: usize, j: usize) -> [u32; 4] {
         let a = (j * (self.m + 1) + i) as u32;
         let up = (self.m + 1) as u32;
         if self.flipped {
@@ -315,21 +343,26 @@ impl GridShape {
         }
     }
 
-    fn edge_count(&self) -> usize {
-        self.m * (self.n + 1) + self.n * (self.m + 1)
-    }
-
-    /// End `k % 2` of grid edge `k / 2`: the rows' edges, then the columns'.
-    fn edge_end(&self, k: usize) -> u32 {
-        let (e, end) = (k / 2, k % 2);
+    /// Line indices `r` (two an edge; `r` in whole edges): the rows' edges, then the
+    /// columns'.
+    fn line_run(&self, r: std::ops::Range<usize>) -> Vec<u32> {
         let (m, row_edges) = (self.m, self.m * (self.n + 1));
-        let (a, step) = if e < row_edges {
-            ((e / m) * (m + 1) + e % m, 1)
-        } else {
-            let c = e - row_edges;
-            (c, m + 1)
-        };
-        (a + end * step) as u32
+        let (e0, e1) = (r.start / 2, r.end.div_ceil(2));
+        let mut out = Vec::with_capacity(2 * (e1 - e0));
+        let (mut i, mut j) = (e0 % m, e0 / m);
+        for _ in e0..e1.min(row_edges) {
+            let a = (j * (m + 1) + i) as u32;
+            out.extend([a, a + 1]);
+            i += 1;
+            if i == m {
+                (i, j) = (0, j + 1);
+            }
+        }
+        for c in e0.max(row_edges)..e1 {
+            let a = (c - row_edges) as u32;
+            out.extend([a, a + (m + 1) as u32]);
+        }
+        out
     }
 }
 
@@ -410,18 +443,24 @@ impl BlockArrays {
         self.grid.map_or(self.tri.len(), |g| 6 * g.m * g.n)
     }
 
-    fn tri_at(&self, k: usize) -> u32 {
-        const FAN: [usize; 6] = [0, 1, 2, 0, 2, 3];
-        self.grid
-            .map_or_else(|| self.tri[k], |g| g.corners(k / 6)[FAN[k % 6]])
+    /// Triangle indices `r` (see [`GridShape::tri_run`]).
+    fn tri_run(&self, r: std::ops::Range<usize>) -> Vec<u32> {
+        match self.grid {
+            Some(g) => g.tri_run(r),
+            None => self.tri[r].to_vec(),
+        }
     }
 
     fn lines_len(&self) -> usize {
         self.grid.map_or(self.lines.len(), |g| 2 * g.edge_count())
     }
 
-    fn line_at(&self, k: usize) -> u32 {
-        self.grid.map_or_else(|| self.lines[k], |g| g.edge_end(k))
+    /// Line indices `r` (see [`GridShape::line_run`]).
+    fn line_run(&self, r: std::ops::Range<usize>) -> Vec<u32> {
+        match self.grid {
+            Some(g) => g.line_run(r),
+            None => self.lines[r].to_vec(),
+        }
     }
 }
 
@@ -559,7 +598,7 @@ fn block_primitives(
         let p = b.vec3(nv, true, |v| to_m(mesh.nodes[node_of(v)]))?;
         let n = b.vec3(nv, false, |v| mesh.normals[node_of(v)].as_vec3().to_array())?;
         let c = b.rgba8(nv, |v| viridis(arrays.value[v] as f64))?;
-        let t = b.indices_with(arrays.tri_len(), |k| arrays.tri_at(k))?;
+        let t = b.indices_with(arrays.tri_len(), |r| arrays.tri_run(r))?;
         prims.push(primitive(
             vec![
                 (json::mesh::Semantic::Positions, p),
@@ -570,7 +609,7 @@ fn block_primitives(
             mats.shell,
             json::mesh::Mode::Triangles,
         ));
-        let li = b.indices_with(arrays.lines_len(), |k| arrays.line_at(k))?;
+        let li = b.indices_with(arrays.lines_len(), |r| arrays.line_run(r))?;
         for side in [1.0, -1.0] {
             let lp = b.vec3(arrays.used_len(), true, |v| {
                 let i = arrays.used_at(v);
@@ -930,17 +969,29 @@ mod tests {
             let listed = listed_arrays(&mesh, &mesh.blocks[0], &d, false, &mut local);
             assert!(fast.grid.is_some() && listed.grid.is_none());
             // the same triangles, in the same order and orientation, by mesh node
-            let tris = |a: &BlockArrays| -> Vec<usize> {
-                (0..a.tri_len())
-                    .map(|k| a.node_of(a.tri_at(k) as usize))
+            // (made in runs of one and of two quads or edges, as the writer's chunks end)
+            let runs =
+                |len: usize, step: usize, run: &dyn Fn(std::ops::Range<usize>) -> Vec<u32>| {
+                    (0..len)
+                        .step_by(step)
+                        .flat_map(|s| run(s..(s + step).min(len)))
+                        .collect::<Vec<u32>>()
+                };
+            let tris = |a: &BlockArrays, step: usize| -> Vec<usize> {
+                runs(a.tri_len(), step, &|r| a.tri_run(r))
+                    .into_iter()
+                    .map(|v| a.node_of(v as usize))
                     .collect()
             };
-            assert_eq!(tris(&fast), tris(&listed));
+            assert_eq!(tris(&fast, 6), tris(&listed, 6));
+            assert_eq!(tris(&fast, 12), tris(&listed, 7));
             // the same edges, each once
-            let edges = |a: &BlockArrays| {
-                let mut e: Vec<(usize, usize)> = (0..a.lines_len() / 2)
-                    .map(|k| {
-                        let (x, y) = (a.line_at(2 * k), a.line_at(2 * k + 1));
+            let edges = |a: &BlockArrays, step: usize| {
+                let lines = runs(a.lines_len(), step, &|r| a.line_run(r));
+                let mut e: Vec<(usize, usize)> = lines
+                    .chunks(2)
+                    .map(|xy| {
+                        let (x, y) = (xy[0], xy[1]);
                         let (x, y) = (a.used_at(x as usize), a.used_at(y as usize));
                         (x.min(y), x.max(y))
                     })
@@ -948,8 +999,9 @@ mod tests {
                 e.sort();
                 e
             };
-            assert_eq!(edges(&fast), edges(&listed));
-            assert_eq!(edges(&fast).len(), 3 * 3 + 2 * 4);
+            assert_eq!(edges(&fast, 2), edges(&listed, 2));
+            assert_eq!(edges(&fast, 4), edges(&listed, 3));
+            assert_eq!(edges(&fast, 2).len(), 3 * 3 + 2 * 4);
             // each node's colour value: the worst D of its quads
             for v in 0..fast.used_len() {
                 let node = fast.used_at(v);

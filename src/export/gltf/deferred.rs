@@ -6,11 +6,11 @@
 
 use super::{
     build, grid_mean_edge, grow, join, no_bounds, sample_rows, viridis, BlockArrays, Bounds,
-    GridShape, LINE_LIFT, VERTEX_CHUNK,
+    GridShape, INDEX_CHUNK, LINE_LIFT,
 };
 use crate::export::ExportOptions;
 use crate::mesh::{Block, QuadMesh};
-use crate::quality::{quad_quality, Limits, QualityAcc, QualityChunk, QualitySummary};
+use crate::quality::{quad_quality, Gate, Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::shell::deferred::DeferredFace;
 use glam::DVec3;
 use gltf_json as json;
@@ -88,11 +88,12 @@ pub fn write_glb_deferred(
     let s = opts.metres_per_unit;
     let to_m = |p: DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
     let per_band = (BAND_NODES / (m + 1)).max(1);
+    let mut acc = QualityAcc::new(m * n, limits);
+    let gate = acc.gate();
     let make = |b: usize| {
         let rows = b * per_band..((b + 1) * per_band).min(n + 1);
-        make_band(face, &maker, rows, limits, lift, &to_m)
+        make_band(face, &maker, rows, &gate, lift, &to_m)
     };
-    let mut acc = QualityAcc::new(m * n, limits);
     let mut bounds = [no_bounds(); 3];
     let mut below: Vec<f32> = vec![];
     let take = |mut band: Band| -> std::io::Result<()> {
@@ -193,15 +194,15 @@ fn write_indices(
     grid: &BlockArrays,
     places: &Places,
 ) -> std::io::Result<()> {
-    let index_arrays: [(usize, &(dyn Fn(usize) -> u32 + Sync)); 2] = [
-        (grid.tri_len(), &|k| grid.tri_at(k)),
-        (grid.lines_len(), &|k| grid.line_at(k)),
+    type Run<'g> = &'g (dyn Fn(std::ops::Range<usize>) -> Vec<u32> + Sync);
+    let index_arrays: [(usize, Run); 2] = [
+        (grid.tri_len(), &|r| grid.tri_run(r)),
+        (grid.lines_len(), &|r| grid.line_run(r)),
     ];
-    for ((len, at), (_, offset)) in index_arrays.into_iter().zip(places.indices) {
+    for ((len, run), (_, offset)) in index_arrays.into_iter().zip(places.indices) {
         out.seek(SeekFrom::Start(bin0 + offset))?;
-        let chunk = 4 * VERTEX_CHUNK;
-        let make =
-            |c: usize| -> Vec<u32> { (c * chunk..((c + 1) * chunk).min(len)).map(at).collect() };
+        let chunk = INDEX_CHUNK;
+        let make = |c: usize| run(c * chunk..((c + 1) * chunk).min(len));
         let take = |c: Vec<u32>| out.write_all(bytemuck::cast_slice(&c));
         crate::par::ordered(len.div_ceil(chunk), make, take)?;
     }
@@ -264,7 +265,7 @@ fn make_band(
     face: &DeferredFace,
     maker: &crate::grid::TfiRows,
     rows: std::ops::Range<usize>,
-    limits: &Limits,
+    gate: &Gate,
     lift: f64,
     to_m: &(dyn Fn(DVec3) -> [f32; 3] + Sync),
 ) -> Band {
@@ -293,7 +294,7 @@ fn make_band(
             let reference = (reference.length() > 0.0).then_some(reference);
             quad_quality(&q.map(|v| xyz[v]), reference)
         };
-        QualityChunk::of((0..quads).map(of), limits)
+        QualityChunk::of((0..quads).map(of), gate)
     };
     let d = quality.distortion();
     // per node the worst D of its quads in this band: node row r has quad rows r - 1 and r
