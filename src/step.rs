@@ -49,101 +49,6 @@ fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
 /// would hold two copies at once).
 type Chunks = Vec<Vec<EntityInstance>>;
 
-/// Parse the first DATA section's entities. A big file's DATA section is cut at entity
-/// boundaries into chunks that ruststep parses in parallel, each wrapped in the file's own
-/// header; should any chunk fail, the whole file is parsed at once for the true error.
-fn parse_entities(text: &str) -> std::result::Result<Option<Chunks>, String> {
-    parse_entities_from(text, 1 << 20).map_err(|e| parse_error_message(&e))
-}
-
-/// ruststep's error as one line: nom's rendering names the line, shows a caret under the
-/// column and says what was expected.
-fn parse_error_message(e: &ruststep::error::Error) -> String {
-    let full = format!("{e:?}");
-    let lines: Vec<&str> = full.lines().collect();
-    let at = lines.iter().position(|l| l.contains(": at line "));
-    if let Some(k) = at {
-        let line = lines[k]
-            .split(": at line ")
-            .nth(1)
-            .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
-            .unwrap_or("?");
-        let column = lines
-            .get(k + 2)
-            .and_then(|c| c.find('^'))
-            .map_or("?".to_string(), |c| (c + 1).to_string());
-        let what = lines
-            .get(k + 3)
-            .map(|w| w.trim())
-            .filter(|w| !w.is_empty())
-            .unwrap_or("malformed");
-        return format!("not valid STEP: line {line}, column {column}: {what}");
-    }
-    let first = full.lines().next().unwrap_or("parse error").trim();
-    format!("not valid STEP (truncated or malformed): {first}")
-}
-
-/// [`parse_entities`], in chunks from `min_len` bytes on.
-fn parse_entities_from(text: &str, min_len: usize) -> ruststep::error::Result<Option<Chunks>> {
-    // a panic inside the parser is this file's error, not the program's
-    let whole = |text: &str| {
-        std::panic::catch_unwind(|| ruststep::parser::parse(text))
-            .unwrap_or_else(|p| {
-                Err(ruststep::error::Error::ExtraInputRemaining(format!(
-                    "the STEP parser failed ({})",
-                    crate::error::panic_message(p.as_ref())
-                )))
-            })
-            .map(|ex| ex.data.into_iter().next().map(|d| vec![d.entities]))
-    };
-    let threads = rayon::current_num_threads();
-    if text.len() < min_len || threads < 2 || text.matches("\nDATA;").count() != 1 {
-        return whole(text);
-    }
-    let Some(data) = text.find("\nDATA;") else {
-        return whole(text);
-    };
-    let body_start = data + "\nDATA;".len();
-    let Some(end) = text[body_start..].rfind("ENDSEC;").map(|k| body_start + k) else {
-        return whole(text);
-    };
-    let (head, body) = (&text[..body_start], &text[body_start..end]);
-    // cut points: a line that starts an entity instance ("#123 = ...")
-    let pieces = 4 * threads;
-    let mut cuts = vec![0];
-    for k in 1..pieces {
-        let from = (body.len() * k / pieces).max(*cuts.last().unwrap_or(&0));
-        let next = body[from..]
-            .match_indices("\n#")
-            .map(|(i, _)| from + i + 1)
-            .find(|&i| body[i + 1..].starts_with(|c: char| c.is_ascii_digit()));
-        match next {
-            Some(i) if i > *cuts.last().unwrap_or(&0) => cuts.push(i),
-            _ => break,
-        }
-    }
-    cuts.push(body.len());
-    use rayon::prelude::*;
-    let chunks: Vec<ruststep::error::Result<Option<Chunks>>> = cuts
-        .par_windows(2)
-        .map(|w| {
-            let file = format!(
-                "{head}\n{}\nENDSEC;\nEND-ISO-10303-21;\n",
-                &body[w[0]..w[1]]
-            );
-            whole(&file)
-        })
-        .collect();
-    let mut out = Vec::new();
-    for c in chunks {
-        match c {
-            Ok(Some(e)) => out.extend(e),
-            _ => return whole(text),
-        }
-    }
-    Ok(Some(out))
-}
-
 /// Read and convert every face of every shell of a STEP file, or of a truck-modeling shape
 /// saved as JSON (told apart by content: JSON starts with a brace).
 pub fn read(path: &Path) -> Result<StepModel> {
@@ -182,12 +87,11 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     if text.trim().is_empty() {
         return Err(step_err("the file is empty".into()));
     }
-    let prepared = crate::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
-    let text: &str = &prepared.text;
     let t_start = std::time::Instant::now();
-    let parsed = parse_entities(text).map_err(step_err)?;
-    let entities = parsed.ok_or_else(|| step_err("the STEP file has no DATA section".into()))?;
-    let data = entities;
+    // the scanner checks every entity and gives them as ruststep's parser would
+    let mut prepared = crate::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
+    let data: Chunks = vec![std::mem::take(&mut prepared.entities)];
+    let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
     if let Some(id) = reference_cycle(data.iter().flatten()) {
         return Err(step_err(format!(
@@ -335,30 +239,68 @@ type Names = HashMap<u64, std::sync::Arc<str>>;
 /// deserialise. One that does not stays out of the table; the faces using it are then reported
 /// by STEP id, so the error itself is not needed here.
 fn name_and_table(chunks: &Chunks) -> (Names, Table) {
+    use rayon::prelude::*;
+    let is_point = |inst: &&EntityInstance| matches!(inst, EntityInstance::Simple { record, .. } if record.name == "CARTESIAN_POINT");
+    // the points (half a B-spline file's entities) are read into their own tables in
+    // parallel, beside the rest
+    let points: Vec<&EntityInstance> = chunks.iter().flatten().filter(is_point).collect();
+    let (rest, cartesian_point) = rayon::join(
+        || {
+            let rest = chunks.iter().flatten().filter(|i| !is_point(i));
+            (names_of(chunks), table_of(rest))
+        },
+        || {
+            points
+                .par_chunks(4096)
+                .map(|c| table_of(c.iter().copied()).cartesian_point)
+                .reduce(HashMap::new, |mut a, b| {
+                    a.extend(b);
+                    a
+                })
+        },
+    );
+    let (names, mut table) = rest;
+    table.cartesian_point = cartesian_point;
+    (names, table)
+}
+
+/// Every entity's name (a complex one's records joined by `+`), each distinct name held once.
+fn names_of(chunks: &Chunks) -> Names {
     let mut names: Names = HashMap::with_capacity(chunks.iter().map(|c| c.len()).sum());
-    // a file has few distinct names: each is held once
     let mut interned: HashMap<String, std::sync::Arc<str>> = HashMap::new();
-    let mut table = Table::default();
     for inst in chunks.iter().flatten() {
         let (id, name) = match inst {
-            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
+            EntityInstance::Simple { id, record } => (*id, std::borrow::Cow::from(&record.name)),
             EntityInstance::Complex { id, subsuper } => (
                 *id,
                 subsuper
                     .0
                     .iter()
-                    .map(|r| r.name.clone())
+                    .map(|r| r.name.as_str())
                     .collect::<Vec<_>>()
-                    .join("+"),
+                    .join("+")
+                    .into(),
             ),
         };
-        let name = interned
-            .entry(name)
-            .or_insert_with_key(|k| std::sync::Arc::from(k.as_str()))
-            .clone();
+        let name = match interned.get(name.as_ref()) {
+            Some(n) => n.clone(),
+            None => {
+                let n: std::sync::Arc<str> = std::sync::Arc::from(name.as_ref());
+                interned.insert(name.into_owned(), n.clone());
+                n
+            }
+        };
         names.insert(id, name);
-        // truck-stepio keeps an entity it does not know as the Debug text of its record: for
-        // a simple one nothing here needs it, so it stays out (a reference to it fails alike)
+    }
+    names
+}
+
+/// truck-stepio's table of `entities`. It keeps an entity it does not know as the Debug
+/// text of its record: for a simple one nothing here needs it, so it stays out (a reference
+/// to it fails alike).
+fn table_of<'e>(entities: impl Iterator<Item = &'e EntityInstance>) -> Table {
+    let mut table = Table::default();
+    for inst in entities {
         if let EntityInstance::Simple { record, .. } = inst {
             if KNOWN.binary_search(&record.name.as_str()).is_err() {
                 continue;
@@ -366,7 +308,7 @@ fn name_and_table(chunks: &Chunks) -> (Names, Table) {
         }
         let _ = table.push_instance(inst);
     }
-    (names, table)
+    table
 }
 
 fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {
@@ -624,6 +566,47 @@ fn length_unit_mm(names: &Names, text: &str) -> f64 {
 mod tests {
     use super::*;
 
+    /// The scanner's entities are those ruststep parses, for every fixture and every STEP file
+    /// of the fuzz corpus that ruststep reads.
+    #[test]
+    fn the_scanner_parses_what_ruststep_parses() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut files: Vec<std::path::PathBuf> = vec![];
+        for dir in [
+            "models",
+            "fuzz/corpus/step_faces",
+            "fuzz/regressions/step_faces",
+        ] {
+            if let Ok(rd) = std::fs::read_dir(root.join(dir)) {
+                files.extend(rd.flatten().map(|e| e.path()));
+            }
+        }
+        let mut compared = 0;
+        for f in files
+            .iter()
+            .filter(|f| f.extension().is_none_or(|e| e == "step"))
+        {
+            let Ok(text) = std::fs::read_to_string(f) else {
+                continue;
+            };
+            let Ok(prepared) = crate::stepscan::prepare(&text) else {
+                continue;
+            };
+            let parsed = std::panic::catch_unwind(|| ruststep::parser::parse(&prepared.text));
+            let Some(data) = parsed.ok().and_then(|p| p.ok()?.data.into_iter().next()) else {
+                continue;
+            };
+            let theirs: Vec<&EntityInstance> = data.entities.iter().collect();
+            let ours: Vec<&EntityInstance> = prepared.entities.iter().collect();
+            assert_eq!(ours.len(), theirs.len(), "{}", f.display());
+            for (a, b) in ours.iter().zip(&theirs) {
+                assert_eq!(a, b, "{}", f.display());
+            }
+            compared += 1;
+        }
+        assert!(compared >= 300, "{compared} files compared");
+    }
+
     #[test]
     fn the_known_entities_are_sorted_for_binary_search() {
         assert!(KNOWN.windows(2).all(|w| w[0] < w[1]));
@@ -670,41 +653,5 @@ mod tests {
         assert_eq!(m.faces[0].step_id, Some(17));
         assert_eq!(m.faces[0].loops[0].len(), 4);
         assert_eq!(m.mm_per_unit, 1.0);
-    }
-
-    #[test]
-    fn a_data_section_parsed_in_chunks_is_the_whole_file_parsed_at_once() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        for name in ["hat_channel", "patch_panel", "cone_sector"] {
-            let text = std::fs::read_to_string(format!(
-                "{}/models/{name}.step",
-                env!("CARGO_MANIFEST_DIR")
-            ))
-            .unwrap();
-            let whole = ruststep::parser::parse(&text).unwrap().data[0]
-                .entities
-                .clone();
-            // every chunking from 0 bytes on: 8 chunks on 2 threads
-            let chunked: Vec<EntityInstance> = pool
-                .install(|| parse_entities_from(&text, 0))
-                .unwrap()
-                .unwrap()
-                .into_iter()
-                .flatten()
-                .collect();
-            assert_eq!(chunked.len(), whole.len(), "{name}");
-            assert_eq!(format!("{chunked:?}"), format!("{whole:?}"), "{name}");
-        }
-        // a malformed chunk falls back to the whole file, and its error
-        let text = std::fs::read_to_string(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/models/hat_channel.step"
-        ))
-        .unwrap();
-        let bad = text.replacen("#100 =", "#100 == (", 1);
-        assert!(pool.install(|| parse_entities_from(&bad, 0)).is_err());
     }
 }

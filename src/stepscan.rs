@@ -6,8 +6,8 @@
 //! past is refused with its line and column. B-spline entities are checked for sane degrees
 //! and knot counts. Line and column numbers are 1-based.
 
+use ruststep::ast::{EntityInstance, Name, Parameter as Param, Record, SubSuperRecord};
 use std::borrow::Cow;
-use std::collections::HashMap;
 
 /// Lists nested deeper than this are refused (OpenCASCADE files nest 3 deep).
 pub const MAX_DEPTH: usize = 64;
@@ -38,6 +38,9 @@ impl std::fmt::Display for ScanError {
 pub struct Prepared<'a> {
     pub text: Cow<'a, str>,
     pub warnings: Vec<String>,
+    /// The DATA section's entity instances that were kept, in file order, as the STEP parser
+    /// (ruststep) would give them.
+    pub entities: Vec<EntityInstance>,
 }
 
 /// Line and column of byte `at`.
@@ -90,7 +93,13 @@ pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
         ));
     };
     let mut blanks: Vec<(usize, usize)> = vec![];
-    let (end, closed) = scan_data(body, data + "DATA;".len(), &mut blanks, &mut warnings)?;
+    let mut entities = vec![];
+    let (end, closed) = scan_data(
+        body,
+        data + "DATA;".len(),
+        (&mut blanks, &mut warnings),
+        &mut entities,
+    )?;
     let mut tail: &[u8] = b"";
     if !closed {
         let (line, _) = line_col(body, end);
@@ -124,7 +133,11 @@ pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
                 .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()),
         )
     };
-    Ok(Prepared { text, warnings })
+    Ok(Prepared {
+        text,
+        warnings,
+        entities,
+    })
 }
 
 /// The HEADER section's records must be well formed: they cannot be left out.
@@ -218,18 +231,20 @@ fn skip_string(b: &[u8], at: usize) -> Option<usize> {
 fn scan_data(
     text: &str,
     mut at: usize,
-    blanks: &mut Vec<(usize, usize)>,
-    warnings: &mut Vec<String>,
+    (blanks, warnings): (&mut Vec<(usize, usize)>, &mut Vec<String>),
+    entities: &mut Vec<EntityInstance>,
 ) -> Result<(usize, bool), ScanError> {
     let b = text.as_bytes();
-    let mut ids: HashMap<u64, usize> = HashMap::new();
+    // (id, start) of every instance read; duplicates are found by sorting, not in a map
+    let mut ids: Vec<(u64, usize)> = Vec::with_capacity(count_lines_starting(&b[at..], b'#'));
+    entities.reserve(ids.capacity());
     loop {
         at = skip_blank(b, at);
         if at >= b.len() {
-            return Ok((b.len(), false));
+            return finish_data(text, &mut ids, Ok((b.len(), false)));
         }
         if b[at..].starts_with(b"ENDSEC;") {
-            return Ok((at + "ENDSEC;".len(), true));
+            return finish_data(text, &mut ids, Ok((at + "ENDSEC;".len(), true)));
         }
         let start = at;
         let mut p = Parser { b, at, depth: 0 };
@@ -241,30 +256,24 @@ fn scan_data(
         };
         match parsed {
             Ok(inst) => {
-                if let Some(first) = ids.insert(inst.id, start) {
-                    let (line, _) = line_col(text, first);
-                    return Err(err_at(
-                        text,
-                        start,
-                        format!(
-                            "entity #{} is defined again (first at line {line})",
-                            inst.id
-                        ),
-                    ));
-                }
+                ids.push((id_of(&inst), start));
                 if let Some(why) = check_bspline(&inst) {
                     leave_out(
                         text,
                         start,
                         end,
-                        &format!("#{}", inst.id),
+                        &format!("#{}", id_of(&inst)),
                         &why,
                         blanks,
                         warnings,
                     );
+                } else {
+                    entities.push(inst);
                 }
             }
-            Err(e) if e.fatal => return Err(err_at(text, e.at, e.what)),
+            Err(e) if e.fatal => {
+                return finish_data(text, &mut ids, Err(err_at(text, e.at, e.what)));
+            }
             Err(e) => {
                 let (line, column) = line_col(text, e.at);
                 let id = entity_id_at(b, start);
@@ -273,6 +282,42 @@ fn scan_data(
             }
         }
         at = end;
+    }
+}
+
+/// Lines of `b` that start with `c` (a bound on the instances to come).
+fn count_lines_starting(b: &[u8], c: u8) -> usize {
+    b.windows(2).filter(|w| w[0] == b'\n' && w[1] == c).count() + 1
+}
+
+/// The end of the DATA section, unless an entity was defined twice before it (or before
+/// the error that ended it): then the first second definition in the file, named with the
+/// line of its first.
+fn finish_data(
+    text: &str,
+    ids: &mut [(u64, usize)],
+    end: Result<(usize, bool), ScanError>,
+) -> Result<(usize, bool), ScanError> {
+    ids.sort_unstable();
+    let again = ids
+        .windows(2)
+        .filter(|w| w[0].0 == w[1].0)
+        .min_by_key(|w| w[1].1);
+    match again {
+        Some(w)
+            if end
+                .as_ref()
+                .err()
+                .is_none_or(|e| (e.line, e.column) > line_col(text, w[1].1)) =>
+        {
+            let (line, _) = line_col(text, w[0].1);
+            Err(err_at(
+                text,
+                w[1].1,
+                format!("entity #{} is defined again (first at line {line})", w[0].0),
+            ))
+        }
+        _ => end,
     }
 }
 
@@ -321,18 +366,18 @@ fn resync(b: &[u8], mut at: usize) -> usize {
     b.len()
 }
 
-/// A parameter, as much of it as the checks need.
-#[derive(Debug, Clone, PartialEq)]
-enum Param {
-    Int(i64),
-    List(Vec<Param>),
-    Other,
+/// The records of an entity instance: one, or several side by side for a complex entity.
+fn records(inst: &EntityInstance) -> &[Record] {
+    match inst {
+        EntityInstance::Simple { record, .. } => std::slice::from_ref(record),
+        EntityInstance::Complex { subsuper, .. } => &subsuper.0,
+    }
 }
 
-/// One entity instance: its id and its records (one, or several for a complex entity).
-struct Instance {
-    id: u64,
-    records: Vec<(String, Vec<Param>)>,
+fn id_of(inst: &EntityInstance) -> u64 {
+    match inst {
+        EntityInstance::Simple { id, .. } | EntityInstance::Complex { id, .. } => *id,
+    }
 }
 
 /// Why an instance cannot be read; `fatal` when the file cannot be read past it.
@@ -384,7 +429,7 @@ impl Parser<'_> {
         std::str::from_utf8(&self.b[s..self.at]).unwrap_or("")
     }
 
-    fn instance(&mut self) -> Result<Instance, Bad> {
+    fn instance(&mut self) -> Result<EntityInstance, Bad> {
         self.expect(b'#')?;
         let at = self.at;
         let digits = self.digits().to_string();
@@ -402,10 +447,10 @@ impl Parser<'_> {
             }
         };
         self.expect(b'=')?;
-        let mut records = vec![];
-        if self.peek() == Some(b'(') {
+        let inst = if self.peek() == Some(b'(') {
             // a complex entity: records side by side in parentheses
             self.at += 1;
+            let mut records = vec![];
             while self.peek() != Some(b')') {
                 if self.peek().is_none() {
                     return self.bad("expected ')' to close the complex entity");
@@ -413,11 +458,18 @@ impl Parser<'_> {
                 records.push(self.record()?);
             }
             self.at += 1;
+            EntityInstance::Complex {
+                id,
+                subsuper: SubSuperRecord(records),
+            }
         } else {
-            records.push(self.record()?);
-        }
+            EntityInstance::Simple {
+                id,
+                record: self.record()?,
+            }
+        };
         self.expect(b';')?;
-        Ok(Instance { id, records })
+        Ok(inst)
     }
 
     fn keyword(&mut self) -> Result<String, Bad> {
@@ -434,10 +486,10 @@ impl Parser<'_> {
         Ok(String::from_utf8_lossy(&self.b[s..self.at]).to_ascii_uppercase())
     }
 
-    fn record(&mut self) -> Result<(String, Vec<Param>), Bad> {
+    fn record(&mut self) -> Result<Record, Bad> {
         let name = self.keyword()?;
-        let params = self.list()?;
-        Ok((name, params))
+        let parameter = Param::List(self.list()?);
+        Ok(Record { name, parameter })
     }
 
     /// `( param, param, ... )`
@@ -460,6 +512,8 @@ impl Parser<'_> {
                 Some(b')') => {
                     self.at += 1;
                     self.depth -= 1;
+                    // kept as long as the file is: no room for more
+                    out.shrink_to_fit();
                     return Ok(out);
                 }
                 Some(c) => return self.bad(format!("expected ',' or ')', found '{}'", c as char)),
@@ -470,22 +524,29 @@ impl Parser<'_> {
 
     fn param(&mut self) -> Result<Param, Bad> {
         match self.peek() {
-            Some(b'$') | Some(b'*') => {
+            Some(b'$') => {
                 self.at += 1;
-                Ok(Param::Other)
+                Ok(Param::NotProvided)
+            }
+            Some(b'*') => {
+                self.at += 1;
+                Ok(Param::Omitted)
             }
             Some(b'(') => self.list().map(Param::List),
             Some(b'\'') => match skip_string(self.b, self.at) {
                 Some(k) => {
+                    // the text between the quotes, a doubled quote one quote
+                    let inner = String::from_utf8_lossy(&self.b[self.at + 1..k - 1]);
                     self.at = k;
-                    Ok(Param::Other)
+                    Ok(Param::String(inner.replace("''", "'")))
                 }
                 None => self.bad("a string that is never closed"),
             },
             Some(b'"') => match find(self.b, b"\"", self.at + 1) {
                 Some(k) => {
+                    let inner = String::from_utf8_lossy(&self.b[self.at + 1..k]).into_owned();
                     self.at = k + 1;
-                    Ok(Param::Other)
+                    Ok(Param::String(inner))
                 }
                 None => self.bad("binary data that is never closed"),
             },
@@ -499,7 +560,8 @@ impl Parser<'_> {
                 self.at += n;
                 if n > 0 && self.b.get(self.at) == Some(&b'.') {
                     self.at += 1;
-                    return Ok(Param::Other);
+                    let name = String::from_utf8_lossy(&self.b[s + 1..s + 1 + n]);
+                    return Ok(Param::Enumeration(name.to_ascii_uppercase()));
                 }
                 if self.b.get(s + 1).is_some_and(|c| c.is_ascii_digit()) {
                     self.at = s;
@@ -514,20 +576,23 @@ impl Parser<'_> {
                 if d.is_empty() {
                     return self.bad("expected an entity id after '#'");
                 }
-                if d.parse::<i64>().is_err() {
-                    return self.bad(format!("reference #{d} is beyond 2^63"));
+                match d.parse::<i64>() {
+                    Ok(id) => Ok(Param::Ref(Name::Entity(id as u64))),
+                    Err(_) => self.bad(format!("reference #{d} is beyond 2^63")),
                 }
-                Ok(Param::Other)
             }
             Some(c) if c == b'+' || c == b'-' || c.is_ascii_digit() => self.number(),
             Some(c) if c.is_ascii_alphabetic() => {
                 // a typed parameter: NAME(param)
-                self.keyword()?;
-                let inner = self.list()?;
+                let keyword = self.keyword()?;
+                let mut inner = self.list()?;
                 if inner.len() != 1 {
                     return self.bad("a typed parameter takes one value");
                 }
-                Ok(Param::Other)
+                Ok(Param::Typed {
+                    keyword,
+                    parameter: Box::new(inner.remove(0)),
+                })
             }
             Some(c) => self.bad(format!("unexpected '{}'", c as char)),
             None => self.bad("the file ends inside an entity"),
@@ -557,10 +622,10 @@ impl Parser<'_> {
             }
         }
         self.at = k;
-        let lit = String::from_utf8_lossy(&b[s..k]).into_owned();
+        let lit = std::str::from_utf8(&b[s..k]).unwrap_or("");
         if real {
             match lit.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(Param::Other),
+                Ok(v) if v.is_finite() => Ok(Param::Real(v)),
                 Ok(_) => Err(Bad {
                     at: s,
                     what: format!("the real {lit} is out of range"),
@@ -573,7 +638,7 @@ impl Parser<'_> {
                 }),
             }
         } else {
-            lit.parse::<i64>().map(Param::Int).map_err(|_| Bad {
+            lit.parse::<i64>().map(Param::Integer).map_err(|_| Bad {
                 at: s,
                 what: format!("the integer {lit} does not fit in 64 bits"),
                 fatal: false,
@@ -583,10 +648,16 @@ impl Parser<'_> {
 }
 
 /// A B-spline curve or surface whose degree, control points and knots do not agree.
-fn check_bspline(inst: &Instance) -> Option<String> {
-    let rec = |name: &str| inst.records.iter().find(|r| r.0 == name).map(|r| &r.1);
+fn check_bspline(inst: &EntityInstance) -> Option<String> {
+    let rec = |name: &str| {
+        let r = records(inst).iter().find(|r| r.name == name)?;
+        match &r.parameter {
+            Param::List(params) => Some(params),
+            _ => None,
+        }
+    };
     let int = |p: Option<&Param>| match p {
-        Some(Param::Int(v)) => Some(*v),
+        Some(Param::Integer(v)) => Some(*v),
         _ => None,
     };
     let len = |p: Option<&Param>| match p {
