@@ -25,7 +25,7 @@ pub struct QuadQuality {
 pub fn mean_normal(q: &[DVec3; 4], reference: Option<DVec3>) -> DVec3 {
     let n = (q[2] - q[0]).cross(q[3] - q[1]);
     let l = n.length();
-    let n = if l > 0.0 { n / l } else { DVec3::Z };
+    let n = if l > 0.0 { n * l.recip() } else { DVec3::Z };
     match reference {
         Some(r) if n.dot(r) < 0.0 => -n,
         _ => n,
@@ -57,7 +57,7 @@ fn in_plane(q: &[DVec3; 4], reference: Option<DVec3>) -> (DVec3, [DVec2; 4]) {
         let d = d - n * d.dot(n);
         let l = d.length();
         if l > 0.0 {
-            d / l
+            d * l.recip()
         } else {
             n.any_orthonormal_vector()
         }

@@ -441,10 +441,10 @@ pub fn write_all_deferred(
     let mut staged = Staged::default();
     let mut summary = None;
     for path in outputs {
+        // unbuffered: the writer writes whole bands, each where it belongs
         staged.file(path, |f| {
-            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-            summary = Some(gltf::write_glb_deferred(face, limits, opts, &mut w)?);
-            w.flush()
+            summary = Some(gltf::write_glb_deferred(face, limits, opts, f)?);
+            Ok(())
         })?;
     }
     let summary = summary.unwrap_or_default();

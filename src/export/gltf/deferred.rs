@@ -36,8 +36,10 @@ struct Places {
 struct Band {
     rows: std::ops::Range<usize>,
     quality: QualityChunk,
-    /// Positions, normals, colours, lifted positions (either side).
-    bytes: [Vec<u8>; 5],
+    /// Positions, normals, lifted positions (either side), metres.
+    vec3: [Vec<[f32; 3]>; 4],
+    /// Colours (RGBA).
+    col: Vec<[u8; 4]>,
     /// The colour values of the band's first node row from its own quads only; the row
     /// below's quads (the band before's last quad row) are taken in when written.
     first_row: Vec<f32>,
@@ -85,14 +87,12 @@ pub fn write_glb_deferred(
             .collect();
         LINE_LIFT * grid_mean_edge(n, |j| at[&j])
     };
-    let s = opts.metres_per_unit;
-    let to_m = |p: DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
     let per_band = (BAND_NODES / (m + 1)).max(1);
     let mut acc = QualityAcc::new(m * n, limits);
     let gate = acc.gate();
     let make = |b: usize| {
         let rows = b * per_band..((b + 1) * per_band).min(n + 1);
-        make_band(face, &maker, rows, &gate, lift, &to_m)
+        make_band(face, &maker, rows, &gate, lift, opts.metres_per_unit)
     };
     let mut bounds = [no_bounds(); 3];
     let mut below: Vec<f32> = vec![];
@@ -108,14 +108,21 @@ pub fn write_glb_deferred(
                 *v = v.min(below[a]).min(below[b]);
             }
         }
-        for (c, v) in band.bytes[2].chunks_exact_mut(4).zip(&band.first_row) {
+        for (c, v) in band.col.iter_mut().zip(&band.first_row) {
             let [r, g, b] = viridis(*v as f64);
-            c.copy_from_slice(&[r, g, b, 255]);
+            *c = [r, g, b, 255];
         }
         below = std::mem::take(&mut band.last_quads);
         let first = (band.rows.start * (m + 1)) as u64;
-        for (k, bytes) in band.bytes.iter().enumerate() {
-            let size = if k == 2 { 4 } else { 12 };
+        let [pos, nor, up, down] = &band.vec3;
+        let arrays: [(&[u8], u64); 5] = [
+            (bytemuck::cast_slice(pos), 12),
+            (bytemuck::cast_slice(nor), 12),
+            (bytemuck::cast_slice(&band.col), 4),
+            (bytemuck::cast_slice(up), 12),
+            (bytemuck::cast_slice(down), 12),
+        ];
+        for (k, (bytes, size)) in arrays.into_iter().enumerate() {
             out.seek(SeekFrom::Start(bin0 + places.offsets[k] + first * size))?;
             out.write_all(bytes)?;
         }
@@ -267,7 +274,7 @@ fn make_band(
     rows: std::ops::Range<usize>,
     gate: &Gate,
     lift: f64,
-    to_m: &(dyn Fn(DVec3) -> [f32; 3] + Sync),
+    s: f64,
 ) -> Band {
     let (m, n, flipped) = (face.m(), face.n(), face.flipped());
     let w = m + 1;
@@ -297,48 +304,57 @@ fn make_band(
         QualityChunk::of((0..quads).map(of), gate)
     };
     let d = quality.distortion();
-    // per node the worst D of its quads in this band: node row r has quad rows r - 1 and r
+    // per quad row and node column the worse D of the quads either side of the column
     let q_rows = quad_rows.len();
-    let value = |i: usize, r: usize| {
-        let mut v = f32::INFINITY;
-        for q in (r.saturating_sub(1)..=r).filter(|&q| q < q_rows) {
-            for qi in i.saturating_sub(1)..=i.min(m - 1) {
-                v = v.min(d[q * m + qi]);
-            }
-        }
-        v
-    };
+    let sides: Vec<f32> = (0..q_rows * w)
+        .map(|k| {
+            let (q, i) = (k / w, k % w);
+            let row = &d[q * m..(q + 1) * m];
+            row[i.saturating_sub(1)].min(row[i.min(m - 1)])
+        })
+        .collect();
     let count = rows.len() * w;
-    let mut bytes: [Vec<u8>; 5] = [
-        Vec::with_capacity(12 * count),
-        Vec::with_capacity(12 * count),
-        Vec::with_capacity(4 * count),
-        Vec::with_capacity(12 * count),
-        Vec::with_capacity(12 * count),
-    ];
+    let (mut pos, mut nor, mut col) = (
+        Vec::with_capacity(count),
+        Vec::with_capacity(count),
+        Vec::with_capacity(count),
+    );
+    let (mut up, mut down) = (Vec::with_capacity(count), Vec::with_capacity(count));
     let mut bounds = [no_bounds(); 3];
-    let mut first_row = vec![];
+    let mut first_row = Vec::with_capacity(w);
+    let to_m = |p: DVec3| [(p.x * s) as f32, (p.y * s) as f32, (p.z * s) as f32];
     for r in 0..rows.len() {
         for i in 0..w {
             let v = r * w + i;
             let (p, nv) = (xyz[v], nrm[v]);
-            let pm = to_m(p);
-            bounds[0] = grow(bounds[0], pm);
-            bytes[0].extend_from_slice(bytemuck::cast_slice(&pm));
-            bytes[1].extend_from_slice(bytemuck::cast_slice(&nv.as_vec3().to_array()));
-            let c = value(i, r);
+            // node row r has quad rows r - 1 and r (those in the band)
+            let below = if r > 0 {
+                sides[(r - 1) * w + i]
+            } else {
+                f32::INFINITY
+            };
+            let above = if r < q_rows {
+                sides[r * w + i]
+            } else {
+                f32::INFINITY
+            };
+            let c = below.min(above);
             if r == 0 {
                 first_row.push(c);
             }
             let [cr, cg, cb] = viridis(c as f64);
-            bytes[2].extend_from_slice(&[cr, cg, cb, 255]);
-            for (k, side) in [(3, 1.0), (4, -1.0)] {
-                let l = to_m(p + nv * (side * lift));
-                bounds[k - 2] = grow(bounds[k - 2], l);
-                bytes[k].extend_from_slice(bytemuck::cast_slice(&l));
-            }
+            col.push([cr, cg, cb, 255u8]);
+            let pm = to_m(p);
+            bounds[0] = grow(bounds[0], pm);
+            pos.push(pm);
+            nor.push(nv.as_vec3().to_array());
+            let (lu, ld) = (to_m(p + nv * lift), to_m(p + nv * -lift));
+            (bounds[1], bounds[2]) = (grow(bounds[1], lu), grow(bounds[2], ld));
+            up.push(lu);
+            down.push(ld);
         }
     }
+    let vec3 = [pos, nor, up, down];
     let last_quads = match quad_rows.len() {
         0 => vec![],
         q => d[(q - 1) * m..q * m].to_vec(),
@@ -346,7 +362,8 @@ fn make_band(
     Band {
         rows,
         quality,
-        bytes,
+        vec3,
+        col,
         first_row,
         last_quads,
         bounds,
