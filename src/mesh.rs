@@ -519,11 +519,12 @@ mod tests {
         all.into_iter().filter(|e| e.1 == 1).map(|e| e.0).collect()
     }
 
-    /// The streamed summary is the kept one's, the percentiles to f32, and D is every quad's.
+    /// The streamed summary is the kept one's, the percentiles to f32, and D is every quad's
+    /// (160k quads: more chunks than one window, so the tails' gate is shut on some).
     #[test]
     fn quality_summary_matches_the_summary_of_every_quad() {
         let mut m = QuadMesh::default();
-        let n = 40;
+        let n = 400;
         for j in 0..=n {
             for i in 0..=n {
                 // a wavy, sheared sheet: every metric varies
@@ -558,10 +559,7 @@ mod tests {
                 (g.mean - w.mean).abs() <= 1e-12 * w.mean.abs().max(1.0),
                 "{k}"
             );
-            assert!(
-                (g.percentile - w.percentile).abs() <= 1e-6 * w.percentile.abs().max(1.0),
-                "{k}"
-            );
+            assert_eq!(g.percentile, w.percentile as f32 as f64, "{k}");
         }
         assert!(d.iter().zip(&all).all(|(d, q)| *d == q.distortion as f32));
     }
