@@ -2,7 +2,7 @@
 //! definitions ([`METRICS`]) that limits, summaries, the report, the VTU writer and the CLI's
 //! flags all read, and the summaries. Works on points: the mesh asks it, never the reverse.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use serde::Serialize;
 
 /// Quality of one quad.
@@ -47,41 +47,39 @@ fn pseudo_angle(sin: f64, cos: f64) -> f64 {
     }
 }
 
-/// The quad's mean normal (turned to `reference`) and its corners in the plane through its
-/// centre normal to it.
-fn in_plane(q: &[DVec3; 4], reference: Option<DVec3>) -> (DVec3, [DVec2; 4]) {
-    let n = mean_normal(q, reference);
-    let c = (q[0] + q[1] + q[2] + q[3]) * 0.25;
-    let e1 = {
-        let d = q[1] - q[0] + (q[2] - q[3]);
-        let d = d - n * d.dot(n);
-        let l = d.length();
-        if l > 0.0 {
-            d * l.recip()
-        } else {
-            n.any_orthonormal_vector()
-        }
-    };
-    let e2 = n.cross(e1);
-    (n, q.map(|x| DVec2::new((x - c).dot(e1), (x - c).dot(e2))))
+/// Corner `i`'s `(e1 × e2)·n` and `e1·e2`, e1 along the edge to the next corner and e2 to the
+/// one before: twice the corner triangle's area in the plane normal to `n`, and the cosine's
+/// numerator.
+fn corner_sin_cos(q: &[DVec3; 4], n: DVec3) -> [(f64, f64); 4] {
+    std::array::from_fn(|i| {
+        let a = q[(i + 1) % 4] - q[i];
+        let b = q[(i + 3) % 4] - q[i];
+        (a.cross(b).dot(n), a.dot(b))
+    })
 }
 
 /// Distortion D of one quad alone (paper eqn 22), as [`quad_quality`] gives it: what the
 /// glTF colours need, without the other seven metrics.
 pub fn quad_distortion(q: &[DVec3; 4], reference: Option<DVec3>) -> f64 {
-    distortion_in_plane(&in_plane(q, reference).1)
+    let n = mean_normal(q, reference);
+    distortion_of(&corner_sin_cos(q, n))
 }
 
-/// D from the in-plane corners: min det J over max |det J| at the 2 × 2 Gauss points.
-fn distortion_in_plane(p: &[DVec2; 4]) -> f64 {
+/// D from the corners' `(e1 × e2)·n`: min det J over max |det J| at the 2 × 2 Gauss points.
+/// det J of the bilinear map in the plane normal to n is bilinear in (ξ, η) and equals a
+/// quarter of the corner's value at each corner, so at a Gauss point it is their blend.
+fn distortion_of(sc: &[(f64, f64); 4]) -> f64 {
     let g = 1.0 / 3f64.sqrt();
     let mut dets = [0.0; 4];
     for (k, &(xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].iter().enumerate() {
-        let dxi = 0.25
-            * (-(1.0 - eta) * p[0] + (1.0 - eta) * p[1] + (1.0 + eta) * p[2] - (1.0 + eta) * p[3]);
-        let deta =
-            0.25 * (-(1.0 - xi) * p[0] - (1.0 + xi) * p[1] + (1.0 + xi) * p[2] + (1.0 - xi) * p[3]);
-        dets[k] = dxi.x * deta.y - dxi.y * deta.x;
+        // the corners in order are at (ξ, η) = (-1,-1), (1,-1), (1,1), (-1,1)
+        let w = [
+            (1.0 - xi) * (1.0 - eta),
+            (1.0 + xi) * (1.0 - eta),
+            (1.0 + xi) * (1.0 + eta),
+            (1.0 - xi) * (1.0 + eta),
+        ];
+        dets[k] = (0..4).map(|c| w[c] * sc[c].0).sum::<f64>() / 16.0;
     }
     let dmin = dets.iter().copied().fold(f64::INFINITY, f64::min);
     let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
@@ -94,28 +92,24 @@ fn distortion_in_plane(p: &[DVec2; 4]) -> f64 {
 
 /// All metrics of one quad; `reference` is the outward surface normal there (orientation).
 pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
-    let (n, p) = in_plane(q, reference);
-    let distortion = distortion_in_plane(&p);
+    let n = mean_normal(q, reference);
+    let sc = corner_sin_cos(q, n);
+    let distortion = distortion_of(&sc);
 
     // corners: scaled Jacobian and angles; the corners are ordered by a pseudo-angle that
     // grows with the angle over [0°, 360°) and needs no trigonometry, so that only the
     // smallest and the largest take an atan2
     let mut sj = f64::INFINITY;
     let edge_len: [f64; 4] = std::array::from_fn(|i| (q[(i + 1) % 4] - q[i]).length());
-    let mut sc = [(0.0, 0.0); 4];
     let (mut kmin, mut kmax, mut pmin, mut pmax) = (0, 0, f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..4 {
-        let a = q[(i + 1) % 4] - q[i];
-        let b = q[(i + 3) % 4] - q[i];
+    for (i, &(sin, cos)) in sc.iter().enumerate() {
         let (la, lb) = (edge_len[i], edge_len[(i + 3) % 4]);
-        let (sin, cos) = (a.cross(b).dot(n), a.dot(b));
         let s = if la > 0.0 && lb > 0.0 {
             sin / (la * lb)
         } else {
             0.0
         };
         sj = sj.min(s);
-        sc[i] = (sin, cos);
         let pseudo = pseudo_angle(sin, cos);
         if pseudo < pmin {
             (pmin, kmin) = (pseudo, i);
@@ -144,9 +138,9 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     // skew: 90° − the smaller angle between the lines joining opposite edge mid-points
     let m1 = (q[1] + q[2]) * 0.5 - (q[0] + q[3]) * 0.5;
     let m2 = (q[2] + q[3]) * 0.5 - (q[0] + q[1]) * 0.5;
-    let (l1, l2) = (m1.length(), m2.length());
-    let skew_deg = if l1 > 0.0 && l2 > 0.0 {
-        let cosang = (m1.dot(m2) / (l1 * l2)).abs().min(1.0);
+    let l12 = (m1.length_squared() * m2.length_squared()).sqrt();
+    let skew_deg = if l12 > 0.0 {
+        let cosang = (m1.dot(m2) / l12).abs().min(1.0);
         90.0 - cosang.acos().to_degrees()
     } else {
         90.0
@@ -157,9 +151,9 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let tri_cos = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
         let n1 = (b - a).cross(c - a);
         let n2 = (c - a).cross(d - a);
-        let (l1, l2) = (n1.length(), n2.length());
-        if l1 > 0.0 && l2 > 0.0 {
-            (n1.dot(n2) / (l1 * l2)).clamp(-1.0, 1.0)
+        let l12 = (n1.length_squared() * n2.length_squared()).sqrt();
+        if l12 > 0.0 {
+            (n1.dot(n2) / l12).clamp(-1.0, 1.0)
         } else {
             1.0
         }
@@ -652,21 +646,29 @@ impl QualityChunk {
             kept: vec![vec![]; K],
             distortion: Vec::with_capacity(quads.len()),
         };
+        // the table read once: each metric's accessor, and a sign that turns a big-is-bad
+        // metric into a small-is-bad key (the tails' order), its limit with it
+        let of: [fn(&QuadQuality) -> f64; K] = std::array::from_fn(|k| METRICS[k].of_quad);
+        let sign: [f64; K] =
+            std::array::from_fn(|k| if METRICS[k].big_is_bad { -1.0 } else { 1.0 });
+        let bar: [f64; K] = std::array::from_fn(|k| sign[k] * limits.0[k]);
         for q in quads {
             c.distortion.push(q.distortion as f32);
-            let values: [f64; K] = std::array::from_fn(|k| (METRICS[k].of_quad)(&q));
             let mut passes = true;
-            for (k, (m, v)) in METRICS.iter().zip(values).enumerate() {
-                // as Limits::passes (NaN fails it); the metric's own count does not take NaN
-                passes &= m.passes(v, limits.0[k]);
-                let fails = if m.big_is_bad {
-                    v > limits.0[k]
-                } else {
-                    v < limits.0[k]
-                };
+            for k in 0..K {
+                let v = of[k](&q);
+                let key = sign[k] * v;
+                // failing when beyond the limit (NaN is not, for the metric's own count), and
+                // passing when within it (NaN is not: Limits::passes)
+                passes &= key >= bar[k];
                 let s = &mut c.stats[k];
-                *s = (s.0.min(v), s.1.max(v), s.2 + v, s.3 + usize::from(fails));
-                let key = if m.big_is_bad { -v as f32 } else { v as f32 };
+                *s = (
+                    s.0.min(v),
+                    s.1.max(v),
+                    s.2 + v,
+                    s.3 + usize::from(key < bar[k]),
+                );
+                let key = key as f32;
                 if key.total_cmp(&bounds[k]).is_le() {
                     c.kept[k].push(key);
                 }

@@ -1,10 +1,11 @@
-//! A STEP file checked before the STEP parser sees it (docs/ARCHITECTURE.md, "STEP import"):
-//! the parser (ruststep) overflows its stack on deep lists, panics on integers beyond 64 bits
-//! and refuses the whole file for one bad entity. Here every entity instance of the DATA section
-//! is read by a small bounded parser; an entity that is malformed is left out with a warning
-//! naming its `#id`, line and column (as OpenCASCADE reads past it), and what cannot be read
-//! past is refused with its line and column. B-spline entities are checked for sane degrees
-//! and knot counts. Line and column numbers are 1-based.
+//! A STEP file read by a small bounded parser (docs/ARCHITECTURE.md, "STEP import"), in
+//! place of ruststep's, which overflows its stack on deep lists, panics on integers beyond 64
+//! bits and refuses the whole file for one bad entity. Every entity instance of the DATA
+//! section is read into ruststep's AST (as its parser would give it); an entity that is
+//! malformed is left out with a warning naming its `#id`, line and column (as OpenCASCADE
+//! reads past it), and what cannot be read past is refused with its line and column.
+//! B-spline entities are checked for sane degrees and knot counts. Line and column numbers
+//! are 1-based.
 
 use ruststep::ast::{EntityInstance, Name, Parameter as Param, Record, SubSuperRecord};
 use std::borrow::Cow;
