@@ -93,12 +93,16 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
-    if let Some(id) = reference_cycle(data.iter().flatten()) {
+    // the cycle check beside truck's table (which follows no reference)
+    let (cycle, (names, mut table)) = rayon::join(
+        || reference_cycle(data.iter().flatten()),
+        || name_and_table(&data),
+    );
+    if let Some(id) = cycle {
         return Err(step_err(format!(
             "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
         )));
     }
-    let (names, mut table) = name_and_table(&data);
     drop(data);
     let mm_per_unit = length_unit_mm(&names, text);
     // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a

@@ -228,24 +228,120 @@ fn skip_string(b: &[u8], at: usize) -> Option<usize> {
 }
 
 /// Read every entity instance from `at` to `ENDSEC;`, noting in `blanks` the spans of those
-/// left out. Returns where the section ends and whether it was closed.
+/// left out. Returns where the section ends and whether it was closed. A big section is read
+/// in pieces in parallel, cut where a line starts an instance; should a piece not end where it
+/// was cut (an instance across the cut, an error that cannot be read past), the section is
+/// read again from the start in one piece, for the true result.
 fn scan_data(
     text: &str,
-    mut at: usize,
+    at: usize,
     (blanks, warnings): (&mut Vec<(usize, usize)>, &mut Vec<String>),
     entities: &mut Vec<EntityInstance>,
 ) -> Result<(usize, bool), ScanError> {
+    let cuts = cut_points(text.as_bytes(), at, 4 * rayon::current_num_threads());
+    scan_pieces(text, &cuts, (blanks, warnings), entities)
+}
+
+/// [`scan_data`] over the pieces between `cuts` (the section's start first, the end last).
+fn scan_pieces(
+    text: &str,
+    cuts: &[usize],
+    (blanks, warnings): (&mut Vec<(usize, usize)>, &mut Vec<String>),
+    entities: &mut Vec<EntityInstance>,
+) -> Result<(usize, bool), ScanError> {
+    use rayon::prelude::*;
+    let (b, at) = (text.as_bytes(), cuts[0]);
+    let pieces: Vec<Piece> = cuts
+        .par_windows(2)
+        .map(|w| scan_piece(text, w[0], w[1]))
+        .collect();
+    let mut ids: Vec<(u64, usize)> = vec![];
+    let mut end = None;
+    for (k, piece) in pieces.into_iter().enumerate() {
+        let whole = k + 2 == cuts.len();
+        match piece.end {
+            // this piece ends the section (or the file): the pieces after it are not read
+            Ok(e) if e.1 || whole => end = Some(Ok(e)),
+            Ok(e) if e.0 == cuts[k + 1] => {}
+            _ if cuts.len() > 2 => {
+                blanks.clear();
+                warnings.clear();
+                entities.clear();
+                let one = scan_piece(text, at, b.len());
+                blanks.extend(one.blanks);
+                warnings.extend(one.warnings);
+                entities.extend(one.entities);
+                let mut ids = one.ids;
+                return finish_data(text, &mut ids, one.end);
+            }
+            _ => end = Some(piece.end),
+        }
+        blanks.extend(piece.blanks);
+        warnings.extend(piece.warnings);
+        entities.extend(piece.entities);
+        ids.extend(piece.ids);
+        if end.is_some() {
+            break;
+        }
+    }
+    finish_data(text, &mut ids, end.unwrap_or(Ok((b.len(), false))))
+}
+
+/// Where to cut `b[at..]` into about `pieces` pieces: the starts of lines that start an
+/// instance (`#` and a digit), `at` first and the end last. Small sections stay whole.
+fn cut_points(b: &[u8], at: usize, pieces: usize) -> Vec<usize> {
+    let mut cuts = vec![at];
+    let len = b.len() - at.min(b.len());
+    if len >= 1 << 20 && pieces > 1 {
+        for k in 1..pieces {
+            let from = (at + len * k / pieces).max(*cuts.last().unwrap_or(&at));
+            let next = b[from..]
+                .windows(3)
+                .position(|w| w[0] == b'\n' && w[1] == b'#' && w[2].is_ascii_digit())
+                .map(|i| from + i + 1);
+            match next {
+                Some(i) if i > *cuts.last().unwrap_or(&at) => cuts.push(i),
+                _ => break,
+            }
+        }
+    }
+    cuts.push(b.len());
+    cuts
+}
+
+/// What one piece of the DATA section holds.
+struct Piece {
+    entities: Vec<EntityInstance>,
+    /// (id, start) of every instance read (left out or not).
+    ids: Vec<(u64, usize)>,
+    blanks: Vec<(usize, usize)>,
+    warnings: Vec<String>,
+    /// Where reading stopped (the section's end, the piece's end, the file's end) and whether
+    /// at `ENDSEC;`; or what cannot be read past.
+    end: Result<(usize, bool), ScanError>,
+}
+
+/// Read the instances from `at` until `until` (or `ENDSEC;`); an instance that runs past
+/// `until` stops it there, so the piece does not end where it was cut.
+fn scan_piece(text: &str, mut at: usize, until: usize) -> Piece {
     let b = text.as_bytes();
-    // (id, start) of every instance read; duplicates are found by sorting, not in a map
-    let mut ids: Vec<(u64, usize)> = Vec::with_capacity(count_lines_starting(&b[at..], b'#'));
-    entities.reserve(ids.capacity());
+    let mut piece = Piece {
+        ids: Vec::with_capacity(count_lines_starting(&b[at..until], b'#')),
+        entities: vec![],
+        blanks: vec![],
+        warnings: vec![],
+        end: Ok((until, false)),
+    };
+    piece.entities.reserve(piece.ids.capacity());
     loop {
         at = skip_blank(b, at);
-        if at >= b.len() {
-            return finish_data(text, &mut ids, Ok((b.len(), false)));
+        if at >= until {
+            piece.end = Ok((at.max(until).min(b.len()), false));
+            return piece;
         }
         if b[at..].starts_with(b"ENDSEC;") {
-            return finish_data(text, &mut ids, Ok((at + "ENDSEC;".len(), true)));
+            piece.end = Ok((at + "ENDSEC;".len(), true));
+            return piece;
         }
         let start = at;
         let mut p = Parser { b, at, depth: 0 };
@@ -257,32 +353,47 @@ fn scan_data(
         };
         match parsed {
             Ok(inst) => {
-                ids.push((id_of(&inst), start));
+                piece.ids.push((id_of(&inst), start));
                 if let Some(why) = check_bspline(&inst) {
+                    let id = format!("#{}", id_of(&inst));
                     leave_out(
                         text,
                         start,
                         end,
-                        &format!("#{}", id_of(&inst)),
+                        &id,
                         &why,
-                        blanks,
-                        warnings,
+                        &mut piece.blanks,
+                        &mut piece.warnings,
                     );
                 } else {
-                    entities.push(inst);
+                    piece.entities.push(inst);
                 }
             }
             Err(e) if e.fatal => {
-                return finish_data(text, &mut ids, Err(err_at(text, e.at, e.what)));
+                piece.end = Err(err_at(text, e.at, e.what));
+                return piece;
             }
             Err(e) => {
                 let (line, column) = line_col(text, e.at);
                 let id = entity_id_at(b, start);
                 let why = format!("{} at line {line}, column {column}", e.what);
-                leave_out(text, start, end, &id, &why, blanks, warnings);
+                leave_out(
+                    text,
+                    start,
+                    end,
+                    &id,
+                    &why,
+                    &mut piece.blanks,
+                    &mut piece.warnings,
+                );
             }
         }
         at = end;
+        if at > until {
+            // across the cut
+            piece.end = Ok((at, false));
+            return piece;
+        }
     }
 }
 
@@ -725,6 +836,70 @@ mod tests {
 
     fn file(data: &str) -> String {
         format!("ISO-10303-21;\nHEADER;\nFILE_SCHEMA(('X'));\nENDSEC;\nDATA;\n{data}\nENDSEC;\nEND-ISO-10303-21;\n")
+    }
+
+    /// A big DATA section read in parallel pieces gives what reading it in one piece gives:
+    /// its entities, warnings and blanks, or its error; also with an instance across a cut
+    /// (a string holding a line that looks like an instance) and a duplicate far apart.
+    #[test]
+    fn a_section_read_in_pieces_is_the_section_read_whole() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let body = |extra: &dyn Fn(usize) -> String| -> String {
+            (0..60_000)
+                .map(|k| match k {
+                    20_000 => "#20000=FOO(1,,2);\n".to_string(),
+                    _ => format!(
+                        "#{k}=CARTESIAN_POINT('p{k}',({k}.,0.5,-1.E-3));\n{}",
+                        extra(k)
+                    ),
+                })
+                .collect()
+        };
+        let plain = file(&body(&|_| String::new()));
+        let across = file(&body(&|k| {
+            if k % 7_000 == 0 {
+                format!("#{}=NAME('a\n#{}=B(1);\n');\n", 100_000 + k, 200_000 + k)
+            } else {
+                String::new()
+            }
+        }));
+        let twice = file(&body(&|k| {
+            if k == 55_000 {
+                "#3=A(1);\n".to_string()
+            } else {
+                String::new()
+            }
+        }));
+        for t in [plain, across, twice] {
+            assert!(t.len() > 1 << 21);
+            let whole = {
+                let at = t.find("DATA;").unwrap() + 5;
+                let one = scan_piece(&t, at, t.len());
+                let mut ids = one.ids.clone();
+                (finish_data(&t, &mut ids, one.end.clone()), one)
+            };
+            let at = t.find("DATA;").unwrap() + 5;
+            // the pieces the file would be cut into, and a cut inside a string
+            let mut cuts = cut_points(t.as_bytes(), at, 8);
+            assert!(cuts.len() > 3);
+            if let Some(inner) = t.find("'a\n#") {
+                cuts.insert(cuts.partition_point(|&c| c < inner), inner + 3);
+            }
+            for (k, cuts) in [cut_points(t.as_bytes(), at, 8), cuts].iter().enumerate() {
+                let (mut blanks, mut warnings, mut entities) = (vec![], vec![], vec![]);
+                let got = pool
+                    .install(|| scan_pieces(&t, cuts, (&mut blanks, &mut warnings), &mut entities));
+                assert_eq!(got, whole.0, "cuts {k}");
+                if got.is_ok() {
+                    assert_eq!(warnings, whole.1.warnings, "cuts {k}");
+                    assert_eq!(blanks, whole.1.blanks, "cuts {k}");
+                    assert_eq!(entities, whole.1.entities, "cuts {k}");
+                }
+            }
+        }
     }
 
     #[test]
