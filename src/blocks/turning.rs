@@ -25,12 +25,17 @@ fn sample_turn(face: &Face, lp: &SampledLoop, i: usize) -> (f64, f64) {
     )
 }
 
+/// The turning at each vertex (radians, left positive) of its interior angle (degrees).
+fn at_vertices(angles: &[f64]) -> Vec<f64> {
+    angles.iter().map(|a| (180.0 - a).to_radians()).collect()
+}
+
 /// Signed turning (radians, left positive) of a counter-clockwise loop: at each vertex and
 /// along each edge (the sum of the turning between its samples), in the tangent plane.
 pub(super) fn turning(face: &Face, lp: &SampledLoop, angles: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let n = lp.pts.len();
     let nv = lp.vertex_at.len();
-    let at_vertex: Vec<f64> = angles.iter().map(|a| (180.0 - a).to_radians()).collect();
+    let at_vertex = at_vertices(angles);
     let mut along = vec![0.0; nv];
     for (k, turn) in along.iter_mut().enumerate() {
         let (s, e) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
@@ -193,8 +198,14 @@ pub(super) fn oriented_loops(face: &Face) -> Option<(SampledLoop, Vec<SampledLoo
 /// least four vertices with no smooth one among the best four) or no good four exist.
 pub(super) fn smooth_corners(face: &Face, lp: &SampledLoop) -> Option<([usize; 4], Vec<f64>)> {
     let angles = vertex_angles(face, lp);
-    let (at, along) = turning(face, lp, &angles);
-    let (cs, _) = four_by_turning(&at, &along)?;
+    let (at, cs) = if angles.len() == 4 {
+        // four vertices are the only four: the turning along the edges cannot choose others
+        (at_vertices(&angles), [0, 1, 2, 3])
+    } else {
+        let (at, along) = turning(face, lp, &angles);
+        let (cs, _) = four_by_turning(&at, &along)?;
+        (at, cs)
+    };
     let smooth = cs.iter().any(|&v| (angles[v] - 180.0).abs() < SMOOTH_DEG);
     smooth.then_some((cs, at))
 }
