@@ -21,7 +21,7 @@ Usage: cargo build --release --examples
        python scripts/bench_vs_gmsh.py [--weldmap target/release/weldmap]
                                        [--step models/bspline_panel.step] [--n 100,316,1000,2000]
                                        [--reps 3] [--many 1000] [--dir /dev/shm]
-(--n 4000 meshes 16M nodes: about 5 GB for gmsh, 2.5 for weldmap.)
+(--n 4000 meshes 16M nodes: about 4 GB for gmsh; weldmap's GLB of one face about 0.1 GB, its msh 1.8.)
 """
 import argparse
 import json
