@@ -441,11 +441,30 @@ pub fn write_all_deferred(
     let mut staged = Staged::default();
     let mut summary = None;
     for path in outputs {
-        // unbuffered: the writer writes whole bands, each where it belongs
-        staged.file(path, |f| {
-            summary = Some(gltf::write_glb_deferred(face, limits, opts, f)?);
-            Ok(())
-        })?;
+        // unbuffered: the writer writes whole bands, each where it belongs; a panic while
+        // making the rows is this face's internal error, as it is in mesh_shell
+        let mut panicked = None;
+        staged
+            .file(path, |f| {
+                let wrote = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    gltf::write_glb_deferred(face, limits, opts, f)
+                }));
+                match wrote {
+                    Ok(s) => summary = Some(s?),
+                    Err(p) => {
+                        panicked = Some(crate::error::panic_message(p.as_ref()));
+                        return Err(std::io::Error::other("internal error"));
+                    }
+                }
+                Ok(())
+            })
+            .map_err(|e| match panicked.take() {
+                Some(what) => Error::Internal {
+                    face: face.label(),
+                    what,
+                },
+                None => e,
+            })?;
     }
     let summary = summary.unwrap_or_default();
     for (path, bytes) in extra(&summary)? {

@@ -122,6 +122,11 @@ impl DeferredFace {
         self.sp.r.len() - 1
     }
 
+    /// The face as every message names it.
+    pub fn label(&self) -> String {
+        self.face.label()
+    }
+
     /// The block's name in every output file.
     pub fn name(&self) -> String {
         face_name(&self.face)
