@@ -351,22 +351,16 @@ fn scan_piece(text: &str, mut at: usize, until: usize) -> Piece {
             Ok(_) => p.at,
             Err(_) => resync(b, p.at.max(start + 1)),
         };
-        match parsed {
+        // an instance left out: its id and why
+        let left_out = match parsed {
             Ok(inst) => {
                 piece.ids.push((id_of(&inst), start));
-                if let Some(why) = check_bspline(&inst) {
-                    let id = format!("#{}", id_of(&inst));
-                    leave_out(
-                        text,
-                        start,
-                        end,
-                        &id,
-                        &why,
-                        &mut piece.blanks,
-                        &mut piece.warnings,
-                    );
-                } else {
-                    piece.entities.push(inst);
+                match check_bspline(&inst) {
+                    Some(why) => Some((format!("#{}", id_of(&inst)), why)),
+                    None => {
+                        piece.entities.push(inst);
+                        None
+                    }
                 }
             }
             Err(e) if e.fatal => {
@@ -375,18 +369,13 @@ fn scan_piece(text: &str, mut at: usize, until: usize) -> Piece {
             }
             Err(e) => {
                 let (line, column) = line_col(text, e.at);
-                let id = entity_id_at(b, start);
                 let why = format!("{} at line {line}, column {column}", e.what);
-                leave_out(
-                    text,
-                    start,
-                    end,
-                    &id,
-                    &why,
-                    &mut piece.blanks,
-                    &mut piece.warnings,
-                );
+                Some((entity_id_at(b, start), why))
             }
+        };
+        if let Some((id, why)) = left_out {
+            let (blanks, warnings) = (&mut piece.blanks, &mut piece.warnings);
+            leave_out(text, start, end, &id, &why, blanks, warnings);
         }
         at = end;
         if at > until {
