@@ -28,8 +28,8 @@ struct Places {
     /// POSITION, NORMAL, COLOR_0, the two lifted line sets' POSITION.
     accessors: [usize; 5],
     offsets: [u64; 5],
-    /// The triangle and line index arrays' accessors and offsets.
-    indices: [(usize, u64); 2],
+    /// The triangle and line index arrays' offsets.
+    indices: [u64; 2],
 }
 
 /// One band's bytes, made on any thread: node rows `rows` (with the row above as halo).
@@ -77,15 +77,14 @@ pub fn write_glb_deferred(
     let tfi = face.tfi();
     let maker = tfi.rows();
     let lift = {
-        let rows: Vec<Vec<DVec3>> = sample_rows(n)
-            .into_iter()
-            .map(|j| face.band(&maker, j..j + 1).0)
+        // only the sampled rows are made (rows not sampled are never asked for)
+        let sampled = sample_rows(n);
+        let rows: Vec<Vec<DVec3>> = sampled
+            .iter()
+            .map(|&j| face.band(&maker, j..j + 1).0)
             .collect();
-        let at: std::collections::HashMap<usize, &[DVec3]> = sample_rows(n)
-            .into_iter()
-            .zip(rows.iter().map(|r| &r[..]))
-            .collect();
-        LINE_LIFT * grid_mean_edge(n, |j| at[&j])
+        let row = |j: usize| &rows[sampled.iter().position(|&s| s == j).unwrap_or(0)][..];
+        LINE_LIFT * grid_mean_edge(n, row)
     };
     let per_band = (BAND_NODES / (m + 1)).max(1);
     let mut acc = QualityAcc::new(m * n, limits);
@@ -206,7 +205,7 @@ fn write_indices(
         (grid.tri_len(), &|r| grid.tri_run(r)),
         (grid.lines_len(), &|r| grid.line_run(r)),
     ];
-    for ((len, run), (_, offset)) in index_arrays.into_iter().zip(places.indices) {
+    for ((len, run), offset) in index_arrays.into_iter().zip(places.indices) {
         out.seek(SeekFrom::Start(bin0 + offset))?;
         let chunk = INDEX_CHUNK;
         let make = |c: usize| run(c * chunk..((c + 1) * chunk).min(len));
@@ -245,13 +244,9 @@ fn places(root: &json::Root) -> std::io::Result<Places> {
         let v = &root.buffer_views[view.value()];
         Ok(v.byte_offset.map_or(0, |o| o.0))
     };
-    let index = |p: usize| -> std::io::Result<(usize, u64)> {
-        let a = prims
-            .get(p)
-            .and_then(|p| p.indices)
-            .ok_or_else(bad)?
-            .value();
-        Ok((a, offset(a)?))
+    let index = |p: usize| -> std::io::Result<u64> {
+        let a = prims.get(p).and_then(|p| p.indices).ok_or_else(bad)?;
+        offset(a.value())
     };
     Ok(Places {
         offsets: [
