@@ -47,28 +47,29 @@ fn pseudo_angle(sin: f64, cos: f64) -> f64 {
     }
 }
 
-/// Corner `i`'s `(e1 × e2)·n` and `e1·e2`, e1 along the edge to the next corner and e2 to the
-/// one before: twice the corner triangle's area in the plane normal to `n`, and the cosine's
-/// numerator.
-fn corner_sin_cos(q: &[DVec3; 4], n: DVec3) -> [(f64, f64); 4] {
-    std::array::from_fn(|i| {
-        let a = q[(i + 1) % 4] - q[i];
-        let b = q[(i + 3) % 4] - q[i];
-        (a.cross(b).dot(n), a.dot(b))
-    })
+/// The quad's edges, `e[i]` from corner i to corner i + 1.
+fn edges(q: &[DVec3; 4]) -> [DVec3; 4] {
+    std::array::from_fn(|i| q[(i + 1) % 4] - q[i])
+}
+
+/// Corner i's cross vector `e[i − 1] × e[i]`: the normal of the triangle of corners i − 1,
+/// i, i + 1, its length twice that triangle's area. For e1 along the edge to the next corner
+/// and e2 to the one before, it is e1 × e2.
+fn corner_cross(e: &[DVec3; 4]) -> [DVec3; 4] {
+    std::array::from_fn(|i| e[(i + 3) % 4].cross(e[i]))
 }
 
 /// Distortion D of one quad alone (paper eqn 22), as [`quad_quality`] gives it: what the
 /// glTF colours need, without the other seven metrics.
 pub fn quad_distortion(q: &[DVec3; 4], reference: Option<DVec3>) -> f64 {
     let n = mean_normal(q, reference);
-    distortion_of(&corner_sin_cos(q, n))
+    distortion_of(&corner_cross(&edges(q)).map(|c| c.dot(n)))
 }
 
 /// D from the corners' `(e1 × e2)·n`: min det J over max |det J| at the 2 × 2 Gauss points.
 /// det J of the bilinear map in the plane normal to n is bilinear in (ξ, η) and equals a
 /// quarter of the corner's value at each corner, so at a Gauss point it is their blend.
-fn distortion_of(sc: &[(f64, f64); 4]) -> f64 {
+fn distortion_of(sin: &[f64; 4]) -> f64 {
     let g = 1.0 / 3f64.sqrt();
     let mut dets = [0.0; 4];
     for (k, &(xi, eta)) in [(-g, -g), (g, -g), (g, g), (-g, g)].iter().enumerate() {
@@ -79,7 +80,7 @@ fn distortion_of(sc: &[(f64, f64); 4]) -> f64 {
             (1.0 + xi) * (1.0 + eta),
             (1.0 - xi) * (1.0 + eta),
         ];
-        dets[k] = (0..4).map(|c| w[c] * sc[c].0).sum::<f64>() / 16.0;
+        dets[k] = (0..4).map(|c| w[c] * sin[c]).sum::<f64>() / 16.0;
     }
     let dmin = dets.iter().copied().fold(f64::INFINITY, f64::min);
     let dmax = dets.iter().map(|d| d.abs()).fold(0.0, f64::max);
@@ -91,26 +92,31 @@ fn distortion_of(sc: &[(f64, f64); 4]) -> f64 {
 }
 
 /// All metrics of one quad; `reference` is the outward surface normal there (orientation).
+///
+/// Every quantity comes from the four edges and the four corner cross vectors, and the four
+/// angles (the smallest and largest corner, skew, warp) are one four-lane `atan2`.
 pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
     let n = mean_normal(q, reference);
-    let sc = corner_sin_cos(q, n);
-    let distortion = distortion_of(&sc);
+    let e = edges(q);
+    let cross = corner_cross(&e);
+    // corner i: (e1 × e2)·n and e1·e2, e1 = e[i] and e2 = −e[i − 1]
+    let sin: [f64; 4] = cross.map(|c| c.dot(n));
+    let cos: [f64; 4] = std::array::from_fn(|i| -e[i].dot(e[(i + 3) % 4]));
+    let distortion = distortion_of(&sin);
+    let len: [f64; 4] = e.map(DVec3::length);
 
-    // corners: scaled Jacobian and angles; the corners are ordered by a pseudo-angle that
-    // grows with the angle over [0°, 360°) and needs no trigonometry, so that only the
-    // smallest and the largest take an atan2
+    // corners: scaled Jacobian, and the smallest and largest angle, found by a pseudo-angle
+    // that grows with the angle over [0°, 360°) without trigonometry
     let mut sj = f64::INFINITY;
-    let edge_len: [f64; 4] = std::array::from_fn(|i| (q[(i + 1) % 4] - q[i]).length());
     let (mut kmin, mut kmax, mut pmin, mut pmax) = (0, 0, f64::INFINITY, f64::NEG_INFINITY);
-    for (i, &(sin, cos)) in sc.iter().enumerate() {
-        let (la, lb) = (edge_len[i], edge_len[(i + 3) % 4]);
-        let s = if la > 0.0 && lb > 0.0 {
-            sin / (la * lb)
+    for i in 0..4 {
+        let (la, lb) = (len[i], len[(i + 3) % 4]);
+        sj = sj.min(if la > 0.0 && lb > 0.0 {
+            sin[i] / (la * lb)
         } else {
             0.0
-        };
-        sj = sj.min(s);
-        let pseudo = pseudo_angle(sin, cos);
+        });
+        let pseudo = pseudo_angle(sin[i], cos[i]);
         if pseudo < pmin {
             (pmin, kmin) = (pseudo, i);
         }
@@ -118,56 +124,48 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
             (pmax, kmax) = (pseudo, i);
         }
     }
-    let degrees = |(sin, cos): (f64, f64)| {
-        let ang = f64::atan2(sin, cos).to_degrees();
-        if ang < 0.0 {
-            ang + 360.0
-        } else {
-            ang
-        }
-    };
-    let (amin, amax) = (degrees(sc[kmin]), degrees(sc[kmax]));
-    let lmin = edge_len.iter().copied().fold(f64::INFINITY, f64::min);
-    let lmax = edge_len.iter().copied().fold(0.0, f64::max);
+    let lmin = len.iter().copied().fold(f64::INFINITY, f64::min);
+    let lmax = len.iter().copied().fold(0.0, f64::max);
     let aspect_ratio = if lmin > 0.0 {
         lmax / lmin
     } else {
         f64::INFINITY
     };
 
-    // skew: 90° − the smaller angle between the lines joining opposite edge mid-points
-    let m1 = (q[1] + q[2]) * 0.5 - (q[0] + q[3]) * 0.5;
-    let m2 = (q[2] + q[3]) * 0.5 - (q[0] + q[1]) * 0.5;
-    let l12 = (m1.length_squared() * m2.length_squared()).sqrt();
-    let skew_deg = if l12 > 0.0 {
-        let cosang = (m1.dot(m2) / l12).abs().min(1.0);
-        90.0 - cosang.acos().to_degrees()
-    } else {
-        90.0
-    };
+    // skew: 90° − the smaller angle between the lines joining opposite edges' mid-points
+    // (twice those lines: e0 − e2 and e1 − e3)
+    let (m1, m2) = (e[0] - e[2], e[1] - e[3]);
+    let lines = (m1.cross(m2).length(), m1.dot(m2).abs());
 
-    // warp: angle between the two triangles' normals, worst of both diagonal splits (the
-    // larger angle is the smaller cosine: one acos)
-    let tri_cos = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
-        let n1 = (b - a).cross(c - a);
-        let n2 = (c - a).cross(d - a);
-        let l12 = (n1.length_squared() * n2.length_squared()).sqrt();
-        if l12 > 0.0 {
-            (n1.dot(n2) / l12).clamp(-1.0, 1.0)
+    // warp: the angle between the two triangles' normals (the corner cross vectors of
+    // opposite corners), worst of both diagonal splits: the smaller cosine
+    let split_cos = |a: DVec3, b: DVec3| {
+        let l = (a.length_squared() * b.length_squared()).sqrt();
+        if l > 0.0 {
+            (a.dot(b) / l).clamp(-1.0, 1.0)
         } else {
             1.0
         }
     };
-    let warp_cos = tri_cos(q[0], q[1], q[2], q[3]).min(tri_cos(q[1], q[2], q[3], q[0]));
-    let warp_deg = warp_cos.acos().to_degrees();
+    let wc = split_cos(cross[1], cross[3]).min(split_cos(cross[0], cross[2]));
+
+    let y = wide::f64x4::new([
+        sin[kmin],
+        sin[kmax],
+        lines.0,
+        ((1.0 - wc) * (1.0 + wc)).sqrt(),
+    ]);
+    let x = wide::f64x4::new([cos[kmin], cos[kmax], lines.1, wc]);
+    let [amin, amax, between, warp] =
+        (y.atan2(x) * wide::f64x4::splat(180.0 / std::f64::consts::PI)).to_array();
+    let full = |a: f64| if a < 0.0 { a + 360.0 } else { a };
 
     // taper: corner triangle areas against their mean
-    let areas: [f64; 4] = sc.map(|(sin, _)| 0.5 * sin);
-    let mean_a = areas.iter().sum::<f64>() / 4.0;
-    let taper = if mean_a.abs() > 0.0 {
-        areas
-            .iter()
-            .map(|a| (a / mean_a - 1.0).abs())
+    let total: f64 = sin.iter().sum();
+    let taper = if total.abs() > 0.0 {
+        let to_mean = 4.0 / total;
+        sin.iter()
+            .map(|s| (s * to_mean - 1.0).abs())
             .fold(0.0, f64::max)
     } else {
         f64::INFINITY
@@ -176,11 +174,27 @@ pub fn quad_quality(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
         distortion,
         scaled_jacobian: sj,
         aspect_ratio,
-        skew_deg,
-        warp_deg,
+        skew_deg: 90.0 - between,
+        warp_deg: warp,
         taper,
-        min_angle_deg: amin,
-        max_angle_deg: amax,
+        min_angle_deg: full(amin),
+        max_angle_deg: full(amax),
+    }
+}
+
+impl QuadQuality {
+    /// The metrics in [`METRICS`]' order (each row's `of_quad`).
+    pub fn values(&self) -> [f64; METRICS.len()] {
+        [
+            self.distortion,
+            self.scaled_jacobian,
+            self.aspect_ratio,
+            self.skew_deg,
+            self.warp_deg,
+            self.taper,
+            self.min_angle_deg,
+            self.max_angle_deg,
+        ]
     }
 }
 
@@ -638,44 +652,41 @@ impl QualityChunk {
     /// The metrics of `quads` against the gate's limits, keeping the values the gate lets by.
     pub fn of(quads: impl ExactSizeIterator<Item = QuadQuality>, gate: &Gate) -> Self {
         const K: usize = METRICS.len();
-        let limits = &gate.limits;
         let bounds: [f32; K] = std::array::from_fn(|k| gate.bound(k));
-        let mut c = QualityChunk {
-            stats: [(f64::INFINITY, f64::NEG_INFINITY, 0.0, 0); K],
-            failing_any: 0,
-            kept: vec![vec![]; K],
-            distortion: Vec::with_capacity(quads.len()),
-        };
-        // the table read once: each metric's accessor, and a sign that turns a big-is-bad
-        // metric into a small-is-bad key (the tails' order), its limit with it
-        let of: [fn(&QuadQuality) -> f64; K] = std::array::from_fn(|k| METRICS[k].of_quad);
+        // the table read once: a sign that turns a big-is-bad metric into a small-is-bad key
+        // (the tails' order), each limit with it
         let sign: [f64; K] =
             std::array::from_fn(|k| if METRICS[k].big_is_bad { -1.0 } else { 1.0 });
-        let bar: [f64; K] = std::array::from_fn(|k| sign[k] * limits.0[k]);
+        let bar: [f64; K] = std::array::from_fn(|k| sign[k] * gate.limits.0[k]);
+        let (mut lo, mut hi, mut sum, mut fails) =
+            ([f64::INFINITY; K], [f64::NEG_INFINITY; K], [0.0; K], [0; K]);
+        let mut kept: Vec<Vec<f32>> = vec![vec![]; K];
+        let mut distortion = Vec::with_capacity(quads.len());
+        let mut failing_any = 0;
         for q in quads {
-            c.distortion.push(q.distortion as f32);
+            let v = q.values();
+            distortion.push(q.distortion as f32);
             let mut passes = true;
             for k in 0..K {
-                let v = of[k](&q);
-                let key = sign[k] * v;
+                let key = sign[k] * v[k];
                 // failing when beyond the limit (NaN is not, for the metric's own count), and
                 // passing when within it (NaN is not: Limits::passes)
                 passes &= key >= bar[k];
-                let s = &mut c.stats[k];
-                *s = (
-                    s.0.min(v),
-                    s.1.max(v),
-                    s.2 + v,
-                    s.3 + usize::from(key < bar[k]),
-                );
+                fails[k] += usize::from(key < bar[k]);
+                (lo[k], hi[k], sum[k]) = (lo[k].min(v[k]), hi[k].max(v[k]), sum[k] + v[k]);
                 let key = key as f32;
                 if key.total_cmp(&bounds[k]).is_le() {
-                    c.kept[k].push(key);
+                    kept[k].push(key);
                 }
             }
-            c.failing_any += usize::from(!passes);
+            failing_any += usize::from(!passes);
         }
-        c
+        QualityChunk {
+            stats: std::array::from_fn(|k| (lo[k], hi[k], sum[k], fails[k])),
+            failing_any,
+            kept,
+            distortion,
+        }
     }
 
     /// D of the chunk's quads (the glTF colours).
@@ -895,6 +906,99 @@ mod tests {
             let got = tail.value();
             prop_assert!(got.total_cmp(want).is_eq(), "{got} against {want}");
         }
+
+        /// The kernel (shared edges and cross vectors, one four-lane atan2) gives every
+        /// metric of the textbook forms, each from the corner points alone with libm's
+        /// trigonometry, on quads from a square to a warped, non-convex or inverted one.
+        #[test]
+        fn the_kernel_gives_the_textbook_metrics(
+            jitter in proptest::collection::vec(-0.6f64..0.6, 12),
+            flip: bool,
+        ) {
+            let mut q = quad([(0., 0., 0.), (1., 0., 0.), (1., 1., 0.), (0., 1., 0.)]);
+            for (k, p) in q.iter_mut().enumerate() {
+                *p += DVec3::new(jitter[3 * k], jitter[3 * k + 1], 0.5 * jitter[3 * k + 2]);
+            }
+            let reference = Some(if flip { -DVec3::Z } else { DVec3::Z });
+            let got = quad_quality(&q, reference).values();
+            let want = textbook(&q, reference).values();
+            for k in 0..METRICS.len() {
+                let (g, w) = (got[k], want[k]);
+                let close = (g - w).abs() <= 1e-9 * w.abs().max(1.0) || g == w;
+                prop_assert!(close, "{}: {g} against {w}", METRICS[k].key);
+            }
+        }
+    }
+
+    /// Every metric by its definition, corner by corner (docs/method.md, "Element quality").
+    fn textbook(q: &[DVec3; 4], reference: Option<DVec3>) -> QuadQuality {
+        let n = mean_normal(q, reference);
+        let corner = |i: usize| (q[(i + 1) % 4] - q[i], q[(i + 3) % 4] - q[i]);
+        let angle = |i: usize| {
+            let (a, b) = corner(i);
+            let deg = f64::atan2(a.cross(b).dot(n), a.dot(b)).to_degrees();
+            if deg < 0.0 {
+                deg + 360.0
+            } else {
+                deg
+            }
+        };
+        let angles: Vec<f64> = (0..4).map(angle).collect();
+        let sj = (0..4)
+            .map(|i| {
+                let (a, b) = corner(i);
+                a.cross(b).dot(n) / (a.length() * b.length())
+            })
+            .fold(f64::INFINITY, f64::min);
+        let len: Vec<f64> = (0..4).map(|i| (q[(i + 1) % 4] - q[i]).length()).collect();
+        let (m1, m2) = (
+            (q[1] + q[2] - q[0] - q[3]) * 0.5,
+            (q[2] + q[3] - q[0] - q[1]) * 0.5,
+        );
+        let lines = (m1.dot(m2).abs() / (m1.length() * m2.length()))
+            .min(1.0)
+            .acos();
+        let tri_angle = |a: DVec3, b: DVec3, c: DVec3, d: DVec3| {
+            let (n1, n2) = ((b - a).cross(c - a), (c - a).cross(d - a));
+            (n1.dot(n2) / (n1.length() * n2.length()))
+                .clamp(-1.0, 1.0)
+                .acos()
+        };
+        let warp = tri_angle(q[0], q[1], q[2], q[3]).max(tri_angle(q[1], q[2], q[3], q[0]));
+        let areas: Vec<f64> = (0..4)
+            .map(|i| 0.5 * corner(i).0.cross(corner(i).1).dot(n))
+            .collect();
+        let mean = areas.iter().sum::<f64>() / 4.0;
+        QuadQuality {
+            distortion: quad_distortion(q, reference),
+            scaled_jacobian: sj,
+            aspect_ratio: len.iter().copied().fold(0.0, f64::max)
+                / len.iter().copied().fold(f64::INFINITY, f64::min),
+            skew_deg: 90.0 - lines.to_degrees(),
+            warp_deg: warp.to_degrees(),
+            taper: areas
+                .iter()
+                .map(|a| (a / mean - 1.0).abs())
+                .fold(0.0, f64::max),
+            min_angle_deg: angles.iter().copied().fold(f64::INFINITY, f64::min),
+            max_angle_deg: angles.iter().copied().fold(0.0, f64::max),
+        }
+    }
+
+    #[test]
+    fn the_values_follow_the_table() {
+        let q = quad([(0., 0., 0.), (2., 0.1, 0.), (1.7, 1.2, 0.3), (0.2, 0.9, 0.)]);
+        let m = quad_quality(&q, Some(DVec3::Z));
+        for (k, v) in m.values().into_iter().enumerate() {
+            assert_eq!(
+                v.to_bits(),
+                (METRICS[k].of_quad)(&m).to_bits(),
+                "{}",
+                METRICS[k].key
+            );
+        }
+        let distinct: std::collections::BTreeSet<u64> = m.values().map(f64::to_bits).into();
+        assert_eq!(distinct.len(), METRICS.len(), "{m:?}");
     }
 
     fn quad(pts: [(f64, f64, f64); 4]) -> [DVec3; 4] {
