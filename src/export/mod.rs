@@ -386,13 +386,43 @@ impl Staged {
                     .as_file()
                     .set_permissions(std::fs::Permissions::from_mode(0o644));
             }
-            tmp.persist(&path).map_err(|e| Error::Write {
+            replace(tmp, &path).map_err(|source| Error::Write {
                 path: path.clone(),
-                source: e.error,
+                source,
             })?;
         }
         Ok(())
     }
+}
+
+/// Rename `tmp` to `path`, a file there first moved aside (and put back when the rename
+/// fails, removed when it succeeds). Renaming over an existing file makes ext4 allocate and
+/// start writing out the new one before the rename returns (its replace-by-rename
+/// heuristic): about 0.2 s for a 370 MB GLB, which the kernel otherwise writes behind.
+fn replace(tmp: tempfile::NamedTempFile, path: &Path) -> std::io::Result<()> {
+    let dir = tmp
+        .path()
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let aside = match std::fs::symlink_metadata(path) {
+        Ok(old) if old.is_file() => tempfile::Builder::new()
+            .prefix(".weldmap-old-")
+            .make_in(&dir, |p| std::fs::rename(path, p))
+            .ok(),
+        _ => None,
+    };
+    match tmp.persist(path) {
+        Ok(_) => Ok(()),
+        Err(e) => {
+            // the old file back; where even that fails it is kept under its aside name
+            if let Some(Err(back)) = aside.map(|old| old.persist(path)) {
+                let _ = back.file.keep();
+            }
+            Err(e.error)
+        }
+    }
+    // on success `aside` is dropped here, which removes the old file
 }
 
 /// Write every output to a temporary file beside its target, then rename them all: on any
@@ -472,4 +502,45 @@ pub fn write_all_deferred(
     }
     staged.commit()?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_file_replaces_the_old_one_and_nothing_else_is_left() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("m.glb");
+        std::fs::write(&out, "old").unwrap();
+        let mut staged = Staged { temps: vec![] };
+        staged.bytes(&out, b"new").unwrap();
+        staged.bytes(&d.path().join("fresh.obj"), b"first").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "new");
+        assert_eq!(names(d.path()), ["fresh.obj", "m.glb"]);
+    }
+
+    #[test]
+    fn a_directory_in_the_way_is_an_error_and_stays() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("m.glb");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("inside"), "x").unwrap();
+        let mut staged = Staged { temps: vec![] };
+        staged.bytes(&out, b"new").unwrap();
+        let e = staged.commit().unwrap_err().to_string();
+        assert!(e.contains("m.glb"), "{e}");
+        assert_eq!(names(d.path()), ["m.glb"]);
+        assert_eq!(names(&out), ["inside"]);
+    }
 }
