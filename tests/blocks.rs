@@ -273,3 +273,21 @@ fn welds_the_plan_merges_share_their_node() {
     let worst = min_angle(&shell);
     assert!(worst >= 30.0, "a corner of {worst:.1}°");
 }
+
+/// Three welds round the line where the strip meets its cap's blocks (a piece's end, 8.7 mm
+/// across): two below it, one 2.3 mm above. Each had moved onto the end on its own, and the
+/// line through the two nodes bent to 24°; an end now takes only welds within the merge
+/// tolerance of one another, so the one above keeps a line of its own.
+#[test]
+fn welds_either_side_of_a_piece_end_do_not_all_move_onto_it() {
+    let (len, w, size) = (80.0, 19.76641723485542, 5.087265732279079);
+    let face = tab_face(len, w, 0.3);
+    let spots = [(0.18589, 0.55712), (0.14905, 0.38541), (0.17889, 0.32383)];
+    let w_ = welds(&spots.map(|(x, y)| (x * len, y * w)));
+    let shell = mesh(&face, &w_, size);
+    if let Err(e) = check(&face, &w_, &shell, size) {
+        panic!("{e}");
+    }
+    let worst = min_angle(&shell);
+    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+}

@@ -245,6 +245,16 @@ impl ChainSeeds {
         (END_MERGE * self.size / self.longer.max(f64::MIN_POSITIVE)).max(JOIN_TOL)
     }
 
+    /// The pieces' ends, sorted; ends of different pieces this close are one (the CAD's vertex
+    /// tolerance): one node.
+    fn distinct_ends(&self) -> Vec<f64> {
+        let mut ends = self.ends.clone();
+        ends.sort_by(f64::total_cmp);
+        let tol = self.end_tol();
+        ends.dedup_by(|a, b| (*a - *b).abs() < tol);
+        ends
+    }
+
     /// A weld's soft point closer to a piece's end than the merge tolerance is on it, as it
     /// would merge with another weld's (a piece's end is a line the chain must have); farther
     /// ones keep lines of their own. A line kept 0.65 mm from an end left elements of aspect 17.
@@ -263,17 +273,34 @@ impl ChainSeeds {
             return;
         }
         let reach = self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
-        let ends = &self.ends;
+        // each end takes the soft points nearest it first, while they and it stay within the
+        // merge tolerance of one another, as a merged group does: welds either side of an end
+        // had both moved onto it, and the line between their nodes bent to 24°
+        let mut taken = vec![false; self.points.len()];
         let mut moved = vec![];
-        self.points.retain(
-            |&(at, w)| match ends.iter().find(|&&e| (e - at).abs() < reach) {
-                Some(&e) => {
+        for e in self.distinct_ends() {
+            let mut near: Vec<usize> = (0..self.points.len())
+                .filter(|&k| !taken[k] && (self.points[k].0 - e).abs() < reach)
+                .collect();
+            near.sort_by(|&a, &b| {
+                let d = |k: usize| (self.points[k].0 - e).abs();
+                d(a).total_cmp(&d(b))
+            });
+            let (mut lo, mut hi) = (e, e);
+            for k in near {
+                let (at, w) = self.points[k];
+                if hi.max(at) - lo.min(at) < reach {
+                    (lo, hi) = (lo.min(at), hi.max(at));
+                    taken[k] = true;
                     moved.push((e, w));
-                    false
                 }
-                None => true,
-            },
-        );
+            }
+        }
+        let mut k = 0;
+        self.points.retain(|_| {
+            k += 1;
+            !taken[k - 1]
+        });
         self.alone.extend(moved);
     }
 
@@ -282,12 +309,7 @@ impl ChainSeeds {
         // a piece's end is a soft point of no weld
         use crate::seeding::PIECE_END as NO_WELD;
         let mut alone = self.alone.clone();
-        // ends of different pieces this close are one (the CAD's vertex tolerance): one node
-        let mut ends = self.ends.clone();
-        ends.sort_by(f64::total_cmp);
-        let tol = self.end_tol();
-        ends.dedup_by(|a, b| (*a - *b).abs() < tol);
-        alone.extend(ends.iter().map(|&e| (e, NO_WELD)));
+        alone.extend(self.distinct_ends().into_iter().map(|e| (e, NO_WELD)));
         merge_with_solo(&self.points, &alone, self.longer, self.merge_tol)
     }
 
