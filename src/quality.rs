@@ -650,7 +650,7 @@ pub struct QualityChunk {
 
 impl QualityChunk {
     /// The metrics of `quads` against the gate's limits, keeping the values the gate lets by.
-    pub fn of(quads: impl ExactSizeIterator<Item = QuadQuality>, gate: &Gate) -> Self {
+    pub fn of(quads: impl Iterator<Item = QuadQuality>, gate: &Gate) -> Self {
         const K: usize = METRICS.len();
         let bounds: [f32; K] = std::array::from_fn(|k| gate.bound(k));
         // the table read once: a sign that turns a big-is-bad metric into a small-is-bad key
@@ -661,7 +661,7 @@ impl QualityChunk {
         let (mut lo, mut hi, mut sum, mut fails) =
             ([f64::INFINITY; K], [f64::NEG_INFINITY; K], [0.0; K], [0; K]);
         let mut kept: Vec<Vec<f32>> = vec![vec![]; K];
-        let mut distortion = Vec::with_capacity(quads.len());
+        let mut distortion = Vec::with_capacity(quads.size_hint().0);
         let mut failing_any = 0;
         for q in quads {
             let v = q.values();

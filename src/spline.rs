@@ -210,21 +210,42 @@ impl FastSpline {
         (sv, bv): (usize, &[[f64; W]; 3]),
         order: usize,
     ) -> [DVec4; 6] {
+        self.along_u(bu, order, |a| {
+            self.along_v(su - self.pu + a, (sv, bv), order)
+        })
+    }
+
+    /// Control row `row`'s points summed over v, weighted by N_v and its derivatives to
+    /// `order`: the inner half of the tensor sum.
+    #[inline]
+    fn along_v(&self, row: usize, (sv, bv): (usize, &[[f64; W]; 3]), order: usize) -> [DVec4; 3] {
+        let first = row * self.nv + (sv - self.pv);
+        let (mut t0, mut t1, mut t2) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
+        for b in 0..=self.pv {
+            let c = self.cp[first + b];
+            t0 += c * bv[0][b];
+            if order > 0 {
+                t1 += c * bv[1][b];
+            }
+            if order > 1 {
+                t2 += c * bv[2][b];
+            }
+        }
+        [t0, t1, t2]
+    }
+
+    /// The outer half of the tensor sum: the span's rows summed over v (`t(a)` for its a-th
+    /// row, [`FastSpline::along_v`]) weighted by N_u and its derivatives.
+    #[inline]
+    fn along_u(
+        &self,
+        bu: &[[f64; W]; 3],
+        order: usize,
+        t: impl Fn(usize) -> [DVec4; 3],
+    ) -> [DVec4; 6] {
         let mut out = [DVec4::ZERO; 6];
         for a in 0..=self.pu {
-            let row = (su - self.pu + a) * self.nv + (sv - self.pv);
-            // sums over v of the control points weighted by N_v and its derivatives
-            let (mut t0, mut t1, mut t2) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
-            for b in 0..=self.pv {
-                let c = self.cp[row + b];
-                t0 += c * bv[0][b];
-                if order > 0 {
-                    t1 += c * bv[1][b];
-                }
-                if order > 1 {
-                    t2 += c * bv[2][b];
-                }
-            }
+            let [t0, t1, t2] = t(a);
             out[0] += t0 * bu[0][a];
             if order > 0 {
                 out[1] += t0 * bu[1][a];
@@ -308,12 +329,20 @@ impl FaceSurface for FastSpline {
                 (su, ders_basis(su, u, self.pu, &self.ku, 1))
             })
             .collect();
+        // the control rows the columns' spans reach
+        let first = cols.iter().map(|c| c.0 - self.pu).min().unwrap_or(0);
+        let last = cols.iter().map(|c| c.0).max().unwrap_or(0);
         Box::new(move |v, p, n| {
             let sv = find_span(self.pv, &self.kv, v);
             let bv = ders_basis(sv, v, self.pv, &self.kv, 1);
+            // each control row summed over v once a grid row, not once a node: the same
+            // sums in the same order as the tensor sum of each node
+            let rows: Vec<[DVec4; 3]> = (first..=last.max(first))
+                .map(|r| self.along_v(r, (sv, &bv), 1))
+                .collect();
             for (k, (su, bu)) in cols.iter().enumerate() {
-                let d = self.dehomogenise(&self.tensor((*su, bu), (sv, &bv), 1));
-                (p[k], n[k]) = self.point_normal(&d, DVec2::new(us[k], v));
+                let h = self.along_u(bu, 1, |a| rows[su - self.pu + a - first]);
+                (p[k], n[k]) = self.point_normal(&self.dehomogenise(&h), DVec2::new(us[k], v));
             }
         })
     }
@@ -419,6 +448,8 @@ mod tests {
             row(v, &mut p, &mut n);
             for (k, &u) in us.iter().enumerate() {
                 let uv = DVec2::new(u, v);
+                // the row's sums are the node's own, in the same order
+                assert_eq!((p[k], n[k]), fast.eval_normal(uv), "row node at {uv}");
                 assert!(close(p[k], slow.eval(uv), 100.0), "row point at {uv}");
                 assert!(close(n[k], slow.normal(uv), 1.0), "row normal at {uv}");
             }

@@ -275,29 +275,26 @@ fn make_band(
     let w = m + 1;
     let (xyz, nrm) = face.band(maker, rows.start..(rows.end + 1).min(n + 1));
     let quad_rows = rows.start..rows.end.min(n);
-    let corners = |i: usize, r: usize| {
-        let (a, b, c, d) = (
-            r * w + i,
-            r * w + i + 1,
-            (r + 1) * w + i + 1,
-            (r + 1) * w + i,
-        );
-        if flipped {
-            [a, d, c, b]
-        } else {
-            [a, b, c, d]
-        }
-    };
-    let quality = {
-        let quads = quad_rows.len() * m;
-        let of = |k: usize| {
-            let q = corners(k % m, k / m);
-            let reference = q.iter().map(|&v| nrm[v]).sum::<DVec3>();
-            let reference = (reference.length() > 0.0).then_some(reference);
-            quad_quality(&q.map(|v| xyz[v]), reference)
-        };
-        QualityChunk::of((0..quads).map(of), gate)
-    };
+    // the quads row by row, each between two node rows' windows of two: the corners (and
+    // their normals' sum, the outward side) in the mesh's order
+    let quads = (0..quad_rows.len()).flat_map(|r| {
+        let (lo, hi) = (r * w..(r + 1) * w, (r + 1) * w..(r + 2) * w);
+        let points = xyz[lo.clone()].windows(2).zip(xyz[hi.clone()].windows(2));
+        let normals = nrm[lo].windows(2).zip(nrm[hi].windows(2));
+        points.zip(normals).map(move |((a, b), (na, nb))| {
+            let order = |a: &[DVec3], b: &[DVec3]| {
+                if flipped {
+                    [a[0], b[0], b[1], a[1]]
+                } else {
+                    [a[0], a[1], b[1], b[0]]
+                }
+            };
+            let reference: DVec3 = order(na, nb).iter().sum();
+            let reference = (reference.length_squared() > 0.0).then_some(reference);
+            quad_quality(&order(a, b), reference)
+        })
+    });
+    let quality = QualityChunk::of(quads, gate);
     let d = quality.distortion();
     // per quad row and node column the worse D of the quads either side of the column
     let q_rows = quad_rows.len();
