@@ -39,8 +39,9 @@ fn pseudo_angle(sin: f64, cos: f64) -> f64 {
     if l == 0.0 {
         return 0.0;
     }
-    let (s, c) = (sin / l, cos / l);
-    if s >= 0.0 {
+    // sin / l has the sign of sin: only the cosine's share is divided
+    let c = cos / l;
+    if sin >= 0.0 {
         1.0 - c
     } else {
         3.0 + c
