@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use std::io::Cursor;
-use weldmap::export::{gltf, ExportOptions};
+use weldmap::export::{gltf, msh, ExportOptions};
 use weldmap::shell::deferred::defer_shell;
 use weldmap::{mesh_shell, step, MeshOptions};
 
@@ -67,6 +67,12 @@ fn compare_all() -> (usize, usize, usize) {
                 let (wd, wb) = chunks(&want);
                 assert_eq!(gd, wd, "{label}: document");
                 assert!(gb == wb, "{label}: binary chunk");
+                // the msh, byte for byte, and the same summary
+                let (mut want_msh, mut got_msh) = (vec![], vec![]);
+                msh::write(&shell.mesh, &eo, &mut want_msh).unwrap();
+                let msh_summary = msh::write_deferred(&df, &opts.limits, &mut got_msh).unwrap();
+                assert!(got_msh == want_msh, "{label}: msh");
+                assert_eq!(msh_summary, summary, "{label}: msh summary");
                 // the summary: counts exact, means to rounding (summed in other chunks)
                 let (s, w) = (&summary, &shell.summary);
                 assert_eq!(
@@ -172,7 +178,7 @@ fn untimed(mut value: serde_json::Value) -> serde_json::Value {
 
 #[test]
 fn the_cli_writes_a_deferred_face_as_it_writes_any_mesh() {
-    // GLB only: deferred; GLB and OBJ: the mesh is made and held
+    // GLB and msh only: deferred; GLB, msh and OBJ: the mesh is made and held
     let d = tempfile::tempdir().unwrap();
     let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
     let step = model("bspline_panel.step");
@@ -181,7 +187,15 @@ fn the_cli_writes_a_deferred_face_as_it_writes_any_mesh() {
     let one = weldmap(
         &[
             &base[..],
-            &["-o", &p("a.glb"), "--report", &p("a.json"), "--timings"],
+            &[
+                "-o",
+                &p("a.glb"),
+                "-o",
+                &p("a.msh"),
+                "--report",
+                &p("a.json"),
+                "--timings",
+            ],
         ]
         .concat(),
     );
@@ -199,6 +213,8 @@ fn the_cli_writes_a_deferred_face_as_it_writes_any_mesh() {
                 &p("b.glb"),
                 "-o",
                 &p("b.obj"),
+                "-o",
+                &p("b.msh"),
                 "--report",
                 &p("b.json"),
             ],
@@ -211,6 +227,7 @@ fn the_cli_writes_a_deferred_face_as_it_writes_any_mesh() {
     let (bd, bb) = chunks(&read("b.glb"));
     assert_eq!(ad, bd);
     assert!(ab == bb, "binary chunks differ");
+    assert!(read("a.msh") == read("b.msh"), "the msh files differ");
     let report = |n: &str| untimed(serde_json::from_slice(&read(n)).unwrap());
     assert_eq!(report("a.json"), report("b.json"));
     // what the run prints is the same (but for the file list)

@@ -167,7 +167,7 @@ impl Ran<'_> {
 }
 
 /// The run as a deferred grid when it can be one (one face, one method, no welds, no
-/// picture, every output binary glTF; see `shell::deferred`): its rows are written as they
+/// picture, every output binary glTF or msh; see `shell::deferred`): its rows are written as they
 /// are made and never held. None: mesh it as usual.
 fn deferred(
     ctx: &Ran,

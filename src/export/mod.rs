@@ -450,13 +450,16 @@ pub fn write_all(
 }
 
 /// The outputs a deferred grid can be written to as it is made ([`write_all_deferred`]):
-/// binary glTF only, for now.
+/// binary glTF and gmsh msh.
 pub fn can_defer(outputs: &[std::path::PathBuf]) -> bool {
     !outputs.is_empty()
         && outputs
             .iter()
-            .all(|p| Format::from_path(p).is_ok_and(|f| f.0.name == "glb"))
+            .all(|p| Format::from_path(p).is_ok_and(|f| DEFERRED.contains(&f.0.name)))
 }
+
+/// The formats a deferred grid is written in as its rows are made.
+const DEFERRED: [&str; 2] = ["glb", "msh"];
 
 /// [`write_all`] for a deferred grid: each output (see [`can_defer`]) written as the rows are
 /// made, the quality measured on the way against `limits`; then the files `extra` renders from
@@ -476,8 +479,17 @@ pub fn write_all_deferred(
         let mut panicked = None;
         staged
             .file(path, |f| {
+                let msh = Format::from_path(path).is_ok_and(|f| f.0.name == "msh");
                 let wrote = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    gltf::write_glb_deferred(face, limits, opts, f)
+                    if msh {
+                        // text: buffered, written in order
+                        let mut w = std::io::BufWriter::with_capacity(1 << 20, &mut *f);
+                        let s = msh::write_deferred(face, limits, &mut w)?;
+                        w.flush()?;
+                        Ok(s)
+                    } else {
+                        gltf::write_glb_deferred(face, limits, opts, f)
+                    }
                 }));
                 match wrote {
                     Ok(s) => summary = Some(s?),

@@ -3,7 +3,9 @@
 //! (the triangle fallback) are type 2, tagged after every quad.
 
 use super::text::{ints_line, par_lines, xyz_line};
-use crate::mesh::QuadMesh;
+use crate::mesh::{Block, QuadMesh};
+use crate::quality::{Limits, QualityAcc, QualityChunk, QualitySummary};
+use crate::shell::deferred::DeferredFace;
 use glam::DVec3;
 use std::io::Write;
 
@@ -19,10 +21,90 @@ pub fn write(
     let cs = opts.connectors(mesh);
     writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
     physical_names(mesh, &weld_nodes, !cs.is_empty(), out)?;
-    entities(mesh, &weld_nodes, cs, out)?;
+    let bounds: Vec<(DVec3, DVec3)> = mesh.blocks.iter().map(|b| block_bounds(mesh, b)).collect();
+    entities(mesh, &weld_nodes, cs, &bounds, out)?;
     nodes(mesh, &weld_nodes, out)?;
     elements(mesh, &weld_nodes, cs, out)
 }
+
+/// Write a deferred grid's mesh as [`write`] writes the mesh `mesh_shell` gives for it, byte
+/// for byte, its rows made in bands and never held, measuring their quality against `limits`
+/// on the way. The nodes' bounding box comes before them (in `$Entities`): a first pass of the
+/// rows finds it, a second writes them.
+pub fn write_deferred(
+    face: &DeferredFace,
+    limits: &Limits,
+    out: &mut dyn Write,
+) -> std::io::Result<QualitySummary> {
+    use rayon::prelude::*;
+    let (m, n) = (face.m(), face.n());
+    let (w, nodes, quads) = (m + 1, (m + 1) * (n + 1), m * n);
+    let tfi = face.tfi();
+    let maker = tfi.rows();
+    let per_band = (BAND_NODES / w).max(1);
+    let bands = (n + 1).div_ceil(per_band);
+    let rows_of = |b: usize| b * per_band..((b + 1) * per_band).min(n + 1);
+    let none = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    let bounds = (0..bands)
+        .into_par_iter()
+        .map(|b| {
+            let (xyz, _) = face.band(&maker, rows_of(b));
+            xyz.iter().fold(none, |(lo, hi), &p| (lo.min(p), hi.max(p)))
+        })
+        .reduce(|| none, |a, b| (a.0.min(b.0), a.1.max(b.1)));
+    let plan = QuadMesh {
+        blocks: vec![Block {
+            face: 0,
+            part: 0,
+            name: face.name(),
+            nodes: 0..nodes,
+            quads: 0..quads,
+            tris: 0..0,
+        }],
+        ..Default::default()
+    };
+    writeln!(out, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
+    physical_names(&plan, &[], false, out)?;
+    entities(&plan, &[], &[], &[bounds], out)?;
+    writeln!(out, "$Nodes\n1 {nodes} 1 {nodes}\n2 1 0 {nodes}")?;
+    par_lines(out, nodes, |k, b| ints_line(b, &[k + 1]))?;
+    let mut acc = QualityAcc::new(quads, limits);
+    let gate = acc.gate();
+    let make = |b: usize| {
+        let rows = rows_of(b);
+        let (xyz, nrm) = face.band(&maker, rows.start..(rows.end + 1).min(n + 1));
+        let quality = face.band_quality(&xyz, &nrm, rows.end.min(n) - rows.start, &gate);
+        let mut text = Vec::with_capacity(64 * rows.len() * w);
+        for &p in &xyz[..rows.len() * w] {
+            xyz_line(&mut text, p, b" ");
+        }
+        (quality, text)
+    };
+    let take = |(quality, text): (QualityChunk, Vec<u8>)| {
+        acc.add_chunk(&quality);
+        out.write_all(&text)
+    };
+    crate::par::ordered(bands, make, take)?;
+    writeln!(
+        out,
+        "$EndNodes\n$Elements\n1 {quads} 1 {quads}\n2 1 3 {quads}"
+    )?;
+    let flipped = face.flipped();
+    par_lines(out, quads, |e, b| {
+        let a = (e / m) * w + e % m;
+        let [c1, c2, c3] = if flipped {
+            [a + w, a + w + 1, a + 1]
+        } else {
+            [a + 1, a + w + 1, a + w]
+        };
+        ints_line(b, &[e + 1, a + 1, c1 + 1, c2 + 1, c3 + 1]);
+    })?;
+    writeln!(out, "$EndElements")?;
+    Ok(acc.finish())
+}
+
+/// Nodes a band of rows of [`write_deferred`] aims at.
+const BAND_NODES: usize = 32 * 1024;
 
 /// A physical group per face (dimension 2) and one for the weld nodes (dimension 0).
 fn physical_names(
@@ -55,6 +137,7 @@ fn entities(
     mesh: &QuadMesh,
     weld_nodes: &[usize],
     cs: &[crate::mesh::Connector],
+    bounds: &[(DVec3, DVec3)],
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
     writeln!(out, "$Entities")?;
@@ -78,16 +161,7 @@ fn entities(
             lo.x, lo.y, lo.z, hi.x, hi.y, hi.z
         )?;
     }
-    for (k, b) in mesh.blocks.iter().enumerate() {
-        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for &i in mesh.quads[b.quads.clone()]
-            .iter()
-            .flatten()
-            .chain(mesh.tris[b.tris.clone()].iter().flatten())
-        {
-            lo = lo.min(mesh.nodes[i]);
-            hi = hi.max(mesh.nodes[i]);
-        }
+    for (k, &(mut lo, mut hi)) in bounds.iter().enumerate() {
         if !lo.is_finite() {
             lo = DVec3::ZERO;
             hi = DVec3::ZERO;
@@ -106,6 +180,20 @@ fn entities(
         )?;
     }
     writeln!(out, "$EndEntities")
+}
+
+/// The bounding box of the nodes of block `b`'s elements (infinite when it has none).
+fn block_bounds(mesh: &QuadMesh, b: &crate::mesh::Block) -> (DVec3, DVec3) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for &i in mesh.quads[b.quads.clone()]
+        .iter()
+        .flatten()
+        .chain(mesh.tris[b.tris.clone()].iter().flatten())
+    {
+        lo = lo.min(mesh.nodes[i]);
+        hi = hi.max(mesh.nodes[i]);
+    }
+    (lo, hi)
 }
 
 /// Nodes: each in exactly one entity (weld points first, then the face that first uses it).

@@ -11,7 +11,7 @@ use crate::grid::{SideParams, Tfi, TfiRows};
 use crate::mesh::{coincident, QuadMesh};
 use crate::model::Face;
 use crate::options::MeshOptions;
-use crate::quality::QualitySummary;
+use crate::quality::{quad_quality, Gate, QualityChunk, QualitySummary};
 use crate::report::{FaceReport, FaceStatus};
 use crate::sides::{analyse, Sides};
 use crate::welds::Weld;
@@ -163,6 +163,38 @@ impl DeferredFace {
             }
         }
         (xyz, nrm)
+    }
+
+    /// The quality of the first `quad_rows` rows of quads of a band made by [`Self::band`]
+    /// (which holds one node row more), quad by quad in the mesh's order, kept as `gate` lets.
+    pub fn band_quality(
+        &self,
+        xyz: &[DVec3],
+        nrm: &[DVec3],
+        quad_rows: usize,
+        gate: &Gate,
+    ) -> QualityChunk {
+        let (w, flipped) = (self.m() + 1, self.flipped());
+        // each quad between two node rows' windows of two: the corners (and their normals'
+        // sum, the outward side) in the mesh's order
+        let quads = (0..quad_rows).flat_map(|r| {
+            let (lo, hi) = (r * w..(r + 1) * w, (r + 1) * w..(r + 2) * w);
+            let points = xyz[lo.clone()].windows(2).zip(xyz[hi.clone()].windows(2));
+            let normals = nrm[lo].windows(2).zip(nrm[hi].windows(2));
+            points.zip(normals).map(move |((a, b), (na, nb))| {
+                let order = |a: &[DVec3], b: &[DVec3]| {
+                    if flipped {
+                        [a[0], b[0], b[1], a[1]]
+                    } else {
+                        [a[0], a[1], b[1], b[0]]
+                    }
+                };
+                let reference: DVec3 = order(na, nb).iter().sum();
+                let reference = (reference.length_squared() > 0.0).then_some(reference);
+                quad_quality(&order(a, b), reference)
+            })
+        });
+        QualityChunk::of(quads, gate)
     }
 
     /// The shell `mesh_shell` would have given, once the writer has measured the quality;

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::export::ExportOptions;
 use crate::mesh::{Block, QuadMesh};
-use crate::quality::{quad_quality, Gate, Limits, QualityAcc, QualityChunk, QualitySummary};
+use crate::quality::{Gate, Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::shell::deferred::DeferredFace;
 use glam::DVec3;
 use gltf_json as json;
@@ -271,30 +271,11 @@ fn make_band(
     lift: f64,
     s: f64,
 ) -> Band {
-    let (m, n, flipped) = (face.m(), face.n(), face.flipped());
+    let (m, n) = (face.m(), face.n());
     let w = m + 1;
     let (xyz, nrm) = face.band(maker, rows.start..(rows.end + 1).min(n + 1));
     let quad_rows = rows.start..rows.end.min(n);
-    // the quads row by row, each between two node rows' windows of two: the corners (and
-    // their normals' sum, the outward side) in the mesh's order
-    let quads = (0..quad_rows.len()).flat_map(|r| {
-        let (lo, hi) = (r * w..(r + 1) * w, (r + 1) * w..(r + 2) * w);
-        let points = xyz[lo.clone()].windows(2).zip(xyz[hi.clone()].windows(2));
-        let normals = nrm[lo].windows(2).zip(nrm[hi].windows(2));
-        points.zip(normals).map(move |((a, b), (na, nb))| {
-            let order = |a: &[DVec3], b: &[DVec3]| {
-                if flipped {
-                    [a[0], b[0], b[1], a[1]]
-                } else {
-                    [a[0], a[1], b[1], b[0]]
-                }
-            };
-            let reference: DVec3 = order(na, nb).iter().sum();
-            let reference = (reference.length_squared() > 0.0).then_some(reference);
-            quad_quality(&order(a, b), reference)
-        })
-    });
-    let quality = QualityChunk::of(quads, gate);
+    let quality = face.band_quality(&xyz, &nrm, quad_rows.len(), gate);
     let d = quality.distortion();
     // per quad row and node column the worse D of the quads either side of the column
     let q_rows = quad_rows.len();
