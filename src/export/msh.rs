@@ -41,7 +41,7 @@ pub fn write_deferred(
     let (w, nodes, quads) = (m + 1, (m + 1) * (n + 1), m * n);
     let tfi = face.tfi();
     let maker = tfi.rows();
-    let per_band = (BAND_NODES / w).max(1);
+    let per_band = face.rows_per_band();
     let bands = (n + 1).div_ceil(per_band);
     let rows_of = |b: usize| b * per_band..((b + 1) * per_band).min(n + 1);
     let none = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
@@ -102,9 +102,6 @@ pub fn write_deferred(
     writeln!(out, "$EndElements")?;
     Ok(acc.finish())
 }
-
-/// Nodes a band of rows of [`write_deferred`] aims at.
-const BAND_NODES: usize = 32 * 1024;
 
 /// A physical group per face (dimension 2) and one for the weld nodes (dimension 0).
 fn physical_names(

@@ -165,6 +165,11 @@ impl DeferredFace {
         (xyz, nrm)
     }
 
+    /// Node rows a band of the writers holds: about 32k nodes, at least one row.
+    pub fn rows_per_band(&self) -> usize {
+        (32 * 1024 / (self.m() + 1)).max(1)
+    }
+
     /// The quality of the first `quad_rows` rows of quads of a band made by [`Self::band`]
     /// (which holds one node row more), quad by quad in the mesh's order, kept as `gate` lets.
     pub fn band_quality(

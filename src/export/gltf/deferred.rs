@@ -16,9 +16,6 @@ use glam::DVec3;
 use gltf_json as json;
 use std::io::{Seek, SeekFrom, Write};
 
-/// Nodes a band of rows aims at (a band is at least one row).
-const BAND_NODES: usize = 32 * 1024;
-
 /// Room left after the planned JSON for its bounds' digits: 32 bytes for each of the 18
 /// numbers of three bounded arrays (an f32 is written as the f64 it widens to: at most 24).
 const BOUNDS_ROOM: usize = 18 * 32;
@@ -86,7 +83,7 @@ pub fn write_glb_deferred(
         let row = |j: usize| &rows[sampled.iter().position(|&s| s == j).unwrap_or(0)][..];
         LINE_LIFT * grid_mean_edge(n, row)
     };
-    let per_band = (BAND_NODES / (m + 1)).max(1);
+    let per_band = face.rows_per_band();
     let mut acc = QualityAcc::new(m * n, limits);
     let gate = acc.gate();
     let make = |b: usize| {
