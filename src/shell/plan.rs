@@ -275,7 +275,9 @@ impl ChainSeeds {
         let reach = self.merge_tol / self.longer.max(f64::MIN_POSITIVE);
         // each end takes the soft points nearest it first, while they and it stay within the
         // merge tolerance of one another, as a merged group does: welds either side of an end
-        // had both moved onto it, and the line between their nodes bent to 24°
+        // had both moved onto it, and the line between their nodes bent to 24°. A point left
+        // out is on the other side from one taken, at least as far and the two more than the
+        // tolerance apart: half the tolerance or more from the end, no sliver beside it
         let mut taken = vec![false; self.points.len()];
         let mut moved = vec![];
         for e in self.distinct_ends() {
