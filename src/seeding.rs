@@ -44,8 +44,9 @@ pub const PIECE_END: usize = usize::MAX;
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
 /// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
 /// `tol` of another (it takes the solo welds' mean fraction, and a piece's end, weld number
-/// [`PIECE_END`], keeps its own: a block's side ends there): sorted, none twice, none within
-/// that distance of the side's ends (their welds are on the corner line).
+/// [`PIECE_END`], keeps its own: a block's side ends there); a merged point within half `tol`
+/// of such a fixed one moves onto it. Sorted, none twice, none within the sliver distance of
+/// the side's ends (their welds are on the corner line).
 pub fn merge_with_solo(
     points: &[(f64, usize)],
     alone: &[(f64, usize)],
@@ -82,6 +83,26 @@ pub fn merge_with_solo(
                 let (sum, n) = if fixed { (sp.at, 1) } else { (0.0, 0) };
                 out.push((sp, fixed, sum, n))
             }
+        }
+    }
+    // a soft point of merged welds within half the merge tolerance of a fixed one (solo welds'
+    // exact fraction, a piece's end) moves onto it, as one that near a side's end moves onto
+    // the corner line: beside it, it would leave a row that thin (a weld 0.12 mm across from a
+    // weld on a side had a row of its own there, and a 23° corner)
+    let mut k = 0;
+    while k < out.len() {
+        let gap = |j: usize| (out[j].0.at - out[k].0.at).abs() * longer;
+        let onto = [k.checked_sub(1), (k + 1 < out.len()).then_some(k + 1)]
+            .into_iter()
+            .flatten()
+            .filter(|&j| !out[k].1 && out[j].1 && gap(j) < 0.5 * tol)
+            .min_by(|&a, &b| gap(a).total_cmp(&gap(b)));
+        match onto {
+            Some(j) => {
+                let (sp, ..) = out.remove(k);
+                out[if j > k { j - 1 } else { j }].0.welds.extend(sp.welds);
+            }
+            None => k += 1,
         }
     }
     // the side's ends are soft points already (its corners): one this close to an end is on
@@ -193,16 +214,18 @@ mod tests {
 
     #[test]
     fn a_solo_weld_at_a_merged_welds_spot_shares_its_soft_point() {
-        // welds 0 and 1 merge; solo weld 2 at weld 0's very fraction: one soft point, not two
+        // welds 0 and 1 merge (their mean 0.305); solo weld 2 at 0.3, 0.5 mm off, within half
+        // the merge tolerance: the pair moves onto the solo weld's fraction, one soft point
         let soft = merge_with_solo(&[(0.3, 0), (0.31, 1)], &[(0.3, 2), (0.7, 3)], 100.0, 2.0);
-        assert_eq!(soft.len(), 3, "{soft:?}");
-        let ats: Vec<f64> = soft.iter().map(|s| s.at).collect();
-        assert!(ats.windows(2).all(|w| w[1] > w[0]));
-        // the merged pair sits at its mean, 0.305; the solo weld at 0.3 stays apart from it
-        assert_eq!(
-            soft.iter().find(|s| s.welds.contains(&3)).unwrap().welds,
-            vec![3]
-        );
+        assert_eq!(soft.len(), 2, "{soft:?}");
+        assert_eq!(soft[0].at, 0.3);
+        assert_eq!(soft[0].welds, vec![2, 0, 1]);
+        assert_eq!(soft[1].welds, vec![3]);
+        // a pair 1.5 mm off (beyond half the tolerance) keeps its own line at its mean
+        let apart = merge_with_solo(&[(0.31, 0), (0.32, 1)], &[(0.3, 2)], 100.0, 2.0);
+        assert_eq!(apart.len(), 2, "{apart:?}");
+        assert_eq!(apart[0].welds, vec![2]);
+        assert!((apart[1].at - 0.315).abs() < 1e-12 && apart[1].welds == vec![0, 1]);
         let same = merge_with_solo(&[(0.3, 0)], &[(0.3, 2)], 100.0, 2.0);
         assert_eq!(same.len(), 1);
         assert_eq!(same[0].welds, vec![0, 2]);

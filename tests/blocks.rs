@@ -291,3 +291,21 @@ fn welds_either_side_of_a_piece_end_do_not_all_move_onto_it() {
     let worst = min_angle(&shell);
     assert!(worst >= 30.0, "a corner of {worst:.1}°");
 }
+
+/// Two welds 1.25 mm apart by a piece's end (the strip's cut): one 0.6 mm from the cut takes
+/// the side's exact fraction across the strip, the other's line was 0.12 mm from it, a row of
+/// its own that thin, and a 23° corner. A merged soft point within half the merge tolerance
+/// of such a fixed one now moves onto it.
+#[test]
+fn a_weld_line_beside_a_weld_on_a_side_joins_it() {
+    let (len, w, size) = (114.563, 17.0353, 4.19731);
+    let face = tab_face(len, w, 0.347406);
+    let spots = [(0.352764, 0.640941), (0.363640, 0.634115), (0.377657, 0.2)];
+    let w_ = welds(&spots.map(|(x, y)| (x * len, y * w)));
+    let shell = mesh(&face, &w_, size);
+    if let Err(e) = check(&face, &w_, &shell, size) {
+        panic!("{e}");
+    }
+    let worst = min_angle(&shell);
+    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+}
