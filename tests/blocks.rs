@@ -255,23 +255,35 @@ proptest! {
     }
 }
 
+/// The tab `tab_face(len, w, mid)` with welds at the fractions `spots` (along, across) meshed
+/// at `size`: every check passes and no corner is sharper than 30°.
+fn tab_meshed_well(len: f64, w: f64, mid: f64, size: f64, spots: &[(f64, f64)]) -> ShellMesh {
+    let face = tab_face(len, w, mid);
+    let w_ = welds(
+        &spots
+            .iter()
+            .map(|&(x, y)| (x * len, y * w))
+            .collect::<Vec<_>>(),
+    );
+    let shell = mesh(&face, &w_, size);
+    if let Err(e) = check(&face, &w_, &shell, size) {
+        panic!("{e}");
+    }
+    let worst = min_angle(&shell);
+    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+    shell
+}
+
 /// Two welds 2.6 apart on a round-ended tab, which the shell plan merges onto one line across
 /// the strip (a piece's end): they share one node, and no corner is sharper than 30°. The
 /// faces had put each on its nearest line, 1 mm apart, and the line between them bent to 23°.
 #[test]
 fn welds_the_plan_merges_share_their_node() {
-    let (len, w, size) = (157.734, 12.0, 6.756);
-    let face = tab_face(len, w, 0.3);
-    let w_ = welds(&[(0.8143 * len, 0.4852 * w), (0.7987 * len, 0.5686 * w)]);
-    let shell = mesh(&face, &w_, size);
-    if let Err(e) = check(&face, &w_, &shell, size) {
-        panic!("{e}");
-    }
+    let spots = [(0.8143, 0.4852), (0.7987, 0.5686)];
+    let shell = tab_meshed_well(157.734, 12.0, 0.3, 6.756, &spots);
     let placed: Vec<_> = shell.reports.iter().flat_map(|r| &r.welds).collect();
     assert_eq!(placed.len(), 2);
     assert_eq!(placed[0].node, placed[1].node, "{placed:?}");
-    let worst = min_angle(&shell);
-    assert!(worst >= 30.0, "a corner of {worst:.1}°");
 }
 
 /// Three welds round the line where the strip meets its cap's blocks (a piece's end, 8.7 mm
@@ -280,16 +292,8 @@ fn welds_the_plan_merges_share_their_node() {
 /// tolerance of one another, so the one above keeps a line of its own.
 #[test]
 fn welds_either_side_of_a_piece_end_do_not_all_move_onto_it() {
-    let (len, w, size) = (80.0, 19.76641723485542, 5.087265732279079);
-    let face = tab_face(len, w, 0.3);
     let spots = [(0.18589, 0.55712), (0.14905, 0.38541), (0.17889, 0.32383)];
-    let w_ = welds(&spots.map(|(x, y)| (x * len, y * w)));
-    let shell = mesh(&face, &w_, size);
-    if let Err(e) = check(&face, &w_, &shell, size) {
-        panic!("{e}");
-    }
-    let worst = min_angle(&shell);
-    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+    tab_meshed_well(80.0, 19.76641723485542, 0.3, 5.087265732279079, &spots);
 }
 
 /// Two welds 1.25 mm apart by a piece's end (the strip's cut): one 0.6 mm from the cut takes
@@ -298,14 +302,6 @@ fn welds_either_side_of_a_piece_end_do_not_all_move_onto_it() {
 /// of such a fixed one now moves onto it.
 #[test]
 fn a_weld_line_beside_a_weld_on_a_side_joins_it() {
-    let (len, w, size) = (114.563, 17.0353, 4.19731);
-    let face = tab_face(len, w, 0.347406);
     let spots = [(0.352764, 0.640941), (0.363640, 0.634115), (0.377657, 0.2)];
-    let w_ = welds(&spots.map(|(x, y)| (x * len, y * w)));
-    let shell = mesh(&face, &w_, size);
-    if let Err(e) = check(&face, &w_, &shell, size) {
-        panic!("{e}");
-    }
-    let worst = min_angle(&shell);
-    assert!(worst >= 30.0, "a corner of {worst:.1}°");
+    tab_meshed_well(114.563, 17.0353, 0.347406, 4.19731, &spots);
 }
