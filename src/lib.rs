@@ -29,38 +29,32 @@
 //! # }
 //! ```
 
+// The stages, in the order data flows through them (docs/ARCHITECTURE.md).
 pub mod assembly;
 pub mod blocks;
-pub mod colour;
-pub mod coons;
-pub mod counts;
-pub mod error;
+pub mod cad;
 pub mod export;
 pub mod face;
-pub mod fill;
-pub mod geom;
-pub mod grid;
+pub mod geometry;
 pub mod mesh;
-pub mod model;
-pub mod options;
-pub mod par;
-pub mod param;
-pub mod quality;
-pub mod report;
-pub mod seeding;
 pub mod shell;
-pub mod sides;
-pub mod smooth;
-pub mod snap;
 pub mod solid;
-pub mod spline;
-pub mod step;
-pub mod stepscan;
-pub mod svg;
-pub mod truck_json;
-pub mod unionfind;
-pub mod units;
-pub mod welds;
+pub mod tfi;
+pub mod util;
+
+pub mod error;
+pub mod options;
+pub mod report;
+
+// Each stage's modules under the names they had before the stages were folders, so that
+// `weldmap::step`, `weldmap::quality` and the rest are the same API as before.
+pub use cad::{step, stepscan, truck_json, units, welds};
+pub use export::svg;
+pub use face::fill;
+pub use geometry::{geom, model, param, spline};
+pub use mesh::{colour, quality};
+pub use tfi::{coons, counts, grid, seeding, sides, smooth, snap};
+pub use util::{par, unionfind};
 
 pub use error::{Error, Result};
 pub use face::{mesh_face, FacePlan};

@@ -2,7 +2,7 @@
 //! tolerances derived once from the element size ([`Tolerances`]).
 
 use crate::error::{Error, Result};
-use crate::quality::Limits;
+use crate::mesh::quality::Limits;
 use serde::Serialize;
 
 /// How welds are honoured.

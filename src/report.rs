@@ -1,10 +1,10 @@
 //! What happened to each face and weld: the records of the JSON report, built by the face
 //! meshers and the fill, gathered by the shell.
 
+use crate::cad::welds::Weld;
 use crate::error::{Error, Result};
-use crate::model::Face;
-use crate::quality::{QualitySummary, TriSummary};
-use crate::welds::Weld;
+use crate::geometry::model::Face;
+use crate::mesh::quality::{QualitySummary, TriSummary};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -154,7 +154,7 @@ pub struct FaceReport {
     pub quality: QualitySummary,
     /// What the constrained smoothing did round the dragged weld nodes.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub smoothing: Option<crate::smooth::SmoothStats>,
+    pub smoothing: Option<crate::tfi::smooth::SmoothStats>,
     /// Triangle quality of a filled face.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub triangle_quality: Option<TriSummary>,

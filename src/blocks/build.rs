@@ -1,8 +1,8 @@
 //! Block faces built from a face: its vertices and edges, the cuts, and loops of both.
 
 use super::curves::{Trimmed, UvPath};
-use crate::model::{Edge, Face, LoopEdge};
-use crate::param::SampledLoop;
+use crate::geometry::model::{Edge, Face, LoopEdge};
+use crate::geometry::param::SampledLoop;
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
 
@@ -40,7 +40,7 @@ impl Mark {
 impl Mark {
     /// The mark at arc fraction `f` of `side`, a chain of the loop `lp` (None at its last
     /// sample, or off the loop's edges).
-    pub fn on_side(lp: &SampledLoop, side: &crate::param::Chain, f: f64) -> Option<Mark> {
+    pub fn on_side(lp: &SampledLoop, side: &crate::geometry::param::Chain, f: f64) -> Option<Mark> {
         let bp = side.point_at(f);
         let (e, t, _) = bp.seg?;
         let k = lp.edges.iter().position(|le| le.edge == e)?;
@@ -52,6 +52,22 @@ impl Mark {
         let e = lp.edges[self.k].edge;
         (e, face.edges[e].curve.eval(self.t))
     }
+}
+
+/// One end of a cut on a long side: a loop vertex of the face, or a point inside an edge.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum End {
+    Vertex(usize),
+    Mark(Mark),
+}
+
+/// A cut across the strip: where it meets P and Q (their arc fractions) and how.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cut {
+    pub p: f64,
+    pub q: f64,
+    pub(super) on_p: End,
+    pub(super) on_q: End,
 }
 
 /// The pieces of a cut loop from the one at `a` up to (not including) the one at `z`, cyclic.

@@ -5,12 +5,11 @@
 //! a quarter disc) becomes three blocks meeting at an inner point G, as a triangle is split
 //! into three quads. docs/method.md, "Blocks".
 
-use super::build::{back, between, fwd, inside, Builder, Mark, Start};
-use super::strip::{Cut, End};
+use super::build::{back, between, fwd, inside, Builder, Cut, End, Mark, Start};
 use super::turning::cut_inside;
-use crate::model::LoopEdge;
-use crate::param::{Chain, SampledLoop};
-use crate::sides::{Analysis, Sides};
+use crate::geometry::model::LoopEdge;
+use crate::geometry::param::{Chain, SampledLoop};
+use crate::tfi::sides::{Analysis, Sides};
 use glam::DVec2;
 
 /// A long side's end corner this smooth (degrees) or smoother is tangent to the end side.

@@ -5,10 +5,10 @@
 //! docs/method.md, "Blocks".
 
 use super::build::{back, between, fwd, Builder, Mark};
-use crate::coons::Coons;
-use crate::model::Face;
-use crate::param::Chain;
-use crate::sides::{Analysis, Sides};
+use crate::geometry::model::Face;
+use crate::geometry::param::Chain;
+use crate::tfi::coons::Coons;
+use crate::tfi::sides::{Analysis, Sides};
 use glam::DVec3;
 
 /// Where a 4-sided face is cut: Coons s fractions (lines from P to Q) and t fractions (from R

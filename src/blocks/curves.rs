@@ -1,7 +1,7 @@
 //! The curves blocks add to a face: polylines in the surface's (u,v) (cuts and Coons iso-lines)
 //! and parts of an edge's curve.
 
-use crate::geom::{EdgeCurve, FaceSurface};
+use crate::geometry::geom::{EdgeCurve, FaceSurface};
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
 

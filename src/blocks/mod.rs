@@ -13,10 +13,10 @@ mod curves;
 mod strip;
 mod turning;
 
-use crate::model::Face;
-use crate::param::SampledLoop;
-use crate::sides::vertex_angles;
-use crate::sides::{analyse, Analysis};
+use crate::geometry::model::Face;
+use crate::geometry::param::SampledLoop;
+use crate::tfi::sides::vertex_angles;
+use crate::tfi::sides::{analyse, Analysis};
 use build::{back, between, fwd, reversed_run, run, Builder, Mark};
 use glam::{DVec2, DVec3};
 use std::collections::HashSet;

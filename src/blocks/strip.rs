@@ -4,30 +4,14 @@
 //! whole strip pairs them by arc length instead and slants its lines where one side has a
 //! fillet and the other a sharp corner. docs/method.md, "Blocks".
 
-use super::build::{back, between, fwd, inside, start_of, At, Builder, Mark};
+use super::build::{back, between, fwd, inside, start_of, At, Builder, Cut, End, Mark};
 use super::{cap, EdgeCut};
-use crate::model::{Face, LoopEdge};
-use crate::param::Chain;
-use crate::sides::{analyse, Analysis, Sides};
+use crate::geometry::model::{Face, LoopEdge};
+use crate::geometry::param::Chain;
+use crate::tfi::sides::{analyse, Analysis, Sides};
 
 /// A face is a strip when its short sides are at most this fraction of its long ones.
 const NARROW: f64 = 0.25;
-
-/// One end of a cut on a long side: a loop vertex of the face, or a point inside an edge.
-#[derive(Clone, Copy, Debug)]
-pub(super) enum End {
-    Vertex(usize),
-    Mark(Mark),
-}
-
-/// A cut across the strip: where it meets P and Q (their arc fractions) and how.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Cut {
-    pub p: f64,
-    pub q: f64,
-    on_p: End,
-    on_q: End,
-}
 
 /// A strip's analysis (4-sided), its cuts and its round ends: None when the face has neither.
 type Plan = (Analysis, Vec<Cut>, [Option<cap::Cap>; 2]);

@@ -1,10 +1,10 @@
 //! The boundary's turning: corners that split it evenly, the middle of a fillet's turn, inward
 //! directions and radii (docs/method.md, "Blocks").
 
-use crate::geom::FaceSurface;
-use crate::model::Face;
-use crate::param::{inside_polygon, sample_loops, SampledLoop};
-use crate::sides::vertex_angles;
+use crate::geometry::geom::FaceSurface;
+use crate::geometry::model::Face;
+use crate::geometry::param::{inside_polygon, sample_loops, SampledLoop};
+use crate::tfi::sides::vertex_angles;
 use glam::{DVec2, DVec3};
 
 /// A vertex whose interior angle is within this of 180° is no corner for the decomposition.

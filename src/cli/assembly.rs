@@ -148,7 +148,7 @@ pub fn run(
             eprintln!(
                 "weldmap: {}: {} not converted; the files hold the others",
                 file.display(),
-                super::mesh::dropped_line(d)
+                super::dropped_line(d)
             );
         }
     }

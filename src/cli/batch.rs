@@ -2,7 +2,7 @@
 //! directory, with `summary.json` (every report) and `summary.csv` (a row per face).
 
 use super::args::BatchArgs;
-use super::mesh::dropped_line;
+use super::dropped_line;
 use super::{message, message_in, out};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

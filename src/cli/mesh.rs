@@ -2,7 +2,7 @@
 //! method (three with `--compare`), into every output file, the report and the picture.
 
 use super::args::{metres_per_unit, MeshArgs, MeshJob};
-use super::{message_in, out, out_part};
+use super::{dropped_line, message_in, out, out_part};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -236,16 +236,6 @@ fn select_faces<'m>(a: &MeshArgs, model: &'m StepModel) -> weldmap::Result<Vec<&
         });
     }
     Ok(selected)
-}
-
-/// `face N (STEP #id): reason` for a face the STEP reader could not convert.
-pub fn dropped_line(d: &step::DroppedFace) -> String {
-    format!(
-        "face {} (STEP #{}): {}",
-        d.index,
-        d.step_id.unwrap_or(0),
-        d.reason
-    )
 }
 
 /// The `--report` JSON.

@@ -33,7 +33,7 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     if let Some(d) = model.dropped.iter().find(|d| range.contains(&d.index)) {
         return Err(Error::Unmappable {
             face: label,
-            what: format!("its {}", super::mesh::dropped_line(d)),
+            what: format!("its {}", super::dropped_line(d)),
         }
         .in_file(&a.file));
     }

@@ -8,14 +8,15 @@ pub mod hexes;
 pub mod msh;
 pub mod nastran;
 pub mod obj;
+pub mod svg;
 mod text;
 pub mod vtu;
 
+pub use crate::cad::units::{Material, UnitSystem};
 use crate::error::{Error, Result};
+use crate::mesh::quality::QualitySummary;
 use crate::mesh::QuadMesh;
-use crate::quality::QualitySummary;
 use crate::shell::deferred::DeferredFace;
-pub use crate::units::{Material, UnitSystem};
 use std::io::Write;
 use std::path::Path;
 
@@ -466,7 +467,7 @@ const DEFERRED: [&str; 2] = ["glb", "msh"];
 /// that summary (the report needs it), and all renamed at once. Returns the summary.
 pub fn write_all_deferred(
     face: &DeferredFace,
-    limits: &crate::quality::Limits,
+    limits: &crate::mesh::quality::Limits,
     opts: &ExportOptions,
     outputs: &[std::path::PathBuf],
     extra: impl FnOnce(&QualitySummary) -> Result<Vec<(std::path::PathBuf, Vec<u8>)>>,

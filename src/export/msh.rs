@@ -3,8 +3,8 @@
 //! (the triangle fallback) are type 2, tagged after every quad.
 
 use super::text::{ints_line, par_lines, xyz_line};
+use crate::mesh::quality::{Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::mesh::{Block, QuadMesh};
-use crate::quality::{Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::shell::deferred::DeferredFace;
 use glam::DVec3;
 use std::io::Write;
@@ -84,7 +84,7 @@ pub fn write_deferred(
         acc.add_chunk(&quality);
         out.write_all(&text)
     };
-    crate::par::ordered(bands, make, take)?;
+    crate::util::par::ordered(bands, make, take)?;
     writeln!(
         out,
         "$EndNodes\n$Elements\n1 {quads} 1 {quads}\n2 1 3 {quads}"

@@ -6,8 +6,8 @@
 //! (and 2, a connector). README "VTU fields" lists them all.
 
 use super::text::{par_values, Num};
+use crate::mesh::quality::METRICS;
 use crate::mesh::QuadMesh;
-use crate::quality::METRICS;
 use std::io::Write;
 
 pub(super) fn array<T: Num>(

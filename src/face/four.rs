@@ -4,18 +4,18 @@
 
 use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
-use crate::coons::Coons;
-use crate::counts::{pair_count_or_given, surface_counts, taper_count};
 use crate::error::Result;
-use crate::geom::FaceSurface;
-use crate::grid::{tfi, Grid, SideParams};
+use crate::geometry::geom::FaceSurface;
+use crate::mesh::quality::quad_quality;
 use crate::mesh::{from_grids, QuadMesh};
 use crate::options::{Method, Tolerances};
-use crate::quality::quad_quality;
 use crate::report::{FaceReport, WeldSkips};
-use crate::seeding::{merge_with_solo, node_params, SoftPoint};
-use crate::smooth::{SmoothStats, Smoother};
-use crate::snap::{snap_nearest, Taken};
+use crate::tfi::coons::Coons;
+use crate::tfi::counts::{pair_count_or_given, surface_counts, taper_count};
+use crate::tfi::grid::{tfi, Grid, SideParams};
+use crate::tfi::seeding::{merge_with_solo, node_params, SoftPoint};
+use crate::tfi::smooth::{SmoothStats, Smoother};
+use crate::tfi::snap::{snap_nearest, Taken};
 use glam::DVec3;
 use std::collections::{BTreeSet, HashMap};
 

@@ -2,18 +2,19 @@
 //! boundary analysis → sides → welds placed ([`welds`]) → a 4-sided map ([`four`]) or the
 //! tri-primitive split ([`three`]) → quality. docs/ARCHITECTURE.md, "Face".
 
+pub mod fill;
 pub mod four;
 pub mod three;
 pub mod welds;
 
-use crate::coons::Coons;
+use crate::cad::welds::Weld;
 use crate::error::{Error, Result};
+use crate::geometry::model::Face;
 use crate::mesh::{QuadMesh, WeldNode};
-use crate::model::Face;
 use crate::options::MeshOptions;
 use crate::report::{FaceReport, FaceStatus, Placement, SkippedWeld, WeldReport};
-use crate::sides::{analyse, Analysis, Sides};
-use crate::welds::Weld;
+use crate::tfi::coons::Coons;
+use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::HashMap;
 use std::sync::Arc;
 use welds::Placed;

@@ -4,16 +4,16 @@
 
 use super::welds::{off_surface, Placed};
 use super::{face_name, finish, Assigned, FaceContext, Outcome};
-use crate::coons::Coons;
-use crate::counts::{spoke_counts, three_sided_counts};
 use crate::error::Result;
-use crate::geom::{project, FaceSurface};
-use crate::grid::{tfi, Grid, SideParams};
+use crate::geometry::geom::{project, FaceSurface};
+use crate::geometry::param::Chain;
 use crate::mesh::{from_grids, QuadMesh};
 use crate::options::{Method, Tolerances};
-use crate::param::Chain;
 use crate::report::{FaceReport, WeldSkips};
-use crate::snap::snap_nearest;
+use crate::tfi::coons::Coons;
+use crate::tfi::counts::{spoke_counts, three_sided_counts};
+use crate::tfi::grid::{tfi, Grid, SideParams};
+use crate::tfi::snap::snap_nearest;
 use glam::{DVec2, DVec3};
 
 /// Mesh a 3-sided face at element size `size`.

@@ -1,11 +1,11 @@
 //! Placing welds on a face: projection onto the surface, inverse Coons (paper eqns 11-16) and
 //! the snap of welds next to a side onto it. Bad welds go through [`WeldSkips`].
 
-use crate::coons::Coons;
+use crate::cad::welds::Weld;
 use crate::error::Result;
-use crate::geom::{project, FaceSurface};
+use crate::geometry::geom::{project, FaceSurface};
 use crate::report::WeldSkips;
-use crate::welds::Weld;
+use crate::tfi::coons::Coons;
 use glam::{DVec2, DVec3};
 
 /// A weld projected onto the face.
@@ -115,7 +115,7 @@ fn place_one(
 }
 
 /// Distance from `p` to the side `chain` (its sampled polyline).
-fn distance_to(chain: &crate::param::Chain, p: DVec3) -> f64 {
+fn distance_to(chain: &crate::geometry::param::Chain, p: DVec3) -> f64 {
     chain.point_at(chain.nearest_fraction(p)).p.distance(p)
 }
 

@@ -2,11 +2,11 @@
 //! the smallest offset; a weld on none goes to the face whose boundary it is nearest to,
 //! which then reports it.
 
-use crate::geom::project;
+use crate::cad::welds::Weld;
+use crate::geometry::geom::project;
+use crate::geometry::model::Face;
+use crate::geometry::param::inside_polygon;
 use crate::mesh::WeldNode;
-use crate::model::Face;
-use crate::param::inside_polygon;
-use crate::welds::Weld;
 use glam::{DVec2, DVec3};
 
 /// A face's outer loop in (u,v) and in 3D, sampled once for locating many welds.
@@ -17,7 +17,7 @@ struct Outline {
 
 impl Outline {
     fn of(face: &Face) -> Option<Outline> {
-        let lp = crate::param::sample_loops(face)
+        let lp = crate::geometry::param::sample_loops(face)
             .into_iter()
             .max_by(|a, b| a.area.abs().total_cmp(&b.area.abs()))?;
         Some(Outline {
@@ -49,7 +49,7 @@ impl Outline {
                     .total_cmp(&surf.eval(*b).distance_squared(p))
             })?;
         let pr = project(surf, p, seed);
-        let uv = crate::param::unwrap_near(surf, pr.uv, seed);
+        let uv = crate::geometry::param::unwrap_near(surf, pr.uv, seed);
         inside_polygon(poly, uv).then_some(pr.distance)
     }
 }

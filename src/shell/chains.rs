@@ -2,8 +2,8 @@
 //! along s, 1: R/S along t) is element `2f + k` of one [`UnionFind`]; two faces' pairs join
 //! where the faces share a whole side, flipped when that side runs opposite ways in the two.
 
-use crate::coons::Coons;
-use crate::unionfind::UnionFind;
+use crate::tfi::coons::Coons;
+use crate::util::unionfind::UnionFind;
 use glam::DVec3;
 
 /// A side of a 4-sided face, as the chains match it.

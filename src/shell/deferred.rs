@@ -3,18 +3,18 @@
 //! never holds its mesh. The rows are [`mesh_shell`](super::mesh_shell)'s, node for node.
 
 use super::{guarded, ShellMesh};
-use crate::coons::Coons;
+use crate::cad::welds::Weld;
 use crate::error::Result;
 use crate::face::four::plain_side_params;
 use crate::face::{face_name, ms_since, FaceContext};
-use crate::grid::{SideParams, Tfi, TfiRows};
+use crate::geometry::model::Face;
+use crate::mesh::quality::{quad_quality, Gate, QualityChunk, QualitySummary};
 use crate::mesh::{coincident, QuadMesh};
-use crate::model::Face;
 use crate::options::MeshOptions;
-use crate::quality::{quad_quality, Gate, QualityChunk, QualitySummary};
 use crate::report::{FaceReport, FaceStatus};
-use crate::sides::{analyse, Sides};
-use crate::welds::Weld;
+use crate::tfi::coons::Coons;
+use crate::tfi::grid::{SideParams, Tfi, TfiRows};
+use crate::tfi::sides::{analyse, Sides};
 use glam::{DVec2, DVec3};
 
 /// One face's grid, ready to be made a band of rows at a time.
@@ -99,7 +99,7 @@ fn plan(face: &Face, opts: &MeshOptions) -> Result<Option<(Coons, SideParams, Fa
 /// collapsed to a point): [`crate::mesh::from_grids`] would merge them.
 fn has_seam(coons: &Coons, sp: &SideParams, face: &Face, tol: f64) -> bool {
     let surf = face.surface.as_ref();
-    let at = |c: &crate::param::Chain, f: f64| c.exact_at(f, surf, Some(face)).1;
+    let at = |c: &crate::geometry::param::Chain, f: f64| c.exact_at(f, surf, Some(face)).1;
     let (m, n) = (sp.p.len() - 1, sp.r.len() - 1);
     let pts: Vec<DVec3> = (0..=m)
         .flat_map(|i| [at(&coons.p, sp.p[i]), at(&coons.q, sp.q[i])])

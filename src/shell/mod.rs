@@ -1,7 +1,7 @@
 //! Mesh a shell: welds to faces ([`assign`]), one plan of counts over the chains of opposite
 //! sides ([`plan`], [`chains`], [`partial`]), every face meshed by [`crate::face`] (planned
 //! again while a merged soft point would invert an element), faces that cannot be mapped
-//! filled with triangles ([`crate::fill`]), shared nodes merged, every weld audited.
+//! filled with triangles ([`crate::face::fill`]), shared nodes merged, every weld audited.
 //! docs/ARCHITECTURE.md, "Shell".
 
 pub mod assign;
@@ -13,16 +13,16 @@ pub mod plan;
 pub use assign::{assign_welds, nearest_nodes, weld_offsets, welds_on_selected};
 pub use plan::{plan_shell, plan_shell_solo};
 
-use crate::counts::fill_size;
+use crate::cad::welds::Weld;
 use crate::error::{panic_message, Error, Result};
+use crate::face::fill::{fill_face, FillOptions};
 use crate::face::{mesh_face_planned, ms_since};
-use crate::fill::{fill_face, FillOptions};
+use crate::geometry::model::Face;
+use crate::mesh::quality::{tri_summary, QualitySummary, TriSummary};
 use crate::mesh::QuadMesh;
-use crate::model::Face;
 use crate::options::{MeshOptions, Method};
-use crate::quality::{tri_summary, QualitySummary, TriSummary};
 use crate::report::{FaceReport, PlacementCounts};
-use crate::welds::Weld;
+use crate::tfi::counts::fill_size;
 use glam::DVec3;
 use std::collections::BTreeSet;
 

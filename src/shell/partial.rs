@@ -4,7 +4,7 @@
 //! (docs/method.md, "Sides shared in part").
 
 use super::chains::{ChainRef, Chains};
-use crate::param::Chain;
+use crate::geometry::param::Chain;
 use glam::DVec3;
 use std::collections::{HashMap, HashSet};
 

@@ -5,17 +5,17 @@
 
 use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
-use crate::coons::Coons;
-use crate::counts::{chain_member_count, surface_counts, taper_count};
+use crate::cad::welds::Weld;
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
-use crate::model::Face;
+use crate::geometry::model::Face;
+use crate::geometry::param::Chain;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
-use crate::param::Chain;
 use crate::report::WeldSkips;
-use crate::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint};
-use crate::sides::{analyse, Analysis, Sides};
-use crate::welds::Weld;
+use crate::tfi::coons::Coons;
+use crate::tfi::counts::{chain_member_count, surface_counts, taper_count};
+use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint};
+use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
 
@@ -309,7 +309,7 @@ impl ChainSeeds {
     /// The soft points of [`ChainSeeds::node_params`], piece ends among them.
     fn soft_points(&self) -> Vec<SoftPoint> {
         // a piece's end is a soft point of no weld
-        use crate::seeding::PIECE_END as NO_WELD;
+        use crate::tfi::seeding::PIECE_END as NO_WELD;
         let mut alone = self.alone.clone();
         alone.extend(self.distinct_ends().into_iter().map(|e| (e, NO_WELD)));
         merge_with_solo(&self.points, &alone, self.longer, self.merge_tol)

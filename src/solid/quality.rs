@@ -1,7 +1,7 @@
 //! Hexahedron quality by Verdict's definitions (docs/method.md, "Hex quality"), nodes in
 //! VTK order (0–3 the bottom counter-clockwise seen from the top, 4–7 above them).
 
-use crate::quality::{summarise_metric, Limits, QualitySummary, METRICS};
+use crate::mesh::quality::{summarise_metric, Limits, QualitySummary, METRICS};
 use glam::DVec3;
 
 /// The quality of one hexahedron.

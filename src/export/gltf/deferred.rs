@@ -4,13 +4,12 @@
 //! document and the binary chunk are those [`super::write_glb`] writes for the same mesh, but
 //! for spaces after the JSON (its bounds are known only at the end, and written over it).
 
-use super::{
-    build, grid_mean_edge, grow, join, no_bounds, sample_rows, viridis, BlockArrays, Bounds,
-    GridShape, INDEX_CHUNK, LINE_LIFT,
-};
+use super::arrays::{BlockArrays, GridShape};
+use super::builder::{grow, join, no_bounds, Bounds, INDEX_CHUNK};
+use super::{build, grid_mean_edge, sample_rows, viridis, LINE_LIFT};
 use crate::export::ExportOptions;
+use crate::mesh::quality::{Gate, Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::mesh::{Block, QuadMesh};
-use crate::quality::{Gate, Limits, QualityAcc, QualityChunk, QualitySummary};
 use crate::shell::deferred::DeferredFace;
 use glam::DVec3;
 use gltf_json as json;
@@ -124,7 +123,7 @@ pub fn write_glb_deferred(
         }
         Ok(())
     };
-    crate::par::ordered((n + 1).div_ceil(per_band), make, take)?;
+    crate::util::par::ordered((n + 1).div_ceil(per_band), make, take)?;
 
     write_indices(out, bin0, &grid, &places)?;
     // the chunk's end padding, then the document with its bounds over the planned one
@@ -207,7 +206,7 @@ fn write_indices(
         let chunk = INDEX_CHUNK;
         let make = |c: usize| run(c * chunk..((c + 1) * chunk).min(len));
         let take = |c: Vec<u32>| out.write_all(bytemuck::cast_slice(&c));
-        crate::par::ordered(len.div_ceil(chunk), make, take)?;
+        crate::util::par::ordered(len.div_ceil(chunk), make, take)?;
     }
     Ok(())
 }
@@ -262,7 +261,7 @@ fn places(root: &json::Root) -> std::io::Result<Places> {
 /// the quality of the quads between them and the halo, and their colour values.
 fn make_band(
     face: &DeferredFace,
-    maker: &crate::grid::TfiRows,
+    maker: &crate::tfi::grid::TfiRows,
     rows: std::ops::Range<usize>,
     gate: &Gate,
     lift: f64,

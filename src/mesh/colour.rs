@@ -46,7 +46,7 @@ pub const TRIANGLE_ANGLES: (f64, f64) = (20.0, 60.0);
 /// A fill triangle's colour value: its smallest angle on [`TRIANGLE_ANGLES`] as [0, 1], -1
 /// (red) when it is inverted. D has no triangle form, and a triangle's scaled Jacobian on D's
 /// scale makes good triangles look middling.
-pub fn triangle_value(q: &crate::quality::TriQuality) -> f64 {
+pub fn triangle_value(q: &crate::mesh::quality::TriQuality) -> f64 {
     if q.scaled_jacobian.is_nan() || q.scaled_jacobian <= 0.0 {
         return -1.0;
     }

@@ -4,14 +4,14 @@
 //! edge they meshed, the nodes are theirs; elsewhere the edge is divided evenly by arc length,
 //! the same from either side, so two filled neighbours agree too. Welds become vertices.
 
+use crate::cad::welds::Weld;
 use crate::error::{Error, Result};
-use crate::geom::{project, FaceSurface};
+use crate::geometry::geom::{project, FaceSurface};
+use crate::geometry::model::Face;
+use crate::geometry::param::{sample_loops, unwrap_near, Chain};
 use crate::mesh::{Block, QuadMesh, WeldNode};
-use crate::model::Face;
 use crate::options::{MeshOptions, Tolerances};
-use crate::param::{sample_loops, unwrap_near, Chain};
 use crate::report::{FaceReport, FaceStatus, Placement, WeldReport, WeldSkips};
-use crate::welds::Weld;
 use glam::{DMat2, DVec2, DVec3};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
@@ -160,7 +160,7 @@ pub fn fill_face(
 
 /// The boundary of a face to fill: its sampled loops and the nodes along them.
 struct Boundary {
-    loops: Vec<crate::param::SampledLoop>,
+    loops: Vec<crate::geometry::param::SampledLoop>,
     nodes: Vec<Node>,
     /// Boundary segments, as node index pairs.
     constraints: Vec<[usize; 2]>,
@@ -463,7 +463,7 @@ fn finish_fill(
         welds: reports,
         skipped_welds: skips.skipped,
         warnings,
-        triangle_quality: Some(crate::quality::tri_summary(&mesh.tri_quality())),
+        triangle_quality: Some(crate::mesh::quality::tri_summary(&mesh.tri_quality())),
         ..FaceReport::new(face, FaceStatus::Ok)
     };
     report.count_placements();

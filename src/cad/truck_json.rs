@@ -4,7 +4,7 @@
 //! shapes carry no unit: lengths are taken as mm.
 
 use crate::error::{Error, Result};
-use crate::model::Face;
+use crate::geometry::model::Face;
 use std::path::Path;
 
 /// The faces of a truck-modeling JSON shape and each shell's range of them (one shell per

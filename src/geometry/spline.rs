@@ -10,7 +10,7 @@
 // The loops follow the textbook's index notation (A2.3), which is easier to check against it.
 #![allow(clippy::needless_range_loop)]
 
-use crate::geom::{FaceSurface, ParamBounds, SurfacePoint};
+use crate::geometry::geom::{FaceSurface, ParamBounds, SurfacePoint};
 use glam::{DVec2, DVec3, DVec4};
 use std::sync::Arc;
 
@@ -380,7 +380,7 @@ impl FastSpline {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::TruckSurface;
+    use crate::geometry::geom::TruckSurface;
     use truck_modeling::{BSplineSurface, KnotVec, NurbsSurface, Point3, Vector4};
 
     fn close(a: DVec3, b: DVec3, scale: f64) -> bool {

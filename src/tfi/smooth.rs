@@ -4,9 +4,9 @@
 //! taken only when it raises the worst distortion D of the four quads round the node, so the
 //! face's min D never falls and no element inverts.
 
-use crate::geom::FaceSurface;
-use crate::grid::Grid;
-use crate::quality::quad_quality;
+use crate::geometry::geom::FaceSurface;
+use crate::mesh::quality::quad_quality;
+use crate::tfi::grid::Grid;
 use glam::{DVec2, DVec3};
 use serde::Serialize;
 

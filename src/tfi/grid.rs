@@ -1,8 +1,9 @@
 //! Boundary-blended TFI (eqns 20-21, the "intersection of lines" form of docs/method.md).
 
-use crate::coons::Coons;
-use crate::geom::FaceSurface;
-use crate::model::Face;
+use crate::geometry::geom::FaceSurface;
+use crate::geometry::model::Face;
+pub use crate::mesh::Grid;
+use crate::tfi::coons::Coons;
 use glam::{DVec2, DVec3};
 
 /// Node parameters on the four sides: `p`, `q` have m+1 entries, `r`, `s` have n+1.
@@ -12,24 +13,6 @@ pub struct SideParams {
     pub q: Vec<f64>,
     pub r: Vec<f64>,
     pub s: Vec<f64>,
-}
-
-/// A structured grid of (m+1) × (n+1) nodes, row-major with i along s fastest.
-#[derive(Clone, Debug)]
-pub struct Grid {
-    pub m: usize,
-    pub n: usize,
-    pub uv: Vec<DVec2>,
-    pub xyz: Vec<DVec3>,
-    /// Unit surface normal (of the parametrisation) at each node.
-    pub nrm: Vec<DVec3>,
-}
-
-impl Grid {
-    #[inline]
-    pub fn idx(&self, i: usize, j: usize) -> usize {
-        j * (self.m + 1) + i
-    }
 }
 
 /// The blended Coons parameters of node (i, j), eqn 21:

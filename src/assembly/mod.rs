@@ -3,12 +3,12 @@
 //! shell (parts do not conform to each other), and per weld a connector joins the nodes of
 //! consecutive sheets in stack order. docs/method.md, "Assemblies".
 
+use crate::cad::welds::Weld;
 use crate::error::{Error, Result};
+use crate::geometry::model::Face;
 use crate::mesh::{Connector, QuadMesh, WeldNode};
-use crate::model::Face;
 use crate::options::{MeshOptions, Method, Tolerances};
 use crate::shell::{mesh_shell, nearest_nodes, weld_offsets, ShellMesh};
-use crate::welds::Weld;
 use glam::DVec3;
 
 /// One part: its name (for decks and messages) and its faces.

@@ -4,9 +4,9 @@
 //! on its own and a face that does not come back is reported by its STEP id (docs/ARCHITECTURE.md, "STEP import").
 
 use crate::error::{Error, Result};
-use crate::geom::{v3, FaceSurface, TruckCurve, TruckSurface};
-use crate::model::{Edge, Face, LoopEdge};
-use crate::spline::FastSpline;
+use crate::geometry::geom::{v3, FaceSurface, TruckCurve, TruckSurface};
+use crate::geometry::model::{Edge, Face, LoopEdge};
+use crate::geometry::spline::FastSpline;
 use ruststep::ast::{EntityInstance, Name};
 use ruststep::tables::PlaceHolder;
 use std::collections::HashMap;
@@ -64,7 +64,7 @@ pub fn read(path: &Path) -> Result<StepModel> {
         .next();
     if first == Some(0x7b) {
         let t0 = std::time::Instant::now();
-        let (faces, shells) = crate::truck_json::parse(&text, path)?;
+        let (faces, shells) = crate::cad::truck_json::parse(&text, path)?;
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         return Ok(StepModel {
             faces,
@@ -89,7 +89,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     }
     let t_start = std::time::Instant::now();
     // the scanner checks every entity and gives them as ruststep's parser would
-    let mut prepared = crate::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
+    let mut prepared = crate::cad::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
     let data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
@@ -593,7 +593,7 @@ mod tests {
             let Ok(text) = std::fs::read_to_string(f) else {
                 continue;
             };
-            let Ok(prepared) = crate::stepscan::prepare(&text) else {
+            let Ok(prepared) = crate::cad::stepscan::prepare(&text) else {
                 continue;
             };
             let parsed = std::panic::catch_unwind(|| ruststep::parser::parse(&prepared.text));

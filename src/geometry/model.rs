@@ -1,6 +1,6 @@
 //! A CAD face as the mesher sees it: a surface and loops of oriented edges.
 
-use crate::geom::{EdgeCurve, FaceSurface};
+use crate::geometry::geom::{EdgeCurve, FaceSurface};
 use glam::DVec3;
 use std::sync::Arc;
 
@@ -87,7 +87,7 @@ impl Face {
 impl Face {
     /// A face built in code with truck-modeling (its oriented surface and boundary wires).
     pub fn from_truck(face: &truck_modeling::Face, index: usize) -> Face {
-        use crate::geom::{v3, TruckCurve, TruckSurface};
+        use crate::geometry::geom::{v3, TruckCurve, TruckSurface};
         use truck_modeling::Surface;
         let surface = face.oriented_surface();
         let clamp = !matches!(surface, Surface::Plane(_) | Surface::RevolutedCurve(_));

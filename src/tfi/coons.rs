@@ -1,6 +1,6 @@
 //! Coons bilinear blending in (u,v) (paper eqn 5) and its inverse by damped Newton (eqns 11-16).
 
-use crate::param::Chain;
+use crate::geometry::param::Chain;
 use glam::DVec2;
 
 /// A Coons patch over four sides parameterised by normalised 3D arc length.
@@ -159,7 +159,7 @@ impl Coons {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::param::BPoint;
+    use crate::geometry::param::BPoint;
     use glam::DVec3;
 
     fn line(a: DVec2, b: DVec2) -> Chain {

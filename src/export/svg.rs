@@ -2,9 +2,9 @@
 //! filled faces by their smallest angle, on their own scale), welds marked; and the legend of
 //! those colours on their own (`docs/colour_legend.svg`).
 
-use crate::colour::{colour, VIRIDIS};
+use crate::mesh::colour::{colour, VIRIDIS};
+use crate::mesh::quality::QuadQuality;
 use crate::mesh::QuadMesh;
-use crate::quality::QuadQuality;
 use glam::{DVec2, DVec3};
 use std::fmt::Write as _;
 use std::io::Write;
@@ -145,7 +145,7 @@ pub fn legend_picture() -> String {
         let _ = writeln!(s, r#"<stop offset="{t}" stop-color="{}"/>"#, colour(t));
     }
     let _ = writeln!(s, "</linearGradient></defs>");
-    let (lo, hi) = crate::colour::TRIANGLE_ANGLES;
+    let (lo, hi) = crate::mesh::colour::TRIANGLE_ANGLES;
     let scales = [
         (
             "quads: distortion D",
@@ -264,11 +264,11 @@ fn panel(s: &mut String, l: &Layout, k: usize, p: &Panel) {
         } else {
             let t = &p.mesh.tris[e - nq];
             let up = t.iter().map(|&i| p.mesh.normals[i]).sum::<DVec3>();
-            let q = crate::quality::tri_quality(&[c[0], c[1], c[2]], Some(up));
+            let q = crate::mesh::quality::tri_quality(&[c[0], c[1], c[2]], Some(up));
             let _ = writeln!(
                 s,
                 r#"<polygon class="tri" points="{pts}" fill="{}"><title>triangle {e} smallest angle {:.1}°</title></polygon>"#,
-                colour(crate::colour::triangle_value(&q)),
+                colour(crate::mesh::colour::triangle_value(&q)),
                 q.min_angle_deg,
             );
         }

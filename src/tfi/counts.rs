@@ -2,12 +2,12 @@
 //! ([`MeshOptions::element_size`]): the pair count of eqn 17, counts raised for soft points, the tri-primitive's even
 //! counts, a chain's count over the faces it crosses, and the triangle size of a filled face.
 
-use crate::coons::Coons;
 use crate::error::Result;
-use crate::geom::FaceSurface;
-use crate::model::Face;
+use crate::geometry::geom::FaceSurface;
+use crate::geometry::model::Face;
+use crate::geometry::param::Chain;
 use crate::options::MeshOptions;
-use crate::param::Chain;
+use crate::tfi::coons::Coons;
 
 /// Element count for a pair of opposite sides (eqn 17): `max(round(L/size), n + 1)`, n distinct
 /// interior soft points, L the mean 3D length of the two sides.
@@ -225,7 +225,7 @@ pub fn chain_member_count(
 pub fn fill_size(opts: &MeshOptions, face: &Face) -> Result<f64> {
     match (opts.size, opts.counts) {
         (None, Some((m, n))) if m > 0 && n > 0 => {
-            let perimeter: f64 = crate::param::sample_loops(face)
+            let perimeter: f64 = crate::geometry::param::sample_loops(face)
                 .iter()
                 .map(|l| {
                     let n = l.pts.len();
@@ -256,7 +256,7 @@ mod bend_tests {
             assert!(1.0 + (a / b - 1.0) / n <= ROW_RATIO + 1e-12);
         }
     }
-    use crate::param::BPoint;
+    use crate::geometry::param::BPoint;
     use glam::{DVec2, DVec3};
 
     fn arc(radius: f64, angle: f64, n: usize) -> Chain {

@@ -4,8 +4,8 @@
 //! inverted onto the surface, hinted by the previous one (docs/ARCHITECTURE.md, "STEP import"). Walking the loop
 //! continuously unwraps periodic directions, so a seamed cylinder becomes a rectangle.
 
-use crate::geom::{project, project_in_domain, FaceSurface};
-use crate::model::{Face, LoopEdge};
+use crate::geometry::geom::{project, project_in_domain, FaceSurface};
+use crate::geometry::model::{Face, LoopEdge};
 use glam::{DVec2, DVec3};
 
 /// Samples per CAD edge. Arc length error of the polyline is O((π/N)²) for an arc.

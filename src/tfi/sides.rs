@@ -1,7 +1,7 @@
 //! Corner picking → four logical sides (pseudo-edges), or three for the tri-primitive split.
 
-use crate::model::Face;
-use crate::param::{sample_loops, Chain, SampledLoop};
+use crate::geometry::model::Face;
+use crate::geometry::param::{sample_loops, Chain, SampledLoop};
 use glam::DVec3;
 
 /// A vertex whose interior angle is below this is a corner candidate; above it, a vertex joins

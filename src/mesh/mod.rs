@@ -1,12 +1,34 @@
-//! QuadMesh: nodes, (u,v), outward normals, quads wound counter-clockwise seen from outside,
-//! and the triangles of faces filled by the triangle fallback (wound the same way).
+//! The mesh and what measures it: [`QuadMesh`] (nodes, (u,v), outward normals, quads wound
+//! counter-clockwise seen from outside, and the triangles of faces filled by the triangle
+//! fallback, wound the same way), the structured [`Grid`] a patch's TFI fills, the quality
+//! metrics ([`quality`]) and the pictures' colour map ([`colour`]).
 
-use crate::grid::Grid;
-use crate::quality::{quad_quality, tri_quality, QuadQuality, TriQuality};
-use crate::unionfind::UnionFind;
+pub mod colour;
+pub mod quality;
+
+use crate::util::unionfind::UnionFind;
 use glam::{DVec2, DVec3};
+use quality::{quad_quality, tri_quality, QuadQuality, TriQuality};
 use std::borrow::Cow;
 use std::ops::Range;
+
+/// A structured grid of (m+1) × (n+1) nodes, row-major with i along s fastest.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    pub m: usize,
+    pub n: usize,
+    pub uv: Vec<DVec2>,
+    pub xyz: Vec<DVec3>,
+    /// Unit surface normal (of the parametrisation) at each node.
+    pub nrm: Vec<DVec3>,
+}
+
+impl Grid {
+    #[inline]
+    pub fn idx(&self, i: usize, j: usize) -> usize {
+        j * (self.m + 1) + i
+    }
+}
 
 /// The nodes and quads of one face within a [`QuadMesh`].
 #[derive(Clone, Debug)]
@@ -428,12 +450,12 @@ impl QuadMesh {
     }
 
     /// The quality summary of every quad against `limits` and D of each, computed in
-    /// parallel without keeping the quads' qualities ([`crate::quality::summarise_quads`]).
+    /// parallel without keeping the quads' qualities ([`crate::mesh::quality::summarise_quads`]).
     pub fn quality_summary(
         &self,
-        limits: &crate::quality::Limits,
-    ) -> (crate::quality::QualitySummary, Vec<f32>) {
-        crate::quality::summarise_quads(self.quads.len(), |k| self.quality_of(k), limits)
+        limits: &crate::mesh::quality::Limits,
+    ) -> (crate::mesh::quality::QualitySummary, Vec<f32>) {
+        crate::mesh::quality::summarise_quads(self.quads.len(), |k| self.quality_of(k), limits)
     }
 
     /// Quality of quad `k`, oriented by its nodes' outward normals.
@@ -465,8 +487,10 @@ impl QuadMesh {
                 .into_par_iter()
                 .with_min_len(1024)
                 .map(|k| {
-                    crate::quality::quad_distortion(&self.quad_points(k), self.quad_reference(k))
-                        as f32
+                    crate::mesh::quality::quad_distortion(
+                        &self.quad_points(k),
+                        self.quad_reference(k),
+                    ) as f32
                 })
                 .collect(),
         )
@@ -540,14 +564,14 @@ mod tests {
                 m.quads.push([a, a + 1, a + n + 2, a + n + 1]);
             }
         }
-        let limits = crate::quality::Limits::default();
+        let limits = crate::mesh::quality::Limits::default();
         let all = m.quad_quality();
         // each metric on its own, from the kept qualities, as the hex summaries do it
-        let want: Vec<crate::quality::MetricSummary> = crate::quality::METRICS
+        let want: Vec<crate::mesh::quality::MetricSummary> = crate::mesh::quality::METRICS
             .iter()
             .zip(limits.0)
             .map(|(d, l)| {
-                crate::quality::summarise_metric(d, all.iter().map(d.of_quad).collect(), l)
+                crate::mesh::quality::summarise_metric(d, all.iter().map(d.of_quad).collect(), l)
             })
             .collect();
         let failing_any = all.iter().filter(|q| !limits.passes(q)).count();

@@ -1,0 +1,8 @@
+//! Reading what users bring: STEP files (scanned by our own bounded parser, converted through
+//! truck-stepio), truck-modeling's JSON, the file's length unit, and weld files (CSV, MCF, xMCF).
+
+pub mod step;
+pub mod stepscan;
+pub mod truck_json;
+pub mod units;
+pub mod welds;

@@ -1,0 +1,77 @@
+//! Checks of entities the parser read well but truck could not use: B-spline degrees,
+//! control point and knot counts that disagree.
+
+use super::parser::records;
+use super::MAX_DEGREE;
+use ruststep::ast::{EntityInstance, Parameter as Param};
+
+/// A B-spline curve or surface whose degree, control points and knots do not agree.
+pub(super) fn check_bspline(inst: &EntityInstance) -> Option<String> {
+    let rec = |name: &str| {
+        let r = records(inst).iter().find(|r| r.name == name)?;
+        match &r.parameter {
+            Param::List(params) => Some(params),
+            _ => None,
+        }
+    };
+    let int = |p: Option<&Param>| match p {
+        Some(Param::Integer(v)) => Some(*v),
+        _ => None,
+    };
+    let len = |p: Option<&Param>| match p {
+        Some(Param::List(v)) => Some(v.len()),
+        _ => None,
+    };
+    let sum = |p: Option<&Param>| match p {
+        Some(Param::List(v)) => v.iter().map(|x| int(Some(x))).sum::<Option<i64>>(),
+        _ => None,
+    };
+    let degree_ok = |d: i64| (1..=MAX_DEGREE).contains(&d);
+    // simple: (name, degree, points, form, closed, self, mults, knots, spec); complex: the
+    // B_SPLINE_CURVE part (degree, points, ...) beside B_SPLINE_CURVE_WITH_KNOTS (mults, knots, spec)
+    if let Some(k) = rec("B_SPLINE_CURVE_WITH_KNOTS") {
+        let (d, n, mults) = match rec("B_SPLINE_CURVE") {
+            Some(c) => (int(c.first()), len(c.get(1)), k.first()),
+            None if k.len() >= 8 => (int(k.get(1)), len(k.get(2)), k.get(6)),
+            None => return None,
+        };
+        let (d, n) = (d?, n? as i64);
+        if !degree_ok(d) {
+            return Some(format!(
+                "B-spline curve of degree {d} (1 to {MAX_DEGREE} accepted)"
+            ));
+        }
+        let m = sum(mults)?;
+        if m != n + d + 1 {
+            return Some(format!(
+                "B-spline curve of degree {d} with {n} control points and {m} knots (multiplicities summed): they do not agree"
+            ));
+        }
+    }
+    // simple: (name, du, dv, points, form, uc, vc, self, umults, vmults, uknots, vknots, spec);
+    // complex: B_SPLINE_SURFACE (du, dv, points, ...) beside the knots part (umults, vmults, ...)
+    if let Some(k) = rec("B_SPLINE_SURFACE_WITH_KNOTS") {
+        let (du, dv, pts, mu, mv) = match rec("B_SPLINE_SURFACE") {
+            Some(c) => (int(c.first()), int(c.get(1)), c.get(2), k.first(), k.get(1)),
+            None if k.len() >= 12 => (int(k.get(1)), int(k.get(2)), k.get(3), k.get(8), k.get(9)),
+            None => return None,
+        };
+        let (du, dv) = (du?, dv?);
+        let Some(Param::List(rows)) = pts else {
+            return None;
+        };
+        let (nu, nv) = (rows.len() as i64, len(rows.first())? as i64);
+        if !degree_ok(du) || !degree_ok(dv) {
+            return Some(format!(
+                "B-spline surface of degrees {du}, {dv} (1 to {MAX_DEGREE} accepted)"
+            ));
+        }
+        let (mu, mv) = (sum(mu)?, sum(mv)?);
+        if mu != nu + du + 1 || mv != nv + dv + 1 {
+            return Some(format!(
+                "B-spline surface with {nu} x {nv} control points and {mu} x {mv} knots: they do not agree"
+            ));
+        }
+    }
+    None
+}
