@@ -1,14 +1,16 @@
 //! weldmap: structured quad meshes of CAD faces whose grid lines pass through spot welds.
 //!
-//! The pipeline runs one way (docs/ARCHITECTURE.md): STEP faces ([`step`]) → four logical
-//! sides ([`sides`]) → boundary curves in (u,v) with arc-length tables ([`param`]) → welds
-//! projected and inverted to Coons (s,t) by Newton ([`face::welds`], [`coons`], paper eqns
-//! 11-16) → soft points reflected onto the sides, merged, and the boundary re-seeded
-//! ([`seeding`], [`counts`], eqns 17-19) → boundary-blended TFI ([`grid`], eqns 20-21) → exact
-//! snap → 3D quads ([`mesh`]) → quality ([`quality`], eqn 22) → files ([`export`]).
-//! [`face`] chains the stages for one face; [`shell`] plans the counts of a whole shell,
-//! meshes every face, fills those that cannot be mapped ([`fill`]) and merges shared nodes:
-//! [`shell::mesh_shell`] is the whole job for a file's faces:
+//! The pipeline runs one way, and the folders are its stages (docs/ARCHITECTURE.md): STEP
+//! faces ([`cad::step`]) → four logical sides ([`tfi::sides`]) → boundary curves in (u,v) with
+//! arc-length tables ([`geometry::param`]) → welds projected and inverted to Coons (s,t) by
+//! Newton ([`face::welds`], [`tfi::coons`], paper eqns 11-16) → soft points reflected onto the
+//! sides, merged, and the boundary re-seeded ([`tfi::seeding`], [`tfi::counts`], eqns 17-19) →
+//! boundary-blended TFI ([`tfi::grid`], eqns 20-21) → exact snap → 3D quads ([`mesh`]) →
+//! quality ([`mesh::quality`], eqn 22) → files ([`export`]). [`face`] chains the stages for one
+//! face; [`blocks`] splits faces into mapped blocks; [`shell`] plans the counts of a whole
+//! shell, meshes every face, fills those that cannot be mapped ([`face::fill`]) and merges
+//! shared nodes; [`solid`] and [`assembly`] build on it. [`shell::mesh_shell`] is the whole
+//! job for a file's faces:
 //!
 //! ```
 //! # fn main() -> weldmap::Result<()> {

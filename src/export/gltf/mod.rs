@@ -8,7 +8,7 @@
 //! node named `welds`, as viewers draw points a pixel wide; an assembly's connectors are LINES
 //! in a node `connectors`). A face filled with triangles (the triangle fallback) has its
 //! triangles in the TRIANGLES primitive, coloured on their own scale (smallest angle, see
-//! `colour.rs`), and their edges in LINES. Positions are in metres, as glTF requires.
+//! `mesh/colour.rs`), and their edges in LINES. Positions are in metres, as glTF requires.
 
 use super::ExportOptions;
 use crate::mesh::colour::viridis;

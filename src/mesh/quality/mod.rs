@@ -1,6 +1,6 @@
 //! Per-element quality in 3D (docs/method.md, "Element quality"), the one table of metric
 //! definitions ([`METRICS`]) that limits, summaries, the report, the VTU writer and the CLI's
-//! flags all read; the kernels ([`kernel`]) and the summaries ([`summary`]). Works on points:
+//! flags all read; the kernels (`kernel.rs`) and the summaries (`summary.rs`). Works on points:
 //! the mesh asks it, never the reverse.
 
 use serde::Serialize;
