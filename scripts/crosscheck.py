@@ -61,11 +61,14 @@ FIXTURES = [
     "hat_channel",
     "patch_panel",
     "t_flange",
-    # faces that cannot be mapped, filled with triangles (--fallback tri)
+    # faces with holes: a washer round each
     "plate_with_hole",
     "holed_flange",
+    # faces that cannot be mapped, filled with triangles (--fallback tri)
+    "twin_holes",
+    "twin_hole_flange",
 ]
-EXTRA = {"plate_with_hole": ["--fallback", "tri"], "holed_flange": ["--fallback", "tri"]}
+EXTRA = {"twin_holes": ["--fallback", "tri"], "twin_hole_flange": ["--fallback", "tri"]}
 FORMATS = ["obj", "glb", "gltf", "bdf", "inp", "vtu", "msh"]
 
 

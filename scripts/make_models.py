@@ -142,8 +142,15 @@ def cone_sector():
 
 
 def plate_with_hole():
-    """100 x 80 plate with a hole of radius 10: not mappable."""
+    """100 x 80 plate with a hole of radius 10: a washer round it (docs/method.md, "Washers")."""
     return cq.Workplane("XY").rect(100, 80).extrude(1).faces("<Z").workplane().hole(20).faces("<Z").val()
+
+
+def twin_holes():
+    """100 x 80 plate with two holes of radius 10 only 4 apart: no room for a washer each, so
+    no block layout (the fallbacks fill it)."""
+    return (cq.Workplane("XY").rect(100, 80).extrude(1).faces("<Z").workplane()
+            .pushPoints([(-12, 0), (12, 0)]).hole(20).faces("<Z").val())
 
 
 def offset_panel():
@@ -215,6 +222,28 @@ def holed_flange():
     left = cq.Face.makeFromWires(
         cq.Wire.makePolygon([V(0, 0, 0), V(0, 60, 0), V(0, 60, 40), V(0, 0, 40)], close=True),
         [circle((0, 30, 20), (1, 0, 0), 6.0)])
+    right = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(100, 0, 0), V(100, 0, 40), V(100, 60, 40), V(100, 60, 0)], close=True))
+    sew = BRepBuilderAPI_Sewing(1e-6)
+    for f in (floor, left, right):
+        sew.Add(f.wrapped)
+    sew.Perform()
+    return cq.Shape.cast(sew.SewedShape())
+
+
+def twin_hole_flange():
+    """The holed flange's channel with two holes 4 apart in the floor (radius 10) and in the
+    left wall (radius 6): those two faces have no block layout (--fallback tri fills them);
+    the right wall is mapped, and they share edges."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Sewing
+    V = cq.Vector
+    circle = lambda c, n, r: cq.Wire.makeCircle(r, V(*c), V(*n))
+    floor = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(0, 0, 0), V(100, 0, 0), V(100, 60, 0), V(0, 60, 0)], close=True),
+        [circle((38, 30, 0), (0, 0, 1), 10.0), circle((62, 30, 0), (0, 0, 1), 10.0)])
+    left = cq.Face.makeFromWires(
+        cq.Wire.makePolygon([V(0, 0, 0), V(0, 60, 0), V(0, 60, 40), V(0, 0, 40)], close=True),
+        [circle((0, 22, 20), (1, 0, 0), 6.0), circle((0, 38, 20), (1, 0, 0), 6.0)])
     right = cq.Face.makeFromWires(
         cq.Wire.makePolygon([V(100, 0, 0), V(100, 0, 40), V(100, 60, 40), V(100, 60, 0)], close=True))
     sew = BRepBuilderAPI_Sewing(1e-6)
@@ -488,6 +517,9 @@ def welds_for(name, face):
     if name == "holed_flange":
         # two on the holed floor, one on the holed wall, two on the plain wall
         return [("H1", (20, 15, 0)), ("H2", (80, 45, 0)), ("H3", (0, 12, 30)), ("H4", (100, 20, 10)), ("H5", (100, 40, 30))]
+    if name == "twin_hole_flange":
+        # two on the floor (one between the holes), one on the holed wall, two on the plain wall
+        return [("H1", (20, 15, 0)), ("H2", (50, 50, 0)), ("H3", (0, 12, 30)), ("H4", (100, 20, 10)), ("H5", (100, 40, 30))]
     if name == "t_flange":
         # a line along the floor near the split edge, one on each wall
         return [("T1", (12, 10, 0)), ("T2", (12, 30, 0)), ("T3", (12, 50, 0)), ("T4", (70, 40, 0)),
@@ -532,6 +564,7 @@ FIXTURES = {
     "full_cylinder": full_cylinder,
     "cone_sector": cone_sector,
     "plate_with_hole": plate_with_hole,
+    "twin_holes": twin_holes,
     "offset_panel": offset_panel,
     "mixed_shell": mixed_shell,
     "two_arcs": two_arcs,
@@ -539,6 +572,7 @@ FIXTURES = {
     "hat_channel": hat_channel,
     "patch_panel": patch_panel,
     "holed_flange": holed_flange,
+    "twin_hole_flange": twin_hole_flange,
     "t_flange": t_flange,
     "stamped_pan": stamped_pan,
     "pan_flange": pan_flange,
@@ -553,7 +587,7 @@ FIXTURES = {
 SOLIDS = ("bearing_sector", "lofted_block", "bspline_top_block")
 
 # fixtures of several faces (written as shells; their areas record the face count)
-SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "t_flange",
+SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "twin_hole_flange", "t_flange",
           "stamped_pan", "pan_flange", "hat_end_flanges")
 
 

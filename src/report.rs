@@ -127,6 +127,26 @@ pub struct SkippedWeld {
     pub reason: String,
 }
 
+/// How a face was meshed (docs/method.md): one map, one map with washers round its holes, the
+/// tri-primitive split of a 3-sided face, or a fill.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FaceLayout {
+    Map,
+    Washers,
+    TriSplit,
+    TriangleFill,
+}
+
+/// A hole's washer, as in the report: the hole (from 1, in the face's loop order after the
+/// outer loop), its rows of quads and the nodes on its edge.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct WasherReport {
+    pub hole: usize,
+    pub rings: usize,
+    pub hole_nodes: usize,
+}
+
 /// Per-face result, as in the JSON report.
 #[derive(Clone, Debug, Serialize)]
 pub struct FaceReport {
@@ -136,6 +156,12 @@ pub struct FaceReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub block: Option<(usize, usize)>,
     pub status: FaceStatus,
+    /// How it was meshed (none when it was not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub layout: Option<FaceLayout>,
+    /// Its holes' washers.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub washers: Vec<WasherReport>,
     pub sides: usize,
     pub nodes: usize,
     pub quads: usize,
@@ -175,6 +201,8 @@ impl FaceReport {
             step_id: face.step_id,
             block: face.block,
             status,
+            layout: None,
+            washers: vec![],
             sides: 0,
             nodes: 0,
             quads: 0,

@@ -13,7 +13,7 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
         "semi_annulus.step",
         "semi_annulus_welds.csv",
         "bent_flange.step",
-        "plate_with_hole.step",
+        "twin_holes.step",
     ] {
         std::fs::copy(model(f), input.join(f)).unwrap();
     }
@@ -45,7 +45,7 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(
         stderr
-            .contains("plate_with_hole.step: face 0 (STEP #17): 1 hole, cannot be mapped (failed)"),
+            .contains("twin_holes.step: face 0 (STEP #17): 2 hole(s), no washer layout: holes 1 and 2 are too near each other for a washer each (failed)"),
         "{stderr}"
     );
     // outputs mirror the inputs' paths below the input directory
@@ -57,7 +57,7 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
             );
         }
     }
-    assert!(!out.join("plate_with_hole.glb").exists());
+    assert!(!out.join("twin_holes.glb").exists());
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let files = v.as_array().unwrap();
@@ -89,13 +89,13 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
         "X.welds.csv not picked up"
     );
     assert_eq!(by("bent_flange.step")["faces"].as_array().unwrap().len(), 2);
-    assert_eq!(by("plate_with_hole.step")["status"], "failed");
+    assert_eq!(by("twin_holes.step")["status"], "failed");
     // the CSV: a row per face plus one for the failed file
     let (head, rows) = summary_rows(&out);
     assert_eq!(rows.len(), 1 + 2 + 1 + 1);
     assert!(rows
         .iter()
-        .any(|r| r[0].ends_with("plate_with_hole.step") && &r[head["status"]] == "failed"));
+        .any(|r| r[0].ends_with("twin_holes.step") && &r[head["status"]] == "failed"));
     let sa = rows
         .iter()
         .find(|r| r[0].ends_with("semi_annulus.step"))
@@ -130,8 +130,8 @@ fn batch_with_fallback_tri_fills_the_holed_plate_and_exits_0() {
     let o = Command::new(bin())
         .args([
             "batch",
-            model("plate_with_hole.step").to_str().unwrap(),
-            model("holed_flange.step").to_str().unwrap(),
+            model("twin_holes.step").to_str().unwrap(),
+            model("twin_hole_flange.step").to_str().unwrap(),
             "-o",
             out.to_str().unwrap(),
             "--size",
@@ -155,12 +155,12 @@ fn batch_with_fallback_tri_fills_the_holed_plate_and_exits_0() {
         assert_eq!(&r[head["status"]], "ok");
         let tris: usize = r[head["triangles"]].parse().unwrap();
         let quads: usize = r[head["quads"]].parse().unwrap();
-        // the plain wall (face 2 of holed_flange) is quads, the holed faces triangles
-        let plain = r[0].ends_with("holed_flange.step") && &r[head["face"]] == "2";
+        // the plain wall (face 2 of twin_hole_flange) is quads, the holed faces triangles
+        let plain = r[0].ends_with("twin_hole_flange.step") && &r[head["face"]] == "2";
         assert_eq!((quads > 0, tris > 0), (plain, !plain), "{r:?}");
         assert!(r[head["seconds"]].parse::<f64>().unwrap() >= 0.0);
     }
-    let bdf = std::fs::read_to_string(out.join("plate_with_hole.bdf")).unwrap();
+    let bdf = std::fs::read_to_string(out.join("twin_holes.bdf")).unwrap();
     assert!(bdf.lines().any(|l| l.starts_with("CTRIA3")));
 }
 

@@ -126,23 +126,23 @@ fn inspect_and_mesh_work_on_every_fixture() {
 }
 
 #[test]
-fn plate_with_hole_exits_3_with_the_face_named() {
+fn twin_holes_exits_3_with_the_face_named() {
     let d = tmp();
     let out = d.path().join("m.obj");
     let r = run(&[
         "mesh",
-        s(&model("plate_with_hole.step")),
+        s(&model("twin_holes.step")),
         "--size",
         "5",
         "-o",
         s(&out),
     ]);
     assert_eq!(r.code, 3);
-    let step = model("plate_with_hole.step");
+    let step = model("twin_holes.step");
     assert_eq!(
         r.stderr.trim(),
         format!(
-            "weldmap: {}: face 0 (STEP #17): 1 hole, cannot be mapped",
+            "weldmap: {}: face 0 (STEP #17): 2 hole(s), no washer layout: holes 1 and 2 are too near each other for a washer each",
             step.display()
         )
     );

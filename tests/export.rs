@@ -269,7 +269,7 @@ fn vtu_is_wellformed_with_quality_cell_data() {
 
 /// The holed flange at size 5, its holed faces filled with triangles, written to `out`.
 fn filled_flange(out: &std::path::Path, extra: &[&str]) {
-    let step = model("holed_flange.step");
+    let step = model("twin_hole_flange.step");
     let mut args = vec![
         "mesh",
         step.to_str().unwrap(),

@@ -198,7 +198,7 @@ fn an_existing_output_survives_a_failed_run() {
     std::fs::write(&out, "keep me\n").unwrap();
     let r = weldmap(&[
         "mesh",
-        p(&model("plate_with_hole.step")),
+        p(&model("twin_holes.step")),
         "--size",
         "5",
         "-o",
@@ -381,13 +381,13 @@ fn a_weld_on_a_shared_edge_is_one_node_of_both_faces() {
 fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
     let d = tempfile::tempdir().unwrap();
     let w = d.path().join("w.csv");
-    // the plate's hole is at the origin; OK lies on the plate
-    std::fs::write(&w, "id,x,y,z\nIN,0,0,0\nOK,30,20,0\n").unwrap();
+    // the plate's second hole is at (12, 0); OK lies on the plate
+    std::fs::write(&w, "id,x,y,z\nIN,12,0,0\nOK,30,20,0\n").unwrap();
     let out = d.path().join("m.obj");
     let args = |extra: &[&str]| {
         let mut a = vec![
             "mesh".to_string(),
-            p(&model("plate_with_hole.step")).into(),
+            p(&model("twin_holes.step")).into(),
             "--welds".into(),
             p(&w).into(),
             "--size".into(),
@@ -444,12 +444,12 @@ fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
 
 #[test]
 fn fallback_tri_takes_its_size_from_counts_too() {
-    // --counts 10,8 on a plate of perimeter 2 * (100 + 80) + 2π·10: triangles of about 11.7 mm
+    // --counts 10,8 on a plate of perimeter 2 * (100 + 80) + 2 · 2π·10: triangles of about 13.5 mm
     let d = tempfile::tempdir().unwrap();
     let (out, rep) = (d.path().join("m.obj"), d.path().join("r.json"));
     let r = weldmap(&[
         "mesh",
-        p(&model("plate_with_hole.step")),
+        p(&model("twin_holes.step")),
         "--counts",
         "10,8",
         "--fallback",
@@ -461,7 +461,7 @@ fn fallback_tri_takes_its_size_from_counts_too() {
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     let obj = read_obj(&out);
-    let size = (2.0 * (100.0 + 80.0) + std::f64::consts::TAU * 10.0) / 36.0;
+    let size = (2.0 * (100.0 + 80.0) + 2.0 * std::f64::consts::TAU * 10.0) / 36.0;
     // mean edge length within a factor 2 of the size the counts imply
     let mut total = 0.0;
     for t in &obj.t {

@@ -156,8 +156,55 @@ fn six_edge_face_picks_the_four_real_corners() {
 }
 
 #[test]
-fn plate_with_hole_is_refused_by_name() {
+fn plate_with_hole_gets_a_washer_of_two_rings_or_more() {
     let f = face("plate_with_hole");
+    for size in [2.5, 5.0, 10.0] {
+        let opts = weldmap::MeshOptions {
+            size: Some(size),
+            ..Default::default()
+        };
+        let (m, r) = weldmap::mesh_face(&f, &[], &opts).unwrap();
+        assert!(m.tris.is_empty() && !m.quads.is_empty());
+        assert_eq!(r.quality.failing_any, 0, "size {size}");
+        // nodes on the hole (radius 10 at the origin), and rings of quads round it: walking
+        // out from the hole along quad edges, two steps stay within the washer's box
+        let on_hole: Vec<usize> = (0..m.nodes.len())
+            .filter(|&k| (m.nodes[k].truncate().length() - 10.0).abs() < 1e-6)
+            .collect();
+        assert!(
+            on_hole.len() >= 8,
+            "size {size}: {} nodes on the hole",
+            on_hole.len()
+        );
+        let mut ring: std::collections::HashSet<usize> = on_hole.iter().copied().collect();
+        for _ in 0..2 {
+            let next: Vec<usize> = m
+                .quads
+                .iter()
+                .filter(|q| q.iter().any(|v| ring.contains(v)))
+                .flatten()
+                .copied()
+                .collect();
+            let before = ring.len();
+            ring.extend(next);
+            assert!(
+                ring.len() > before,
+                "size {size}: no ring of quads round the hole"
+            );
+        }
+        // the area is the plate's less the hole's polygon
+        let want = 100.0 * 80.0 - std::f64::consts::PI * 100.0;
+        assert!(
+            (m.area() - want).abs() < 0.01 * want,
+            "size {size}: area {}",
+            m.area()
+        );
+    }
+}
+
+#[test]
+fn twin_holes_is_refused_by_name() {
+    let f = face("twin_holes");
     let e = weldmap::mesh_face(
         &f,
         &[],
@@ -168,7 +215,7 @@ fn plate_with_hole_is_refused_by_name() {
     )
     .err()
     .unwrap();
-    assert_eq!(e.to_string(), "face 0 (STEP #17): 1 hole, cannot be mapped");
+    assert_eq!(e.to_string(), "face 0 (STEP #17): 2 hole(s), no washer layout: holes 1 and 2 are too near each other for a washer each");
     assert_eq!(e.exit_code(), 3);
 }
 

@@ -224,7 +224,7 @@ fn assert_conforming(name: &str, s: &Shell) {
     assert!(boundary > 0);
     // every mapped face a structured grid of its report's counts
     let faces = s.report["faces"].as_array().unwrap();
-    for f in faces.iter().filter(|f| f["triangles"] == 0) {
+    for f in faces.iter().filter(|f| f["layout"] == "map") {
         let g = f["face"].as_u64().unwrap() as usize;
         let c = f["counts"].as_array().unwrap();
         let (m, n) = (
@@ -389,13 +389,50 @@ fn the_bent_flange_passes_the_same_checks() {
 }
 
 #[test]
+fn holed_faces_get_washers_that_conform_to_their_neighbours() {
+    // the floor's hole (radius 10) and the wall's (radius 6) each get rings of quads: the
+    // shell is all quads, conforming, every weld on a node, no element failing
+    for size in [4.0, 5.0, 8.0] {
+        let s = mesh_shell("holed_flange", size, false);
+        assert_conforming("holed_flange", &s);
+        assert!(s.tris.is_empty(), "size {size}: triangles");
+        assert_eq!(s.report["quality"]["failing_any"], 0, "size {size}");
+        let placed: usize = s.report["faces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["weld_placements"]["on_node"].as_u64().unwrap() as usize)
+            .sum();
+        assert_eq!(placed, s.welds.len(), "size {size}: welds not on nodes");
+        // each hole's edge has nodes on it all round: a ring of quads meets it
+        for (c, r, axis) in [([50.0, 30.0, 0.0], 10.0, 2), ([0.0, 30.0, 20.0], 6.0, 0)] {
+            let on: Vec<usize> = (0..s.v.len())
+                .filter(|&k| {
+                    let d: Vec<f64> = (0..3).map(|j| s.v[k][j] - c[j]).collect();
+                    let radial = (d.iter().map(|x| x * x).sum::<f64>() - d[axis] * d[axis]).sqrt();
+                    d[axis].abs() < 1e-9 && (radial - r).abs() < 1e-6 * r
+                })
+                .collect();
+            assert!(on.len() >= 8, "size {size}: {} nodes on a hole", on.len());
+        }
+        for f in s.report["faces"].as_array().unwrap().iter().take(2) {
+            assert_eq!(f["layout"], "washers", "size {size}");
+            assert!(
+                f["washers"][0]["rings"].as_u64().unwrap() >= 2,
+                "size {size}"
+            );
+        }
+    }
+}
+
+#[test]
 fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
     // without --fallback the two holed faces are left out (exit 3); with it the shell is whole
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("m.obj");
     let r = weldmap(&[
         "mesh",
-        model("holed_flange.step").to_str().unwrap(),
+        model("twin_hole_flange.step").to_str().unwrap(),
         "--size",
         "4",
         "-o",
@@ -407,9 +444,9 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
         "{}",
         r.stderr
     );
-    for size in [4.0, 7.0] {
-        let s = mesh_shell("holed_flange", size, true);
-        assert_conforming("holed_flange", &s);
+    for size in [4.0, 6.0] {
+        let s = mesh_shell("twin_hole_flange", size, true);
+        assert_conforming("twin_hole_flange", &s);
         let faces = s.report["faces"].as_array().unwrap();
         let filled: Vec<u64> = faces
             .iter()

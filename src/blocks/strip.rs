@@ -48,14 +48,16 @@ fn turned(an: &Analysis) -> Option<Analysis> {
     else {
         return None;
     };
+    let sides = Sides::Four {
+        corners: [corners[1], corners[2], corners[3], corners[0]],
+        p: s.clone(),
+        s: q.reversed(),
+        q: r.clone(),
+        r: p.reversed(),
+    };
     Some(Analysis {
-        sides: Ok(Sides::Four {
-            corners: [corners[1], corners[2], corners[3], corners[0]],
-            p: s.clone(),
-            s: q.reversed(),
-            q: r.clone(),
-            r: p.reversed(),
-        }),
+        host: Ok(sides.clone()),
+        sides: Ok(sides),
         ..an.clone()
     })
 }

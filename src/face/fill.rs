@@ -458,6 +458,7 @@ fn finish_fill(
     });
     warnings.extend(skips.warnings);
     let mut report = FaceReport {
+        layout: Some(crate::report::FaceLayout::TriangleFill),
         nodes: mesh.nodes.len(),
         triangles: mesh.tris.len(),
         welds: reports,

@@ -2,6 +2,7 @@
 //! the sides re-seeded (eqns 17-19), boundary-blended TFI (eqns 20-21), welds snapped onto their
 //! nodes. Welds whose merged soft point would invert an element get soft points of their own.
 
+use super::washer::{self, HoleBox};
 use super::welds::{near_sides, place_welds, Placed};
 use super::{finish, Assigned, FaceContext, FacePlan, Outcome};
 use crate::error::Result;
@@ -9,11 +10,11 @@ use crate::geometry::geom::FaceSurface;
 use crate::mesh::quality::quad_quality;
 use crate::mesh::{from_grids, QuadMesh};
 use crate::options::{Method, Tolerances};
-use crate::report::{FaceReport, WeldSkips};
+use crate::report::{FaceLayout, FaceReport, WasherReport, WeldSkips};
 use crate::tfi::coons::Coons;
 use crate::tfi::counts::{pair_count_or_given, surface_counts, taper_count};
 use crate::tfi::grid::{tfi, Grid, SideParams};
-use crate::tfi::seeding::{merge_with_solo, node_params, SoftPoint};
+use crate::tfi::seeding::{merge_with_solo, node_params, with_lines, SoftPoint};
 use crate::tfi::smooth::{SmoothStats, Smoother};
 use crate::tfi::snap::{snap_nearest, Taken};
 use glam::DVec3;
@@ -33,14 +34,22 @@ struct Four<'a, 'c> {
     bend: [usize; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
+    /// The holes' washer boxes (docs/method.md, "Washers") and their lines along each pair.
+    boxes: Vec<HoleBox>,
+    lines: [Vec<f64>; 2],
 }
 
 /// How far round a dragged weld node the smoothing reaches, in grid rings.
 const SMOOTH_RINGS: usize = 3;
+/// How far round a washer's box its smoothing reaches into the grid, in rows, and its sweeps.
+const WASHER_REACH: usize = 2;
+const WASHER_SWEEPS: usize = 30;
 
 /// One meshing attempt with a given set of solo welds.
 struct Attempt {
     grid: Grid,
+    /// Node fractions along P/Q and R/S.
+    params: [Vec<f64>; 2],
     assigned: Vec<Assigned>,
     soft: [Vec<SoftPoint>; 2],
     warnings: Vec<String>,
@@ -53,7 +62,17 @@ pub(crate) fn mesh_four(
     plan: Option<&FacePlan>,
     size: f64,
 ) -> Result<(QuadMesh, FaceReport)> {
-    let four = Four::new(ctx, coons, plan, size);
+    let mut four = Four::new(ctx, coons, plan, size);
+    if !ctx.inner.is_empty() {
+        four.boxes =
+            washer::boxes(ctx.inner, &four.coons, four.surf, four.tol.size).map_err(|why| {
+                crate::error::Error::Unmappable {
+                    face: ctx.face.label(),
+                    what: format!("{} hole(s), no washer layout: {why}", ctx.inner.len()),
+                }
+            })?;
+        four.lines = washer::lines(&four.boxes);
+    }
     let tol = four.tol;
     let mut skips = WeldSkips::new(ctx.face, ctx.opts.skip_bad_welds);
     let mut placed = match ctx.opts.method {
@@ -118,6 +137,8 @@ impl<'a, 'c> Four<'a, 'c> {
             coons,
             plan,
             tol,
+            boxes: vec![],
+            lines: [vec![], vec![]],
         }
     }
 }
@@ -131,6 +152,14 @@ impl Four<'_, '_> {
             Method::Constrained => [0, 1].map(|k| self.soft_points(placed, solo, k)),
             _ => [vec![], vec![]],
         };
+        // the washers' box lines are lines of every method's grid
+        let soft = if self.boxes.is_empty() {
+            soft
+        } else {
+            let [a, b] = soft;
+            let with = |k: usize, v| with_lines(v, &self.lines[k], self.longer[k], self.tol.merge);
+            [with(0, a), with(1, b)]
+        };
         let (sp, [idx_s, idx_t]) = self.side_params(&soft, &mut warnings)?;
         let mut grid = tfi(&self.coons, &sp, self.surf, Some(self.ctx.face));
         let assigned = match self.ctx.opts.method {
@@ -143,6 +172,7 @@ impl Four<'_, '_> {
         };
         Ok(Attempt {
             grid,
+            params: [sp.p, sp.r],
             assigned,
             soft,
             warnings,
@@ -412,6 +442,64 @@ impl Four<'_, '_> {
         Some(s.smooth_near(&seeds, SMOOTH_RINGS, self.ctx.opts.smooth))
     }
 
+    /// The washers round the holes on `grid`: the boxes on the grid, a ring each, and per
+    /// assigned weld the washer node it takes when its grid node is inside a box.
+    #[allow(clippy::type_complexity)]
+    fn washers(
+        &self,
+        grid: &Grid,
+        params: &[Vec<f64>; 2],
+        placed: &[Placed],
+        assigned: &[Assigned],
+    ) -> Result<(
+        Vec<washer::OnGrid>,
+        Vec<washer::Ring>,
+        Vec<Option<(usize, usize, usize, f64)>>,
+    )> {
+        let ctx = self.ctx;
+        let refuse = |why: String| crate::error::Error::Unmappable {
+            face: ctx.face.label(),
+            what: format!("{} hole(s), no washer layout: {why}", ctx.inner.len()),
+        };
+        let (ps, pt) = (&params[0], &params[1]);
+        let on = washer::on_grid(&self.boxes, ps, pt, self.tol.size).map_err(refuse)?;
+        let mut rings = Vec::with_capacity(on.len());
+        for (b, g) in self.boxes.iter().zip(&on) {
+            let st = |i: usize, j: usize| glam::DVec2::new(ps[i], pt[j]);
+            let corners = [
+                st(g.i[0], g.j[0]),
+                st(g.i[1], g.j[0]),
+                st(g.i[1], g.j[1]),
+                st(g.i[0], g.j[1]),
+            ];
+            let hole = &ctx.inner[b.hole];
+            let ring = washer::ring(ctx.face, grid, b, g, corners, hole, ctx.outward)
+                .ok_or_else(|| refuse(format!("hole {}'s washer would fold", b.hole + 1)))?;
+            rings.push(ring);
+        }
+        let mut taken: Vec<Vec<usize>> = vec![vec![]; on.len()];
+        let mut in_washer = Vec::with_capacity(assigned.len());
+        for a in assigned {
+            let (i, j) = (a.node % (grid.m + 1), a.node / (grid.m + 1));
+            let Some(b) = on.iter().position(|g| g.holds(i, j)) else {
+                in_washer.push(None);
+                continue;
+            };
+            let pl = &placed[a.placed];
+            let (row, col, moved) = washer::take_node(
+                &mut rings[b],
+                grid,
+                &mut taken[b],
+                pl.uv,
+                pl.point,
+                self.surf,
+            )
+            .ok_or_else(|| refuse("too many welds in one washer".into()))?;
+            in_washer.push(Some((b, row, col, moved)));
+        }
+        Ok((on, rings, in_washer))
+    }
+
     /// The mesh and report from the last attempt.
     fn assemble(
         &self,
@@ -437,6 +525,12 @@ impl Four<'_, '_> {
         let counts = vec![at.grid.m, at.grid.n];
         let mut grid = at.grid;
         let smoothing = self.smooth(&mut grid, &at.assigned);
+        let cut = if self.boxes.is_empty() {
+            None
+        } else {
+            Some(self.washers(&grid, &at.params, &placed, &at.assigned)?)
+        };
+        let (m, n, nodes) = (grid.m, grid.n, grid.xyz.len());
         let (mut mesh, maps) = from_grids(
             ctx.face.index,
             &super::face_name(ctx.face),
@@ -444,9 +538,48 @@ impl Four<'_, '_> {
             ctx.outward,
             ctx.dedup_tol,
         );
+        let map: Vec<usize> = match maps.into_iter().next() {
+            Some(map) if !map.is_empty() => map,
+            _ => (0..nodes).collect(),
+        };
+        let mut assigned = at.assigned;
+        let mut washers = vec![];
+        match cut {
+            None => {
+                for a in &mut assigned {
+                    a.node = map[a.node];
+                }
+            }
+            Some((on, rings, in_washer)) => {
+                washers = self
+                    .boxes
+                    .iter()
+                    .zip(&rings)
+                    .map(|(b, w)| WasherReport {
+                        hole: b.hole + 1,
+                        rings: w.rings,
+                        hole_nodes: w.box_nodes.len(),
+                    })
+                    .collect();
+                let (new, starts) = washer::insert(&mut mesh, m, &map, &on, &rings, ctx.outward);
+                for (a, w) in assigned.iter_mut().zip(in_washer) {
+                    match w {
+                        Some((b, row, col, moved)) => {
+                            a.node = new[starts[b] + rings[b].at(row, col)];
+                            a.moved = moved;
+                        }
+                        None => a.node = new[map[a.node]],
+                    }
+                }
+                let ends = (&new[..], &starts[..]);
+                let mut free = washer::movable((m, n), &map, &on, &rings, ends, WASHER_REACH);
+                free.retain(|k| assigned.iter().all(|a| a.node != *k));
+                crate::mesh::relax::relax(&mut mesh, &free, self.surf, WASHER_SWEEPS);
+            }
+        }
         let outcome = Outcome {
             placed,
-            assigned: at.assigned,
+            assigned,
             merged,
             merged_groups,
             skipped: skips.skipped,
@@ -455,8 +588,14 @@ impl Four<'_, '_> {
             sides: 4,
             node_tol: self.tol.node,
         };
-        let mut report = finish(ctx, outcome, &maps[0], &mut mesh);
+        let mut report = finish(ctx, outcome, &[], &mut mesh);
         report.smoothing = smoothing;
+        report.washers = washers;
+        report.layout = Some(if report.washers.is_empty() {
+            FaceLayout::Map
+        } else {
+            FaceLayout::Washers
+        });
         if self.plan.is_some() {
             // the shell plan merged them: it must be made again with these welds solo
             report.needs_solo = solo_ids;

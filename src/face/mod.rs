@@ -5,6 +5,7 @@
 pub mod fill;
 pub mod four;
 pub mod three;
+pub mod washer;
 pub mod welds;
 
 use crate::cad::welds::Weld;
@@ -59,11 +60,24 @@ pub fn mesh_face_planned(
         None => analyse(face, opts.corners.as_deref()),
     };
     let t_analyse = ms_since(t0);
-    let ctx = FaceContext::new(face, welds, opts, &an);
-    let sides = an.sides.map_err(|what| Error::Unmappable {
-        face: face.label(),
-        what,
-    })?;
+    let mut an = an;
+    let inner = std::mem::take(&mut an.inner);
+    let mut ctx = FaceContext::new(face, welds, opts, &an);
+    // a face with holes is mapped with washers round them when its outer loop is 4-sided
+    let sides = match (an.sides, an.host) {
+        (Ok(s), _) => s,
+        (Err(why), Ok(host @ Sides::Four { .. })) if an.holes > 0 => {
+            ctx.inner = &inner;
+            let _ = why;
+            host
+        }
+        (Err(what), _) => {
+            return Err(Error::Unmappable {
+                face: face.label(),
+                what,
+            })
+        }
+    };
     let (mut mesh, mut report) = match sides {
         Sides::Four { p, q, r, s, .. } => {
             let lens = [
@@ -114,6 +128,8 @@ pub(crate) struct FaceContext<'a> {
     pub face_size: f64,
     /// Grid nodes closer than this are one node (seams, tri-primitive spokes).
     pub dedup_tol: f64,
+    /// The face's holes, counter-clockwise in (u,v): each gets a washer (4-sided faces only).
+    pub inner: &'a [crate::geometry::param::SampledLoop],
 }
 
 impl<'a> FaceContext<'a> {
@@ -125,6 +141,7 @@ impl<'a> FaceContext<'a> {
             outward: if face.orientation { 1.0 } else { -1.0 },
             face_size: an.size,
             dedup_tol: 1e-7 * an.size,
+            inner: &[],
         }
     }
 
@@ -224,6 +241,11 @@ pub(crate) fn finish(
         });
     }
     let mut report = FaceReport {
+        layout: Some(if out.sides == 3 {
+            crate::report::FaceLayout::TriSplit
+        } else {
+            crate::report::FaceLayout::Map
+        }),
         sides: out.sides,
         nodes: mesh.nodes.len(),
         quads: mesh.quads.len(),

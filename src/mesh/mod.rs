@@ -5,6 +5,7 @@
 
 pub mod colour;
 pub mod quality;
+pub mod relax;
 
 use crate::util::unionfind::UnionFind;
 use glam::{DVec2, DVec3};

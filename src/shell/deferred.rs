@@ -84,6 +84,7 @@ fn plan(face: &Face, opts: &MeshOptions) -> Result<Option<(Coons, SideParams, Fa
     }
     let (m, n) = (sp.p.len() - 1, sp.r.len() - 1);
     let mut report = FaceReport {
+        layout: Some(crate::report::FaceLayout::Map),
         sides: 4,
         nodes: (m + 1) * (n + 1),
         quads: m * n,

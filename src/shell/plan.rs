@@ -6,6 +6,7 @@
 use super::chains::{side_keys, ChainRef, Chains, SideKey};
 use super::partial::{composite_sides, partial_sides, plan_links, Link, Links};
 use crate::cad::welds::Weld;
+use crate::face::washer;
 use crate::face::welds::{near_sides, place_welds, Placed};
 use crate::face::FacePlan;
 use crate::geometry::model::Face;
@@ -14,7 +15,7 @@ use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::report::WeldSkips;
 use crate::tfi::coons::Coons;
 use crate::tfi::counts::{chain_member_count, surface_counts, taper_count};
-use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint};
+use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint, BOX_LINE};
 use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
@@ -123,6 +124,8 @@ struct FaceInfo {
     /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
     /// is solo.
     st: Vec<(Placed, bool)>,
+    /// The lines of its holes' washer boxes along each pair (docs/method.md, "Washers").
+    lines: [Vec<f64>; 2],
 }
 
 impl FaceInfo {
@@ -153,7 +156,13 @@ fn face_info(
 ) -> Option<FaceInfo> {
     let an = analyse(face, opts.corners.as_deref());
     let analysis = Arc::new(an.clone());
-    let Ok(Sides::Four { p, q, r, s, .. }) = an.sides else {
+    // a face with holes is planned on its outer loop's sides when its holes get washers
+    let sides = match an.sides {
+        Ok(s) => s,
+        Err(_) if an.holes > 0 => an.host.ok()?,
+        Err(_) => return None,
+    };
+    let Sides::Four { p, q, r, s, .. } = sides else {
         return None;
     };
     let lens = [
@@ -163,6 +172,13 @@ fn face_info(
     let longer = [p.length().max(q.length()), r.length().max(s.length())];
     let size = opts.element_size(&lens).ok()?;
     let coons = Coons::new(p, q, r, s);
+    let lines = if an.inner.is_empty() {
+        [vec![], vec![]]
+    } else {
+        let tol = Tolerances::for_size(size, opts);
+        let boxes = washer::boxes(&an.inner, &coons, face.surface.as_ref(), tol.size).ok()?;
+        washer::lines(&boxes)
+    };
     let curved = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
     let bend = [
         curved[0].max(taper_count(coons.r.length(), coons.s.length())),
@@ -193,6 +209,7 @@ fn face_info(
         longer,
         bend,
         st,
+        lines,
     })
 }
 
@@ -404,6 +421,9 @@ fn chain_seeds(
             ch.size = ch.size.max(info.size);
             if let Some(n) = fixed_count(info, pair, opts) {
                 ch.fixed = Some(n);
+            }
+            for &x in &info.lines[pair] {
+                ch.points.push((at.to_chain(x), BOX_LINE));
             }
             for (p, alone) in &info.st {
                 // a weld on a side of this pair has no soft point here; one on a side of the

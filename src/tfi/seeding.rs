@@ -41,6 +41,10 @@ pub const SLIVER: f64 = 0.05;
 /// The weld number of a soft point that is a piece's end (a fixed node of no weld).
 pub const PIECE_END: usize = usize::MAX;
 
+/// The weld number of a soft point that is a line of a washer's box (docs/method.md,
+/// "Washers"): a line of no weld, which merges as a weld's soft point does.
+pub const BOX_LINE: usize = usize::MAX - 1;
+
 /// Soft points of `points` merged within `tol`, and of the solo welds `alone`, which share a
 /// soft point only with welds at the very same spot (of either kind), or within [`SLIVER`] ×
 /// `tol` of another (it takes the solo welds' mean fraction, and a piece's end, weld number
@@ -112,6 +116,32 @@ pub fn merge_with_solo(
         .map(|(s, ..)| s)
         .filter(|s| end(s) || (s.at * longer > close && (1.0 - s.at) * longer > close))
         .collect()
+}
+
+/// `soft` with the fixed lines `lines` (fractions of no weld: a washer's box, docs/method.md,
+/// "Washers") among them: a weld's soft point within half `tol` of a line moves onto it (its
+/// welds are then on the line), one within the sliver distance too; the others keep theirs.
+/// Sorted.
+pub fn with_lines(soft: Vec<SoftPoint>, lines: &[f64], longer: f64, tol: f64) -> Vec<SoftPoint> {
+    let mut out: Vec<SoftPoint> = lines
+        .iter()
+        .map(|&at| SoftPoint { at, welds: vec![] })
+        .collect();
+    for sp in soft {
+        let near = (0..lines.len()).min_by(|&a, &b| {
+            (lines[a] - sp.at)
+                .abs()
+                .total_cmp(&(lines[b] - sp.at).abs())
+        });
+        match near {
+            Some(k) if (lines[k] - sp.at).abs() * longer < 0.5 * tol => {
+                out[k].welds.extend(sp.welds)
+            }
+            _ => out.push(sp),
+        }
+    }
+    out.sort_by(|a, b| a.at.total_cmp(&b.at));
+    out
 }
 
 pub fn apportion(m: usize, breaks: &[f64]) -> Vec<usize> {

@@ -33,6 +33,12 @@ pub struct Analysis {
     pub outer: SampledLoop,
     /// Number of inner loops.
     pub holes: usize,
+    /// The inner loops (holes), counter-clockwise in (u,v) like the outer loop.
+    pub inner: Vec<SampledLoop>,
+    /// The sides of the outer loop alone: `sides` when the face has no hole; for a face with
+    /// holes, the four sides a washer layout maps (`face::washer`), when its outer loop has
+    /// four clear corners (or they were given).
+    pub host: Result<Sides, String>,
     /// Interior angle in degrees at each loop vertex of the outer loop.
     pub angles: Vec<f64>,
     /// 3D diagonal of the boundary's bounding box: the face size for tolerances.
@@ -138,9 +144,11 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
                 closes: false,
             },
             holes: 0,
+            inner: vec![],
             angles: vec![],
             size: 0.0,
             sides: Err("the face has no boundary loop".into()),
+            host: Err("the face has no boundary loop".into()),
         };
     }
     let mut outer = loops.swap_remove(outer_idx);
@@ -156,12 +164,30 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
     let corners = corners.or(own.as_deref());
     let angles = vertex_angles(face, &outer);
     let sides = build_sides(&outer, &angles, holes, size, corners);
+    let host = if holes == 0 {
+        sides.clone()
+    } else {
+        let clear = angles.iter().filter(|&&a| a < CORNER_MAX_DEG).count();
+        if corners.is_some() || clear == 4 {
+            build_sides(&outer, &angles, 0, size, corners)
+        } else {
+            Err(format!(
+                "its outer loop has {clear} clear corners, not four"
+            ))
+        }
+    };
+    let inner = loops
+        .into_iter()
+        .map(|l| if l.area < 0.0 { l.reversed() } else { l })
+        .collect();
     Analysis {
         outer,
         holes,
+        inner,
         angles,
         size,
         sides,
+        host,
     }
 }
 
