@@ -50,7 +50,7 @@ pub mod report;
 
 // Each stage's modules under the names they had before the stages were folders, so that
 // `weldmap::step`, `weldmap::quality` and the rest are the same API as before.
-pub use cad::{step, stepscan, truck_json, units, welds};
+pub use cad::{panels, step, stepscan, truck_json, units, welds};
 pub use export::svg;
 pub use face::fill;
 pub use geometry::{geom, model, param, spline};

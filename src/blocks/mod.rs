@@ -25,6 +25,10 @@ use turning::*;
 /// Corner sets of a ring's loops this close (squared radians) to the best are paired too.
 const RING_SLACK: f64 = 0.05;
 
+/// A hole goes to an O-grid's inner block when it is at least this many element sizes from the
+/// block's sides (room for its washer's box).
+const HOLE_CLEAR: f64 = 1.0;
+
 /// How a face is to be meshed, as `inspect` reports it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Layout {
@@ -61,6 +65,8 @@ pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout
 struct Split {
     outer: SampledLoop,
     hole: Option<SampledLoop>,
+    /// O-grid: the holes inside its inner block (they get washers there).
+    inner_holes: Vec<SampledLoop>,
     /// O-grid: the inner block's corners in (u,v), and the outer loop's samples they face.
     inner_uv: Vec<DVec2>,
     at: Vec<(usize, f64)>,
@@ -71,11 +77,66 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
         return None;
     }
     let (outer, holes) = oriented_loops(face)?;
+    if holes.is_empty() {
+        return o_grid(face, outer, size, may_cut);
+    }
+    if washers_fit(face, size) {
+        // one map with a washer round each hole
+        return None;
+    }
+    let with_holes = o_grid(face, outer.clone(), size, may_cut)
+        .and_then(|found| with_inner_holes(face, found, holes.clone(), size));
+    if with_holes.is_some() {
+        return with_holes;
+    }
     match holes.len() {
-        0 => o_grid(face, outer, size, may_cut),
         1 => ring(face, outer, holes.into_iter().next()?),
         _ => None,
     }
+}
+
+/// Whether the face's outer loop is 4-sided and every hole fits a washer in it.
+fn washers_fit(face: &Face, size: f64) -> bool {
+    let an = analyse(face, None);
+    let Ok(crate::tfi::sides::Sides::Four { p, q, r, s, .. }) = an.host else {
+        return false;
+    };
+    let coons = crate::tfi::coons::Coons::new(p, q, r, s);
+    crate::face::washer::boxes(&an.inner, &coons, face.surface.as_ref(), size).is_ok()
+}
+
+/// An O-grid of a face with holes: when every hole lies inside its inner block, at least
+/// `HOLE_CLEAR` element sizes from the block's sides, the holes go to that block (each gets a
+/// washer there).
+fn with_inner_holes(
+    face: &Face,
+    (layout, mut sp): (Layout, Split),
+    holes: Vec<SampledLoop>,
+    size: f64,
+) -> Option<(Layout, Split)> {
+    let quad = &sp.inner_uv;
+    let surf = face.surface.as_ref();
+    // the inner block's sides, sampled on the surface
+    let n = 32;
+    let sides: Vec<DVec3> = (0..4)
+        .flat_map(|k| {
+            let (a, b) = (quad[k], quad[(k + 1) % 4]);
+            (0..n).map(move |j| a.lerp(b, j as f64 / n as f64))
+        })
+        .map(|uv| surf.eval(uv))
+        .collect();
+    let clear = HOLE_CLEAR * size;
+    let fits = |h: &SampledLoop| {
+        h.pts.iter().all(|b| {
+            crate::geometry::param::inside_polygon(quad, b.uv)
+                && sides.iter().all(|p| p.distance(b.p) >= clear)
+        })
+    };
+    if !holes.iter().all(fits) {
+        return None;
+    }
+    sp.inner_holes = holes;
+    Some((layout, sp))
 }
 
 /// The O-grid of a face without holes whose corners by turning include a smooth vertex.
@@ -141,6 +202,7 @@ fn o_grid(
         Split {
             outer,
             hole: None,
+            inner_holes: vec![],
             inner_uv,
             at,
         },
@@ -210,6 +272,7 @@ fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, S
         Split {
             outer,
             hole: Some(hole_ccw),
+            inner_holes: vec![],
             inner_uv: vec![],
             at: vec![],
         },
@@ -273,6 +336,9 @@ fn split_marked(
             let radial: Vec<usize> = (0..4).map(|k| b.cut(outer[k], inner[k])).collect();
             let ring: [usize; 4] = std::array::from_fn(|k| b.cut(inner[k], inner[(k + 1) % 4]));
             let mut blocks = vec![b.block(ring.map(|e| vec![fwd(e)]), 1, 5)];
+            blocks[0]
+                .loops
+                .extend(sp.inner_holes.iter().map(|h| h.edges.clone()));
             for k in 0..4 {
                 let outer = between(&pieces, cs[k], cs[(k + 1) % 4]);
                 let sides = [

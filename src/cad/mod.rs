@@ -3,6 +3,7 @@
 
 pub mod step;
 pub mod stepscan;
+pub mod panels;
 pub mod truck_json;
 pub mod units;
 pub mod welds;

@@ -1,0 +1,80 @@
+//! How weldmap does on random flat panels (`weldmap::panels`), by outline kind: how many mesh
+//! as quads only, with at most 1 % of elements failing the default limits and no corner under
+//! 30°, and why the others do not.
+//!
+//! `cargo run --release --example panel_stats -- [PANELS_PER_KIND] [FIRST_SEED]`
+
+use std::collections::BTreeMap;
+use weldmap::panels::{panel, Outline};
+use weldmap::{mesh_shell, MeshOptions, Method};
+
+fn main() {
+    let args: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let n = args.first().copied().unwrap_or(50);
+    let first = args.get(1).copied().unwrap_or(0);
+    for outline in Outline::ALL {
+        let mut good = 0;
+        let mut why: BTreeMap<String, Vec<u64>> = BTreeMap::new();
+        let mut failing_sum = 0.0;
+        let mut meshed = 0;
+        for seed in first..first + n {
+            let p = panel(seed, Some(outline));
+            let opts = MeshOptions {
+                size: Some(p.size),
+                method: Method::Constrained,
+                ..Default::default()
+            };
+            let verdict = match mesh_shell(&[&p.face], &p.welds, &opts) {
+                Err(e) => Err(short(&e.to_string())),
+                Ok(s) => {
+                    let elems = s.mesh.quads.len() + s.mesh.tris.len();
+                    let failing = s.summary.failing_any as f64 / elems.max(1) as f64;
+                    let min_angle = s
+                        .summary
+                        .metrics
+                        .iter()
+                        .find(|(k, _)| *k == "min_angle_deg")
+                        .map_or(0.0, |(_, m)| m.min);
+                    meshed += 1;
+                    failing_sum += failing;
+                    if !s.mesh.tris.is_empty() {
+                        Err("triangles".into())
+                    } else if failing > 0.01 {
+                        let bucket = [5.0, 20.0, 100.0].into_iter().find(|&b| 100.0 * failing <= b);
+                        Err(format!("over 1 % failing (up to {} %)", bucket.unwrap_or(100.0)))
+                    } else if min_angle < 30.0 {
+                        Err("a corner under 30°".into())
+                    } else {
+                        Ok(())
+                    }
+                }
+            };
+            match verdict {
+                Ok(()) => good += 1,
+                Err(w) => why.entry(w).or_default().push(seed),
+            }
+        }
+        println!(
+            "{outline:?}: {good}/{n} good, mean failing {:.2} % over the {meshed} meshed",
+            100.0 * failing_sum / meshed.max(1) as f64
+        );
+        for (w, seeds) in &why {
+            let list: Vec<String> = seeds.iter().take(6).map(|s| s.to_string()).collect();
+            println!("  {:3} {w} (seeds {})", seeds.len(), list.join(", "));
+        }
+    }
+}
+
+/// The message without the face's name and numbers, to group alike failures.
+fn short(msg: &str) -> String {
+    let msg = msg.split_once("): ").map_or(msg, |(_, m)| m);
+    msg.chars()
+        .map(|c| if c.is_ascii_digit() { '#' } else { c })
+        .collect::<String>()
+        .split("#.")
+        .next()
+        .unwrap_or("")
+        .chars()
+        .take(90)
+        .collect()
+}
