@@ -9,7 +9,10 @@ use weldmap::panels::{panel, Outline};
 use weldmap::{mesh_shell, MeshOptions, Method};
 
 fn main() {
-    let args: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let args: Vec<u64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
     let n = args.first().copied().unwrap_or(50);
     let first = args.get(1).copied().unwrap_or(0);
     for outline in Outline::ALL {
@@ -22,6 +25,7 @@ fn main() {
             let opts = MeshOptions {
                 size: Some(p.size),
                 method: Method::Constrained,
+                fallback: weldmap::options::Fallback::Quad,
                 ..Default::default()
             };
             let verdict = match mesh_shell(&[&p.face], &p.welds, &opts) {
@@ -40,8 +44,13 @@ fn main() {
                     if !s.mesh.tris.is_empty() {
                         Err("triangles".into())
                     } else if failing > 0.01 {
-                        let bucket = [5.0, 20.0, 100.0].into_iter().find(|&b| 100.0 * failing <= b);
-                        Err(format!("over 1 % failing (up to {} %)", bucket.unwrap_or(100.0)))
+                        let bucket = [5.0, 20.0, 100.0]
+                            .into_iter()
+                            .find(|&b| 100.0 * failing <= b);
+                        Err(format!(
+                            "over 1 % failing (up to {} %)",
+                            bucket.unwrap_or(100.0)
+                        ))
                     } else if min_angle < 30.0 {
                         Err("a corner under 30°".into())
                     } else {

@@ -55,8 +55,8 @@ pub struct MeshOptions {
     pub skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this, per face (default 20 000 000).
     pub max_nodes: usize,
-    /// Fill faces that cannot be mapped with triangles instead of leaving them out (default false).
-    pub fallback_tri: bool,
+    /// What becomes of a face no block layout covers (default [`Fallback::None`]).
+    pub fallback: Fallback,
     /// Split faces one map would mesh badly into mapped blocks: O-grids of faces without four
     /// real corners, rings of faces with one hole (default true; needs `size`).
     pub blocks: bool,
@@ -69,6 +69,18 @@ pub struct MeshOptions {
     /// face's own side) is within 1e-9 × size of the point has that count, or more where its
     /// soft points need more (a hex block's L, M, N; default none).
     pub chain_counts: Vec<(glam::DVec3, usize)>,
+}
+
+/// What becomes of a face that no block layout covers (docs/method.md, "The all-quad fill").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Fallback {
+    /// Left out and named (exit 3).
+    #[default]
+    None,
+    /// The all-quad fill, conforming to its neighbours.
+    Quad,
+    /// The triangle fallback, conforming to its neighbours.
+    Tri,
 }
 
 impl Default for MeshOptions {
@@ -84,7 +96,7 @@ impl Default for MeshOptions {
             edge_tol: None,
             skip_bad_welds: false,
             max_nodes: 20_000_000,
-            fallback_tri: false,
+            fallback: Fallback::None,
             blocks: true,
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),

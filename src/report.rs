@@ -136,6 +136,7 @@ pub enum FaceLayout {
     Washers,
     TriSplit,
     TriangleFill,
+    QuadFill,
 }
 
 /// A hole's washer, as in the report: the hole (from 1, in the face's loop order after the

@@ -30,7 +30,11 @@ fn mesh_shell(name: &str, size: f64, fallback_tri: bool) -> Shell {
         name,
         &model(&format!("{name}_welds.csv")),
         size,
-        fallback_tri,
+        fallback: if fallback_tri {
+            weldmap::options::Fallback::Tri
+        } else {
+            weldmap::options::Fallback::None
+        },
     )
 }
 
@@ -39,7 +43,11 @@ fn mesh_shell_with(name: &str, welds: &Path, size: f64, fallback_tri: bool) -> S
     let opts = weldmap::MeshOptions {
         size: Some(size),
         method: weldmap::Method::Constrained,
-        fallback_tri,
+        fallback: if fallback_tri {
+            weldmap::options::Fallback::Tri
+        } else {
+            weldmap::options::Fallback::None
+        },
         ..Default::default()
     };
     mesh_faces(name, welds, &opts, |_| true)

@@ -10,10 +10,12 @@ mod build;
 mod cap;
 mod chords;
 mod curves;
+mod polygon;
 mod strip;
 mod turning;
 
 use crate::geometry::model::Face;
+use crate::geometry::model::LoopEdge;
 use crate::geometry::param::SampledLoop;
 use crate::tfi::sides::vertex_angles;
 use crate::tfi::sides::{analyse, Analysis};
@@ -44,6 +46,14 @@ pub enum Layout {
     /// A long narrow face whose long sides bend, cut across at their vertices, and any face's
     /// round ends capped: the blocks, and how many of the ends are capped.
     Strip { blocks: usize, caps: usize },
+    /// A ring of blocks, one per side, round an inner polygon of three or five to seven
+    /// corners split at its sides' middles and its centre: the loop vertices whose turn middles
+    /// are the corners, the ring's depth, the free edges cut at a turn middle.
+    Polygon {
+        corners: Vec<usize>,
+        depth: f64,
+        cut_edges: usize,
+    },
     /// Blocks between the outer loop and the hole, one per cut: the cuts' vertices on each
     /// loop (every vertex when the loops' vertices pair up, else four by turning).
     Ring {
@@ -78,7 +88,16 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
     }
     let (outer, holes) = oriented_loops(face)?;
     if holes.is_empty() {
-        return o_grid(face, outer, size, may_cut);
+        // as many ring blocks as the loop has corners by turning: four an O-grid; none for a
+        // loop that turns inward somewhere (a concave corner)
+        let n = polygon::corners(face, &outer)?.len();
+        return if n == 4 {
+            o_grid(face, outer.clone(), size, may_cut)
+                .or_else(|| polygon::plan(face, outer, size, may_cut))
+        } else {
+            polygon::plan(face, outer.clone(), size, may_cut)
+                .or_else(|| o_grid(face, outer, size, may_cut))
+        };
     }
     if washers_fit(face, size) {
         // one map with a washer round each hole
@@ -96,7 +115,7 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
 }
 
 /// Whether the face's outer loop is 4-sided and every hole fits a washer in it.
-fn washers_fit(face: &Face, size: f64) -> bool {
+pub fn washers_fit(face: &Face, size: f64) -> bool {
     let an = analyse(face, None);
     let Ok(crate::tfi::sides::Sides::Four { p, q, r, s, .. }) = an.host else {
         return false;
@@ -267,6 +286,22 @@ fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, S
         }
     }
     let (oc, inner, _) = best?;
+    // the loops must run side by side (a flange round an opening): cuts no longer than half
+    // the hole's sides, else the blocks would fan out from a small hole (its washer instead)
+    let n = oc.len().max(1);
+    let p_of = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].p;
+    let cut = (0..oc.len())
+        .map(|k| p_of(&outer, oc[k]).distance(p_of(&hole_ccw, inner[k])))
+        .sum::<f64>()
+        / n as f64;
+    let m = hole_ccw.pts.len();
+    let hole_side = (0..m)
+        .map(|k| hole_ccw.pts[k].p.distance(hole_ccw.pts[(k + 1) % m].p))
+        .sum::<f64>()
+        / n as f64;
+    if cut > 0.5 * hole_side {
+        return None;
+    }
     Some((
         Layout::Ring { outer: oc, inner },
         Split {
@@ -306,8 +341,9 @@ fn split_marked(
     let vuv = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
     match layout {
         Layout::Single | Layout::Strip { .. } => None,
-        Layout::OGrid { .. } => {
+        Layout::OGrid { .. } | Layout::Polygon { .. } => {
             // each corner: a loop vertex, or a mark cutting its edge
+            let n = sp.at.len();
             let mut marks: Vec<Mark> = vec![];
             let mut corner_is: Vec<Result<usize, usize>> = vec![];
             for &(m, f) in &sp.at {
@@ -326,28 +362,31 @@ fn split_marked(
                     Err(v) => st.loop_vertex == Some(v),
                 })
             };
-            let cs: Vec<usize> = (0..4).map(corner).collect::<Option<_>>()?;
+            let cs: Vec<usize> = (0..n).map(corner).collect::<Option<_>>()?;
             let inner: Vec<(DVec2, usize)> =
                 sp.inner_uv.iter().map(|&uv| (uv, b.vertex(uv))).collect();
             let outer: Vec<(DVec2, usize)> = cs
                 .iter()
                 .map(|&c| (starts[c].uv, starts[c].vertex))
                 .collect();
-            let radial: Vec<usize> = (0..4).map(|k| b.cut(outer[k], inner[k])).collect();
-            let ring: [usize; 4] = std::array::from_fn(|k| b.cut(inner[k], inner[(k + 1) % 4]));
-            let mut blocks = vec![b.block(ring.map(|e| vec![fwd(e)]), 1, 5)];
-            blocks[0]
-                .loops
-                .extend(sp.inner_holes.iter().map(|h| h.edges.clone()));
-            for k in 0..4 {
-                let outer = between(&pieces, cs[k], cs[(k + 1) % 4]);
-                let sides = [
+            let radial: Vec<usize> = (0..n).map(|k| b.cut(outer[k], inner[k])).collect();
+            // the inner polygon's sides (each one edge, or two halves for a polygon) and blocks
+            let (sides, mut blocks) = inner_blocks(&mut b, &inner, n);
+            if let Some(first) = blocks.first_mut() {
+                first
+                    .loops
+                    .extend(sp.inner_holes.iter().map(|h| h.edges.clone()));
+            }
+            let total = if n == 4 { 5 } else { 2 * n };
+            for k in 0..n {
+                let outer = between(&pieces, cs[k], cs[(k + 1) % n]);
+                let ring_sides = [
                     outer,
-                    vec![fwd(radial[(k + 1) % 4])],
-                    vec![back(ring[k])],
+                    vec![fwd(radial[(k + 1) % n])],
+                    reversed_run(sides[k].clone()),
                     vec![back(radial[k])],
                 ];
-                blocks.push(b.block(sides, k + 2, 5));
+                blocks.push(b.block(ring_sides, blocks.len() + 1, total));
             }
             let cut = marks.iter().map(|m| m.edge_cut(face, lp)).collect();
             Some((blocks, cut))
@@ -380,6 +419,51 @@ fn split_marked(
             Some((blocks, vec![]))
         }
     }
+}
+
+/// The inner polygon of an O-grid (`inner`: its corners' (u,v) and vertices, counter-
+/// clockwise): its sides as runs of edges from corner k to k + 1, and its blocks. Four corners
+/// are one block; any other number is split at its sides' middles and its centre into n quads,
+/// quad k with corners k, the middle of side k, the centre and the middle of side k - 1.
+fn inner_blocks(
+    b: &mut Builder,
+    inner: &[(DVec2, usize)],
+    n: usize,
+) -> (Vec<Vec<LoopEdge>>, Vec<Face>) {
+    if n == 4 {
+        let ring: Vec<usize> = (0..4)
+            .map(|k| b.cut(inner[k], inner[(k + 1) % 4]))
+            .collect();
+        let block = b.block(std::array::from_fn(|k| vec![fwd(ring[k])]), 1, 5);
+        return (ring.iter().map(|&e| vec![fwd(e)]).collect(), vec![block]);
+    }
+    let centre_uv = inner.iter().map(|c| c.0).sum::<DVec2>() / n as f64;
+    let centre = (centre_uv, b.vertex(centre_uv));
+    let mids: Vec<(DVec2, usize)> = (0..n)
+        .map(|k| {
+            let uv = inner[k].0.lerp(inner[(k + 1) % n].0, 0.5);
+            (uv, b.vertex(uv))
+        })
+        .collect();
+    let first: Vec<usize> = (0..n).map(|k| b.cut(inner[k], mids[k])).collect();
+    let second: Vec<usize> = (0..n).map(|k| b.cut(mids[k], inner[(k + 1) % n])).collect();
+    let spokes: Vec<usize> = (0..n).map(|k| b.cut(mids[k], centre)).collect();
+    let sides = (0..n)
+        .map(|k| vec![fwd(first[k]), fwd(second[k])])
+        .collect();
+    let blocks = (0..n)
+        .map(|k| {
+            let prev = (k + n - 1) % n;
+            let quad = [
+                vec![fwd(first[k])],
+                vec![fwd(spokes[k])],
+                vec![back(spokes[prev])],
+                vec![fwd(second[prev])],
+            ];
+            b.block(quad, k + 1, 2 * n)
+        })
+        .collect();
+    (sides, blocks)
 }
 
 /// Every face of `faces`, the ones a single map would mesh badly replaced by their blocks,

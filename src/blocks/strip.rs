@@ -24,6 +24,17 @@ fn plan(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Plan> 
     if an.holes > 0 {
         return None;
     }
+    // three of its corners must be real (a round end's tangent vertex may be the fourth): a
+    // smooth outline's corners picked by angle alone are no strip's (its O-grid's instead)
+    if let Ok(Sides::Four { corners, .. }) = &an.sides {
+        let real = corners
+            .iter()
+            .filter(|&&c| an.angles[c] < crate::tfi::sides::CORNER_MAX_DEG)
+            .count();
+        if real < 3 {
+            return None;
+        }
+    }
     let cuts = cuts(&an, size, shared)?;
     let caps = cap::find(&an, &cuts, size, shared);
     if !cuts.is_empty() || caps.iter().any(Option::is_some) {

@@ -1,9 +1,9 @@
 //! Reading what users bring: STEP files (scanned by our own bounded parser, converted through
 //! truck-stepio), truck-modeling's JSON, the file's length unit, and weld files (CSV, MCF, xMCF).
 
+pub mod panels;
 pub mod step;
 pub mod stepscan;
-pub mod panels;
 pub mod truck_json;
 pub mod units;
 pub mod welds;

@@ -131,9 +131,8 @@ pub fn panel(seed: u64, outline: Option<Outline>) -> Panel {
     let welds = place_welds(&mut rng, &outer, &holes, size);
     let mut wires = vec![outline_wire(&corners)];
     wires.extend(holes.iter().map(hole_wire));
-    let face = builder::try_attach_plane(&wires).unwrap_or_else(|e| {
-        panic!("panel seed {seed}: truck cannot attach a plane: {e:?}")
-    });
+    let face = builder::try_attach_plane(&wires)
+        .unwrap_or_else(|e| panic!("panel seed {seed}: truck cannot attach a plane: {e:?}"));
     Panel {
         seed,
         outline,

@@ -83,6 +83,8 @@ impl From<ConnectArg> for export::Connect {
 pub enum Fallback {
     /// Leave it out and report it (exit 3).
     None,
+    /// Fill it with quads conforming to its neighbours (the all-quad fill).
+    Quad,
     /// Fill it with triangles conforming to its neighbours.
     Tri,
 }
@@ -132,8 +134,8 @@ pub struct CommonArgs {
     /// Refuse meshes with more nodes than this, per face.
     #[arg(long, default_value_t = 20_000_000)]
     pub max_nodes: usize,
-    /// What to do with a face that cannot be mapped (a hole, not 3 or 4 corners): leave it
-    /// out (none, exit 3) or fill it with triangles conforming to its neighbours (tri).
+    /// What to do with a face no block layout covers: leave it out (none, exit 3), fill it
+    /// with quads (quad) or with triangles (tri), conforming to its neighbours.
     #[arg(long, value_enum, default_value = "none")]
     pub fallback: Fallback,
     /// A weld this near its node is on-node (default 1e-6 × size).
@@ -245,7 +247,11 @@ impl CommonArgs {
             method: self.method.map_or(default, Method::from),
             skip_bad_welds: self.skip_bad_welds,
             max_nodes: self.max_nodes,
-            fallback_tri: self.fallback == Fallback::Tri,
+            fallback: match self.fallback {
+                Fallback::None => weldmap::options::Fallback::None,
+                Fallback::Quad => weldmap::options::Fallback::Quad,
+                Fallback::Tri => weldmap::options::Fallback::Tri,
+            },
             node_tol: self.node_tol,
             edge_tol: self.edge_tol,
             smooth: self.smooth,

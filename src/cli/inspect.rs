@@ -35,7 +35,27 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
         describe(face);
         let Some(size) = size else { continue };
         match blocks::layout(face, size, &|_| true) {
-            Layout::Single => out!("  layout at size {size}: one block (its own corners)"),
+            Layout::Single => {
+                let an = analyse(face, None);
+                if an.holes > 0 && blocks::washers_fit(face, size) {
+                    out!(
+                        "  layout at size {size}: one block (its own corners) with a washer round each of its {} hole(s)",
+                        an.holes
+                    )
+                } else if an.sides.is_err() {
+                    out!("  layout at size {size}: no block layout: the fill (--fallback quad, or tri)")
+                } else {
+                    out!("  layout at size {size}: one block (its own corners)")
+                }
+            }
+            Layout::Polygon {
+                corners,
+                depth,
+                cut_edges,
+            } => out!(
+                "  layout at size {size}: polygon O-grid ({} corners by turning at vertices {corners:?}, the inner polygon split at its sides' middles and centre; {cut_edges} edge(s) cut at the middle of their turn; ring depth {depth:.3})",
+                corners.len()
+            ),
             Layout::OGrid {
                 corners,
                 depth,

@@ -15,12 +15,12 @@ pub use plan::{plan_shell, plan_shell_solo};
 
 use crate::cad::welds::Weld;
 use crate::error::{panic_message, Error, Result};
-use crate::face::fill::{fill_face, FillOptions};
+use crate::face::fill::{fill_face, fill_quads, FillOptions};
 use crate::face::{mesh_face_planned, ms_since};
 use crate::geometry::model::Face;
 use crate::mesh::quality::{tri_summary, QualitySummary, TriSummary};
 use crate::mesh::QuadMesh;
-use crate::options::{MeshOptions, Method};
+use crate::options::{Fallback, MeshOptions, Method};
 use crate::report::{FaceReport, PlacementCounts};
 use crate::tfi::counts::fill_size;
 use glam::DVec3;
@@ -153,7 +153,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
                 shell.mesh.append(m);
                 slots.push(Some(rep));
             }
-            Err(Error::Unmappable { what, .. }) if opts.fallback_tri => {
+            Err(Error::Unmappable { what, .. }) if opts.fallback != Fallback::None => {
                 to_fill.push((k, what));
                 slots.push(None);
             }
@@ -282,7 +282,14 @@ fn fill_unmappable(
         let t_fill = std::time::Instant::now();
         let filled = fill_size(opts, face).and_then(|size| {
             let fo = FillOptions::new(size, opts, &why);
-            guarded(face, || fill_face(face, &per_face[k], &fixed, &fo))
+            guarded(face, || match opts.fallback {
+                Fallback::Quad => {
+                    let mut f = fill_quads(face, &per_face[k], &fixed, &fo)?;
+                    (f.report.quality, f.mesh.distortion) = f.mesh.quality_summary(&opts.limits);
+                    Ok(f)
+                }
+                _ => fill_face(face, &per_face[k], &fixed, &fo),
+            })
         });
         match filled {
             Ok(f) => {

@@ -281,7 +281,7 @@ pub fn mesh_solid(
         size,
         chain_counts,
         blocks: false,
-        fallback_tri: false,
+        fallback: crate::options::Fallback::None,
         method: match opts.method {
             Method::Constrained => Method::Constrained,
             _ => Method::Plain,

@@ -8,6 +8,12 @@ use glam::DVec3;
 /// its two edges into one side.
 pub const CORNER_MAX_DEG: f64 = 150.0;
 
+/// A vertex whose interior angle is below this is a clear corner: a map cannot leave it
+/// inside a side.
+pub const CLEAR_DEG: f64 = 135.0;
+/// A vertex whose interior angle is above this turns inward: a concave corner.
+pub const CONCAVE_DEG: f64 = 200.0;
+
 /// The logical sides of a mappable face, in the face's (u,v) space.
 #[derive(Clone, Debug)]
 pub enum Sides {
@@ -79,6 +85,23 @@ pub fn vertex_angles(face: &Face, lp: &SampledLoop) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The most a chain of a counter-clockwise loop turns to the right (inward) over any stretch
+/// of it, in the surface's tangent planes (radians; 0 when it never does).
+fn inward_turn(face: &Face, chain: &Chain) -> f64 {
+    let pts = &chain.pts;
+    let (mut run, mut most) = (0.0f64, 0.0f64);
+    for k in 1..pts.len().saturating_sub(1) {
+        let (a, b, c) = (pts[k - 1].p, pts[k].p, pts[k + 1].p);
+        let nrm = face.surface.normal(pts[k].uv);
+        let (t0, t1) = (b - a, c - b);
+        let left = t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
+        // the right turns of a stretch, net of left turns within it
+        run = (run - left).max(0.0);
+        most = most.max(run);
+    }
+    most
 }
 
 /// Pick corners from the interior angles: the four closest to 90° among the candidates, or a
@@ -163,13 +186,13 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
     }
     let corners = corners.or(own.as_deref());
     let angles = vertex_angles(face, &outer);
-    let sides = build_sides(&outer, &angles, holes, size, corners);
+    let sides = build_sides(face, &outer, &angles, holes, size, corners);
     let host = if holes == 0 {
         sides.clone()
     } else {
         let clear = angles.iter().filter(|&&a| a < CORNER_MAX_DEG).count();
         if corners.is_some() || clear == 4 {
-            build_sides(&outer, &angles, 0, size, corners)
+            build_sides(face, &outer, &angles, 0, size, corners)
         } else {
             Err(format!(
                 "its outer loop has {clear} clear corners, not four"
@@ -192,6 +215,7 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
 }
 
 fn build_sides(
+    face: &Face,
     outer: &SampledLoop,
     angles: &[f64],
     holes: usize,
@@ -266,6 +290,33 @@ fn build_sides(
     for k in 0..cs.len() {
         if chain(k, k + 1).length() <= 1e-9 * size {
             return Err("a side has zero length (degenerate face), cannot be mapped".into());
+        }
+    }
+    // a corner left inside a side folds the map there: a clear corner, or one turning inward
+    if corners.is_none() {
+        let inside: Vec<usize> = (0..nv).filter(|v| !cs.contains(v)).collect();
+        if let Some(&v) = inside.iter().find(|&&v| angles[v] < CLEAR_DEG) {
+            return Err(format!(
+                "{} clear corners (vertex {v} at {:.0}°), cannot be mapped",
+                cs.len() + inside.iter().filter(|&&v| angles[v] < CLEAR_DEG).count(),
+                angles[v]
+            ));
+        }
+        if let Some(&v) = inside.iter().find(|&&v| angles[v] > CONCAVE_DEG) {
+            return Err(format!(
+                "a concave corner (vertex {v} at {:.0}°), cannot be mapped",
+                angles[v]
+            ));
+        }
+        for k in 0..cs.len() {
+            let turn = inward_turn(face, &chain(k, k + 1));
+            if turn > (CONCAVE_DEG - 180.0).to_radians() {
+                return Err(format!(
+                    "side {} turns inward by {:.0}° (a concave fillet), cannot be mapped",
+                    k + 1,
+                    turn.to_degrees()
+                ));
+            }
         }
     }
     if cs.len() == 4 {

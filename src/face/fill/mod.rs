@@ -1,4 +1,5 @@
-//! The triangle fallback: a face that cannot be mapped (a hole, no four corners) is filled with
+//! The fills of a face that cannot be mapped: what the triangle fallback ([`tri`]) and the
+//! all-quad fill ([`quad`]) share. The triangle fallback: a face that cannot be mapped (a hole, no four corners) is filled with
 //! triangles, a constrained Delaunay triangulation refined to the element size (spade, the
 //! triangulator truck-meshalgo uses). Its boundary conforms to the meshed neighbours: on an
 //! edge they meshed, the nodes are theirs; elsewhere the edge is divided evenly by arc length,
@@ -13,19 +14,32 @@ use crate::mesh::{Block, QuadMesh, WeldNode};
 use crate::options::{MeshOptions, Tolerances};
 use crate::report::{FaceReport, FaceStatus, Placement, WeldReport, WeldSkips};
 use glam::{DMat2, DVec2, DVec3};
-use spade::{
-    AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
-};
+use spade::Point2;
+
+mod quad;
+mod tri;
+
+pub use quad::fill_quads;
+pub use tri::fill_face;
+
+/// The fewest nodes a loop of the all-quad fill has (a coarse loop of four).
+const MIN_QUAD_LOOP: usize = 8;
 
 /// One boundary node of the filled face.
 #[derive(Clone, Copy)]
-struct Node {
-    uv: DVec2,
-    p: DVec3,
+pub(super) struct Node {
+    pub(super) uv: DVec2,
+    pub(super) p: DVec3,
 }
 
 /// Where `p` lies on `chain`, as an arc fraction, when it is within `tol` of it.
-fn on_chain(chain: &Chain, surf: &dyn FaceSurface, face: &Face, p: DVec3, tol: f64) -> Option<f64> {
+pub(super) fn on_chain(
+    chain: &Chain,
+    surf: &dyn FaceSurface,
+    face: &Face,
+    p: DVec3,
+    tol: f64,
+) -> Option<f64> {
     let (lo, hi) = chain.pts.iter().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
@@ -40,8 +54,10 @@ fn on_chain(chain: &Chain, surf: &dyn FaceSurface, face: &Face, p: DVec3, tol: f
     (q.distance(p) <= tol).then_some(f)
 }
 
-/// The nodes along one CAD edge (a loop chain), start included, end excluded.
-fn edge_nodes(
+/// The nodes along one CAD edge (a loop chain), start included, end excluded, and whether
+/// they are its own (no neighbour meshed it: `extra` more segments than the size gives).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn edge_nodes(
     chain: &Chain,
     surf: &dyn FaceSurface,
     face: &Face,
@@ -49,7 +65,8 @@ fn edge_nodes(
     size: f64,
     closed: bool,
     tol: f64,
-) -> Vec<Node> {
+    extra: usize,
+) -> (Vec<Node>, bool) {
     // nodes of neighbours' boundary segments lying along this edge
     let mut taken: Vec<(f64, DVec3)> = Vec::new();
     for seg in fixed {
@@ -69,8 +86,8 @@ fn edge_nodes(
     if taken.is_empty() {
         // nobody meshed this edge: divide it evenly, the same from either side
         let min = if closed { 3 } else { 1 };
-        let n = ((chain.length() / size).round() as usize).max(min);
-        return (0..n).map(|k| at(k as f64 / n as f64)).collect();
+        let n = ((chain.length() / size).round() as usize).max(min) + extra;
+        return ((0..n).map(|k| at(k as f64 / n as f64)).collect(), true);
     }
     taken.sort_by(|a, b| a.0.total_cmp(&b.0));
     taken.dedup_by(|a, b| a.1.distance(b.1) <= tol);
@@ -86,11 +103,11 @@ fn edge_nodes(
             p,
         });
     }
-    out
+    (out, false)
 }
 
 /// Keep the items whose flag is set, in order.
-fn keep<T>(v: &mut Vec<T>, flags: &[bool]) {
+pub(super) fn keep<T>(v: &mut Vec<T>, flags: &[bool]) {
     let mut i = 0;
     v.retain(|_| {
         i += 1;
@@ -129,47 +146,29 @@ impl FillOptions {
         }
     }
 }
-
-/// Fill `face` with triangles of about `fo.size`. `fixed`: boundary segments of the faces
-/// already meshed, whose nodes the fill must reuse where it meets them. Welds given to this
-/// face become vertices (or are skipped with a reason when `skip_bad_welds` is set).
-pub fn fill_face(
-    face: &Face,
-    welds: &[Weld],
-    fixed: &[[DVec3; 2]],
-    fo: &FillOptions,
-) -> Result<Fill> {
-    let surf: &dyn FaceSurface = face.surface.as_ref();
-    let err = |what: String| Error::Unmappable {
-        face: face.label(),
-        what: format!("{}; {what}", fo.why),
-    };
-    // Step 1: boundary nodes, loop by loop, each edge divided as its neighbour did
-    let b = Boundary::of(face, fixed, fo.size).map_err(err)?;
-    // Step 2: a flat map of (u,v), isometric at the face's middle
-    let flat = FlatMap::at_middle(surf, &b.nodes).map_err(err)?;
-    // Step 3: welds projected onto the surface, to be inserted as vertices
-    let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
-    let mut nodes = b.nodes.clone();
-    let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
-    // Step 4: the constrained Delaunay triangulation, refined
-    let (mesh, warnings) = triangulate(face, &b, &flat, nodes, fo).map_err(err)?;
-    // Step 5: weld vertices checked, unused vertices dropped, the report
-    finish_fill(face, welds, mesh, placed, skips, warnings)
-}
-
 /// The boundary of a face to fill: its sampled loops and the nodes along them.
-struct Boundary {
-    loops: Vec<crate::geometry::param::SampledLoop>,
-    nodes: Vec<Node>,
+pub(super) struct Boundary {
+    pub(super) loops: Vec<crate::geometry::param::SampledLoop>,
+    pub(super) nodes: Vec<Node>,
     /// Boundary segments, as node index pairs.
-    constraints: Vec<[usize; 2]>,
+    pub(super) constraints: Vec<[usize; 2]>,
+    /// Each loop's nodes.
+    pub(super) ranges: Vec<std::ops::Range<usize>>,
+    /// The nodes that are the loops' vertices (each edge's first).
+    pub(super) vertices: Vec<usize>,
     /// Points closer than this are one (1e-6 of the face's size).
-    tol: f64,
+    pub(super) tol: f64,
 }
 
 impl Boundary {
-    fn of(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> std::result::Result<Boundary, String> {
+    /// The boundary at element size `size`, each loop's count even when `even` is set (one
+    /// more segment on an edge no neighbour meshed, where a count is odd).
+    pub(super) fn of(
+        face: &Face,
+        fixed: &[[DVec3; 2]],
+        size: f64,
+        even: bool,
+    ) -> std::result::Result<Boundary, String> {
         let surf: &dyn FaceSurface = face.surface.as_ref();
         let loops = sample_loops(face);
         if loops.is_empty() || loops.iter().any(|l| l.pts.len() < 2) {
@@ -185,23 +184,54 @@ impl Boundary {
         let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
         let mut nodes: Vec<Node> = Vec::new();
         let mut constraints: Vec<[usize; 2]> = Vec::new();
+        let mut ranges = Vec::with_capacity(loops.len());
+        let mut vertices = Vec::new();
         for lp in &loops {
             let start = nodes.len();
             let ne = lp.vertex_at.len();
-            for k in 0..ne {
-                let chain = lp.chain(k, (k + 1) % ne);
-                nodes.extend(edge_nodes(&chain, surf, face, fixed, size, ne == 1, tol));
+            let chain = |k: usize| lp.chain(k, (k + 1) % ne);
+            let edge = |k: usize, extra: usize| {
+                edge_nodes(&chain(k), surf, face, fixed, size, ne == 1, tol, extra)
+            };
+            let mut edges: Vec<(Vec<Node>, bool)> = (0..ne).map(|k| edge(k, 0)).collect();
+            // a quad fill's loop needs an even count, and eight at least (a coarse loop of
+            // four): more segments on the loop's own edges whose segments are longest
+            let mut extra = vec![0; ne];
+            loop {
+                let total: usize = edges.iter().map(|e| e.0.len()).sum();
+                if !even || (total % 2 == 0 && total >= MIN_QUAD_LOOP) {
+                    break;
+                }
+                let spacing = |k: usize| chain(k).length() / edges[k].0.len().max(1) as f64;
+                let own = (0..ne)
+                    .filter(|&k| edges[k].1)
+                    .max_by(|&a, &b| spacing(a).total_cmp(&spacing(b)));
+                let Some(k) = own else {
+                    return Err(format!(
+                        "a boundary loop has {total} nodes, all its neighbours': {} leaves no all-quad fill",
+                        if total % 2 == 1 { "an odd count" } else { "so few" }
+                    ));
+                };
+                extra[k] += 1;
+                edges[k] = edge(k, extra[k]);
+            }
+            for (e, _) in edges {
+                vertices.push(nodes.len());
+                nodes.extend(e);
             }
             let n = nodes.len() - start;
             if n < 3 {
                 return Err(format!("a boundary loop has {n} nodes: cannot triangulate"));
             }
             constraints.extend((0..n).map(|k| [start + k, start + (k + 1) % n]));
+            ranges.push(start..nodes.len());
         }
         Ok(Boundary {
             loops,
             nodes,
             constraints,
+            ranges,
+            vertices,
             tol,
         })
     }
@@ -209,14 +239,17 @@ impl Boundary {
 
 /// A flat map of (u,v) that is isometric at the face's middle: Delaunay angles and areas
 /// then mean what they mean in 3D (exactly so on planes and cylinders).
-struct FlatMap {
-    centre: DVec2,
-    jac: DMat2,
-    inv: DMat2,
+pub(super) struct FlatMap {
+    pub(super) centre: DVec2,
+    pub(super) jac: DMat2,
+    pub(super) inv: DMat2,
 }
 
 impl FlatMap {
-    fn at_middle(surf: &dyn FaceSurface, nodes: &[Node]) -> std::result::Result<FlatMap, String> {
+    pub(super) fn at_middle(
+        surf: &dyn FaceSurface,
+        nodes: &[Node],
+    ) -> std::result::Result<FlatMap, String> {
         let c = nodes.iter().map(|n| n.uv).sum::<DVec2>() / nodes.len() as f64;
         let d = surf.derivs(c);
         let (su, sv) = (d.su, d.sv);
@@ -236,29 +269,29 @@ impl FlatMap {
         })
     }
 
-    fn to_2d(&self, uv: DVec2) -> Point2<f64> {
+    pub(super) fn to_2d(&self, uv: DVec2) -> Point2<f64> {
         let x = self.jac * (uv - self.centre);
         Point2::new(x.x, x.y)
     }
 
-    fn to_uv(&self, q: Point2<f64>) -> DVec2 {
+    pub(super) fn to_uv(&self, q: Point2<f64>) -> DVec2 {
         self.centre + self.inv * DVec2::new(q.x, q.y)
     }
 }
 
 /// A weld of the face and its vertex.
-struct FillWeld {
+pub(super) struct FillWeld {
     /// Index into the face's welds.
-    weld: usize,
+    pub(super) weld: usize,
     /// Its vertex in the nodes.
-    vertex: usize,
+    pub(super) vertex: usize,
     /// Its position: its boundary node's, or its projection onto the surface.
-    point: DVec3,
-    offset: f64,
+    pub(super) point: DVec3,
+    pub(super) offset: f64,
 }
 
 /// Project each weld; one on a boundary node takes it, the others are appended to `nodes`.
-fn place_welds(
+pub(super) fn place_welds(
     surf: &dyn FaceSurface,
     welds: &[Weld],
     nodes: &mut Vec<Node>,
@@ -305,99 +338,9 @@ fn place_welds(
     Ok(placed)
 }
 
-/// Triangulate `nodes` within the boundary's constraints, refine to the size (25° asked for),
-/// and map the triangles back onto the surface, wound outward.
-fn triangulate(
-    face: &Face,
-    b: &Boundary,
-    flat: &FlatMap,
-    nodes: Vec<Node>,
-    fo: &FillOptions,
-) -> std::result::Result<(QuadMesh, Vec<String>), String> {
-    let surf: &dyn FaceSurface = face.surface.as_ref();
-    let pts: Vec<Point2<f64>> = nodes.iter().map(|n| flat.to_2d(n.uv)).collect();
-    let mut conflicts = 0usize;
-    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, b.constraints.clone(), |_| {
-            conflicts += 1
-        })
-        .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
-    if conflicts > 0 || cdt.num_vertices() != nodes.len() {
-        return Err(format!(
-            "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): cannot triangulate"
-        ));
-    }
-    // the area of an equilateral triangle of side `size`; room for 4 × the expected vertices
-    let area_2d: f64 = b
-        .loops
-        .iter()
-        .map(|l| {
-            let p: Vec<Point2<f64>> = l.pts.iter().map(|q| flat.to_2d(q.uv)).collect();
-            0.5 * (0..p.len())
-                .map(|i| {
-                    let (a, b) = (p[i], p[(i + 1) % p.len()]);
-                    a.x * b.y - b.x * a.y
-                })
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        .abs();
-    let target = 3f64.sqrt() / 4.0 * fo.size * fo.size;
-    let expected = (2.0 * area_2d / target) as usize + b.nodes.len();
-    let budget = (4 * expected + 1000).min(fo.max_nodes.saturating_sub(nodes.len()));
-    let result = cdt.refine(
-        RefinementParameters::new()
-            .with_max_allowed_area(target)
-            .with_angle_limit(AngleLimit::from_deg(25.0))
-            .keep_constraint_edges()
-            .exclude_outer_faces(true)
-            .with_max_additional_vertices(budget),
-    );
-    let mut warnings = vec![format!(
-        "{}: filled with triangles (the triangle fallback)",
-        fo.why
-    )];
-    if !result.refinement_complete {
-        warnings.push(format!(
-            "triangle refinement stopped at its budget of {budget} added vertices"
-        ));
-    }
-    let excluded: std::collections::HashSet<_> = result.excluded_faces.iter().copied().collect();
-    // vertices past the boundary and welds are the refinement's: back to (u,v), onto the surface
-    let outward = if face.orientation { 1.0 } else { -1.0 };
-    let mut mesh = QuadMesh::default();
-    for v in cdt.vertices() {
-        let i = v.fix().index();
-        let (uv, p) = match nodes.get(i) {
-            Some(n) => (n.uv, n.p),
-            None => {
-                let uv = flat.to_uv(v.position());
-                (uv, surf.eval(uv))
-            }
-        };
-        mesh.nodes.push(p);
-        mesh.uv.push(uv);
-        mesh.normals.push(surf.normal(uv) * outward);
-    }
-    for f in cdt.inner_faces().filter(|f| !excluded.contains(&f.fix())) {
-        let [a, b, c] = f.vertices().map(|v| v.fix().index());
-        let n = (mesh.nodes[b] - mesh.nodes[a]).cross(mesh.nodes[c] - mesh.nodes[a]);
-        let up = mesh.normals[a] + mesh.normals[b] + mesh.normals[c];
-        mesh.tris.push(if n.dot(up) >= 0.0 {
-            [a, b, c]
-        } else {
-            [a, c, b]
-        });
-    }
-    if mesh.tris.is_empty() {
-        return Err("the triangulation has no triangle inside the boundary".into());
-    }
-    Ok((mesh, warnings))
-}
-
-/// Every weld vertex must be used by a triangle (else it lay in a hole); vertices no triangle
+/// Every weld vertex must be used by an element (else it lay in a hole); vertices no element
 /// uses are dropped; the block and the report.
-fn finish_fill(
+pub(super) fn finish_fill(
     face: &Face,
     welds: &[Weld],
     mut mesh: QuadMesh,
@@ -406,7 +349,12 @@ fn finish_fill(
     mut warnings: Vec<String>,
 ) -> Result<Fill> {
     let mut used = vec![false; mesh.nodes.len()];
-    for &i in mesh.tris.iter().flatten() {
+    for &i in mesh
+        .tris
+        .iter()
+        .flatten()
+        .chain(mesh.quads.iter().flatten())
+    {
         used[i] = true;
     }
     let mut reports = Vec::new();
@@ -453,18 +401,25 @@ fn finish_fill(
         face: face.index,
         name: crate::face::face_name(face),
         nodes: 0..mesh.nodes.len(),
-        quads: 0..0,
+        quads: 0..mesh.quads.len(),
         tris: 0..mesh.tris.len(),
     });
     warnings.extend(skips.warnings);
+    let layout = if mesh.tris.is_empty() {
+        crate::report::FaceLayout::QuadFill
+    } else {
+        crate::report::FaceLayout::TriangleFill
+    };
     let mut report = FaceReport {
-        layout: Some(crate::report::FaceLayout::TriangleFill),
+        layout: Some(layout),
         nodes: mesh.nodes.len(),
+        quads: mesh.quads.len(),
         triangles: mesh.tris.len(),
         welds: reports,
         skipped_welds: skips.skipped,
         warnings,
-        triangle_quality: Some(crate::mesh::quality::tri_summary(&mesh.tri_quality())),
+        triangle_quality: (!mesh.tris.is_empty())
+            .then(|| crate::mesh::quality::tri_summary(&mesh.tri_quality())),
         ..FaceReport::new(face, FaceStatus::Ok)
     };
     report.count_placements();
@@ -472,7 +427,7 @@ fn finish_fill(
 }
 
 /// Drop the vertices whose `used` flag is false, keeping the order: old → new index.
-fn drop_unused(mesh: &mut QuadMesh, used: &[bool]) -> Vec<usize> {
+pub(super) fn drop_unused(mesh: &mut QuadMesh, used: &[bool]) -> Vec<usize> {
     let mut map = vec![usize::MAX; used.len()];
     let mut next = 0;
     for (i, &u) in used.iter().enumerate() {

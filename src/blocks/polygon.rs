@@ -1,0 +1,149 @@
+//! Polygon O-grids: a face whose outer loop turns in three, or five to seven, convex corners
+//! (a door's outline, a rounded triangle) gets a ring of blocks along its loop, one per side,
+//! round an inner polygon of its corners' turn middles moved inward, and the inner polygon is
+//! split at its sides' middles and its centre into as many quads (docs/method.md, "Polygon
+//! O-grids"). Four corners are the O-grid's ([`super::o_grid`]).
+
+use super::turning::{cut_inside, inward, min_radius, to_uv, turn_middle, turning};
+use super::{Layout, Split};
+use crate::geometry::model::Face;
+use crate::geometry::param::SampledLoop;
+use crate::tfi::sides::vertex_angles;
+use glam::DVec2;
+
+/// Loop vertices or edges turning by more than this (degrees) belong to a corner.
+const TURNING_DEG: f64 = 8.0;
+/// A run of turning elements turning by at least this much (degrees) is a corner; the sides
+/// between corners turn less.
+const CORNER_DEG: f64 = 25.0;
+/// The most corners split round one centre (its quads' angles there are 360° / n).
+const MOST: usize = 7;
+
+/// The loop's corners by turning: each a run of consecutive vertices and edges that turn,
+/// given as the loop vertex whose turn middle is the run's (the vertex itself, or the start
+/// of the edge that turns), with the run's turning (radians). None when a run is too long to
+/// have one middle (three elements or more), or turns the other way (a concave corner).
+pub(super) fn corners(face: &Face, lp: &SampledLoop) -> Option<Vec<(usize, f64)>> {
+    let angles = vertex_angles(face, lp);
+    let (at, along) = turning(face, lp, &angles);
+    let nv = at.len();
+    if nv == 0 {
+        return None;
+    }
+    let small = TURNING_DEG.to_radians();
+    // elements in loop order: vertex k is 2k, edge k (vertex k to k + 1) is 2k + 1
+    let turn = |e: usize| if e % 2 == 0 { at[e / 2] } else { along[e / 2] };
+    let ne = 2 * nv;
+    // start the walk at an element that does not turn
+    let start = (0..ne).find(|&e| turn(e).abs() <= small)?;
+    let mut out = vec![];
+    let mut run: Vec<usize> = vec![];
+    for j in 1..=ne {
+        let e = (start + j) % ne;
+        if turn(e).abs() > small && j < ne {
+            run.push(e);
+            continue;
+        }
+        if !run.is_empty() {
+            let total: f64 = run.iter().map(|&e| turn(e)).sum();
+            if total.abs() >= CORNER_DEG.to_radians() {
+                if total < 0.0 || run.len() > 3 {
+                    return None;
+                }
+                // the vertex whose two edges and itself hold the run
+                let v = match run[..] {
+                    [e] if e % 2 == 0 => e / 2,
+                    [e] => e / 2,
+                    [a, _] if a % 2 == 0 => a / 2,
+                    [_, b] => b / 2,
+                    [_, b, _] => b / 2,
+                    _ => return None,
+                };
+                out.push((v, total));
+            }
+            run.clear();
+        }
+    }
+    Some(out)
+}
+
+/// The polygon O-grid of a face without holes whose loop has three or five to seven corners
+/// by turning: the turn middles, the inner polygon, the ring's depth.
+pub(super) fn plan(
+    face: &Face,
+    outer: SampledLoop,
+    size: f64,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<(Layout, Split)> {
+    let cs = corners(face, &outer)?;
+    let n = cs.len();
+    if n < 3 || n == 4 || n > MOST {
+        return None;
+    }
+    let angles = vertex_angles(face, &outer);
+    let (at_v, _) = turning(face, &outer, &angles);
+    let np = outer.pts.len();
+    let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % np].uv, f);
+    let p_at = |(m, f): (usize, f64)| outer.pts[m].p.lerp(outer.pts[(m + 1) % np].p, f);
+    let mut at = Vec::with_capacity(n);
+    let mut cut_edges = 0;
+    for &(v, _) in &cs {
+        let (m, frac) = turn_middle(face, &outer, &at_v, v);
+        if frac > 0.0 || !outer.vertex_at.contains(&m) {
+            let e = edge_of(&outer, m)?;
+            if !may_cut(outer.edges[e].edge) {
+                return None;
+            }
+            cut_edges += 1;
+        }
+        at.push((m, frac));
+    }
+    let side = (0..n)
+        .map(|k| p_at(at[k]).distance(p_at(at[(k + 1) % n])))
+        .fold(f64::INFINITY, f64::min);
+    if 0.2 * side < size {
+        return None;
+    }
+    let depth = size.max(0.5 * min_radius(face, &outer)).min(0.2 * side);
+    let inner_uv: Vec<DVec2> = at
+        .iter()
+        .map(|&(m, f)| {
+            let uv = uv_at((m, f));
+            uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
+        })
+        .collect();
+    // the inner polygon convex and counter-clockwise, every cut inside the face
+    let convex = (0..n).all(|k| {
+        let (a, b, c) = (inner_uv[k], inner_uv[(k + 1) % n], inner_uv[(k + 2) % n]);
+        (b - a).perp_dot(c - b) > 0.0
+    });
+    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
+    let inside = (0..n).all(|k| {
+        cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
+            && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % n])
+    });
+    (convex && inside).then_some((
+        Layout::Polygon {
+            corners: cs.iter().map(|c| c.0).collect(),
+            depth,
+            cut_edges,
+        },
+        Split {
+            outer,
+            hole: None,
+            inner_holes: vec![],
+            inner_uv,
+            at,
+        },
+    ))
+}
+
+/// The loop edge whose samples hold sample `m`.
+fn edge_of(lp: &SampledLoop, m: usize) -> Option<usize> {
+    let n = lp.pts.len();
+    let nv = lp.vertex_at.len();
+    (0..nv).find(|&k| {
+        let (a, b) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
+        (m + n - a) % n < (b + n - a) % n.max(1) || b == a
+    })
+}

@@ -1,0 +1,375 @@
+//! The all-quad fill of a face no block layout covers (docs/method.md, "The all-quad fill"):
+//! every other boundary node and the welds are triangulated at twice the element size, pairs
+//! of triangles that make good quads are joined, every cell is split at its edges' middles and
+//! its centre (a quad into four, a triangle into three), and the inner nodes are smoothed. The
+//! boundary nodes are the neighbours' where they meshed; the welds are nodes.
+
+use super::*;
+use crate::mesh::relax::{relax, score};
+use crate::tfi::sides::vertex_angles;
+use spade::{AngleLimit, ConstrainedDelaunayTriangulation, RefinementParameters, Triangulation};
+use std::collections::HashMap;
+
+/// Triangle pairs whose quad scores below this stay triangles (three quads each): a split
+/// triangle's quads score about 0.8 (D 0.55 of the 0.7 limit), so a worse quad is not taken.
+const JOIN_SCORE: f64 = 0.15;
+/// Smoothing sweeps over the fill's inner nodes.
+const SWEEPS: usize = 60;
+
+/// A cell of the coarse mesh: a quad or a triangle, its corners counter-clockwise in the flat
+/// map, as indices into the coarse vertices.
+enum Cell {
+    Quad([usize; 4]),
+    Tri([usize; 3]),
+}
+
+/// Fill `face` with quads of about `fo.size`, conforming to `fixed` (the boundary segments
+/// of the faces meshed before it); welds given to the face become nodes.
+pub fn fill_quads(
+    face: &Face,
+    welds: &[Weld],
+    fixed: &[[DVec3; 2]],
+    fo: &FillOptions,
+) -> Result<Fill> {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let err = |what: String| Error::Unmappable {
+        face: face.label(),
+        what: format!("{}; {what}", fo.why),
+    };
+    // Step 1: boundary nodes, each loop an even count (a quad mesh's boundary has one)
+    let b = Boundary::of(face, fixed, fo.size, true).map_err(err)?;
+    // Step 2: a flat map of (u,v), isometric at the face's middle
+    let flat = FlatMap::at_middle(surf, &b.nodes).map_err(err)?;
+    // Step 3: welds projected onto the surface, to be nodes
+    let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
+    let mut nodes = b.nodes.clone();
+    let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+    // Step 4: every other boundary node and the welds, triangulated at twice the size
+    let coarse = coarse_boundary(face, &b);
+    let (mut verts, tris) = coarse_mesh(&b, &flat, &nodes, &coarse, fo).map_err(err)?;
+    // Step 5: pairs of triangles into quads, where the quad is good
+    let cells = join_pairs(surf, &flat, &verts, &tris, &b, &coarse);
+    // Step 6: every cell split at its edges' middles and its centre
+    let mut mesh = split_cells(face, &flat, &mut verts, &cells, &b, &coarse, nodes);
+    // Step 7: the inner nodes smoothed, boundary and weld nodes fixed
+    let mut free = vec![true; mesh.nodes.len()];
+    for k in 0..b.nodes.len() {
+        free[k] = false;
+    }
+    for w in &placed {
+        free[w.vertex] = false;
+    }
+    let movable: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| free[k]).collect();
+    relax(&mut mesh, &movable, surf, SWEEPS);
+    let warnings = vec![format!("{}: filled with quads (the all-quad fill)", fo.why)];
+    finish_fill(face, welds, mesh, placed, skips, warnings)
+}
+
+/// Per loop, whether its even- or odd-numbered nodes are the coarse ones: those that put the
+/// sharper vertices on coarse nodes (a vertex on a middle is split between two quads).
+fn coarse_boundary(face: &Face, b: &Boundary) -> Vec<bool> {
+    let mut coarse = vec![false; b.nodes.len()];
+    for (lp, r) in b.loops.iter().zip(&b.ranges) {
+        let angles = vertex_angles(face, lp);
+        let verts: Vec<usize> = b
+            .vertices
+            .iter()
+            .copied()
+            .filter(|v| r.contains(v))
+            .collect();
+        let weight = |offset: usize| {
+            verts
+                .iter()
+                .zip(&angles)
+                .filter(|(&v, _)| (v - r.start) % 2 == offset)
+                .map(|(_, a)| (a - 180.0).abs())
+                .sum::<f64>()
+        };
+        let offset = if weight(1) > weight(0) { 1 } else { 0 };
+        for k in r.clone() {
+            coarse[k] = (k - r.start) % 2 == offset;
+        }
+    }
+    coarse
+}
+
+/// The coarse vertex of each coarse boundary node and weld, and its triangles: a constrained
+/// Delaunay triangulation refined to twice the size. Vertex `k` is fine node `fine[k]` (the
+/// refinement's are new: `usize::MAX`), at `uv[k]`.
+struct Coarse {
+    uv: Vec<DVec2>,
+    fine: Vec<usize>,
+}
+
+fn coarse_mesh(
+    b: &Boundary,
+    flat: &FlatMap,
+    nodes: &[Node],
+    coarse: &[bool],
+    fo: &FillOptions,
+) -> std::result::Result<(Coarse, Vec<[usize; 3]>), String> {
+    let mut fine: Vec<usize> = (0..b.nodes.len()).filter(|&k| coarse[k]).collect();
+    fine.extend(b.nodes.len()..nodes.len());
+    let index: HashMap<usize, usize> = fine.iter().enumerate().map(|(c, &f)| (f, c)).collect();
+    let mut constraints = vec![];
+    for r in &b.ranges {
+        let ring: Vec<usize> = r.clone().filter(|&k| coarse[k]).collect();
+        for j in 0..ring.len() {
+            constraints.push([index[&ring[j]], index[&ring[(j + 1) % ring.len()]]]);
+        }
+    }
+    let pts: Vec<Point2<f64>> = fine.iter().map(|&f| flat.to_2d(nodes[f].uv)).collect();
+    let mut conflicts = 0usize;
+    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
+        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, constraints, |_| conflicts += 1)
+            .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
+    if conflicts > 0 || cdt.num_vertices() != fine.len() {
+        return Err(format!(
+            "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): cannot fill"
+        ));
+    }
+    let big = 2.0 * fo.size;
+    let target = 3f64.sqrt() / 4.0 * big * big;
+    let budget = fo.max_nodes.saturating_sub(nodes.len()) / 8 + 16;
+    let result = cdt.refine(
+        RefinementParameters::new()
+            .with_max_allowed_area(target)
+            .with_angle_limit(AngleLimit::from_deg(28.0))
+            .keep_constraint_edges()
+            .exclude_outer_faces(true)
+            .with_max_additional_vertices(budget),
+    );
+    let excluded: std::collections::HashSet<_> = result.excluded_faces.iter().copied().collect();
+    let mut uv = Vec::with_capacity(cdt.num_vertices());
+    let mut which = Vec::with_capacity(cdt.num_vertices());
+    for v in cdt.vertices() {
+        let i = v.fix().index();
+        match fine.get(i) {
+            Some(&f) => {
+                uv.push(nodes[f].uv);
+                which.push(f);
+            }
+            None => {
+                uv.push(flat.to_uv(v.position()));
+                which.push(usize::MAX);
+            }
+        }
+    }
+    let tris: Vec<[usize; 3]> = cdt
+        .inner_faces()
+        .filter(|f| !excluded.contains(&f.fix()))
+        .map(|f| f.vertices().map(|v| v.fix().index()))
+        .collect();
+    if tris.is_empty() {
+        return Err("the triangulation has no triangle inside the boundary".into());
+    }
+    Ok((Coarse { uv, fine: which }, tris))
+}
+
+/// Whether the coarse edge a–b is a boundary edge (two coarse nodes of one loop, one node
+/// apart): its middle is that fine node.
+fn boundary_middle(b: &Boundary, c: &Coarse, coarse: &[bool], a: usize, z: usize) -> Option<usize> {
+    let (fa, fz) = (c.fine[a], c.fine[z]);
+    if fa >= b.nodes.len() || fz >= b.nodes.len() {
+        return None;
+    }
+    let r = b.ranges.iter().find(|r| r.contains(&fa))?;
+    if !r.contains(&fz) {
+        return None;
+    }
+    let n = r.len();
+    let (ia, iz) = (fa - r.start, fz - r.start);
+    let mid = if (ia + 2) % n == iz {
+        (ia + 1) % n
+    } else if (iz + 2) % n == ia {
+        (iz + 1) % n
+    } else {
+        return None;
+    };
+    let m = r.start + mid;
+    (!coarse[m]).then_some(m)
+}
+
+/// Join triangle pairs across inner edges into quads, best first, where the quad scores at
+/// least [`JOIN_SCORE`].
+fn join_pairs(
+    surf: &dyn FaceSurface,
+    flat: &FlatMap,
+    c: &Coarse,
+    tris: &[[usize; 3]],
+    b: &Boundary,
+    coarse: &[bool],
+) -> Vec<Cell> {
+    let _ = flat;
+    let mut by_edge: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, z) = (tri[k], tri[(k + 1) % 3]);
+            by_edge
+                .entry((a.min(z), a.max(z)))
+                .or_default()
+                .push((t, k));
+        }
+    }
+    let p3 = |k: usize| surf.eval(c.uv[k]);
+    let mut pairs: Vec<(f64, usize, usize, [usize; 4])> = vec![];
+    for (&(a, z), uses) in &by_edge {
+        if uses.len() != 2 || boundary_middle(b, c, coarse, a, z).is_some() {
+            continue;
+        }
+        let ((t1, k1), (t2, k2)) = (uses[0], uses[1]);
+        // tri1 runs x → y → w1, tri2 y → x → w2: the quad x → w2 → y → w1
+        let (x, y) = (tris[t1][k1], tris[t1][(k1 + 1) % 3]);
+        let w1 = tris[t1][(k1 + 2) % 3];
+        let w2 = tris[t2][(k2 + 2) % 3];
+        let quad = [x, w2, y, w1];
+        let pts = quad.map(p3);
+        let up = surf.normal(c.uv[x]) + surf.normal(c.uv[y]);
+        let up = if (pts[2] - pts[0]).cross(pts[3] - pts[1]).dot(up) < 0.0 {
+            -up
+        } else {
+            up
+        };
+        let s = score(&pts, up);
+        if s >= JOIN_SCORE {
+            pairs.push((s, t1, t2, quad));
+        }
+    }
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    // best first, then alternating paths from each triangle left alone: fewer triangles
+    let mut mate = vec![usize::MAX; tris.len()];
+    let mut quad_of: HashMap<(usize, usize), [usize; 4]> = HashMap::new();
+    let mut adj: Vec<Vec<usize>> = vec![vec![]; tris.len()];
+    for &(_, t1, t2, quad) in &pairs {
+        quad_of.insert((t1.min(t2), t1.max(t2)), quad);
+        adj[t1].push(t2);
+        adj[t2].push(t1);
+        if mate[t1] == usize::MAX && mate[t2] == usize::MAX {
+            mate[t1] = t2;
+            mate[t2] = t1;
+        }
+    }
+    for t in 0..tris.len() {
+        if mate[t] == usize::MAX {
+            let mut seen = vec![false; tris.len()];
+            augment(t, &adj, &mut mate, &mut seen, AUGMENT_DEPTH);
+        }
+    }
+    let mut cells = vec![];
+    for t in 0..tris.len() {
+        let m = mate[t];
+        if m == usize::MAX {
+            cells.push(Cell::Tri(tris[t]));
+        } else if t < m {
+            cells.push(Cell::Quad(quad_of[&(t, m)]));
+        }
+    }
+    cells
+}
+
+/// Longest alternating path tried from a triangle left alone.
+const AUGMENT_DEPTH: usize = 12;
+
+/// An alternating path from the lone triangle `t` to another lone one, within `depth` pairs:
+/// when found, every pair along it is swapped, and neither end is alone any more.
+fn augment(
+    t: usize,
+    adj: &[Vec<usize>],
+    mate: &mut [usize],
+    seen: &mut [bool],
+    depth: usize,
+) -> bool {
+    if depth == 0 {
+        return false;
+    }
+    seen[t] = true;
+    for &u in &adj[t] {
+        if seen[u] {
+            continue;
+        }
+        seen[u] = true;
+        let w = mate[u];
+        if w == usize::MAX || (!seen[w] && augment(w, adj, mate, seen, depth - 1)) {
+            mate[t] = u;
+            mate[u] = t;
+            return true;
+        }
+    }
+    false
+}
+
+/// Split every cell at its edges' middles and its centre into quads: the fine mesh. Its first
+/// nodes are `nodes` (boundary, then welds); new ones follow.
+fn split_cells(
+    face: &Face,
+    flat: &FlatMap,
+    c: &mut Coarse,
+    cells: &[Cell],
+    b: &Boundary,
+    coarse: &[bool],
+    nodes: Vec<Node>,
+) -> QuadMesh {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let outward = if face.orientation { 1.0 } else { -1.0 };
+    let mut mesh = QuadMesh::default();
+    for n in &nodes {
+        mesh.nodes.push(n.p);
+        mesh.uv.push(n.uv);
+        mesh.normals.push(surf.normal(n.uv) * outward);
+    }
+    let add = |mesh: &mut QuadMesh, uv: DVec2| {
+        mesh.nodes.push(surf.eval(uv));
+        mesh.uv.push(uv);
+        mesh.normals.push(surf.normal(uv) * outward);
+        mesh.nodes.len() - 1
+    };
+    // the refinement's vertices become nodes
+    for k in 0..c.fine.len() {
+        if c.fine[k] == usize::MAX {
+            c.fine[k] = add(&mut mesh, c.uv[k]);
+        }
+    }
+    let flat_of = |uv: DVec2| {
+        let q = flat.to_2d(uv);
+        DVec2::new(q.x, q.y)
+    };
+    let uv_of = |q: DVec2| flat.to_uv(Point2::new(q.x, q.y));
+    let mut middles: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut middle = |mesh: &mut QuadMesh, a: usize, z: usize| {
+        let key = (a.min(z), a.max(z));
+        if let Some(&m) = middles.get(&key) {
+            return m;
+        }
+        let m = match boundary_middle(b, c, coarse, a, z) {
+            Some(m) => m,
+            None => add(mesh, uv_of(0.5 * (flat_of(c.uv[a]) + flat_of(c.uv[z])))),
+        };
+        middles.insert(key, m);
+        m
+    };
+    for cell in cells {
+        let corners: Vec<usize> = match cell {
+            Cell::Quad(q) => q.to_vec(),
+            Cell::Tri(t) => t.to_vec(),
+        };
+        let n = corners.len();
+        let mids: Vec<usize> = (0..n)
+            .map(|k| middle(&mut mesh, corners[k], corners[(k + 1) % n]))
+            .collect();
+        let centre = corners.iter().map(|&k| flat_of(c.uv[k])).sum::<DVec2>() / n as f64;
+        let centre = add(&mut mesh, uv_of(centre));
+        for k in 0..n {
+            let q = [c.fine[corners[k]], mids[k], centre, mids[(k + n - 1) % n]];
+            mesh.quads.push(q);
+        }
+    }
+    // counter-clockwise in the flat map; outward as the surface's normals say
+    for q in &mut mesh.quads {
+        let p = q.map(|i| mesh.nodes[i]);
+        let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
+        if (p[2] - p[0]).cross(p[3] - p[1]).dot(up) < 0.0 {
+            q.swap(1, 3);
+        }
+    }
+    mesh
+}
