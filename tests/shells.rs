@@ -30,11 +30,7 @@ fn mesh_shell(name: &str, size: f64, fallback_tri: bool) -> Shell {
         name,
         &model(&format!("{name}_welds.csv")),
         size,
-        fallback: if fallback_tri {
-            weldmap::options::Fallback::Tri
-        } else {
-            weldmap::options::Fallback::None
-        },
+        fallback_tri,
     )
 }
 

@@ -99,19 +99,18 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
                 .or_else(|| o_grid(face, outer, size, may_cut))
         };
     }
+    // a flange round an opening: blocks between its loops, which run side by side
+    if holes.len() == 1 {
+        let r = ring(face, outer.clone(), holes[0].clone());
+        if r.is_some() {
+            return r;
+        }
+    }
     if washers_fit(face, size) {
         // one map with a washer round each hole
         return None;
     }
-    let with_holes = o_grid(face, outer.clone(), size, may_cut)
-        .and_then(|found| with_inner_holes(face, found, holes.clone(), size));
-    if with_holes.is_some() {
-        return with_holes;
-    }
-    match holes.len() {
-        1 => ring(face, outer, holes.into_iter().next()?),
-        _ => None,
-    }
+    o_grid(face, outer, size, may_cut).and_then(|found| with_inner_holes(face, found, holes, size))
 }
 
 /// Whether the face's outer loop is 4-sided and every hole fits a washer in it.
@@ -286,8 +285,9 @@ fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, S
         }
     }
     let (oc, inner, _) = best?;
-    // the loops must run side by side (a flange round an opening): cuts no longer than half
-    // the hole's sides, else the blocks would fan out from a small hole (its washer instead)
+    // the loops must run side by side (a flange round an opening): cuts no longer than a
+    // quarter of the hole's perimeter (a side of a square hole), else the blocks would fan out
+    // from a small hole (its washer instead)
     let n = oc.len().max(1);
     let p_of = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].p;
     let cut = (0..oc.len())
@@ -295,11 +295,10 @@ fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, S
         .sum::<f64>()
         / n as f64;
     let m = hole_ccw.pts.len();
-    let hole_side = (0..m)
+    let perimeter: f64 = (0..m)
         .map(|k| hole_ccw.pts[k].p.distance(hole_ccw.pts[(k + 1) % m].p))
-        .sum::<f64>()
-        / n as f64;
-    if cut > 0.5 * hole_side {
+        .sum();
+    if cut > perimeter / 4.0 {
         return None;
     }
     Some((

@@ -122,7 +122,7 @@ struct Corner {
 
 /// The panel of `seed` with the outline `outline` (None: drawn by the seed too).
 pub fn panel(seed: u64, outline: Option<Outline>) -> Panel {
-    let mut rng = Rng(seed ^ 0x5eed_0f_9a4e15);
+    let mut rng = Rng(seed ^ 0x5eed_0f9a_4e15);
     let outline = outline.unwrap_or(Outline::ALL[rng.below(Outline::ALL.len())]);
     let size = [4.0, 5.0, 6.0, 8.0][rng.below(4)];
     let corners = outline_corners(outline, &mut rng, size);

@@ -465,15 +465,8 @@ impl Four<'_, '_> {
         let on = washer::on_grid(&self.boxes, ps, pt, self.tol.size).map_err(refuse)?;
         let mut rings = Vec::with_capacity(on.len());
         for (b, g) in self.boxes.iter().zip(&on) {
-            let st = |i: usize, j: usize| glam::DVec2::new(ps[i], pt[j]);
-            let corners = [
-                st(g.i[0], g.j[0]),
-                st(g.i[1], g.j[0]),
-                st(g.i[1], g.j[1]),
-                st(g.i[0], g.j[1]),
-            ];
             let hole = &ctx.inner[b.hole];
-            let ring = washer::ring(ctx.face, grid, b, g, corners, hole, ctx.outward)
+            let ring = washer::ring(ctx.face, grid, g, hole, ctx.outward)
                 .ok_or_else(|| refuse(format!("hole {}'s washer would fold", b.hole + 1)))?;
             rings.push(ring);
         }

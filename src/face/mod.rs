@@ -63,6 +63,12 @@ pub fn mesh_face_planned(
     let mut an = an;
     let inner = std::mem::take(&mut an.inner);
     let mut ctx = FaceContext::new(face, welds, opts, &an);
+    if let Some(what) = an.folds.clone() {
+        return Err(Error::Unmappable {
+            face: face.label(),
+            what,
+        });
+    }
     // a face with holes is mapped with washers round them when its outer loop is 4-sided
     let sides = match (an.sides, an.host) {
         (Ok(s), _) => s,

@@ -35,8 +35,6 @@ pub(crate) struct HoleBox {
     pub t: [f64; 2],
     pub hole_s: [f64; 2],
     pub hole_t: [f64; 2],
-    /// The hole's samples in (s,t), in loop order (counter-clockwise).
-    st: Vec<DVec2>,
     /// 3D length of a unit of s and of t near the hole.
     scale: [f64; 2],
 }
@@ -105,7 +103,6 @@ pub(crate) fn boxes(
             t: [side(lo.y - mt, scale[1]), side(hi.y + mt, scale[1])],
             hole_s: [lo.x, hi.x],
             hole_t: [lo.y, hi.y],
-            st,
             scale,
         });
     }
@@ -343,58 +340,31 @@ fn box_loop(grid: &Grid, g: &OnGrid) -> (Vec<usize>, [usize; 4]) {
     (out, corners)
 }
 
-/// Where the ray from `from` through `to` leaves the closed polygon `poly` (in (s,t)): the
-/// segment and the fraction along it, the farthest crossing along the ray.
-fn ray_exit(poly: &[DVec2], from: DVec2, to: DVec2) -> Option<(usize, f64)> {
-    let d = to - from;
-    let mut best: Option<(f64, usize, f64)> = None;
-    for k in 0..poly.len() {
-        let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-        let e = b - a;
-        let den = d.perp_dot(e);
-        if den.abs() < 1e-300 {
-            continue;
-        }
-        let w = a - from;
-        let ray = w.perp_dot(e) / den;
-        let lam = w.perp_dot(d) / den;
-        if ray > 0.0 && (0.0..=1.0).contains(&lam) && best.is_none_or(|x| ray > x.0) {
-            best = Some((ray, k, lam));
-        }
-    }
-    best.map(|(_, k, lam)| (k, lam))
-}
-
-/// The washer of `hole` in box `g` of `grid` (its corners at `corner_st` in (s,t), counter-
-/// clockwise from (i0, j0)), with rows of quads chosen for the spacing (at least two). None
-/// when its quads would not all face outward.
+/// The washer of `hole` in box `g` of `grid`, with rows of quads chosen for the spacing (at
+/// least two). None when its quads would not all face outward.
 pub(crate) fn ring(
     face: &Face,
     grid: &Grid,
-    b: &HoleBox,
     g: &OnGrid,
-    corner_st: [DVec2; 4],
     hole: &SampledLoop,
     outward: f64,
 ) -> Option<Ring> {
     let surf = face.surface.as_ref();
     let (box_nodes, corners) = box_loop(grid, g);
     let cols = box_nodes.len();
-    // the whole hole from its first vertex: sample k of the loop is sample k - start here
+    // the whole hole, from its first vertex
     let chain = hole.chain(0, 0);
     let len = chain.length();
     let n = hole.pts.len();
-    if len <= 0.0 || n < 3 || b.st.len() != n || chain.pts.len() != n + 1 {
+    if len <= 0.0 || n < 3 || chain.pts.len() != n + 1 {
         return None;
     }
-    let start = hole.vertex_at[0];
-    // the hole's point facing each box corner (by a ray from the hole's middle, in (s,t))
-    let mid = b.st.iter().copied().sum::<DVec2>() / n as f64;
+    // the hole's point nearest each box corner: the hole's sides then face the box's in
+    // proportion (a ray from the middle would hand a slot's long side to the box's short one)
     let mut at = [0.0; 4];
     for c in 0..4 {
-        let (k, lam) = ray_exit(&b.st, mid, corner_st[c])?;
-        let kc = (k + n - start) % n;
-        at[c] = (chain.arc[kc] + lam * (chain.arc[kc + 1] - chain.arc[kc])) / len;
+        let corner = grid.xyz[box_nodes[corners[c]]];
+        at[c] = chain.nearest_fraction(corner);
     }
     // the four must go round the hole once, in order
     let span = |a: f64, z: f64| (z - a).rem_euclid(1.0);

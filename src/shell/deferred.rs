@@ -72,6 +72,9 @@ fn plan(face: &Face, opts: &MeshOptions) -> Result<Option<(Coons, SideParams, Fa
     let Ok(Sides::Four { p, q, r, s, .. }) = an.sides.clone() else {
         return Ok(None);
     };
+    if an.folds.is_some() {
+        return Ok(None);
+    }
     let ctx = FaceContext::new(face, &[], opts, &an);
     let lens = [
         0.5 * (p.length() + q.length()),

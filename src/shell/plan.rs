@@ -155,6 +155,9 @@ fn face_info(
     solo: &BTreeSet<String>,
 ) -> Option<FaceInfo> {
     let an = analyse(face, opts.corners.as_deref());
+    if an.folds.is_some() {
+        return None;
+    }
     let analysis = Arc::new(an.clone());
     // a face with holes is planned on its outer loop's sides when its holes get washers
     let sides = match an.sides {

@@ -13,6 +13,9 @@ pub const CORNER_MAX_DEG: f64 = 150.0;
 pub const CLEAR_DEG: f64 = 135.0;
 /// A vertex whose interior angle is above this turns inward: a concave corner.
 pub const CONCAVE_DEG: f64 = 200.0;
+/// A side that turns inward by more than this within a quarter of its length has a concave
+/// corner in it (a fillet); an arc side turning evenly (an annulus's inner arc: 45°) has not.
+pub const CONCAVE_TURN_DEG: f64 = 60.0;
 
 /// The logical sides of a mappable face, in the face's (u,v) space.
 #[derive(Clone, Debug)]
@@ -45,6 +48,9 @@ pub struct Analysis {
     /// holes, the four sides a washer layout maps (`face::washer`), when its outer loop has
     /// four clear corners (or they were given).
     pub host: Result<Sides, String>,
+    /// Why a map of `sides` would fold: a clear corner, or one turning inward, left inside a
+    /// side (the face is then no map's; blocks may still split it along its sides).
+    pub folds: Option<String>,
     /// Interior angle in degrees at each loop vertex of the outer loop.
     pub angles: Vec<f64>,
     /// 3D diagonal of the boundary's bounding box: the face size for tolerances.
@@ -87,19 +93,34 @@ pub fn vertex_angles(face: &Face, lp: &SampledLoop) -> Vec<f64> {
         .collect()
 }
 
-/// The most a chain of a counter-clockwise loop turns to the right (inward) over any stretch
-/// of it, in the surface's tangent planes (radians; 0 when it never does).
+/// The most a chain of a counter-clockwise loop turns to the right (inward) within any stretch
+/// of a quarter of its length, in the surface's tangent planes (radians; 0 when it never does):
+/// a concave corner turns that much in a short stretch, a side that is an arc (the inner arc
+/// of an annulus) turns evenly along its whole length.
 fn inward_turn(face: &Face, chain: &Chain) -> f64 {
     let pts = &chain.pts;
-    let (mut run, mut most) = (0.0f64, 0.0f64);
-    for k in 1..pts.len().saturating_sub(1) {
-        let (a, b, c) = (pts[k - 1].p, pts[k].p, pts[k + 1].p);
-        let nrm = face.surface.normal(pts[k].uv);
-        let (t0, t1) = (b - a, c - b);
-        let left = t0.cross(t1).dot(nrm).atan2(t0.dot(t1));
-        // the right turns of a stretch, net of left turns within it
-        run = (run - left).max(0.0);
-        most = most.max(run);
+    let n = pts.len();
+    if n < 3 {
+        return 0.0;
+    }
+    // the right turn at each inner sample, and where it is along the chain
+    let turns: Vec<(f64, f64)> = (1..n - 1)
+        .map(|k| {
+            let (a, b, c) = (pts[k - 1].p, pts[k].p, pts[k + 1].p);
+            let nrm = face.surface.normal(pts[k].uv);
+            let (t0, t1) = (b - a, c - b);
+            (-(t0.cross(t1).dot(nrm).atan2(t0.dot(t1))), chain.arc[k])
+        })
+        .collect();
+    let window = 0.25 * chain.length();
+    let (mut lo, mut sum, mut most) = (0, 0.0f64, 0.0f64);
+    for hi in 0..turns.len() {
+        sum += turns[hi].0;
+        while turns[hi].1 - turns[lo].1 > window {
+            sum -= turns[lo].0;
+            lo += 1;
+        }
+        most = most.max(sum);
     }
     most
 }
@@ -172,6 +193,7 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
             size: 0.0,
             sides: Err("the face has no boundary loop".into()),
             host: Err("the face has no boundary loop".into()),
+            folds: None,
         };
     }
     let mut outer = loops.swap_remove(outer_idx);
@@ -186,13 +208,13 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
     }
     let corners = corners.or(own.as_deref());
     let angles = vertex_angles(face, &outer);
-    let sides = build_sides(face, &outer, &angles, holes, size, corners);
+    let sides = build_sides(&outer, &angles, holes, size, corners);
     let host = if holes == 0 {
         sides.clone()
     } else {
         let clear = angles.iter().filter(|&&a| a < CORNER_MAX_DEG).count();
         if corners.is_some() || clear == 4 {
-            build_sides(face, &outer, &angles, 0, size, corners)
+            build_sides(&outer, &angles, 0, size, corners)
         } else {
             Err(format!(
                 "its outer loop has {clear} clear corners, not four"
@@ -203,7 +225,7 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
         .into_iter()
         .map(|l| if l.area < 0.0 { l.reversed() } else { l })
         .collect();
-    Analysis {
+    let mut an = Analysis {
         outer,
         holes,
         inner,
@@ -211,11 +233,59 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
         size,
         sides,
         host,
+        folds: None,
+    };
+    an.folds = folds(face, &an, corners);
+    an
+}
+
+/// Why a map of the face's picked sides would fold (a clear corner, or one turning inward,
+/// left inside a side), None when it would not or the corners were given.
+fn folds(face: &Face, an: &Analysis, corners: Option<&[usize]>) -> Option<String> {
+    let Ok(sides) = &an.host else {
+        return None;
+    };
+    if corners.is_some() {
+        return None;
     }
+    // the sides in the loop's own direction (Q and R run against it)
+    let (cs, chains): (Vec<usize>, Vec<Chain>) = match sides {
+        Sides::Four { corners, p, q, r, s } => (
+            corners.to_vec(),
+            vec![p.clone(), s.clone(), q.reversed(), r.reversed()],
+        ),
+        Sides::Three { corners, sides } => (corners.to_vec(), sides.to_vec()),
+    };
+    let angles = &an.angles;
+    let nv = angles.len();
+    let inside: Vec<usize> = (0..nv).filter(|v| !cs.contains(v)).collect();
+    if let Some(&v) = inside.iter().find(|&&v| angles[v] < CLEAR_DEG) {
+        return Some(format!(
+            "{} clear corners (vertex {v} at {:.0}°), cannot be mapped",
+            cs.len() + inside.iter().filter(|&&v| angles[v] < CLEAR_DEG).count(),
+            angles[v]
+        ));
+    }
+    if let Some(&v) = inside.iter().find(|&&v| angles[v] > CONCAVE_DEG) {
+        return Some(format!(
+            "a concave corner (vertex {v} at {:.0}°), cannot be mapped",
+            angles[v]
+        ));
+    }
+    for (k, c) in chains.iter().enumerate() {
+        let turn = inward_turn(face, c);
+        if turn > CONCAVE_TURN_DEG.to_radians() {
+            return Some(format!(
+                "side {} turns inward by {:.0}° in a quarter of its length (a concave corner), cannot be mapped",
+                k + 1,
+                turn.to_degrees()
+            ));
+        }
+    }
+    None
 }
 
 fn build_sides(
-    face: &Face,
     outer: &SampledLoop,
     angles: &[f64],
     holes: usize,
@@ -290,33 +360,6 @@ fn build_sides(
     for k in 0..cs.len() {
         if chain(k, k + 1).length() <= 1e-9 * size {
             return Err("a side has zero length (degenerate face), cannot be mapped".into());
-        }
-    }
-    // a corner left inside a side folds the map there: a clear corner, or one turning inward
-    if corners.is_none() {
-        let inside: Vec<usize> = (0..nv).filter(|v| !cs.contains(v)).collect();
-        if let Some(&v) = inside.iter().find(|&&v| angles[v] < CLEAR_DEG) {
-            return Err(format!(
-                "{} clear corners (vertex {v} at {:.0}°), cannot be mapped",
-                cs.len() + inside.iter().filter(|&&v| angles[v] < CLEAR_DEG).count(),
-                angles[v]
-            ));
-        }
-        if let Some(&v) = inside.iter().find(|&&v| angles[v] > CONCAVE_DEG) {
-            return Err(format!(
-                "a concave corner (vertex {v} at {:.0}°), cannot be mapped",
-                angles[v]
-            ));
-        }
-        for k in 0..cs.len() {
-            let turn = inward_turn(face, &chain(k, k + 1));
-            if turn > (CONCAVE_DEG - 180.0).to_radians() {
-                return Err(format!(
-                    "side {} turns inward by {:.0}° (a concave fillet), cannot be mapped",
-                    k + 1,
-                    turn.to_degrees()
-                ));
-            }
         }
     }
     if cs.len() == 4 {

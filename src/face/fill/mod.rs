@@ -199,7 +199,7 @@ impl Boundary {
             let mut extra = vec![0; ne];
             loop {
                 let total: usize = edges.iter().map(|e| e.0.len()).sum();
-                if !even || (total % 2 == 0 && total >= MIN_QUAD_LOOP) {
+                if !even || (total.is_multiple_of(2) && total >= MIN_QUAD_LOOP) {
                     break;
                 }
                 let spacing = |k: usize| chain(k).length() / edges[k].0.len().max(1) as f64;

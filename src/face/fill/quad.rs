@@ -53,9 +53,7 @@ pub fn fill_quads(
     let mut mesh = split_cells(face, &flat, &mut verts, &cells, &b, &coarse, nodes);
     // Step 7: the inner nodes smoothed, boundary and weld nodes fixed
     let mut free = vec![true; mesh.nodes.len()];
-    for k in 0..b.nodes.len() {
-        free[k] = false;
-    }
+    free[..b.nodes.len()].fill(false);
     for w in &placed {
         free[w.vertex] = false;
     }
