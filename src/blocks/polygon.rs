@@ -32,7 +32,13 @@ pub(super) fn corners(face: &Face, lp: &SampledLoop) -> Option<Vec<(usize, f64)>
     }
     let small = TURNING_DEG.to_radians();
     // elements in loop order: vertex k is 2k, edge k (vertex k to k + 1) is 2k + 1
-    let turn = |e: usize| if e.is_multiple_of(2) { at[e / 2] } else { along[e / 2] };
+    let turn = |e: usize| {
+        if e.is_multiple_of(2) {
+            at[e / 2]
+        } else {
+            along[e / 2]
+        }
+    };
     let ne = 2 * nv;
     // start the walk at an element that does not turn
     let start = (0..ne).find(|&e| turn(e).abs() <= small)?;

@@ -27,7 +27,14 @@ fn plan(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Plan> 
     // three of its corners must be real (a round end's tangent vertex may be the fourth), two
     // of a narrow one (round at both ends): a smooth outline's corners picked by angle alone
     // are no strip's (its O-grid's instead)
-    if let Ok(Sides::Four { corners, p, q, r, s }) = &an.sides {
+    if let Ok(Sides::Four {
+        corners,
+        p,
+        q,
+        r,
+        s,
+    }) = &an.sides
+    {
         let real = corners
             .iter()
             .filter(|&&c| an.angles[c] < crate::tfi::sides::CORNER_MAX_DEG)

@@ -250,7 +250,13 @@ fn folds(face: &Face, an: &Analysis, corners: Option<&[usize]>) -> Option<String
     }
     // the sides in the loop's own direction (Q and R run against it)
     let (cs, chains): (Vec<usize>, Vec<Chain>) = match sides {
-        Sides::Four { corners, p, q, r, s } => (
+        Sides::Four {
+            corners,
+            p,
+            q,
+            r,
+            s,
+        } => (
             corners.to_vec(),
             vec![p.clone(), s.clone(), q.reversed(), r.reversed()],
         ),
