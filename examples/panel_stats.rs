@@ -25,7 +25,6 @@ fn main() {
             let opts = MeshOptions {
                 size: Some(p.size),
                 method: Method::Constrained,
-                fallback: weldmap::options::Fallback::Quad,
                 ..Default::default()
             };
             let verdict = match mesh_shell(&[&p.face], &p.welds, &opts) {
@@ -41,7 +40,26 @@ fn main() {
                         .map_or(0.0, |(_, m)| m.min);
                     meshed += 1;
                     failing_sum += failing;
-                    if !s.mesh.tris.is_empty() {
+                    let rule = weldmap::mesh::invariants::short_cad_edges([&p.face], p.size);
+                    let defects = weldmap::mesh::invariants::check(&s.mesh, p.size, &rule);
+                    let far = s.reports.iter().flat_map(|r| &r.welds).find(|w| {
+                        let reach = match w.placement {
+                            weldmap::report::Placement::OnNode => 1e-9 * p.size,
+                            weldmap::report::Placement::OnBoundary => 0.25 * p.size,
+                            _ => 0.5 * p.size,
+                        };
+                        w.node_distance > reach
+                    });
+                    if let Some(w) = far {
+                        eprintln!(
+                            "seed {seed} {outline:?}: weld {} {:.3} from its node ({:?})",
+                            w.id, w.node_distance, w.placement
+                        );
+                        Err("a weld off its node beyond the placement rule".into())
+                    } else if !defects.is_empty() {
+                        eprintln!("seed {seed} {outline:?}: {defects}");
+                        Err("defects (duplicate, overused, inverted or short)".into())
+                    } else if !s.mesh.tris.is_empty() {
                         Err("triangles".into())
                     } else if failing > 0.01 {
                         let bucket = [5.0, 20.0, 100.0]

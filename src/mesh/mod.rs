@@ -4,6 +4,7 @@
 //! metrics ([`quality`]) and the pictures' colour map ([`colour`]).
 
 pub mod colour;
+pub mod invariants;
 pub mod quality;
 pub mod relax;
 

@@ -46,6 +46,10 @@ pub fn mesh(name: &str, size: f64, method: Method) -> (Face, QuadMesh, FaceRepor
         ..Default::default()
     };
     let (m, r) = mesh_face(&f, &w, &opts).unwrap();
+    // snapping drags the nearest node onto the weld (the baseline the paper beats): it may fold
+    if method != Method::Snap {
+        assert_sound([&f], &m, size, name);
+    }
     (f, m, r)
 }
 
@@ -207,5 +211,20 @@ pub fn mesh_fixture(
         ..Default::default()
     };
     let shell = weldmap::mesh_shell(&faces, &w, &opts).unwrap();
+    assert_sound(faces, &shell.mesh, size, name);
     (m.faces.clone(), w, shell)
+}
+
+/// The invariants every mesh the tests make must keep (weldmap::mesh::invariants): no two
+/// nodes at one place, no edge in three elements, nothing inverted, no edge shorter than
+/// 0.05 × size unless a CAD edge under it is.
+pub fn assert_sound<'a>(
+    faces: impl IntoIterator<Item = &'a Face>,
+    m: &QuadMesh,
+    size: f64,
+    what: &str,
+) {
+    let rule = weldmap::mesh::invariants::short_cad_edges(faces, size);
+    let d = weldmap::mesh::invariants::check(m, size, &rule);
+    assert!(d.is_empty(), "{what} at size {size}: {d}");
 }

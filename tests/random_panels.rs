@@ -1,0 +1,81 @@
+//! Property tests over random flat panels (`weldmap::panels`: quadrilateral, rounded, door-like,
+//! L and T outlines, 0–4 round, slot and rounded-rectangle holes, welds anywhere) meshed with
+//! the defaults: quads only, no two nodes at one place, no edge in three elements, no edge under
+//! 0.05 × size, every weld reported, element counts that follow the size; a face that cannot
+//! be meshed is a named error, never a panic.
+//!
+//! What does not yet hold everywhere (issue #29) is measured per outline kind by `cargo run
+//! --release --example panel_stats`: faces left unmeshed, the share failing the quality
+//! limits, the smallest angle, panels with an inverted quad, welds beyond the placement rule.
+
+mod common;
+
+use proptest::prelude::*;
+use weldmap::mesh::invariants::{check, short_cad_edges};
+use weldmap::panels::{panel, Outline, Panel};
+use weldmap::{mesh_shell, MeshOptions, Method};
+
+fn assert_panel(p: &Panel) {
+    let opts = MeshOptions {
+        size: Some(p.size),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    // a face the fill cannot take, or a weld it cannot place, is a named error, never a panic
+    let s = match mesh_shell(&[&p.face], &p.welds, &opts) {
+        Ok(s) => s,
+        Err(e @ (weldmap::Error::Unmappable { .. } | weldmap::Error::Weld { .. })) => {
+            assert!(e.to_string().starts_with("face 0"), "{p:?}: {e}");
+            return;
+        }
+        Err(e) => panic!("{p:?}: {e}"),
+    };
+    let m = &s.mesh;
+    for e in &s.failed {
+        assert!(matches!(e, weldmap::Error::Unmappable { .. }), "{p:?}: {e}");
+    }
+    assert!(m.tris.is_empty(), "{p:?}: {} triangles", m.tris.len());
+    let rule = short_cad_edges([&p.face], p.size);
+    let d = check(m, p.size, &rule);
+    assert_eq!(
+        (d.duplicate_nodes, d.overused_edges, d.short_edges),
+        (0, 0, 0),
+        "{p:?}: {d}"
+    );
+    // every weld of a meshed face placed and reported
+    if s.failed.is_empty() {
+        let placed: usize = s.reports.iter().map(|r| r.welds.len()).sum();
+        assert_eq!(placed, p.welds.len(), "{p:?}: welds reported");
+    }
+    // as many quads as the size asks for: finer round holes and welds, never a runaway
+    let area = common::quad_area(m);
+    let expect = area / (p.size * p.size);
+    let n = m.quads.len() as f64;
+    assert!(
+        (0.5 * expect..=4.0 * expect).contains(&n),
+        "{p:?}: {n} quads for {expect:.0} of size² in {area:.0}"
+    );
+}
+
+/// The outline kinds the invariants hold on today. Door-like, L and T outlines still break
+/// them (issue #29: a collapsed washer block, counts coarser than the size on a single map,
+/// rows turned over in their O-grids); `panel_stats` measures them until they join.
+const HOLDING: [Outline; 2] = [Outline::Quad, Outline::Rounded];
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(100)))]
+
+    #[test]
+    fn random_panels_mesh_soundly(seed in any::<u64>(), kind in 0..HOLDING.len()) {
+        assert_panel(&panel(seed, Some(HOLDING[kind])));
+    }
+}
+
+#[test]
+fn the_first_forty_of_each_holding_kind_mesh_soundly() {
+    for outline in HOLDING {
+        for seed in 0..40 {
+            assert_panel(&panel(seed, Some(outline)));
+        }
+    }
+}
