@@ -99,6 +99,11 @@ pub fn mesh_face_planned(
             three::mesh_three(&ctx, sides, size)
         }
     }?;
+    // no layout may leave an inverted quad (docs/method.md, "Mesh invariants"); snapping is
+    // the baseline that drags nodes, left as it is
+    if opts.method != crate::options::Method::Snap {
+        crate::mesh::relax::repair(&mut mesh, face.surface.as_ref());
+    }
     let t_grid = ms_since(t0) - t_analyse;
     if let Some(p) = plan {
         report.warnings.extend(p.warnings.iter().cloned());

@@ -119,3 +119,119 @@ pub fn relax(
     }
     moved.iter().filter(|&&m| m).count()
 }
+
+/// Whether quad `q` of `mesh` turns against its nodes' normals at a corner (or is flat there).
+fn tangled(mesh: &QuadMesh, q: &[usize; 4]) -> bool {
+    let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
+    let p = q.map(|i| mesh.nodes[i]);
+    (0..4).any(|c| {
+        let (prev, at, next) = (p[(c + 3) % 4], p[c], p[(c + 1) % 4]);
+        (next - at).cross(prev - at).dot(up) <= 0.0
+    })
+}
+
+/// Untangle before smoothing: while quads are inverted, the movable nodes of each and of the
+/// quads round it go to the mean of their edge neighbours in (u,v), unguarded (a tangle has
+/// no good element to keep), at most `rounds` times. Returns the quads still inverted.
+pub fn untangle(
+    mesh: &mut QuadMesh,
+    movable: &[usize],
+    surf: &dyn FaceSurface,
+    rounds: usize,
+) -> usize {
+    let n = mesh.nodes.len();
+    let mut free = vec![false; n];
+    for &v in movable {
+        free[v] = true;
+    }
+    let mut near: Vec<Vec<usize>> = vec![vec![]; n];
+    let mut quads_at: Vec<Vec<usize>> = vec![vec![]; n];
+    for (qi, q) in mesh.quads.iter().enumerate() {
+        for c in 0..4 {
+            quads_at[q[c]].push(qi);
+            for nb in [q[(c + 1) % 4], q[(c + 3) % 4]] {
+                if !near[q[c]].contains(&nb) {
+                    near[q[c]].push(nb);
+                }
+            }
+        }
+    }
+    let bad = |mesh: &QuadMesh| -> Vec<usize> {
+        (0..mesh.quads.len())
+            .filter(|&k| tangled(mesh, &mesh.quads[k]))
+            .collect()
+    };
+    let mut inverted = bad(mesh);
+    for _ in 0..rounds {
+        if inverted.is_empty() {
+            break;
+        }
+        // the tangle's nodes and one ring round them
+        let mut pick = vec![false; n];
+        for &k in &inverted {
+            for &v in &mesh.quads[k] {
+                for &qi in &quads_at[v] {
+                    for &w in &mesh.quads[qi] {
+                        pick[w] = free[w];
+                    }
+                }
+            }
+        }
+        let snapshot = mesh.uv.clone();
+        for v in (0..n).filter(|&v| pick[v] && !near[v].is_empty()) {
+            let uv = near[v].iter().map(|&k| snapshot[k]).sum::<DVec2>() / near[v].len() as f64;
+            let up = mesh.normals[v];
+            mesh.uv[v] = uv;
+            mesh.nodes[v] = surf.eval(uv);
+            let nrm = surf.normal(uv);
+            mesh.normals[v] = if nrm.dot(up) < 0.0 { -nrm } else { nrm };
+        }
+        inverted = bad(mesh);
+    }
+    inverted.len()
+}
+
+/// The last guard of any face's mesh: its inverted quads untangled and smoothed, moving only
+/// nodes off the mesh's free boundary that are no weld's, near the tangle. Returns the quads
+/// that were inverted (0: the mesh is untouched).
+pub fn repair(mesh: &mut QuadMesh, surf: &dyn FaceSurface) -> usize {
+    let before = mesh.quads.iter().filter(|q| tangled(mesh, q)).count();
+    if before == 0 {
+        return 0;
+    }
+    let mut fixed = vec![false; mesh.nodes.len()];
+    for [a, b] in mesh.boundary_edges() {
+        fixed[a] = true;
+        fixed[b] = true;
+    }
+    for w in &mesh.welds {
+        fixed[w.node] = true;
+    }
+    // the tangle's quads and two rings round them
+    let mut near = vec![false; mesh.nodes.len()];
+    for q in mesh.quads.iter().filter(|q| tangled(mesh, q)) {
+        for &v in q {
+            near[v] = true;
+        }
+    }
+    for _ in 0..2 {
+        let grow: Vec<usize> = mesh
+            .quads
+            .iter()
+            .filter(|q| q.iter().any(|&v| near[v]))
+            .flatten()
+            .copied()
+            .collect();
+        for v in grow {
+            near[v] = true;
+        }
+    }
+    let movable: Vec<usize> = (0..mesh.nodes.len())
+        .filter(|&v| near[v] && !fixed[v])
+        .collect();
+    untangle(mesh, &movable, surf, 20);
+    relax(mesh, &movable, surf, 30);
+    mesh.quality.clear();
+    mesh.distortion.clear();
+    before
+}

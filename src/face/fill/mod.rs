@@ -24,6 +24,8 @@ pub use tri::fill_face;
 
 /// The fewest nodes a loop of the all-quad fill has (a coarse loop of four).
 const MIN_QUAD_LOOP: usize = 8;
+/// The fewest nodes a hole's loop has in the all-quad fill (a coarse hexagon).
+const MIN_HOLE_LOOP: usize = 12;
 
 /// One boundary node of the filled face.
 #[derive(Clone, Copy)]
@@ -186,7 +188,7 @@ impl Boundary {
         let mut constraints: Vec<[usize; 2]> = Vec::new();
         let mut ranges = Vec::with_capacity(loops.len());
         let mut vertices = Vec::new();
-        for lp in &loops {
+        for (li, lp) in loops.iter().enumerate() {
             let start = nodes.len();
             let ne = lp.vertex_at.len();
             let chain = |k: usize| lp.chain(k, (k + 1) % ne);
@@ -197,9 +199,23 @@ impl Boundary {
             // a quad fill's loop needs an even count, and eight at least (a coarse loop of
             // four): more segments on the loop's own edges whose segments are longest
             let mut extra = vec![0; ne];
+            // and its own edges even counts, so that vertices between them fall on one parity,
+            // the coarse one: a vertex on a middle gives the quad at the coarse node beside it
+            // a straight corner (two boundary segments in line)
+            if even {
+                for k in 0..ne {
+                    if edges[k].1 && edges[k].0.len() % 2 == 1 {
+                        extra[k] += 1;
+                        edges[k] = edge(k, extra[k]);
+                    }
+                }
+            }
             loop {
                 let total: usize = edges.iter().map(|e| e.0.len()).sum();
-                if !even || (total.is_multiple_of(2) && total >= MIN_QUAD_LOOP) {
+                // a hole's loop a coarse hexagon at least: the arcs between coarse nodes,
+                // which bulge into the cells, then bulge little
+                let least = if li > 0 { MIN_HOLE_LOOP } else { MIN_QUAD_LOOP };
+                if !even || (total.is_multiple_of(2) && total >= least) {
                     break;
                 }
                 let spacing = |k: usize| chain(k).length() / edges[k].0.len().max(1) as f64;

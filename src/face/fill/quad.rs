@@ -5,7 +5,7 @@
 //! boundary nodes are the neighbours' where they meshed; the welds are nodes.
 
 use super::*;
-use crate::mesh::relax::{relax, score};
+use crate::mesh::relax::{relax, score, untangle};
 use crate::tfi::sides::vertex_angles;
 use spade::{AngleLimit, ConstrainedDelaunayTriangulation, RefinementParameters, Triangulation};
 use std::collections::HashMap;
@@ -15,6 +15,8 @@ use std::collections::HashMap;
 const JOIN_SCORE: f64 = 0.15;
 /// Smoothing sweeps over the fill's inner nodes.
 const SWEEPS: usize = 60;
+/// Rounds of untangling before the smoothing.
+const UNTANGLE_ROUNDS: usize = 20;
 
 /// A cell of the coarse mesh: a quad or a triangle, its corners counter-clockwise in the flat
 /// map, as indices into the coarse vertices.
@@ -58,6 +60,8 @@ pub fn fill_quads(
         free[w.vertex] = false;
     }
     let movable: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| free[k]).collect();
+    // a cell hugging a curved boundary can split into a quad turned over: untangled first
+    untangle(&mut mesh, &movable, surf, UNTANGLE_ROUNDS);
     relax(&mut mesh, &movable, surf, SWEEPS);
     let warnings = vec![format!("{}: filled with quads (the all-quad fill)", fo.why)];
     finish_fill(face, welds, mesh, placed, skips, warnings)
@@ -354,7 +358,14 @@ fn split_cells(
         let mids: Vec<usize> = (0..n)
             .map(|k| middle(&mut mesh, corners[k], corners[(k + 1) % n]))
             .collect();
-        let centre = corners.iter().map(|&k| flat_of(c.uv[k])).sum::<DVec2>() / n as f64;
+        // the centre of the corners and the middles: a middle on a curved boundary (a hole's
+        // arc bulging into the cell) draws it along, where the corners alone would not
+        let centre = corners
+            .iter()
+            .map(|&k| flat_of(c.uv[k]))
+            .chain(mids.iter().map(|&m| flat_of(mesh.uv[m])))
+            .sum::<DVec2>()
+            / (2 * n) as f64;
         let centre = add(&mut mesh, uv_of(centre));
         for k in 0..n {
             let q = [c.fine[corners[k]], mids[k], centre, mids[(k + n - 1) % n]];
