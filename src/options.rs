@@ -55,7 +55,7 @@ pub struct MeshOptions {
     pub skip_bad_welds: bool,
     /// Refuse meshes with more nodes than this, per face (default 20 000 000).
     pub max_nodes: usize,
-    /// What becomes of a face no block layout covers (default [`Fallback::None`]).
+    /// What becomes of a face no block layout covers (default [`Fallback::Quad`]).
     pub fallback: Fallback,
     /// Split faces one map would mesh badly into mapped blocks: O-grids of faces without four
     /// real corners, rings of faces with one hole (default true; needs `size`).
@@ -75,9 +75,9 @@ pub struct MeshOptions {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Fallback {
     /// Left out and named (exit 3).
-    #[default]
     None,
     /// The all-quad fill, conforming to its neighbours.
+    #[default]
     Quad,
     /// The triangle fallback, conforming to its neighbours.
     Tri,
@@ -96,7 +96,7 @@ impl Default for MeshOptions {
             edge_tol: None,
             skip_bad_welds: false,
             max_nodes: 20_000_000,
-            fallback: Fallback::None,
+            fallback: Fallback::Quad,
             blocks: true,
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),

@@ -37,11 +37,14 @@ fn batch_meshes_a_directory_and_summarises_every_file() {
             "glb,inp",
             "--jobs",
             "2",
+            "--fallback",
+            "none",
         ])
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
-    // one file cannot be mapped: the batch goes on, and says so in the exit code
+    // one file cannot be mapped (no fill asked for): the batch goes on, and says so in the
+    // exit code
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(
         stderr

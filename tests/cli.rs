@@ -126,7 +126,7 @@ fn inspect_and_mesh_work_on_every_fixture() {
 }
 
 #[test]
-fn twin_holes_exits_3_with_the_face_named() {
+fn twin_holes_with_fallback_none_exits_3_with_the_face_named() {
     let d = tmp();
     let out = d.path().join("m.obj");
     let r = run(&[
@@ -134,6 +134,8 @@ fn twin_holes_exits_3_with_the_face_named() {
         s(&model("twin_holes.step")),
         "--size",
         "5",
+        "--fallback",
+        "none",
         "-o",
         s(&out),
     ]);
@@ -147,6 +149,36 @@ fn twin_holes_exits_3_with_the_face_named() {
         )
     );
     assert!(!out.exists());
+}
+
+#[test]
+fn by_default_a_face_no_layout_covers_is_filled_with_quads_and_named() {
+    let d = tmp();
+    let out = d.path().join("m.obj");
+    let r = run(&[
+        "mesh",
+        s(&model("twin_holes.step")),
+        "--size",
+        "5",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let named = format!(
+        "weldmap: warning: {}: face 0 (STEP #17): ",
+        model("twin_holes.step").display()
+    );
+    assert!(
+        r.stderr.contains(&named) && r.stderr.contains("filled with quads (the all-quad fill)"),
+        "{}",
+        r.stderr
+    );
+    let obj = read_obj(&out);
+    assert!(
+        obj.t.is_empty() && obj.f.len() > 100,
+        "{} triangles",
+        obj.t.len()
+    );
 }
 
 #[test]

@@ -102,7 +102,7 @@ fn a_shell_with_one_bad_face_meshes_the_rest_and_lists_it() {
 }
 
 #[test]
-fn unmappable_faces_exit_3_with_the_face_named() {
+fn unmappable_faces_with_fallback_none_exit_3_with_the_face_named() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("m.obj");
     fails(
@@ -111,6 +111,8 @@ fn unmappable_faces_exit_3_with_the_face_named() {
             p(&model("two_arcs.step")),
             "--size",
             "5",
+            "--fallback",
+            "none",
             "-o",
             p(&out),
         ],
@@ -124,6 +126,8 @@ fn unmappable_faces_exit_3_with_the_face_named() {
             p(&model("degenerate.step")),
             "--size",
             "5",
+            "--fallback",
+            "none",
             "-o",
             p(&out),
         ],
@@ -201,6 +205,8 @@ fn an_existing_output_survives_a_failed_run() {
         p(&model("twin_holes.step")),
         "--size",
         "5",
+        "--fallback",
+        "none",
         "-o",
         p(&out),
     ]);

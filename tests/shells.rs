@@ -431,7 +431,7 @@ fn holed_faces_get_washers_that_conform_to_their_neighbours() {
 
 #[test]
 fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
-    // without --fallback the two holed faces are left out (exit 3); with it the shell is whole
+    // with --fallback none the two holed faces are left out (exit 3); with tri the shell is whole
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("m.obj");
     let r = weldmap(&[
@@ -439,6 +439,8 @@ fn holed_faces_are_filled_with_triangles_that_conform_to_their_neighbours() {
         model("twin_hole_flange.step").to_str().unwrap(),
         "--size",
         "4",
+        "--fallback",
+        "none",
         "-o",
         out.to_str().unwrap(),
     ]);

@@ -136,7 +136,7 @@ pub struct CommonArgs {
     pub max_nodes: usize,
     /// What to do with a face no block layout covers: leave it out (none, exit 3), fill it
     /// with quads (quad) or with triangles (tri), conforming to its neighbours.
-    #[arg(long, value_enum, default_value = "none")]
+    #[arg(long, value_enum, default_value = "quad")]
     pub fallback: Fallback,
     /// A weld this near its node is on-node (default 1e-6 × size).
     #[arg(long)]

@@ -152,7 +152,7 @@ impl Ran<'_> {
                 d.reason
             );
         }
-        print_faces(main);
+        print_faces(main, a.file());
         if main.reports.len() > 1 || !a.compare {
             print_quality(main);
         }
@@ -346,7 +346,7 @@ fn print_timings(
 
 /// A line per face and its warnings, or one summary line for a big shell (the report has
 /// every face).
-fn print_faces(main: &ShellMesh) {
+fn print_faces(main: &ShellMesh, file: &Path) {
     let reports = &main.reports;
     if reports.len() > 20 {
         out!(
@@ -382,7 +382,14 @@ fn print_faces(main: &ShellMesh) {
             max_snap
         );
         for w in &r.warnings {
-            eprintln!("weldmap: warning: face {}: {w}", r.face);
+            eprintln!(
+                "weldmap: warning: {}: face {}{}: {w}",
+                file.display(),
+                r.face,
+                r.step_id
+                    .map(|i| format!(" (STEP #{i})"))
+                    .unwrap_or_default()
+            );
         }
     }
     if reports.len() > 1 {
