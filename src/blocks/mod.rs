@@ -164,7 +164,6 @@ fn o_grid(
     size: f64,
     may_cut: &dyn Fn(usize) -> bool,
 ) -> Option<(Layout, Split)> {
-    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
     let (cs, at_v) = smooth_corners(face, &outer)?;
     let side = |k: usize| outer.chain(cs[k], cs[(k + 1) % 4]).length();
     let w = 0.5 * (side(0) + side(2)).min(side(1) + side(3));
@@ -172,45 +171,14 @@ fn o_grid(
         return None;
     }
     let depth = size.max(0.5 * min_radius(face, &outer)).min(0.25 * w);
-    let n = outer.pts.len();
-    let mut at = Vec::with_capacity(4);
-    let mut cut_edges = 0;
-    for &v in &cs {
-        let (m, frac) = turn_middle(face, &outer, &at_v, v);
-        if frac > 0.0 || !outer.vertex_at.contains(&m) {
-            // the middle of a fillet: cut its edge there, when no other face shares it
-            let e = (0..outer.vertex_at.len()).find(|&k| {
-                let (a, b) = (
-                    outer.vertex_at[k],
-                    outer.vertex_at[(k + 1) % outer.vertex_at.len()],
-                );
-                (m + n - a) % n < (b + n - a) % n.max(1) || b == a
-            })?;
-            if !may_cut(outer.edges[e].edge) {
-                // a neighbour's side would end inside this fillet: one map instead
-                return None;
-            }
-            cut_edges += 1;
-        }
-        at.push((m, frac));
-    }
-    let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % n].uv, f);
-    let inner_uv: Vec<DVec2> = at
-        .iter()
-        .map(|&(m, f)| {
-            let uv = uv_at((m, f));
-            uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
-        })
-        .collect();
+    // a fillet's middle is cut inside its edge, when no other face shares it
+    let (at, cut_edges) = cut_points(face, &outer, &at_v, cs, may_cut)?;
+    let inner_uv = inner_corners(face, &outer, &at, depth);
     // the inner block counter-clockwise, every cut inside the face
     let quad_area: f64 = (0..4)
         .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
         .sum();
-    let ok = quad_area > 0.0
-        && (0..4).all(|k| {
-            cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
-                && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % 4])
-        });
+    let ok = quad_area > 0.0 && cuts_inside(&outer, &at, &inner_uv);
     ok.then_some((
         Layout::OGrid {
             corners: cs,

@@ -4,12 +4,11 @@
 //! split at its sides' middles and its centre into as many quads (docs/method.md, "Polygon
 //! O-grids"). Four corners are the O-grid's ([`super::o_grid`]).
 
-use super::turning::{cut_inside, inward, min_radius, to_uv, turn_middle, turning};
+use super::turning::{cut_points, cuts_inside, inner_corners, min_radius, turning};
 use super::{Layout, Split};
 use crate::geometry::model::Face;
 use crate::geometry::param::SampledLoop;
 use crate::tfi::sides::vertex_angles;
-use glam::DVec2;
 
 /// Loop vertices or edges turning by more than this (degrees) belong to a corner.
 const TURNING_DEG: f64 = 8.0;
@@ -89,21 +88,8 @@ pub(super) fn plan(
     let angles = vertex_angles(face, &outer);
     let (at_v, _) = turning(face, &outer, &angles);
     let np = outer.pts.len();
-    let uv_at = |(m, f): (usize, f64)| outer.pts[m].uv.lerp(outer.pts[(m + 1) % np].uv, f);
     let p_at = |(m, f): (usize, f64)| outer.pts[m].p.lerp(outer.pts[(m + 1) % np].p, f);
-    let mut at = Vec::with_capacity(n);
-    let mut cut_edges = 0;
-    for &(v, _) in &cs {
-        let (m, frac) = turn_middle(face, &outer, &at_v, v);
-        if frac > 0.0 || !outer.vertex_at.contains(&m) {
-            let e = edge_of(&outer, m)?;
-            if !may_cut(outer.edges[e].edge) {
-                return None;
-            }
-            cut_edges += 1;
-        }
-        at.push((m, frac));
-    }
+    let (at, cut_edges) = cut_points(face, &outer, &at_v, cs.iter().map(|c| c.0), may_cut)?;
     let side = (0..n)
         .map(|k| p_at(at[k]).distance(p_at(at[(k + 1) % n])))
         .fold(f64::INFINITY, f64::min);
@@ -111,23 +97,13 @@ pub(super) fn plan(
         return None;
     }
     let depth = size.max(0.5 * min_radius(face, &outer)).min(0.2 * side);
-    let inner_uv: Vec<DVec2> = at
-        .iter()
-        .map(|&(m, f)| {
-            let uv = uv_at((m, f));
-            uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, &outer, m))
-        })
-        .collect();
+    let inner_uv = inner_corners(face, &outer, &at, depth);
     // the inner polygon convex and counter-clockwise, every cut inside the face
     let convex = (0..n).all(|k| {
         let (a, b, c) = (inner_uv[k], inner_uv[(k + 1) % n], inner_uv[(k + 2) % n]);
         (b - a).perp_dot(c - b) > 0.0
     });
-    let poly: Vec<DVec2> = outer.pts.iter().map(|b| b.uv).collect();
-    let inside = (0..n).all(|k| {
-        cut_inside(&poly, &[], uv_at(at[k]), inner_uv[k])
-            && cut_inside(&poly, &[], inner_uv[k], inner_uv[(k + 1) % n])
-    });
+    let inside = cuts_inside(&outer, &at, &inner_uv);
     (convex && inside).then_some((
         Layout::Polygon {
             corners: cs.iter().map(|c| c.0).collect(),
@@ -142,14 +118,4 @@ pub(super) fn plan(
             at,
         },
     ))
-}
-
-/// The loop edge whose samples hold sample `m`.
-fn edge_of(lp: &SampledLoop, m: usize) -> Option<usize> {
-    let n = lp.pts.len();
-    let nv = lp.vertex_at.len();
-    (0..nv).find(|&k| {
-        let (a, b) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
-        (m + n - a) % n < (b + n - a) % n.max(1) || b == a
-    })
 }

@@ -167,6 +167,72 @@ pub(super) fn min_radius(face: &Face, lp: &SampledLoop) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The loop edge whose samples hold sample `m`.
+pub(super) fn edge_of(lp: &SampledLoop, m: usize) -> Option<usize> {
+    let n = lp.pts.len();
+    let nv = lp.vertex_at.len();
+    (0..nv).find(|&k| {
+        let (a, b) = (lp.vertex_at[k], lp.vertex_at[(k + 1) % nv]);
+        (m + n - a) % n < (b + n - a) % n.max(1) || b == a
+    })
+}
+
+/// The loop's point at sample `m` and fraction `f` of the way to the next sample, in (u,v).
+pub(super) fn uv_on(lp: &SampledLoop, (m, f): (usize, f64)) -> DVec2 {
+    lp.pts[m].uv.lerp(lp.pts[(m + 1) % lp.pts.len()].uv, f)
+}
+
+/// Where the cut from each of the `corners` (loop vertices) meets the loop, its turn middle
+/// (sample, fraction), and how many of them fall inside an edge (a fillet's middle). None when
+/// such an edge may not be cut: a neighbour's side would end inside the fillet.
+pub(super) fn cut_points(
+    face: &Face,
+    lp: &SampledLoop,
+    at_vertex: &[f64],
+    corners: impl IntoIterator<Item = usize>,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<(Vec<(usize, f64)>, usize)> {
+    let mut at = vec![];
+    let mut cut_edges = 0;
+    for v in corners {
+        let (m, frac) = turn_middle(face, lp, at_vertex, v);
+        if frac > 0.0 || !lp.vertex_at.contains(&m) {
+            if !may_cut(lp.edges[edge_of(lp, m)?].edge) {
+                return None;
+            }
+            cut_edges += 1;
+        }
+        at.push((m, frac));
+    }
+    Some((at, cut_edges))
+}
+
+/// The inner polygon of an O-grid: each cut point moved `depth` inward, in (u,v).
+pub(super) fn inner_corners(
+    face: &Face,
+    lp: &SampledLoop,
+    at: &[(usize, f64)],
+    depth: f64,
+) -> Vec<DVec2> {
+    at.iter()
+        .map(|&(m, f)| {
+            let uv = uv_on(lp, (m, f));
+            uv + depth * to_uv(face.surface.as_ref(), uv, inward(face, lp, m))
+        })
+        .collect()
+}
+
+/// Whether every cut (from the loop at `at[k]` to `inner[k]`) and every side of the inner
+/// polygon keeps inside the loop.
+pub(super) fn cuts_inside(lp: &SampledLoop, at: &[(usize, f64)], inner: &[DVec2]) -> bool {
+    let poly: Vec<DVec2> = lp.pts.iter().map(|b| b.uv).collect();
+    let n = inner.len();
+    (0..n).all(|k| {
+        cut_inside(&poly, &[], uv_on(lp, at[k]), inner[k])
+            && cut_inside(&poly, &[], inner[k], inner[(k + 1) % n])
+    })
+}
+
 /// Does the open segment a→b keep inside the region (outer polygon, minus the holes)?
 pub(super) fn cut_inside(outer: &[DVec2], holes: &[&[DVec2]], a: DVec2, b: DVec2) -> bool {
     (1..32).all(|k| {

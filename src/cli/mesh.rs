@@ -372,10 +372,13 @@ fn print_faces(main: &ShellMesh, file: &Path) {
                 format!("{} quads", r.quads),
             )
         };
+        let step_id = r
+            .step_id
+            .map(|i| format!(" (STEP #{i})"))
+            .unwrap_or_default();
         out!(
-            "face {}{}: {kind}, {} nodes, {elements}, welds {}, merged groups {}, largest snap distance {:.4}",
+            "face {}{step_id}: {kind}, {} nodes, {elements}, welds {}, merged groups {}, largest snap distance {:.4}",
             r.face,
-            r.step_id.map(|i| format!(" (STEP #{i})")).unwrap_or_default(),
             r.nodes,
             r.weld_placements.text(),
             r.merged_groups.len(),
@@ -383,12 +386,9 @@ fn print_faces(main: &ShellMesh, file: &Path) {
         );
         for w in &r.warnings {
             eprintln!(
-                "weldmap: warning: {}: face {}{}: {w}",
+                "weldmap: warning: {}: face {}{step_id}: {w}",
                 file.display(),
-                r.face,
-                r.step_id
-                    .map(|i| format!(" (STEP #{i})"))
-                    .unwrap_or_default()
+                r.face
             );
         }
     }

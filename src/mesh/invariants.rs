@@ -93,11 +93,7 @@ pub fn check(m: &QuadMesh, size: f64, short_ok: &dyn Fn(DVec3, DVec3) -> bool) -
         } else {
             (p[2] - p[0]).cross(p[n - 1] - p[1])
         };
-        let bad = (0..n).any(|i| {
-            let (prev, at, next) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
-            (next - at).cross(prev - at).dot(up) <= 0.0
-        });
-        if bad {
+        if turned_over(&p, up) {
             d.inverted += 1;
             d.note(|| format!("element {k} inverted at {:.3}", p[0]));
         }
@@ -106,11 +102,24 @@ pub fn check(m: &QuadMesh, size: f64, short_ok: &dyn Fn(DVec3, DVec3) -> bool) -
     d
 }
 
-/// Nodes of one part's elements at one place, found through a hash of cells `SAME_PLACE × size`
-/// wide (linear, whatever the grid's alignment to the axes).
+/// Whether the polygon `p` (an element's corners in order) turns against `up` at a corner, or
+/// is flat there: the corner's cross vector (eqn 22's det J there) does not point along `up`.
+pub fn turned_over(p: &[DVec3], up: DVec3) -> bool {
+    let n = p.len();
+    (0..n).any(|i| {
+        let (prev, at, next) = (p[(i + n - 1) % n], p[i], p[(i + 1) % n]);
+        (next - at).cross(prev - at).dot(up) <= 0.0
+    })
+}
+
+/// Nodes of one part's elements at one place: each part's nodes grouped by
+/// [`super::coincident`], every node besides its group's first a duplicate.
 fn duplicates(m: &QuadMesh, size: f64, d: &mut Defects) {
-    let tol = SAME_PLACE * size;
+    // the part of each node an element uses (0 without blocks)
     let mut part = vec![usize::MAX; m.nodes.len()];
+    for &i in m.quads.iter().flatten().chain(m.tris.iter().flatten()) {
+        part[i] = 0;
+    }
     for b in &m.blocks {
         let used = m.quads[b.quads.clone()]
             .iter()
@@ -120,36 +129,20 @@ fn duplicates(m: &QuadMesh, size: f64, d: &mut Defects) {
             part[i] = b.part;
         }
     }
-    if m.blocks.is_empty() {
-        for &i in m.quads.iter().flatten().chain(m.tris.iter().flatten()) {
-            part[i] = 0;
-        }
+    let mut by_part: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (i, &k) in part.iter().enumerate().filter(|(_, &k)| k != usize::MAX) {
+        by_part.entry(k).or_default().push(i);
     }
-    let cell = |p: DVec3| (p / tol).floor().as_i64vec3().to_array();
-    let mut cells: HashMap<(usize, [i64; 3]), Vec<usize>> = HashMap::new();
-    for (i, &p) in m.nodes.iter().enumerate() {
-        if part[i] != usize::MAX {
-            cells.entry((part[i], cell(p))).or_default().push(i);
-        }
-    }
-    for (i, &p) in m.nodes.iter().enumerate() {
-        if part[i] == usize::MAX {
-            continue;
-        }
-        let c = cell(p);
-        // an earlier node of the part at this place makes node i a duplicate
-        let twin = (0..27).find_map(|k| {
-            let o = [k % 3 - 1, k / 3 % 3 - 1, k / 9 - 1];
-            let key = (part[i], [c[0] + o[0], c[1] + o[1], c[2] + o[2]]);
-            cells
-                .get(&key)?
-                .iter()
-                .copied()
-                .find(|&j| j < i && m.nodes[j].distance(p) <= tol)
-        });
-        if let Some(j) = twin {
-            d.duplicate_nodes += 1;
-            d.note(|| format!("nodes {j} and {i} at {p:.3}"));
+    for ids in by_part.values() {
+        let pts: Vec<DVec3> = ids.iter().map(|&i| m.nodes[i]).collect();
+        for (k, r) in super::coincident(&pts, SAME_PLACE * size)
+            .into_iter()
+            .enumerate()
+        {
+            if r != k {
+                d.duplicate_nodes += 1;
+                d.note(|| format!("nodes {} and {} at {:.3}", ids[r], ids[k], pts[k]));
+            }
         }
     }
 }

@@ -3,6 +3,7 @@
 //! raises the worst element round the node, so no element gets worse and none inverts
 //! (docs/method.md, "Washers").
 
+use super::invariants::turned_over;
 use super::quality::{quad_quality, METRICS};
 use super::QuadMesh;
 use crate::geometry::geom::FaceSurface;
@@ -34,28 +35,7 @@ pub fn relax(
     surf: &dyn FaceSurface,
     sweeps: usize,
 ) -> usize {
-    let n = mesh.nodes.len();
-    let mut slot = vec![usize::MAX; n];
-    for (k, &v) in movable.iter().enumerate() {
-        slot[v] = k;
-    }
-    // the quads round each movable node, and its edge neighbours
-    let mut quads: Vec<Vec<usize>> = vec![vec![]; movable.len()];
-    let mut near: Vec<Vec<usize>> = vec![vec![]; movable.len()];
-    for (qi, q) in mesh.quads.iter().enumerate() {
-        for c in 0..4 {
-            let s = slot[q[c]];
-            if s == usize::MAX {
-                continue;
-            }
-            quads[s].push(qi);
-            for nb in [q[(c + 1) % 4], q[(c + 3) % 4]] {
-                if !near[s].contains(&nb) {
-                    near[s].push(nb);
-                }
-            }
-        }
-    }
+    let (quads, near) = around(mesh, movable);
     let worst = |mesh: &QuadMesh, qs: &[usize], v: usize, p: DVec3| {
         qs.iter()
             .map(|&qi| {
@@ -101,11 +81,7 @@ pub fn relax(
                 }
             }
             if let Some((_, uv, p)) = best {
-                let up = mesh.normals[v];
-                mesh.uv[v] = uv;
-                mesh.nodes[v] = p;
-                let nrm = surf.normal(uv);
-                mesh.normals[v] = if nrm.dot(up) < 0.0 { -nrm } else { nrm };
+                put(mesh, surf, v, uv, p);
                 moved[s] = true;
                 any = true;
             }
@@ -120,14 +96,76 @@ pub fn relax(
     moved.iter().filter(|&&m| m).count()
 }
 
-/// Whether quad `q` of `mesh` turns against its nodes' normals at a corner (or is flat there).
-fn tangled(mesh: &QuadMesh, q: &[usize; 4]) -> bool {
-    let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
-    let p = q.map(|i| mesh.nodes[i]);
-    (0..4).any(|c| {
-        let (prev, at, next) = (p[(c + 3) % 4], p[c], p[(c + 1) % 4]);
-        (next - at).cross(prev - at).dot(up) <= 0.0
-    })
+/// The quads round each of `nodes` and its edge neighbours, in the order of `nodes`.
+fn around(mesh: &QuadMesh, nodes: &[usize]) -> (Vec<Vec<usize>>, Vec<Vec<usize>>) {
+    let mut slot = vec![usize::MAX; mesh.nodes.len()];
+    for (k, &v) in nodes.iter().enumerate() {
+        slot[v] = k;
+    }
+    let mut quads: Vec<Vec<usize>> = vec![vec![]; nodes.len()];
+    let mut near: Vec<Vec<usize>> = vec![vec![]; nodes.len()];
+    for (qi, q) in mesh.quads.iter().enumerate() {
+        for c in 0..4 {
+            let s = slot[q[c]];
+            if s == usize::MAX {
+                continue;
+            }
+            quads[s].push(qi);
+            for nb in [q[(c + 1) % 4], q[(c + 3) % 4]] {
+                if !near[s].contains(&nb) {
+                    near[s].push(nb);
+                }
+            }
+        }
+    }
+    (quads, near)
+}
+
+/// Node `v` moved to `uv` (`p` on the surface), its normal kept on its side.
+fn put(mesh: &mut QuadMesh, surf: &dyn FaceSurface, v: usize, uv: DVec2, p: DVec3) {
+    let up = mesh.normals[v];
+    mesh.uv[v] = uv;
+    mesh.nodes[v] = p;
+    let nrm = surf.normal(uv);
+    mesh.normals[v] = if nrm.dot(up) < 0.0 { -nrm } else { nrm };
+}
+
+/// The quads of `mesh` turned over at a corner against their nodes' normals.
+fn tangled(mesh: &QuadMesh) -> Vec<usize> {
+    (0..mesh.quads.len())
+        .filter(|&k| {
+            let q = mesh.quads[k];
+            let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
+            turned_over(&q.map(|i| mesh.nodes[i]), up)
+        })
+        .collect()
+}
+
+/// `mark` grown by `rings` rings: the nodes of every quad with a marked node.
+fn grow(mesh: &QuadMesh, mark: &mut [bool], rings: usize) {
+    for _ in 0..rings {
+        let more: Vec<usize> = mesh
+            .quads
+            .iter()
+            .filter(|q| q.iter().any(|&v| mark[v]))
+            .flatten()
+            .copied()
+            .collect();
+        for v in more {
+            mark[v] = true;
+        }
+    }
+}
+
+/// The nodes of the quads `qs`, marked.
+fn marked(mesh: &QuadMesh, qs: &[usize]) -> Vec<bool> {
+    let mut mark = vec![false; mesh.nodes.len()];
+    for &k in qs {
+        for &v in &mesh.quads[k] {
+            mark[v] = true;
+        }
+    }
+    mark
 }
 
 /// Untangle before smoothing: while quads are inverted, the movable nodes of each and of the
@@ -139,54 +177,23 @@ pub fn untangle(
     surf: &dyn FaceSurface,
     rounds: usize,
 ) -> usize {
-    let n = mesh.nodes.len();
-    let mut free = vec![false; n];
-    for &v in movable {
-        free[v] = true;
-    }
-    let mut near: Vec<Vec<usize>> = vec![vec![]; n];
-    let mut quads_at: Vec<Vec<usize>> = vec![vec![]; n];
-    for (qi, q) in mesh.quads.iter().enumerate() {
-        for c in 0..4 {
-            quads_at[q[c]].push(qi);
-            for nb in [q[(c + 1) % 4], q[(c + 3) % 4]] {
-                if !near[q[c]].contains(&nb) {
-                    near[q[c]].push(nb);
-                }
-            }
-        }
-    }
-    let bad = |mesh: &QuadMesh| -> Vec<usize> {
-        (0..mesh.quads.len())
-            .filter(|&k| tangled(mesh, &mesh.quads[k]))
-            .collect()
-    };
-    let mut inverted = bad(mesh);
+    let (_, near) = around(mesh, movable);
+    let mut inverted = tangled(mesh);
     for _ in 0..rounds {
         if inverted.is_empty() {
             break;
         }
         // the tangle's nodes and one ring round them
-        let mut pick = vec![false; n];
-        for &k in &inverted {
-            for &v in &mesh.quads[k] {
-                for &qi in &quads_at[v] {
-                    for &w in &mesh.quads[qi] {
-                        pick[w] = free[w];
-                    }
-                }
+        let mut pick = marked(mesh, &inverted);
+        grow(mesh, &mut pick, 1);
+        let snapshot = mesh.uv.clone();
+        for (s, &v) in movable.iter().enumerate() {
+            if pick[v] && !near[s].is_empty() {
+                let uv = near[s].iter().map(|&k| snapshot[k]).sum::<DVec2>() / near[s].len() as f64;
+                put(mesh, surf, v, uv, surf.eval(uv));
             }
         }
-        let snapshot = mesh.uv.clone();
-        for v in (0..n).filter(|&v| pick[v] && !near[v].is_empty()) {
-            let uv = near[v].iter().map(|&k| snapshot[k]).sum::<DVec2>() / near[v].len() as f64;
-            let up = mesh.normals[v];
-            mesh.uv[v] = uv;
-            mesh.nodes[v] = surf.eval(uv);
-            let nrm = surf.normal(uv);
-            mesh.normals[v] = if nrm.dot(up) < 0.0 { -nrm } else { nrm };
-        }
-        inverted = bad(mesh);
+        inverted = tangled(mesh);
     }
     inverted.len()
 }
@@ -195,8 +202,8 @@ pub fn untangle(
 /// nodes off the mesh's free boundary that are no weld's, near the tangle. Returns the quads
 /// that were inverted (0: the mesh is untouched).
 pub fn repair(mesh: &mut QuadMesh, surf: &dyn FaceSurface) -> usize {
-    let before = mesh.quads.iter().filter(|q| tangled(mesh, q)).count();
-    if before == 0 {
+    let inverted = tangled(mesh);
+    if inverted.is_empty() {
         return 0;
     }
     let mut fixed = vec![false; mesh.nodes.len()];
@@ -208,24 +215,8 @@ pub fn repair(mesh: &mut QuadMesh, surf: &dyn FaceSurface) -> usize {
         fixed[w.node] = true;
     }
     // the tangle's quads and two rings round them
-    let mut near = vec![false; mesh.nodes.len()];
-    for q in mesh.quads.iter().filter(|q| tangled(mesh, q)) {
-        for &v in q {
-            near[v] = true;
-        }
-    }
-    for _ in 0..2 {
-        let grow: Vec<usize> = mesh
-            .quads
-            .iter()
-            .filter(|q| q.iter().any(|&v| near[v]))
-            .flatten()
-            .copied()
-            .collect();
-        for v in grow {
-            near[v] = true;
-        }
-    }
+    let mut near = marked(mesh, &inverted);
+    grow(mesh, &mut near, 2);
     let movable: Vec<usize> = (0..mesh.nodes.len())
         .filter(|&v| near[v] && !fixed[v])
         .collect();
@@ -233,5 +224,5 @@ pub fn repair(mesh: &mut QuadMesh, surf: &dyn FaceSurface) -> usize {
     relax(mesh, &movable, surf, 30);
     mesh.quality.clear();
     mesh.distortion.clear();
-    before
+    inverted.len()
 }

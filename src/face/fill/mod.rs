@@ -295,6 +295,72 @@ impl FlatMap {
     }
 }
 
+/// What both fills start from (their steps 1–3): the boundary nodes (each loop an even count
+/// when `even`), the flat map of (u,v) isometric at the face's middle, the welds projected onto
+/// the surface (the nodes then the boundary's and the welds'), and the welds skipped.
+pub(super) struct Start<'a> {
+    pub(super) b: Boundary,
+    pub(super) flat: FlatMap,
+    pub(super) nodes: Vec<Node>,
+    pub(super) placed: Vec<FillWeld>,
+    pub(super) skips: WeldSkips<'a>,
+}
+
+impl<'a> Start<'a> {
+    pub(super) fn of(
+        face: &'a Face,
+        welds: &[Weld],
+        fixed: &[[DVec3; 2]],
+        fo: &FillOptions,
+        even: bool,
+    ) -> Result<Start<'a>> {
+        let surf: &dyn FaceSurface = face.surface.as_ref();
+        let b = Boundary::of(face, fixed, fo.size, even).map_err(unmappable(face, fo))?;
+        let flat = FlatMap::at_middle(surf, &b.nodes).map_err(unmappable(face, fo))?;
+        let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
+        let mut nodes = b.nodes.clone();
+        let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+        Ok(Start {
+            b,
+            flat,
+            nodes,
+            placed,
+            skips,
+        })
+    }
+}
+
+/// The face's error for a fill that failed for `what`, after the reason it was filled.
+pub(super) fn unmappable<'a>(face: &'a Face, fo: &'a FillOptions) -> impl Fn(String) -> Error + 'a {
+    move |what| Error::Unmappable {
+        face: face.label(),
+        what: format!("{}; {what}", fo.why),
+    }
+}
+
+/// The constrained Delaunay triangulation of `pts` with the boundary `constraints`, refused
+/// when a constraint crosses another or a point repeats (the loops cross in (u,v)); `cannot`
+/// ends that message.
+pub(super) fn boundary_cdt(
+    pts: Vec<Point2<f64>>,
+    constraints: Vec<[usize; 2]>,
+    cannot: &str,
+) -> std::result::Result<spade::ConstrainedDelaunayTriangulation<Point2<f64>>, String> {
+    use spade::Triangulation;
+    let n = pts.len();
+    let mut conflicts = 0usize;
+    let cdt = spade::ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, constraints, |_| {
+        conflicts += 1
+    })
+    .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
+    if conflicts > 0 || cdt.num_vertices() != n {
+        return Err(format!(
+            "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): {cannot}"
+        ));
+    }
+    Ok(cdt)
+}
+
 /// A weld of the face and its vertex.
 pub(super) struct FillWeld {
     /// Index into the face's welds.

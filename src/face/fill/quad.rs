@@ -7,7 +7,7 @@
 use super::*;
 use crate::mesh::relax::{relax, score, untangle};
 use crate::tfi::sides::vertex_angles;
-use spade::{AngleLimit, ConstrainedDelaunayTriangulation, RefinementParameters, Triangulation};
+use spade::{AngleLimit, RefinementParameters, Triangulation};
 use std::collections::HashMap;
 
 /// Triangle pairs whose quad scores below this stay triangles (three quads each): a split
@@ -34,21 +34,19 @@ pub fn fill_quads(
     fo: &FillOptions,
 ) -> Result<Fill> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
-    let err = |what: String| Error::Unmappable {
-        face: face.label(),
-        what: format!("{}; {what}", fo.why),
-    };
-    // Step 1: boundary nodes, each loop an even count (a quad mesh's boundary has one)
-    let b = Boundary::of(face, fixed, fo.size, true).map_err(err)?;
-    // Step 2: a flat map of (u,v), isometric at the face's middle
-    let flat = FlatMap::at_middle(surf, &b.nodes).map_err(err)?;
-    // Step 3: welds projected onto the surface, to be nodes
-    let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
-    let mut nodes = b.nodes.clone();
-    let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+    // Steps 1-3: boundary nodes, each loop an even count (a quad mesh's boundary has one); the
+    // flat map; welds projected onto the surface, to be nodes
+    let Start {
+        b,
+        flat,
+        nodes,
+        placed,
+        skips,
+    } = Start::of(face, welds, fixed, fo, true)?;
     // Step 4: every other boundary node and the welds, triangulated at twice the size
     let coarse = coarse_boundary(face, &b);
-    let (mut verts, tris) = coarse_mesh(&b, &flat, &nodes, &coarse, fo).map_err(err)?;
+    let (mut verts, tris) =
+        coarse_mesh(&b, &flat, &nodes, &coarse, fo).map_err(unmappable(face, fo))?;
     // Step 5: pairs of triangles into quads, where the quad is good
     let cells = join_pairs(surf, &flat, &verts, &tris, &b, &coarse);
     // Step 6: every cell split at its edges' middles and its centre
@@ -121,15 +119,7 @@ fn coarse_mesh(
         }
     }
     let pts: Vec<Point2<f64>> = fine.iter().map(|&f| flat.to_2d(nodes[f].uv)).collect();
-    let mut conflicts = 0usize;
-    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, constraints, |_| conflicts += 1)
-            .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
-    if conflicts > 0 || cdt.num_vertices() != fine.len() {
-        return Err(format!(
-            "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): cannot fill"
-        ));
-    }
+    let mut cdt = boundary_cdt(pts, constraints, "cannot fill")?;
     let big = 2.0 * fo.size;
     let target = 3f64.sqrt() / 4.0 * big * big;
     let budget = fo.max_nodes.saturating_sub(nodes.len()) / 8 + 16;

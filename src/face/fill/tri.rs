@@ -2,7 +2,7 @@
 //! element size (spade), conforming to its meshed neighbours, welds as vertices.
 
 use super::*;
-use spade::{AngleLimit, ConstrainedDelaunayTriangulation, RefinementParameters, Triangulation};
+use spade::{AngleLimit, RefinementParameters, Triangulation};
 
 /// Fill `face` with triangles of about `fo.size`. `fixed`: boundary segments of the faces
 /// already meshed, whose nodes the fill must reuse where it meets them. Welds given to this
@@ -13,21 +13,17 @@ pub fn fill_face(
     fixed: &[[DVec3; 2]],
     fo: &FillOptions,
 ) -> Result<Fill> {
-    let surf: &dyn FaceSurface = face.surface.as_ref();
-    let err = |what: String| Error::Unmappable {
-        face: face.label(),
-        what: format!("{}; {what}", fo.why),
-    };
-    // Step 1: boundary nodes, loop by loop, each edge divided as its neighbour did
-    let b = Boundary::of(face, fixed, fo.size, false).map_err(err)?;
-    // Step 2: a flat map of (u,v), isometric at the face's middle
-    let flat = FlatMap::at_middle(surf, &b.nodes).map_err(err)?;
-    // Step 3: welds projected onto the surface, to be inserted as vertices
-    let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
-    let mut nodes = b.nodes.clone();
-    let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+    // Steps 1-3: boundary nodes, loop by loop, each edge divided as its neighbour did; the
+    // flat map; welds projected onto the surface, to be inserted as vertices
+    let Start {
+        b,
+        flat,
+        nodes,
+        placed,
+        skips,
+    } = Start::of(face, welds, fixed, fo, false)?;
     // Step 4: the constrained Delaunay triangulation, refined
-    let (mesh, warnings) = triangulate(face, &b, &flat, nodes, fo).map_err(err)?;
+    let (mesh, warnings) = triangulate(face, &b, &flat, nodes, fo).map_err(unmappable(face, fo))?;
     // Step 5: weld vertices checked, unused vertices dropped, the report
     finish_fill(face, welds, mesh, placed, skips, warnings)
 }
@@ -43,17 +39,7 @@ fn triangulate(
 ) -> std::result::Result<(QuadMesh, Vec<String>), String> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let pts: Vec<Point2<f64>> = nodes.iter().map(|n| flat.to_2d(n.uv)).collect();
-    let mut conflicts = 0usize;
-    let mut cdt: ConstrainedDelaunayTriangulation<Point2<f64>> =
-        ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, b.constraints.clone(), |_| {
-            conflicts += 1
-        })
-        .map_err(|e| format!("cannot triangulate its boundary: {e:?}"))?;
-    if conflicts > 0 || cdt.num_vertices() != nodes.len() {
-        return Err(format!(
-            "its boundary crosses itself or repeats a point in (u,v) ({conflicts} crossing edges): cannot triangulate"
-        ));
-    }
+    let mut cdt = boundary_cdt(pts, b.constraints.clone(), "cannot triangulate")?;
     // the area of an equilateral triangle of side `size`; room for 4 × the expected vertices
     let area_2d: f64 = b
         .loops
