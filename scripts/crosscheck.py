@@ -27,6 +27,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -61,6 +62,8 @@ FIXTURES = [
     "hat_channel",
     "patch_panel",
     "t_flange",
+    # a section of a cone: edges on HYPERBOLA entities (read as rational B-splines)
+    "hyperbola_face",
     # faces with holes: a washer round each
     "plate_with_hole",
     "holed_flange",
@@ -152,6 +155,83 @@ def occ_faces(path):
         n += 1
         ex.Next()
     return n
+
+
+def occ_part_boxes(path):
+    """The box round each placed solid's (or free shell's) vertices as OpenCASCADE's STEP
+    reader places them, sorted."""
+    from OCP.BRep import BRep_Tool
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.TopAbs import TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+    r = STEPControl_Reader()
+    if r.ReadFile(path) != IFSelect_RetDone:
+        return None
+    r.TransferRoots()
+    shape = r.OneShape()
+
+    def box(s):
+        ex, pts = TopExp_Explorer(s, TopAbs_VERTEX), []
+        while ex.More():
+            p = BRep_Tool.Pnt_s(TopoDS.Vertex_s(ex.Current()))
+            pts.append((p.X(), p.Y(), p.Z()))
+            ex.Next()
+        a = np.array(pts)
+        return tuple(a.min(axis=0)) + tuple(a.max(axis=0))
+
+    boxes = []
+    ex = TopExp_Explorer(shape, TopAbs_SOLID)
+    while ex.More():
+        boxes.append(box(ex.Current()))
+        ex.Next()
+    ex = TopExp_Explorer(shape, TopAbs_SHELL, TopAbs_SOLID)
+    while ex.More():
+        boxes.append(box(ex.Current()))
+        ex.Next()
+    return sorted(boxes)
+
+
+PART_LINE = re.compile(r"part (\S+): faces (\d+)\.\.(\d+), origin \(([^)]*)\), vertices within \(([^)]*)\) . \(([^)]*)\)")
+
+
+def weldmap_part_boxes(weldmap, path):
+    """weldmap inspect's parts: (name, box round the vertices) each, or None if it fails."""
+    run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
+    if run.returncode != 0:
+        return None
+    # OpenCASCADE gives millimetres; weldmap the file's unit, which its first line states
+    unit = re.search(r"length unit ([0-9.eE+-]+) mm", run.stdout)
+    k = float(unit.group(1)) if unit else 1.0
+    out = []
+    for m in PART_LINE.finditer(run.stdout):
+        lo = [k * float(x) for x in m.group(5).split(",")]
+        hi = [k * float(x) for x in m.group(6).split(",")]
+        out.append((m.group(1), tuple(lo) + tuple(hi)))
+    return out
+
+
+def compare_boxes(ours, theirs):
+    """Largest difference between two sorted lists of boxes (inf when their counts differ)."""
+    if ours is None or theirs is None or len(ours) != len(theirs):
+        return float("inf")
+    a, b = np.array(sorted(ours)), np.array(sorted(theirs))
+    return float(np.abs(a - b).max()) if len(a) else 0.0
+
+
+def check_placements(c, weldmap):
+    """Every instance of a STEP assembly where OpenCASCADE puts it: the box round each placed
+    part's vertices equal within 1e-6 x the model's size, one part per OpenCASCADE solid."""
+    print("STEP assemblies placed as OpenCASCADE places them:")
+    for f in PLACED:
+        path = os.path.join(MODELS, f)
+        theirs = occ_part_boxes(path)
+        ours = weldmap_part_boxes(weldmap, path)
+        size = max(np.ptp(np.array(theirs)[:, :3].tolist() + np.array(theirs)[:, 3:].tolist(), axis=0)) if theirs else 1.0
+        diff = compare_boxes([b for _, b in ours] if ours is not None else None, theirs)
+        c.check(f"{f}: {len(ours or [])} parts placed as OpenCASCADE's {len(theirs or [])}",
+                diff <= 1e-6 * size, f"largest difference {diff:.2e} (model size {size:.1f})")
 
 
 def check_tolerant_reading(c, weldmap, tmp):
@@ -314,7 +394,10 @@ def check_solids(c, weldmap, tmp, gltf_files):
 
 ASSEMBLIES = [(["lap_joint.step"], "lap_joint_welds.csv", "cweld"),
               (["hat_floor_hat.step", "hat_floor_floor.step"], "hat_floor_welds.csv", "rbe2"),
-              (["stack3.step"], "stack3_welds.csv", "bar")]
+              (["stack3.step"], "stack3_welds.csv", "bar"),
+              (["placed_plates.step"], "placed_plates_welds.csv", "cweld")]
+# STEP assemblies whose instances weldmap must place where OpenCASCADE places them
+PLACED = ["placed_plates.step", "nested_assembly.step"]
 
 
 def deck_connectors(bdf):
@@ -631,6 +714,7 @@ def main():
 
         check_solids(c, args.weldmap, tmp, gltf_files)
         check_assemblies(c, args.weldmap, tmp, gltf_files)
+        check_placements(c, args.weldmap)
         check_build123d(c, args.weldmap, tmp)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],

@@ -354,6 +354,14 @@ def hat_end_flanges():
     return sewn(body.Faces() + ends)
 
 
+def hyperbola_face():
+    """A cone (R40 at the base, 80 high) cut by the plane x = 10, parallel to its axis: the cut
+    face is bounded by a HYPERBOLA and a line, as OpenCASCADE writes such a section."""
+    cone = cq.Solid.makeCone(40, 0, 80, pnt=cq.Vector(0, 0, 0), dir=cq.Vector(0, 0, 1))
+    cut = cone.cut(cq.Solid.makeBox(100, 100, 100, pnt=cq.Vector(10, -50, -10)))
+    return next(f for f in cut.Faces() if f.geomType() == "PLANE" and abs(f.normalAt().x) > 0.99)
+
+
 def bearing_sector():
     """The paper's Fig. 7-8 solid: a 120 deg sector of a bearing ring, radii 30 and 50, height
     25 (six faces: two cylinders, two annular sectors, two end planes)."""
@@ -461,7 +469,47 @@ def assemblies():
     stack = cq.Compound.makeCompound([plate(0, 100, 0, 60, 1.2 * k) for k in range(3)])
     cq.exporters.export(stack, os.path.join(MODELS, "stack3.step"))
     write_welds("stack3_welds.csv", [(f"T{k + 1}", (20.0 + 30 * k, 30.0, 1.2)) for k in range(3)])
-    print("assemblies: lap_joint, hat_floor_hat + hat_floor_floor, stack3")
+    placed_assemblies()
+    print("assemblies: lap_joint, hat_floor_hat + hat_floor_floor, stack3, placed_plates, nested_assembly")
+
+
+# the second plate of placed_plates: its size in its own frame and where the assembly puts it
+PLACED_B = {"size": (150.0, 60.0, 1.0), "at": (200.0, 10.0, 1.0), "turn_deg": 30.0}
+
+
+def placed_assemblies():
+    """STEP assemblies as cadquery writes them (products placed by NEXT_ASSEMBLY_USAGE_OCCURRENCE
+    and ITEM_DEFINED_TRANSFORMATION, the shapes in their own frames):
+
+      * placed_plates: a 300 x 100 x 1 plate, and a 150 x 60 x 1 plate moved to (200, 10, 1) and
+        turned 30 degrees about z so that it laps the first; three welds where they touch (z = 1).
+      * nested_assembly: a floor and a sub-assembly of two instances of one bracket (an L of
+        sheet), the sub-assembly placed twice, the second turned: four brackets of one product.
+    """
+    lx, ly, t = PLACED_B["size"]
+    a = cq.Workplane("XY").box(300, 100, 1, centered=False)
+    b = cq.Workplane("XY").box(lx, ly, t, centered=False)
+    turn = PLACED_B["turn_deg"]
+    assy = cq.Assembly(name="placed_plates")
+    assy.add(a, name="plate_a")
+    assy.add(b, name="plate_b", loc=cq.Location(cq.Vector(*PLACED_B["at"]), cq.Vector(0, 0, 1), turn))
+    assy.export(os.path.join(MODELS, "placed_plates.step"))
+    c, s_ = math.cos(math.radians(turn)), math.sin(math.radians(turn))
+    x0, y0, z0 = PLACED_B["at"]
+    local = [(30.0, 30.0), (60.0, 30.0), (90.0, 30.0)]
+    write_welds("placed_plates_welds.csv",
+                [(f"P{k + 1}", (x0 + c * x - s_ * y, y0 + s_ * x + c * y, z0)) for k, (x, y) in enumerate(local)])
+    bracket = (cq.Workplane("XZ").polyline([(0, 0), (40, 0), (40, 1.5), (1.5, 1.5), (1.5, 30), (0, 30)])
+               .close().extrude(-25))
+    pair = cq.Assembly(name="bracket_pair")
+    pair.add(bracket, name="bracket")
+    pair.add(bracket, name="bracket_2", loc=cq.Location(cq.Vector(0, 60, 0)))
+    floor = cq.Workplane("XY").box(200, 120, 1.2, centered=False).translate((0, 0, -1.2))
+    top = cq.Assembly(name="nested_assembly")
+    top.add(floor, name="floor")
+    top.add(pair, name="left", loc=cq.Location(cq.Vector(20, 10, 0)))
+    top.add(pair, name="right", loc=cq.Location(cq.Vector(180, 110, 0), cq.Vector(0, 0, 1), 180))
+    top.export(os.path.join(MODELS, "nested_assembly.step"))
 
 
 def loads_for(name, solid):
@@ -479,6 +527,8 @@ def loads_for(name, solid):
 
 
 def welds_for(name, face):
+    if name == "hyperbola_face":
+        return [("C1", (10.0, 0.0, 30.0)), ("C2", (10.0, 8.0, 12.0))]
     if name == "semi_annulus":
         polar = [(13.5, 20), (17, 50), (21, 80), (21.4, 110), (25, 140), (28.5, 165)]
         pts = [(r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), 0.0) for r, a in polar]
@@ -555,6 +605,7 @@ def welds_for(name, face):
 
 
 FIXTURES = {
+    "hyperbola_face": hyperbola_face,
     "semi_annulus": semi_annulus,
     "bspline_panel": bspline_panel,
     "trimmed_bspline": trimmed_bspline,

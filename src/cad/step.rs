@@ -36,6 +36,21 @@ pub struct StepModel {
     pub timings_ms: std::collections::BTreeMap<String, f64>,
     /// Entities left out and ends supplied while reading, each naming its line.
     pub warnings: Vec<String>,
+    /// Per entry of `shells`: the part it is in an assembly (`product#k`) and its path in the
+    /// product tree; empty for a file that places nothing.
+    pub parts: Vec<PartOf>,
+}
+
+/// Where a shell sits in a file's product tree.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PartOf {
+    /// `product#k`: the k-th instance of the product (None for a shell no product owns).
+    pub name: Option<String>,
+    /// Instance names from the root product down.
+    pub path: Vec<String>,
+    /// Where the instance's origin went, and its placement's rotation (rows).
+    pub origin: [f64; 3],
+    pub rotation: [[f64; 3]; 3],
 }
 
 fn entity_ref(p: &PlaceHolder<impl Clone>) -> Option<u64> {
@@ -73,6 +88,7 @@ pub fn read(path: &Path) -> Result<StepModel> {
             mm_per_unit: 1.0,
             timings_ms: [("convert".to_string(), ms)].into_iter().collect(),
             warnings: vec![],
+            parts: vec![],
         });
     }
     parse(&text, path)
@@ -90,6 +106,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let t_start = std::time::Instant::now();
     // the scanner checks every entity and gives them as ruststep's parser would
     let mut prepared = crate::cad::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
+    // hyperbolas and parabolas as B-splines: truck's trimming of them can run without end
+    let conic_warnings = crate::cad::conics::rewrite(&mut prepared.entities);
     let data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
@@ -103,6 +121,9 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
             "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
         )));
     }
+    let mut shell_ids: Vec<u64> = table.shell.keys().copied().collect();
+    shell_ids.sort_unstable();
+    let placed = crate::cad::instances::instances(data.iter().flatten(), &shell_ids);
     drop(data);
     let mm_per_unit = length_unit_mm(&names, text);
     // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a
@@ -112,19 +133,28 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         sc.master_representation = PreferredSurfaceCurveRepresentation::Curve3D;
     }
 
-    let mut shell_ids: Vec<u64> = table.shell.keys().copied().collect();
-    shell_ids.sort_unstable();
     if shell_ids.is_empty() {
         return Err(step_err(
             "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh".into(),
         ));
     }
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
-    let (faces, dropped) = convert_faces(&table, &shell_ids, &names);
+    let table = Arc::new(table);
+    let (mut faces, mut dropped) = convert_faces(&table, &shell_ids, &Arc::new(names));
     let mut shells = Vec::with_capacity(shell_ids.len());
     for sid in &shell_ids {
         let start = shells.last().map_or(0, |r: &std::ops::Range<usize>| r.end);
         shells.push(start..start + table.shell[sid].cfs_faces.len());
+    }
+    let mut warnings = prepared.warnings;
+    warnings.extend(conic_warnings);
+    let mut parts = vec![];
+    if let Some(placed) = placed {
+        warnings.extend(placed.warnings);
+        let slot: HashMap<u64, usize> =
+            shell_ids.iter().enumerate().map(|(k, &s)| (s, k)).collect();
+        (faces, dropped, shells, parts) =
+            place_instances(faces, dropped, &shells, &slot, &placed.instances);
     }
     let timings_ms = [
         ("parse", t_parse),
@@ -140,14 +170,79 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         dropped,
         mm_per_unit,
         timings_ms,
-        warnings: prepared.warnings,
+        warnings,
+        parts,
     })
 }
 
-/// Convert every face of the shells `shell_ids`, each on its own (so in parallel): the faces,
-/// and those that did not convert with the reason. truck-stepio's stderr chatter is gagged
-/// once around the lot.
-fn convert_faces(table: &Table, shell_ids: &[u64], names: &Names) -> (Vec<Face>, Vec<DroppedFace>) {
+type Expanded = (
+    Vec<Face>,
+    Vec<DroppedFace>,
+    Vec<std::ops::Range<usize>>,
+    Vec<PartOf>,
+);
+
+/// Every shell once per instance, moved to its placement and renumbered in instance order
+/// (a face that did not convert is reported once per instance too).
+fn place_instances(
+    faces: Vec<Face>,
+    dropped: Vec<DroppedFace>,
+    shells: &[std::ops::Range<usize>],
+    slot: &HashMap<u64, usize>,
+    instances: &[crate::cad::instances::Instance],
+) -> Expanded {
+    let by_index: HashMap<usize, &Face> = faces.iter().map(|f| (f.index, f)).collect();
+    let lost: HashMap<usize, &DroppedFace> = dropped.iter().map(|d| (d.index, d)).collect();
+    let (mut out, mut out_dropped, mut ranges, mut parts) = (vec![], vec![], vec![], vec![]);
+    let mut next = 0;
+    for inst in instances {
+        let Some(range) = slot.get(&inst.shell).map(|&k| shells[k].clone()) else {
+            continue;
+        };
+        let start = next;
+        for i in range {
+            if let Some(f) = by_index.get(&i) {
+                out.push(if inst.placement == glam::DAffine3::IDENTITY {
+                    Face {
+                        index: next,
+                        sampled: Default::default(),
+                        ..(*f).clone()
+                    }
+                } else {
+                    crate::geometry::placed::place(f, inst.placement, next)
+                });
+            } else if let Some(d) = lost.get(&i) {
+                out_dropped.push(DroppedFace {
+                    index: next,
+                    ..(*d).clone()
+                });
+            }
+            next += 1;
+        }
+        ranges.push(start..next);
+        let m = inst.placement.matrix3;
+        parts.push(PartOf {
+            name: inst.name.clone(),
+            path: inst.path.clone(),
+            origin: inst.placement.translation.to_array(),
+            rotation: [0, 1, 2].map(|r| m.row(r).to_array()),
+        });
+    }
+    (out, out_dropped, ranges, parts)
+}
+
+/// How long one face's conversion may take. truck-stepio's searches are not all bounded: a
+/// face past this is left out, named, and the run goes on (its thread is left to finish alone).
+pub const FACE_BUDGET: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Convert every face of the shells `shell_ids`, each on its own (so in parallel, and each
+/// within [`FACE_BUDGET`]): the faces, and those that did not convert with the reason.
+/// truck-stepio's stderr chatter is gagged once around the lot.
+fn convert_faces(
+    table: &Arc<Table>,
+    shell_ids: &[u64],
+    names: &Arc<Names>,
+) -> (Vec<Face>, Vec<DroppedFace>) {
     let todo: Vec<(usize, &PlaceHolder<_>)> = shell_ids
         .iter()
         .flat_map(|sid| table.shell[sid].cfs_faces.iter())
@@ -163,11 +258,25 @@ fn convert_faces(table: &Table, shell_ids: &[u64], names: &Names) -> (Vec<Face>,
                     label: String::new(),
                     cfs_faces: vec![f.clone()],
                 };
-                (
-                    index,
-                    step_id,
-                    convert_face(table, &single, names, step_id, index),
-                )
+                let (table, names) = (table.clone(), names.clone());
+                let (tx, rx) = std::sync::mpsc::channel();
+                let spawned = std::thread::Builder::new()
+                    .name(format!("convert face {index}"))
+                    .spawn(move || {
+                        let _ = tx.send(convert_face(&table, &single, &names, step_id, index));
+                    });
+                let r = match spawned {
+                    Err(e) => Err(format!("no thread to convert it in ({e})")),
+                    Ok(_) => match rx.recv_timeout(FACE_BUDGET) {
+                        Ok(r) => r,
+                        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => Err(format!(
+                            "its conversion ran over the {} s budget (truck-stepio did not finish): left out",
+                            FACE_BUDGET.as_secs()
+                        )),
+                        Err(_) => Err("the STEP converter failed on it".into()),
+                    },
+                };
+                (index, step_id, r)
             })
             .collect()
     };
@@ -529,41 +638,64 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
     }
 }
 
-/// Millimetres per length unit from the file's LENGTH_UNIT entity (truck does not apply units).
+/// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
+/// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
+/// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
 fn length_unit_mm(names: &Names, text: &str) -> f64 {
     let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
     if !has_length_unit {
         return 1.0;
     }
     let upper = text.to_ascii_uppercase();
-    // the LENGTH_UNIT complex entity, e.g. ( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.) )
-    for chunk in upper.split(';') {
-        if !chunk.contains("LENGTH_UNIT") {
-            continue;
-        }
+    let chunks: Vec<&str> = upper.split(';').collect();
+    let id_of = |c: &str| -> Option<u64> {
+        let c = c.trim_start();
+        let rest = c.strip_prefix('#')?;
+        let digits: String = rest.chars().take_while(|d| d.is_ascii_digit()).collect();
+        digits.parse().ok()
+    };
+    let units: HashMap<u64, &str> = chunks
+        .iter()
+        .filter(|c| c.contains("LENGTH_UNIT"))
+        .filter_map(|c| Some((id_of(c)?, *c)))
+        .collect();
+    let assigned = chunks.iter().find_map(|c| {
+        let at = c.find("GLOBAL_UNIT_ASSIGNED_CONTEXT(")?;
+        let list = &c[at..];
+        let list = &list[..list.find(')').unwrap_or(list.len())];
+        list.split(['#', ',', '(', ')', ' '])
+            .filter_map(|t| t.trim().parse::<u64>().ok())
+            .find_map(|id| units.get(&id).copied())
+    });
+    let value = |chunk: &str| -> Option<f64> {
         if chunk.contains("CONVERSION_BASED_UNIT") {
             if chunk.contains("'INCH'") {
-                return 25.4;
+                return Some(25.4);
             }
             if chunk.contains("'FOOT'") {
-                return 304.8;
+                return Some(304.8);
             }
-            continue;
+            return None;
         }
-        if let Some(pos) = chunk.find("SI_UNIT(") {
-            let args = &chunk[pos + 8..];
-            let prefix = args.split(',').next().unwrap_or("").trim();
-            return match prefix {
-                ".MILLI." => 1.0,
-                ".CENTI." => 10.0,
-                ".DECI." => 100.0,
-                ".KILO." => 1.0e6,
-                ".MICRO." => 1.0e-3,
-                _ => 1000.0, // `$`: plain metres
-            };
-        }
+        let pos = chunk.find("SI_UNIT(")?;
+        let prefix = chunk[pos + 8..].split(',').next().unwrap_or("").trim();
+        Some(match prefix {
+            ".MILLI." => 1.0,
+            ".CENTI." => 10.0,
+            ".DECI." => 100.0,
+            ".KILO." => 1.0e6,
+            ".MICRO." => 1.0e-3,
+            _ => 1000.0, // `$`: plain metres
+        })
+    };
+    if let Some(v) = assigned.and_then(value) {
+        return v;
     }
-    1.0
+    chunks
+        .iter()
+        .filter(|c| c.contains("LENGTH_UNIT"))
+        .find_map(|c| value(c))
+        .unwrap_or(1.0)
 }
 
 #[cfg(test)]

@@ -79,10 +79,14 @@ pub fn run(
             if faces.is_empty() {
                 continue;
             }
-            parts.push(Part {
-                name: part_name(parts.len(), file, s, model.shells.len()),
-                faces,
-            });
+            // an assembly's part is named by its product and instance (`bracket#2`)
+            let product = model.parts.get(s).and_then(|p| p.name.clone());
+            let name = match product {
+                Some(n) if a.files.len() == 1 => n,
+                Some(n) => format!("{}_{n}", part_name(parts.len(), file, 0, 1)),
+                None => part_name(parts.len(), file, s, model.shells.len()),
+            };
+            parts.push(Part { name, faces });
             origin.push((file.clone(), s));
         }
     }

@@ -8,6 +8,51 @@ use weldmap::model::Face;
 use weldmap::sides::{analyse, Sides};
 use weldmap::step;
 
+/// An assembly's product tree, each placed part under its parents with its faces and the box
+/// round its vertices (where OpenCASCADE puts the same instance's vertices).
+fn tree(model: &step::StepModel) {
+    if model.parts.is_empty() {
+        return;
+    }
+    out!(
+        "assembly: {} placed shell(s), {} part(s) by product",
+        model.parts.len(),
+        model.parts.iter().filter(|p| p.name.is_some()).count()
+    );
+    let mut last: &[String] = &[];
+    for (part, range) in model.parts.iter().zip(&model.shells) {
+        let common = last
+            .iter()
+            .zip(&part.path)
+            .take_while(|(a, b)| a == b)
+            .count();
+        for (depth, name) in part.path.iter().enumerate().skip(common) {
+            out!("{}{name}", "  ".repeat(depth + 1));
+        }
+        last = &part.path;
+        let (lo, hi) = model
+            .faces
+            .iter()
+            .filter(|f| range.contains(&f.index))
+            .flat_map(|f| f.vertices.iter())
+            .fold(
+                (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+                |(lo, hi), &p| (lo.min(p), hi.max(p)),
+            );
+        let fmt = |v: glam::DVec3| format!("({:.6}, {:.6}, {:.6})", v.x, v.y, v.z);
+        out!(
+            "{}part {}: faces {}..{}, origin {}, vertices within {} – {}",
+            "  ".repeat(part.path.len() + 1),
+            part.name.as_deref().unwrap_or("(no product)"),
+            range.start,
+            range.end,
+            fmt(glam::DVec3::from_array(part.origin)),
+            fmt(lo),
+            fmt(hi)
+        );
+    }
+}
+
 pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
     for w in &model.warnings {
@@ -19,6 +64,7 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
         model.faces.len() + model.dropped.len(),
         model.mm_per_unit
     );
+    tree(&model);
     for d in &model.dropped {
         out!(
             "face {} (STEP #{}): NOT CONVERTED: {}",

@@ -25,7 +25,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
     let materials = opts.materials();
     let mat = materials[0].0.clone();
     for b in &mesh.blocks {
-        let set = b.name.to_ascii_uppercase();
+        let set = label(&b.name);
         if !b.tris.is_empty() {
             writeln!(out, "*ELEMENT, TYPE=S3R, ELSET={set}")?;
             par_lines(out, b.tris.len(), |j, buf| {
@@ -63,7 +63,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         writeln!(
             out,
             "*SHELL SECTION, ELSET={}, MATERIAL={}",
-            b.name.to_ascii_uppercase(),
+            label(&b.name),
             materials[opts.material_of(b.part)].0
         )?;
         writeln!(out, "{}", opts.thickness_of(b.part) * k)?;
@@ -173,4 +173,18 @@ fn connectors(
         super::Connect::None => {}
     }
     Ok(())
+}
+
+/// A block's name as an Abaqus label: upper case, in double quotes when it holds anything but
+/// letters, digits, `_`, `-` and `.` (an assembly's part is `BRACKET#2`).
+fn label(name: &str) -> String {
+    let up = name.to_ascii_uppercase();
+    if up
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    {
+        up
+    } else {
+        format!("\"{}\"", up.replace('"', "'"))
+    }
 }

@@ -5,4 +5,5 @@
 pub mod geom;
 pub mod model;
 pub mod param;
+pub mod placed;
 pub mod spline;

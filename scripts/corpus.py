@@ -1,0 +1,144 @@
+#!/usr/bin/env python3
+"""weldmap against OpenCASCADE over a directory of real STEP files (issue #30's corpus).
+
+For every *.stp / *.step file in DIR (recursively):
+  * OpenCASCADE (cadquery's OCP): does STEPControl_Reader read it, how many faces, how long;
+  * weldmap inspect: does it read the file, how many faces it converts, how long;
+  * weldmap mesh --fallback tri at the largest face's bounding-box diagonal / 30: how many
+    faces are meshed (the report's "ok" faces), how long, and the exit status;
+  * an assembly's parts: the box round each placed part's vertices against OpenCASCADE's
+    (crosscheck.py's comparison), within 1e-6 x the model size.
+Every weldmap run has a wall-time limit (--timeout, default 120 s): a run past it is a hang.
+
+Run:  .venv/bin/python scripts/corpus.py DIR [--weldmap target/release/weldmap] [--json out.json]
+The figures go into the issue's closing note; the files themselves are not committed.
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from crosscheck import compare_boxes, occ_faces, occ_part_boxes, weldmap_part_boxes  # noqa: E402
+
+
+def timed(cmd, timeout):
+    t0 = time.perf_counter()
+    try:
+        run = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        return run, time.perf_counter() - t0
+    except subprocess.TimeoutExpired:
+        return None, time.perf_counter() - t0
+
+
+def one(path, weldmap, timeout, tmp):
+    row = {"file": os.path.basename(path), "mb": os.path.getsize(path) / 1e6}
+    t0 = time.perf_counter()
+    row["occ_faces"] = occ_faces(path)
+    row["occ_s"] = time.perf_counter() - t0
+    run, dt = timed([weldmap, "inspect", path], timeout)
+    row["inspect_s"] = dt
+    if run is None:
+        row["read"] = "hang"
+        return row
+    if run.returncode != 0:
+        row["read"] = "refused"
+        row["error"] = (run.stderr.strip().splitlines() or [""])[-1][:200]
+        row["internal"] = "internal error" in run.stderr
+        return row
+    head = re.search(r": (\d+) face\(s\)", run.stdout)
+    total = int(head.group(1)) if head else 0
+    dropped = len(re.findall(r"NOT CONVERTED", run.stdout))
+    row["read"] = "ok"
+    row["faces_read"] = total - dropped
+    diag = [float(x) for x in re.findall(r"bounding-box diagonal ([0-9.eE+-]+)", run.stdout)]
+    if "placed shell(s)" in run.stdout:
+        theirs = occ_part_boxes(path)
+        ours = weldmap_part_boxes(weldmap, path)
+        if theirs:
+            lo = min(min(b[:3]) for b in theirs)
+            hi = max(max(b[3:]) for b in theirs)
+            row["placement_diff"] = compare_boxes([b for _, b in ours or []], theirs)
+            row["placement_ok"] = row["placement_diff"] <= 1e-6 * max(hi - lo, 1.0)
+    if not diag or row["faces_read"] == 0:
+        row["faces_meshed"] = 0
+        return row
+    size = max(diag) / 30.0
+    report = os.path.join(tmp, "report.json")
+    if os.path.exists(report):
+        os.remove(report)
+    run, dt = timed([weldmap, "mesh", path, "--size", f"{size:.6g}", "--fallback", "tri",
+                     "--report", report, "-o", os.path.join(tmp, "out.vtu")], timeout)
+    row["mesh_s"] = dt
+    if run is None:
+        row["mesh"] = "hang"
+        row["faces_meshed"] = 0
+        return row
+    row["mesh_exit"] = run.returncode
+    row["internal"] = "internal error" in run.stderr
+    try:
+        rep = json.load(open(report))
+        # a face split into blocks has an entry per block: it is meshed when all of them are
+        groups = [rep.get("faces", [])]
+        if rep.get("parts"):
+            groups = [p.get("faces", []) for p in rep["parts"]]
+        ok = {}
+        for k, faces in enumerate(groups):
+            for f in faces:
+                key = (k, f.get("step_id"), f.get("face") if f.get("step_id") is None else None)
+                ok[key] = ok.get(key, True) and f.get("status") == "ok"
+        row["faces_meshed"] = sum(ok.values())
+    except (OSError, ValueError):
+        row["faces_meshed"] = 0
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("dir")
+    ap.add_argument("--weldmap", default=os.path.join(os.path.dirname(HERE), "target", "release", "weldmap"))
+    ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--json")
+    args = ap.parse_args()
+    files = sorted(f for e in ("stp", "step", "STP", "STEP")
+                   for f in glob.glob(os.path.join(args.dir, "**", f"*.{e}"), recursive=True))
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for f in files:
+            r = one(f, args.weldmap, args.timeout, tmp)
+            rows.append(r)
+            print(f"{r['file']:40s} {r['mb']:6.2f} MB  OCC {r['occ_faces']:5d} faces  "
+                  f"weldmap {r.get('read', '?'):7s} {r.get('faces_read', 0):5d} read "
+                  f"{r.get('faces_meshed', 0):5d} meshed  inspect {r['inspect_s']:6.2f} s "
+                  f"mesh {r.get('mesh_s', 0):6.2f} s"
+                  + (f"  placed {'ok' if r['placement_ok'] else 'OFF'}" if "placement_ok" in r else "")
+                  + (f"  ({r['error']})" if "error" in r else ""), flush=True)
+    occ_files = [r for r in rows if r["occ_faces"] > 0]
+    occ_total = sum(r["occ_faces"] for r in occ_files)
+    read_files = [r for r in occ_files if r.get("read") == "ok" and r.get("faces_read", 0) > 0]
+    faces_read = sum(r.get("faces_read", 0) for r in occ_files)
+    faces_meshed = sum(r.get("faces_meshed", 0) for r in occ_files)
+    hangs = sum(1 for r in rows if r.get("read") == "hang" or r.get("mesh") == "hang")
+    internal = sum(1 for r in rows if r.get("internal"))
+    slow = [r["file"] for r in rows if r["inspect_s"] / max(r["mb"], 0.5) > 2.0]
+    placed = [r for r in rows if "placement_ok" in r]
+    print(f"\nfiles: {len(rows)}; OpenCASCADE reads faces from {len(occ_files)} ({occ_total} faces)")
+    print(f"weldmap reads faces from {len(read_files)} of them ({100 * len(read_files) / max(len(occ_files), 1):.1f} %), "
+          f"{faces_read} faces ({100 * faces_read / max(occ_total, 1):.1f} % of OpenCASCADE's)")
+    print(f"faces meshed with --fallback tri: {faces_meshed} ({100 * faces_meshed / max(faces_read, 1):.1f} % of those read)")
+    print(f"hangs (over {args.timeout:.0f} s): {hangs}; internal errors: {internal}; "
+          f"inspect over 2 s per MB: {len(slow)} {slow[:8]}")
+    print(f"assemblies placed as OpenCASCADE places them: {sum(r['placement_ok'] for r in placed)} of {len(placed)}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(rows, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

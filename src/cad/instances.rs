@@ -1,0 +1,589 @@
+//! STEP product structure → placed shells (docs/ARCHITECTURE.md, "STEP import": instances).
+//!
+//! truck-stepio reads each shell once, in its own coordinates. An assembly places a product's
+//! shape representation in its parent's through a representation relationship with a
+//! transformation (the `CONTEXT_DEPENDENT_SHAPE_REPRESENTATION` of a
+//! `NEXT_ASSEMBLY_USAGE_OCCURRENCE`) or through a `MAPPED_ITEM`; the placements compose down
+//! the tree, as OpenCASCADE composes them. Here the tree is walked from its roots and every
+//! shell is listed once per path, with its placement and a name from its product.
+
+use glam::{DAffine3, DMat3, DVec3};
+use ruststep::ast::{EntityInstance, Name, Parameter, Record};
+use std::collections::{HashMap, HashSet};
+
+/// One placed shell: the shell entity, where it sits, and who it is.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    pub shell: u64,
+    pub placement: DAffine3,
+    /// The part's name, `product#k` (the k-th instance of that product), or None when the shell
+    /// belongs to no product.
+    pub name: Option<String>,
+    /// Instance names from the root down (the root product first): `inspect` prints the tree.
+    pub path: Vec<String>,
+}
+
+/// The instances, or None when the file places nothing (no transformation relationship and no
+/// mapped item): then every shell is read once where it is, as before. Warnings name what was
+/// left out (a cycle, a placement that cannot be read).
+pub struct Placed {
+    pub instances: Vec<Instance>,
+    pub warnings: Vec<String>,
+}
+
+/// Deepest assembly nesting followed, and most instances listed: a file past either is corrupt
+/// or adversarial, and the rest is left out with a warning.
+const MAX_DEPTH: usize = 64;
+const MAX_INSTANCES: usize = 100_000;
+
+/// How OpenCASCADE names a product it made up for an unnamed shape (a compound's member):
+/// such a part keeps the file's own part naming.
+const UNNAMED: &str = "Open CASCADE STEP translator";
+
+type Records<'a> = HashMap<u64, &'a [Record]>;
+
+/// Is an entity of these records one the product tree is read from (its shape representations,
+/// relationships, products, placements and solids)? Points and directions are taken later, only
+/// those the placements use: a B-spline file's million points stay out.
+fn wanted(records: &[Record]) -> bool {
+    records.iter().any(|r| {
+        let n = r.name.as_str();
+        is_shape_rep(n)
+            || n.contains("RELATIONSHIP")
+            || n.starts_with("PRODUCT")
+            || SOLIDS.contains(&n)
+            || matches!(
+                n,
+                "SHAPE_DEFINITION_REPRESENTATION"
+                    | "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION"
+                    | "NEXT_ASSEMBLY_USAGE_OCCURRENCE"
+                    | "MAPPED_ITEM"
+                    | "REPRESENTATION_MAP"
+                    | "REPRESENTATION"
+                    | "ITEM_DEFINED_TRANSFORMATION"
+                    | "AXIS2_PLACEMENT_3D"
+                    | "CARTESIAN_TRANSFORMATION_OPERATOR"
+                    | "CARTESIAN_TRANSFORMATION_OPERATOR_3D"
+            )
+    })
+}
+
+fn records_of(e: &EntityInstance) -> (u64, &[Record]) {
+    match e {
+        EntityInstance::Simple { id, record } => (*id, std::slice::from_ref(record)),
+        EntityInstance::Complex { id, subsuper } => (*id, &subsuper.0),
+    }
+}
+
+/// The entities the tree needs: first the wanted kinds, then the points and directions their
+/// placements refer to.
+fn records<'a>(entities: impl Iterator<Item = &'a EntityInstance> + Clone) -> Records<'a> {
+    let mut out: Records = entities
+        .clone()
+        .map(records_of)
+        .filter(|(_, r)| wanted(r))
+        .collect();
+    let mut refs: HashSet<u64> = HashSet::new();
+    for r in out.values().flat_map(|r| r.iter()) {
+        if r.name == "AXIS2_PLACEMENT_3D" || r.name.starts_with("CARTESIAN_TRANSFORMATION") {
+            for p in args(r) {
+                refs.extend(references(Some(p)));
+            }
+        }
+    }
+    out.extend(entities.map(records_of).filter(|(id, _)| refs.contains(id)));
+    out
+}
+
+fn args(r: &Record) -> &[Parameter] {
+    match &r.parameter {
+        Parameter::List(v) => v,
+        _ => &[],
+    }
+}
+
+fn reference(p: Option<&Parameter>) -> Option<u64> {
+    match p? {
+        Parameter::Ref(Name::Entity(id)) => Some(*id),
+        Parameter::Typed { parameter, .. } => reference(Some(parameter)),
+        _ => None,
+    }
+}
+
+fn references(p: Option<&Parameter>) -> Vec<u64> {
+    match p {
+        Some(Parameter::List(v)) => v.iter().filter_map(|x| reference(Some(x))).collect(),
+        other => reference(other).into_iter().collect(),
+    }
+}
+
+fn text(p: Option<&Parameter>) -> Option<&str> {
+    match p? {
+        Parameter::String(s) if !s.trim().is_empty() => Some(s.trim()),
+        _ => None,
+    }
+}
+
+fn real(p: Option<&Parameter>) -> Option<f64> {
+    match p? {
+        Parameter::Real(x) => Some(*x),
+        Parameter::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+struct Reader<'a> {
+    rec: Records<'a>,
+}
+
+impl<'a> Reader<'a> {
+    /// The record `name` of entity `id` (a simple entity's only record, or one of a complex's).
+    fn get(&self, id: u64, name: &str) -> Option<&'a Record> {
+        self.rec.get(&id)?.iter().find(|r| r.name == name)
+    }
+    fn args_of(&self, id: u64, name: &str) -> Option<&'a [Parameter]> {
+        self.get(id, name).map(args)
+    }
+    fn name_of(&self, id: u64) -> Option<&'a str> {
+        let r = self.rec.get(&id)?;
+        (r.len() == 1).then(|| r[0].name.as_str())
+    }
+    fn triple(&self, id: Option<u64>, name: &str) -> Option<DVec3> {
+        let a = self.args_of(id?, name)?;
+        match a.get(1)? {
+            Parameter::List(v) => {
+                let c: Vec<f64> = v.iter().filter_map(|x| real(Some(x))).collect();
+                (c.len() == 3 && c.iter().all(|x| x.is_finite()))
+                    .then(|| DVec3::new(c[0], c[1], c[2]))
+            }
+            _ => None,
+        }
+    }
+    fn direction(&self, id: Option<u64>) -> Option<DVec3> {
+        self.triple(id, "DIRECTION").and_then(|d| d.try_normalize())
+    }
+
+    /// The local → parent map of a placement: AXIS2_PLACEMENT_3D (or a
+    /// CARTESIAN_TRANSFORMATION_OPERATOR_3D, with its scale).
+    fn frame(&self, id: u64) -> Option<DAffine3> {
+        if let Some(a) = self.args_of(id, "AXIS2_PLACEMENT_3D") {
+            let origin = self.triple(reference(a.get(1)), "CARTESIAN_POINT")?;
+            let z = match reference(a.get(2)) {
+                Some(d) => self.direction(Some(d))?,
+                None => DVec3::Z,
+            };
+            let x = match reference(a.get(3)) {
+                Some(d) => self.direction(Some(d))?,
+                None => DVec3::X,
+            };
+            return Some(DAffine3::from_mat3_translation(axes(z, x)?, origin));
+        }
+        let r = self.rec.get(&id)?.iter().find(|r| {
+            r.name == "CARTESIAN_TRANSFORMATION_OPERATOR_3D"
+                || r.name == "CARTESIAN_TRANSFORMATION_OPERATOR"
+        })?;
+        // name, description (strings), then axis1, axis2, local_origin, scale, axis3
+        let a: Vec<&Parameter> = args(r)
+            .iter()
+            .skip_while(|p| matches!(p, Parameter::String(_)))
+            .collect();
+        let dir = |k: usize, or: DVec3| match reference(a.get(k).copied()) {
+            Some(d) => self.direction(Some(d)),
+            None => Some(or),
+        };
+        let (x, z) = (dir(0, DVec3::X)?, dir(4, DVec3::Z)?);
+        let origin = self.triple(reference(a.get(2).copied()), "CARTESIAN_POINT")?;
+        let scale = real(a.get(3).copied()).unwrap_or(1.0);
+        if !(scale.is_finite() && scale > 0.0) {
+            return None;
+        }
+        Some(DAffine3::from_mat3_translation(axes(z, x)? * scale, origin))
+    }
+
+    /// The map of a transformation operator, from its first representation into its second.
+    fn transformation(&self, id: u64) -> Option<DAffine3> {
+        if let Some(a) = self.args_of(id, "ITEM_DEFINED_TRANSFORMATION") {
+            let from = self.frame(reference(a.get(2))?)?;
+            let to = self.frame(reference(a.get(3))?)?;
+            return Some(to * from.inverse());
+        }
+        self.frame(id)
+    }
+
+    /// The product's name behind a PRODUCT_DEFINITION (through its formation).
+    fn product_name(&self, pd: u64) -> Option<String> {
+        let pdf = reference(self.args_of(pd, "PRODUCT_DEFINITION")?.get(2))?;
+        let r = self.rec.get(&pdf)?.first()?;
+        let product = reference(args(r).get(2))?;
+        let a = self.args_of(product, "PRODUCT")?;
+        text(a.get(1))
+            .or(text(a.first()))
+            .filter(|n| !n.starts_with(UNNAMED))
+            .map(clean)
+    }
+}
+
+/// Names as decks take them: letters, digits, `_`, `-` and `.`, the rest `_`.
+fn clean(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "_-.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// A right-handed frame from its z axis and a reference direction for x (ISO 10303-42
+/// build_axes: x is the reference made normal to z).
+fn axes(z: DVec3, x_ref: DVec3) -> Option<DMat3> {
+    let mut x = x_ref - z * x_ref.dot(z);
+    if x.length() < 1e-9 {
+        x = z.any_orthonormal_vector();
+    }
+    let x = x.try_normalize()?;
+    Some(DMat3::from_cols(x, z.cross(x), z))
+}
+
+/// An edge of the tree: `child` placed in `parent` by `map`, named by its occurrence.
+struct Link {
+    parent: usize,
+    child: usize,
+    map: DAffine3,
+    name: Option<String>,
+}
+
+/// Is `name` a shape representation (the kinds that hold a product's geometry)?
+fn is_shape_rep(name: &str) -> bool {
+    name.ends_with("SHAPE_REPRESENTATION") && name != "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION"
+}
+
+/// Entities between a representation's items and its shells.
+const SOLIDS: [&str; 7] = [
+    "MANIFOLD_SOLID_BREP",
+    "BREP_WITH_VOIDS",
+    "FACETED_BREP",
+    "SHELL_BASED_SURFACE_MODEL",
+    "ORIENTED_CLOSED_SHELL",
+    "ORIENTED_OPEN_SHELL",
+    "SOLID_MODEL",
+];
+
+/// The placed shells of a file whose entities are `entities` and whose shells are `shells`.
+pub fn instances<'a>(
+    entities: impl Iterator<Item = &'a EntityInstance> + Clone,
+    shells: &[u64],
+) -> Option<Placed> {
+    let placing = entities.clone().map(records_of).any(|(_, rs)| {
+        rs.iter().any(|r| {
+            r.name == "REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION" || r.name == "MAPPED_ITEM"
+        })
+    });
+    if !placing {
+        return None;
+    }
+    let r = Reader {
+        rec: records(entities),
+    };
+    let mut ids: Vec<u64> = r.rec.keys().copied().collect();
+    ids.sort_unstable();
+    let mut warnings = vec![];
+    // shape representations, grouped where a relationship without a transformation makes two
+    // of them one product's (Creo writes the solid in a second representation)
+    let reps: Vec<u64> = ids
+        .iter()
+        .copied()
+        .filter(|&id| r.rec[&id].iter().any(|x| is_shape_rep(&x.name)))
+        .collect();
+    let slot: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+    let mut uf = crate::util::unionfind::UnionFind::new(reps.len());
+    let items = |id: u64| -> Vec<u64> {
+        let rec = &r.rec[&id];
+        let rep = rec
+            .iter()
+            .find(|x| x.name == "REPRESENTATION")
+            .or_else(|| rec.iter().find(|x| is_shape_rep(&x.name)));
+        rep.map(|x| references(args(x).get(1))).unwrap_or_default()
+    };
+    // which representations a product definition owns (SHAPE_DEFINITION_REPRESENTATION)
+    let mut owner: HashMap<u64, u64> = HashMap::new();
+    let mut pd_reps: HashMap<u64, Vec<u64>> = HashMap::new();
+    for &id in &ids {
+        if let Some(a) = r.args_of(id, "SHAPE_DEFINITION_REPRESENTATION") {
+            let pd = reference(a.first())
+                .and_then(|pds| r.args_of(pds, "PRODUCT_DEFINITION_SHAPE"))
+                .and_then(|p| reference(p.get(2)))
+                .filter(|&pd| r.get(pd, "PRODUCT_DEFINITION").is_some());
+            if let (Some(pd), Some(rep)) = (pd, reference(a.get(1))) {
+                owner.entry(rep).or_insert(pd);
+                pd_reps.entry(pd).or_default().push(rep);
+            }
+        }
+    }
+    // relationships: an occurrence (through its context-dependent representation) names each
+    let mut occurrence: HashMap<u64, u64> = HashMap::new();
+    for &id in &ids {
+        if let Some(a) = r.args_of(id, "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION") {
+            let nauo = reference(a.get(1))
+                .and_then(|pds| r.args_of(pds, "PRODUCT_DEFINITION_SHAPE"))
+                .and_then(|p| reference(p.get(2)));
+            if let (Some(rr), Some(n)) = (reference(a.first()), nauo) {
+                occurrence.insert(rr, n);
+            }
+        }
+    }
+    let mut pending: Vec<(u64, usize, usize, DAffine3)> = vec![];
+    for &id in &ids {
+        let rel = r
+            .args_of(id, "REPRESENTATION_RELATIONSHIP")
+            .filter(|a| a.len() >= 4)
+            .or_else(|| r.args_of(id, "SHAPE_REPRESENTATION_RELATIONSHIP"))
+            .filter(|a| a.len() >= 4);
+        let Some(a) = rel else { continue };
+        let (Some(&s1), Some(&s2)) = (
+            reference(a.get(2)).and_then(|x| slot.get(&x)),
+            reference(a.get(3)).and_then(|x| slot.get(&x)),
+        ) else {
+            continue;
+        };
+        match r.get(id, "REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION") {
+            None => uf.union(s1, s2, false),
+            Some(t) => match reference(args(t).first()).and_then(|op| r.transformation(op)) {
+                Some(map) => pending.push((id, s1, s2, map)),
+                None => warnings.push(format!(
+                    "the placement of relationship #{id} could not be read: its shape is left where it is"
+                )),
+            },
+        }
+    }
+    let group = |uf: &mut crate::util::unionfind::UnionFind, s: usize| uf.find(s).0;
+    let mut links: Vec<Link> = vec![];
+    for (id, s1, s2, map) in pending {
+        let nauo = occurrence.get(&id).copied();
+        // the first representation is the child's, unless the occurrence's child owns the second
+        let child_pd = nauo
+            .and_then(|n| r.args_of(n, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"))
+            .and_then(|a| reference(a.get(4)));
+        let (g1, g2) = (group(&mut uf, s1), group(&mut uf, s2));
+        let owns = |uf: &mut crate::util::unionfind::UnionFind, g: usize| {
+            child_pd.is_some_and(|pd| {
+                pd_reps.get(&pd).is_some_and(|v| {
+                    v.iter()
+                        .filter_map(|x| slot.get(x))
+                        .any(|&s| uf.find(s).0 == g)
+                })
+            })
+        };
+        let reversed = owns(&mut uf, g2) && !owns(&mut uf, g1);
+        // the occurrence's name, else its product's, else its id
+        let occ = nauo.and_then(|n| r.args_of(n, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"));
+        let name = occ
+            .and_then(|a| text(a.get(1)))
+            .map(clean)
+            .or_else(|| child_pd.and_then(|pd| r.product_name(pd)))
+            .or_else(|| occ.and_then(|a| text(a.first())).map(clean));
+        links.push(if reversed {
+            Link {
+                parent: g1,
+                child: g2,
+                map: map.inverse(),
+                name,
+            }
+        } else {
+            Link {
+                parent: g2,
+                child: g1,
+                map,
+                name,
+            }
+        });
+    }
+    // each group's shells, and its mapped items as links
+    let shell_set: HashSet<u64> = shells.iter().copied().collect();
+    let mut group_shells: HashMap<usize, Vec<u64>> = HashMap::new();
+    for (s, &rep) in reps.iter().enumerate() {
+        let g = group(&mut uf, s);
+        for item in items(rep) {
+            if let Some(a) = r.args_of(item, "MAPPED_ITEM") {
+                let source = reference(a.get(1)).and_then(|m| r.args_of(m, "REPRESENTATION_MAP"));
+                let mapped = source.and_then(|m| {
+                    let origin = r.frame(reference(m.first())?)?;
+                    let target = r.frame(reference(a.get(2))?)?;
+                    Some((*slot.get(&reference(m.get(1))?)?, target * origin.inverse()))
+                });
+                match mapped {
+                    Some((child, map)) => links.push(Link {
+                        parent: g,
+                        child: group(&mut uf, child),
+                        map,
+                        name: text(a.first()).map(clean),
+                    }),
+                    None => warnings.push(format!(
+                        "mapped item #{item} could not be read: its shape is left out"
+                    )),
+                }
+                continue;
+            }
+            let found = group_shells.entry(g).or_default();
+            collect_shells(&r, item, &shell_set, found, 0);
+        }
+    }
+    for v in group_shells.values_mut() {
+        let mut seen = HashSet::new();
+        v.retain(|s| seen.insert(*s));
+    }
+    // the product behind each group
+    let mut product: HashMap<usize, String> = HashMap::new();
+    for (s, &rep) in reps.iter().enumerate() {
+        if let Some(name) = owner.get(&rep).and_then(|&pd| r.product_name(pd)) {
+            let g = group(&mut uf, s);
+            product.entry(g).or_insert(name);
+        }
+    }
+    // the roots are the products no occurrence uses (a representation of a shape aspect, or
+    // of nothing, holds geometry some product has already); without products, whatever
+    // representation nothing places
+    let used: HashSet<u64> = ids
+        .iter()
+        .filter_map(|&id| r.args_of(id, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"))
+        .filter_map(|a| reference(a.get(4)))
+        .collect();
+    let mut roots: Vec<usize> = reps
+        .iter()
+        .enumerate()
+        .filter(|(_, rep)| owner.get(rep).is_some_and(|pd| !used.contains(pd)))
+        .map(|(s, _)| group(&mut uf, s))
+        .collect();
+    if roots.is_empty() {
+        let children: HashSet<usize> = links.iter().map(|l| l.child).collect();
+        roots = (0..reps.len())
+            .map(|s| group(&mut uf, s))
+            .filter(|g| !children.contains(g))
+            .collect();
+    }
+    let mut seen_root = HashSet::new();
+    roots.retain(|g| seen_root.insert(*g));
+    let walk = Walk {
+        links: &links,
+        shells: &group_shells,
+        product: &product,
+    };
+    let mut out = vec![];
+    for g in roots {
+        let root_name = product
+            .get(&g)
+            .cloned()
+            .unwrap_or_else(|| "assembly".into());
+        walk.visit(
+            g,
+            DAffine3::IDENTITY,
+            &mut vec![root_name],
+            &mut vec![g],
+            &mut out,
+            &mut warnings,
+        );
+    }
+    // number each product's instances; shells no representation reaches stay where they are
+    let mut count: HashMap<String, usize> = HashMap::new();
+    let mut instances: Vec<Instance> = out
+        .into_iter()
+        .map(|(shell, placement, product, path)| {
+            let name = product.map(|p| {
+                let k = count.entry(p.clone()).or_insert(0);
+                *k += 1;
+                format!("{p}#{k}")
+            });
+            Instance {
+                shell,
+                placement,
+                name,
+                path,
+            }
+        })
+        .collect();
+    let reached: HashSet<u64> = instances.iter().map(|i| i.shell).collect();
+    for &s in shells {
+        if !reached.contains(&s) {
+            instances.push(Instance {
+                shell: s,
+                placement: DAffine3::IDENTITY,
+                name: None,
+                path: vec![],
+            });
+        }
+    }
+    Some(Placed {
+        instances,
+        warnings,
+    })
+}
+
+/// Follow a representation item down to the shells it is made of.
+fn collect_shells(r: &Reader, id: u64, shells: &HashSet<u64>, out: &mut Vec<u64>, depth: usize) {
+    if shells.contains(&id) {
+        out.push(id);
+        return;
+    }
+    if depth > 4 || !r.name_of(id).is_some_and(|n| SOLIDS.contains(&n)) {
+        return;
+    }
+    for p in args(&r.rec[&id][0]) {
+        for x in references(Some(p)) {
+            collect_shells(r, x, shells, out, depth + 1);
+        }
+    }
+}
+
+struct Walk<'w> {
+    links: &'w [Link],
+    shells: &'w HashMap<usize, Vec<u64>>,
+    product: &'w HashMap<usize, String>,
+}
+
+type Found = (u64, DAffine3, Option<String>, Vec<String>);
+
+impl Walk<'_> {
+    fn visit(
+        &self,
+        g: usize,
+        at: DAffine3,
+        path: &mut Vec<String>,
+        stack: &mut Vec<usize>,
+        out: &mut Vec<Found>,
+        warnings: &mut Vec<String>,
+    ) {
+        for &s in self.shells.get(&g).map(|v| v.as_slice()).unwrap_or(&[]) {
+            if out.len() >= MAX_INSTANCES {
+                warnings.push(format!(
+                    "the assembly expands to over {MAX_INSTANCES} placed shells: the rest is left out"
+                ));
+                return;
+            }
+            out.push((s, at, self.product.get(&g).cloned(), path.clone()));
+        }
+        for l in self.links.iter().filter(|l| l.parent == g) {
+            if stack.contains(&l.child) || stack.len() >= MAX_DEPTH {
+                warnings.push(format!(
+                    "the assembly tree under {} refers back to itself or nests over {MAX_DEPTH} deep: that branch is left out",
+                    path.join("/")
+                ));
+                continue;
+            }
+            let name = l
+                .name
+                .clone()
+                .or_else(|| self.product.get(&l.child).cloned())
+                .unwrap_or_else(|| "instance".into());
+            path.push(name);
+            stack.push(l.child);
+            self.visit(l.child, at * l.map, path, stack, out, warnings);
+            stack.pop();
+            path.pop();
+            if out.len() >= MAX_INSTANCES {
+                return;
+            }
+        }
+    }
+}
