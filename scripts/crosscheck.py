@@ -129,6 +129,7 @@ def mutated_step_files(tmp):
         "x2_escape": s.replace("FILE_NAME('", "FILE_NAME('\\X2\\00E4\\X0\\", 1),
         "ap203_schema": s.replace("AUTOMOTIVE_DESIGN { 1 0 10303 214 1 1 1 1 }", "CONFIG_CONTROL_DESIGN", 1),
         "long_string": s[:k] + "#900=PRODUCT_CATEGORY('" + "x" * 40000 + "','');\n" + s[k:],
+        "malformed_header": s.replace("FILE_NAME('", "FILE_NAME(,,'", 1),
         "deep_list_unused": s[:k] + "#900=PRODUCT_CATEGORY(" + "(" * 200 + "1" + ")" * 200 + ");\n" + s[k:],
     }
     out = []
@@ -501,16 +502,22 @@ def check_assemblies(c, weldmap, tmp, gltf_files):
                 by_node[j["node"]] = w["id"]
         bad = 0
         for _, a, b in conns:
+            # the faces each end lies on, at the weld's projection onto it (touching sheets:
+            # both ends at one point, on both sheets' faces)
             ends = []
             for g in (a, b):
                 p = gp_Pnt(*grids[g])
-                d = [BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(p).Vertex(), f.wrapped) for f in sheets]
-                k = int(np.argmin([x.Value() for x in d]))
                 wid = by_node.get(g)
-                foot = GeomAPI_ProjectPointOnSurf(gp_Pnt(*welds[wid]), BRep_Tool.Surface_s(sheets[k].wrapped)).NearestPoint() if wid else None
-                ok = wid is not None and d[k].Value() <= 1e-6 * size and foot.Distance(p) <= 1e-6 * size
-                ends.append((k, ok))
-            if not (ends[0][1] and ends[1][1]) or ends[0][0] == ends[1][0]:
+                on = set()
+                for k, f in enumerate(sheets):
+                    d = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(p).Vertex(), f.wrapped)
+                    if wid is None or d.Value() > 1e-6 * size:
+                        continue
+                    foot = GeomAPI_ProjectPointOnSurf(gp_Pnt(*welds[wid]), BRep_Tool.Surface_s(f.wrapped)).NearestPoint()
+                    if foot.Distance(p) <= 1e-6 * size:
+                        on.add(k)
+                ends.append(on)
+            if not any(i != j for i in ends[0] for j in ends[1]):
                 bad += 1
         c.check("OCC: connector ends on two sheets at the weld's projections", bad == 0,
                 f"{bad} of {len(conns)} off")

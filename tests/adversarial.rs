@@ -293,6 +293,11 @@ fn adversarial_step_files_are_read_or_refused_in_one_line() {
         }
         let mb = bytes.len() as f64 / 1e6;
         assert!(
+            r.seconds <= 2.0 * mb + 2.0,
+            "{name}: {:.1} s for a {mb:.1} MB file",
+            r.seconds
+        );
+        assert!(
             r.peak_mb <= 10.0 * mb + 150.0,
             "{name}: {:.0} MB peak for a {mb:.1} MB file",
             r.peak_mb

@@ -17,12 +17,21 @@ fn files(dir: &str) -> Vec<PathBuf> {
     out
 }
 
+/// Every input of a corpus through `run`: no panic, and each within 2 s per MB (plus 2 s) of
+/// wall time, the bound the real-file corpus holds the reader to.
 fn replay(target: &str, run: fn(&[u8])) -> usize {
     let all = files(&format!("corpus/{target}"));
     for f in &all {
         let data = std::fs::read(f).unwrap();
+        let t = std::time::Instant::now();
         let r = std::panic::catch_unwind(|| run(&data));
         assert!(r.is_ok(), "{target}: {} panics", f.display());
+        let (dt, mb) = (t.elapsed().as_secs_f64(), data.len() as f64 / 1e6);
+        assert!(
+            dt <= 2.0 + 2.0 * mb,
+            "{target}: {} took {dt:.1} s for {mb:.2} MB",
+            f.display()
+        );
     }
     all.len()
 }

@@ -90,7 +90,13 @@ pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
             "not a STEP file (expected ISO-10303-21; at its start)".into(),
         ));
     }
-    check_header(body, start)?;
+    // the shapes need nothing from the HEADER: a malformed one is named and read past, as
+    // OpenCASCADE does
+    if let Err(e) = check_header(body, start) {
+        warnings.push(format!(
+            "{e} (the HEADER is not needed for the shapes: read on)"
+        ));
+    }
     let Some(data) = find_keyword(body, "DATA;", start) else {
         return Err(err_at(
             text,
@@ -146,7 +152,7 @@ pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
     })
 }
 
-/// The HEADER section's records must be well formed: they cannot be left out.
+/// The HEADER section's records are well formed (a warning if not: the shapes do not need them).
 fn check_header(text: &str, start: usize) -> Result<(), ScanError> {
     let b = text.as_bytes();
     let mut p = Parser {
@@ -528,6 +534,20 @@ mod tests {
         assert!(e.what.contains("defined again (first at line 6)"), "{e}");
         assert!(prepare("ISO-10303-21;\nHEADER;\nENDSEC;\n").is_err());
         assert!(prepare("ISO-10303-21;\0").unwrap_err().what.contains("NUL"));
+    }
+
+    #[test]
+    fn a_malformed_header_is_named_and_read_past() {
+        let t = "ISO-10303-21;\nHEADER;\nFILE_NAME('a',,;\nENDSEC;\nDATA;\n#1=A(1);\nENDSEC;\nEND-ISO-10303-21;\n";
+        let p = prepare(t).unwrap();
+        assert_eq!(p.entities.len(), 1);
+        assert!(
+            p.warnings
+                .iter()
+                .any(|w| w.contains("line 3") && w.contains("in the HEADER")),
+            "{:?}",
+            p.warnings
+        );
     }
 
     #[test]
