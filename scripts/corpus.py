@@ -65,7 +65,7 @@ def one(path, weldmap, timeout, tmp):
             lo = min(min(b[:3]) for b in theirs)
             hi = max(max(b[3:]) for b in theirs)
             row["placement_diff"] = compare_boxes([b for _, b in ours or []], theirs)
-            row["placement_ok"] = row["placement_diff"] <= 1e-6 * max(hi - lo, 1.0)
+            row["placement_ok"] = bool(row["placement_diff"] <= 1e-6 * max(hi - lo, 1.0))
     if not diag or row["faces_read"] == 0:
         row["faces_meshed"] = 0
         return row

@@ -64,6 +64,8 @@ FIXTURES = [
     "t_flange",
     # a section of a cone: edges on HYPERBOLA entities (read as rational B-splines)
     "hyperbola_face",
+    # a band of a cylinder written as two circles and no seam (weldmap adds one)
+    "seamless_band",
     # faces with holes: a washer round each
     "plate_with_hole",
     "holed_flange",

@@ -470,7 +470,36 @@ def assemblies():
     cq.exporters.export(stack, os.path.join(MODELS, "stack3.step"))
     write_welds("stack3_welds.csv", [(f"T{k + 1}", (20.0 + 30 * k, 30.0, 1.2)) for k in range(3)])
     placed_assemblies()
+    seamless_band()
     print("assemblies: lap_joint, hat_floor_hat + hat_floor_floor, stack3, placed_plates, nested_assembly")
+
+
+# the seamless band: radius and height of its cylinder
+BAND = {"r": 30.0, "h": 40.0}
+
+
+def seamless_band():
+    """A band of a cylinder (R30, 40 high) as some exporters write it: two full circles as two
+    loops and no seam edge. OpenCASCADE's own modelling always adds the seam, so the face is
+    built from the surface and the two wires (no pcurves: OpenCASCADE calls it invalid until
+    ShapeFix adds them, and reads the STEP file back with them). Two welds on the wall."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.Geom import Geom_CylindricalSurface
+    from OCP.gp import gp_Ax2, gp_Ax3, gp_Circ, gp_Dir, gp_Pnt
+    r, h = BAND["r"], BAND["h"]
+    surf = Geom_CylindricalSurface(gp_Ax3(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), r)
+
+    def circle(z, reverse):
+        e = BRepBuilderAPI_MakeEdge(gp_Circ(gp_Ax2(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), r)).Edge()
+        if reverse:
+            e.Reverse()
+        return BRepBuilderAPI_MakeWire(e).Wire()
+
+    mf = BRepBuilderAPI_MakeFace(surf, circle(0.0, False), True)
+    mf.Add(circle(h, True))
+    cq.exporters.export(cq.Face(mf.Face()), os.path.join(MODELS, "seamless_band.step"))
+    write_welds("seamless_band_welds.csv", [("B1", (r * math.cos(1.0), r * math.sin(1.0), 12.0)),
+                                            ("B2", (r * math.cos(3.5), r * math.sin(3.5), 27.0))])
 
 
 # the second plate of placed_plates: its size in its own frame and where the assembly puts it

@@ -240,3 +240,84 @@ fn a_face_bounded_by_hyperbolas_reads_and_meshes_to_its_area() {
     assert!((area / occ - 1.0).abs() < 0.005, "{area} against {occ}");
     assert_eq!(shell.mesh.welds.len(), welds.len());
 }
+
+/// A band of a cylinder written as two full circles and no seam (as some exporters write it):
+/// read with a seam of its own, one loop of four sides, meshed with its welds on nodes, every
+/// node on the cylinder, the area 2πrh (scripts/make_models.py: r 30, h 40).
+#[test]
+fn a_seamless_band_gets_a_seam_and_meshes_as_a_rectangle() {
+    let m = step::read(&common::model("seamless_band.step")).unwrap();
+    assert_eq!((m.faces.len(), m.dropped.len()), (1, 0));
+    let f = &m.faces[0];
+    assert_eq!(f.loops.len(), 1);
+    assert_eq!(f.loops[0].len(), 4);
+    let loops = weldmap::param::sample_loops(f);
+    assert!(loops[0].closes);
+    let (_, welds, shell) = common::mesh_fixture("seamless_band", 4.0);
+    assert_eq!(shell.mesh.welds.len(), welds.len());
+    for p in &shell.mesh.nodes {
+        assert!((p.truncate().length() - 30.0).abs() < 1e-6, "{p}");
+        assert!(p.z > -1e-9 && p.z < 40.0 + 1e-9);
+    }
+    let area = common::quad_area(&shell.mesh);
+    let exact = 2.0 * std::f64::consts::PI * 30.0 * 40.0;
+    assert!((area / exact - 1.0).abs() < 0.01, "{area} against {exact}");
+    assert!(shell.mesh.tris.is_empty());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Any seamless band (radius, height, where each circle's vertex sits, which way the second
+    /// circle runs, the size) meshes as a rectangle: quads only, sound, every node on the
+    /// cylinder and between its ends, the area that of the polygon its rings make.
+    #[test]
+    fn any_seamless_band_meshes_round_its_cylinder(
+        r in 2.0..100.0f64,
+        h in 1.0..100.0f64,
+        a0 in 0.0..std::f64::consts::TAU,
+        a1 in prop_oneof![Just(-1.0), 0.0..std::f64::consts::TAU],
+        same_way in any::<bool>(),
+        fine in 0.1..1.0f64,
+    ) {
+        // a1 = -1: the second circle's vertex above the first's
+        let a1 = if a1 < 0.0 { a0 } else { a1 };
+        let text = std::fs::read_to_string(common::model("seamless_band.step")).unwrap();
+        let f = |x: f64| format!("{x:.17e}");
+        let at = |a: f64, z: f64| format!("({},{},{})", f(r * a.cos()), f(r * a.sin()), f(z));
+        let dir = |a: f64| format!("({},{},0.)", f(a.cos()), f(a.sin()));
+        let band = text
+            .replace("#23 = CARTESIAN_POINT('',(30.,0.,0.));", &format!("#23 = CARTESIAN_POINT('',{});", at(a0, 0.0)))
+            .replace("#35 = CARTESIAN_POINT('',(30.,0.,40.));", &format!("#35 = CARTESIAN_POINT('',{});", at(a1, h)))
+            .replace("#29 = DIRECTION('',(1.,0.,-0.));", &format!("#29 = DIRECTION('',{});", dir(a0)))
+            .replace("#41 = DIRECTION('',(1.,0.,-0.));", &format!("#41 = DIRECTION('',{});", dir(a1)))
+            .replace("#39 = CARTESIAN_POINT('',(0.,0.,40.));", &format!("#39 = CARTESIAN_POINT('',(0.,0.,{}));", f(h)))
+            .replace("CIRCLE('',#26,30.)", &format!("CIRCLE('',#26,{})", f(r)))
+            .replace("CIRCLE('',#38,30.)", &format!("CIRCLE('',#38,{})", f(r)))
+            .replace("CYLINDRICAL_SURFACE('',#43,30.)", &format!("CYLINDRICAL_SURFACE('',#43,{})", f(r)))
+            .replace("#32 = ORIENTED_EDGE('',*,*,#33,.F.);", if same_way { "#32 = ORIENTED_EDGE('',*,*,#33,.T.);" } else { "#32 = ORIENTED_EDGE('',*,*,#33,.F.);" });
+        let m = step::parse(&band, Path::new("band.step")).unwrap();
+        prop_assert_eq!(m.faces.len(), 1);
+        prop_assert_eq!(m.faces[0].loops.len(), 1);
+        let size = fine * r.min(h).max(1.0);
+        let faces: Vec<&weldmap::model::Face> = m.faces.iter().collect();
+        let opts = MeshOptions { size: Some(size), method: Method::Constrained, ..Default::default() };
+        let shell = weldmap::mesh_shell(&faces, &[], &opts).unwrap();
+        prop_assert!(shell.failed.is_empty(), "{:?}", shell.failed);
+        prop_assert!(shell.mesh.tris.is_empty() && !shell.mesh.quads.is_empty());
+        common::assert_sound(faces.iter().copied(), &shell.mesh, size, "band");
+        for p in &shell.mesh.nodes {
+            prop_assert!((p.truncate().length() - r).abs() < 1e-6 * r, "{}", p);
+            prop_assert!(p.z > -1e-6 && p.z < h + 1e-6);
+        }
+        let ring = shell.mesh.nodes.iter().filter(|p| p.z.abs() < 1e-9).count() as f64;
+        let exact = std::f64::consts::TAU * r * h;
+        let polygon = exact * (std::f64::consts::PI / ring).sin() / (std::f64::consts::PI / ring);
+        let area = common::quad_area(&shell.mesh);
+        // the seam joins the two circles' vertices: with them above one another the quads are
+        // the rings' polygon's; else the grid is sheared round the band, and its twisted quads
+        // lose area (a few per cent at coarse sizes)
+        let least = if (a1 - a0).abs() < 1e-12 { polygon * (1.0 - 1e-6) } else { polygon * 0.9 };
+        prop_assert!(area <= exact * (1.0 + 1e-9) && area >= least, "{} in [{}, {}]", area, least, exact);
+    }
+}

@@ -11,6 +11,7 @@ mod cap;
 mod chords;
 mod curves;
 mod polygon;
+pub mod seam;
 mod strip;
 mod turning;
 

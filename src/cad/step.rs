@@ -603,7 +603,7 @@ fn convert_face(
                 .collect()
         })
         .collect();
-    Ok(Face {
+    let face = Face {
         index,
         step_id,
         kind,
@@ -615,7 +615,9 @@ fn convert_face(
         block: None,
         corners: None,
         sampled: Default::default(),
-    })
+    };
+    // a band round a periodic surface written without its seam gets one
+    Ok(crate::blocks::seam::seamed(&face).unwrap_or(face))
 }
 
 /// The face's surface as the mesher evaluates it: B-splines and NURBS by our allocation-free

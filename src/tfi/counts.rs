@@ -93,9 +93,13 @@ pub fn spoke_counts(nc: [usize; 3]) -> [usize; 3] {
 /// fillet keep their sagitta (and so their centres' distance from the surface) within it.
 pub const CHORD_FRACTION: f64 = 0.1;
 
+/// The largest turn of a curved side one element may span (a quarter turn).
+pub const MAX_CHORD_TURN: f64 = std::f64::consts::FRAC_PI_2;
+
 /// Elements a curved side needs so that no chord is farther than `CHORD_FRACTION × size` from
 /// it: the side's turning integrated against the largest angle a chord may span at the local
-/// radius ρ, `2 acos(1 − h/ρ)` (a circular arc of angle Θ: `Θ / (2 acos(1 − h/R))`).
+/// radius ρ, `2 acos(1 − h/ρ)` (a circular arc of angle Θ: `Θ / (2 acos(1 − h/R))`), and at
+/// most [`MAX_CHORD_TURN`].
 pub fn bend_count(chain: &Chain, size: f64) -> usize {
     let h = CHORD_FRACTION * size;
     let pts = &chain.pts;
@@ -111,7 +115,9 @@ pub fn bend_count(chain: &Chain, size: f64) -> usize {
             continue;
         }
         let radius = 0.5 * (la + lb) / turn;
-        need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos());
+        // and no chord across more than a quarter turn, however small the radius: a hole's
+        // circle gets four elements at least, never a flat one or two
+        need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos()).min(MAX_CHORD_TURN);
     }
     (need - 1e-9).ceil().max(1.0) as usize
 }

@@ -215,7 +215,8 @@ impl Boundary {
                 // a hole's loop a coarse hexagon at least: the arcs between coarse nodes,
                 // which bulge into the cells, then bulge little
                 let least = if li > 0 { MIN_HOLE_LOOP } else { MIN_QUAD_LOOP };
-                if !even || (total.is_multiple_of(2) && total >= least) {
+                // a triangle fill's loop a triangle at least
+                if (!even && total >= 3) || (even && total.is_multiple_of(2) && total >= least) {
                     break;
                 }
                 let spacing = |k: usize| chain(k).length() / edges[k].0.len().max(1) as f64;
@@ -223,6 +224,9 @@ impl Boundary {
                     .filter(|&k| edges[k].1)
                     .max_by(|&a, &b| spacing(a).total_cmp(&spacing(b)));
                 let Some(k) = own else {
+                    if !even {
+                        break;
+                    }
                     return Err(format!(
                         "a boundary loop has {total} nodes, all its neighbours': {} leaves no all-quad fill",
                         if total % 2 == 1 { "an odd count" } else { "so few" }
