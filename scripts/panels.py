@@ -15,6 +15,9 @@ honours no weld). Both meshes are then measured here, by code that is not weldma
     off the model's free boundary (cracks), and each weld's distance to its node.
 
 Run:  .venv/bin/python scripts/panels.py [--weldmap target/release/weldmap] [--json out.json]
+        [--peers gmsh-frontal,gmsh-blossom,gmsh-qs11] [--panels stamped_pan,...] [--sizes 8,5]
+(gmsh's Blossom path subdivides every element into quads; Algorithm 11 is its quasi-structured
+quad mesher. Times are wall seconds of the meshing alone, one run each.)
 """
 import argparse
 import json
@@ -146,18 +149,32 @@ def run_weldmap(weldmap, name, size, tmp):
     return meshio.read(out), json.load(open(rep)), secs
 
 
-def run_gmsh(name, size, tmp):
+# gmsh's ways to a quad mesh of a CAD shell: Frontal-Delaunay triangles recombined by Blossom
+# (quad-dominant), the same with every element then subdivided into quads (all quads), and the
+# quasi-structured quad mesher (Mesh.Algorithm 11), gmsh's best quads and its slowest
+PEERS = {
+    "gmsh-frontal": {"Mesh.Algorithm": 6, "Mesh.RecombineAll": 1},
+    "gmsh-blossom": {"Mesh.Algorithm": 6, "Mesh.RecombineAll": 1, "Mesh.SubdivisionAlgorithm": 1},
+    "gmsh-qs11": {"Mesh.Algorithm": 11, "Mesh.RecombineAll": 1},
+}
+
+
+def run_gmsh(name, size, tmp, peer="gmsh-frontal"):
     gmsh.clear()
+    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
     gmsh.model.occ.importShapes(os.path.join(MODELS, f"{name}.step"))
     gmsh.model.occ.synchronize()
-    gmsh.option.setNumber("Mesh.MeshSizeMin", size)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)
-    gmsh.option.setNumber("Mesh.RecombineAll", 1)
+    # Blossom's subdivision halves every edge: ask for twice the size so the quads are `size`
+    k = 2.0 if PEERS[peer].get("Mesh.SubdivisionAlgorithm") == 1 else 1.0
+    gmsh.option.setNumber("Mesh.MeshSizeMin", k * size)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", k * size)
+    for key, value in PEERS[peer].items():
+        gmsh.option.setNumber(key, value)
     t0 = time.perf_counter()
     gmsh.model.mesh.generate(2)
     secs = time.perf_counter() - t0
-    out = os.path.join(tmp, f"{name}_{size:g}_gmsh.msh")
+    out = os.path.join(tmp, f"{name}_{size:g}_{peer}.msh")
     gmsh.write(out)
     return meshio.read(out), secs
 
@@ -166,34 +183,48 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--weldmap", default=os.path.join(os.path.dirname(HERE), "target", "release", "weldmap"))
     ap.add_argument("--json")
+    ap.add_argument("--peers", default="gmsh-frontal",
+                    help=f"comma-separated, of {', '.join(PEERS)} (gmsh-qs11 takes minutes a panel)")
+    ap.add_argument("--panels", default=",".join(PANELS))
+    ap.add_argument("--sizes", default=",".join(f"{x:g}" for x in SIZES))
     args = ap.parse_args()
+    peers = [p for p in args.peers.split(",") if p]
+    for p in peers:
+        if p not in PEERS:
+            sys.exit(f"unknown peer {p}: one of {', '.join(PEERS)}")
     gmsh.initialize()
     gmsh.option.setNumber("General.Verbosity", 1)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for name in PANELS:
+        for name in args.panels.split(","):
             shape = cq.importers.importStep(os.path.join(MODELS, f"{name}.step")).val()
-            for size in SIZES:
-                mesh, report, _ = run_weldmap(args.weldmap, name, size, tmp)
+            for size in (float(x) for x in args.sizes.split(",")):
+                mesh, report, secs = run_weldmap(args.weldmap, name, size, tmp)
                 ours = measure(mesh.points, mesh.cells, shape)
                 ours.update(conformity(mesh.points, mesh.cells, shape, size))
                 welds = [w for f in report["faces"] for w in f["welds"]]
                 ours["welds"] = len(welds)
                 ours["weld_off_node"] = max((w["node_distance"] for w in welds), default=0.0)
                 ours["reported_failing"] = report["quality"]["failing_any"]
-                gm, _ = run_gmsh(name, size, tmp)
-                theirs = measure(gm.points, gm.cells, shape)
-                rows.append({"panel": name, "size": size, "weldmap": ours, "gmsh": theirs})
+                ours["seconds"] = secs
+                row = {"panel": name, "size": size, "weldmap": ours}
+                for peer in peers:
+                    gm, gsecs = run_gmsh(name, size, tmp, peer)
+                    row[peer] = measure(gm.points, gm.cells, shape)
+                    row[peer]["seconds"] = gsecs
+                rows.append(row)
                 print(f"{name} size {size:g}")
-                for who, r in (("weldmap", ours), ("gmsh", theirs)):
+                for who in ["weldmap"] + peers:
+                    r = row[who]
                     extra = ""
                     if who == "weldmap":
                         extra = (f", welds {r['welds']} (farthest {r['weld_off_node']:.1e} from its node)"
                                  f", duplicate nodes {r['duplicate_nodes']}, cracks {r['crack_edges']}"
                                  f", over-shared edges {r['over_shared_edges']}")
-                    print(f"  {who:8s} {r['quads']} quads + {r['triangles']} triangles, failing "
+                    print(f"  {who:12s} {r['quads']} quads + {r['triangles']} triangles, failing "
                           f"{r['failing']} ({100 * r['failing_share']:.2f} %), min angle {r['min_angle']:.1f} deg, "
-                          f"centre deviation {r['centre_deviation']:.3f} ({r['centre_deviation'] / size:.3f} x size){extra}")
+                          f"centre deviation {r['centre_deviation']:.3f} ({r['centre_deviation'] / size:.3f} x size), "
+                          f"{r['seconds']:.2f} s{extra}", flush=True)
     gmsh.finalize()
     if args.json:
         with open(args.json, "w") as f:

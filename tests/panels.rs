@@ -121,3 +121,15 @@ fn the_pan_with_a_rim_flange_meshes_well_at_both_sizes() {
     check("pan_flange", 5.0, 0.01);
     check("pan_flange", 8.0, 0.01);
 }
+
+/// Regression: below size 4.3 the pan's rounded-triangle corner blends took a ring of three
+/// blocks whose cuts ran on through every neighbour (1133 blocks, 31 % of the quads failing,
+/// inverted ones among them, 12 faces not meshed at size 4). A rounded triangle is the
+/// tri-primitive's now. (At 3.5 an element centre of the pan is 0.12 × size off its surface,
+/// over the 0.1 the chord rule aims at: left open in issue #29.)
+#[test]
+fn the_pan_with_a_rim_flange_meshes_well_below_its_blend_depth() {
+    for size in [4.2, 4.0] {
+        check("pan_flange", size, 0.01);
+    }
+}

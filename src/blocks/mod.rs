@@ -95,6 +95,10 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
         return if n == 4 {
             o_grid(face, outer.clone(), size, may_cut)
                 .or_else(|| polygon::plan(face, outer, size, may_cut))
+        } else if n == 3 {
+            // a rounded triangle (a corner blend) is the tri-primitive's: a ring of three
+            // blocks would cut every neighbour across (352 blocks on the flanged pan at size 4)
+            o_grid(face, outer, size, may_cut)
         } else {
             polygon::plan(face, outer.clone(), size, may_cut)
                 .or_else(|| o_grid(face, outer, size, may_cut))

@@ -12,7 +12,7 @@ use crate::mesh::{from_grids, QuadMesh};
 use crate::options::{Method, Tolerances};
 use crate::report::{FaceLayout, FaceReport, WasherReport, WeldSkips};
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{pair_count_or_given, surface_counts, taper_count};
+use crate::tfi::counts::{pair_count_or_given, surface_counts, taper_count, turn_counts};
 use crate::tfi::grid::{tfi, Grid, SideParams};
 use crate::tfi::seeding::{merge_with_solo, node_params, with_lines, SoftPoint};
 use crate::tfi::smooth::{SmoothStats, Smoother};
@@ -129,9 +129,14 @@ impl<'a, 'c> Four<'a, 'c> {
             longer,
             bend: {
                 let curved = surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size);
+                let turn = turn_counts(&coons);
                 [
-                    curved[0].max(taper_count(coons.r.length(), coons.s.length())),
-                    curved[1].max(taper_count(coons.p.length(), coons.q.length())),
+                    curved[0]
+                        .max(taper_count(coons.r.length(), coons.s.length()))
+                        .max(turn[0]),
+                    curved[1]
+                        .max(taper_count(coons.p.length(), coons.q.length()))
+                        .max(turn[1]),
                 ]
             },
             coons,

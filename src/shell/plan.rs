@@ -14,7 +14,7 @@ use crate::geometry::param::Chain;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::report::WeldSkips;
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{chain_member_count, surface_counts, taper_count};
+use crate::tfi::counts::{chain_member_count, surface_counts, taper_count, turn_counts};
 use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint, BOX_LINE};
 use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
@@ -183,9 +183,14 @@ fn face_info(
         washer::lines(&boxes)
     };
     let curved = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
+    let turn = turn_counts(&coons);
     let bend = [
-        curved[0].max(taper_count(coons.r.length(), coons.s.length())),
-        curved[1].max(taper_count(coons.p.length(), coons.q.length())),
+        curved[0]
+            .max(taper_count(coons.r.length(), coons.s.length()))
+            .max(turn[0]),
+        curved[1]
+            .max(taper_count(coons.p.length(), coons.q.length()))
+            .max(turn[1]),
     ];
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out

@@ -96,10 +96,32 @@ pub const CHORD_FRACTION: f64 = 0.1;
 /// The largest turn of a curved side one element may span (a quarter turn).
 pub const MAX_CHORD_TURN: f64 = std::f64::consts::FRAC_PI_2;
 
+/// Elements a side needs so that none spans more than [`MAX_CHORD_TURN`] of its turning,
+/// however small its radius against the size: a hole's circle gets four at least, never one
+/// or two flat ones.
+pub fn turn_count(chain: &Chain) -> usize {
+    let pts = &chain.pts;
+    let mut turn = 0.0;
+    for i in 1..pts.len().saturating_sub(1) {
+        let (a, b) = (pts[i].p - pts[i - 1].p, pts[i + 1].p - pts[i].p);
+        if let (Some(a), Some(b)) = (a.try_normalize(), b.try_normalize()) {
+            turn += a.dot(b).clamp(-1.0, 1.0).acos();
+        }
+    }
+    ((turn / MAX_CHORD_TURN) - 1e-6).ceil().max(1.0) as usize
+}
+
+/// A face's least counts along its two pairs from its sides' turning ([`turn_count`]).
+pub fn turn_counts(coons: &Coons) -> [usize; 2] {
+    [
+        turn_count(&coons.p).max(turn_count(&coons.q)),
+        turn_count(&coons.r).max(turn_count(&coons.s)),
+    ]
+}
+
 /// Elements a curved side needs so that no chord is farther than `CHORD_FRACTION × size` from
 /// it: the side's turning integrated against the largest angle a chord may span at the local
-/// radius ρ, `2 acos(1 − h/ρ)` (a circular arc of angle Θ: `Θ / (2 acos(1 − h/R))`), and at
-/// most [`MAX_CHORD_TURN`].
+/// radius ρ, `2 acos(1 − h/ρ)` (a circular arc of angle Θ: `Θ / (2 acos(1 − h/R))`).
 pub fn bend_count(chain: &Chain, size: f64) -> usize {
     let h = CHORD_FRACTION * size;
     let pts = &chain.pts;
@@ -115,9 +137,7 @@ pub fn bend_count(chain: &Chain, size: f64) -> usize {
             continue;
         }
         let radius = 0.5 * (la + lb) / turn;
-        // and no chord across more than a quarter turn, however small the radius: a hole's
-        // circle gets four elements at least, never a flat one or two
-        need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos()).min(MAX_CHORD_TURN);
+        need += turn / (2.0 * (1.0 - (h / radius).min(1.0)).acos());
     }
     (need - 1e-9).ceil().max(1.0) as usize
 }
@@ -298,6 +318,18 @@ mod bend_tests {
         // a straight side needs one element
         assert_eq!(bend_count(&arc(1e9, 1e-7, 10), 1.0), 1);
     }
+
+    /// A quarter turn an element at most, at any radius: a full circle 4, a half 2, a quarter
+    /// or a straight side 1.
+    #[test]
+    fn no_element_spans_more_than_a_quarter_turn() {
+        use std::f64::consts::{FRAC_PI_2, PI, TAU};
+        for r in [1e-3, 1.0, 1e3] {
+            for (angle, n) in [(TAU * 0.999, 4), (PI, 2), (FRAC_PI_2, 1), (1e-9, 1)] {
+                assert_eq!(turn_count(&arc(r, angle, 400)), n, "R{r} {angle}");
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -307,6 +339,8 @@ mod tests {
     #[test]
     fn counts_follow_eqn_17() {
         assert_eq!(pair_count(66.0, 5.0, 0), 13);
+        // a quarter turn an element at most: a full circle 4, a half 2, a straight side 1
+
         assert_eq!(pair_count(20.0, 5.0, 5), 6);
         assert_eq!(pair_count(0.1, 5.0, 0), 1);
     }
