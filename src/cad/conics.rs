@@ -7,31 +7,10 @@
 //! entity is replaced by one rational quadratic Bézier over the span of all its edges (exact
 //! for an arc of a conic), which truck reads and trims like any B-spline.
 
+use crate::cad::params::{args, real, reference};
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Name, Parameter, Record, SubSuperRecord};
-use std::collections::HashMap;
-
-fn args(r: &Record) -> &[Parameter] {
-    match &r.parameter {
-        Parameter::List(v) => v,
-        _ => &[],
-    }
-}
-
-fn reference(p: Option<&Parameter>) -> Option<u64> {
-    match p? {
-        Parameter::Ref(Name::Entity(id)) => Some(*id),
-        _ => None,
-    }
-}
-
-fn real(p: Option<&Parameter>) -> Option<f64> {
-    match p? {
-        Parameter::Real(x) => Some(*x),
-        Parameter::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
+use std::collections::{HashMap, HashSet};
 
 fn simple(e: &EntityInstance) -> Option<(u64, &Record)> {
     match e {
@@ -91,27 +70,27 @@ impl Conic {
 /// The widest hyperbola arc kept (cosh 30 ≈ 5e12): beyond it the file's conic is not a shape.
 const MAX_SPAN: f64 = 60.0;
 
-/// Replace every HYPERBOLA and PARABOLA an edge uses by a rational B-spline over the arc its
-/// edges span; new points are numbered after the file's largest id. Warnings name a conic left
-/// as it was (unreadable placement, no edge ends on it).
-pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
-    let conics: Vec<u64> = entities
-        .iter()
-        .filter_map(simple)
-        .filter(|(_, r)| r.name == "HYPERBOLA" || r.name == "PARABOLA")
-        .map(|(id, _)| id)
-        .collect();
-    if conics.is_empty() {
-        return vec![];
+/// The simple entities of a DATA section by id.
+struct Simple<'e> {
+    entities: &'e [EntityInstance],
+    at: HashMap<u64, usize>,
+}
+
+impl<'e> Simple<'e> {
+    fn new(entities: &'e [EntityInstance]) -> Simple<'e> {
+        let at = entities
+            .iter()
+            .enumerate()
+            .filter_map(|(k, e)| simple(e).map(|(id, _)| (id, k)))
+            .collect();
+        Simple { entities, at }
     }
-    let at: HashMap<u64, usize> = entities
-        .iter()
-        .enumerate()
-        .filter_map(|(k, e)| simple(e).map(|(id, _)| (id, k)))
-        .collect();
-    let rec = |id: u64| at.get(&id).and_then(|&k| simple(&entities[k])).map(|x| x.1);
-    let triple = |id: Option<u64>| -> Option<DVec3> {
-        let r = rec(id?)?;
+    fn rec(&self, id: u64) -> Option<&'e Record> {
+        simple(&self.entities[*self.at.get(&id)?]).map(|x| x.1)
+    }
+    /// The three reals of a CARTESIAN_POINT or DIRECTION.
+    fn triple(&self, id: Option<u64>) -> Option<DVec3> {
+        let r = self.rec(id?)?;
         match args(r).get(1)? {
             Parameter::List(v) if v.len() == 3 => Some(DVec3::new(
                 real(v.first())?,
@@ -121,60 +100,51 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
             _ => None,
         }
         .filter(|p| p.is_finite())
-    };
-    let vertex = |id: Option<u64>| -> Option<DVec3> {
-        let r = rec(id?)?;
-        (r.name == "VERTEX_POINT").then_some(())?;
-        triple(reference(args(r).get(1)))
-    };
-    // the conic of each edge (through a surface or seam curve), and its two vertices
-    let mut ends: HashMap<u64, Vec<DVec3>> = HashMap::new();
-    for e in entities.iter().filter_map(simple) {
-        if e.1.name != "EDGE_CURVE" {
-            continue;
-        }
-        let a = args(e.1);
-        let mut curve = reference(a.get(3));
-        if let Some(r) = curve.and_then(rec) {
-            if r.name == "SURFACE_CURVE" || r.name == "SEAM_CURVE" {
-                curve = reference(args(r).get(1));
-            }
-        }
-        let Some(c) = curve.filter(|c| conics.contains(c)) else {
-            continue;
-        };
-        for v in [a.get(1), a.get(2)] {
-            if let Some(p) = vertex(reference(v)) {
-                ends.entry(c).or_default().push(p);
-            }
-        }
     }
-    let mut next = entities
-        .iter()
-        .map(|e| match e {
-            EntityInstance::Simple { id, .. } | EntityInstance::Complex { id, .. } => *id,
-        })
-        .max()
-        .unwrap_or(0)
-        + 1;
-    let mut warnings = vec![];
-    let mut new_points = vec![];
-    let mut replace: Vec<(usize, EntityInstance)> = vec![];
-    for &id in &conics {
-        let r = rec(id).unwrap();
-        let a = args(r);
-        let placed = reference(a.get(1)).and_then(rec).and_then(|p| {
-            let pa = args(p);
-            let c = triple(reference(pa.get(1)))?;
-            let dir = |k: usize, or: DVec3| match reference(pa.get(k)) {
-                Some(d) => triple(Some(d)).and_then(|v| v.try_normalize()),
-                None => Some(or),
+    fn vertex(&self, id: Option<u64>) -> Option<DVec3> {
+        let r = self.rec(id?)?;
+        (r.name == "VERTEX_POINT").then_some(())?;
+        self.triple(reference(args(r).get(1)))
+    }
+
+    /// The vertices of every edge on one of `conics` (directly, or through a surface or seam
+    /// curve), by conic.
+    fn ends(&self, conics: &HashSet<u64>) -> HashMap<u64, Vec<DVec3>> {
+        let mut ends: HashMap<u64, Vec<DVec3>> = HashMap::new();
+        for (_, e) in self.entities.iter().filter_map(simple) {
+            if e.name != "EDGE_CURVE" {
+                continue;
+            }
+            let a = args(e);
+            let mut curve = reference(a.get(3));
+            if let Some(r) = curve.and_then(|c| self.rec(c)) {
+                if r.name == "SURFACE_CURVE" || r.name == "SEAM_CURVE" {
+                    curve = reference(args(r).get(1));
+                }
+            }
+            let Some(c) = curve.filter(|c| conics.contains(c)) else {
+                continue;
             };
-            let z = dir(2, DVec3::Z)?;
-            let xr = dir(3, DVec3::X)?;
-            let x = (xr - z * xr.dot(z)).try_normalize()?;
-            Some((c, x, z.cross(x)))
-        });
+            for v in [a.get(1), a.get(2)] {
+                if let Some(p) = self.vertex(reference(v)) {
+                    ends.entry(c).or_default().push(p);
+                }
+            }
+        }
+        ends
+    }
+
+    /// The conic entity `r`: its placement's centre and axes, and its size.
+    fn conic(&self, r: &Record) -> Option<Conic> {
+        let a = args(r);
+        let p = self.rec(reference(a.get(1))?)?;
+        let pa = args(p);
+        let c = self.triple(reference(pa.get(1)))?;
+        let dir = |k: usize, or: DVec3| match reference(pa.get(k)) {
+            Some(d) => self.triple(Some(d)).and_then(|v| v.try_normalize()),
+            None => Some(or),
+        };
+        let m = crate::cad::instances::axes(dir(2, DVec3::Z)?, dir(3, DVec3::X)?)?;
         let kind = if r.name == "HYPERBOLA" {
             real(a.get(2))
                 .zip(real(a.get(3)))
@@ -184,22 +154,72 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
             real(a.get(2))
                 .filter(|f| *f > 0.0)
                 .map(|f| Kind::Parabola { f })
-        };
-        let (Some((c, x, y)), Some(kind)) = (placed, kind) else {
+        }?;
+        Some(Conic {
+            c,
+            x: m.x_axis,
+            y: m.y_axis,
+            kind,
+        })
+    }
+}
+
+/// A CARTESIAN_POINT entity.
+fn point(id: u64, p: DVec3) -> EntityInstance {
+    EntityInstance::Simple {
+        id,
+        record: Record {
+            name: "CARTESIAN_POINT".into(),
+            parameter: Parameter::List(vec![
+                Parameter::String(String::new()),
+                Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
+            ]),
+        },
+    }
+}
+
+/// Replace every HYPERBOLA and PARABOLA an edge uses by a rational B-spline over the arc its
+/// edges span; new points are numbered after the file's largest id. Warnings name a conic left
+/// as it was (unreadable placement, no edge ends on it).
+pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
+    let conics: HashSet<u64> = entities
+        .iter()
+        .filter_map(simple)
+        .filter(|(_, r)| r.name == "HYPERBOLA" || r.name == "PARABOLA")
+        .map(|(id, _)| id)
+        .collect();
+    if conics.is_empty() {
+        return vec![];
+    }
+    let mut next = 1 + entities
+        .iter()
+        .map(|e| match e {
+            EntityInstance::Simple { id, .. } | EntityInstance::Complex { id, .. } => *id,
+        })
+        .max()
+        .unwrap_or(0);
+    let mut warnings = vec![];
+    let mut new_points = vec![];
+    let mut replace: Vec<(usize, EntityInstance)> = vec![];
+    let table = Simple::new(entities);
+    let ends = table.ends(&conics);
+    let mut ordered: Vec<u64> = conics.into_iter().collect();
+    ordered.sort_unstable();
+    for id in ordered {
+        let r = table.rec(id).unwrap();
+        let Some(conic) = table.conic(r) else {
             warnings.push(format!(
                 "{} #{id}: its placement or size cannot be read; edges on it are left out",
                 r.name
             ));
             continue;
         };
-        let conic = Conic { c, x, y, kind };
-        let ts: Vec<f64> = ends
+        let (t0, t1) = ends
             .get(&id)
-            .map(|v| v.iter().map(|&p| conic.param(p)).collect())
-            .unwrap_or_default();
-        let (t0, t1) = ts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+            .into_iter()
+            .flatten()
+            .map(|&p| conic.param(p))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
                 (a.min(t), b.max(t))
             });
         if !(t0.is_finite() && t1.is_finite() && t1 - t0 > 1e-12 && t1 - t0 < MAX_SPAN) {
@@ -210,21 +230,10 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
             continue;
         }
         let (pts, w) = conic.bezier(t0, t1);
-        let ids: Vec<u64> = (0..3).map(|k| next + k).collect();
+        let ids = [next, next + 1, next + 2];
         next += 3;
-        for (k, p) in pts.iter().enumerate() {
-            new_points.push(EntityInstance::Simple {
-                id: ids[k],
-                record: Record {
-                    name: "CARTESIAN_POINT".into(),
-                    parameter: Parameter::List(vec![
-                        Parameter::String(String::new()),
-                        Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
-                    ]),
-                },
-            });
-        }
-        replace.push((at[&id], rational_bezier(id, &ids, w)));
+        new_points.extend(ids.iter().zip(pts).map(|(&k, p)| point(k, p)));
+        replace.push((table.at[&id], rational_bezier(id, &ids, w)));
     }
     for (k, e) in replace {
         entities[k] = e;

@@ -7,8 +7,9 @@
 //! the tree, as OpenCASCADE composes them. Here the tree is walked from its roots and every
 //! shell is listed once per path, with its placement and a name from its product.
 
+use crate::cad::params::{args, real, reference, references, text};
 use glam::{DAffine3, DMat3, DVec3};
-use ruststep::ast::{EntityInstance, Name, Parameter, Record};
+use ruststep::ast::{EntityInstance, Parameter, Record};
 use std::collections::{HashMap, HashSet};
 
 /// One placed shell: the shell entity, where it sits, and who it is.
@@ -95,43 +96,6 @@ fn records<'a>(entities: impl Iterator<Item = &'a EntityInstance> + Clone) -> Re
     out
 }
 
-fn args(r: &Record) -> &[Parameter] {
-    match &r.parameter {
-        Parameter::List(v) => v,
-        _ => &[],
-    }
-}
-
-fn reference(p: Option<&Parameter>) -> Option<u64> {
-    match p? {
-        Parameter::Ref(Name::Entity(id)) => Some(*id),
-        Parameter::Typed { parameter, .. } => reference(Some(parameter)),
-        _ => None,
-    }
-}
-
-fn references(p: Option<&Parameter>) -> Vec<u64> {
-    match p {
-        Some(Parameter::List(v)) => v.iter().filter_map(|x| reference(Some(x))).collect(),
-        other => reference(other).into_iter().collect(),
-    }
-}
-
-fn text(p: Option<&Parameter>) -> Option<&str> {
-    match p? {
-        Parameter::String(s) if !s.trim().is_empty() => Some(s.trim()),
-        _ => None,
-    }
-}
-
-fn real(p: Option<&Parameter>) -> Option<f64> {
-    match p? {
-        Parameter::Real(x) => Some(*x),
-        Parameter::Integer(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
 struct Reader<'a> {
     rec: Records<'a>,
 }
@@ -210,6 +174,21 @@ impl<'a> Reader<'a> {
         self.frame(id)
     }
 
+    /// What a PRODUCT_DEFINITION_SHAPE is the shape of (a product definition or an occurrence).
+    fn definition(&self, pds: Option<u64>) -> Option<u64> {
+        reference(self.args_of(pds?, "PRODUCT_DEFINITION_SHAPE")?.get(2))
+    }
+
+    /// A representation's items.
+    fn items(&self, id: u64) -> Vec<u64> {
+        let rec = &self.rec[&id];
+        let rep = rec
+            .iter()
+            .find(|x| x.name == "REPRESENTATION")
+            .or_else(|| rec.iter().find(|x| is_shape_rep(&x.name)));
+        rep.map(|x| references(args(x).get(1))).unwrap_or_default()
+    }
+
     /// The product's name behind a PRODUCT_DEFINITION (through its formation).
     fn product_name(&self, pd: u64) -> Option<String> {
         let pdf = reference(self.args_of(pd, "PRODUCT_DEFINITION")?.get(2))?;
@@ -238,7 +217,7 @@ fn clean(s: &str) -> String {
 
 /// A right-handed frame from its z axis and a reference direction for x (ISO 10303-42
 /// build_axes: x is the reference made normal to z).
-fn axes(z: DVec3, x_ref: DVec3) -> Option<DMat3> {
+pub(crate) fn axes(z: DVec3, x_ref: DVec3) -> Option<DMat3> {
     let mut x = x_ref - z * x_ref.dot(z);
     if x.length() < 1e-9 {
         x = z.any_orthonormal_vector();
@@ -271,6 +250,236 @@ const SOLIDS: [&str; 7] = [
     "SOLID_MODEL",
 ];
 
+/// A file's shape representations, grouped where a relationship without a transformation
+/// makes two of them one product's (Creo writes the solid in a second representation), and who
+/// owns them.
+struct Tree<'a> {
+    r: Reader<'a>,
+    /// Every entity id the tree reads, sorted.
+    ids: Vec<u64>,
+    reps: Vec<u64>,
+    slot: HashMap<u64, usize>,
+    /// The group of each representation (by slot), found once all groups are joined.
+    group: Vec<usize>,
+    /// The product definition owning each representation (SHAPE_DEFINITION_REPRESENTATION),
+    /// and the representations of each product definition.
+    owner: HashMap<u64, u64>,
+    pd_reps: HashMap<u64, Vec<u64>>,
+}
+
+/// A relationship with a transformation: its id, its two representations' slots, the map.
+type Placing = (u64, usize, usize, DAffine3);
+
+impl<'a> Tree<'a> {
+    /// The representations and their groups; the relationships that place one in another.
+    fn new(r: Reader<'a>, warnings: &mut Vec<String>) -> (Tree<'a>, Vec<Placing>) {
+        let mut ids: Vec<u64> = r.rec.keys().copied().collect();
+        ids.sort_unstable();
+        let reps: Vec<u64> = ids
+            .iter()
+            .copied()
+            .filter(|&id| r.rec[&id].iter().any(|x| is_shape_rep(&x.name)))
+            .collect();
+        let slot: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, &id)| (id, k)).collect();
+        let mut uf = crate::util::unionfind::UnionFind::new(reps.len());
+        let mut placing = vec![];
+        for &id in &ids {
+            let rel = r
+                .args_of(id, "REPRESENTATION_RELATIONSHIP")
+                .filter(|a| a.len() >= 4)
+                .or_else(|| r.args_of(id, "SHAPE_REPRESENTATION_RELATIONSHIP"))
+                .filter(|a| a.len() >= 4);
+            let Some(a) = rel else { continue };
+            let (Some(&s1), Some(&s2)) = (
+                reference(a.get(2)).and_then(|x| slot.get(&x)),
+                reference(a.get(3)).and_then(|x| slot.get(&x)),
+            ) else {
+                continue;
+            };
+            match r.get(id, "REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION") {
+                None => uf.union(s1, s2, false),
+                Some(t) => match reference(args(t).first()).and_then(|op| r.transformation(op)) {
+                    Some(map) => placing.push((id, s1, s2, map)),
+                    None => warnings.push(format!(
+                        "the placement of relationship #{id} could not be read: its shape is left where it is"
+                    )),
+                },
+            }
+        }
+        let group = (0..reps.len()).map(|s| uf.find(s).0).collect();
+        let mut owner: HashMap<u64, u64> = HashMap::new();
+        let mut pd_reps: HashMap<u64, Vec<u64>> = HashMap::new();
+        for &id in &ids {
+            let Some(a) = r.args_of(id, "SHAPE_DEFINITION_REPRESENTATION") else {
+                continue;
+            };
+            let pd = r
+                .definition(reference(a.first()))
+                .filter(|&pd| r.get(pd, "PRODUCT_DEFINITION").is_some());
+            if let (Some(pd), Some(rep)) = (pd, reference(a.get(1))) {
+                owner.entry(rep).or_insert(pd);
+                pd_reps.entry(pd).or_default().push(rep);
+            }
+        }
+        let tree = Tree {
+            r,
+            ids,
+            reps,
+            slot,
+            group,
+            owner,
+            pd_reps,
+        };
+        (tree, placing)
+    }
+
+    fn group_of(&self, rep: u64) -> Option<usize> {
+        self.slot.get(&rep).map(|&s| self.group[s])
+    }
+
+    /// Does product definition `pd` own a representation of group `g`?
+    fn owns(&self, pd: u64, g: usize) -> bool {
+        self.pd_reps
+            .get(&pd)
+            .is_some_and(|v| v.iter().any(|&x| self.group_of(x) == Some(g)))
+    }
+
+    /// Each placing relationship as a link from parent to child, named by its occurrence
+    /// (through the context-dependent representation that names it).
+    fn occurrence_links(&self, placing: Vec<Placing>) -> Vec<Link> {
+        let r = &self.r;
+        let mut occurrence: HashMap<u64, u64> = HashMap::new();
+        for &id in &self.ids {
+            if let Some(a) = r.args_of(id, "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION") {
+                if let (Some(rr), Some(n)) =
+                    (reference(a.first()), r.definition(reference(a.get(1))))
+                {
+                    occurrence.insert(rr, n);
+                }
+            }
+        }
+        placing
+            .into_iter()
+            .map(|(id, s1, s2, map)| {
+                let occ = occurrence
+                    .get(&id)
+                    .and_then(|&n| r.args_of(n, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"));
+                let child_pd = occ.and_then(|a| reference(a.get(4)));
+                let (g1, g2) = (self.group[s1], self.group[s2]);
+                // the first representation is the child's, unless the occurrence's child owns
+                // the second
+                let reversed = child_pd.is_some_and(|pd| self.owns(pd, g2) && !self.owns(pd, g1));
+                // the occurrence's name, else its product's, else its id
+                let name = occ
+                    .and_then(|a| text(a.get(1)))
+                    .map(clean)
+                    .or_else(|| child_pd.and_then(|pd| r.product_name(pd)))
+                    .or_else(|| occ.and_then(|a| text(a.first())).map(clean));
+                let (parent, child, map) = if reversed {
+                    (g1, g2, map.inverse())
+                } else {
+                    (g2, g1, map)
+                };
+                Link {
+                    parent,
+                    child,
+                    map,
+                    name,
+                }
+            })
+            .collect()
+    }
+
+    /// Each group's shells (once each), and its mapped items as links.
+    fn contents(
+        &self,
+        shells: &[u64],
+        links: &mut Vec<Link>,
+        warnings: &mut Vec<String>,
+    ) -> HashMap<usize, Vec<u64>> {
+        let r = &self.r;
+        let shell_set: HashSet<u64> = shells.iter().copied().collect();
+        let mut out: HashMap<usize, Vec<u64>> = HashMap::new();
+        for (s, &rep) in self.reps.iter().enumerate() {
+            let g = self.group[s];
+            for item in r.items(rep) {
+                let Some(a) = r.args_of(item, "MAPPED_ITEM") else {
+                    collect_shells(r, item, &shell_set, out.entry(g).or_default(), 0);
+                    continue;
+                };
+                let mapped = reference(a.get(1))
+                    .and_then(|m| r.args_of(m, "REPRESENTATION_MAP"))
+                    .and_then(|m| {
+                        let origin = r.frame(reference(m.first())?)?;
+                        let target = r.frame(reference(a.get(2))?)?;
+                        Some((
+                            self.group_of(reference(m.get(1))?)?,
+                            target * origin.inverse(),
+                        ))
+                    });
+                match mapped {
+                    Some((child, map)) => links.push(Link {
+                        parent: g,
+                        child,
+                        map,
+                        name: text(a.first()).map(clean),
+                    }),
+                    None => warnings.push(format!(
+                        "mapped item #{item} could not be read: its shape is left out"
+                    )),
+                }
+            }
+        }
+        for v in out.values_mut() {
+            let mut seen = HashSet::new();
+            v.retain(|s| seen.insert(*s));
+        }
+        out
+    }
+
+    /// The product behind each group.
+    fn products(&self) -> HashMap<usize, String> {
+        let mut out = HashMap::new();
+        for (s, &rep) in self.reps.iter().enumerate() {
+            if let Some(name) = self.owner.get(&rep).and_then(|&pd| self.r.product_name(pd)) {
+                out.entry(self.group[s]).or_insert(name);
+            }
+        }
+        out
+    }
+
+    /// The roots: the products no occurrence uses (a representation of a shape aspect, or of
+    /// nothing, holds geometry some product has already); without products, whatever
+    /// representation nothing places. Each group once, in entity order.
+    fn roots(&self, links: &[Link]) -> Vec<usize> {
+        let used: HashSet<u64> = self
+            .ids
+            .iter()
+            .filter_map(|&id| self.r.args_of(id, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"))
+            .filter_map(|a| reference(a.get(4)))
+            .collect();
+        let mut roots: Vec<usize> = self
+            .reps
+            .iter()
+            .enumerate()
+            .filter(|(_, rep)| self.owner.get(rep).is_some_and(|pd| !used.contains(pd)))
+            .map(|(s, _)| self.group[s])
+            .collect();
+        if roots.is_empty() {
+            let children: HashSet<usize> = links.iter().map(|l| l.child).collect();
+            roots = self
+                .group
+                .iter()
+                .copied()
+                .filter(|g| !children.contains(g))
+                .collect();
+        }
+        let mut seen = HashSet::new();
+        roots.retain(|g| seen.insert(*g));
+        roots
+    }
+}
+
 /// The placed shells of a file whose entities are `entities` and whose shells are `shells`.
 pub fn instances<'a>(
     entities: impl Iterator<Item = &'a EntityInstance> + Clone,
@@ -284,194 +493,23 @@ pub fn instances<'a>(
     if !placing {
         return None;
     }
-    let r = Reader {
-        rec: records(entities),
-    };
-    let mut ids: Vec<u64> = r.rec.keys().copied().collect();
-    ids.sort_unstable();
     let mut warnings = vec![];
-    // shape representations, grouped where a relationship without a transformation makes two
-    // of them one product's (Creo writes the solid in a second representation)
-    let reps: Vec<u64> = ids
-        .iter()
-        .copied()
-        .filter(|&id| r.rec[&id].iter().any(|x| is_shape_rep(&x.name)))
-        .collect();
-    let slot: HashMap<u64, usize> = reps.iter().enumerate().map(|(k, &id)| (id, k)).collect();
-    let mut uf = crate::util::unionfind::UnionFind::new(reps.len());
-    let items = |id: u64| -> Vec<u64> {
-        let rec = &r.rec[&id];
-        let rep = rec
-            .iter()
-            .find(|x| x.name == "REPRESENTATION")
-            .or_else(|| rec.iter().find(|x| is_shape_rep(&x.name)));
-        rep.map(|x| references(args(x).get(1))).unwrap_or_default()
-    };
-    // which representations a product definition owns (SHAPE_DEFINITION_REPRESENTATION)
-    let mut owner: HashMap<u64, u64> = HashMap::new();
-    let mut pd_reps: HashMap<u64, Vec<u64>> = HashMap::new();
-    for &id in &ids {
-        if let Some(a) = r.args_of(id, "SHAPE_DEFINITION_REPRESENTATION") {
-            let pd = reference(a.first())
-                .and_then(|pds| r.args_of(pds, "PRODUCT_DEFINITION_SHAPE"))
-                .and_then(|p| reference(p.get(2)))
-                .filter(|&pd| r.get(pd, "PRODUCT_DEFINITION").is_some());
-            if let (Some(pd), Some(rep)) = (pd, reference(a.get(1))) {
-                owner.entry(rep).or_insert(pd);
-                pd_reps.entry(pd).or_default().push(rep);
-            }
-        }
-    }
-    // relationships: an occurrence (through its context-dependent representation) names each
-    let mut occurrence: HashMap<u64, u64> = HashMap::new();
-    for &id in &ids {
-        if let Some(a) = r.args_of(id, "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION") {
-            let nauo = reference(a.get(1))
-                .and_then(|pds| r.args_of(pds, "PRODUCT_DEFINITION_SHAPE"))
-                .and_then(|p| reference(p.get(2)));
-            if let (Some(rr), Some(n)) = (reference(a.first()), nauo) {
-                occurrence.insert(rr, n);
-            }
-        }
-    }
-    let mut pending: Vec<(u64, usize, usize, DAffine3)> = vec![];
-    for &id in &ids {
-        let rel = r
-            .args_of(id, "REPRESENTATION_RELATIONSHIP")
-            .filter(|a| a.len() >= 4)
-            .or_else(|| r.args_of(id, "SHAPE_REPRESENTATION_RELATIONSHIP"))
-            .filter(|a| a.len() >= 4);
-        let Some(a) = rel else { continue };
-        let (Some(&s1), Some(&s2)) = (
-            reference(a.get(2)).and_then(|x| slot.get(&x)),
-            reference(a.get(3)).and_then(|x| slot.get(&x)),
-        ) else {
-            continue;
-        };
-        match r.get(id, "REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION") {
-            None => uf.union(s1, s2, false),
-            Some(t) => match reference(args(t).first()).and_then(|op| r.transformation(op)) {
-                Some(map) => pending.push((id, s1, s2, map)),
-                None => warnings.push(format!(
-                    "the placement of relationship #{id} could not be read: its shape is left where it is"
-                )),
-            },
-        }
-    }
-    let group = |uf: &mut crate::util::unionfind::UnionFind, s: usize| uf.find(s).0;
-    let mut links: Vec<Link> = vec![];
-    for (id, s1, s2, map) in pending {
-        let nauo = occurrence.get(&id).copied();
-        // the first representation is the child's, unless the occurrence's child owns the second
-        let child_pd = nauo
-            .and_then(|n| r.args_of(n, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"))
-            .and_then(|a| reference(a.get(4)));
-        let (g1, g2) = (group(&mut uf, s1), group(&mut uf, s2));
-        let owns = |uf: &mut crate::util::unionfind::UnionFind, g: usize| {
-            child_pd.is_some_and(|pd| {
-                pd_reps.get(&pd).is_some_and(|v| {
-                    v.iter()
-                        .filter_map(|x| slot.get(x))
-                        .any(|&s| uf.find(s).0 == g)
-                })
-            })
-        };
-        let reversed = owns(&mut uf, g2) && !owns(&mut uf, g1);
-        // the occurrence's name, else its product's, else its id
-        let occ = nauo.and_then(|n| r.args_of(n, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"));
-        let name = occ
-            .and_then(|a| text(a.get(1)))
-            .map(clean)
-            .or_else(|| child_pd.and_then(|pd| r.product_name(pd)))
-            .or_else(|| occ.and_then(|a| text(a.first())).map(clean));
-        links.push(if reversed {
-            Link {
-                parent: g1,
-                child: g2,
-                map: map.inverse(),
-                name,
-            }
-        } else {
-            Link {
-                parent: g2,
-                child: g1,
-                map,
-                name,
-            }
-        });
-    }
-    // each group's shells, and its mapped items as links
-    let shell_set: HashSet<u64> = shells.iter().copied().collect();
-    let mut group_shells: HashMap<usize, Vec<u64>> = HashMap::new();
-    for (s, &rep) in reps.iter().enumerate() {
-        let g = group(&mut uf, s);
-        for item in items(rep) {
-            if let Some(a) = r.args_of(item, "MAPPED_ITEM") {
-                let source = reference(a.get(1)).and_then(|m| r.args_of(m, "REPRESENTATION_MAP"));
-                let mapped = source.and_then(|m| {
-                    let origin = r.frame(reference(m.first())?)?;
-                    let target = r.frame(reference(a.get(2))?)?;
-                    Some((*slot.get(&reference(m.get(1))?)?, target * origin.inverse()))
-                });
-                match mapped {
-                    Some((child, map)) => links.push(Link {
-                        parent: g,
-                        child: group(&mut uf, child),
-                        map,
-                        name: text(a.first()).map(clean),
-                    }),
-                    None => warnings.push(format!(
-                        "mapped item #{item} could not be read: its shape is left out"
-                    )),
-                }
-                continue;
-            }
-            let found = group_shells.entry(g).or_default();
-            collect_shells(&r, item, &shell_set, found, 0);
-        }
-    }
-    for v in group_shells.values_mut() {
-        let mut seen = HashSet::new();
-        v.retain(|s| seen.insert(*s));
-    }
-    // the product behind each group
-    let mut product: HashMap<usize, String> = HashMap::new();
-    for (s, &rep) in reps.iter().enumerate() {
-        if let Some(name) = owner.get(&rep).and_then(|&pd| r.product_name(pd)) {
-            let g = group(&mut uf, s);
-            product.entry(g).or_insert(name);
-        }
-    }
-    // the roots are the products no occurrence uses (a representation of a shape aspect, or
-    // of nothing, holds geometry some product has already); without products, whatever
-    // representation nothing places
-    let used: HashSet<u64> = ids
-        .iter()
-        .filter_map(|&id| r.args_of(id, "NEXT_ASSEMBLY_USAGE_OCCURRENCE"))
-        .filter_map(|a| reference(a.get(4)))
-        .collect();
-    let mut roots: Vec<usize> = reps
-        .iter()
-        .enumerate()
-        .filter(|(_, rep)| owner.get(rep).is_some_and(|pd| !used.contains(pd)))
-        .map(|(s, _)| group(&mut uf, s))
-        .collect();
-    if roots.is_empty() {
-        let children: HashSet<usize> = links.iter().map(|l| l.child).collect();
-        roots = (0..reps.len())
-            .map(|s| group(&mut uf, s))
-            .filter(|g| !children.contains(g))
-            .collect();
-    }
-    let mut seen_root = HashSet::new();
-    roots.retain(|g| seen_root.insert(*g));
+    let (tree, placing) = Tree::new(
+        Reader {
+            rec: records(entities),
+        },
+        &mut warnings,
+    );
+    let mut links = tree.occurrence_links(placing);
+    let group_shells = tree.contents(shells, &mut links, &mut warnings);
+    let product = tree.products();
     let walk = Walk {
         links: &links,
         shells: &group_shells,
         product: &product,
     };
     let mut out = vec![];
-    for g in roots {
+    for g in tree.roots(&links) {
         let root_name = product
             .get(&g)
             .cloned()
@@ -485,9 +523,17 @@ pub fn instances<'a>(
             &mut warnings,
         );
     }
-    // number each product's instances; shells no representation reaches stay where they are
+    Some(Placed {
+        instances: numbered(out, shells),
+        warnings,
+    })
+}
+
+/// Each product's instances numbered `product#k`; shells no representation reaches are kept
+/// where they are, unnamed.
+fn numbered(found: Vec<Found>, shells: &[u64]) -> Vec<Instance> {
     let mut count: HashMap<String, usize> = HashMap::new();
-    let mut instances: Vec<Instance> = out
+    let mut instances: Vec<Instance> = found
         .into_iter()
         .map(|(shell, placement, product, path)| {
             let name = product.map(|p| {
@@ -514,10 +560,7 @@ pub fn instances<'a>(
             });
         }
     }
-    Some(Placed {
-        instances,
-        warnings,
-    })
+    instances
 }
 
 /// Follow a representation item down to the shells it is made of.

@@ -4,6 +4,7 @@
 pub mod conics;
 pub mod instances;
 pub mod panels;
+pub mod params;
 pub mod step;
 pub mod stepscan;
 pub mod truck_json;

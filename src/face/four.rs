@@ -12,7 +12,7 @@ use crate::mesh::{from_grids, QuadMesh};
 use crate::options::{Method, Tolerances};
 use crate::report::{FaceLayout, FaceReport, WasherReport, WeldSkips};
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{pair_count_or_given, surface_counts, taper_count, turn_counts};
+use crate::tfi::counts::{least_counts, pair_count_or_given};
 use crate::tfi::grid::{tfi, Grid, SideParams};
 use crate::tfi::seeding::{merge_with_solo, node_params, with_lines, SoftPoint};
 use crate::tfi::smooth::{SmoothStats, Smoother};
@@ -29,8 +29,8 @@ struct Four<'a, 'c> {
     tol: Tolerances,
     /// Longer side of each pair (P/Q, R/S): soft points merge and snap measured on it.
     longer: [f64; 2],
-    /// Elements each pair needs for the surface's curvature (`surface_counts`) and for the
-    /// other pair's taper (`taper_count`).
+    /// Elements each pair needs for the surface's curvature, the other pair's taper and its
+    /// sides' turning (`least_counts`).
     bend: [usize; 2],
     /// Mean length of each pair, for eqn 17.
     mean: [f64; 2],
@@ -127,18 +127,7 @@ impl<'a, 'c> Four<'a, 'c> {
             surf: ctx.face.surface.as_ref(),
             mean,
             longer,
-            bend: {
-                let curved = surface_counts(ctx.face.surface.as_ref(), &coons, [1, 1], tol.size);
-                let turn = turn_counts(&coons);
-                [
-                    curved[0]
-                        .max(taper_count(coons.r.length(), coons.s.length()))
-                        .max(turn[0]),
-                    curved[1]
-                        .max(taper_count(coons.p.length(), coons.q.length()))
-                        .max(turn[1]),
-                ]
-            },
+            bend: least_counts(ctx.face.surface.as_ref(), &coons, tol.size),
             coons,
             plan,
             tol,

@@ -14,7 +14,7 @@ use crate::geometry::param::Chain;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::report::WeldSkips;
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{chain_member_count, surface_counts, taper_count, turn_counts};
+use crate::tfi::counts::{chain_member_count, least_counts};
 use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint, BOX_LINE};
 use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
@@ -118,8 +118,8 @@ struct FaceInfo {
     lens: [f64; 2],
     /// Longer side of each pair.
     longer: [f64; 2],
-    /// Elements each pair needs for the surface's curvature ([`surface_counts`]) and for the
-    /// other pair's taper ([`taper_count`]).
+    /// Elements each pair needs for the surface's curvature, the other pair's taper and its
+    /// sides' turning (`least_counts`).
     bend: [usize; 2],
     /// The face's welds placed (Coons s,t and which coordinate lies on a side), and whether each
     /// is solo.
@@ -182,16 +182,7 @@ fn face_info(
         let boxes = washer::boxes(&an.inner, &coons, face.surface.as_ref(), tol.size).ok()?;
         washer::lines(&boxes)
     };
-    let curved = surface_counts(face.surface.as_ref(), &coons, [1, 1], size);
-    let turn = turn_counts(&coons);
-    let bend = [
-        curved[0]
-            .max(taper_count(coons.r.length(), coons.s.length()))
-            .max(turn[0]),
-        curved[1]
-            .max(taper_count(coons.p.length(), coons.q.length()))
-            .max(turn[1]),
-    ];
+    let bend = least_counts(face.surface.as_ref(), &coons, size);
     let st = if opts.method == Method::Constrained {
         // bad welds are the face mesher's to report: here they are left out
         let mut skips = WeldSkips::new(face, true);

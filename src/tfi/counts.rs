@@ -111,6 +111,21 @@ pub fn turn_count(chain: &Chain) -> usize {
     ((turn / MAX_CHORD_TURN) - 1e-6).ceil().max(1.0) as usize
 }
 
+/// A face's own least counts along its two pairs: the chord rule ([`surface_counts`]), the
+/// taper rule across the other pair ([`taper_count`]) and its sides' turning ([`turn_counts`]).
+pub fn least_counts(surface: &dyn FaceSurface, coons: &Coons, size: f64) -> [usize; 2] {
+    let curved = surface_counts(surface, coons, [1, 1], size);
+    let turn = turn_counts(coons);
+    [
+        curved[0]
+            .max(taper_count(coons.r.length(), coons.s.length()))
+            .max(turn[0]),
+        curved[1]
+            .max(taper_count(coons.p.length(), coons.q.length()))
+            .max(turn[1]),
+    ]
+}
+
 /// A face's least counts along its two pairs from its sides' turning ([`turn_count`]).
 pub fn turn_counts(coons: &Coons) -> [usize; 2] {
     [
