@@ -260,6 +260,11 @@ pub fn project(surface: &dyn FaceSurface, p: DVec3, hint: DVec2) -> Projection {
             next_sp = surface.derivs(next);
             next_d2 = next_sp.p.distance_squared(p);
         }
+        if next_d2 > dist2 + slack {
+            // no step along this direction gets closer: the nearest point to rounding (or a
+            // fold Newton cannot leave); more halvings would only spend evaluations
+            break;
+        }
         let moved = (next - uv).abs();
         uv = next;
         sp = next_sp;
@@ -299,6 +304,44 @@ pub fn project_in_domain(
         }
     }
     project(surface, p, best)
+}
+
+/// A surface's points on a lattice of its parameter domain, made once per surface: the start
+/// of a global point inversion, a few thousand distance tests and Newton from the best nodes,
+/// in place of truck's presearch (10⁴ evaluations that allocate, for every point).
+pub struct Lattice {
+    uv: Vec<DVec2>,
+    p: Vec<DVec3>,
+}
+
+impl Lattice {
+    /// The lattice `us × vs`.
+    pub fn new(surface: &dyn FaceSurface, us: &[f64], vs: &[f64]) -> Lattice {
+        let uv: Vec<DVec2> = us
+            .iter()
+            .flat_map(|&u| vs.iter().map(move |&v| DVec2::new(u, v)))
+            .collect();
+        let p = uv.iter().map(|&q| surface.eval(q)).collect();
+        Lattice { uv, p }
+    }
+
+    /// The closest point of `surface` to `p`: Newton from each of the three nearest lattice
+    /// nodes (a lattice can put the nearest node by the wrong fold), the best that came.
+    pub fn nearest(&self, surface: &dyn FaceSurface, p: DVec3) -> Option<DVec2> {
+        let mut best: [(f64, usize); 3] = [(f64::INFINITY, usize::MAX); 3];
+        for (k, q) in self.p.iter().enumerate() {
+            let d = q.distance_squared(p);
+            if d < best[2].0 {
+                best[2] = (d, k);
+                best.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            }
+        }
+        best.iter()
+            .filter(|b| b.1 != usize::MAX)
+            .map(|b| project(surface, p, self.uv[b.1]))
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+            .map(|pr| pr.uv)
+    }
 }
 
 #[cfg(test)]

@@ -84,6 +84,7 @@ fn sample_loops_now(face: &Face) -> Vec<SampledLoop> {
         let mut vertex_at = Vec::with_capacity(lp.len());
         let mut hint: Option<DVec2> = None;
         let mut max_dev: f64 = 0.0;
+        let mut last_distance = 0.0;
         for &le in lp {
             let (ta, tb) = edge_param_range(face, le);
             let curve = &face.edges[le.edge].curve;
@@ -102,8 +103,10 @@ fn sample_loops_now(face: &Face) -> Vec<SampledLoop> {
                     }
                     (None, _) => project(surf, p, surf.global_nearest(p).unwrap_or(DVec2::ZERO)),
                 };
-                if pr.distance > 1e-6 * (1.0 + p.length()) {
-                    // a poor hint (a jump): retry from a global search
+                // a poor hint (a jump): retry from a global search. An edge written off its
+                // surface (by the exporter's tolerance, 1e-3 is common) is as far off at the
+                // next sample: that is no jump
+                if pr.distance > 1e-6 * (1.0 + p.length()) + 2.0 * last_distance {
                     if let Some(g) = surf.global_nearest(p) {
                         let g = unwrap_near(surf, g, hint.unwrap_or(g));
                         let alt = project(surf, p, g);
@@ -118,6 +121,7 @@ fn sample_loops_now(face: &Face) -> Vec<SampledLoop> {
                 };
                 before = hint.filter(|_| k > 0);
                 max_dev = max_dev.max(pr.distance);
+                last_distance = pr.distance;
                 hint = Some(uv);
                 pts.push(BPoint {
                     uv,

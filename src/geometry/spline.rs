@@ -5,12 +5,13 @@
 //! point and its first and second derivatives in one pass on the stack. It is checked against
 //! truck's point and first derivatives, and its second derivatives against central differences
 //! of truck's first: truck-geometry 0.5's `uuder` of a cubic B-spline came out at half the
-//! finite-difference value, ours agrees with it. truck still does the global nearest-point search.
+//! finite-difference value, ours agrees with it. The global nearest-point search is ours too
+//! ([`Lattice`]): truck's presearch was most of the time spent reading real CAD files.
 
 // The loops follow the textbook's index notation (A2.3), which is easier to check against it.
 #![allow(clippy::needless_range_loop)]
 
-use crate::geometry::geom::{FaceSurface, ParamBounds, SurfacePoint};
+use crate::geometry::geom::{FaceSurface, Lattice, ParamBounds, SurfacePoint};
 use glam::{DVec2, DVec3, DVec4};
 use std::sync::Arc;
 
@@ -28,8 +29,33 @@ pub struct FastSpline {
     nv: usize,
     cp: Vec<DVec4>,
     rational: bool,
-    /// The truck surface, for the global nearest-point search only.
+    /// The truck surface, for its periods and a normal where `Su × Sv` vanishes.
     fallback: Arc<dyn FaceSurface>,
+    /// The start of a global point inversion, made on the first one.
+    lattice: std::sync::OnceLock<Lattice>,
+}
+
+/// Lattice values along one direction: each knot span cut in a few (more when there are few
+/// spans), some 64 in all, so a lattice node lies within a fraction of a span of every point.
+fn lattice_values(p: usize, knots: &[f64]) -> Vec<f64> {
+    let (a, b) = (knots[p], knots[knots.len() - p - 1]);
+    let mut breaks: Vec<f64> = knots[p..knots.len() - p]
+        .iter()
+        .copied()
+        .filter(|&k| k >= a && k <= b)
+        .collect();
+    breaks.dedup();
+    if breaks.len() < 2 {
+        return vec![a];
+    }
+    let spans = breaks.len() - 1;
+    let per = (64 / spans).clamp(1, 8).max(p.min(4));
+    let mut out = Vec::with_capacity(spans * per + 1);
+    for w in breaks.windows(2) {
+        out.extend((0..per).map(|k| w[0] + (w[1] - w[0]) * k as f64 / per as f64));
+    }
+    out.push(b);
+    out
 }
 
 /// Knot span index of `u` (A2.1), clamped to the valid spans.
@@ -189,6 +215,7 @@ impl FastSpline {
             cp,
             rational,
             fallback,
+            lattice: Default::default(),
         })
     }
 
@@ -356,7 +383,12 @@ impl FaceSurface for FastSpline {
         )
     }
     fn global_nearest(&self, p: DVec3) -> Option<DVec2> {
-        self.fallback.global_nearest(p)
+        let lattice = self.lattice.get_or_init(|| {
+            let us = lattice_values(self.pu, &self.ku);
+            let vs = lattice_values(self.pv, &self.kv);
+            Lattice::new(self, &us, &vs)
+        });
+        lattice.nearest(self, p)
     }
 }
 
