@@ -444,7 +444,7 @@ fn fallback_tri_names_a_weld_in_a_hole_and_a_face_it_cannot_fill() {
         ],
         e.path(),
         3,
-        "face 0 (STEP #17): degenerate face (zero area), cannot be mapped; its boundary crosses itself",
+        "face 0 (STEP #17): degenerate face (zero area), cannot be mapped; its boundary has no area in (u,v) (all on one line)",
     );
 }
 

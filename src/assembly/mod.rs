@@ -96,7 +96,18 @@ pub fn mesh_assembly(
         parts
             .par_iter()
             .enumerate()
-            .map(|(k, part)| mesh_shell(&part.faces, &mine_of(k), opts))
+            .map(
+                |(k, part)| match mesh_shell(&part.faces, &mine_of(k), opts) {
+                    // a part none of whose faces meshed is that part's failure: the others are
+                    // meshed and written, and the run ends non-zero naming it
+                    Err(e @ (Error::Unmappable { .. } | Error::Internal { .. }))
+                        if parts.len() > 1 =>
+                    {
+                        Ok(ShellMesh::unmeshed(&part.faces, e, opts))
+                    }
+                    r => r,
+                },
+            )
             .collect::<Result<_>>()?
     };
     let mut shells = Vec::with_capacity(parts.len());

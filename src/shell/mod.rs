@@ -112,6 +112,39 @@ impl ShellMesh {
         out
     }
 
+    /// A shell none of whose faces meshed, `e` the first face's reason (each other face is
+    /// reported as not meshed with it).
+    pub fn unmeshed(faces: &[&Face], e: Error, opts: &MeshOptions) -> ShellMesh {
+        let reports = faces
+            .iter()
+            .map(|f| match &e {
+                Error::Unmappable { face, .. } | Error::Internal { face, .. }
+                    if *face == f.label() =>
+                {
+                    FaceReport::failed(f, &e)
+                }
+                _ => FaceReport::failed(
+                    f,
+                    &Error::Unmappable {
+                        face: f.label(),
+                        what: "not meshed (no face of its part meshed)".into(),
+                    },
+                ),
+            })
+            .collect();
+        ShellMesh {
+            method: opts.method,
+            smooth: opts.smooth,
+            mesh: QuadMesh::default(),
+            reports,
+            failed: vec![e],
+            summary: QualitySummary::default(),
+            weld_to_node: 0.0,
+            max_snap: 0.0,
+            plan_ms: 0.0,
+        }
+    }
+
     /// Faces meshed (mapped or filled).
     pub fn meshed(&self) -> usize {
         self.reports.iter().filter(|r| r.is_ok()).count()

@@ -352,6 +352,13 @@ pub(super) fn boundary_cdt(
 ) -> std::result::Result<spade::ConstrainedDelaunayTriangulation<Point2<f64>>, String> {
     use spade::Triangulation;
     let n = pts.len();
+    // all on one line (a face whose (u,v) boundary has no area): spade cannot locate a point
+    // in such a triangulation (it panics), and there is nothing to fill
+    if collinear(&pts) {
+        return Err(format!(
+            "its boundary has no area in (u,v) (all on one line): {cannot}"
+        ));
+    }
     let mut conflicts = 0usize;
     let cdt = spade::ConstrainedDelaunayTriangulation::try_bulk_load_cdt(pts, constraints, |_| {
         conflicts += 1
@@ -363,6 +370,32 @@ pub(super) fn boundary_cdt(
         ));
     }
     Ok(cdt)
+}
+
+/// Every point within rounding of the line through the two farthest apart (or fewer than 3).
+fn collinear(pts: &[Point2<f64>]) -> bool {
+    let v = |p: &Point2<f64>| DVec2::new(p.x, p.y);
+    let Some(a) = pts.first().map(v) else {
+        return true;
+    };
+    // the point farthest from the first, then the one farthest from the line through both
+    let Some(b) = pts
+        .iter()
+        .map(v)
+        .max_by(|p, q| p.distance_squared(a).total_cmp(&q.distance_squared(a)))
+    else {
+        return true;
+    };
+    let d = b - a;
+    let len = d.length();
+    if len == 0.0 {
+        return true;
+    }
+    let off = pts
+        .iter()
+        .map(|p| d.perp_dot(v(p) - a).abs() / len)
+        .fold(0.0, f64::max);
+    off <= 1e-12 * len
 }
 
 /// A weld of the face and its vertex.
