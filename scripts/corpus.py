@@ -37,6 +37,15 @@ def timed(cmd, timeout):
         return None, time.perf_counter() - t0
 
 
+def reason(face):
+    """Why a face of the report was not meshed, with its name and numbers taken out (so the
+    same cause on two faces reads the same)."""
+    text = (face.get("warnings") or [face.get("status", "?")])[0]
+    text = re.sub(r"^face \d+ \(STEP #\d+\): ", "", text)
+    text = re.sub(r"#\d+", "#N", text)
+    return re.sub(r"\d+(\.\d+)?(e-?\d+)?", "N", text)[:140]
+
+
 def one(path, weldmap, timeout, tmp):
     row = {"file": os.path.basename(path), "mb": os.path.getsize(path) / 1e6}
     t0 = time.perf_counter()
@@ -54,7 +63,12 @@ def one(path, weldmap, timeout, tmp):
         return row
     head = re.search(r": (\d+) face\(s\)", run.stdout)
     total = int(head.group(1)) if head else 0
-    dropped = len(re.findall(r"NOT CONVERTED", run.stdout))
+    lost = re.findall(r"NOT CONVERTED: (.*)", run.stdout)
+    dropped = len(lost)
+    row["not_read"] = {}
+    for why in lost:
+        why = re.sub(r"\d+(\.\d+)?", "N", why)[:140]
+        row["not_read"][why] = row["not_read"].get(why, 0) + 1
     row["read"] = "ok"
     row["faces_read"] = total - dropped
     diag = [float(x) for x in re.findall(r"bounding-box diagonal ([0-9.eE+-]+)", run.stdout)]
@@ -89,11 +103,16 @@ def one(path, weldmap, timeout, tmp):
         if rep.get("parts"):
             groups = [p.get("faces", []) for p in rep["parts"]]
         ok = {}
+        reasons = {}
         for k, faces in enumerate(groups):
             for f in faces:
                 key = (k, f.get("step_id"), f.get("face") if f.get("step_id") is None else None)
                 ok[key] = ok.get(key, True) and f.get("status") == "ok"
+                if f.get("status") != "ok":
+                    why = reason(f)
+                    reasons[why] = reasons.get(why, 0) + 1
         row["faces_meshed"] = sum(ok.values())
+        row["reasons"] = reasons
     except (OSError, ValueError):
         row["faces_meshed"] = 0
     return row
@@ -134,7 +153,25 @@ def main():
     print(f"faces meshed with --fallback tri: {faces_meshed} ({100 * faces_meshed / max(faces_read, 1):.1f} % of those read)")
     print(f"hangs (over {args.timeout:.0f} s): {hangs}; internal errors: {internal}; "
           f"inspect over 2 s per MB: {len(slow)} {slow[:8]}")
-    print(f"assemblies placed as OpenCASCADE places them: {sum(r['placement_ok'] for r in placed)} of {len(placed)}")
+    print(f"assemblies placed as OpenCASCADE places them: {sum(r['placement_ok'] for r in placed)} of {len(placed)}"
+          + (f"; off: {[r['file'] for r in placed if not r['placement_ok']][:8]}" if placed else ""))
+    refused = [r for r in occ_files if r.get("read") != "ok" or r.get("faces_read", 0) == 0]
+    for r in refused:
+        print(f"  not read: {r['file']} ({r.get('error', 'no face converted')})")
+    why = {}
+    for r in rows:
+        for k, n in r.get("reasons", {}).items():
+            why[k] = why.get(k, 0) + n
+    lost = {}
+    for r in rows:
+        for k, n in r.get("not_read", {}).items():
+            lost[k] = lost.get(k, 0) + n
+    print("faces not read, by reason:")
+    for k, n in sorted(lost.items(), key=lambda kv: -kv[1])[:10]:
+        print(f"  {n:5d}  {k}")
+    print("faces not meshed, by reason:")
+    for k, n in sorted(why.items(), key=lambda kv: -kv[1])[:15]:
+        print(f"  {n:5d}  {k}")
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=1)

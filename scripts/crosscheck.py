@@ -161,12 +161,12 @@ def occ_faces(path):
 
 
 def occ_part_boxes(path):
-    """The box round each placed solid's (or free shell's) vertices as OpenCASCADE's STEP
-    reader places them, sorted."""
+    """The box round each placed shell's vertices as OpenCASCADE's STEP reader places them,
+    sorted."""
     from OCP.BRep import BRep_Tool
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
-    from OCP.TopAbs import TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
+    from OCP.TopAbs import TopAbs_SHELL, TopAbs_VERTEX
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopoDS import TopoDS
     r = STEPControl_Reader()
@@ -184,12 +184,9 @@ def occ_part_boxes(path):
         a = np.array(pts)
         return tuple(a.min(axis=0)) + tuple(a.max(axis=0))
 
+    # every placed shell (a solid's voids are shells of their own, as weldmap lists them)
     boxes = []
-    ex = TopExp_Explorer(shape, TopAbs_SOLID)
-    while ex.More():
-        boxes.append(box(ex.Current()))
-        ex.Next()
-    ex = TopExp_Explorer(shape, TopAbs_SHELL, TopAbs_SOLID)
+    ex = TopExp_Explorer(shape, TopAbs_SHELL)
     while ex.More():
         boxes.append(box(ex.Current()))
         ex.Next()
@@ -216,11 +213,21 @@ def weldmap_part_boxes(weldmap, path):
 
 
 def compare_boxes(ours, theirs):
-    """Largest difference between two sorted lists of boxes (inf when their counts differ)."""
+    """Largest difference between two lists of boxes, each of ours matched to the nearest of
+    theirs not yet matched (inf when their counts differ). Not by sorting: a coordinate of
+    -1e-16 against 0 would pair boxes that are not the same."""
     if ours is None or theirs is None or len(ours) != len(theirs):
         return float("inf")
-    a, b = np.array(sorted(ours)), np.array(sorted(theirs))
-    return float(np.abs(a - b).max()) if len(a) else 0.0
+    if not len(ours):
+        return 0.0
+    a, b = np.array(ours, dtype=float), np.array(theirs, dtype=float)
+    d = np.abs(a[:, None, :] - b[None, :, :]).max(axis=2)
+    worst, free = 0.0, np.ones(len(b), dtype=bool)
+    # the closest pairs first, so a near-miss cannot take another box's match
+    for i in np.argsort(d.min(axis=1)):
+        j = int(np.argmin(np.where(free, d[i], np.inf)))
+        worst, free[j] = max(worst, float(d[i, j])), False
+    return worst
 
 
 def check_placements(c, weldmap):

@@ -117,8 +117,8 @@ fn classes() -> Vec<(&'static str, Vec<u8>, i32, &'static str)> {
         (
             "reference_cycle",
             with_entities(&s, "#900=A(#901);\n#901=B(#900);").into_bytes(),
-            2,
-            "refers back to itself",
+            0,
+            "2 entities (#900, #901) refer back to themselves through references",
         ),
         (
             "dangling_reference",
@@ -159,8 +159,8 @@ fn classes() -> Vec<(&'static str, Vec<u8>, i32, &'static str)> {
         (
             "nul_bytes",
             s.replacen("FILE_NAME", "FILE\0NAME", 1).into_bytes(),
-            2,
-            "a NUL byte",
+            0,
+            "NUL byte(s) in the text, read as blanks",
         ),
         (
             "x2_escapes",
@@ -172,8 +172,8 @@ fn classes() -> Vec<(&'static str, Vec<u8>, i32, &'static str)> {
         (
             "duplicate_ids",
             with_entities(&s, "#25=A(1);").into_bytes(),
-            2,
-            "is defined again",
+            0,
+            "is defined again (first at line",
         ),
         (
             "missing_endsec",
@@ -219,7 +219,8 @@ fn classes() -> Vec<(&'static str, Vec<u8>, i32, &'static str)> {
                 "B_SPLINE_CURVE(1000000,(#87,#88,#89,#90,#91,#92,#93),",
             )
             .into_bytes(),
-            2,
+            // a PCURVE's 2-D curve: edges are read on their 3-D curves, so the face still is
+            0,
             "entity #86 left out: B-spline curve of degree 1000000",
         ),
         (
@@ -229,7 +230,8 @@ fn classes() -> Vec<(&'static str, Vec<u8>, i32, &'static str)> {
                 "B_SPLINE_CURVE_WITH_KNOTS((1,2,2,2,2,1000000)",
             )
             .into_bytes(),
-            2,
+            // the PCURVE's 2-D curve again: the face is read on its 3-D curves
+            0,
             "they do not agree",
         ),
         // tolerant reading: what OpenCASCADE reads past

@@ -71,13 +71,13 @@ impl Conic {
 const MAX_SPAN: f64 = 60.0;
 
 /// The simple entities of a DATA section by id.
-struct Simple<'e> {
+pub(crate) struct Simple<'e> {
     entities: &'e [EntityInstance],
     at: HashMap<u64, usize>,
 }
 
 impl<'e> Simple<'e> {
-    fn new(entities: &'e [EntityInstance]) -> Simple<'e> {
+    pub(crate) fn new(entities: &'e [EntityInstance]) -> Simple<'e> {
         let at = entities
             .iter()
             .enumerate()
@@ -85,11 +85,11 @@ impl<'e> Simple<'e> {
             .collect();
         Simple { entities, at }
     }
-    fn rec(&self, id: u64) -> Option<&'e Record> {
+    pub(crate) fn rec(&self, id: u64) -> Option<&'e Record> {
         simple(&self.entities[*self.at.get(&id)?]).map(|x| x.1)
     }
     /// The three reals of a CARTESIAN_POINT or DIRECTION.
-    fn triple(&self, id: Option<u64>) -> Option<DVec3> {
+    pub(crate) fn triple(&self, id: Option<u64>) -> Option<DVec3> {
         let r = self.rec(id?)?;
         match args(r).get(1)? {
             Parameter::List(v) if v.len() == 3 => Some(DVec3::new(
@@ -164,12 +164,12 @@ impl<'e> Simple<'e> {
     }
 }
 
-/// A CARTESIAN_POINT entity.
-fn point(id: u64, p: DVec3) -> EntityInstance {
+/// A CARTESIAN_POINT (or another entity of a name and three reals: a DIRECTION).
+pub(crate) fn point_named(id: u64, name: &str, p: DVec3) -> EntityInstance {
     EntityInstance::Simple {
         id,
         record: Record {
-            name: "CARTESIAN_POINT".into(),
+            name: name.into(),
             parameter: Parameter::List(vec![
                 Parameter::String(String::new()),
                 Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
@@ -232,7 +232,11 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Vec<String> {
         let (pts, w) = conic.bezier(t0, t1);
         let ids = [next, next + 1, next + 2];
         next += 3;
-        new_points.extend(ids.iter().zip(pts).map(|(&k, p)| point(k, p)));
+        new_points.extend(
+            ids.iter()
+                .zip(pts)
+                .map(|(&k, p)| point_named(k, "CARTESIAN_POINT", p)),
+        );
         replace.push((table.at[&id], rational_bezier(id, &ids, w)));
     }
     for (k, e) in replace {

@@ -507,6 +507,7 @@ pub fn instances<'a>(
         links: &links,
         shells: &group_shells,
         product: &product,
+        visits: Default::default(),
     };
     let mut out = vec![];
     for g in tree.roots(&links) {
@@ -529,16 +530,21 @@ pub fn instances<'a>(
     })
 }
 
-/// Each product's instances numbered `product#k`; shells no representation reaches are kept
+/// Each product's instances numbered `product#k` (the shells of one instance, a solid's voids
+/// or a part of several bodies, share its number); shells no representation reaches are kept
 /// where they are, unnamed.
 fn numbered(found: Vec<Found>, shells: &[u64]) -> Vec<Instance> {
     let mut count: HashMap<String, usize> = HashMap::new();
+    let mut number: HashMap<usize, usize> = HashMap::new();
     let mut instances: Vec<Instance> = found
         .into_iter()
-        .map(|(shell, placement, product, path)| {
+        .map(|(shell, placement, product, path, visit)| {
             let name = product.map(|p| {
-                let k = count.entry(p.clone()).or_insert(0);
-                *k += 1;
+                let k = *number.entry(visit).or_insert_with(|| {
+                    let k = count.entry(p.clone()).or_insert(0);
+                    *k += 1;
+                    *k
+                });
                 format!("{p}#{k}")
             });
             Instance {
@@ -583,9 +589,13 @@ struct Walk<'w> {
     links: &'w [Link],
     shells: &'w HashMap<usize, Vec<u64>>,
     product: &'w HashMap<usize, String>,
+    /// Instances visited so far: each visit is one instance, whatever shells it holds.
+    visits: std::cell::Cell<usize>,
 }
 
-type Found = (u64, DAffine3, Option<String>, Vec<String>);
+/// A placed shell: the shell, its placement, its product, its path, and the instance
+/// (the visit) it belongs to.
+type Found = (u64, DAffine3, Option<String>, Vec<String>, usize);
 
 impl Walk<'_> {
     fn visit(
@@ -597,6 +607,8 @@ impl Walk<'_> {
         out: &mut Vec<Found>,
         warnings: &mut Vec<String>,
     ) {
+        let visit = self.visits.get();
+        self.visits.set(visit + 1);
         for &s in self.shells.get(&g).map(|v| v.as_slice()).unwrap_or(&[]) {
             if out.len() >= MAX_INSTANCES {
                 warnings.push(format!(
@@ -604,7 +616,7 @@ impl Walk<'_> {
                 ));
                 return;
             }
-            out.push((s, at, self.product.get(&g).cloned(), path.clone()));
+            out.push((s, at, self.product.get(&g).cloned(), path.clone(), visit));
         }
         for l in self.links.iter().filter(|l| l.parent == g) {
             if stack.contains(&l.child) || stack.len() >= MAX_DEPTH {

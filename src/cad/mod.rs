@@ -3,6 +3,7 @@
 
 pub mod conics;
 pub mod instances;
+pub mod mend;
 pub mod panels;
 pub mod params;
 pub mod step;

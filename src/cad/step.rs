@@ -3,6 +3,7 @@
 //! truck-stepio drops what it cannot convert with a line on stderr, so every face is converted
 //! on its own and a face that does not come back is reported by its STEP id (docs/ARCHITECTURE.md, "STEP import").
 
+use crate::cad::mend::KNOWN;
 use crate::error::{Error, Result};
 use crate::geometry::geom::{v3, FaceSurface, TruckCurve, TruckSurface};
 use crate::geometry::model::{Edge, Face, LoopEdge};
@@ -67,10 +68,22 @@ type Chunks = Vec<Vec<EntityInstance>>;
 /// Read and convert every face of every shell of a STEP file, or of a truck-modeling shape
 /// saved as JSON (told apart by content: JSON starts with a brace).
 pub fn read(path: &Path) -> Result<StepModel> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: path.into(),
         source,
     })?;
+    // STEP text is ASCII; exporters write names in their own code page (Windows-1251,
+    // Shift-JIS), which only names can hold: read as UTF-8 with those bytes replaced
+    let (text, not_utf8) = match String::from_utf8(bytes) {
+        Ok(t) => (t, None),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.into_bytes();
+            let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            (text, Some(line))
+        }
+    };
     // JSON opens with a brace (0x7b), STEP with ISO-10303-21
     let first = text
         .trim_start_matches('\u{feff}')
@@ -91,7 +104,14 @@ pub fn read(path: &Path) -> Result<StepModel> {
             parts: vec![],
         });
     }
-    parse(&text, path)
+    let mut model = parse(&text, path)?;
+    if let Some(line) = not_utf8 {
+        model.warnings.insert(
+            0,
+            format!("line {line}: the text is not UTF-8 (names in a code page?): bytes that are not were replaced"),
+        );
+    }
+    Ok(model)
 }
 
 /// Convert STEP text; `path` only names the file in errors.
@@ -108,18 +128,37 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let mut prepared = crate::cad::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
     // hyperbolas and parabolas as B-splines: truck's trimming of them can run without end
     let conic_warnings = crate::cad::conics::rewrite(&mut prepared.entities);
-    let data: Chunks = vec![std::mem::take(&mut prepared.entities)];
+    // names written `$` (truck would leave such a shell or face out)
+    crate::cad::mend::unset_names(&mut prepared.entities);
+    // edges on their 3-D curves (truck reads no TRIMMED_CURVE, and every PCURVE's 2-D curve)
+    crate::cad::mend::edge_curves(&mut prepared.entities);
+    // placements on the x axis with no reference direction (truck's default is degenerate)
+    crate::cad::mend::default_axes(&mut prepared.entities);
+    let mut data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
     // the cycle check beside truck's table (which follows no reference)
-    let (cycle, (names, mut table)) = rayon::join(
-        || reference_cycle(data.iter().flatten()),
+    let (cycle, (mut names, mut table)) = rayon::join(
+        || reference_cycles(data.iter().flatten()),
         || name_and_table(&data),
     );
-    if let Some(id) = cycle {
-        return Err(step_err(format!(
-            "entity #{id} refers back to itself through its references (a cycle): the file is corrupt"
-        )));
+    let mut cycle_warning = None;
+    if !cycle.is_empty() {
+        // truck would follow them without end: they are left out (and what needs them)
+        let mut ids: Vec<u64> = cycle.iter().copied().collect();
+        ids.sort_unstable();
+        let shown: Vec<String> = ids.iter().take(8).map(|id| format!("#{id}")).collect();
+        let (what, verb) = match ids.len() {
+            1 => ("1 entity".to_string(), "refers back to itself"),
+            n => (format!("{n} entities"), "refer back to themselves"),
+        };
+        cycle_warning = Some(format!(
+            "{what} ({}{}) {verb} through references (a cycle): left out",
+            shown.join(", "),
+            if ids.len() > 8 { ", ..." } else { "" }
+        ));
+        data[0].retain(|e| !cycle.contains(&crate::cad::stepscan::id_of(e)));
+        (names, table) = name_and_table(&data);
     }
     let mut shell_ids: Vec<u64> = table.shell.keys().copied().collect();
     shell_ids.sort_unstable();
@@ -147,6 +186,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         shells.push(start..start + table.shell[sid].cfs_faces.len());
     }
     let mut warnings = prepared.warnings;
+    warnings.extend(cycle_warning);
     warnings.extend(conic_warnings);
     let mut parts = vec![];
     if let Some(placed) = placed {
@@ -296,55 +336,6 @@ fn convert_faces(
     (faces, dropped)
 }
 
-/// The simple entities truck-stepio 0.3's table reads, sorted.
-const KNOWN: [&str; 45] = [
-    "ADVANCED_FACE",
-    "AXIS1_PLACEMENT",
-    "AXIS2_PLACEMENT_2D",
-    "AXIS2_PLACEMENT_3D",
-    "BEZIER_CURVE",
-    "BEZIER_SURFACE",
-    "B_SPLINE_CURVE_WITH_KNOTS",
-    "B_SPLINE_SURFACE_WITH_KNOTS",
-    "CARTESIAN_POINT",
-    "CIRCLE",
-    "CLOSED_SHELL",
-    "CONICAL_SURFACE",
-    "CYLINDRICAL_SURFACE",
-    "DEFINITIONAL_REPRESENTATION",
-    "DIRECTION",
-    "EDGE_CURVE",
-    "EDGE_LOOP",
-    "ELLIPSE",
-    "FACE_BOUND",
-    "FACE_OUTER_BOUND",
-    "FACE_SURFACE",
-    "HYPERBOLA",
-    "LINE",
-    "OPEN_SHELL",
-    "ORIENTED_CLOSED_SHELL",
-    "ORIENTED_EDGE",
-    "ORIENTED_FACE",
-    "ORIENTED_OPEN_SHELL",
-    "PARABOLA",
-    "PCURVE",
-    "PLACEMENT",
-    "PLANE",
-    "POLYLINE",
-    "QUASI_UNIFORM_CURVE",
-    "QUASI_UNIFORM_SURFACE",
-    "SEAM_CURVE",
-    "SPHERICAL_SURFACE",
-    "SURFACE_CURVE",
-    "SURFACE_OF_LINEAR_EXTRUSION",
-    "SURFACE_OF_REVOLUTION",
-    "TOROIDAL_SURFACE",
-    "UNIFORM_CURVE",
-    "UNIFORM_SURFACE",
-    "VECTOR",
-    "VERTEX_POINT",
-];
-
 /// Entity names by id (complex ones joined by `+`).
 type Names = HashMap<u64, std::sync::Arc<str>>;
 
@@ -434,29 +425,30 @@ fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {
     }
 }
 
-/// An entity on a cycle of references, if any (truck-stepio would recurse without end on it).
-/// Iterative depth-first search, so a long chain cannot overflow the stack here either.
-fn reference_cycle<'a>(entities: impl Iterator<Item = &'a EntityInstance>) -> Option<u64> {
+/// Entities whose removal leaves no cycle of references (truck-stepio would recurse without
+/// end on one): for every back edge of a depth-first search, the path it closes. Every cycle
+/// has a back edge, and its tail is on that path. Iterative, so a long chain cannot overflow
+/// the stack here either.
+fn reference_cycles<'a>(
+    entities: impl Iterator<Item = &'a EntityInstance>,
+) -> std::collections::HashSet<u64> {
     let mut refs: HashMap<u64, Vec<u64>> = HashMap::new();
     for inst in entities {
         let mut out = Vec::new();
-        let id = match inst {
-            EntityInstance::Simple { id, record } => {
-                collect_refs(&record.parameter, &mut out);
-                *id
-            }
-            EntityInstance::Complex { id, subsuper } => {
+        match inst {
+            EntityInstance::Simple { record, .. } => collect_refs(&record.parameter, &mut out),
+            EntityInstance::Complex { subsuper, .. } => {
                 for r in &subsuper.0 {
                     collect_refs(&r.parameter, &mut out);
                 }
-                *id
             }
-        };
+        }
         // an entity that refers to nothing closes no cycle
         if !out.is_empty() {
-            refs.insert(id, out);
+            refs.insert(crate::cad::stepscan::id_of(inst), out);
         }
     }
+    let mut on_cycle = std::collections::HashSet::new();
     // 0 = unseen, 1 = on the current path, 2 = done
     let mut state: HashMap<u64, u8> = HashMap::with_capacity(refs.len());
     let mut ids: Vec<u64> = refs.keys().copied().collect();
@@ -477,7 +469,10 @@ fn reference_cycle<'a>(entities: impl Iterator<Item = &'a EntityInstance>) -> Op
                         state.insert(c, 1);
                         stack.push((c, 0));
                     }
-                    1 => return Some(c),
+                    1 => {
+                        let from = stack.iter().rposition(|&(n, _)| n == c).unwrap_or(0);
+                        on_cycle.extend(stack[from..].iter().map(|&(n, _)| n));
+                    }
                     _ => {}
                 }
             } else {
@@ -486,7 +481,7 @@ fn reference_cycle<'a>(entities: impl Iterator<Item = &'a EntityInstance>) -> Op
             }
         }
     }
-    None
+    on_cycle
 }
 
 /// The ADVANCED_FACE behind a face reference (through an ORIENTED_FACE if need be).
@@ -730,6 +725,14 @@ mod tests {
             let Ok(prepared) = crate::cad::stepscan::prepare(&text) else {
                 continue;
             };
+            // an id defined twice: ruststep keeps both, we the first
+            if prepared
+                .warnings
+                .iter()
+                .any(|w| w.contains("is defined again"))
+            {
+                continue;
+            }
             let parsed = std::panic::catch_unwind(|| ruststep::parser::parse(&prepared.text));
             let Some(data) = parsed.ok().and_then(|p| p.ok()?.data.into_iter().next()) else {
                 continue;
@@ -751,7 +754,7 @@ mod tests {
     }
 
     #[test]
-    fn reference_cycles_are_refused() {
+    fn entities_on_a_reference_cycle_are_left_out_and_the_rest_read() {
         let text = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/models/trimmed_bspline.step"
@@ -763,8 +766,20 @@ mod tests {
             1,
         );
         assert_ne!(bad, text);
-        let e = parse(&bad, Path::new("x.step")).err().unwrap().to_string();
-        assert!(e.contains("entity #104 refers back to itself"), "{e}");
+        let m = parse(&bad, Path::new("x.step")).unwrap();
+        let w = m.warnings.join("\n");
+        assert!(w.contains("1 entity (#104) refers back to itself"), "{w}");
+        assert_eq!(m.faces.len(), 0);
+        assert_eq!(m.dropped.len(), 1);
+        let a = "#1=A(#2);\n#2=B(#3,#4);\n#3=C(#1);\n#4=D(#4);\n#5=E(#2);\n#6=F(#5);";
+        let e = crate::cad::stepscan::prepare(&format!(
+            "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n{a}\nENDSEC;\nEND-ISO-10303-21;\n"
+        ))
+        .unwrap()
+        .entities;
+        let mut on = reference_cycles(e.iter()).into_iter().collect::<Vec<_>>();
+        on.sort_unstable();
+        assert_eq!(on, [1, 2, 3, 4]);
     }
 
     #[test]

@@ -81,11 +81,20 @@ pub fn run(
             }
             // an assembly's part is named by its product and instance (`bracket#2`)
             let product = model.parts.get(s).and_then(|p| p.name.clone());
-            let name = match product {
-                Some(n) if a.files.len() == 1 => n,
+            let name = match &product {
+                Some(n) if a.files.len() == 1 => n.clone(),
                 Some(n) => format!("{}_{n}", part_name(parts.len(), file, 0, 1)),
                 None => part_name(parts.len(), file, s, model.shells.len()),
             };
+            // the shells of one instance (a solid and its voids, a part of several bodies)
+            // are one part
+            let same = |k: usize| model.parts.get(k).and_then(|p| p.name.as_ref());
+            if product.is_some() && s > 0 && same(s - 1) == product.as_ref() {
+                if let Some(last) = parts.last_mut().filter(|p| p.name == name) {
+                    last.faces.extend(faces);
+                    continue;
+                }
+            }
             parts.push(Part { name, faces });
             origin.push((file.clone(), s));
         }

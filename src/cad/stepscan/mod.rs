@@ -11,7 +11,8 @@ mod check;
 mod parser;
 
 use check::check_bspline;
-use parser::{id_of, skip_blank, skip_string, Parser};
+pub(crate) use parser::id_of;
+use parser::{skip_blank, skip_string, Parser};
 use ruststep::ast::EntityInstance;
 use std::borrow::Cow;
 
@@ -70,17 +71,32 @@ fn err_at(text: &str, at: usize, what: String) -> ScanError {
 
 /// Check and mend a STEP file's text: a BOM and comments before `ISO-10303-21;` are passed
 /// over, a missing `ENDSEC;` or `END-ISO-10303-21;` at the end is supplied, malformed entities
-/// are left out; NUL bytes, duplicate or out-of-range entity ids and a file with no DATA
-/// section are refused.
+/// are left out, NUL bytes read as blanks, an entity defined twice read as first defined;
+/// out-of-range entity ids and a file with no DATA section are refused.
 pub fn prepare(text: &str) -> Result<Prepared<'_>, ScanError> {
-    let mut warnings = vec![];
     if let Some(at) = text.find('\0') {
-        return Err(err_at(
-            text,
-            at,
-            "a NUL byte: this is binary, not STEP text".into(),
-        ));
+        // a stray NUL (a bad copy, a padded record) is read as a blank, as OpenCASCADE does;
+        // a binary file is refused below: it does not start as a STEP file
+        let (line, _) = line_col(text, at);
+        let count = text.bytes().filter(|&b| b == 0).count();
+        let clean = text.replace('\0', " ");
+        let mut p = prepare_text(&clean)?;
+        p.warnings.insert(
+            0,
+            format!("line {line}: {count} NUL byte(s) in the text, read as blanks"),
+        );
+        return Ok(Prepared {
+            text: Cow::Owned(p.text.into_owned()),
+            warnings: p.warnings,
+            entities: p.entities,
+        });
     }
+    prepare_text(text)
+}
+
+/// [`prepare`] of text with no NUL byte.
+fn prepare_text(text: &str) -> Result<Prepared<'_>, ScanError> {
+    let mut warnings = vec![];
     let body = text.strip_prefix('\u{feff}').unwrap_or(text);
     let start = skip_blank(body.as_bytes(), 0);
     if !body[start..].starts_with("ISO-10303-21") {
@@ -165,13 +181,13 @@ fn check_header(text: &str, start: usize) -> Result<(), ScanError> {
         return fail(&p, "expected ';' after ISO-10303-21".into());
     }
     p.peek();
-    if !b[p.at..].starts_with(b"HEADER;") {
+    if !starts_keyword(&b[p.at..], b"HEADER;") {
         return fail(&p, "expected HEADER;".into());
     }
     p.at += "HEADER;".len();
     loop {
         p.peek();
-        if b[p.at..].starts_with(b"ENDSEC;") {
+        if starts_keyword(&b[p.at..], b"ENDSEC;") {
             return Ok(());
         }
         if p.at >= b.len() {
@@ -183,7 +199,12 @@ fn check_header(text: &str, start: usize) -> Result<(), ScanError> {
     }
 }
 
-/// The first `keyword` from `from` on that is not inside a string or comment.
+/// `b` starts with the section keyword `keyword`, in any case (OpenCASCADE reads `EndSec;`).
+fn starts_keyword(b: &[u8], keyword: &[u8]) -> bool {
+    b.len() >= keyword.len() && b[..keyword.len()].eq_ignore_ascii_case(keyword)
+}
+
+/// The first `keyword` from `from` on (in any case) that is not inside a string or comment.
 fn find_keyword(text: &str, keyword: &str, from: usize) -> Option<usize> {
     let b = text.as_bytes();
     let mut at = from;
@@ -191,7 +212,7 @@ fn find_keyword(text: &str, keyword: &str, from: usize) -> Option<usize> {
         match b[at] {
             b'\'' => at = skip_string(b, at).unwrap_or(b.len()),
             b'/' if b.get(at + 1) == Some(&b'*') => at = skip_blank(b, at),
-            _ if b[at..].starts_with(keyword.as_bytes()) => return Some(at),
+            _ if starts_keyword(&b[at..], keyword.as_bytes()) => return Some(at),
             _ => at += 1,
         }
     }
@@ -243,7 +264,7 @@ fn scan_pieces(
                 warnings.extend(one.warnings);
                 entities.extend(one.entities);
                 let mut ids = one.ids;
-                return finish_data(text, &mut ids, one.end);
+                return finish_data(text, &mut ids, one.end, (warnings, entities));
             }
             _ => end = Some(piece.end),
         }
@@ -255,7 +276,12 @@ fn scan_pieces(
             break;
         }
     }
-    finish_data(text, &mut ids, end.unwrap_or(Ok((b.len(), false))))
+    finish_data(
+        text,
+        &mut ids,
+        end.unwrap_or(Ok((b.len(), false))),
+        (warnings, entities),
+    )
 }
 
 /// Where to cut `b[at..]` into about `pieces` pieces: the starts of lines that start an
@@ -310,7 +336,7 @@ fn scan_piece(text: &str, mut at: usize, until: usize) -> Piece {
             piece.end = Ok((at.max(until).min(b.len()), false));
             return piece;
         }
-        if b[at..].starts_with(b"ENDSEC;") {
+        if starts_keyword(&b[at..], b"ENDSEC;") {
             piece.end = Ok((at + "ENDSEC;".len(), true));
             return piece;
         }
@@ -369,28 +395,28 @@ fn finish_data(
     text: &str,
     ids: &mut [(u64, usize)],
     end: Result<(usize, bool), ScanError>,
+    (warnings, entities): (&mut Vec<String>, &mut Vec<EntityInstance>),
 ) -> Result<(usize, bool), ScanError> {
     ids.sort_unstable();
-    let again = ids
-        .windows(2)
-        .filter(|w| w[0].0 == w[1].0)
-        .min_by_key(|w| w[1].1);
-    match again {
-        Some(w)
-            if end
-                .as_ref()
-                .err()
-                .is_none_or(|e| (e.line, e.column) > line_col(text, w[1].1)) =>
-        {
-            let (line, _) = line_col(text, w[0].1);
-            Err(err_at(
-                text,
-                w[1].1,
-                format!("entity #{} is defined again (first at line {line})", w[0].0),
-            ))
-        }
-        _ => end,
+    let again: Vec<&[(u64, usize)]> = ids.windows(2).filter(|w| w[0].0 == w[1].0).collect();
+    if again.is_empty() {
+        return end;
     }
+    // an id defined twice: the first definition is kept, as OpenCASCADE reads such files
+    for w in again.iter().take(20) {
+        let (first, _) = line_col(text, w[0].1);
+        let (line, _) = line_col(text, w[1].1);
+        warnings.push(format!(
+            "line {line}: entity #{} is defined again (first at line {first}): the first is kept",
+            w[0].0
+        ));
+    }
+    if again.len() > 20 {
+        warnings.push(format!("{} more entities defined again", again.len() - 20));
+    }
+    let mut seen = std::collections::HashSet::with_capacity(entities.len());
+    entities.retain(|e| seen.insert(id_of(e)));
+    end
 }
 
 /// `#123`, or what starts at `at` when it is no entity id.
@@ -429,7 +455,7 @@ fn resync(b: &[u8], mut at: usize) -> usize {
         match b[at] {
             b';' => return at + 1,
             b'\'' => at = skip_string(b, at).unwrap_or(b.len()),
-            b'\n' if b.get(at + 1) == Some(&b'#') || b[at + 1..].starts_with(b"ENDSEC;") => {
+            b'\n' if b.get(at + 1) == Some(&b'#') || starts_keyword(&b[at + 1..], b"ENDSEC;") => {
                 return at + 1
             }
             _ => at += 1,
@@ -485,9 +511,15 @@ mod tests {
             assert!(t.len() > 1 << 21);
             let whole = {
                 let at = t.find("DATA;").unwrap() + 5;
-                let one = scan_piece(&t, at, t.len());
+                let mut one = scan_piece(&t, at, t.len());
                 let mut ids = one.ids.clone();
-                (finish_data(&t, &mut ids, one.end.clone()), one)
+                let end = finish_data(
+                    &t,
+                    &mut ids,
+                    one.end.clone(),
+                    (&mut one.warnings, &mut one.entities),
+                );
+                (end, one)
             };
             let at = t.find("DATA;").unwrap() + 5;
             // the pieces the file would be cut into, and a cut inside a string
@@ -530,10 +562,33 @@ mod tests {
         let e = prepare(&file("#1=A(1);\n#99999999999999999999=B(2);")).unwrap_err();
         assert_eq!((e.line, e.column), (7, 2), "{e}");
         assert!(e.what.contains("beyond 2^63"));
-        let e = prepare(&file("#1=A(1);\n#1=B(2);")).unwrap_err();
-        assert!(e.what.contains("defined again (first at line 6)"), "{e}");
         assert!(prepare("ISO-10303-21;\nHEADER;\nENDSEC;\n").is_err());
-        assert!(prepare("ISO-10303-21;\0").unwrap_err().what.contains("NUL"));
+        assert!(prepare("\0\0PK\x03")
+            .unwrap_err()
+            .what
+            .contains("not a STEP file"));
+    }
+
+    #[test]
+    fn an_entity_defined_twice_is_read_as_first_defined_and_nul_bytes_as_blanks() {
+        let t = file("#1=A(1);\n#1=B(2);\n#2=C(\0#1);");
+        let p = prepare(&t).unwrap();
+        let names: Vec<_> = p
+            .entities
+            .iter()
+            .map(|e| match e {
+                EntityInstance::Simple { record, .. } => record.name.clone(),
+                _ => unreachable!(),
+            })
+            .collect();
+        assert_eq!(names, ["A", "C"]);
+        assert!(p.warnings[0].contains("1 NUL byte(s)"), "{:?}", p.warnings);
+        assert!(
+            p.warnings[1].contains("line 7: entity #1 is defined again (first at line 6)"),
+            "{:?}",
+            p.warnings
+        );
+        assert!(!p.text.contains('\0'));
     }
 
     #[test]

@@ -52,7 +52,7 @@ pub(super) fn records(inst: &EntityInstance) -> &[Record] {
     }
 }
 
-pub(super) fn id_of(inst: &EntityInstance) -> u64 {
+pub(crate) fn id_of(inst: &EntityInstance) -> u64 {
     match inst {
         EntityInstance::Simple { id, .. } | EntityInstance::Complex { id, .. } => *id,
     }
