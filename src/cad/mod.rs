@@ -1,6 +1,7 @@
 //! Reading what users bring: STEP files (scanned by our own bounded parser, converted through
 //! truck-stepio), truck-modeling's JSON, the file's length unit, and weld files (CSV, MCF, xMCF).
 
+pub mod bounded;
 pub mod conics;
 pub mod instances;
 pub mod mend;

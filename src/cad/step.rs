@@ -40,6 +40,9 @@ pub struct StepModel {
     /// Per entry of `shells`: the part it is in an assembly (`product#k`) and its path in the
     /// product tree; empty for a file that places nothing.
     pub parts: Vec<PartOf>,
+    /// The distance the file states its geometry is accurate to (the largest length
+    /// UNCERTAINTY_MEASURE_WITH_UNIT, model units).
+    pub tolerance: Option<f64>,
 }
 
 /// Where a shell sits in a file's product tree.
@@ -102,6 +105,7 @@ pub fn read(path: &Path) -> Result<StepModel> {
             timings_ms: [("convert".to_string(), ms)].into_iter().collect(),
             warnings: vec![],
             parts: vec![],
+            tolerance: None,
         });
     }
     let mut model = parse(&text, path)?;
@@ -160,6 +164,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         data[0].retain(|e| !cycle.contains(&crate::cad::stepscan::id_of(e)));
         (names, table) = name_and_table(&data);
     }
+    // surfaces bounded by curves, with no topology: faces of their own
+    let bounded = crate::cad::bounded::bounded_surfaces(&data[0], &mut table);
     let mut shell_ids: Vec<u64> = table.shell.keys().copied().collect();
     shell_ids.sort_unstable();
     let placed = crate::cad::instances::instances(data.iter().flatten(), &shell_ids);
@@ -180,6 +186,19 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
     let table = Arc::new(table);
     let (mut faces, mut dropped) = convert_faces(&table, &shell_ids, &Arc::new(names));
+    let tolerance = uncertainty(text);
+    for f in &mut faces {
+        f.tolerance = tolerance.unwrap_or(0.0);
+        // a face made of a CURVE_BOUNDED_SURFACE is named by it
+        if let Some(&id) = f.step_id.and_then(|id| bounded.made_from.get(&id)) {
+            f.step_id = Some(id);
+        }
+    }
+    for d in &mut dropped {
+        if let Some(&id) = d.step_id.and_then(|id| bounded.made_from.get(&id)) {
+            d.step_id = Some(id);
+        }
+    }
     let mut shells = Vec::with_capacity(shell_ids.len());
     for sid in &shell_ids {
         let start = shells.last().map_or(0, |r: &std::ops::Range<usize>| r.end);
@@ -187,6 +206,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     }
     let mut warnings = prepared.warnings;
     warnings.extend(cycle_warning);
+    warnings.extend(bounded.warnings);
     warnings.extend(conic_warnings);
     let mut parts = vec![];
     if let Some(placed) = placed {
@@ -212,6 +232,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         timings_ms,
         warnings,
         parts,
+        tolerance,
     })
 }
 
@@ -607,6 +628,7 @@ fn convert_face(
         edges,
         loops,
         orientation: cf.orientation,
+        tolerance: 0.0,
         block: None,
         corners: None,
         sampled: Default::default(),
@@ -638,6 +660,37 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
 /// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
 /// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
 /// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
+/// The largest length uncertainty the file states (`UNCERTAINTY_MEASURE_WITH_UNIT(
+/// LENGTH_MEASURE(x), ...)`), in model units: CAD systems write their modelling tolerance
+/// there, and edges lie within it (or a few times it) of their surfaces.
+fn uncertainty(text: &str) -> Option<f64> {
+    let mut found: Option<f64> = None;
+    let mut at = 0;
+    while let Some(k) = text[at..].find("UNCERTAINTY_MEASURE_WITH_UNIT") {
+        at += k + "UNCERTAINTY_MEASURE_WITH_UNIT".len();
+        let rest = &text[at..text.len().min(at + 200)];
+        let rest = rest
+            .trim_start()
+            .strip_prefix('(')
+            .unwrap_or("")
+            .trim_start();
+        let Some(arg) = rest.strip_prefix("LENGTH_MEASURE") else {
+            continue;
+        };
+        let arg = arg.trim_start().strip_prefix('(').unwrap_or("");
+        let num: String = arg
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-'))
+            .collect();
+        if let Ok(x) = num.parse::<f64>() {
+            if x.is_finite() && x > 0.0 {
+                found = Some(found.map_or(x, |f| f.max(x)));
+            }
+        }
+    }
+    found
+}
+
 fn length_unit_mm(names: &Names, text: &str) -> f64 {
     let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
     if !has_length_unit {

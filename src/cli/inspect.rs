@@ -59,10 +59,14 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
         eprintln!("weldmap: warning: {}: {w}", file.display());
     }
     out!(
-        "{}: {} face(s), length unit {} mm",
+        "{}: {} face(s), length unit {} mm{}",
         file.display(),
         model.faces.len() + model.dropped.len(),
-        model.mm_per_unit
+        model.mm_per_unit,
+        model
+            .tolerance
+            .map(|t| format!(", stated tolerance {t:e}"))
+            .unwrap_or_default()
     );
     tree(&model);
     for d in &model.dropped {

@@ -108,6 +108,17 @@ pub fn mesh_face_planned(
     if let Some(p) = plan {
         report.warnings.extend(p.warnings.iter().cloned());
     }
+    if an.outer.max_deviation > 1e-3 * an.size {
+        // accepted within the file's own tolerance (sides::gap_tolerance): the boundary's
+        // nodes are on the edges (shared with the neighbours), the others on the surface
+        report.warnings.push(format!(
+            "{}: its boundary is {:.3e} off its surface, within {} times the file's tolerance {:.1e}: boundary nodes on the edges, the others on the surface",
+            face.label(),
+            an.outer.max_deviation,
+            crate::tfi::sides::FILE_GAPS,
+            face.tolerance
+        ));
+    }
     // summarised, not kept: 64 bytes a quad that the writers do not need; D is kept as f32
     // for the glTF colours, VTU computes its own
     (report.quality, mesh.distortion) = mesh.quality_summary(&opts.limits);

@@ -34,6 +34,9 @@ pub struct Face {
     pub loops: Vec<Vec<LoopEdge>>,
     /// false when the face's outward side is opposite to the surface normal.
     pub orientation: bool,
+    /// How far the file allows an edge to lie off its surface (its
+    /// UNCERTAINTY_MEASURE_WITH_UNIT, model units; 0 when it states none).
+    pub tolerance: f64,
     /// A block of a face split for meshing (docs/method.md, "Blocks"): (block number from 1, blocks).
     pub block: Option<(usize, usize)>,
     /// A block's four corners, known from how it was built (indices of its loop's vertices,
@@ -132,6 +135,7 @@ impl Face {
             edges,
             loops,
             orientation: true,
+            tolerance: 0.0,
             block: None,
             corners: None,
             sampled: Memo::default(),

@@ -123,6 +123,7 @@ pub fn place(face: &Face, to: DAffine3, index: usize) -> Face {
         index,
         step_id: face.step_id,
         kind: face.kind.clone(),
+        tolerance: face.tolerance,
         surface: Arc::new(PlacedSurface {
             inner: face.surface.clone(),
             map,

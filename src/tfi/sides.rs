@@ -208,13 +208,14 @@ pub fn analyse(face: &Face, corners: Option<&[usize]>) -> Analysis {
     }
     let corners = corners.or(own.as_deref());
     let angles = vertex_angles(face, &outer);
-    let sides = build_sides(&outer, &angles, holes, size, corners);
+    let gap = gap_tolerance(size, face.tolerance);
+    let sides = build_sides(&outer, &angles, holes, (size, gap), corners);
     let host = if holes == 0 {
         sides.clone()
     } else {
         let clear = angles.iter().filter(|&&a| a < CORNER_MAX_DEG).count();
         if corners.is_some() || clear == 4 {
-            build_sides(&outer, &angles, 0, size, corners)
+            build_sides(&outer, &angles, 0, (size, gap), corners)
         } else {
             Err(format!(
                 "its outer loop has {clear} clear corners, not four"
@@ -291,11 +292,23 @@ fn folds(face: &Face, an: &Analysis, corners: Option<&[usize]>) -> Option<String
     None
 }
 
+/// How many times the file's stated tolerance an edge may lie off its surface: exporters
+/// write edges a little beyond their own figure (the boundary is then meshed on the surface,
+/// its nodes projected, as OpenCASCADE's ShapeFix projects such edges).
+pub const FILE_GAPS: f64 = 10.0;
+
+/// The largest distance between a face's boundary and its surface that is mapped: a
+/// thousandth of the face, or [`FILE_GAPS`] times the file's tolerance when that is more, but
+/// never a twentieth of the face (files state up to 1 mm, on faces of 1 mm).
+pub fn gap_tolerance(size: f64, file_tolerance: f64) -> f64 {
+    (1e-3 * size).max((FILE_GAPS * file_tolerance).min(0.05 * size))
+}
+
 fn build_sides(
     outer: &SampledLoop,
     angles: &[f64],
     holes: usize,
-    size: f64,
+    (size, dev_tol): (f64, f64),
     corners: Option<&[usize]>,
 ) -> Result<Sides, String> {
     if holes > 0 {
@@ -322,7 +335,6 @@ fn build_sides(
     {
         return Err("degenerate face (zero area), cannot be mapped".into());
     }
-    let dev_tol = 1e-3 * size;
     if outer.max_deviation > dev_tol {
         return Err(format!(
             "its boundary is {:.3e} away from its surface (tolerance {:.1e}), cannot be mapped",

@@ -1,0 +1,336 @@
+//! Faces of a surface model written without topology (docs/ARCHITECTURE.md, "STEP import"): a
+//! CURVE_BOUNDED_SURFACE is a surface and the composite curves bounding it, their segments
+//! PCURVEs (or 3-D curves), with no vertex, edge or face (CATIA, Pro/E and others write
+//! geometrically bounded surface models so; OpenCASCADE makes each a face). Each becomes the
+//! ADVANCED_FACE it stands for: a vertex where one segment meets the next, an EDGE_CURVE on
+//! each segment's curve, a loop per boundary; all of them in one OPEN_SHELL, added to truck's
+//! table after it is built (the vertices need the segments' ends, evaluated through it).
+
+use crate::cad::conics::Simple;
+use crate::cad::params::{args, reference, references};
+use glam::DVec3;
+use ruststep::ast::{EntityInstance, Name, Parameter, Record};
+use ruststep::tables::{IntoOwned, PlaceHolder};
+use std::collections::HashMap;
+use truck_geotrait::ParametricCurve;
+use truck_stepio::r#in::alias::Curve3D;
+use truck_stepio::r#in::{CurveAnyHolder, Table};
+
+/// What the surfaces became: the shell holding their faces (None when there were none), each
+/// new face's id with the CURVE_BOUNDED_SURFACE it was made from, and what was left out.
+pub struct Bounded {
+    pub shell: Option<u64>,
+    pub made_from: HashMap<u64, u64>,
+    pub warnings: Vec<String>,
+}
+
+/// New entities, numbered on from the file's largest id.
+struct Maker {
+    next: u64,
+    made: Vec<EntityInstance>,
+}
+
+impl Maker {
+    fn add(&mut self, name: &str, args: Vec<Parameter>) -> u64 {
+        let id = self.next;
+        self.next += 1;
+        self.made.push(EntityInstance::Simple {
+            id,
+            record: Record {
+                name: name.into(),
+                parameter: Parameter::List(args),
+            },
+        });
+        id
+    }
+}
+
+fn r(id: u64) -> Parameter {
+    Parameter::Ref(Name::Entity(id))
+}
+
+fn flag(b: bool) -> Parameter {
+    Parameter::Enumeration(if b { "T" } else { "F" }.into())
+}
+
+fn name() -> Parameter {
+    Parameter::String(String::new())
+}
+
+/// The ends of curve `id` as truck reads it, when it is bounded.
+fn ends(table: &Table, id: u64) -> Option<(DVec3, DVec3)> {
+    let curve = PlaceHolder::<CurveAnyHolder>::Ref(Name::Entity(id))
+        .into_owned(table)
+        .ok()?;
+    let c = Curve3D::try_from(&curve).ok()?;
+    let (t0, t1) = c.try_range_tuple()?;
+    let v = |t: f64| {
+        let p = c.subs(t);
+        DVec3::new(p.x, p.y, p.z)
+    };
+    let (a, b) = (v(t0), v(t1));
+    (a.is_finite() && b.is_finite()).then_some((a, b))
+}
+
+/// The curve to read for a segment's parent `id`: a surface curve's 3-D curve (written as a
+/// simple or, by CATIA, a complex BOUNDED_CURVE + SURFACE_CURVE instance), else `id`.
+fn curve_3d(all: &HashMap<u64, &EntityInstance>, id: u64) -> u64 {
+    match all.get(&id) {
+        Some(EntityInstance::Simple { record, .. })
+            if record.name == "SURFACE_CURVE" || record.name == "SEAM_CURVE" =>
+        {
+            reference(args(record).get(1)).unwrap_or(id)
+        }
+        Some(EntityInstance::Complex { subsuper, .. }) => subsuper
+            .0
+            .iter()
+            .find(|r| r.name == "SURFACE_CURVE" || r.name == "SEAM_CURVE")
+            .and_then(|r| reference(args(r).first()))
+            .unwrap_or(id),
+        _ => id,
+    }
+}
+
+/// One boundary's loop: (segment curve, same sense) each, or why it cannot be read.
+fn segments(
+    s: &Simple,
+    all: &HashMap<u64, &EntityInstance>,
+    boundary: u64,
+) -> Result<Vec<(u64, bool)>, String> {
+    let b = s.rec(boundary).ok_or("a boundary that is not a curve")?;
+    let segs = references(args(b).get(1));
+    if segs.is_empty() {
+        return Err(format!("boundary #{boundary} ({}) has no segment", b.name));
+    }
+    segs.iter()
+        .map(|&id| {
+            let seg = s
+                .rec(id)
+                .filter(|r| r.name == "COMPOSITE_CURVE_SEGMENT")
+                .ok_or(format!("#{id} is not a COMPOSITE_CURVE_SEGMENT"))?;
+            let a = args(seg);
+            let sense = !matches!(a.get(1), Some(Parameter::Enumeration(v)) if v == "F");
+            let curve = reference(a.get(2)).ok_or(format!("segment #{id} has no curve"))?;
+            Ok((curve_3d(all, curve), sense))
+        })
+        .collect()
+}
+
+/// The loop of one boundary as new entities: the EDGE_LOOP's id.
+fn edge_loop(table: &Table, segs: &[(u64, bool)], m: &mut Maker) -> Result<u64, String> {
+    // each segment's ends in its own sense
+    let mut ends_of = Vec::with_capacity(segs.len());
+    for &(curve, sense) in segs {
+        let (a, b) = ends(table, curve).ok_or(format!("segment curve #{curve} cannot be read"))?;
+        ends_of.push(if sense { (a, b) } else { (b, a) });
+    }
+    // a vertex where each segment ends and the next begins
+    let n = segs.len();
+    let joints: Vec<u64> = (0..n)
+        .map(|k| {
+            let p = 0.5 * (ends_of[k].1 + ends_of[(k + 1) % n].0);
+            let point = m.add(
+                "CARTESIAN_POINT",
+                vec![
+                    name(),
+                    Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
+                ],
+            );
+            m.add("VERTEX_POINT", vec![name(), r(point)])
+        })
+        .collect();
+    let oriented: Vec<Parameter> = (0..n)
+        .map(|k| {
+            let (curve, sense) = segs[k];
+            let (from, to) = (joints[(k + n - 1) % n], joints[k]);
+            // the edge runs with its curve; the loop uses it in the segment's sense
+            let (start, end) = if sense { (from, to) } else { (to, from) };
+            let edge = m.add(
+                "EDGE_CURVE",
+                vec![name(), r(start), r(end), r(curve), flag(true)],
+            );
+            r(m.add(
+                "ORIENTED_EDGE",
+                vec![
+                    name(),
+                    Parameter::NotProvided,
+                    Parameter::NotProvided,
+                    r(edge),
+                    flag(sense),
+                ],
+            ))
+        })
+        .collect();
+    Ok(m.add("EDGE_LOOP", vec![name(), Parameter::List(oriented)]))
+}
+
+/// Faces for every CURVE_BOUNDED_SURFACE of `entities`, pushed into `table`.
+pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bounded {
+    let mut out = Bounded {
+        shell: None,
+        made_from: HashMap::new(),
+        warnings: vec![],
+    };
+    let s = Simple::new(entities);
+    let all: HashMap<u64, &EntityInstance> = entities
+        .iter()
+        .map(|e| (crate::cad::stepscan::id_of(e), e))
+        .collect();
+    let surfaces: Vec<(u64, &Record)> = entities
+        .iter()
+        .filter_map(|e| match e {
+            EntityInstance::Simple { id, record } if record.name == "CURVE_BOUNDED_SURFACE" => {
+                Some((*id, record))
+            }
+            _ => None,
+        })
+        .collect();
+    if surfaces.is_empty() {
+        return out;
+    }
+    let mut m = Maker {
+        next: 1 + entities
+            .iter()
+            .map(crate::cad::stepscan::id_of)
+            .max()
+            .unwrap_or(0),
+        made: vec![],
+    };
+    let mut faces = vec![];
+    for (id, rec) in surfaces {
+        let a = args(rec);
+        let made = (|| -> Result<u64, String> {
+            let basis = reference(a.get(1)).ok_or("no basis surface")?;
+            if matches!(a.get(3), Some(Parameter::Enumeration(v)) if v == "T") {
+                return Err("its outer boundary is the surface's own (implicit_outer)".into());
+            }
+            let mut bounds = vec![];
+            for b in references(a.get(2)) {
+                let outer = s.rec(b).is_some_and(|r| r.name == "OUTER_BOUNDARY_CURVE");
+                let lp = edge_loop(table, &segments(&s, &all, b)?, &mut m)?;
+                let kind = if outer {
+                    "FACE_OUTER_BOUND"
+                } else {
+                    "FACE_BOUND"
+                };
+                bounds.push(r(m.add(kind, vec![name(), r(lp), flag(true)])));
+            }
+            if bounds.is_empty() {
+                return Err("no boundary".into());
+            }
+            Ok(m.add(
+                "ADVANCED_FACE",
+                vec![name(), Parameter::List(bounds), r(basis), flag(true)],
+            ))
+        })();
+        match made {
+            Ok(face) => {
+                out.made_from.insert(face, id);
+                faces.push(r(face));
+            }
+            Err(why) => out
+                .warnings
+                .push(format!("CURVE_BOUNDED_SURFACE #{id} left out: {why}")),
+        }
+    }
+    if !faces.is_empty() {
+        out.shell = Some(m.add("OPEN_SHELL", vec![name(), Parameter::List(faces)]));
+    }
+    for e in &m.made {
+        let _ = table.push_instance(e);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    /// A 40 × 30 rectangle on the plane z = 5 with a 10 × 10 hole, as a surface model: its
+    /// boundaries composite curves of straight B-spline segments, written anticlockwise
+    /// (the hole's one segment reversed, to read a segment against its curve's sense).
+    fn model() -> String {
+        let mut d = String::from(
+            "#1=CARTESIAN_POINT('',(0.,0.,5.));\n#2=DIRECTION('',(0.,0.,1.));\n\
+             #3=DIRECTION('',(1.,0.,0.));\n#4=AXIS2_PLACEMENT_3D('',#1,#2,#3);\n\
+             #5=PLANE('',#4);\n",
+        );
+        let mut id = 10;
+        let mut segs = |pts: &[(f64, f64)], d: &mut String, flip: usize| -> Vec<u64> {
+            let mut out = vec![];
+            for k in 0..pts.len() {
+                let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                let (a, b, sense) = if k == flip {
+                    (b, a, ".F.")
+                } else {
+                    (a, b, ".T.")
+                };
+                d.push_str(&format!(
+                    "#{}=CARTESIAN_POINT('',({:.1},{:.1},5.));\n#{}=CARTESIAN_POINT('',({:.1},{:.1},5.));\n\
+                     #{}=B_SPLINE_CURVE_WITH_KNOTS('',1,(#{},#{}),.UNSPECIFIED.,.F.,.F.,(2,2),(0.,1.),.UNSPECIFIED.);\n\
+                     #{}=COMPOSITE_CURVE_SEGMENT(.CONTINUOUS.,{sense},#{});\n",
+                    id, a.0, a.1, id + 1, b.0, b.1, id + 2, id, id + 1, id + 3, id + 2
+                ));
+                out.push(id + 3);
+                id += 4;
+            }
+            out
+        };
+        let outer = segs(&[(0., 0.), (40., 0.), (40., 30.), (0., 30.)], &mut d, 9);
+        let hole = segs(&[(15., 10.), (15., 20.), (25., 20.), (25., 10.)], &mut d, 2);
+        let list = |v: &[u64]| {
+            v.iter()
+                .map(|i| format!("#{i}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        d.push_str(&format!(
+            "#100=OUTER_BOUNDARY_CURVE('',({}),.F.);\n#101=BOUNDARY_CURVE('',({}),.F.);\n\
+             #102=CURVE_BOUNDED_SURFACE('panel',#5,(#100,#101),.F.);\n",
+            list(&outer),
+            list(&hole)
+        ));
+        format!("ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n{d}ENDSEC;\nEND-ISO-10303-21;\n")
+    }
+
+    #[test]
+    fn a_curve_bounded_surface_is_read_as_the_face_it_bounds() {
+        let m = crate::cad::step::parse(&model(), Path::new("cbs.step")).unwrap();
+        assert!(m.dropped.is_empty(), "{:?}", m.dropped);
+        assert_eq!(m.faces.len(), 1);
+        let f = &m.faces[0];
+        // named by the surface it was made from
+        assert_eq!(f.step_id, Some(102));
+        assert_eq!(f.loops.len(), 2);
+        assert_eq!(f.loops.iter().map(|l| l.len()).collect::<Vec<_>>(), [4, 4]);
+        let at = |x: f64, y: f64| {
+            f.vertices
+                .iter()
+                .any(|v| (*v - glam::DVec3::new(x, y, 5.0)).length() < 1e-9)
+        };
+        assert!(at(0., 0.) && at(40., 30.) && at(15., 20.) && at(25., 10.));
+        // the edges run from vertex to vertex along their curves
+        for e in &f.edges {
+            let (t0, t1) = e.curve.range();
+            let (a, b) = (e.curve.eval(t0), e.curve.eval(t1));
+            let (va, vb) = (f.vertices[e.vertices.0], f.vertices[e.vertices.1]);
+            assert!((a - va).length() < 1e-9 && (b - vb).length() < 1e-9);
+        }
+        // and the face meshes, its hole with it
+        let opts = crate::MeshOptions {
+            size: Some(2.5),
+            ..Default::default()
+        };
+        let (mesh, report) = crate::mesh_face(f, &[], &opts).unwrap();
+        assert!(report.is_ok());
+        let area: f64 = mesh
+            .quads
+            .iter()
+            .map(|q| {
+                let p = q.map(|i| mesh.nodes[i]);
+                0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
+            })
+            .sum();
+        assert!((area - (1200.0 - 100.0)).abs() < 1e-6, "{area}");
+    }
+}
