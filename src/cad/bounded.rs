@@ -171,11 +171,6 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
         made_from: HashMap::new(),
         warnings: vec![],
     };
-    let s = Simple::new(entities);
-    let all: HashMap<u64, &EntityInstance> = entities
-        .iter()
-        .map(|e| (crate::cad::stepscan::id_of(e), e))
-        .collect();
     let surfaces: Vec<(u64, &Record)> = entities
         .iter()
         .filter_map(|e| match e {
@@ -188,6 +183,11 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
     if surfaces.is_empty() {
         return out;
     }
+    let s = Simple::new(entities);
+    let all: HashMap<u64, &EntityInstance> = entities
+        .iter()
+        .map(|e| (crate::cad::stepscan::id_of(e), e))
+        .collect();
     let mut m = Maker {
         next: 1 + entities
             .iter()

@@ -157,6 +157,14 @@ pub fn edge_curves(entities: &mut [EntityInstance]) -> usize {
 /// file's largest id, and these placements refer to it. Returns how many.
 pub fn default_axes(entities: &mut Vec<EntityInstance>) -> usize {
     use crate::cad::params::{args, reference};
+    let unset = |e: &EntityInstance| {
+        matches!(e, EntityInstance::Simple { record, .. } if record.name == "AXIS2_PLACEMENT_3D"
+            && matches!(args(record).get(3), Some(Parameter::NotProvided) | None))
+    };
+    // the table (an index of every entity) only when there is such a placement
+    if !entities.iter().any(unset) {
+        return 0;
+    }
     let table = crate::cad::conics::Simple::new(entities);
     let on_x: Vec<usize> = entities
         .iter()

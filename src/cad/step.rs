@@ -657,30 +657,29 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
     }
 }
 
-/// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
-/// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
-/// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
 /// The largest length uncertainty the file states (`UNCERTAINTY_MEASURE_WITH_UNIT(
 /// LENGTH_MEASURE(x), ...)`), in model units: CAD systems write their modelling tolerance
 /// there, and edges lie within it (or a few times it) of their surfaces.
 fn uncertainty(text: &str) -> Option<f64> {
+    const KEY: &[u8] = b"UNCERTAINTY_MEASURE_WITH_UNIT";
+    let b = text.as_bytes();
     let mut found: Option<f64> = None;
     let mut at = 0;
-    while let Some(k) = text[at..].find("UNCERTAINTY_MEASURE_WITH_UNIT") {
-        at += k + "UNCERTAINTY_MEASURE_WITH_UNIT".len();
-        let rest = &text[at..text.len().min(at + 200)];
-        let rest = rest
-            .trim_start()
-            .strip_prefix('(')
-            .unwrap_or("")
-            .trim_start();
-        let Some(arg) = rest.strip_prefix("LENGTH_MEASURE") else {
+    while let Some(k) = b[at..].windows(KEY.len()).position(|w| w == KEY) {
+        at += k + KEY.len();
+        // `(LENGTH_MEASURE(x)`, blanks allowed; bytes, so a name in a code page cannot split
+        let rest: Vec<u8> = b[at..b.len().min(at + 200)]
+            .iter()
+            .copied()
+            .filter(|c| !c.is_ascii_whitespace())
+            .collect();
+        let Some(arg) = rest.strip_prefix(b"(LENGTH_MEASURE(".as_slice()) else {
             continue;
         };
-        let arg = arg.trim_start().strip_prefix('(').unwrap_or("");
         let num: String = arg
-            .chars()
-            .take_while(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-'))
+            .iter()
+            .take_while(|c| c.is_ascii_digit() || matches!(c, b'.' | b'e' | b'E' | b'+' | b'-'))
+            .map(|&c| c as char)
             .collect();
         if let Ok(x) = num.parse::<f64>() {
             if x.is_finite() && x > 0.0 {
@@ -691,6 +690,9 @@ fn uncertainty(text: &str) -> Option<f64> {
     found
 }
 
+/// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
+/// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
+/// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
 fn length_unit_mm(names: &Names, text: &str) -> f64 {
     let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
     if !has_length_unit {
@@ -833,6 +835,18 @@ mod tests {
         let mut on = reference_cycles(e.iter()).into_iter().collect::<Vec<_>>();
         on.sort_unstable();
         assert_eq!(on, [1, 2, 3, 4]);
+    }
+
+    #[test]
+    fn the_stated_tolerance_is_the_largest_length_uncertainty() {
+        let t = "#1=(LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.));\n\
+                 #2=UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-3),#1,'é','ü');\n\
+                 #3=UNCERTAINTY_MEASURE_WITH_UNIT( LENGTH_MEASURE ( 2.5E-2 ),#1,'','');\n\
+                 #4=UNCERTAINTY_MEASURE_WITH_UNIT(PLANE_ANGLE_MEASURE(0.5),#1,'','ä');";
+        assert_eq!(uncertainty(t), Some(2.5e-2));
+        // a multi-byte character right after the keyword cannot split a slice
+        assert_eq!(uncertainty("UNCERTAINTY_MEASURE_WITH_UNIT€"), None);
+        assert_eq!(uncertainty("no such entity"), None);
     }
 
     #[test]
