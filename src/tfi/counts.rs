@@ -116,15 +116,34 @@ pub fn turn_count(chain: &Chain) -> usize {
 pub fn least_counts(surface: &dyn FaceSurface, coons: &Coons, size: f64) -> [usize; 2] {
     let curved = surface_counts(surface, coons, [1, 1], size);
     let turn = turn_counts(coons);
+    let cap = count_cap(coons, size);
     [
         curved[0]
             .max(taper_count(coons.r.length(), coons.s.length()))
-            .max(turn[0]),
+            .max(turn[0])
+            .min(cap),
         curved[1]
             .max(taper_count(coons.p.length(), coons.q.length()))
-            .max(turn[1]),
+            .max(turn[1])
+            .min(cap),
     ]
 }
+
+/// Most elements a face's own rules may ask of one direction: [`COUNT_CAP`] times its longest
+/// side over the size (eight at least, for a small hole's quarter turns). The chord rule
+/// integrates the surface's curvature, which a degenerate patch (a pole inside its (u,v)
+/// domain) makes as large as rounding allows: a 1 × 0.13 face at size 0.07 asked for 3643 ×
+/// 1804 elements. Welds and `--counts` are not held to it.
+pub fn count_cap(coons: &Coons, size: f64) -> usize {
+    let longest = [&coons.p, &coons.q, &coons.r, &coons.s]
+        .iter()
+        .map(|c| c.length())
+        .fold(0.0, f64::max);
+    ((COUNT_CAP * (longest / size.max(1e-300)).ceil()).min(1e9) as usize).max(8)
+}
+
+/// How many times a face's longest side over the size [`count_cap`] allows.
+pub const COUNT_CAP: f64 = 4.0;
 
 /// A face's least counts along its two pairs from its sides' turning ([`turn_count`]).
 pub fn turn_counts(coons: &Coons) -> [usize; 2] {
@@ -332,6 +351,58 @@ mod bend_tests {
         }
         // a straight side needs one element
         assert_eq!(bend_count(&arc(1e9, 1e-7, 10), 1.0), 1);
+    }
+
+    /// A side whose samples jitter (a degenerate edge of a real file, its samples all within
+    /// rounding of one point, turns at every sample): its turning asks for hundreds of
+    /// elements along a side one size long, and the face's own counts stop at the cap.
+    #[test]
+    fn a_face_s_own_counts_stop_at_four_times_its_length_over_the_size() {
+        use crate::geometry::geom::TruckSurface;
+        use crate::tfi::coons::Coons;
+        use truck_modeling::{Plane, Point3};
+        let plane = Plane::new(
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+        );
+        let surf = TruckSurface::new(plane, false);
+        let side = |a: DVec2, b: DVec2, jitter: f64| {
+            Chain::new(
+                (0..=400)
+                    .map(|k| {
+                        let uv = a + (b - a) * (k as f64 / 400.0);
+                        let off = if k % 2 == 1 { jitter } else { 0.0 };
+                        BPoint {
+                            uv,
+                            p: surf.eval(uv) + DVec3::new(0.0, 0.0, off),
+                            seg: None,
+                        }
+                    })
+                    .collect(),
+            )
+        };
+        let (a, b, c, d) = (DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y);
+        let coons = Coons::new(
+            side(a, b, 1e-3),
+            side(d, c, 0.0),
+            side(a, d, 0.0),
+            side(b, c, 0.0),
+        );
+        // the jittered side is 1.08 long: 4 × ceil(1.08 / 0.3)
+        let size = 0.3;
+        let cap = count_cap(&coons, size);
+        assert_eq!(cap, 16);
+        assert!(turn_count(&coons.p) > 10 * cap, "{}", turn_count(&coons.p));
+        assert_eq!(least_counts(&surf, &coons, size), [cap, 1]);
+        // a face well inside the cap keeps its counts
+        let calm = Coons::new(
+            side(a, b, 0.0),
+            side(d, c, 0.0),
+            side(a, d, 0.0),
+            side(b, c, 0.0),
+        );
+        assert_eq!(least_counts(&surf, &calm, size), [1, 1]);
     }
 
     /// A quarter turn an element at most, at any radius: a full circle 4, a half 2, a quarter
