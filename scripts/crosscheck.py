@@ -193,7 +193,7 @@ def occ_part_boxes(path):
     return sorted(boxes)
 
 
-PART_LINE = re.compile(r"part (\S+): faces (\d+)\.\.(\d+), origin \(([^)]*)\), vertices within \(([^)]*)\) . \(([^)]*)\)")
+PART_LINE = re.compile(r"part (.+?): faces (\d+)\.\.(\d+), origin \(([^)]*)\), vertices within \(([^)]*)\) . \(([^)]*)\)")
 
 
 def weldmap_part_boxes(weldmap, path):

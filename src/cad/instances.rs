@@ -101,9 +101,16 @@ struct Reader<'a> {
 }
 
 impl<'a> Reader<'a> {
-    /// The record `name` of entity `id` (a simple entity's only record, or one of a complex's).
+    /// The record `name` of entity `id` (a simple entity's only record, or one of a complex's);
+    /// a subtype that only adds attributes after its supertype's counts as it (I-DEAS writes
+    /// PRODUCT_DEFINITION_WITH_ASSOCIATED_DOCUMENTS for every product definition).
     fn get(&self, id: u64, name: &str) -> Option<&'a Record> {
-        self.rec.get(&id)?.iter().find(|r| r.name == name)
+        let is = |r: &&Record| {
+            r.name == name
+                || (name == "PRODUCT_DEFINITION"
+                    && r.name == "PRODUCT_DEFINITION_WITH_ASSOCIATED_DOCUMENTS")
+        };
+        self.rec.get(&id)?.iter().find(is)
     }
     fn args_of(&self, id: u64, name: &str) -> Option<&'a [Parameter]> {
         self.get(id, name).map(args)
@@ -177,6 +184,21 @@ impl<'a> Reader<'a> {
     /// What a PRODUCT_DEFINITION_SHAPE is the shape of (a product definition or an occurrence).
     fn definition(&self, pds: Option<u64>) -> Option<u64> {
         reference(self.args_of(pds?, "PRODUCT_DEFINITION_SHAPE")?.get(2))
+    }
+
+    /// An ITEM_DEFINED_TRANSFORMATION `op` whose first item is an item of `rep2` and whose
+    /// second is one of `rep1` (the relationship's representations the other way round from
+    /// its items, as some exporters write): its map then takes `rep2` into `rep1`. OpenCASCADE
+    /// goes by which representation holds each item, not by their order.
+    fn items_swapped(&self, op: u64, rep1: u64, rep2: u64) -> bool {
+        let Some(a) = self.args_of(op, "ITEM_DEFINED_TRANSFORMATION") else {
+            return false;
+        };
+        let (Some(i1), Some(i2)) = (reference(a.get(2)), reference(a.get(3))) else {
+            return false;
+        };
+        let (in1, in2) = (self.items(rep1), self.items(rep2));
+        in2.contains(&i1) && in1.contains(&i2) && !(in1.contains(&i1) && in2.contains(&i2))
     }
 
     /// A representation's items.
@@ -299,7 +321,15 @@ impl<'a> Tree<'a> {
             match r.get(id, "REPRESENTATION_RELATIONSHIP_WITH_TRANSFORMATION") {
                 None => uf.union(s1, s2, false),
                 Some(t) => match reference(args(t).first()).and_then(|op| r.transformation(op)) {
-                    Some(map) => placing.push((id, s1, s2, map)),
+                    Some(map) => {
+                        let op = reference(args(t).first());
+                        let map = if op.is_some_and(|op| r.items_swapped(op, reps[s1], reps[s2])) {
+                            map.inverse()
+                        } else {
+                            map
+                        };
+                        placing.push((id, s1, s2, map))
+                    }
                     None => warnings.push(format!(
                         "the placement of relationship #{id} could not be read: its shape is left where it is"
                     )),
