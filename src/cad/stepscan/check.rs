@@ -75,3 +75,80 @@ pub(super) fn check_bspline(inst: &EntityInstance) -> Option<String> {
     }
     None
 }
+
+/// The argument positions of an entity (or a complex instance's record) that truck reads where
+/// an enumeration (`.T.`, `.UNSPECIFIED.`) belongs: flags and forms. ruststep reads an
+/// enumeration anywhere else (where an entity is expected) by `unreachable!`.
+fn enumerations(name: &str, complex: bool) -> &'static [usize] {
+    match (name, complex) {
+        // records of complex (rational) B-splines, each its own attributes only
+        ("B_SPLINE_CURVE", true) => &[2, 3, 4],
+        ("B_SPLINE_CURVE_WITH_KNOTS", true) => &[2],
+        ("B_SPLINE_SURFACE", true) => &[3, 4, 5, 6],
+        ("B_SPLINE_SURFACE_WITH_KNOTS", true) => &[4],
+        (_, true) => &[],
+        _ => simple_enumerations(name),
+    }
+}
+
+fn simple_enumerations(name: &str) -> &'static [usize] {
+    match name {
+        "ADVANCED_FACE"
+        | "FACE_SURFACE"
+        | "ORIENTED_FACE"
+        | "ORIENTED_OPEN_SHELL"
+        | "ORIENTED_CLOSED_SHELL"
+        | "SURFACE_CURVE"
+        | "SEAM_CURVE" => &[3],
+        "ORIENTED_EDGE" | "EDGE_CURVE" => &[4],
+        "FACE_BOUND" | "FACE_OUTER_BOUND" => &[2],
+        "B_SPLINE_CURVE_WITH_KNOTS" => &[3, 4, 5, 8],
+        "BEZIER_CURVE" | "QUASI_UNIFORM_CURVE" | "UNIFORM_CURVE" => &[3, 4, 5],
+        "B_SPLINE_SURFACE_WITH_KNOTS" => &[4, 5, 6, 7, 12],
+        "BEZIER_SURFACE" | "QUASI_UNIFORM_SURFACE" | "UNIFORM_SURFACE" => &[4, 5, 6, 7],
+        _ => &[],
+    }
+}
+
+/// An enumeration where an entity truck reads expects another entity (or in a list of
+/// them): the position, if any.
+pub(super) fn check_enumerations(inst: &EntityInstance) -> Option<String> {
+    let complex = matches!(inst, EntityInstance::Complex { .. });
+    for r in records(inst) {
+        // a complex instance truck reads is a B-spline (its records checked each); of simple
+        // ones, those of truck's table
+        let spline = complex
+            && records(inst)
+                .iter()
+                .any(|x| x.name.starts_with("B_SPLINE_"));
+        let known = if complex {
+            spline
+        } else {
+            crate::cad::mend::KNOWN
+                .binary_search(&r.name.as_str())
+                .is_ok()
+        };
+        if !known {
+            continue;
+        }
+        let Param::List(args) = &r.parameter else {
+            continue;
+        };
+        let allowed = enumerations(&r.name, complex);
+        for (k, a) in args.iter().enumerate() {
+            let bad = match a {
+                Param::Enumeration(_) => !allowed.contains(&k),
+                Param::List(v) => v.iter().any(|x| matches!(x, Param::Enumeration(_))),
+                _ => false,
+            };
+            if bad {
+                return Some(format!(
+                    "{} takes no enumeration at argument {}",
+                    r.name,
+                    k + 1
+                ));
+            }
+        }
+    }
+    None
+}

@@ -10,7 +10,7 @@
 mod check;
 mod parser;
 
-use check::check_bspline;
+use check::{check_bspline, check_enumerations};
 pub(crate) use parser::id_of;
 use parser::{skip_blank, skip_string, Parser};
 use ruststep::ast::EntityInstance;
@@ -352,7 +352,7 @@ fn scan_piece(text: &str, mut at: usize, until: usize) -> Piece {
         let left_out = match parsed {
             Ok(inst) => {
                 piece.ids.push((id_of(&inst), start));
-                match check_bspline(&inst) {
+                match check_bspline(&inst).or_else(|| check_enumerations(&inst)) {
                     Some(why) => Some((format!("#{}", id_of(&inst)), why)),
                     None => {
                         piece.entities.push(inst);
@@ -589,6 +589,18 @@ mod tests {
             p.warnings
         );
         assert!(!p.text.contains('\0'));
+    }
+
+    #[test]
+    fn an_enumeration_where_truck_expects_an_entity_is_left_out() {
+        // ruststep reads `.T.` for the LINE's vector by unreachable!()
+        let t = file(
+            "#1=LINE('',#2,.T.);\n#2=EDGE_CURVE('',#3,#4,#1,.T.);\n#5=OPEN_SHELL('',(#6,.F.));",
+        );
+        let p = prepare(&t).unwrap();
+        assert_eq!(p.entities.len(), 1, "{:?}", p.warnings);
+        assert!(p.warnings[0].contains("LINE takes no enumeration at argument 3"));
+        assert!(p.warnings[1].contains("OPEN_SHELL takes no enumeration at argument 2"));
     }
 
     #[test]
