@@ -57,19 +57,60 @@ fn name() -> Parameter {
     Parameter::String(String::new())
 }
 
-/// The ends of curve `id` as truck reads it, when it is bounded.
-fn ends(table: &Table, id: u64) -> Option<(DVec3, DVec3)> {
+/// Curve `id` as truck reads it, at `at` (its own ends when None, if it is bounded).
+fn ends(table: &Table, id: u64, at: Option<(f64, f64)>) -> Option<(DVec3, DVec3)> {
     let curve = PlaceHolder::<CurveAnyHolder>::Ref(Name::Entity(id))
         .into_owned(table)
         .ok()?;
     let c = Curve3D::try_from(&curve).ok()?;
-    let (t0, t1) = c.try_range_tuple()?;
+    let (t0, t1) = match at {
+        Some(t) => t,
+        None => c.try_range_tuple()?,
+    };
     let v = |t: f64| {
         let p = c.subs(t);
         DVec3::new(p.x, p.y, p.z)
     };
     let (a, b) = (v(t0), v(t1));
     (a.is_finite() && b.is_finite()).then_some((a, b))
+}
+
+/// A TRIMMED_CURVE trimmed by parameters on a LINE or a B-spline (whose parameters truck keeps
+/// as STEP writes them): its basis, the two parameters, and whether it runs with its basis.
+fn trimmed(all: &HashMap<u64, &EntityInstance>, id: u64) -> Option<(u64, (f64, f64), bool)> {
+    let Some(EntityInstance::Simple { record, .. }) = all.get(&id) else {
+        return None;
+    };
+    if record.name != "TRIMMED_CURVE" {
+        return None;
+    }
+    let a = args(record);
+    let basis = reference(a.get(1))?;
+    let kind = match all.get(&basis)? {
+        EntityInstance::Simple { record, .. } => record.name.as_str(),
+        EntityInstance::Complex { .. } => "B_SPLINE_CURVE",
+    };
+    if kind != "LINE" && !kind.starts_with("B_SPLINE") {
+        return None;
+    }
+    // a trim is a set of a point and/or a PARAMETER_VALUE (or a bare real)
+    let param = |p: Option<&Parameter>| -> Option<f64> {
+        let Parameter::List(v) = p? else {
+            return None;
+        };
+        v.iter().find_map(|x| match x {
+            Parameter::Real(t) => Some(*t),
+            Parameter::Integer(t) => Some(*t as f64),
+            Parameter::Typed { parameter, .. } => match parameter.as_ref() {
+                Parameter::Real(t) => Some(*t),
+                Parameter::Integer(t) => Some(*t as f64),
+                _ => None,
+            },
+            _ => None,
+        })
+    };
+    let agree = !matches!(a.get(4), Some(Parameter::Enumeration(v)) if v == "F");
+    Some((basis, (param(a.get(2))?, param(a.get(3))?), agree))
 }
 
 /// The curve to read for a segment's parent `id`: a surface curve's 3-D curve (written as a
@@ -117,12 +158,25 @@ fn segments(
 }
 
 /// The loop of one boundary as new entities: the EDGE_LOOP's id.
-fn edge_loop(table: &Table, segs: &[(u64, bool)], m: &mut Maker) -> Result<u64, String> {
-    // each segment's ends in its own sense
+fn edge_loop(
+    table: &Table,
+    all: &HashMap<u64, &EntityInstance>,
+    segs: &[(u64, bool)],
+    m: &mut Maker,
+) -> Result<u64, String> {
+    // each segment's curve (a parameter-trimmed one's basis, which the edge's vertices trim)
+    // and its ends in the segment's own sense
     let mut ends_of = Vec::with_capacity(segs.len());
+    let mut curves = Vec::with_capacity(segs.len());
     for &(curve, sense) in segs {
-        let (a, b) = ends(table, curve).ok_or(format!("segment curve #{curve} cannot be read"))?;
+        let (edge_curve, at, agree) = match trimmed(all, curve) {
+            Some((basis, t, agree)) => (basis, Some(t), agree),
+            None => (curve, None, true),
+        };
+        let (a, b) =
+            ends(table, edge_curve, at).ok_or(format!("segment curve #{curve} cannot be read"))?;
         ends_of.push(if sense { (a, b) } else { (b, a) });
+        curves.push((edge_curve, agree));
     }
     // a vertex where each segment ends and the next begins
     let n = segs.len();
@@ -141,13 +195,15 @@ fn edge_loop(table: &Table, segs: &[(u64, bool)], m: &mut Maker) -> Result<u64, 
         .collect();
     let oriented: Vec<Parameter> = (0..n)
         .map(|k| {
-            let (curve, sense) = segs[k];
+            let sense = segs[k].1;
+            let (curve, agree) = curves[k];
             let (from, to) = (joints[(k + n - 1) % n], joints[k]);
-            // the edge runs with its curve; the loop uses it in the segment's sense
+            // the edge runs as its (trimmed) curve does, with or against the curve it is on;
+            // the loop uses it in the segment's sense
             let (start, end) = if sense { (from, to) } else { (to, from) };
             let edge = m.add(
                 "EDGE_CURVE",
-                vec![name(), r(start), r(end), r(curve), flag(true)],
+                vec![name(), r(start), r(end), r(curve), flag(agree)],
             );
             r(m.add(
                 "ORIENTED_EDGE",
@@ -207,7 +263,7 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
             let mut bounds = vec![];
             for b in references(a.get(2)) {
                 let outer = s.rec(b).is_some_and(|r| r.name == "OUTER_BOUNDARY_CURVE");
-                let lp = edge_loop(table, &segments(&s, &all, b)?, &mut m)?;
+                let lp = edge_loop(table, &all, &segments(&s, &all, b)?, &mut m)?;
                 let kind = if outer {
                     "FACE_OUTER_BOUND"
                 } else {
@@ -248,7 +304,8 @@ mod tests {
 
     /// A 40 × 30 rectangle on the plane z = 5 with a 10 × 10 hole, as a surface model: its
     /// boundaries composite curves of straight B-spline segments, written anticlockwise
-    /// (the hole's one segment reversed, to read a segment against its curve's sense).
+    /// (the hole's one segment reversed, to read a segment against its curve's sense), the
+    /// outer bottom and top lines trimmed by parameters (the top against its line).
     fn model() -> String {
         let mut d = String::from(
             "#1=CARTESIAN_POINT('',(0.,0.,5.));\n#2=DIRECTION('',(0.,0.,1.));\n\
@@ -276,7 +333,19 @@ mod tests {
             }
             out
         };
-        let outer = segs(&[(0., 0.), (40., 0.), (40., 30.), (0., 30.)], &mut d, 9);
+        let mut outer = segs(&[(0., 0.), (40., 0.), (40., 30.), (0., 30.)], &mut d, 9);
+        // the bottom and the top as lines trimmed by parameters, the top against its line
+        d.push_str(
+            "#200=CARTESIAN_POINT('',(0.,0.,5.));\n#201=DIRECTION('',(1.,0.,0.));\n\
+             #202=VECTOR('',#201,40.);\n#203=LINE('',#200,#202);\n\
+             #204=TRIMMED_CURVE('',#203,(PARAMETER_VALUE(0.)),(PARAMETER_VALUE(1.)),.T.,.PARAMETER.);\n\
+             #205=COMPOSITE_CURVE_SEGMENT(.CONTINUOUS.,.T.,#204);\n\
+             #210=CARTESIAN_POINT('',(0.,30.,5.));\n#211=LINE('',#210,#202);\n\
+             #212=TRIMMED_CURVE('',#211,(PARAMETER_VALUE(1.)),(PARAMETER_VALUE(0.)),.F.,.PARAMETER.);\n\
+             #213=COMPOSITE_CURVE_SEGMENT(.CONTINUOUS.,.T.,#212);\n",
+        );
+        outer[0] = 205;
+        outer[2] = 213;
         let hole = segs(&[(15., 10.), (15., 20.), (25., 20.), (25., 10.)], &mut d, 2);
         let list = |v: &[u64]| {
             v.iter()

@@ -150,6 +150,57 @@ pub fn edge_curves(entities: &mut [EntityInstance]) -> usize {
     count
 }
 
+/// Every face straight on the surface a RECTANGULAR_TRIMMED_SURFACE trims (truck reads none;
+/// the face's own edges bound it anyway), turned over when the trim reverses one direction of
+/// its basis. Returns how many faces were changed.
+pub fn trimmed_surfaces(entities: &mut [EntityInstance]) -> usize {
+    use crate::cad::params::{args, reference};
+    use std::collections::HashMap;
+    let flag = |p: Option<&Parameter>| !matches!(p, Some(Parameter::Enumeration(v)) if v == "F");
+    // trimmed surface -> (its basis, whether it turns the normal over)
+    let basis: HashMap<u64, (u64, bool)> = entities
+        .iter()
+        .filter_map(|e| match e {
+            EntityInstance::Simple { id, record }
+                if record.name == "RECTANGULAR_TRIMMED_SURFACE" =>
+            {
+                let a = args(record);
+                Some((
+                    *id,
+                    (reference(a.get(1))?, flag(a.get(6)) != flag(a.get(7))),
+                ))
+            }
+            _ => None,
+        })
+        .collect();
+    if basis.is_empty() {
+        return 0;
+    }
+    let mut count = 0;
+    for e in entities.iter_mut() {
+        let EntityInstance::Simple { record, .. } = e else {
+            continue;
+        };
+        if record.name != "ADVANCED_FACE" && record.name != "FACE_SURFACE" {
+            continue;
+        }
+        let Parameter::List(a) = &mut record.parameter else {
+            continue;
+        };
+        let Some(&(surface, over)) = reference(a.get(2)).and_then(|s| basis.get(&s)) else {
+            continue;
+        };
+        a[2] = Parameter::Ref(ruststep::ast::Name::Entity(surface));
+        if over {
+            if let Some(Parameter::Enumeration(v)) = a.get_mut(3) {
+                *v = if v == "F" { "T".into() } else { "F".into() };
+            }
+        }
+        count += 1;
+    }
+    count
+}
+
 /// An AXIS2_PLACEMENT_3D with no reference direction (`$`) whose axis is the x axis: ISO
 /// 10303-42 takes (0, 0, 1) for its x direction then; truck takes (1, 0, 0) always and
 /// projects it onto the plane normal to the axis, which leaves nothing (every point of a
@@ -248,6 +299,25 @@ mod tests {
         };
         assert_eq!(a[3], Parameter::Ref(ruststep::ast::Name::Entity(4)));
         assert_eq!(a[4], Parameter::Enumeration("F".into()));
+    }
+
+    #[test]
+    fn a_face_on_a_trimmed_surface_is_read_on_its_basis() {
+        let mut e = entities(
+            "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=ADVANCED_FACE('',(#9),#2,.T.);\n\
+             #2=RECTANGULAR_TRIMMED_SURFACE('',#3,0.,1.,0.,2.,.F.,.T.);\n#3=PLANE('',#4);\n\
+             #5=ADVANCED_FACE('',(#9),#3,.T.);\nENDSEC;\nEND-ISO-10303-21;\n",
+        );
+        assert_eq!(trimmed_surfaces(&mut e), 1);
+        let EntityInstance::Simple { record, .. } = &e[0] else {
+            unreachable!()
+        };
+        let Parameter::List(a) = &record.parameter else {
+            unreachable!()
+        };
+        assert_eq!(a[2], Parameter::Ref(ruststep::ast::Name::Entity(3)));
+        // one direction reversed: the face turned over
+        assert_eq!(a[3], Parameter::Enumeration("F".into()));
     }
 
     #[test]

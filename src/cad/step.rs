@@ -138,6 +138,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     crate::cad::mend::edge_curves(&mut prepared.entities);
     // placements on the x axis with no reference direction (truck's default is degenerate)
     crate::cad::mend::default_axes(&mut prepared.entities);
+    // faces on a RECTANGULAR_TRIMMED_SURFACE, on its basis (truck reads none)
+    crate::cad::mend::trimmed_surfaces(&mut prepared.entities);
     let mut data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
