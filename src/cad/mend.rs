@@ -141,13 +141,18 @@ pub fn edge_curves(entities: &mut [EntityInstance]) -> usize {
         }
         a[3] = Parameter::Ref(ruststep::ast::Name::Entity(curve));
         if against {
-            if let Some(Parameter::Enumeration(v)) = a.get_mut(4) {
-                *v = if v == "F" { "T".into() } else { "F".into() };
-            }
+            turn_round(a.get_mut(4));
         }
         count += 1;
     }
     count
+}
+
+/// A sense flag (`.T.` / `.F.`) the other way.
+fn turn_round(flag: Option<&mut Parameter>) {
+    if let Some(Parameter::Enumeration(v)) = flag {
+        *v = if v == "F" { "T".into() } else { "F".into() };
+    }
 }
 
 /// Every face straight on the surface a RECTANGULAR_TRIMMED_SURFACE trims (truck reads none;
@@ -192,9 +197,7 @@ pub fn trimmed_surfaces(entities: &mut [EntityInstance]) -> usize {
         };
         a[2] = Parameter::Ref(ruststep::ast::Name::Entity(surface));
         if over {
-            if let Some(Parameter::Enumeration(v)) = a.get_mut(3) {
-                *v = if v == "F" { "T".into() } else { "F".into() };
-            }
+            turn_round(a.get_mut(3));
         }
         count += 1;
     }
@@ -262,6 +265,17 @@ mod tests {
         crate::cad::stepscan::prepare(text).unwrap().entities
     }
 
+    /// The arguments of simple entity `k`.
+    fn args_at(e: &[EntityInstance], k: usize) -> Vec<Parameter> {
+        match &e[k] {
+            EntityInstance::Simple { record, .. } => match &record.parameter {
+                Parameter::List(a) => a.clone(),
+                _ => unreachable!(),
+            },
+            _ => unreachable!(),
+        }
+    }
+
     const FILE: &str = "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n\
         #1=OPEN_SHELL($,(#2));\n#2=ADVANCED_FACE($,(),#3,.T.);\n\
         #3=PLANE('',#4);\n#4=PRODUCT($,'x','',());\nENDSEC;\nEND-ISO-10303-21;\n";
@@ -270,13 +284,7 @@ mod tests {
     fn an_unset_name_of_a_shape_entity_becomes_empty_and_others_are_left_alone() {
         let mut e = entities(FILE);
         assert_eq!(unset_names(&mut e), 2);
-        let first = |k: usize| match &e[k] {
-            EntityInstance::Simple { record, .. } => match &record.parameter {
-                Parameter::List(a) => a[0].clone(),
-                _ => unreachable!(),
-            },
-            _ => unreachable!(),
-        };
+        let first = |k: usize| args_at(&e, k)[0].clone();
         assert_eq!(first(0), Parameter::String(String::new()));
         assert_eq!(first(1), Parameter::String(String::new()));
         assert_eq!(first(3), Parameter::NotProvided);
@@ -291,12 +299,7 @@ mod tests {
              #10=EDGE_CURVE('',#8,#9,#4,.T.);\nENDSEC;\nEND-ISO-10303-21;\n",
         );
         assert_eq!(edge_curves(&mut e), 1);
-        let EntityInstance::Simple { record, .. } = &e[0] else {
-            unreachable!()
-        };
-        let Parameter::List(a) = &record.parameter else {
-            unreachable!()
-        };
+        let a = args_at(&e, 0);
         assert_eq!(a[3], Parameter::Ref(ruststep::ast::Name::Entity(4)));
         assert_eq!(a[4], Parameter::Enumeration("F".into()));
     }
@@ -309,12 +312,7 @@ mod tests {
              #5=ADVANCED_FACE('',(#9),#3,.T.);\nENDSEC;\nEND-ISO-10303-21;\n",
         );
         assert_eq!(trimmed_surfaces(&mut e), 1);
-        let EntityInstance::Simple { record, .. } = &e[0] else {
-            unreachable!()
-        };
-        let Parameter::List(a) = &record.parameter else {
-            unreachable!()
-        };
+        let a = args_at(&e, 0);
         assert_eq!(a[2], Parameter::Ref(ruststep::ast::Name::Entity(3)));
         // one direction reversed: the face turned over
         assert_eq!(a[3], Parameter::Enumeration("F".into()));
@@ -330,13 +328,7 @@ mod tests {
         );
         assert_eq!(default_axes(&mut e), 1);
         assert_eq!(e.len(), 6);
-        let args = |k: usize| match &e[k] {
-            EntityInstance::Simple { record, .. } => match &record.parameter {
-                Parameter::List(a) => a.clone(),
-                _ => unreachable!(),
-            },
-            _ => unreachable!(),
-        };
+        let args = |k: usize| args_at(&e, k);
         assert_eq!(args(0)[3], Parameter::Ref(ruststep::ast::Name::Entity(6)));
         assert_eq!(args(3)[3], Parameter::NotProvided);
         assert_eq!(

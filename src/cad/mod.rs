@@ -3,6 +3,7 @@
 
 pub mod bounded;
 pub mod conics;
+pub mod cycles;
 pub mod instances;
 pub mod mend;
 pub mod panels;

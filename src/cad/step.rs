@@ -145,7 +145,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
     // the cycle check beside truck's table (which follows no reference)
     let (cycle, (mut names, mut table)) = rayon::join(
-        || reference_cycles(data.iter().flatten()),
+        || crate::cad::cycles::reference_cycles(data.iter().flatten()),
         || name_and_table(&data),
     );
     let mut cycle_warning = None;
@@ -436,75 +436,6 @@ fn table_of<'e>(entities: impl Iterator<Item = &'e EntityInstance>) -> Table {
         let _ = table.push_instance(inst);
     }
     table
-}
-
-fn collect_refs(p: &ruststep::ast::Parameter, out: &mut Vec<u64>) {
-    use ruststep::ast::Parameter;
-    match p {
-        Parameter::Ref(Name::Entity(id)) => out.push(*id),
-        Parameter::List(v) => v.iter().for_each(|x| collect_refs(x, out)),
-        Parameter::Typed { parameter, .. } => collect_refs(parameter, out),
-        _ => {}
-    }
-}
-
-/// Entities whose removal leaves no cycle of references (truck-stepio would recurse without
-/// end on one): for every back edge of a depth-first search, the path it closes. Every cycle
-/// has a back edge, and its tail is on that path. Iterative, so a long chain cannot overflow
-/// the stack here either.
-fn reference_cycles<'a>(
-    entities: impl Iterator<Item = &'a EntityInstance>,
-) -> std::collections::HashSet<u64> {
-    let mut refs: HashMap<u64, Vec<u64>> = HashMap::new();
-    for inst in entities {
-        let mut out = Vec::new();
-        match inst {
-            EntityInstance::Simple { record, .. } => collect_refs(&record.parameter, &mut out),
-            EntityInstance::Complex { subsuper, .. } => {
-                for r in &subsuper.0 {
-                    collect_refs(&r.parameter, &mut out);
-                }
-            }
-        }
-        // an entity that refers to nothing closes no cycle
-        if !out.is_empty() {
-            refs.insert(crate::cad::stepscan::id_of(inst), out);
-        }
-    }
-    let mut on_cycle = std::collections::HashSet::new();
-    // 0 = unseen, 1 = on the current path, 2 = done
-    let mut state: HashMap<u64, u8> = HashMap::with_capacity(refs.len());
-    let mut ids: Vec<u64> = refs.keys().copied().collect();
-    ids.sort_unstable();
-    for start in ids {
-        if state.get(&start).copied().unwrap_or(0) != 0 {
-            continue;
-        }
-        let mut stack: Vec<(u64, usize)> = vec![(start, 0)];
-        state.insert(start, 1);
-        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
-            let children = refs.get(&node).map(|v| v.as_slice()).unwrap_or(&[]);
-            if *next < children.len() {
-                let c = children[*next];
-                *next += 1;
-                match state.get(&c).copied().unwrap_or(0) {
-                    0 if refs.contains_key(&c) => {
-                        state.insert(c, 1);
-                        stack.push((c, 0));
-                    }
-                    1 => {
-                        let from = stack.iter().rposition(|&(n, _)| n == c).unwrap_or(0);
-                        on_cycle.extend(stack[from..].iter().map(|&(n, _)| n));
-                    }
-                    _ => {}
-                }
-            } else {
-                state.insert(node, 2);
-                stack.pop();
-            }
-        }
-    }
-    on_cycle
 }
 
 /// The ADVANCED_FACE behind a face reference (through an ORIENTED_FACE if need be).
@@ -828,15 +759,6 @@ mod tests {
         assert!(w.contains("1 entity (#104) refers back to itself"), "{w}");
         assert_eq!(m.faces.len(), 0);
         assert_eq!(m.dropped.len(), 1);
-        let a = "#1=A(#2);\n#2=B(#3,#4);\n#3=C(#1);\n#4=D(#4);\n#5=E(#2);\n#6=F(#5);";
-        let e = crate::cad::stepscan::prepare(&format!(
-            "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n{a}\nENDSEC;\nEND-ISO-10303-21;\n"
-        ))
-        .unwrap()
-        .entities;
-        let mut on = reference_cycles(e.iter()).into_iter().collect::<Vec<_>>();
-        on.sort_unstable();
-        assert_eq!(on, [1, 2, 3, 4]);
     }
 
     #[test]
