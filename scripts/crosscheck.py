@@ -66,6 +66,11 @@ FIXTURES = [
     "hyperbola_face",
     # a band of a cylinder written as two circles and no seam (weldmap adds one)
     "seamless_band",
+    # sphere faces round and through a pole (a chart of their own), a flat ring of two circles
+    "domed_can",
+    "domed_can_no_seam",
+    "dome_quarter",
+    "washer_seat",
     # faces with holes: a washer round each
     "plate_with_hole",
     "holed_flange",

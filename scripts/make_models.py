@@ -624,6 +624,12 @@ def welds_for(name, face):
             pts += [(x, -60, 10), (x, -35, 50), (x, 35, 50), (x, 60, 10)]
         pts = onto_shell(face, pts)
         return [(f"E{i + 1}", p) for i, p in enumerate(pts)]
+    if name in ("domed_can", "dome_quarter"):
+        # on the wall, on the dome at 45 degrees, and at the pole itself
+        c = 25 * math.cos(math.pi / 4)
+        pts = [(25 * math.cos(a), 25 * math.sin(a), 20.0) for a in (0.3, 1.2)]
+        pts += [(c * math.cos(0.7), c * math.sin(0.7), 40 + c), (0.0, 0.0, 65.0)]
+        return [(f"D{i + 1}", p) for i, p in enumerate(onto_shell(face, pts))]
     if name == "cone_sector":
         pts = []
         for a, z in [(20, 10), (60, 25), (100, 40)]:
@@ -631,6 +637,62 @@ def welds_for(name, face):
             pts.append((r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), z))
         return [(f"K{i + 1}", p) for i, p in enumerate(pts)]
     return []
+
+
+def revolved_profile(points_arc, angle=360.0):
+    """A shell revolved about the z axis from a profile in the xz plane: a line up the
+    cylinder wall, then a quarter arc over to the axis (a dome)."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
+    from OCP.gp import gp_Ax1, gp_Dir
+    (r, h) = points_arc
+    wall = cq.Edge.makeLine(cq.Vector(r, 0, 0), cq.Vector(r, 0, h))
+    arc = cq.Edge.makeThreePointArc(cq.Vector(r, 0, h),
+                                     cq.Vector(r * math.cos(math.pi / 4), 0, h + r * math.sin(math.pi / 4)),
+                                     cq.Vector(0, 0, h + r))
+    wire = cq.Wire.assembleEdges([wall, arc])
+    axis = gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
+    return cq.Shape.cast(BRepPrimAPI_MakeRevol(wire.wrapped, axis, math.radians(angle)).Shape())
+
+
+def domed_can():
+    """A can of radius 25, wall 40 high, closed by a hemisphere: the sphere face is a cap round
+    its pole (docs/method.md, "Poles"); OpenCASCADE writes it with a seam to the pole."""
+    return revolved_profile((25.0, 40.0))
+
+
+def dome_quarter():
+    """A quarter of the domed can (revolved through 90 degrees): the sphere face's boundary runs
+    through the pole, down one meridian and up the other."""
+    return revolved_profile((25.0, 40.0), 90.0)
+
+
+def washer_seat():
+    """A flat ring, radii 8 and 20: one circle in each loop, one vertex each (a bolt's seat)."""
+    outer = cq.Wire.makeCircle(20.0, cq.Vector(0, 0, 0), cq.Vector(0, 0, 1))
+    inner = cq.Wire.makeCircle(8.0, cq.Vector(0, 0, 0), cq.Vector(0, 0, 1))
+    return cq.Face.makeFromWires(outer, [inner])
+
+
+def drop_seams(path):
+    """Write the sphere faces of a STEP file as CATIA and NX do: the cap's loop is its circle
+    alone, the seam OpenCASCADE runs to the pole and back left out (the loop then winds round
+    the sphere's parameters instead of closing)."""
+    import re
+    text = open(path).read()
+    ents = dict(re.findall(r"#(\d+)\s*=\s*(.*?);\s*\n", text, re.S))
+    for fid, body in ents.items():
+        m = re.match(r"ADVANCED_FACE\('[^']*',\(([^)]*)\),#(\d+)", body)
+        if not m or not ents[m.group(2)].startswith("SPHERICAL_SURFACE"):
+            continue
+        for bound in re.findall(r"#(\d+)", m.group(1)):
+            loop = re.search(r"#(\d+)", ents[bound].split(",", 1)[1]).group(1)
+            oriented = re.findall(r"#(\d+)", ents[loop].split(",", 1)[1])
+            edge = {o: re.findall(r"#(\d+)", ents[o])[-1] for o in oriented}
+            keep = [o for o in oriented if list(edge.values()).count(edge[o]) == 1]
+            old = ents[loop]
+            new = old.split(",", 1)[0] + ",(" + ",".join("#" + o for o in keep) + "))"
+            text = re.sub(r"#" + loop + r"\s*=\s*" + re.escape(old) + ";", "#" + loop + "=" + new + ";", text)
+    open(path, "w").write(text)
 
 
 FIXTURES = {
@@ -661,6 +723,9 @@ FIXTURES = {
     "bearing_sector": bearing_sector,
     "lofted_block": lofted_block,
     "bspline_top_block": bspline_top_block,
+    "domed_can": domed_can,
+    "dome_quarter": dome_quarter,
+    "washer_seat": washer_seat,
 }
 
 # solids (hex blocks): their volumes in areas.json, their points in NAME_loads.csv
@@ -668,7 +733,7 @@ SOLIDS = ("bearing_sector", "lofted_block", "bspline_top_block")
 
 # fixtures of several faces (written as shells; their areas record the face count)
 SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "twin_hole_flange", "t_flange",
-          "stamped_pan", "pan_flange", "hat_end_flanges")
+          "stamped_pan", "pan_flange", "hat_end_flanges", "domed_can", "dome_quarter")
 
 
 def degenerate(models):
@@ -716,6 +781,13 @@ def main():
                 bb = face.BoundingBox()
                 areas[name] = {"area": face.Area(), "diagonal": bb.DiagonalLength,
                                "edges": len(face.Edges()), "faces": len(face.Faces())}
+            if name == "domed_can":
+                # the same can as other exporters write its cap: the circle alone
+                import shutil
+                shutil.copy(os.path.join(MODELS, f"{name}.step"), os.path.join(MODELS, "domed_can_no_seam.step"))
+                drop_seams(os.path.join(MODELS, "domed_can_no_seam.step"))
+                write_welds("domed_can_no_seam_welds.csv", welds)
+                areas["domed_can_no_seam"] = areas[name]
             print(f"{name}: {len(face.Faces())} faces")
             continue
         if not face.isValid():

@@ -105,12 +105,14 @@ fn a_shell_with_one_bad_face_meshes_the_rest_and_lists_it() {
 fn unmappable_faces_with_fallback_none_exit_3_with_the_face_named() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("m.obj");
+    // a disc of two half circles: an O-grid from size 7.85 down (a ring block a quarter of a
+    // quarter turn deep), at 10 no layout
     fails(
         &[
             "mesh",
             p(&model("two_arcs.step")),
             "--size",
-            "5",
+            "10",
             "--fallback",
             "none",
             "-o",

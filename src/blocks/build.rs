@@ -1,6 +1,7 @@
 //! Block faces built from a face: its vertices and edges, the cuts, and loops of both.
 
 use super::curves::{Trimmed, UvPath};
+use crate::geometry::geom::project;
 use crate::geometry::model::{Edge, Face, LoopEdge};
 use crate::geometry::param::SampledLoop;
 use glam::{DVec2, DVec3};
@@ -216,8 +217,12 @@ impl<'a> Builder<'a> {
                     whole
                 } else {
                     let m = inside[j - 1];
+                    // the mark's (u,v) on the curve, not on the chord between its samples (a
+                    // cut from it would start a sagitta off the vertex: 5e-3 on a dome of 25)
+                    let p = self.vertices[va];
+                    let uv = project(self.face.surface.as_ref(), p, marks[m].uv).uv;
                     Start {
-                        uv: marks[m].uv,
+                        uv,
                         vertex: va,
                         mark: Some(m),
                         loop_vertex: None,

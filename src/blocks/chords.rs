@@ -43,8 +43,25 @@ fn on_side(an: &Analysis, p: DVec3, tol: f64) -> Option<(usize, f64)> {
     let sides = four(an)?;
     sides.iter().enumerate().find_map(|(k, c)| {
         let f = c.nearest_fraction(p);
-        (c.point_at(f).p.distance(p) <= tol && f > END && f < 1.0 - END).then_some((k, f))
+        let near = tol + sagitta(c, f);
+        (c.point_at(f).p.distance(p) <= near && f > END && f < 1.0 - END).then_some((k, f))
     })
+}
+
+/// How far the chain's polyline may lie off its curve about fraction `f`: twice the sagitta
+/// of an arc through its samples there (a cut point is on the curve, the side's samples are
+/// chords of it: 3e-3 on a circle of radius 25).
+fn sagitta(c: &Chain, f: f64) -> f64 {
+    let n = c.pts.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let at = f * c.length();
+    let k = c.arc.partition_point(|&a| a < at).clamp(1, n - 2);
+    let (a, b, d) = (c.pts[k - 1].p, c.pts[k].p, c.pts[k + 1].p);
+    let (u, v) = (b - a, d - b);
+    let turn = u.cross(v).length().atan2(u.dot(v));
+    0.25 * u.length().max(v.length()) * turn
 }
 
 /// Carry a chord from each of `starts` (a point on a boundary, the face it comes from) across

@@ -10,6 +10,8 @@ mod build;
 mod cap;
 mod chords;
 mod curves;
+mod disc;
+pub mod pole;
 mod polygon;
 pub mod seam;
 mod strip;
@@ -44,6 +46,9 @@ pub enum Layout {
         depth: f64,
         cut_edges: usize,
     },
+    /// The O-grid of a round loop of fewer than four vertices (a disc, a sphere cap): its
+    /// ring meets the loop at the quarter points of its turning.
+    Disc { depth: f64, cut_edges: usize },
     /// A long narrow face whose long sides bend, cut across at their vertices, and any face's
     /// round ends capped: the blocks, and how many of the ends are capped.
     Strip { blocks: usize, caps: usize },
@@ -91,6 +96,9 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
     if holes.is_empty() {
         // as many ring blocks as the loop has corners by turning: four an O-grid; none for a
         // loop that turns inward somewhere (a concave corner)
+        if let Some(d) = disc::disc(face, outer.clone(), size, may_cut) {
+            return Some(d);
+        }
         let n = polygon::corners(face, &outer)?.len();
         return if n == 4 {
             o_grid(face, outer.clone(), size, may_cut)
@@ -313,7 +321,7 @@ fn split_marked(
     let vuv = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
     match layout {
         Layout::Single | Layout::Strip { .. } => None,
-        Layout::OGrid { .. } | Layout::Polygon { .. } => {
+        Layout::OGrid { .. } | Layout::Polygon { .. } | Layout::Disc { .. } => {
             // each corner: a loop vertex, or a mark cutting its edge
             let n = sp.at.len();
             let mut marks: Vec<Mark> = vec![];
@@ -377,6 +385,13 @@ fn split_marked(
                     )
                 })
                 .collect();
+            // one cut (an annulus of two circles): the block's sides go the whole way round
+            let run = |l: &SampledLoop, a: usize, z: usize| match n {
+                1 => (0..l.edges.len())
+                    .map(|j| l.edges[(a + j) % l.edges.len()])
+                    .collect(),
+                _ => run(l, a, z),
+            };
             let blocks = (0..n)
                 .map(|k| {
                     let sides = [

@@ -566,8 +566,10 @@ fn convert_face(
         corners: None,
         sampled: Default::default(),
     };
-    // a band round a periodic surface written without its seam gets one
-    Ok(crate::blocks::seam::seamed(&face).unwrap_or(face))
+    // a band round a periodic surface written without its seam gets one; a sphere face round
+    // or through a pole, a chart without one
+    let face = crate::blocks::seam::seamed(&face).unwrap_or(face);
+    Ok(crate::blocks::pole::charted(&face).unwrap_or(face))
 }
 
 /// The face's surface as the mesher evaluates it: B-splines and NURBS by our allocation-free

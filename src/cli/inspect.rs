@@ -113,6 +113,9 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             } => out!(
                 "  layout at size {size}: O-grid (no four real corners: the turning splits evenly at vertices {corners:?}; {cut_edges} edge(s) cut at the middle of their turn, the cut running on through any neighbour sharing it; ring depth {depth:.3})"
             ),
+            Layout::Disc { depth, cut_edges } => out!(
+                "  layout at size {size}: O-grid of a round loop (its ring meets the loop at the quarter points of its turning; {cut_edges} edge(s) cut there; ring depth {depth:.3})"
+            ),
             Layout::Strip { blocks, caps } => out!(
                 "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices; {caps} round end(s) capped with three blocks)"
             ),

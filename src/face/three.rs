@@ -49,8 +49,8 @@ pub(crate) fn mesh_three(
             );
         }
         let tol = Tolerances::for_size(size, ctx.opts);
-        let placed = project_welds(ctx, surf, &mesh, tol.weld, &mut skips)?;
-        let assigned = snap_to_nearest(ctx, surf, &mut mesh, &placed);
+        let mut placed = project_welds(ctx, surf, &mesh, tol.weld, &mut skips)?;
+        let assigned = snap_to_nearest(ctx, surf, &mut mesh, &mut placed, size);
         (placed, assigned)
     } else {
         (vec![], vec![])
@@ -140,28 +140,59 @@ fn project_welds(
     Ok(placed)
 }
 
-/// Each weld moves its nearest free interior node of the merged mesh onto itself (the
-/// soft-point method needs one Coons patch).
+/// A weld within this many element sizes of a boundary node, and nearer it than any interior
+/// node, takes that node: pulling an interior node onto a face corner turns its quads over.
+const ON_BOUNDARY: f64 = 0.25;
+
+/// Each weld takes the boundary node it lies on (within [`ON_BOUNDARY`] × size), or else moves
+/// its nearest free interior node of the merged mesh onto itself (the soft-point method needs
+/// one Coons patch).
 fn snap_to_nearest(
     ctx: &FaceContext,
     surf: &dyn FaceSurface,
     mesh: &mut QuadMesh,
-    placed: &[Placed],
+    placed: &mut [Placed],
+    size: f64,
 ) -> Vec<Assigned> {
     let interior = mesh.free_interior_nodes();
-    let targets: Vec<DVec3> = placed.iter().map(|p| p.point).collect();
-    snap_nearest(&mesh.nodes, &interior, &targets)
-        .into_iter()
-        .map(|t| {
-            let pl = &placed[t.target];
-            mesh.nodes[t.node] = pl.point;
-            mesh.uv[t.node] = pl.uv;
-            mesh.normals[t.node] = surf.normal(pl.uv) * ctx.outward;
-            Assigned {
-                placed: t.target,
-                node: t.node,
-                moved: t.distance,
+    let inside: std::collections::HashSet<usize> = interior.iter().copied().collect();
+    let nearest = |p: DVec3, among: &mut dyn Iterator<Item = usize>| {
+        among
+            .map(|i| (mesh.nodes[i].distance(p), i))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    let mut out = vec![];
+    let mut inner = vec![];
+    for (k, pl) in placed.iter_mut().enumerate() {
+        let rim = nearest(
+            pl.point,
+            &mut (0..mesh.nodes.len()).filter(|i| !inside.contains(i)),
+        );
+        let mid = nearest(pl.point, &mut interior.iter().copied());
+        match rim {
+            Some((d, node)) if d <= ON_BOUNDARY * size && mid.is_none_or(|m| d <= m.0) => {
+                pl.on_side = [true, true];
+                out.push(Assigned {
+                    placed: k,
+                    node,
+                    moved: 0.0,
+                });
             }
-        })
-        .collect()
+            _ => inner.push(k),
+        }
+    }
+    let targets: Vec<DVec3> = inner.iter().map(|&k| placed[k].point).collect();
+    for t in snap_nearest(&mesh.nodes, &interior, &targets) {
+        let k = inner[t.target];
+        let pl = &placed[k];
+        mesh.nodes[t.node] = pl.point;
+        mesh.uv[t.node] = pl.uv;
+        mesh.normals[t.node] = surf.normal(pl.uv) * ctx.outward;
+        out.push(Assigned {
+            placed: k,
+            node: t.node,
+            moved: t.distance,
+        });
+    }
+    out
 }

@@ -6,4 +6,5 @@ pub mod geom;
 pub mod model;
 pub mod param;
 pub mod placed;
+pub mod sphere;
 pub mod spline;
