@@ -581,14 +581,19 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
         _ => None,
     };
     let slow: Arc<dyn FaceSurface> = Arc::new(TruckSurface::new(s, clamp));
-    match fast {
+    let spline = match fast {
         Some((Some(b), _)) => FastSpline::from_bspline(&b, slow.clone())
             .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
             .unwrap_or(slow),
         Some((_, Some(n))) => FastSpline::from_nurbs(&n, slow.clone())
             .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
             .unwrap_or(slow),
-        _ => slow,
+        _ => return slow,
+    };
+    // a B-spline closed on itself is periodic there (a band written as one)
+    match crate::geometry::closed::Closed::of(&spline) {
+        Some(c) => Arc::new(c),
+        None => spline,
     }
 }
 
