@@ -566,10 +566,32 @@ fn convert_face(
         corners: None,
         sampled: Default::default(),
     };
+    let face = closed(face);
     // a band round a periodic surface written without its seam gets one; a sphere face round
     // or through a pole, a chart without one
     let face = crate::blocks::seam::seamed(&face).unwrap_or(face);
     Ok(crate::blocks::pole::charted(&face).unwrap_or(face))
+}
+
+/// The face on its B-spline read as periodic where the spline closes on itself (a band
+/// written as one, its seam run both ways), when its loops then close (with the seam
+/// [`crate::blocks::seam`] adds); as it was when they do not (a cap round a pole of a closed
+/// spline winds round it, where read as bounded it closes).
+fn closed(face: Face) -> Face {
+    use crate::geometry::param::sample_loops;
+    let Some(c) = crate::geometry::closed::Closed::of(&face.surface) else {
+        return face;
+    };
+    let periodic = Face {
+        surface: Arc::new(c),
+        sampled: Default::default(),
+        ..face.clone()
+    };
+    let periodic = crate::blocks::seam::seamed(&periodic).unwrap_or(periodic);
+    match sample_loops(&periodic).iter().all(|l| l.closes) {
+        true => periodic,
+        false => face,
+    }
 }
 
 /// The face's surface as the mesher evaluates it: B-splines and NURBS by our allocation-free
@@ -581,19 +603,14 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
         _ => None,
     };
     let slow: Arc<dyn FaceSurface> = Arc::new(TruckSurface::new(s, clamp));
-    let spline = match fast {
+    match fast {
         Some((Some(b), _)) => FastSpline::from_bspline(&b, slow.clone())
             .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
             .unwrap_or(slow),
         Some((_, Some(n))) => FastSpline::from_nurbs(&n, slow.clone())
             .map(|f| Arc::new(f) as Arc<dyn FaceSurface>)
             .unwrap_or(slow),
-        _ => return slow,
-    };
-    // a B-spline closed on itself is periodic there (a band written as one)
-    match crate::geometry::closed::Closed::of(&spline) {
-        Some(c) => Arc::new(c),
-        None => spline,
+        _ => slow,
     }
 }
 

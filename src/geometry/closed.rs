@@ -112,3 +112,45 @@ impl FaceSurface for Closed {
         self.inner.global_nearest(p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::geom::TruckSurface;
+    use truck_modeling::{BSplineSurface, KnotVec, Point3};
+
+    /// A square tube 20 high: degree 1 round a square in u (its first and last control
+    /// columns one, when `closed`), a line up in v.
+    fn tube(closed: bool) -> Arc<dyn FaceSurface> {
+        let mut square = [
+            (0.0, 0.0),
+            (10.0, 0.0),
+            (10.0, 10.0),
+            (0.0, 10.0),
+            (0.0, 0.0),
+        ];
+        if !closed {
+            square[4] = (0.0, 2.0);
+        }
+        let ku = KnotVec::from(vec![0.0, 0.0, 1.0, 2.0, 3.0, 4.0, 4.0]);
+        let kv = KnotVec::from(vec![0.0, 0.0, 1.0, 1.0]);
+        let cps = square
+            .iter()
+            .map(|&(x, y)| vec![Point3::new(x, y, 0.0), Point3::new(x, y, 20.0)])
+            .collect();
+        Arc::new(TruckSurface::new(BSplineSurface::new((ku, kv), cps), true))
+    }
+
+    #[test]
+    fn a_tube_closed_in_u_is_periodic_there_and_an_open_one_is_not() {
+        let s = tube(true);
+        let c = Closed::of(&s).expect("closed in u");
+        assert_eq!(c.periods(), (Some(4.0), None));
+        assert_eq!(c.bounds().0, None);
+        for u in [-3.5f64, 0.5, 4.5, 9.25] {
+            let inside = DVec2::new(u.rem_euclid(4.0), 0.3);
+            assert!(c.eval(DVec2::new(u, 0.3)).distance(s.eval(inside)) < 1e-12);
+        }
+        assert!(Closed::of(&tube(false)).is_none());
+    }
+}
