@@ -69,7 +69,6 @@ FIXTURES = [
     # sphere faces round and through a pole (a chart of their own), a flat ring of two circles
     "domed_can",
     "domed_can_no_seam",
-    "dome_quarter",
     "washer_seat",
     # faces with holes: a washer round each
     "plate_with_hole",

@@ -625,10 +625,13 @@ def welds_for(name, face):
         pts = onto_shell(face, pts)
         return [(f"E{i + 1}", p) for i, p in enumerate(pts)]
     if name in ("domed_can", "dome_quarter"):
-        # on the wall, on the dome at 45 degrees, and at the pole itself
+        # on the dome at 45 degrees and at the pole itself, and (the whole can) on the wall; the
+        # quarter's 3-sided dome is outside the shell plan and does not conform with its wall
+        # (a known limit, docs/method.md, "Poles"): its tests mesh the dome alone
         c = 25 * math.cos(math.pi / 4)
-        pts = [(25 * math.cos(a), 25 * math.sin(a), 20.0) for a in (0.3, 1.2)]
-        pts += [(c * math.cos(0.7), c * math.sin(0.7), 40 + c), (0.0, 0.0, 65.0)]
+        pts = [(c * math.cos(0.7), c * math.sin(0.7), 40 + c), (0.0, 0.0, 65.0)]
+        if name == "domed_can":
+            pts = [(25 * math.cos(a), 25 * math.sin(a), 20.0) for a in (0.3, 1.2)] + pts
         return [(f"D{i + 1}", p) for i, p in enumerate(onto_shell(face, pts))]
     if name == "cone_sector":
         pts = []

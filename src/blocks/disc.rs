@@ -3,7 +3,7 @@
 //! Its four ring blocks meet the loop at the quarter points of its turning, from its first
 //! vertex; the inner block is the square those points make, moved inward.
 
-use super::turning::{cuts_inside, edge_of, inner_corners, SMOOTH_DEG};
+use super::turning::{edge_of, inner_corners, SMOOTH_DEG};
 use super::{Layout, Split};
 use crate::geometry::model::Face;
 use crate::geometry::param::SampledLoop;
@@ -76,17 +76,5 @@ pub(super) fn disc(
         .max(0.5 * length / std::f64::consts::TAU)
         .min(0.25 * quarter);
     let inner_uv = inner_corners(face, &outer, &at, depth);
-    let quad_area: f64 = (0..4)
-        .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
-        .sum();
-    (quad_area > 0.0 && cuts_inside(&outer, &at, &inner_uv)).then_some((
-        Layout::Disc { depth, cut_edges },
-        Split {
-            outer,
-            hole: None,
-            inner_holes: vec![],
-            inner_uv,
-            at,
-        },
-    ))
+    super::four_round(Layout::Disc { depth, cut_edges }, outer, at, inner_uv)
 }

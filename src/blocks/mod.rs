@@ -187,17 +187,28 @@ fn o_grid(
     // a fillet's middle is cut inside its edge, when no other face shares it
     let (at, cut_edges) = cut_points(face, &outer, &at_v, cs, may_cut)?;
     let inner_uv = inner_corners(face, &outer, &at, depth);
-    // the inner block counter-clockwise, every cut inside the face
+    let layout = Layout::OGrid {
+        corners: cs,
+        depth,
+        cut_edges,
+    };
+    four_round(layout, outer, at, inner_uv)
+}
+
+/// An O-grid's split, when its inner block runs counter-clockwise and every cut (and the
+/// inner block's sides) keeps inside the face.
+fn four_round(
+    layout: Layout,
+    outer: SampledLoop,
+    at: Vec<(usize, f64)>,
+    inner_uv: Vec<DVec2>,
+) -> Option<(Layout, Split)> {
     let quad_area: f64 = (0..4)
         .map(|k| inner_uv[k].perp_dot(inner_uv[(k + 1) % 4]))
         .sum();
     let ok = quad_area > 0.0 && cuts_inside(&outer, &at, &inner_uv);
     ok.then_some((
-        Layout::OGrid {
-            corners: cs,
-            depth,
-            cut_edges,
-        },
+        layout,
         Split {
             outer,
             hole: None,
