@@ -64,26 +64,44 @@ fn sagitta(c: &Chain, f: f64) -> f64 {
     0.25 * u.length().max(v.length()) * turn
 }
 
+/// The box round a 4-sided face's sides, widened by `pad`; None for any other face.
+fn side_box(an: &Analysis, pad: f64) -> Option<(DVec3, DVec3)> {
+    let sides = four(an)?;
+    let (lo, hi) = sides.iter().flat_map(|c| c.pts.iter()).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+    );
+    let pad = DVec3::splat(pad + 1e-3 * (hi - lo).length());
+    Some((lo - pad, hi + pad))
+}
+
 /// Carry a chord from each of `starts` (a point on a boundary, the face it comes from) across
-/// the 4-sided faces; `None` when a start lands on no face that can take it (the caller then
-/// does not cut that edge). Returns each face's cuts.
+/// the 4-sided faces. Returns each face's cuts, or every start that lands on no face that can
+/// take it (the caller then does not cut those edges, all in one go: one at a time, a file of
+/// 2000 faces went round the whole split once a failure).
 pub(super) fn propagate(
     faces: &[Face],
     analyses: &[Analysis],
     starts: &[(usize, DVec3)],
     tol: f64,
-) -> Result<Vec<Cuts>, usize> {
+) -> Result<Vec<Cuts>, Vec<usize>> {
     let mut cuts = vec![Cuts::default(); faces.len()];
+    // a face is only looked at where its sides' box holds the point
+    let boxes: Vec<Option<(DVec3, DVec3)>> = analyses.iter().map(|a| side_box(a, tol)).collect();
+    let holds = |h: usize, p: DVec3| {
+        boxes[h].is_some_and(|(lo, hi)| p.cmpge(lo).all() && p.cmple(hi).all())
+    };
+    let mut failed = vec![];
     for (n, &(from, p0)) in starts.iter().enumerate() {
         let (mut from, mut p) = (from, p0);
         let mut first = true;
         for _ in 0..=4 * faces.len() {
             let next = (0..faces.len())
-                .filter(|&h| h != from)
+                .filter(|&h| h != from && holds(h, p))
                 .find_map(|h| on_side(&analyses[h], p, tol).map(|(k, f)| (h, k, f)));
             let Some((h, k, f)) = next else {
                 if first {
-                    return Err(n);
+                    failed.push(n);
                 }
                 break;
             };
@@ -98,7 +116,10 @@ pub(super) fn propagate(
             }
             list.push(f);
             // on to the opposite side at the same fraction
-            let sides = four(&analyses[h]).ok_or(n)?;
+            let Some(sides) = four(&analyses[h]) else {
+                failed.push(n);
+                break;
+            };
             let opposite = sides[k ^ 1].point_at(f);
             p = match opposite.seg {
                 Some((e, t, _)) => faces[h].edges[e].curve.eval(t),
@@ -106,6 +127,9 @@ pub(super) fn propagate(
             };
             from = h;
         }
+    }
+    if !failed.is_empty() {
+        return Err(failed);
     }
     for c in &mut cuts {
         c.s.sort_by(f64::total_cmp);

@@ -512,9 +512,7 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
         let from: Vec<(usize, DVec3)> = starts.iter().map(|&(f, p, _)| (f, p)).collect();
         match chords::propagate(&out, &analyses, &from, tol) {
             Ok(cuts) => return cut_along_chords(out, &origin, &analyses, &cuts),
-            Err(n) => {
-                strict.insert(starts[n].2);
-            }
+            Err(failed) => strict.extend(failed.into_iter().map(|n| starts[n].2)),
         }
     }
     faces.iter().map(|&f| f.clone()).collect()

@@ -8,6 +8,29 @@ use weldmap::model::Face;
 use weldmap::sides::{analyse, Sides};
 use weldmap::step;
 
+/// The faces of each part as `mesh` meshes them: each shell, the consecutive shells of one
+/// product instance (a solid and its voids) together, and any face in no shell.
+fn part_groups(model: &step::StepModel) -> Vec<Vec<&Face>> {
+    let mut groups: Vec<Vec<&Face>> = vec![];
+    let name = |k: usize| model.parts.get(k).and_then(|p| p.name.as_ref());
+    for (s, range) in model.shells.iter().enumerate() {
+        let faces = model.faces.iter().filter(|f| range.contains(&f.index));
+        match groups.last_mut() {
+            Some(g) if s > 0 && name(s).is_some() && name(s) == name(s - 1) => g.extend(faces),
+            _ => groups.push(faces.collect()),
+        }
+    }
+    let alone: Vec<&Face> = model
+        .faces
+        .iter()
+        .filter(|f| !model.shells.iter().any(|r| r.contains(&f.index)))
+        .collect();
+    if !alone.is_empty() {
+        groups.push(alone);
+    }
+    groups
+}
+
 /// An assembly's product tree, each placed part under its parents with its faces and the box
 /// round its vertices (where OpenCASCADE puts the same instance's vertices).
 fn tree(model: &step::StepModel) {
@@ -77,9 +100,15 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             d.reason
         );
     }
-    let all: Vec<&Face> = model.faces.iter().collect();
-    let split = size
-        .map(|s| blocks::split_faces(&all, Some(s)))
+    // split as `mesh` splits: each part on its own (chords do not run from part to part; all
+    // 2046 faces of an 18-part file at once held 7.6 GB)
+    let split: Vec<Face> = size
+        .map(|s| {
+            part_groups(&model)
+                .iter()
+                .flat_map(|g| blocks::split_faces(g, Some(s)))
+                .collect()
+        })
         .unwrap_or_default();
     for face in &model.faces {
         describe(face);
