@@ -3,7 +3,7 @@
 //! Its four ring blocks meet the loop at the quarter points of its turning, from its first
 //! vertex; the inner block is the square those points make, moved inward.
 
-use super::turning::{edge_of, inner_corners, SMOOTH_DEG};
+use super::turning::{edges_cut, inner_corners, SMOOTH_DEG};
 use super::{Layout, Split};
 use crate::geometry::model::Face;
 use crate::geometry::param::SampledLoop;
@@ -59,15 +59,7 @@ pub(super) fn disc(
             f => ((start + k as usize) % n, f),
         });
     }
-    let mut cut_edges = 0;
-    for &(m, f) in &at[1..] {
-        if f > 0.0 || !outer.vertex_at.contains(&m) {
-            if !may_cut(outer.edges[edge_of(&outer, m)?].edge) {
-                return None;
-            }
-            cut_edges += 1;
-        }
-    }
+    let cut_edges = edges_cut(&outer, &at, may_cut)?;
     let quarter = length / 4.0;
     if 0.25 * quarter < size {
         return None;

@@ -8,7 +8,7 @@
 
 use crate::geometry::model::{Face, LoopEdge};
 use crate::geometry::param::{sample_loops, SampledLoop};
-use crate::geometry::sphere::{fit, SphereChart};
+use crate::geometry::sphere::{fit, regular_normal, SphereChart};
 use glam::{DVec2, DVec3};
 use std::sync::Arc;
 
@@ -33,9 +33,7 @@ fn principal_sense(face: &Face, near: &[DVec2], centre: DVec3) -> Option<f64> {
             DVec2::new(0.0, uv.y)
         };
         let d = face.surface.derivs(on);
-        let n = d.su.cross(d.sv);
-        (n.length() > 0.5 * d.su.length() * d.sv.length() && n.length() > 0.0)
-            .then(|| n.dot(d.p - centre).signum())
+        regular_normal(&d).map(|n| n.dot(d.p - centre).signum())
     })
 }
 
@@ -72,11 +70,11 @@ pub fn charted(face: &Face) -> Option<Face> {
             area += (l.pts[k].p - centre).cross(l.pts[(k + 1) % n].p - centre);
         }
     }
-    // +1 when the face's outward side looks away from the centre
-    let away = principal_sense(face, &all, centre)? * if face.orientation { 1.0 } else { -1.0 };
     if area.length() <= 1e-9 * radius * radius {
         return None;
     }
+    // +1 when the face's outward side looks away from the centre
+    let away = principal_sense(face, &all, centre)? * if face.orientation { 1.0 } else { -1.0 };
     let chart = SphereChart::new(centre, radius, away * area);
     // the antipode is the chart's one singular point: the face keeps well away from it
     let reach = chart.reach(0.9 * std::f64::consts::PI);

@@ -192,19 +192,31 @@ pub(super) fn cut_points(
     corners: impl IntoIterator<Item = usize>,
     may_cut: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<(usize, f64)>, usize)> {
-    let mut at = vec![];
-    let mut cut_edges = 0;
-    for v in corners {
-        let (m, frac) = turn_middle(face, lp, at_vertex, v);
+    let at: Vec<(usize, f64)> = corners
+        .into_iter()
+        .map(|v| turn_middle(face, lp, at_vertex, v))
+        .collect();
+    let cut_edges = edges_cut(lp, &at, may_cut)?;
+    Some((at, cut_edges))
+}
+
+/// How many of the points `at` (sample, fraction) fall inside an edge rather than on a loop
+/// vertex; None when such an edge may not be cut.
+pub(super) fn edges_cut(
+    lp: &SampledLoop,
+    at: &[(usize, f64)],
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<usize> {
+    let mut cut = 0;
+    for &(m, frac) in at {
         if frac > 0.0 || !lp.vertex_at.contains(&m) {
             if !may_cut(lp.edges[edge_of(lp, m)?].edge) {
                 return None;
             }
-            cut_edges += 1;
+            cut += 1;
         }
-        at.push((m, frac));
     }
-    Some((at, cut_edges))
+    Some(cut)
 }
 
 /// The inner polygon of an O-grid: each cut point moved `depth` inward, in (u,v).

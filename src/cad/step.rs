@@ -566,31 +566,30 @@ fn convert_face(
         corners: None,
         sampled: Default::default(),
     };
-    let face = closed(face);
-    // a band round a periodic surface written without its seam gets one; a sphere face round
-    // or through a pole, a chart without one
-    let face = crate::blocks::seam::seamed(&face).unwrap_or(face);
+    // a sphere face round or through a pole gets a chart without one
+    let face = seamed(face);
     Ok(crate::blocks::pole::charted(&face).unwrap_or(face))
 }
 
-/// The face on its B-spline read as periodic where the spline closes on itself (a band
-/// written as one, its seam run both ways), when its loops then close (with the seam
-/// [`crate::blocks::seam`] adds); as it was when they do not (a cap round a pole of a closed
-/// spline winds round it, where read as bounded it closes).
-fn closed(face: Face) -> Face {
+/// The face with a seam of its own when it is a band round a periodic surface written without
+/// one ([`crate::blocks::seam`]); on its B-spline read as periodic where the spline closes on
+/// itself (a band written as one, its seam run both ways) when its loops then close, as it was
+/// when they do not (a cap round a pole of a closed spline winds round it, where read as
+/// bounded it closes).
+fn seamed(face: Face) -> Face {
     use crate::geometry::param::sample_loops;
+    let seam = |f: Face| crate::blocks::seam::seamed(&f).unwrap_or(f);
     let Some(c) = crate::geometry::closed::Closed::of(&face.surface) else {
-        return face;
+        return seam(face);
     };
-    let periodic = Face {
+    let periodic = seam(Face {
         surface: Arc::new(c),
         sampled: Default::default(),
         ..face.clone()
-    };
-    let periodic = crate::blocks::seam::seamed(&periodic).unwrap_or(periodic);
+    });
     match sample_loops(&periodic).iter().all(|l| l.closes) {
         true => periodic,
-        false => face,
+        false => seam(face),
     }
 }
 

@@ -156,20 +156,20 @@ fn snap_to_nearest(
 ) -> Vec<Assigned> {
     let interior = mesh.free_interior_nodes();
     let inside: std::collections::HashSet<usize> = interior.iter().copied().collect();
-    let nearest = |p: DVec3, among: &mut dyn Iterator<Item = usize>| {
+    let rim: Vec<usize> = (0..mesh.nodes.len())
+        .filter(|i| !inside.contains(i))
+        .collect();
+    let nearest = |p: DVec3, among: &[usize]| {
         among
-            .map(|i| (mesh.nodes[i].distance(p), i))
+            .iter()
+            .map(|&i| (mesh.nodes[i].distance(p), i))
             .min_by(|a, b| a.0.total_cmp(&b.0))
     };
     let mut out = vec![];
     let mut inner = vec![];
     for (k, pl) in placed.iter_mut().enumerate() {
-        let rim = nearest(
-            pl.point,
-            &mut (0..mesh.nodes.len()).filter(|i| !inside.contains(i)),
-        );
-        let mid = nearest(pl.point, &mut interior.iter().copied());
-        match rim {
+        let mid = nearest(pl.point, &interior);
+        match nearest(pl.point, &rim) {
             Some((d, node)) if d <= ON_BOUNDARY * size && mid.is_none_or(|m| d <= m.0) => {
                 pl.on_side = [true, true];
                 out.push(Assigned {

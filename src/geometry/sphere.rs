@@ -101,24 +101,29 @@ impl FaceSurface for SphereChart {
     }
 }
 
+/// `Su × Sv` where the parametrisation is regular (its derivatives neither vanish nor run
+/// near parallel, as they do at a pole), None elsewhere.
+pub fn regular_normal(d: &SurfacePoint) -> Option<DVec3> {
+    let n = d.su.cross(d.sv);
+    (n.length() > 0.5 * d.su.length() * d.sv.length() && n.length() > 0.0).then_some(n)
+}
+
 /// The centre and radius of `surface` when it is a sphere, to rounding: the normal lines at
 /// two regular points of `near` meet at the centre, and every
 /// point of `near` is that far from it, its normal along the radius.
 pub fn fit(surface: &Arc<dyn FaceSurface>, near: &[DVec2]) -> Option<(DVec3, f64)> {
-    let regular: Vec<(DVec2, DVec3, DVec3)> = near
+    let regular: Vec<(DVec3, DVec3)> = near
         .iter()
         .step_by((near.len() / 64).max(1))
         .filter_map(|&uv| {
             let d = surface.derivs(uv);
-            let n = d.su.cross(d.sv);
-            (n.length() > 0.5 * d.su.length() * d.sv.length() && n.length() > 0.0)
-                .then(|| (uv, d.p, n.normalize()))
+            regular_normal(&d).map(|n| (d.p, n.normalize()))
         })
         .collect();
-    let &(_, p, n) = regular.first()?;
-    let &(_, q, m) = regular
+    let &(p, n) = regular.first()?;
+    let &(q, m) = regular
         .iter()
-        .max_by(|x, y| x.2.cross(n).length().total_cmp(&y.2.cross(n).length()))?;
+        .max_by(|x, y| x.1.cross(n).length().total_cmp(&y.1.cross(n).length()))?;
     // the points nearest each other on the two normal lines p + s·n, q + t·m (a normal's
     // sense is not trusted: past a pole the parametrisation turns over)
     let (b, w) = (n.dot(m), p - q);
@@ -132,7 +137,7 @@ pub fn fit(surface: &Arc<dyn FaceSurface>, near: &[DVec2]) -> Option<(DVec3, f64
     let centre = 0.5 * ((p + s * n) + (q + t * m));
     let radius = centre.distance(p);
     let tol = 1e-7 * radius.max(1e-300);
-    let ok = regular.iter().all(|&(_, s, nn)| {
+    let ok = regular.iter().all(|&(s, nn)| {
         (s.distance(centre) - radius).abs() <= tol && nn.cross(s - centre).length() <= 1e-6 * radius
     }) && near
         .iter()
