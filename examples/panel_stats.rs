@@ -20,8 +20,12 @@ fn main() {
         let mut why: BTreeMap<String, Vec<u64>> = BTreeMap::new();
         let mut failing_sum = 0.0;
         let mut meshed = 0;
+        // holes, those of radius ≥ size / 2, and washers of two rings or more
+        let (mut holes, mut big, mut washed) = (0, 0, 0);
         for seed in first..first + n {
             let p = panel(seed, Some(outline));
+            holes += p.holes.len();
+            big += p.holes.iter().filter(|h| h.radius >= 0.5 * p.size).count();
             let opts = MeshOptions {
                 size: Some(p.size),
                 method: Method::Constrained,
@@ -40,6 +44,12 @@ fn main() {
                         .map_or(0.0, |(_, m)| m.min);
                     meshed += 1;
                     failing_sum += failing;
+                    washed += s
+                        .reports
+                        .iter()
+                        .flat_map(|r| &r.washers)
+                        .filter(|w| w.rings >= 2)
+                        .count();
                     let rule = weldmap::mesh::invariants::short_cad_edges([&p.face], p.size);
                     let defects = weldmap::mesh::invariants::check(&s.mesh, p.size, &rule);
                     let far = s.reports.iter().flat_map(|r| &r.welds).find(|w| {
@@ -82,7 +92,8 @@ fn main() {
             }
         }
         println!(
-            "{outline:?}: {good}/{n} good, mean failing {:.2} % over the {meshed} meshed",
+            "{outline:?}: {good}/{n} good, mean failing {:.2} % over the {meshed} meshed; \
+             {washed} washers of 2+ rings for {holes} holes ({big} of radius >= size/2)",
             100.0 * failing_sum / meshed.max(1) as f64
         );
         for (w, seeds) in &why {

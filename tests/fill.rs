@@ -146,10 +146,12 @@ proptest! {
         for v in outer.iter().chain(&hole) {
             prop_assert!(m.nodes.iter().any(|n| (n.x - v.0).abs() < 1e-9 && (n.y - v.1).abs() < 1e-9));
         }
-        // every weld a vertex at its own point
+        // every weld a vertex at its own point, or the boundary node within a quarter size
         prop_assert_eq!(fill.report.welds.len(), ws.len());
         for w in &fill.report.welds {
-            prop_assert!(w.node_distance < 1e-9);
+            let beside = w.placement == weldmap::report::Placement::OnBoundary
+                && w.node_distance <= 0.25 * size + 1e-9;
+            prop_assert!(w.node_distance < 1e-9 || beside, "weld {} {} off", w.id, w.node_distance);
         }
     }
 }

@@ -12,11 +12,12 @@ use crate::geometry::model::Face;
 use crate::geometry::param::{sample_loops, unwrap_near, Chain};
 use crate::mesh::{Block, QuadMesh, WeldNode};
 use crate::options::{MeshOptions, Tolerances};
-use crate::report::{FaceReport, FaceStatus, Placement, WeldReport, WeldSkips};
+use crate::report::{FaceReport, FaceStatus, Placement, WasherReport, WeldReport, WeldSkips};
 use glam::{DMat2, DVec2, DVec3};
 use spade::Point2;
 
 mod quad;
+mod rings;
 mod tri;
 
 pub use quad::fill_quads;
@@ -323,7 +324,15 @@ impl<'a> Start<'a> {
         let flat = FlatMap::at_middle(surf, &b.nodes).map_err(unmappable(face, fo))?;
         let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
         let mut nodes = b.nodes.clone();
-        let placed = place_welds(surf, welds, &mut nodes, b.tol, fo.weld_tol, &mut skips)?;
+        let snap = ON_BOUNDARY * fo.size;
+        let placed = place_welds(
+            surf,
+            welds,
+            &mut nodes,
+            [b.tol, snap],
+            fo.weld_tol,
+            &mut skips,
+        )?;
         Ok(Start {
             b,
             flat,
@@ -407,14 +416,22 @@ pub(super) struct FillWeld {
     /// Its position: its boundary node's, or its projection onto the surface.
     pub(super) point: DVec3,
     pub(super) offset: f64,
+    /// It took the boundary node beside it (nearer than [`ON_BOUNDARY`] × size).
+    pub(super) on_boundary: bool,
 }
 
-/// Project each weld; one on a boundary node takes it, the others are appended to `nodes`.
+/// A weld nearer a boundary node than this, in element sizes, takes it: a node of its own so
+/// near the boundary would leave the elements between them thin (the placement rule of the
+/// 3-sided faces).
+const ON_BOUNDARY: f64 = 0.25;
+
+/// Project each weld; one on a boundary node (within `tol[0]`, or `tol[1]` of the boundary's
+/// nodes) takes it, the others are appended to `nodes`.
 pub(super) fn place_welds(
     surf: &dyn FaceSurface,
     welds: &[Weld],
     nodes: &mut Vec<Node>,
-    tol: f64,
+    [tol, snap]: [f64; 2],
     weld_tol: f64,
     skips: &mut WeldSkips,
 ) -> Result<Vec<FillWeld>> {
@@ -431,9 +448,14 @@ pub(super) fn place_welds(
             skips.bad(w, crate::face::welds::off_surface(pr.distance, weld_tol))?;
             continue;
         }
+        let beside = (0..boundary)
+            .map(|i| (nodes[i].p.distance(pr.point), i))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .filter(|&(d, _)| d <= snap.max(tol));
         let vertex = match nodes.iter().position(|n| n.p.distance(pr.point) <= tol) {
             // on a node already (the boundary's, or an earlier weld's): it is the weld's node
             Some(i) => i,
+            None if beside.is_some() => beside.map_or(0, |b| b.1),
             None => {
                 nodes.push(Node {
                     uv: unwrap_near(surf, pr.uv, hint),
@@ -442,7 +464,8 @@ pub(super) fn place_welds(
                 nodes.len() - 1
             }
         };
-        let point = if vertex < boundary {
+        let on_boundary = vertex < boundary && nodes[vertex].p.distance(pr.point) > tol;
+        let point = if vertex < boundary && !on_boundary {
             nodes[vertex].p
         } else {
             pr.point
@@ -452,6 +475,7 @@ pub(super) fn place_welds(
             vertex,
             point,
             offset: pr.distance,
+            on_boundary,
         });
     }
     Ok(placed)
@@ -482,6 +506,7 @@ pub(super) fn finish_fill(
         vertex: vi,
         point,
         offset,
+        on_boundary,
     } in placed
     {
         let w = &welds[weld];
@@ -504,7 +529,11 @@ pub(super) fn finish_fill(
             snap_distance: 0.0,
             node_distance: mesh.nodes[vi].distance(point),
             shared: false,
-            placement: Placement::OnNode,
+            placement: if on_boundary {
+                Placement::OnBoundary
+            } else {
+                Placement::OnNode
+            },
             diameter: w.diameter,
             edge_distance: f64::INFINITY,
         });

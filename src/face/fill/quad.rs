@@ -4,6 +4,7 @@
 //! its centre (a quad into four, a triangle into three), and the inner nodes are smoothed. The
 //! boundary nodes are the neighbours' where they meshed; the welds are nodes.
 
+use super::rings::{make_rings, Rings};
 use super::*;
 use crate::mesh::relax::{relax, score, untangle};
 use crate::tfi::sides::vertex_angles;
@@ -43,15 +44,21 @@ pub fn fill_quads(
         placed,
         skips,
     } = Start::of(face, welds, fixed, fo, true)?;
-    // Step 4: every other boundary node and the welds, triangulated at twice the size
-    let coarse = coarse_boundary(face, &b);
-    let (mut verts, tris) =
-        coarse_mesh(&b, &flat, &nodes, &coarse, fo).map_err(unmappable(face, fo))?;
-    // Step 5: pairs of triangles into quads, where the quad is good
-    let cells = join_pairs(surf, &flat, &verts, &tris, &b, &coarse);
-    // Step 6: every cell split at its edges' middles and its centre
-    let mut mesh = split_cells(face, &flat, &mut verts, &cells, &b, &coarse, nodes);
-    // Step 7: the inner nodes smoothed, boundary and weld nodes fixed
+    let mut nodes = nodes;
+    let welds_at = b.nodes.len()..nodes.len();
+    // Step 4: rings of quads along the loops (washers round the holes)
+    let cycles: Vec<Vec<usize>> = b.ranges.iter().map(|r| r.clone().collect()).collect();
+    let weld_nodes: Vec<usize> = welds_at.clone().collect();
+    let rings = make_rings(surf, &flat, &mut nodes, &cycles, &weld_nodes);
+    let lp = Loops::of(face, &b, &rings, welds_at, nodes.len());
+    // Step 5: every other node of the loops inside the rings and the welds, triangulated at
+    // twice the size
+    let (mut verts, tris) = coarse_mesh(&lp, &flat, &nodes, fo).map_err(unmappable(face, fo))?;
+    // Step 6: pairs of triangles into quads, where the quad is good
+    let cells = join_pairs(surf, &verts, &tris, &lp);
+    // Step 7: every cell split at its edges' middles and its centre
+    let mut mesh = split_cells(face, &flat, &mut verts, &cells, &lp, nodes, &rings.quads);
+    // Step 8: the inner nodes smoothed (the rings' too), boundary and weld nodes fixed
     let mut free = vec![true; mesh.nodes.len()];
     free[..b.nodes.len()].fill(false);
     for w in &placed {
@@ -62,7 +69,56 @@ pub fn fill_quads(
     untangle(&mut mesh, &movable, surf, UNTANGLE_ROUNDS);
     relax(&mut mesh, &movable, surf, SWEEPS);
     let warnings = vec![format!("{}: filled with quads (the all-quad fill)", fo.why)];
-    finish_fill(face, welds, mesh, placed, skips, warnings)
+    let mut fill = finish_fill(face, welds, mesh, placed, skips, warnings)?;
+    fill.report.washers = (1..b.ranges.len())
+        .filter(|&l| rings.rings[l] > 0)
+        .map(|l| WasherReport {
+            hole: l,
+            rings: rings.rings[l],
+            hole_nodes: b.ranges[l].len(),
+        })
+        .collect();
+    Ok(fill)
+}
+
+/// The loops the triangulation meets: the rings' innermost (or the face's loops where they
+/// have none), which of their nodes are coarse, and where each node is on them.
+struct Loops {
+    cycles: Vec<Vec<usize>>,
+    /// Per node: its loop and place on it.
+    at: Vec<Option<(usize, usize)>>,
+    coarse: Vec<bool>,
+    /// The welds' nodes.
+    welds: std::ops::Range<usize>,
+}
+
+impl Loops {
+    fn of(
+        face: &Face,
+        b: &Boundary,
+        rings: &Rings,
+        welds: std::ops::Range<usize>,
+        n: usize,
+    ) -> Loops {
+        let own = coarse_boundary(face, b);
+        let mut at = vec![None; n];
+        let mut coarse = vec![false; n];
+        for (l, c) in rings.loops.iter().enumerate() {
+            for (k, &v) in c.iter().enumerate() {
+                at[v] = Some((l, k));
+                coarse[v] = match rings.parity[l] {
+                    Some(offset) => k % 2 == offset,
+                    None => own[v],
+                };
+            }
+        }
+        Loops {
+            cycles: rings.loops.clone(),
+            at,
+            coarse,
+            welds,
+        }
+    }
 }
 
 /// Per loop, whether its even- or odd-numbered nodes are the coarse ones: those that put the
@@ -102,18 +158,24 @@ struct Coarse {
 }
 
 fn coarse_mesh(
-    b: &Boundary,
+    lp: &Loops,
     flat: &FlatMap,
     nodes: &[Node],
-    coarse: &[bool],
     fo: &FillOptions,
 ) -> std::result::Result<(Coarse, Vec<[usize; 3]>), String> {
-    let mut fine: Vec<usize> = (0..b.nodes.len()).filter(|&k| coarse[k]).collect();
-    fine.extend(b.nodes.len()..nodes.len());
+    let mut fine: Vec<usize> = lp
+        .cycles
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|&k| lp.coarse[k])
+        .collect();
+    // the welds a ring took are loop nodes already
+    fine.extend(lp.welds.clone().filter(|&w| lp.at[w].is_none()));
     let index: HashMap<usize, usize> = fine.iter().enumerate().map(|(c, &f)| (f, c)).collect();
     let mut constraints = vec![];
-    for r in &b.ranges {
-        let ring: Vec<usize> = r.clone().filter(|&k| coarse[k]).collect();
+    for cycle in &lp.cycles {
+        let ring: Vec<usize> = cycle.iter().copied().filter(|&k| lp.coarse[k]).collect();
         for j in 0..ring.len() {
             constraints.push([index[&ring[j]], index[&ring[(j + 1) % ring.len()]]]);
         }
@@ -160,17 +222,13 @@ fn coarse_mesh(
 
 /// Whether the coarse edge a–b is a boundary edge (two coarse nodes of one loop, one node
 /// apart): its middle is that fine node.
-fn boundary_middle(b: &Boundary, c: &Coarse, coarse: &[bool], a: usize, z: usize) -> Option<usize> {
-    let (fa, fz) = (c.fine[a], c.fine[z]);
-    if fa >= b.nodes.len() || fz >= b.nodes.len() {
+fn boundary_middle(lp: &Loops, c: &Coarse, a: usize, z: usize) -> Option<usize> {
+    let (la, ia) = lp.at.get(c.fine[a]).copied().flatten()?;
+    let (lz, iz) = lp.at.get(c.fine[z]).copied().flatten()?;
+    if la != lz {
         return None;
     }
-    let r = b.ranges.iter().find(|r| r.contains(&fa))?;
-    if !r.contains(&fz) {
-        return None;
-    }
-    let n = r.len();
-    let (ia, iz) = (fa - r.start, fz - r.start);
+    let n = lp.cycles[la].len();
     let mid = if (ia + 2) % n == iz {
         (ia + 1) % n
     } else if (iz + 2) % n == ia {
@@ -178,21 +236,13 @@ fn boundary_middle(b: &Boundary, c: &Coarse, coarse: &[bool], a: usize, z: usize
     } else {
         return None;
     };
-    let m = r.start + mid;
-    (!coarse[m]).then_some(m)
+    let m = lp.cycles[la][mid];
+    (!lp.coarse[m]).then_some(m)
 }
 
 /// Join triangle pairs across inner edges into quads, best first, where the quad scores at
 /// least [`JOIN_SCORE`].
-fn join_pairs(
-    surf: &dyn FaceSurface,
-    flat: &FlatMap,
-    c: &Coarse,
-    tris: &[[usize; 3]],
-    b: &Boundary,
-    coarse: &[bool],
-) -> Vec<Cell> {
-    let _ = flat;
+fn join_pairs(surf: &dyn FaceSurface, c: &Coarse, tris: &[[usize; 3]], lp: &Loops) -> Vec<Cell> {
     let mut by_edge: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
     for (t, tri) in tris.iter().enumerate() {
         for k in 0..3 {
@@ -206,7 +256,7 @@ fn join_pairs(
     let p3 = |k: usize| surf.eval(c.uv[k]);
     let mut pairs: Vec<(f64, usize, usize, [usize; 4])> = vec![];
     for (&(a, z), uses) in &by_edge {
-        if uses.len() != 2 || boundary_middle(b, c, coarse, a, z).is_some() {
+        if uses.len() != 2 || boundary_middle(lp, c, a, z).is_some() {
             continue;
         }
         let ((t1, k1), (t2, k2)) = (uses[0], uses[1]);
@@ -290,16 +340,17 @@ fn augment(
     false
 }
 
-/// Split every cell at its edges' middles and its centre into quads: the fine mesh. Its first
-/// nodes are `nodes` (boundary, then welds); new ones follow.
+/// Split every cell at its edges' middles and its centre into quads: the fine mesh, with the
+/// rings' quads `ring_quads`. Its first nodes are `nodes` (boundary, welds, rings); new ones
+/// follow.
 fn split_cells(
     face: &Face,
     flat: &FlatMap,
     c: &mut Coarse,
     cells: &[Cell],
-    b: &Boundary,
-    coarse: &[bool],
+    lp: &Loops,
     nodes: Vec<Node>,
+    ring_quads: &[[usize; 4]],
 ) -> QuadMesh {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let outward = if face.orientation { 1.0 } else { -1.0 };
@@ -332,7 +383,7 @@ fn split_cells(
         if let Some(&m) = middles.get(&key) {
             return m;
         }
-        let m = match boundary_middle(b, c, coarse, a, z) {
+        let m = match boundary_middle(lp, c, a, z) {
             Some(m) => m,
             None => add(mesh, uv_of(0.5 * (flat_of(c.uv[a]) + flat_of(c.uv[z])))),
         };
@@ -362,6 +413,7 @@ fn split_cells(
             mesh.quads.push(q);
         }
     }
+    mesh.quads.extend_from_slice(ring_quads);
     // counter-clockwise in the flat map; outward as the surface's normals say
     for q in &mut mesh.quads {
         let p = q.map(|i| mesh.nodes[i]);
