@@ -79,3 +79,27 @@ fn the_first_forty_of_each_holding_kind_mesh_soundly() {
         }
     }
 }
+
+/// Named regression (issue #29): a hole's washer ring turns round a sharp corner (a node of
+/// its loop over 225° on the face's side) in three ring nodes, and the middle one must be a
+/// coarse node of the fill's triangulation. On a middle it bulged into its coarse cell and
+/// turned the cell's quads over: these rounded panels had two inverted quads each. Now their
+/// washers are kept (a fill that still turned a quad over would be made again without rings,
+/// and report none) and nothing is turned over.
+#[test]
+fn washers_turn_round_sharp_corners_on_coarse_nodes() {
+    for seed in [6, 16, 26, 38] {
+        let p = panel(seed, Some(Outline::Rounded));
+        let opts = MeshOptions {
+            size: Some(p.size),
+            method: Method::Constrained,
+            ..Default::default()
+        };
+        let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+        let rule = short_cad_edges([&p.face], p.size);
+        let d = check(&s.mesh, p.size, &rule);
+        assert_eq!(d.inverted, 0, "{p:?}: {d}");
+        let washers = s.reports.iter().flat_map(|r| &r.washers).count();
+        assert!(washers >= 2, "{p:?}: {washers} washers");
+    }
+}

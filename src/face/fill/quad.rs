@@ -34,7 +34,6 @@ pub fn fill_quads(
     fixed: &[[DVec3; 2]],
     fo: &FillOptions,
 ) -> Result<Fill> {
-    let surf: &dyn FaceSurface = face.surface.as_ref();
     // Steps 1-3: boundary nodes, each loop an even count (a quad mesh's boundary has one); the
     // flat map; welds projected onto the surface, to be nodes
     let Start {
@@ -44,30 +43,19 @@ pub fn fill_quads(
         placed,
         skips,
     } = Start::of(face, welds, fixed, fo, true)?;
-    let mut nodes = nodes;
-    let welds_at = b.nodes.len()..nodes.len();
-    // Step 4: rings of quads along the loops (washers round the holes)
-    let cycles: Vec<Vec<usize>> = b.ranges.iter().map(|r| r.clone().collect()).collect();
-    let weld_nodes: Vec<usize> = welds_at.clone().collect();
-    let rings = make_rings(surf, &flat, &mut nodes, &cycles, &weld_nodes);
-    let lp = Loops::of(face, &b, &rings, welds_at, nodes.len());
-    // Step 5: every other node of the loops inside the rings and the welds, triangulated at
-    // twice the size
-    let (mut verts, tris) = coarse_mesh(&lp, &flat, &nodes, fo).map_err(unmappable(face, fo))?;
-    // Step 6: pairs of triangles into quads, where the quad is good
-    let cells = join_pairs(surf, &verts, &tris, &lp);
-    // Step 7: every cell split at its edges' middles and its centre
-    let mut mesh = split_cells(face, &flat, &mut verts, &cells, &lp, nodes, &rings.quads);
-    // Step 8: the inner nodes smoothed (the rings' too), boundary and weld nodes fixed
-    let mut free = vec![true; mesh.nodes.len()];
-    free[..b.nodes.len()].fill(false);
-    for w in &placed {
-        free[w.vertex] = false;
+    // Steps 4-8 with rings; where a ring leaves a quad turned over, without them
+    let fixed_nodes: Vec<usize> = placed.iter().map(|w| w.vertex).collect();
+    let made = |with_rings: bool| {
+        let mut nodes = nodes.clone();
+        rings_and_fill(face, fo, &b, &flat, &mut nodes, &fixed_nodes, with_rings)
+    };
+    let (mut mesh, mut rings) = made(true)?;
+    if rings.rings.iter().any(|&r| r > 0) && turned(&mesh) > 0 {
+        let (plain, none) = made(false)?;
+        if turned(&plain) < turned(&mesh) {
+            (mesh, rings) = (plain, none);
+        }
     }
-    let movable: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| free[k]).collect();
-    // a cell hugging a curved boundary can split into a quad turned over: untangled first
-    untangle(&mut mesh, &movable, surf, UNTANGLE_ROUNDS);
-    relax(&mut mesh, &movable, surf, SWEEPS);
     let warnings = vec![format!("{}: filled with quads (the all-quad fill)", fo.why)];
     let mut fill = finish_fill(face, welds, mesh, placed, skips, warnings)?;
     fill.report.washers = (1..b.ranges.len())
@@ -79,6 +67,68 @@ pub fn fill_quads(
         })
         .collect();
     Ok(fill)
+}
+
+/// Steps 4-8 of the fill from its boundary `b` and `nodes` (boundary, welds): the rings (none
+/// unless `with_rings`), the coarse triangles, pairs, subdivision and smoothing, nodes
+/// `fixed` (the welds') kept.
+fn rings_and_fill(
+    face: &Face,
+    fo: &FillOptions,
+    b: &Boundary,
+    flat: &FlatMap,
+    nodes: &mut Vec<Node>,
+    fixed: &[usize],
+    with_rings: bool,
+) -> Result<(QuadMesh, Rings)> {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let welds_at = b.nodes.len()..nodes.len();
+    // Step 4: rings of quads along the loops (washers round the holes)
+    let cycles: Vec<Vec<usize>> = b.ranges.iter().map(|r| r.clone().collect()).collect();
+    let weld_nodes: Vec<usize> = welds_at.clone().collect();
+    let rings = if with_rings {
+        make_rings(surf, flat, nodes, &cycles, &weld_nodes)
+    } else {
+        Rings::none(cycles)
+    };
+    let lp = Loops::of(face, b, &rings, welds_at, nodes.len());
+    // Step 5: every other node of the loops inside the rings and the welds, triangulated at
+    // twice the size
+    let (mut verts, tris) = coarse_mesh(&lp, flat, nodes, fo).map_err(unmappable(face, fo))?;
+    // Step 6: pairs of triangles into quads, where the quad is good
+    let cells = join_pairs(surf, &verts, &tris, &lp);
+    // Step 7: every cell split at its edges' middles and its centre
+    let mut mesh = split_cells(
+        face,
+        flat,
+        &mut verts,
+        &cells,
+        &lp,
+        nodes.clone(),
+        &rings.quads,
+    );
+    // Step 8: the inner nodes smoothed (the rings' too), boundary and weld nodes fixed
+    let mut free = vec![true; mesh.nodes.len()];
+    free[..b.nodes.len()].fill(false);
+    for &v in fixed {
+        free[v] = false;
+    }
+    let movable: Vec<usize> = (0..mesh.nodes.len()).filter(|&k| free[k]).collect();
+    // a cell hugging a curved boundary can split into a quad turned over: untangled first
+    untangle(&mut mesh, &movable, surf, UNTANGLE_ROUNDS);
+    relax(&mut mesh, &movable, surf, SWEEPS);
+    Ok((mesh, rings))
+}
+
+/// How many quads of `mesh` are turned over against its normals.
+fn turned(mesh: &QuadMesh) -> usize {
+    mesh.quads
+        .iter()
+        .filter(|q| {
+            let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
+            crate::mesh::invariants::turned_over(&q.map(|i| mesh.nodes[i]), up)
+        })
+        .count()
 }
 
 /// The loops the triangulation meets: the rings' innermost (or the face's loops where they

@@ -36,6 +36,19 @@ pub(super) struct Rings {
     pub(super) parity: Vec<Option<usize>>,
 }
 
+impl Rings {
+    /// No rings: the triangulation meets the loops `cycles` themselves.
+    pub(super) fn none(cycles: Vec<Vec<usize>>) -> Rings {
+        let n = cycles.len();
+        Rings {
+            loops: cycles,
+            quads: vec![],
+            rings: vec![0; n],
+            parity: vec![None; n],
+        }
+    }
+}
+
 /// One ring made from a loop (node indices `from`, at `at` in the flat map, the face on the
 /// left when `left`): its nodes' flat positions (new ones after `first`), its loop and quads.
 struct Ring {
@@ -45,6 +58,8 @@ struct Ring {
     depth: f64,
     /// The face (the rest of it) lies on the ring's left.
     left: bool,
+    /// The parity of its nodes that must be coarse (where it turns round a reversal).
+    parity: Option<usize>,
 }
 
 /// Make the rings of every loop of the fill (`loops`: node indices, outer first; `welds`: the
@@ -65,6 +80,7 @@ pub(super) fn make_rings(
     let mut quads = vec![];
     let mut rings = vec![0; loops.len()];
     let mut on_ring = vec![false; welds.len()];
+    let mut forced: Vec<Option<usize>> = vec![None; loops.len()];
     // holes first: their washers matter most; the outer loop's row then keeps clear of them
     let order: Vec<usize> = (1..loops.len()).chain(0..1.min(loops.len())).collect();
     for li in order {
@@ -109,6 +125,7 @@ pub(super) fn make_rings(
                 });
             }
             quads.extend(ring.quads);
+            forced[li] = ring.parity;
             current[li] = ring.cycle;
             rings[li] += 1;
         }
@@ -116,8 +133,12 @@ pub(super) fn make_rings(
     let parity = current
         .iter()
         .zip(&rings)
-        .map(|(c, &r)| {
+        .zip(&forced)
+        .map(|((c, &r), &forced)| {
             (r > 0).then(|| {
+                if let Some(p) = forced {
+                    return p;
+                }
                 // |angle − π| is the turn, whichever side the face is on
                 let (angle, _) = angles(c, &at, true);
                 let weight = |offset: usize| {
@@ -178,6 +199,13 @@ fn ring_of(cycle: &[usize], at: &[DVec2], left: bool, first: usize) -> Option<Ri
         new_at.push(q);
         first + new_at.len() - 1
     };
+    // a reversal's turn must fall on a coarse node of the fill (on a middle it would bulge
+    // into the coarse cell and turn its quads over): all on one parity, that of the sharpest,
+    // by turning in three nodes where that puts it there and in one (on the bisector) where not
+    let sharpest = (0..n)
+        .filter(|&k| angle[k] > reversal)
+        .max_by(|&a, &b| angle[a].total_cmp(&angle[b]));
+    let turn_parity = sharpest.map(|k| (k + 1) % 2);
     for k in 0..n {
         if is_corner(k) {
             if is_corner(k + 1) || is_corner(k + n - 1) {
@@ -194,7 +222,7 @@ fn ring_of(cycle: &[usize], at: &[DVec2], left: bool, first: usize) -> Option<Ri
         } else if is_corner(k + n - 1) {
             let shared = *own[(k + n - 2) % n].last()?;
             own[k].push(shared);
-        } else if angle[k] > reversal {
+        } else if angle[k] > reversal && turn_parity == Some((k + 1) % 2) {
             let (a, b) = (p(k) + n1 * depth[k], p(k) + n2 * depth[k]);
             for q in [a, a + b - p(k), b] {
                 own[k].push(add(q, &mut new_at));
@@ -246,6 +274,7 @@ fn ring_of(cycle: &[usize], at: &[DVec2], left: bool, first: usize) -> Option<Ri
         quads,
         depth: mean,
         left,
+        parity: turn_parity,
     })
 }
 
@@ -297,8 +326,8 @@ fn clear<'a>(
     };
     let mine = segs(&ring.cycle);
     let grid = Grid::of(&mine, gap);
-    // across itself: segments farther apart along the ring than twice the gap (nearer ones
-    // are a turn, not a neck)
+    // across itself: segments whose nearer ends are farther apart along the ring than twice
+    // the gap (nearer ones are a turn, not a neck)
     let mut arc = vec![0.0];
     for s in &mine {
         arc.push(arc.last().unwrap_or(&0.0) + s[0].distance(s[1]));
@@ -306,8 +335,9 @@ fn clear<'a>(
     let total = arc[mine.len()];
     for (i, s) in mine.iter().enumerate() {
         for j in grid.near(s, gap) {
-            let along = (arc[i] - arc[j]).abs();
-            if along.min(total - along) > 2.0 * gap && seg_distance(s, &mine[j]) < gap {
+            let (a, b) = (i.min(j), i.max(j));
+            let between = (arc[b] - arc[a + 1]).min(total - arc[b + 1] + arc[a]);
+            if a != b && between > 2.0 * gap && seg_distance(s, &mine[j]) < gap {
                 return false;
             }
         }
