@@ -460,6 +460,16 @@ impl QuadMesh {
         crate::mesh::quality::summarise_quads(self.quads.len(), |k| self.quality_of(k), limits)
     }
 
+    /// The quality summary of the quads `range` alone (a face's block).
+    pub fn quads_summary(
+        &self,
+        range: Range<usize>,
+        limits: &crate::mesh::quality::Limits,
+    ) -> crate::mesh::quality::QualitySummary {
+        let start = range.start;
+        crate::mesh::quality::summarise_quads(range.len(), |k| self.quality_of(start + k), limits).0
+    }
+
     /// Quality of quad `k`, oriented by its nodes' outward normals.
     fn quality_of(&self, k: usize) -> QuadQuality {
         quad_quality(&self.quad_points(k), self.quad_reference(k))

@@ -9,6 +9,7 @@ pub mod chains;
 pub mod deferred;
 pub mod partial;
 pub mod plan;
+mod block_corners;
 
 pub use assign::{assign_welds, nearest_nodes, weld_offsets, welds_on_selected};
 pub use plan::{plan_shell, plan_shell_solo};
@@ -204,6 +205,9 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     }
     if faces.len() > 1 {
         merge_shared_nodes(&mut shell, opts);
+        if opts.method == Method::Constrained {
+            block_corners::relax_block_corners(&mut shell.mesh, faces, &mut shell.reports, opts);
+        }
     }
     if opts.method != Method::Plain {
         audit_welds(&shell, &per_face)?;
