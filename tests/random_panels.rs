@@ -59,7 +59,10 @@ fn assert_panel(p: &Panel) {
 
 /// The outline kinds the invariants hold on today. Door-like, L and T outlines still break
 /// them (issue #29: a collapsed washer block, counts coarser than the size on a single map,
-/// rows turned over in their O-grids); `panel_stats` measures them until they join.
+/// rows turned over in their O-grids); `panel_stats` measures them until they join. L and T
+/// now pass 300 cases at CI's seed and their first forty, but not every seed: at seed 7 the
+/// map's washer round the round hole of L panel 5380860167729986270 (size 8, eight rings)
+/// has two edges of 0.35–0.40 by its box corner.
 const HOLDING: [Outline; 2] = [Outline::Quad, Outline::Rounded];
 
 proptest! {

@@ -5,11 +5,11 @@
 //! docs/ARCHITECTURE.md, "Shell".
 
 pub mod assign;
+mod block_corners;
 pub mod chains;
 pub mod deferred;
 pub mod partial;
 pub mod plan;
-mod block_corners;
 
 pub use assign::{assign_welds, nearest_nodes, weld_offsets, welds_on_selected};
 pub use plan::{plan_shell, plan_shell_solo};
