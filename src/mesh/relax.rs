@@ -142,7 +142,7 @@ fn tangled(mesh: &QuadMesh) -> Vec<usize> {
 }
 
 /// `mark` grown by `rings` rings: the nodes of every quad with a marked node.
-fn grow(mesh: &QuadMesh, mark: &mut [bool], rings: usize) {
+pub fn grow(mesh: &QuadMesh, mark: &mut [bool], rings: usize) {
     for _ in 0..rings {
         let more: Vec<usize> = mesh
             .quads

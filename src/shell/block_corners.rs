@@ -6,7 +6,7 @@
 //! move is kept only when the worst element round the node gets better.
 
 use crate::geometry::model::Face;
-use crate::mesh::relax::relax;
+use crate::mesh::relax::{grow, relax};
 use crate::mesh::QuadMesh;
 use crate::options::MeshOptions;
 use crate::report::FaceReport;
@@ -113,18 +113,7 @@ fn smooth_group(mesh: &mut QuadMesh, quads: &[usize], weld: &[bool], face: &Face
     if !near.iter().any(|&x| x) {
         return false;
     }
-    for _ in 0..RINGS {
-        let more: Vec<usize> = sub
-            .quads
-            .iter()
-            .filter(|q| q.iter().any(|&v| near[v]))
-            .flatten()
-            .copied()
-            .collect();
-        for v in more {
-            near[v] = true;
-        }
-    }
+    grow(&sub, &mut near, RINGS);
     let movable: Vec<usize> = (0..n)
         .filter(|&v| near[v] && !fixed[v] && !weld[global[v]])
         .collect();
