@@ -116,6 +116,12 @@ pub const JOIN_TOL: f64 = 1e-5;
 /// the stamped pan), and keeping both would leave an element that thin.
 pub const END_MERGE: f64 = 0.004;
 
+/// A weld within this many element sizes of a boundary node takes that node where a node of
+/// its own would sit too near the boundary (the 3-sided faces, the fills): pulling an interior
+/// node onto a face corner turns its quads over, and a node of its own so near the boundary
+/// leaves the elements between them thin. Reported `on-boundary`.
+pub const ON_BOUNDARY: f64 = 0.25;
+
 /// Lengths derived once from a face's element size (docs/method.md, "Tolerances").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerances {

@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::geometry::geom::{project, FaceSurface};
 use crate::geometry::param::Chain;
 use crate::mesh::{from_grids, QuadMesh};
-use crate::options::{Method, Tolerances};
+use crate::options::{Method, Tolerances, ON_BOUNDARY};
 use crate::report::{FaceReport, WeldSkips};
 use crate::tfi::coons::Coons;
 use crate::tfi::counts::{spoke_counts, three_sided_counts};
@@ -139,10 +139,6 @@ fn project_welds(
     }
     Ok(placed)
 }
-
-/// A weld within this many element sizes of a boundary node, and nearer it than any interior
-/// node, takes that node: pulling an interior node onto a face corner turns its quads over.
-const ON_BOUNDARY: f64 = 0.25;
 
 /// Each weld takes the boundary node it lies on (within [`ON_BOUNDARY`] × size), or else moves
 /// its nearest free interior node of the merged mesh onto itself (the soft-point method needs

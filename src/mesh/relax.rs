@@ -131,7 +131,7 @@ fn put(mesh: &mut QuadMesh, surf: &dyn FaceSurface, v: usize, uv: DVec2, p: DVec
 }
 
 /// The quads of `mesh` turned over at a corner against their nodes' normals.
-fn tangled(mesh: &QuadMesh) -> Vec<usize> {
+pub fn tangled(mesh: &QuadMesh) -> Vec<usize> {
     (0..mesh.quads.len())
         .filter(|&k| {
             let q = mesh.quads[k];

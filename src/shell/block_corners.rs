@@ -31,20 +31,20 @@ pub(super) fn relax_block_corners(
             groups.entry((b.part, b.face)).or_default().push(k);
         }
     }
+    // every reported weld's node is one of the mesh's welds
     let mut weld = vec![false; mesh.nodes.len()];
-    for w in mesh
-        .welds
-        .iter()
-        .map(|w| w.node)
-        .chain(reports.iter().flat_map(|r| r.welds.iter().map(|w| w.node)))
-    {
-        if let Some(f) = weld.get_mut(w) {
-            *f = true;
-        }
+    for w in &mesh.welds {
+        weld[w.node] = true;
     }
+    // a block's surface: any block of its face's
+    let split: HashMap<usize, &Face> = faces
+        .iter()
+        .filter(|f| f.block.is_some())
+        .map(|&f| (f.index, f))
+        .collect();
     let mut touched: Vec<usize> = vec![];
     for ((_, index), blocks) in groups {
-        let Some(face) = faces.iter().find(|f| f.index == index && f.block.is_some()) else {
+        let Some(&face) = split.get(&index) else {
             continue;
         };
         if blocks.len() < 2 {

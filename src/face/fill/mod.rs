@@ -11,7 +11,7 @@ use crate::geometry::geom::{project, FaceSurface};
 use crate::geometry::model::Face;
 use crate::geometry::param::{sample_loops, unwrap_near, Chain};
 use crate::mesh::{Block, QuadMesh, WeldNode};
-use crate::options::{MeshOptions, Tolerances};
+use crate::options::{MeshOptions, Tolerances, ON_BOUNDARY};
 use crate::report::{FaceReport, FaceStatus, Placement, WasherReport, WeldReport, WeldSkips};
 use glam::{DMat2, DVec2, DVec3};
 use spade::Point2;
@@ -420,11 +420,6 @@ pub(super) struct FillWeld {
     pub(super) on_boundary: bool,
 }
 
-/// A weld nearer a boundary node than this, in element sizes, takes it: a node of its own so
-/// near the boundary would leave the elements between them thin (the placement rule of the
-/// 3-sided faces).
-const ON_BOUNDARY: f64 = 0.25;
-
 /// Project each weld; one on a boundary node (within `tol[0]`, or `tol[1]` of the boundary's
 /// nodes) takes it, the others are appended to `nodes`.
 pub(super) fn place_welds(
@@ -452,10 +447,11 @@ pub(super) fn place_welds(
             .map(|i| (nodes[i].p.distance(pr.point), i))
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .filter(|&(d, _)| d <= snap.max(tol));
-        let vertex = match nodes.iter().position(|n| n.p.distance(pr.point) <= tol) {
-            // on a node already (the boundary's, or an earlier weld's): it is the weld's node
+        // on a node already (the boundary's, or an earlier weld's), or beside a boundary node:
+        // it is the weld's node
+        let on = nodes.iter().position(|n| n.p.distance(pr.point) <= tol);
+        let vertex = match on.or(beside.map(|(_, i)| i)) {
             Some(i) => i,
-            None if beside.is_some() => beside.map_or(0, |b| b.1),
             None => {
                 nodes.push(Node {
                     uv: unwrap_near(surf, pr.uv, hint),

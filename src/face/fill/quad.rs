@@ -6,7 +6,7 @@
 
 use super::rings::{make_rings, Rings};
 use super::*;
-use crate::mesh::relax::{relax, score, untangle};
+use crate::mesh::relax::{relax, score, tangled, untangle};
 use crate::tfi::sides::vertex_angles;
 use spade::{AngleLimit, RefinementParameters, Triangulation};
 use std::collections::HashMap;
@@ -45,14 +45,13 @@ pub fn fill_quads(
     } = Start::of(face, welds, fixed, fo, true)?;
     // Steps 4-8 with rings; where a ring leaves a quad turned over, without them
     let fixed_nodes: Vec<usize> = placed.iter().map(|w| w.vertex).collect();
-    let made = |with_rings: bool| {
-        let mut nodes = nodes.clone();
-        rings_and_fill(face, fo, &b, &flat, &mut nodes, &fixed_nodes, with_rings)
-    };
+    let made =
+        |with_rings| rings_and_fill(face, fo, &b, &flat, nodes.clone(), &fixed_nodes, with_rings);
     let (mut mesh, mut rings) = made(true)?;
-    if rings.rings.iter().any(|&r| r > 0) && turned(&mesh) > 0 {
+    let turned = tangled(&mesh).len();
+    if turned > 0 && rings.rings.iter().any(|&r| r > 0) {
         let (plain, none) = made(false)?;
-        if turned(&plain) < turned(&mesh) {
+        if tangled(&plain).len() < turned {
             (mesh, rings) = (plain, none);
         }
     }
@@ -77,7 +76,7 @@ fn rings_and_fill(
     fo: &FillOptions,
     b: &Boundary,
     flat: &FlatMap,
-    nodes: &mut Vec<Node>,
+    mut nodes: Vec<Node>,
     fixed: &[usize],
     with_rings: bool,
 ) -> Result<(QuadMesh, Rings)> {
@@ -87,26 +86,18 @@ fn rings_and_fill(
     let cycles: Vec<Vec<usize>> = b.ranges.iter().map(|r| r.clone().collect()).collect();
     let weld_nodes: Vec<usize> = welds_at.clone().collect();
     let rings = if with_rings {
-        make_rings(surf, flat, nodes, &cycles, &weld_nodes)
+        make_rings(surf, flat, &mut nodes, &cycles, &weld_nodes)
     } else {
         Rings::none(cycles)
     };
     let lp = Loops::of(face, b, &rings, welds_at, nodes.len());
     // Step 5: every other node of the loops inside the rings and the welds, triangulated at
     // twice the size
-    let (mut verts, tris) = coarse_mesh(&lp, flat, nodes, fo).map_err(unmappable(face, fo))?;
+    let (mut verts, tris) = coarse_mesh(&lp, flat, &nodes, fo).map_err(unmappable(face, fo))?;
     // Step 6: pairs of triangles into quads, where the quad is good
     let cells = join_pairs(surf, &verts, &tris, &lp);
     // Step 7: every cell split at its edges' middles and its centre
-    let mut mesh = split_cells(
-        face,
-        flat,
-        &mut verts,
-        &cells,
-        &lp,
-        nodes.clone(),
-        &rings.quads,
-    );
+    let mut mesh = split_cells(face, flat, &mut verts, &cells, &lp, nodes, &rings.quads);
     // Step 8: the inner nodes smoothed (the rings' too), boundary and weld nodes fixed
     let mut free = vec![true; mesh.nodes.len()];
     free[..b.nodes.len()].fill(false);
@@ -118,17 +109,6 @@ fn rings_and_fill(
     untangle(&mut mesh, &movable, surf, UNTANGLE_ROUNDS);
     relax(&mut mesh, &movable, surf, SWEEPS);
     Ok((mesh, rings))
-}
-
-/// How many quads of `mesh` are turned over against its normals.
-fn turned(mesh: &QuadMesh) -> usize {
-    mesh.quads
-        .iter()
-        .filter(|q| {
-            let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
-            crate::mesh::invariants::turned_over(&q.map(|i| mesh.nodes[i]), up)
-        })
-        .count()
 }
 
 /// The loops the triangulation meets: the rings' innermost (or the face's loops where they

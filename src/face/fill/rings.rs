@@ -6,6 +6,7 @@
 
 use super::{FlatMap, Node};
 use crate::geometry::geom::FaceSurface;
+use crate::geometry::param::inside_polygon;
 use glam::DVec2;
 use spade::Point2;
 
@@ -174,13 +175,16 @@ fn face_on_left(cycle: &[usize], at: &[DVec2], outer: bool) -> bool {
 /// side by side, a quad that would fold).
 fn ring_of(cycle: &[usize], at: &[DVec2], left: bool, first: usize) -> Option<Ring> {
     let corner = CORNER_DEG.to_radians();
-    let (angle, _) = angles(cycle, at, left);
+    let (mut angle, mut depth) = angles(cycle, at, left);
     let n = cycle.len();
     // start where neither the first nor the last node is a corner, so that the node before
     // each corner makes the corner quad's fourth node before the node after it takes it
     let s = (0..n).find(|&k| angle[k] >= corner && angle[(k + n - 1) % n] >= corner)?;
-    let cycle: Vec<usize> = (0..n).map(|k| cycle[(s + k) % n]).collect();
-    let (angle, depth) = angles(&cycle, at, left);
+    let mut cycle = cycle.to_vec();
+    for v in [&mut angle, &mut depth] {
+        v.rotate_left(s);
+    }
+    cycle.rotate_left(s);
     let p = |k: usize| at[cycle[k % n]];
     let inward = |e: DVec2| {
         let l = e.perp().normalize_or_zero();
@@ -379,10 +383,7 @@ fn take_welds(
         let near = !on_ring[k]
             && ring.quads.iter().any(|q| {
                 let c = q.map(|v| pos(ring, v));
-                let side = |k: usize| (c[(k + 1) % 4] - c[k]).perp_dot(p - c[k]);
-                (0..4).all(|k| side(k) >= 0.0)
-                    || (0..4).all(|k| side(k) <= 0.0)
-                    || (0..4).any(|k| point_seg(p, c[k], c[(k + 1) % 4]) < reach)
+                inside_polygon(&c, p) || (0..4).any(|k| point_seg(p, c[k], c[(k + 1) % 4]) < reach)
             });
         if !near {
             continue;
