@@ -307,7 +307,9 @@ fn join_pairs(surf: &dyn FaceSurface, c: &Coarse, tris: &[[usize; 3]], lp: &Loop
             pairs.push((s, t1, t2, quad));
         }
     }
-    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+    // best first; equal scores (a ring's like quads) in triangle order, not the hash map's,
+    // so that a face fills the same way every run
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
     // best first, then alternating paths from each triangle left alone: fewer triangles
     let mut mate = vec![usize::MAX; tris.len()];
     let mut quad_of: HashMap<(usize, usize), [usize; 4]> = HashMap::new();
