@@ -44,6 +44,9 @@ pub mod solid;
 pub mod tfi;
 pub mod util;
 
+// A run from files to a mesh and its report, for the binary and the Python package.
+pub mod job;
+
 pub mod error;
 pub mod options;
 pub mod report;

@@ -101,7 +101,7 @@ pub enum Units {
 
 /// Metres per model length unit: `--units` when given, else the STEP file's.
 pub fn metres_per_unit(units: Option<Units>, model: &weldmap::step::StepModel) -> f64 {
-    units.map_or(model.mm_per_unit / 1000.0, |u| u.metres())
+    weldmap::job::metres_per_unit(units.map(Units::metres), model)
 }
 
 impl Units {

@@ -2,13 +2,13 @@
 //! method (three with `--compare`), into every output file, the report and the picture.
 
 use super::args::{metres_per_unit, MeshArgs, MeshJob};
-use super::{dropped_line, message_in, out, out_part};
+use super::{message_in, out, out_part};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
-use weldmap::model::Face;
+use weldmap::job::assembly::parts_in;
+use weldmap::job::{json_bytes, ShellJob};
 use weldmap::shell::deferred::defer_shell;
-use weldmap::shell::welds_on_selected;
 use weldmap::step::StepModel;
 use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
 
@@ -40,27 +40,36 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         return super::assembly::run(a, &job, &weld_file, models);
     }
     let model = step::read(a.file())?;
-    if super::assembly::parts_in(&model) > 1 {
+    if parts_in(&model) > 1 {
         return super::assembly::run(a, &job, &weld_file, vec![model]);
     }
     let t_read = t_start.elapsed().as_secs_f64() * 1e3;
-    let mut weld_list = weld_file.welds_in(1000.0 * metres_per_unit(job.units, &model));
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file().display());
     }
-    let selected = select_faces(a, &model)?;
-    // a weld file of the whole shell with --face: only the selected faces' welds are placed
-    let mut left_out = 0;
-    if !a.faces.is_empty() && !weld_list.is_empty() {
-        let all: Vec<&Face> = model.faces.iter().collect();
-        let (kept, left) = welds_on_selected(&all, &weld_list, |f| a.faces.contains(&f.index));
-        (weld_list, left_out) = (kept, left);
-        if left > 0 {
-            eprintln!(
-                "weldmap: note: {left} weld(s) of {} lie on faces not selected with --face: left out",
-                a.welds.as_ref().map(|p| p.display().to_string()).unwrap_or_default()
-            );
-        }
+    let mpu = metres_per_unit(job.units, &model);
+    let shell = ShellJob::new(
+        a.file(),
+        &model,
+        &a.faces,
+        &weld_file,
+        a.welds.as_deref(),
+        mpu,
+    )
+    .map_err(|e| match e {
+        // the library names the face, the user knows the flag
+        Error::Options(m) => Error::Options(m.replacen(": face ", ": --face ", 1)),
+        e => e,
+    })?;
+    if shell.left_out > 0 {
+        eprintln!(
+            "weldmap: note: {} weld(s) of {} lie on faces not selected with --face: left out",
+            shell.left_out,
+            a.welds
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        );
     }
     let export_opts = export::ExportOptions {
         metres_per_unit: metres_per_unit(job.units, &model),
@@ -69,19 +78,17 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let ctx = Ran {
         a,
         job: &job,
-        model: &model,
-        weld_file: &weld_file,
-        left_out,
+        shell: &shell,
         t_read,
         t_start,
     };
-    if let Some(code) = deferred(&ctx, &selected, &weld_list, &export_opts)? {
+    if let Some(code) = deferred(&ctx, &export_opts)? {
         return Ok(code);
     }
     let runs = job
         .runs
         .iter()
-        .map(|o| mesh_shell(&selected, &weld_list, o).map_err(|e| e.in_file(a.file())))
+        .map(|o| mesh_shell(&shell.faces, &shell.welds, o).map_err(|e| e.in_file(a.file())))
         .collect::<weldmap::Result<Vec<ShellMesh>>>()?;
     // the files hold the mesh of the method asked for (constrained by default with --welds)
     let main = runs
@@ -102,10 +109,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
 struct Ran<'r> {
     a: &'r MeshArgs,
     job: &'r MeshJob,
-    model: &'r StepModel,
-    weld_file: &'r welds::WeldFile,
-    /// Welds of the file on faces not selected.
-    left_out: usize,
+    shell: &'r ShellJob<'r>,
     t_read: f64,
     t_start: Instant,
 }
@@ -120,15 +124,9 @@ impl Ran<'_> {
         let Some(r) = &self.a.report else {
             return Ok(vec![]);
         };
-        let mut json = report_json(self.a, self.job, self.model, main, runs)?;
-        json["welds_left_out"] = self.left_out.into();
-        json["welds_not_used"] = self
-            .weld_file
-            .not_used
-            .iter()
-            .map(|(k, n)| serde_json::json!({"kind": k, "count": n}))
-            .collect();
-        Ok(vec![(r.clone(), to_bytes(&json, r)?)])
+        let compare = self.a.compare.then_some(runs);
+        let json = self.shell.report(&self.job.opts, main, compare);
+        Ok(vec![(r.clone(), json_bytes(&json, r)?)])
     }
 
     /// Timings, warnings, the faces and their quality, the files written; the exit status.
@@ -139,7 +137,7 @@ impl Ran<'_> {
         t_write: Instant,
         extra: &[PathBuf],
     ) -> ExitCode {
-        let (a, model) = (self.a, self.model);
+        let (a, model) = (self.a, self.shell.model);
         if a.timings {
             print_timings(model, main, self.t_read, t_write, self.t_start);
         }
@@ -169,18 +167,14 @@ impl Ran<'_> {
 /// The run as a deferred grid when it can be one (one face, one method, no welds, no
 /// picture, every output binary glTF or msh; see `shell::deferred`): its rows are written as they
 /// are made and never held. None: mesh it as usual.
-fn deferred(
-    ctx: &Ran,
-    selected: &[&Face],
-    weld_list: &[welds::Weld],
-    export_opts: &export::ExportOptions,
-) -> weldmap::Result<Option<ExitCode>> {
+fn deferred(ctx: &Ran, export_opts: &export::ExportOptions) -> weldmap::Result<Option<ExitCode>> {
     let (a, job) = (ctx.a, ctx.job);
     let opts = match job.runs.as_slice() {
         [one] if a.svg.is_none() && export::can_defer(&a.output) => one,
         _ => return Ok(None),
     };
-    let Some(face) = defer_shell(selected, weld_list, opts).map_err(|e| e.in_file(a.file()))?
+    let Some(face) =
+        defer_shell(&ctx.shell.faces, &ctx.shell.welds, opts).map_err(|e| e.in_file(a.file()))?
     else {
         return Ok(None);
     };
@@ -199,89 +193,6 @@ fn deferred(
         t_write,
         &report_files,
     )))
-}
-
-/// The faces `--face` names (all when none), each checked to exist and to have converted.
-fn select_faces<'m>(a: &MeshArgs, model: &'m StepModel) -> weldmap::Result<Vec<&'m Face>> {
-    let total = model.faces.len() + model.dropped.len();
-    for &f in &a.faces {
-        if f >= total {
-            return Err(Error::Options(format!(
-                "{}: --face {f} does not exist (the file has {total} faces, 0..{})",
-                a.file().display(),
-                total.saturating_sub(1)
-            )));
-        }
-        if let Some(d) = model.dropped.iter().find(|d| d.index == f) {
-            return Err(Error::Face {
-                path: a.file().clone(),
-                face: format!("face {} (STEP #{})", f, d.step_id.unwrap_or(0)),
-                what: format!("not converted: {}", d.reason),
-            });
-        }
-    }
-    let selected: Vec<&Face> = model
-        .faces
-        .iter()
-        .filter(|f| a.faces.is_empty() || a.faces.contains(&f.index))
-        .collect();
-    if selected.is_empty() {
-        let why: Vec<String> = model.dropped.iter().map(dropped_line).collect();
-        return Err(Error::Step {
-            path: a.file().clone(),
-            what: format!(
-                "no face could be converted, nothing to mesh: {}",
-                why.join("; ")
-            ),
-        });
-    }
-    Ok(selected)
-}
-
-/// The `--report` JSON.
-fn report_json(
-    a: &MeshArgs,
-    job: &MeshJob,
-    model: &StepModel,
-    main: &ShellMesh,
-    runs: &[ShellMesh],
-) -> weldmap::Result<serde_json::Value> {
-    let mut json = serde_json::json!({
-        "input": a.file().display().to_string(),
-        "welds_file": a.welds.as_ref().map(|p| p.display().to_string()),
-        "method": job.opts.method,
-        "size": job.opts.size,
-        "counts": job.opts.counts.map(|(m, n)| [m, n]),
-        "limits": job.opts.limits,
-        "nodes": main.counts()[0],
-        "quads": main.counts()[1],
-        "triangles": main.counts()[2],
-        "quality": main.summary,
-        "triangle_quality": main.triangle_summary(),
-        "dropped_faces": model.dropped,
-        "step_warnings": model.warnings,
-        "faces": main.reports,
-    });
-    if a.compare {
-        let one = |run: &ShellMesh| {
-            serde_json::json!({
-                "method": run.label(),
-                "nodes": run.counts()[0],
-                "quads": run.counts()[1],
-                "quality": run.summary,
-                "faces": run.reports,
-            })
-        };
-        json["compare"] = serde_json::Value::Array(runs.iter().map(one).collect());
-    }
-    Ok(json)
-}
-
-fn to_bytes(json: &serde_json::Value, path: &Path) -> weldmap::Result<Vec<u8>> {
-    serde_json::to_vec_pretty(json).map_err(|e| Error::Write {
-        path: path.into(),
-        source: std::io::Error::other(e),
-    })
 }
 
 /// The `--svg` picture: the main method's mesh, or a panel per method with `--compare`.
@@ -384,7 +295,8 @@ fn print_faces(main: &ShellMesh, file: &Path) {
             r.merged_groups.len(),
             max_snap
         );
-        for w in &r.warnings {
+        // a face not meshed has its error as its warning: printed once, with the failures
+        for w in r.warnings.iter().filter(|_| r.is_ok()) {
             eprintln!(
                 "weldmap: warning: {}: face {}{step_id}: {w}",
                 file.display(),

@@ -48,12 +48,4 @@ pub fn message_in(e: &Error, path: &std::path::Path) -> String {
     }
 }
 
-/// `face N (STEP #id): reason` for a face the STEP reader could not convert.
-pub fn dropped_line(d: &weldmap::step::DroppedFace) -> String {
-    format!(
-        "face {} (STEP #{}): {}",
-        d.index,
-        d.step_id.unwrap_or(0),
-        d.reason
-    )
-}
+pub use weldmap::job::dropped_line;

@@ -5,7 +5,8 @@ use super::args::{metres_per_unit, SweepArgs};
 use super::{out, out_part};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use weldmap::model::Face;
+use weldmap::job::json_bytes;
+use weldmap::job::solid::{report, solid_faces};
 use weldmap::solid::{mesh_solid, SolidMesh};
 use weldmap::{export, step, svg, welds, Error};
 
@@ -20,28 +21,11 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", a.file.display());
     }
-    let label = format!("solid {}", a.solid);
-    let range = model.shells.get(a.solid).cloned().ok_or_else(|| {
-        Error::Options(format!(
-            "{}: --solid {} does not exist (the file has {} shell(s), 0..{})",
-            a.file.display(),
-            a.solid,
-            model.shells.len(),
-            model.shells.len().saturating_sub(1)
-        ))
+    let (label, faces) = solid_faces(&a.file, &model, a.solid).map_err(|e| match e {
+        // the library names the solid, the user knows the flag
+        Error::Options(m) => Error::Options(m.replacen(": solid ", ": --solid ", 1)),
+        e => e,
     })?;
-    if let Some(d) = model.dropped.iter().find(|d| range.contains(&d.index)) {
-        return Err(Error::Unmappable {
-            face: label,
-            what: format!("its {}", super::dropped_line(d)),
-        }
-        .in_file(&a.file));
-    }
-    let faces: Vec<&Face> = model
-        .faces
-        .iter()
-        .filter(|f| range.contains(&f.index))
-        .collect();
     let meshes = runs
         .iter()
         .map(|o| mesh_solid(&label, &faces, &points, o, counts).map_err(|e| e.in_file(&a.file)))
@@ -49,12 +33,10 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     let main = meshes.last().expect("one run at least");
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
-        let json = report_json(a, main, &meshes, &runs[runs.len() - 1]);
-        let bytes = serde_json::to_vec_pretty(&json).map_err(|e| Error::Write {
-            path: r.clone(),
-            source: std::io::Error::other(e),
-        })?;
-        extra.push((r.clone(), bytes));
+        let compare = a.compare.then_some(meshes.as_slice());
+        let opts = &runs[runs.len() - 1];
+        let json = report(&a.file, a.solid, a.welds.as_deref(), opts, main, compare);
+        extra.push((r.clone(), json_bytes(&json, r)?));
     }
     if let Some(p) = &a.svg {
         let skins: Vec<_> = meshes.iter().map(|m| m.hex.coloured_skin()).collect();
@@ -82,13 +64,8 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     export::write_hex_all(&main.hex, &export_opts, &a.output, &extra)?;
     let h = &main.hex;
     out!(
-        "{label}: {} x {} x {} = {} hexes, {} nodes, {} points on nodes (farthest {:.4}), method {}",
-        h.counts[0],
-        h.counts[1],
-        h.counts[2],
-        h.hexes.len(),
-        h.nodes.len(),
-        h.loads.len(),
+        "{label}: {} (farthest {:.4}), method {}",
+        h.counts_text(),
         main.point_to_node,
         main.method.name()
     );
@@ -100,43 +77,6 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
         out!("wrote {}", o.display());
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn one_run(m: &SolidMesh) -> serde_json::Value {
-    serde_json::json!({
-        "method": m.method,
-        "counts": m.hex.counts,
-        "nodes": m.hex.nodes.len(),
-        "hexes": m.hex.hexes.len(),
-        "quality": m.summary,
-        "point_to_node": m.point_to_node,
-        "max_snap": m.max_snap,
-        "points": m.hex.loads.iter().map(|w| serde_json::json!({
-            "id": w.id,
-            "node": w.node + 1,
-            "position": [w.position.x, w.position.y, w.position.z],
-            "node_distance": m.hex.nodes[w.node].distance(w.position),
-        })).collect::<Vec<_>>(),
-    })
-}
-
-fn report_json(
-    a: &SweepArgs,
-    main: &SolidMesh,
-    all: &[SolidMesh],
-    opts: &weldmap::MeshOptions,
-) -> serde_json::Value {
-    let mut json = one_run(main);
-    json["input"] = a.file.display().to_string().into();
-    json["solid"] = a.solid.into();
-    json["points_file"] = a.welds.as_ref().map(|p| p.display().to_string()).into();
-    json["size"] = opts.size.into();
-    json["limits"] = serde_json::to_value(opts.limits).unwrap_or_default();
-    json["walls"] = serde_json::to_value(&main.shell.reports).unwrap_or_default();
-    if a.compare {
-        json["compare"] = all.iter().map(one_run).collect();
-    }
-    json
 }
 
 fn compare_table(runs: &[SolidMesh]) -> String {

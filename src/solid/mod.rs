@@ -39,6 +39,20 @@ pub struct HexMesh {
 }
 
 impl HexMesh {
+    /// `L x M x N = H hexes, K nodes, P points on nodes`.
+    pub fn counts_text(&self) -> String {
+        let c = self.counts;
+        format!(
+            "{} x {} x {} = {} hexes, {} nodes, {} points on nodes",
+            c[0],
+            c[1],
+            c[2],
+            self.hexes.len(),
+            self.nodes.len(),
+            self.loads.len()
+        )
+    }
+
     /// The skin with each quad's distortion the adjacent hex's D (for the viewers' colours)
     /// and the loads as its welds.
     pub fn coloured_skin(&self) -> QuadMesh {
