@@ -305,3 +305,71 @@ fn a_weld_line_beside_a_weld_on_a_side_joins_it() {
     let spots = [(0.352764, 0.640941), (0.363640, 0.634115), (0.377657, 0.2)];
     tab_meshed_well(114.563, 17.0353, 0.347406, 4.19731, &spots);
 }
+
+/// Regression (bug33398.step of OpenCASCADE's data, 422 faces: 95 s at size 4.1). A strip
+/// bent round a corner cuts from its reflex corner into the middle of the fillet opposite, to
+/// run on through the neighbour there. When no neighbour can carry it on (here a 3-sided
+/// corner piece) the strip becomes strict: it may not cut its shared edges. The strip split
+/// did not ask, cut the fillet again, and the split went round once per face of the shell and
+/// then left every face unsplit. Now a strict strip keeps the fillet whole, and the other
+/// faces keep their blocks.
+#[test]
+fn a_strip_cut_no_neighbour_carries_leaves_the_other_faces_their_blocks() {
+    let v = |x: f64, y: f64| builder::vertex(Point3::new(x, y, 0.0));
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    let arc_mid = Point3::new(62.0 + 2.0 * c, 2.0 - 2.0 * c, 0.0);
+    // the bent strip, 4 wide: outer side along y = 0, a fillet of radius 2, up x = 64; inner
+    // side with its reflex corner at (60, 4) facing the fillet
+    let s = [
+        v(0.0, 0.0),
+        v(62.0, 0.0),
+        v(64.0, 2.0),
+        v(64.0, 60.0),
+        v(60.0, 60.0),
+        v(60.0, 4.0),
+        v(0.0, 4.0),
+    ];
+    let fillet = builder::circle_arc(&s[1], &s[2], arc_mid);
+    let wire: Wire = vec![
+        builder::line(&s[0], &s[1]),
+        fillet.clone(),
+        builder::line(&s[2], &s[3]),
+        builder::line(&s[3], &s[4]),
+        builder::line(&s[4], &s[5]),
+        builder::line(&s[5], &s[6]),
+        builder::line(&s[6], &s[0]),
+    ]
+    .into();
+    let strip = Face::from_truck(&builder::try_attach_plane(&[wire]).unwrap(), 0);
+    // outside the fillet, a 3-sided corner piece sharing it
+    let corner = v(64.0, 0.0);
+    let piece: Wire = vec![
+        fillet.inverse(),
+        builder::line(&s[1], &corner),
+        builder::line(&corner, &s[2]),
+    ]
+    .into();
+    let piece = Face::from_truck(&builder::try_attach_plane(&[piece]).unwrap(), 1);
+    // and, apart, a rounded plate that an O-grid splits
+    let plate = builder::try_attach_plane(&[rounded(150.0, 100.0, 40.0)]).unwrap();
+    let plate = builder::translated(&plate, truck_modeling::Vector3::new(0.0, 500.0, 0.0));
+    let plate = Face::from_truck(&plate, 2);
+    let size = Some(10.0);
+    let lone = weldmap::blocks::split_faces(&[&plate], size).len();
+    assert!(lone >= 5, "the plate alone: {lone} blocks");
+    let split = weldmap::blocks::split_faces(&[&strip, &piece, &plate], size);
+    let of = |i: usize| split.iter().filter(|f| f.index == i).count();
+    assert_eq!(split.len() - of(0) - of(1), lone, "the plate's blocks");
+    assert_eq!(of(1), 1, "the corner piece is not cut");
+    // and the strip puts no vertex inside the fillet it shares
+    for f in split.iter().filter(|f| f.index == 0) {
+        for p in &f.vertices {
+            let new = !strip.vertices.iter().any(|q| q.distance(*p) < 1e-9);
+            let on_fillet = (p.distance(DVec3::new(62.0, 2.0, 0.0)) - 2.0).abs() < 1e-6;
+            assert!(
+                !(new && on_fillet),
+                "a vertex cut into the shared fillet: {p:?}"
+            );
+        }
+    }
+}

@@ -322,7 +322,7 @@ fn split_marked(
     may_cut: &dyn Fn(usize) -> bool,
     shared: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    if let Some(s) = strip::split(face, size, shared) {
+    if let Some(s) = strip::split(face, size, shared, may_cut) {
         return Some(s);
     }
     let (layout, sp) = layout_of(face, size, may_cut)?;
@@ -479,14 +479,23 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
         hi = hi.max(*p);
     }
     let tol = crate::options::JOIN_TOL * (hi - lo).length().max(1e-300);
+    // a face's blocks depend only on whether it may cut its shared edges (`strict` when its
+    // cuts could not be carried across its neighbours) or is kept whole (when they could not
+    // be carried even so): each face is split once for each state it reaches, not once a round
     let mut strict: HashSet<usize> = HashSet::new();
+    let mut whole: HashSet<usize> = HashSet::new();
+    let mut split: Vec<Option<FaceBlocks>> = vec![None; faces.len()];
     for _ in 0..=faces.len() {
-        let first: Vec<(Vec<Face>, Vec<DVec3>)> = faces
-            .par_iter()
-            .enumerate()
-            .map(|(k, &f)| {
+        let todo: Vec<usize> = (0..faces.len()).filter(|&k| split[k].is_none()).collect();
+        let made: Vec<(usize, FaceBlocks)> = todo
+            .into_par_iter()
+            .map(|k| {
+                let f = faces[k];
                 let may_cut = |e: usize| !(strict.contains(&k) && shared[k].contains(&e));
-                match split_marked(f, size, &may_cut, &|e| shared[k].contains(&e)) {
+                let found = (!whole.contains(&k))
+                    .then(|| split_marked(f, size, &may_cut, &|e| shared[k].contains(&e)))
+                    .flatten();
+                let (blocks, on_shared) = match found {
                     Some((blocks, cut)) => {
                         let on_shared = cut
                             .into_iter()
@@ -496,26 +505,54 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
                         (blocks, on_shared)
                     }
                     None => (vec![f.clone()], vec![]),
-                }
+                };
+                let analyses = blocks.iter().map(|b| analyse(b, None)).collect();
+                let blocks = FaceBlocks {
+                    blocks,
+                    on_shared,
+                    analyses,
+                };
+                (k, blocks)
             })
             .collect();
-        let (mut out, mut origin, mut starts) = (vec![], vec![], vec![]);
-        for (k, (blocks, cut)) in first.into_iter().enumerate() {
-            starts.extend(cut.into_iter().map(|p| (out.len(), p, k)));
-            origin.extend(std::iter::repeat_n(k, blocks.len()));
-            out.extend(blocks);
+        for (k, s) in made {
+            split[k] = Some(s);
+        }
+        let (mut out, mut origin, mut starts, mut analyses) = (vec![], vec![], vec![], vec![]);
+        for (k, s) in split.iter().enumerate() {
+            let s = s.as_ref().expect("every face split above");
+            let first = out.len();
+            starts.extend(s.on_shared.iter().map(|&p| (first, p, k)));
+            origin.extend(std::iter::repeat_n(k, s.blocks.len()));
+            out.extend(s.blocks.iter().cloned());
+            analyses.extend(s.analyses.iter().cloned());
         }
         if starts.is_empty() {
             return out;
         }
-        let analyses: Vec<Analysis> = out.par_iter().map(|f| analyse(f, None)).collect();
         let from: Vec<(usize, DVec3)> = starts.iter().map(|&(f, p, _)| (f, p)).collect();
         match chords::propagate(&out, &analyses, &from, tol) {
             Ok(cuts) => return cut_along_chords(out, &origin, &analyses, &cuts),
-            Err(failed) => strict.extend(failed.into_iter().map(|n| starts[n].2)),
+            Err(failed) => {
+                for k in failed.into_iter().map(|n| starts[n].2) {
+                    if !strict.insert(k) {
+                        whole.insert(k);
+                    }
+                    split[k] = None;
+                }
+            }
         }
     }
     faces.iter().map(|&f| f.clone()).collect()
+}
+
+/// One face's blocks, the points where its cuts meet its shared edges, and the blocks'
+/// analyses.
+#[derive(Clone)]
+struct FaceBlocks {
+    blocks: Vec<Face>,
+    on_shared: Vec<DVec3>,
+    analyses: Vec<Analysis>,
 }
 
 /// Split each face with cuts along them and number every face's blocks afresh.

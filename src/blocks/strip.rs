@@ -19,7 +19,12 @@ type Plan = (Analysis, Vec<Cut>, [Option<cap::Cap>; 2]);
 /// The strip layout of `face` at element size `size`: a narrow face is cut across, and a
 /// round end of any face is capped. A face that is not narrow has no cuts, and its round end
 /// may be either pair of opposite sides.
-fn plan(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Plan> {
+fn plan(
+    face: &Face,
+    size: f64,
+    shared: &dyn Fn(usize) -> bool,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<Plan> {
     let an = round_end_corner(face, analyse(face, None));
     if an.holes > 0 {
         return None;
@@ -44,7 +49,7 @@ fn plan(face: &Face, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Plan> 
             return None;
         }
     }
-    let cuts = cuts(&an, size, shared)?;
+    let cuts = cuts(&an, size, shared, may_cut)?;
     let caps = cap::find(&an, &cuts, size, shared);
     if !cuts.is_empty() || caps.iter().any(Option::is_some) {
         return Some((an, cuts, caps));
@@ -85,8 +90,15 @@ fn turned(an: &Analysis) -> Option<Analysis> {
 /// The cuts of a strip at element size `size`, P to Q, in order along it: none when the face
 /// is not narrow or its long sides have no vertex inside them; None when it is not 4-sided.
 /// A foot inside an edge another face shares (`shared`) makes no cut: strips end their cuts
-/// at vertices there, so they never cut a neighbour.
-fn cuts(an: &Analysis, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Vec<Cut>> {
+/// at vertices there, so they never cut a neighbour; only a reflex corner facing a fillet
+/// cuts into the fillet's middle, where `may_cut` lets it (the cut then runs on through the
+/// neighbour, [`choose`]).
+fn cuts(
+    an: &Analysis,
+    size: f64,
+    shared: &dyn Fn(usize) -> bool,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<Vec<Cut>> {
     let Ok(Sides::Four {
         corners,
         p,
@@ -151,7 +163,9 @@ fn cuts(an: &Analysis, size: f64, shared: &dyn Fn(usize) -> bool) -> Option<Vec<
         }
     }
     let (lp_len, lq_len) = (p.length(), q.length());
-    let mark = |on_p: bool, f: f64| mark_at(if on_p { p } else { q }, f);
+    let mark = |on_p: bool, f: f64| {
+        mark_at(if on_p { p } else { q }, f).filter(|m| may_cut(lp.edges[m.k].edge))
+    };
     let kept = choose(all, [lp_len, lq_len], gap, &mark);
     Some(kept)
 }
@@ -206,7 +220,7 @@ pub(super) fn blocks(
     size: f64,
     shared: &dyn Fn(usize) -> bool,
 ) -> Option<(usize, usize)> {
-    plan(face, size, shared).map(|(_, c, caps)| {
+    plan(face, size, shared, &|_| true).map(|(_, c, caps)| {
         let caps = caps.iter().flatten().count();
         (c.len() + 1 + 3 * caps, caps)
     })
@@ -218,8 +232,9 @@ pub(super) fn split(
     face: &Face,
     size: f64,
     shared: &dyn Fn(usize) -> bool,
+    may_cut: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    let (an, cuts, caps) = plan(face, size, shared)?;
+    let (an, cuts, caps) = plan(face, size, shared, may_cut)?;
     let Ok(Sides::Four { corners, .. }) = &an.sides else {
         return None;
     };
