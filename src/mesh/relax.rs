@@ -36,23 +36,47 @@ pub fn relax(
     sweeps: usize,
 ) -> usize {
     let (quads, near) = around(mesh, movable);
+    // the worst score of the quads `qs` round `v` with `v` at `p`; None as soon as one is no
+    // better than `floor` (the move would not be taken: the rest need not be scored)
+    let worst_above = |mesh: &QuadMesh, qs: &[usize], v: usize, p: DVec3, floor: f64| {
+        let mut w = f64::INFINITY;
+        for &qi in qs {
+            let q = mesh.quads[qi];
+            let pts = q.map(|i| if i == v { p } else { mesh.nodes[i] });
+            let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
+            w = w.min(score(&pts, up));
+            if w <= floor {
+                return None;
+            }
+        }
+        Some(w)
+    };
     let worst = |mesh: &QuadMesh, qs: &[usize], v: usize, p: DVec3| {
-        qs.iter()
-            .map(|&qi| {
-                let q = mesh.quads[qi];
-                let pts = q.map(|i| if i == v { p } else { mesh.nodes[i] });
-                let up: DVec3 = q.iter().map(|&i| mesh.normals[i]).sum();
-                score(&pts, up)
-            })
-            .fold(f64::INFINITY, f64::min)
+        worst_above(mesh, qs, v, p, f64::NEG_INFINITY).unwrap_or(f64::NEG_INFINITY)
     };
     let mut moved = vec![false; movable.len()];
+    // a node is looked at again only when something it sees has changed since it last stayed
+    // put: a node of its quads moved (`stamp`, the move's number), or the reach shrank. Its
+    // search would find what it found then, so the result is the same, for far less work on
+    // a big tangle (a face of 10^5 nodes spent seconds re-scoring nodes that stayed)
+    let mut stamp = vec![0u64; mesh.nodes.len()];
+    let mut moves = 0u64;
+    let mut stayed: Vec<Option<(u64, f64)>> = vec![None; movable.len()];
     // a step of the local search, as a fraction of the node's mean edge in (u,v)
     let mut reach = 0.25;
     for _ in 0..sweeps {
         let mut any = false;
         for (s, &v) in movable.iter().enumerate() {
             if near[s].is_empty() {
+                continue;
+            }
+            let unchanged = |(at, r): (u64, f64)| {
+                r == reach
+                    && quads[s]
+                        .iter()
+                        .all(|&qi| mesh.quads[qi].iter().all(|&i| stamp[i] <= at))
+            };
+            if stayed[s].is_some_and(unchanged) {
                 continue;
             }
             let now = worst(mesh, &quads[s], v, mesh.nodes[v]);
@@ -75,8 +99,8 @@ pub fn relax(
             let mut best: Option<(f64, DVec2, DVec3)> = None;
             for uv in tries {
                 let p = surf.eval(uv);
-                let w = worst(mesh, &quads[s], v, p);
-                if w > now + 1e-9 && best.is_none_or(|b| w > b.0) {
+                let floor = best.map_or(now + 1e-9, |b| b.0.max(now + 1e-9));
+                if let Some(w) = worst_above(mesh, &quads[s], v, p, floor) {
                     best = Some((w, uv, p));
                 }
             }
@@ -84,6 +108,11 @@ pub fn relax(
                 put(mesh, surf, v, uv, p);
                 moved[s] = true;
                 any = true;
+                moves += 1;
+                stamp[v] = moves;
+                stayed[s] = None;
+            } else {
+                stayed[s] = Some((moves, reach));
             }
         }
         if !any {

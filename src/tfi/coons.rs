@@ -15,7 +15,13 @@ pub struct Coons {
     pub b: DVec2,
     pub c: DVec2,
     pub d: DVec2,
+    /// E at the nodes of the inverse's coarse start grid, made on the first inverse (a hole's
+    /// washer box inverts every sample of the hole: 289 evaluations each, before Newton).
+    start_grid: std::sync::OnceLock<Vec<DVec2>>,
 }
+
+/// Cells along each side of the inverse's coarse start grid.
+const START_CELLS: usize = 16;
 
 /// Outcome of an inverse Coons solve.
 #[derive(Clone, Copy, Debug)]
@@ -42,6 +48,7 @@ impl Coons {
             b,
             c,
             d,
+            start_grid: std::sync::OnceLock::new(),
         }
     }
 
@@ -101,17 +108,24 @@ impl Coons {
     /// 1e-12 of the face's (u,v) size.
     pub fn inverse(&self, target: DVec2) -> Inverse {
         let size = self.uv_size().max(f64::MIN_POSITIVE);
-        let n = 16;
+        let n = START_CELLS;
+        let node = |i: usize, j: usize| DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
+        let grid = self.start_grid.get_or_init(|| {
+            (0..=n)
+                .flat_map(|i| (0..=n).map(move |j| (i, j)))
+                .map(|(i, j)| {
+                    let c = node(i, j);
+                    self.eval(c.x, c.y)
+                })
+                .collect()
+        });
         let mut st = DVec2::new(0.5, 0.5);
         let mut best = f64::INFINITY;
-        for i in 0..=n {
-            for j in 0..=n {
-                let c = DVec2::new(i as f64 / n as f64, j as f64 / n as f64);
-                let d = self.eval(c.x, c.y).distance_squared(target);
-                if d < best {
-                    best = d;
-                    st = c;
-                }
+        for (k, e) in grid.iter().enumerate() {
+            let d = e.distance_squared(target);
+            if d < best {
+                best = d;
+                st = node(k / (n + 1), k % (n + 1));
             }
         }
         let (mut e, mut es, mut et) = self.eval_jacobian(st.x, st.y);

@@ -35,21 +35,28 @@ pub(super) struct Node {
     pub(super) p: DVec3,
 }
 
-/// Where `p` lies on `chain`, as an arc fraction, when it is within `tol` of it.
-pub(super) fn on_chain(
+/// The box of a chain's samples, padded by `tol` and by how far a curved edge bulges past
+/// them (samples are 1/192 of an edge apart: far less than 1 % of the box).
+fn chain_box(chain: &Chain, tol: f64) -> (DVec3, DVec3) {
+    let (lo, hi) = chain.pts.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+    );
+    let pad = tol + 0.01 * (hi - lo).length();
+    (lo - pad, hi + pad)
+}
+
+/// Where `p` lies on `chain` (within its padded box `bx`), as an arc fraction, when it is
+/// within `tol` of it.
+fn on_chain(
     chain: &Chain,
+    bx: (DVec3, DVec3),
     surf: &dyn FaceSurface,
     face: &Face,
     p: DVec3,
     tol: f64,
 ) -> Option<f64> {
-    let (lo, hi) = chain.pts.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
-    );
-    // samples are 1/192 of an edge apart: a curved edge bulges past their box by far less
-    let pad = tol + 0.01 * (hi - lo).length();
-    if p.cmplt(lo - pad).any() || p.cmpgt(hi + pad).any() {
+    if p.cmplt(bx.0).any() || p.cmpgt(bx.1).any() {
         return None;
     }
     let f = chain.nearest_fraction(p);
@@ -72,10 +79,11 @@ pub(super) fn edge_nodes(
 ) -> (Vec<Node>, bool) {
     // nodes of neighbours' boundary segments lying along this edge
     let mut taken: Vec<(f64, DVec3)> = Vec::new();
+    let bx = chain_box(chain, tol);
     for seg in fixed {
         let (Some(a), Some(b)) = (
-            on_chain(chain, surf, face, seg[0], tol),
-            on_chain(chain, surf, face, seg[1], tol),
+            on_chain(chain, bx, surf, face, seg[0], tol),
+            on_chain(chain, bx, surf, face, seg[1], tol),
         ) else {
             continue;
         };
