@@ -20,15 +20,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import re
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+from corpus import corpus_size, timed  # noqa: E402
 
 GMSH_CHILD = r"""
 import json, sys, time
@@ -53,43 +51,22 @@ gmsh.finalize()
 
 
 def size_of(weldmap: str, path: Path, timeout: float):
-    """The corpus size of a file (None when weldmap reads no face of it)."""
-    try:
-        r = subprocess.run([weldmap, "inspect", str(path)], capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired:
-        return None
-    diag = [float(x) for x in re.findall(r"bounding-box diagonal ([0-9.eE+-]+)", r.stdout)]
-    return max(diag) / 30.0 if diag else None
+    """corpus.py's size for a file (None when weldmap reads no face of it)."""
+    run, _ = timed([weldmap, "inspect", str(path)], timeout)
+    return corpus_size(run.stdout) if run is not None else None
 
 
 def run_weldmap(weldmap: str, path: Path, size: float, out: Path, timeout: float):
-    t = time.perf_counter()
-    try:
-        r = subprocess.run(
-            [weldmap, "mesh", str(path), "--size", f"{size:.6g}", "--fallback", "tri", "-o", str(out)],
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-        )
-        return time.perf_counter() - t, r.returncode in (0, 3)
-    except subprocess.TimeoutExpired:
-        return timeout, False
+    cmd = [weldmap, "mesh", str(path), "--size", f"{size:.6g}", "--fallback", "tri", "-o", str(out)]
+    run, dt = timed(cmd, timeout)
+    return dt, run is not None and run.returncode in (0, 3)
 
 
 def run_gmsh(path: Path, size: float, timeout: float):
-    t = time.perf_counter()
-    try:
-        r = subprocess.run(
-            [sys.executable, "-c", GMSH_CHILD, str(path), f"{size:.6g}"],
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-        )
-    except subprocess.TimeoutExpired:
-        return timeout, False, None
-    if r.returncode != 0 or not r.stdout.strip():
-        return time.perf_counter() - t, False, None
-    got = json.loads(r.stdout.strip().splitlines()[-1])
+    run, dt = timed([sys.executable, "-c", GMSH_CHILD, str(path), f"{size:.6g}"], timeout)
+    if run is None or run.returncode != 0 or not run.stdout.strip():
+        return dt, False, None
+    got = json.loads(run.stdout.strip().splitlines()[-1])
     return got["import"] + got["mesh"], True, got["faces"]
 
 

@@ -46,6 +46,13 @@ def reason(face):
     return re.sub(r"\d+(\.\d+)?(e-?\d+)?", "N", text)[:140]
 
 
+def corpus_size(inspect_stdout):
+    """The element size a file is meshed at: its largest face's bounding-box diagonal / 30, from
+    `weldmap inspect`'s listing (None when it lists no face)."""
+    diag = [float(x) for x in re.findall(r"bounding-box diagonal ([0-9.eE+-]+)", inspect_stdout)]
+    return max(diag) / 30.0 if diag else None
+
+
 def one(path, weldmap, timeout, tmp):
     row = {"file": os.path.basename(path), "mb": os.path.getsize(path) / 1e6}
     t0 = time.perf_counter()
@@ -71,7 +78,7 @@ def one(path, weldmap, timeout, tmp):
         row["not_read"][why] = row["not_read"].get(why, 0) + 1
     row["read"] = "ok"
     row["faces_read"] = total - dropped
-    diag = [float(x) for x in re.findall(r"bounding-box diagonal ([0-9.eE+-]+)", run.stdout)]
+    size = corpus_size(run.stdout)
     if "placed shell(s)" in run.stdout:
         theirs = occ_part_boxes(path)
         ours = weldmap_part_boxes(weldmap, path)
@@ -80,10 +87,9 @@ def one(path, weldmap, timeout, tmp):
             hi = max(max(b[3:]) for b in theirs)
             row["placement_diff"] = compare_boxes([b for _, b in ours or []], theirs)
             row["placement_ok"] = bool(row["placement_diff"] <= 1e-6 * max(hi - lo, 1.0))
-    if not diag or row["faces_read"] == 0:
+    if size is None or row["faces_read"] == 0:
         row["faces_meshed"] = 0
         return row
-    size = max(diag) / 30.0
     report = os.path.join(tmp, "report.json")
     if os.path.exists(report):
         os.remove(report)

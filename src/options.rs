@@ -29,6 +29,21 @@ impl Method {
             Method::Constrained => "constrained",
         }
     }
+
+    /// The method of that lowercase name.
+    pub fn by_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The method when none is asked for: the paper's with welds (or load points), plain TFI
+    /// without.
+    pub fn default_for(has_welds: bool) -> Method {
+        if has_welds {
+            Method::Constrained
+        } else {
+            Method::Plain
+        }
+    }
 }
 
 /// Options of one meshing run. Lengths are in the model's units (mm for cadquery files).

@@ -189,15 +189,10 @@ impl Opts {
 /// The method named `m`; constrained by default when there are welds, else plain.
 pub(crate) fn method_of(m: Option<&str>, has_welds: bool) -> weldmap::Result<Method> {
     match m {
-        None if has_welds => Ok(Method::Constrained),
-        None => Ok(Method::Plain),
-        Some(m) => Method::ALL
-            .iter()
-            .find(|k| k.name() == m)
-            .copied()
-            .ok_or_else(|| {
-                WmError::Options(format!("unknown method '{m}' (plain, snap, constrained)"))
-            }),
+        None => Ok(Method::default_for(has_welds)),
+        Some(m) => Method::by_name(m).ok_or_else(|| {
+            WmError::Options(format!("unknown method '{m}' (plain, snap, constrained)"))
+        }),
     }
 }
 
@@ -371,6 +366,21 @@ impl From<Made> for Mesh {
     }
 }
 
+impl Mesh {
+    /// `of` its block for each quad.
+    fn per_quad<'py>(
+        &self,
+        py: Python<'py>,
+        of: impl Fn(&weldmap::mesh::Block) -> usize,
+    ) -> Bound<'py, PyArray1<i64>> {
+        let mut p = vec![0i64; self.made.mesh.quads.len()];
+        for b in &self.made.mesh.blocks {
+            p[b.quads.clone()].fill(of(b) as i64);
+        }
+        PyArray1::from_vec(py, p)
+    }
+}
+
 /// A read-only numpy view of `n × k` values at `ptr`, owned by `owner`.
 ///
 /// # Safety
@@ -460,21 +470,13 @@ impl Mesh {
     /// Which part each quad belongs to (an index into `part_names`), M int64.
     #[getter]
     fn quad_parts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let mut p = vec![0i64; self.made.mesh.quads.len()];
-        for b in &self.made.mesh.blocks {
-            p[b.quads.clone()].fill(b.part as i64);
-        }
-        PyArray1::from_vec(py, p)
+        self.per_quad(py, |b| b.part)
     }
 
     /// Which CAD face each quad was meshed on (its index in the STEP file), M int64.
     #[getter]
     fn quad_faces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let mut p = vec![0i64; self.made.mesh.quads.len()];
-        for b in &self.made.mesh.blocks {
-            p[b.quads.clone()].fill(b.face as i64);
-        }
-        PyArray1::from_vec(py, p)
+        self.per_quad(py, |b| b.face)
     }
 
     /// The parts' names, in part order.

@@ -149,6 +149,22 @@ def _listed(v: Any) -> list:
     return list(v) if isinstance(v, (list, tuple)) else [v]
 
 
+def _metres(units: Optional[str]) -> Optional[float]:
+    """Metres per unit of ``units=`` (None: the STEP file's)."""
+    if units is None:
+        return None
+    if units not in UNITS:
+        raise OptionsError(f"unknown units '{units}' (mm, cm, m, in)")
+    return UNITS[units]
+
+
+def _welds_arg(welds: Any) -> tuple:
+    """Welds as the extension takes them: a file's path, or rows (id, x, y, z)."""
+    if _is_path(welds):
+        return os.fspath(welds), None
+    return None, _weld_rows(welds)
+
+
 def mesh(
     shape: Any,
     welds: Any = None,
@@ -206,14 +222,12 @@ def mesh(
     :class:`MeshError`. Faces that could not be meshed are listed in :attr:`Mesh.failed` and
     warned of with :class:`MeshWarning`; the mesh holds the others.
     """
-    if units is not None and units not in UNITS:
-        raise OptionsError(f"unknown units '{units}' (mm, cm, m, in)")
     options = {
         "size": None if size is None else float(size),
         "counts": None if counts is None else tuple(int(c) for c in counts),
         "method": method,
         "fallback": fallback,
-        "units": None if units is None else UNITS[units],
+        "units": _metres(units),
         "faces": [int(f) for f in faces] if faces is not None else [],
         "corners": None if corners is None else [int(c) for c in corners],
         "skip_bad_welds": bool(skip_bad_welds),
@@ -233,8 +247,7 @@ def mesh(
     }
     if counts is not None and len(options["counts"]) != 2:
         raise OptionsError(f"counts takes M, N, got {len(options['counts'])} values")
-    weld_file = os.fspath(welds) if _is_path(welds) else None
-    rows = None if weld_file is not None else _weld_rows(welds)
+    weld_file, rows = _welds_arg(welds)
     shapes = shape if isinstance(shape, (list, tuple)) else [shape]
     with tempfile.TemporaryDirectory(prefix="weldmap-") as tmp:
         files = [_step_file(s, tmp, k) for k, s in enumerate(shapes)]
@@ -297,8 +310,6 @@ def sweep(
 
     The other options are :func:`mesh`'s. Raises :class:`Error` subclasses.
     """
-    if units is not None and units not in UNITS:
-        raise OptionsError(f"unknown units '{units}' (mm, cm, m, in)")
     if counts is not None and len(counts) != 3:
         raise OptionsError(f"counts takes L, M, N, got {len(counts)} values")
     options = {
@@ -306,7 +317,7 @@ def sweep(
         "size": None if size is None else float(size),
         "counts": None if counts is None else [int(c) for c in counts],
         "method": method,
-        "units": None if units is None else UNITS[units],
+        "units": _metres(units),
         "skip_bad_welds": bool(skip_bad_welds),
         "max_nodes": int(max_nodes),
         "merge_tol": merge_tol,
@@ -314,8 +325,7 @@ def sweep(
         "limits": [(str(k), float(v)) for k, v in (limits or {}).items()],
         "material": str(material),
     }
-    point_file = os.fspath(points) if _is_path(points) else None
-    rows = None if point_file is not None else _weld_rows(points)
+    point_file, rows = _welds_arg(points)
     with tempfile.TemporaryDirectory(prefix="weldmap-") as tmp:
         raw = _weldmap.sweep(_step_file(shape, tmp, 0), point_file, rows, options)
     result = HexMesh(raw)

@@ -236,15 +236,12 @@ impl CommonArgs {
         } else if self.counts.is_none() {
             return Err(Error::Options("give --size S or --counts M,N".into()));
         }
-        let default = if has_welds {
-            Method::Constrained
-        } else {
-            Method::Plain
-        };
         let opts = MeshOptions {
             size: self.size,
             counts: self.counts,
-            method: self.method.map_or(default, Method::from),
+            method: self
+                .method
+                .map_or(Method::default_for(has_welds), Method::from),
             skip_bad_welds: self.skip_bad_welds,
             max_nodes: self.max_nodes,
             fallback: match self.fallback {
@@ -446,12 +443,9 @@ impl SweepArgs {
             ("--merge-tol", self.merge_tol),
             ("--weld-tol", self.weld_tol),
         ])?;
-        let default = if self.welds.is_some() {
-            Method::Constrained
-        } else {
-            Method::Plain
-        };
-        let method = self.method.map_or(default, Method::from);
+        let method = self
+            .method
+            .map_or(Method::default_for(self.welds.is_some()), Method::from);
         let opts = MeshOptions {
             size: self.size,
             method,
