@@ -19,6 +19,12 @@ fn panel() -> Face {
     weldmap::step::read(&p).unwrap().faces.remove(0)
 }
 
+/// A B-spline face whose sides are not iso-lines of its surface.
+fn trimmed() -> Face {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/trimmed_bspline.step");
+    weldmap::step::read(&p).unwrap().faces.remove(0)
+}
+
 fn coons(face: &Face) -> Coons {
     match analyse(face, None).sides.unwrap() {
         Sides::Four { p, q, r, s, .. } => Coons::new(p, q, r, s),
@@ -55,6 +61,20 @@ fn floor(c: &mut Criterion) {
             let mut acc = 0.0;
             for w in &uv {
                 acc += face.surface.normal(*w).x;
+            }
+            black_box(acc)
+        })
+    });
+    // a trimmed face: its nodes' (u,v) share no rows, so each node takes both bases
+    let face = trimmed();
+    let (m, _) = mesh_face(&face, &[], &opts(316, Method::Plain)).unwrap();
+    let uv = m.uv.clone();
+    g.bench_function("trimmed_point_normal_100k", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for w in &uv {
+                let (p, n) = face.surface.eval_normal(*w);
+                acc += p.x + n.z;
             }
             black_box(acc)
         })

@@ -2,6 +2,7 @@
 //! evaluated on the stack, the face (surface, vertices, edges, loops) and its boundary sampled
 //! in (u,v) with arc-length tables.
 
+pub mod basis;
 pub mod closed;
 pub mod geom;
 pub mod model;

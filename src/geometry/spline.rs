@@ -15,16 +15,14 @@ use crate::geometry::geom::{FaceSurface, Lattice, ParamBounds, SurfacePoint};
 use glam::{DVec2, DVec3, DVec4};
 use std::sync::Arc;
 
-/// Highest degree handled on the stack; higher-degree surfaces keep truck's evaluator.
-pub const MAX_DEGREE: usize = 11;
-const W: usize = MAX_DEGREE + 1;
+pub use crate::geometry::basis::MAX_DEGREE;
+use crate::geometry::basis::{Basis, W};
 
 /// A tensor-product B-spline (rational when `rational`) in homogeneous form (w·P, w).
 pub struct FastSpline {
-    pu: usize,
-    pv: usize,
-    ku: Vec<f64>,
-    kv: Vec<f64>,
+    /// The u and v directions' degrees, knots and span polynomials.
+    bu: Basis,
+    bv: Basis,
     /// Number of control points along v (the inner index).
     nv: usize,
     cp: Vec<DVec4>,
@@ -56,103 +54,6 @@ fn lattice_values(p: usize, knots: &[f64]) -> Vec<f64> {
     }
     out.push(b);
     out
-}
-
-/// Knot span index of `u` (A2.1), clamped to the valid spans.
-#[inline]
-fn find_span(p: usize, knots: &[f64], u: f64) -> usize {
-    let n = knots.len() - p - 2; // last control point index
-    if u >= knots[n + 1] {
-        return n;
-    }
-    if u <= knots[p] {
-        return p;
-    }
-    // knots[span] <= u < knots[span + 1], span in [p, n]
-    let s = knots[p..=n + 1].partition_point(|&k| k <= u);
-    (p + s - 1).clamp(p, n)
-}
-
-/// Non-zero basis functions and their derivatives up to `order` (at most 2) at `u` in `span`
-/// (A2.3; with `order` 0 it is A2.2).
-#[inline]
-fn ders_basis(span: usize, u: f64, p: usize, knots: &[f64], order: usize) -> [[f64; W]; 3] {
-    let mut ndu = [[0.0f64; W]; W];
-    let mut left = [0.0f64; W];
-    let mut right = [0.0f64; W];
-    ndu[0][0] = 1.0;
-    for j in 1..=p {
-        left[j] = u - knots[span + 1 - j];
-        right[j] = knots[span + j] - u;
-        let mut saved = 0.0;
-        for r in 0..j {
-            ndu[j][r] = right[r + 1] + left[j - r];
-            let temp = if ndu[j][r] != 0.0 {
-                ndu[r][j - 1] / ndu[j][r]
-            } else {
-                0.0
-            };
-            ndu[r][j] = saved + right[r + 1] * temp;
-            saved = left[j - r] * temp;
-        }
-        ndu[j][j] = saved;
-    }
-    let mut ders = [[0.0f64; W]; 3];
-    for j in 0..=p {
-        ders[0][j] = ndu[j][p];
-    }
-    let nd = p.min(order).min(2);
-    if nd == 0 {
-        return ders;
-    }
-    let mut a = [[0.0f64; W]; 2];
-    for r in 0..=p {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        a[0] = [0.0; W];
-        a[0][0] = 1.0;
-        for k in 1..=nd {
-            let mut d = 0.0;
-            let rk = r as isize - k as isize;
-            let pk = p - k;
-            if r >= k {
-                let rk = rk as usize;
-                let den = ndu[pk + 1][rk];
-                a[s2][0] = if den != 0.0 { a[s1][0] / den } else { 0.0 };
-                d = a[s2][0] * ndu[rk][pk];
-            }
-            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-            let j2 = if r as isize - 1 <= pk as isize {
-                k - 1
-            } else {
-                p - r
-            };
-            for j in j1..=j2 {
-                let idx = (rk + j as isize) as usize;
-                let den = ndu[pk + 1][idx];
-                a[s2][j] = if den != 0.0 {
-                    (a[s1][j] - a[s1][j - 1]) / den
-                } else {
-                    0.0
-                };
-                d += a[s2][j] * ndu[idx][pk];
-            }
-            if r <= pk {
-                let den = ndu[pk + 1][r];
-                a[s2][k] = if den != 0.0 { -a[s1][k - 1] / den } else { 0.0 };
-                d += a[s2][k] * ndu[r][pk];
-            }
-            ders[k][r] = d;
-            std::mem::swap(&mut s1, &mut s2);
-        }
-    }
-    let mut f = p as f64;
-    for k in 1..=nd {
-        for j in 0..=p {
-            ders[k][j] *= f;
-        }
-        f *= (p - k) as f64;
-    }
-    ders
 }
 
 impl FastSpline {
@@ -207,10 +108,8 @@ impl FastSpline {
             && ku.windows(2).all(|w| w[0] <= w[1])
             && kvv.windows(2).all(|w| w[0] <= w[1]);
         ok.then_some(FastSpline {
-            pu,
-            pv,
-            ku,
-            kv: kvv,
+            bu: Basis::new(pu, ku),
+            bv: Basis::new(pv, kvv),
             nv,
             cp,
             rational,
@@ -220,12 +119,11 @@ impl FastSpline {
     }
 
     /// Homogeneous point and derivatives: [A, Au, Av, Auu, Auv, Avv].
-    #[inline]
+    #[inline(always)]
     fn homogeneous(&self, uv: DVec2, order: usize) -> [DVec4; 6] {
-        let su = find_span(self.pu, &self.ku, uv.x);
-        let sv = find_span(self.pv, &self.kv, uv.y);
-        let bu = ders_basis(su, uv.x, self.pu, &self.ku, order);
-        let bv = ders_basis(sv, uv.y, self.pv, &self.kv, order);
+        let (su, sv) = (self.bu.span(uv.x), self.bv.span(uv.y));
+        let bu = self.bu.ders(su, uv.x, order);
+        let bv = self.bv.ders(sv, uv.y, order);
         self.tensor((su, &bu), (sv, &bv), order)
     }
 
@@ -238,7 +136,7 @@ impl FastSpline {
         order: usize,
     ) -> [DVec4; 6] {
         self.along_u(bu, order, |a| {
-            self.along_v(su - self.pu + a, (sv, bv), order)
+            self.along_v(su - self.bu.p + a, (sv, bv), order)
         })
     }
 
@@ -246,9 +144,9 @@ impl FastSpline {
     /// `order`: the inner half of the tensor sum.
     #[inline]
     fn along_v(&self, row: usize, (sv, bv): (usize, &[[f64; W]; 3]), order: usize) -> [DVec4; 3] {
-        let first = row * self.nv + (sv - self.pv);
+        let first = row * self.nv + (sv - self.bv.p);
         let (mut t0, mut t1, mut t2) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
-        for b in 0..=self.pv {
+        for b in 0..=self.bv.p {
             let c = self.cp[first + b];
             t0 += c * bv[0][b];
             if order > 0 {
@@ -271,7 +169,7 @@ impl FastSpline {
         t: impl Fn(usize) -> [DVec4; 3],
     ) -> [DVec4; 6] {
         let mut out = [DVec4::ZERO; 6];
-        for a in 0..=self.pu {
+        for a in 0..=self.bu.p {
             let [t0, t1, t2] = t(a);
             out[0] += t0 * bu[0][a];
             if order > 0 {
@@ -282,6 +180,35 @@ impl FastSpline {
                 out[3] += t0 * bu[2][a];
                 out[4] += t1 * bu[1][a];
                 out[5] += t2 * bu[0][a];
+            }
+        }
+        out
+    }
+
+    /// [A, Au, Av] (only A when `D` is 0): [`FastSpline::homogeneous`] to the first order with
+    /// the bases on the stack where the sums read them, the same sums in the same order.
+    #[inline(always)]
+    fn homogeneous1<const D: usize>(&self, uv: DVec2) -> [DVec4; 3] {
+        let (pu, pv) = (self.bu.p, self.bv.p);
+        let (su, sv) = (self.bu.span(uv.x), self.bv.span(uv.y));
+        let (mut nu, mut du, mut nv, mut dv) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
+        self.bu.first(su, uv.x, D, &mut nu, &mut du);
+        self.bv.first(sv, uv.y, D, &mut nv, &mut dv);
+        let mut out = [DVec4::ZERO; 3];
+        for a in 0..=pu {
+            let first = (su - pu + a) * self.nv + (sv - pv);
+            let row = &self.cp[first..=first + pv];
+            let (mut t0, mut t1) = (DVec4::ZERO, DVec4::ZERO);
+            for (b, &c) in row.iter().enumerate() {
+                t0 += c * nv[b];
+                if D > 0 {
+                    t1 += c * dv[b];
+                }
+            }
+            out[0] += t0 * nu[a];
+            if D > 0 {
+                out[1] += t0 * du[a];
+                out[2] += t1 * nu[a];
             }
         }
         out
@@ -328,7 +255,7 @@ impl FastSpline {
 impl FaceSurface for FastSpline {
     #[inline]
     fn eval(&self, uv: DVec2) -> DVec3 {
-        let h = self.homogeneous(uv, 0)[0];
+        let h = self.homogeneous1::<0>(uv)[0];
         DVec3::new(h.x, h.y, h.z) / if self.rational { h.w } else { 1.0 }
     }
     #[inline]
@@ -341,7 +268,9 @@ impl FaceSurface for FastSpline {
     }
     #[inline]
     fn eval_normal(&self, uv: DVec2) -> (DVec3, DVec3) {
-        self.point_normal(&self.derivs_impl(uv, 1), uv)
+        let [a, au, av] = self.homogeneous1::<1>(uv);
+        let h = [a, au, av, DVec4::ZERO, DVec4::ZERO, DVec4::ZERO];
+        self.point_normal(&self.dehomogenise(&h), uv)
     }
     /// Each column's span and basis found once, each row's once: a grid node costs the tensor
     /// sum alone.
@@ -352,23 +281,23 @@ impl FaceSurface for FastSpline {
         let cols: Vec<(usize, [[f64; W]; 3])> = us
             .iter()
             .map(|&u| {
-                let su = find_span(self.pu, &self.ku, u);
-                (su, ders_basis(su, u, self.pu, &self.ku, 1))
+                let su = self.bu.span(u);
+                (su, self.bu.ders(su, u, 1))
             })
             .collect();
         // the control rows the columns' spans reach
-        let first = cols.iter().map(|c| c.0 - self.pu).min().unwrap_or(0);
+        let first = cols.iter().map(|c| c.0 - self.bu.p).min().unwrap_or(0);
         let last = cols.iter().map(|c| c.0).max().unwrap_or(0);
         Box::new(move |v, p, n| {
-            let sv = find_span(self.pv, &self.kv, v);
-            let bv = ders_basis(sv, v, self.pv, &self.kv, 1);
+            let sv = self.bv.span(v);
+            let bv = self.bv.ders(sv, v, 1);
             // each control row summed over v once a grid row, not once a node: the same
             // sums in the same order as the tensor sum of each node
             let rows: Vec<[DVec4; 3]> = (first..=last.max(first))
                 .map(|r| self.along_v(r, (sv, &bv), 1))
                 .collect();
             for (k, (su, bu)) in cols.iter().enumerate() {
-                let h = self.along_u(bu, 1, |a| rows[su - self.pu + a - first]);
+                let h = self.along_u(bu, 1, |a| rows[su - self.bu.p + a - first]);
                 (p[k], n[k]) = self.point_normal(&self.dehomogenise(&h), DVec2::new(us[k], v));
             }
         })
@@ -378,14 +307,20 @@ impl FaceSurface for FastSpline {
     }
     fn bounds(&self) -> ParamBounds {
         (
-            Some((self.ku[self.pu], self.ku[self.ku.len() - self.pu - 1])),
-            Some((self.kv[self.pv], self.kv[self.kv.len() - self.pv - 1])),
+            Some((
+                self.bu.knots[self.bu.p],
+                self.bu.knots[self.bu.knots.len() - self.bu.p - 1],
+            )),
+            Some((
+                self.bv.knots[self.bv.p],
+                self.bv.knots[self.bv.knots.len() - self.bv.p - 1],
+            )),
         )
     }
     fn global_nearest(&self, p: DVec3) -> Option<DVec2> {
         let lattice = self.lattice.get_or_init(|| {
-            let us = lattice_values(self.pu, &self.ku);
-            let vs = lattice_values(self.pv, &self.kv);
+            let us = lattice_values(self.bu.p, &self.bu.knots);
+            let vs = lattice_values(self.bv.p, &self.bv.knots);
             Lattice::new(self, &us, &vs)
         });
         lattice.nearest(self, p)
@@ -465,6 +400,16 @@ mod tests {
                     );
                 }
                 assert!(close(fast.normal(uv), slow.normal(uv), 1.0));
+                // the first-order path (span polynomials) is the full tensor's (A2.3)
+                let (p1, n1) = fast.eval_normal(uv);
+                assert!(
+                    close(fast.eval(uv), a.p, s) && close(p1, a.p, s),
+                    "eval at {uv}"
+                );
+                assert!(
+                    close(n1, fast.point_normal(&a, uv).1, 1.0),
+                    "normal at {uv}"
+                );
             }
         }
         // whole grid rows, the columns' bases found once: the same points and normals, on
