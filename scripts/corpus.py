@@ -6,6 +6,8 @@ For every *.stp / *.step file in DIR (recursively):
   * weldmap inspect: does it read the file, how many faces it converts, how long;
   * weldmap mesh --fallback tri at the largest face's bounding-box diagonal / 30: how many
     faces are meshed (the report's "ok" faces), how long, and the exit status;
+  * each meshed face's element count against 4 x (its bounding-box diagonal / size)^2 (issue
+    #34: counts follow the size; the corpus has no welds, so nothing asks for more);
   * an assembly's parts: the box round each placed part's vertices against OpenCASCADE's
     (crosscheck.py's comparison), within 1e-6 x the model size.
 Every weldmap run has a wall-time limit (--timeout, default 120 s): a run past it is a hang.
@@ -53,6 +55,34 @@ def corpus_size(inspect_stdout):
     return max(diag) / 30.0 if diag else None
 
 
+def face_diagonals(inspect_stdout):
+    """Each face's bounding-box diagonal from `weldmap inspect`, by STEP id and by index."""
+    out = {}
+    for m in re.finditer(r"^face (\d+) \(STEP #(\d+)\):.*bounding-box diagonal ([0-9.eE+-]+)",
+                         inspect_stdout, re.M):
+        out.setdefault(("step", int(m.group(2))), float(m.group(3)))
+        out[("face", int(m.group(1)))] = float(m.group(3))
+    return out
+
+
+COUNT_FACTOR = 4.0
+
+
+def over_count(elements, diagonals, size):
+    """Faces whose element count (quads and triangles, all its blocks) is over COUNT_FACTOR x
+    (length / size)^2, the length its bounding-box diagonal and at least 2 sizes (a face gets
+    at least one element a side): [(step id or face, elements, bound)]."""
+    out = []
+    for (_, step, face), n in elements.items():
+        d = diagonals.get(("step", step)) if step is not None else diagonals.get(("face", face))
+        if d is None:
+            continue
+        bound = COUNT_FACTOR * max(d / size, 2.0) ** 2
+        if n > bound:
+            out.append((step if step is not None else face, n, round(bound, 1)))
+    return out
+
+
 def one(path, weldmap, timeout, tmp):
     row = {"file": os.path.basename(path), "mb": os.path.getsize(path) / 1e6}
     t0 = time.perf_counter()
@@ -79,6 +109,7 @@ def one(path, weldmap, timeout, tmp):
     row["read"] = "ok"
     row["faces_read"] = total - dropped
     size = corpus_size(run.stdout)
+    diagonals = face_diagonals(run.stdout)
     if "placed shell(s)" in run.stdout:
         theirs = occ_part_boxes(path)
         ours = weldmap_part_boxes(weldmap, path)
@@ -110,15 +141,18 @@ def one(path, weldmap, timeout, tmp):
             groups = [p.get("faces", []) for p in rep["parts"]]
         ok = {}
         reasons = {}
+        elements = {}
         for k, faces in enumerate(groups):
             for f in faces:
                 key = (k, f.get("step_id"), f.get("face") if f.get("step_id") is None else None)
                 ok[key] = ok.get(key, True) and f.get("status") == "ok"
+                elements[key] = elements.get(key, 0) + f.get("quads", 0) + f.get("triangles", 0)
                 if f.get("status") != "ok":
                     why = reason(f)
                     reasons[why] = reasons.get(why, 0) + 1
         row["faces_meshed"] = sum(ok.values())
         row["reasons"] = reasons
+        row["over_count"] = over_count(elements, diagonals, size)
     except (OSError, ValueError):
         row["faces_meshed"] = 0
     return row
@@ -161,6 +195,9 @@ def main():
           f"inspect over 2 s per MB: {len(slow)} {slow[:8]}")
     print(f"assemblies placed as OpenCASCADE places them: {sum(r['placement_ok'] for r in placed)} of {len(placed)}"
           + (f"; off: {[r['file'] for r in placed if not r['placement_ok']][:8]}" if placed else ""))
+    over = [(r["file"], *o) for r in rows for o in r.get("over_count", [])]
+    print(f"faces over {COUNT_FACTOR:g} x (diagonal / size)^2 elements: {len(over)}"
+          + (f"; worst {max(over, key=lambda o: o[2] / o[3])}" if over else ""))
     refused = [r for r in occ_files if r.get("read") != "ok" or r.get("faces_read", 0) == 0]
     for r in refused:
         print(f"  not read: {r['file']} ({r.get('error', 'no face converted')})")
