@@ -14,7 +14,7 @@ use crate::geometry::param::Chain;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::report::WeldSkips;
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{chain_member_count, least_counts};
+use crate::tfi::counts::{chain_member_count, least_counts, COUNT_CAP};
 use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint, BOX_LINE};
 use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
@@ -103,6 +103,7 @@ pub fn plan_shell_solo(
     (0..faces.len())
         .map(|f| {
             let mut plan = face_plan(f, faces, &infos, &mut chains, &params, &partial, &links)?;
+            decouple_beyond_cap(&mut plan, infos[f].as_ref()?, opts);
             plan.weld_at = face_weld_at(f, &owners, &weld_at, &mut chains);
             Some(plan)
         })
@@ -483,6 +484,37 @@ fn fixed_count(info: &FaceInfo, pair: usize, opts: &MeshOptions) -> Option<usize
         .find(|(m, _)| mids.iter().any(|x| x.distance(*m) <= tol))
         .map(|c| c.1)
 }
+
+/// A face its chains would give far more elements than its own rules allow (a small block in a
+/// chain through long faces: [`DECOUPLE`] × `COUNT_CAP` × its longest side / size, along
+/// either pair) is meshed on its own counts,
+/// with a warning that it does not conform with its neighbours there: counts follow the size.
+/// Not when welds, washer lines or `--counts` are on it (they may ask for more).
+fn decouple_beyond_cap(plan: &mut FacePlan, info: &FaceInfo, opts: &MeshOptions) {
+    let given = opts.counts.is_some() || (0..2).any(|k| fixed_count(info, k, opts).is_some());
+    if given || !info.st.is_empty() || info.lines.iter().any(|l| !l.is_empty()) {
+        return;
+    }
+    // the cap's factor on the face's longest side over the size, without its floor of eight
+    // (a tiny face's quarter turns): DECOUPLE times that
+    let longest = info.sides().iter().map(|c| c.length()).fold(0.0, f64::max);
+    let cap = ((DECOUPLE as f64 * COUNT_CAP * (longest / info.size).ceil()) as usize).max(1);
+    let planned = [plan.s.len(), plan.t.len()].map(|n| n.saturating_sub(1));
+    if planned.iter().all(|&n| n <= cap) {
+        return;
+    }
+    let own = [0, 1].map(|k| chain_member_count(opts, k, info.lens[k], info.size, info.bend[k]));
+    [plan.s, plan.t] = own.map(|n| params_from_counts(&[0.0, 1.0], &[n]));
+    plan.warnings.push(format!(
+        "its chains ask for {} x {} elements, over {} (16 x its longest side / size): meshed on its own {} x {}, not conforming with its neighbours there",
+        planned[0], planned[1], cap, own[0], own[1]
+    ));
+}
+
+/// How many times `count_cap` (without its floor) a chain may give a face before it is meshed on its own: a ring
+/// block's corner takes a few times its cap from the straight blocks beside it and must stay
+/// conforming (a decoupled one inverted an element).
+const DECOUPLE: usize = 4;
 
 /// The long chain of `l` takes the piece's ends as fixed soft points and the piece's soft
 /// points as its own; the piece's chain is left with nothing (its nodes are dictated).
