@@ -14,15 +14,20 @@ use weldmap::model::Face;
 use weldmap::sides::{analyse, Sides};
 use weldmap::{mesh_face, MeshOptions, Method};
 
-fn panel() -> Face {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/bspline_panel.step");
+fn first_face(model: &str) -> Face {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(model);
     weldmap::step::read(&p).unwrap().faces.remove(0)
+}
+
+fn panel() -> Face {
+    first_face("bspline_panel.step")
 }
 
 /// A B-spline face whose sides are not iso-lines of its surface.
 fn trimmed() -> Face {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/trimmed_bspline.step");
-    weldmap::step::read(&p).unwrap().faces.remove(0)
+    first_face("trimmed_bspline.step")
 }
 
 fn coons(face: &Face) -> Coons {

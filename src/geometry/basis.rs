@@ -119,7 +119,7 @@ pub struct Basis {
     pub knots: Vec<f64>,
     /// Span s's p + 1 functions' coefficients, (p + 1)² from `offset[s]` (none when empty).
     coeffs: Vec<f64>,
-    offset: Vec<usize>,
+    offset: Vec<Option<usize>>,
     /// 1 / (k_s+1 − k_s) per span (0 when the span is empty).
     inv_h: Vec<f64>,
 }
@@ -127,13 +127,13 @@ pub struct Basis {
 impl Basis {
     pub fn new(p: usize, knots: Vec<f64>) -> Basis {
         let m = p + 1;
-        let (mut coeffs, mut offset, mut inv_h) = (vec![], vec![usize::MAX; knots.len()], vec![]);
-        inv_h.resize(knots.len(), 0.0);
+        let (mut coeffs, mut offset, mut inv_h) =
+            (vec![], vec![None; knots.len()], vec![0.0; knots.len()]);
         if p <= POLY_DEGREE && knots.len() >= 2 * m {
             for s in p..knots.len() - m {
                 let h = knots[s + 1] - knots[s];
                 if h > 0.0 {
-                    offset[s] = coeffs.len();
+                    offset[s] = Some(coeffs.len());
                     inv_h[s] = 1.0 / h;
                     coeffs.extend(span_polys(p, &knots, s, h).iter().flat_map(|c| &c[..m]));
                 }
@@ -159,7 +159,7 @@ impl Basis {
     #[inline(always)]
     pub fn first(&self, span: usize, u: f64, order: usize, n: &mut [f64; W], d: &mut [f64; W]) {
         let p = self.p;
-        let Some(c) = self.offset.get(span).filter(|&&o| o != usize::MAX) else {
+        let Some(&Some(c)) = self.offset.get(span) else {
             let b = ders_basis(span, u, p, &self.knots, order);
             n[..=p].copy_from_slice(&b[0][..=p]);
             d[..=p].copy_from_slice(&b[1][..=p]);
@@ -168,7 +168,7 @@ impl Basis {
         let m = p + 1;
         let ih = self.inv_h[span];
         let t = (u - self.knots[span]) * ih;
-        let c = &self.coeffs[*c..*c + m * m];
+        let c = &self.coeffs[c..c + m * m];
         for r in 0..m {
             let k = &c[r * m..r * m + m];
             let mut v = k[p];

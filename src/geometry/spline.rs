@@ -186,7 +186,9 @@ impl FastSpline {
     }
 
     /// [A, Au, Av] (only A when `D` is 0): [`FastSpline::homogeneous`] to the first order with
-    /// the bases on the stack where the sums read them, the same sums in the same order.
+    /// the bases on the stack where the sums read them, the same sums in the same order. Not
+    /// `tensor` with filled bases: that took 20 % longer on a trimmed face (criterion
+    /// floor/trimmed_point_normal_100k, 13.1 against 15.8 ms).
     #[inline(always)]
     fn homogeneous1<const D: usize>(&self, uv: DVec2) -> [DVec4; 3] {
         let (pu, pv) = (self.bu.p, self.bv.p);

@@ -14,7 +14,7 @@ use crate::geometry::param::Chain;
 use crate::options::{MeshOptions, Method, Tolerances, END_MERGE, JOIN_TOL};
 use crate::report::WeldSkips;
 use crate::tfi::coons::Coons;
-use crate::tfi::counts::{chain_member_count, least_counts, COUNT_CAP};
+use crate::tfi::counts::{chain_member_count, least_counts, size_cap, COUNT_CAP};
 use crate::tfi::seeding::{apportion, merge_with_solo, params_from_counts, SoftPoint, BOX_LINE};
 use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
@@ -495,10 +495,9 @@ fn decouple_beyond_cap(plan: &mut FacePlan, info: &FaceInfo, opts: &MeshOptions)
     if given || !info.st.is_empty() || info.lines.iter().any(|l| !l.is_empty()) {
         return;
     }
-    // the cap's factor on the face's longest side over the size, without its floor of eight
-    // (a tiny face's quarter turns): DECOUPLE times that
-    let longest = info.sides().iter().map(|c| c.length()).fold(0.0, f64::max);
-    let cap = ((DECOUPLE as f64 * COUNT_CAP * (longest / info.size).ceil()) as usize).max(1);
+    // count_cap without its floor of eight (a tiny face's quarter turns), DECOUPLE times
+    let factor = DECOUPLE as f64 * COUNT_CAP;
+    let cap = size_cap(&info.coons, info.size, factor);
     let planned = [plan.s.len(), plan.t.len()].map(|n| n.saturating_sub(1));
     if planned.iter().all(|&n| n <= cap) {
         return;
@@ -506,8 +505,8 @@ fn decouple_beyond_cap(plan: &mut FacePlan, info: &FaceInfo, opts: &MeshOptions)
     let own = [0, 1].map(|k| chain_member_count(opts, k, info.lens[k], info.size, info.bend[k]));
     [plan.s, plan.t] = own.map(|n| params_from_counts(&[0.0, 1.0], &[n]));
     plan.warnings.push(format!(
-        "its chains ask for {} x {} elements, over {} (16 x its longest side / size): meshed on its own {} x {}, not conforming with its neighbours there",
-        planned[0], planned[1], cap, own[0], own[1]
+        "its chains ask for {} x {} elements, over {cap} ({factor} x its longest side / size): meshed on its own {} x {}, not conforming with its neighbours there",
+        planned[0], planned[1], own[0], own[1]
     ));
 }
 

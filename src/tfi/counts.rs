@@ -135,11 +135,16 @@ pub fn least_counts(surface: &dyn FaceSurface, coons: &Coons, size: f64) -> [usi
 /// domain) makes as large as rounding allows: a 1 × 0.13 face at size 0.07 asked for 3643 ×
 /// 1804 elements. Welds and `--counts` are not held to it.
 pub fn count_cap(coons: &Coons, size: f64) -> usize {
+    size_cap(coons, size, COUNT_CAP).max(8)
+}
+
+/// `factor` × ⌈the face's longest side / size⌉, at least 1: [`count_cap`] without its floor.
+pub fn size_cap(coons: &Coons, size: f64, factor: f64) -> usize {
     let longest = [&coons.p, &coons.q, &coons.r, &coons.s]
         .iter()
         .map(|c| c.length())
         .fold(0.0, f64::max);
-    ((COUNT_CAP * (longest / size.max(1e-300)).ceil()).min(1e9) as usize).max(8)
+    ((factor * (longest / size.max(1e-300)).ceil()).min(1e9) as usize).max(1)
 }
 
 /// How many times a face's longest side over the size [`count_cap`] allows.
