@@ -148,20 +148,22 @@ def mutated_step_files(tmp):
 
 
 def occ_faces(path):
-    """Faces OpenCASCADE's STEP reader gets from a file (0 when it reads none)."""
+    """Faces OpenCASCADE's STEP reader gets from a file (0 when it reads none), each distinct
+    face once: a placed instance (its own location) counts, the same face reached again through
+    a second root does not (AP209 files give one solid as the roots of two representations,
+    and an explorer would count its faces twice)."""
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
     from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopExp import TopExp
+    from OCP.TopTools import TopTools_IndexedMapOfShape
     r = STEPControl_Reader()
     if r.ReadFile(path) != IFSelect_RetDone:
         return 0
     r.TransferRoots()
-    ex, n = TopExp_Explorer(r.OneShape(), TopAbs_FACE), 0
-    while ex.More():
-        n += 1
-        ex.Next()
-    return n
+    faces = TopTools_IndexedMapOfShape()
+    TopExp.MapShapes_s(r.OneShape(), TopAbs_FACE, faces)
+    return faces.Extent()
 
 
 def occ_part_boxes(path):

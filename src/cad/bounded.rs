@@ -25,13 +25,25 @@ pub struct Bounded {
 }
 
 /// New entities, numbered on from the file's largest id.
-struct Maker {
-    next: u64,
-    made: Vec<EntityInstance>,
+pub(crate) struct Maker {
+    pub(crate) next: u64,
+    pub(crate) made: Vec<EntityInstance>,
 }
 
 impl Maker {
-    fn add(&mut self, name: &str, args: Vec<Parameter>) -> u64 {
+    /// Numbered on from the largest id of `entities`.
+    pub(crate) fn after(entities: &[EntityInstance]) -> Maker {
+        Maker {
+            next: 1 + entities
+                .iter()
+                .map(crate::cad::stepscan::id_of)
+                .max()
+                .unwrap_or(0),
+            made: vec![],
+        }
+    }
+
+    pub(crate) fn add(&mut self, name: &str, args: Vec<Parameter>) -> u64 {
         let id = self.next;
         self.next += 1;
         self.made.push(EntityInstance::Simple {
@@ -45,15 +57,15 @@ impl Maker {
     }
 }
 
-fn r(id: u64) -> Parameter {
+pub(crate) fn r(id: u64) -> Parameter {
     Parameter::Ref(Name::Entity(id))
 }
 
-fn flag(b: bool) -> Parameter {
+pub(crate) fn flag(b: bool) -> Parameter {
     Parameter::Enumeration(if b { "T" } else { "F" }.into())
 }
 
-fn name() -> Parameter {
+pub(crate) fn name() -> Parameter {
     Parameter::String(String::new())
 }
 
@@ -244,14 +256,7 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
         .iter()
         .map(|e| (crate::cad::stepscan::id_of(e), e))
         .collect();
-    let mut m = Maker {
-        next: 1 + entities
-            .iter()
-            .map(crate::cad::stepscan::id_of)
-            .max()
-            .unwrap_or(0),
-        made: vec![],
-    };
+    let mut m = Maker::after(entities);
     let mut faces = vec![];
     for (id, rec) in surfaces {
         let a = args(rec);

@@ -10,6 +10,7 @@ pub mod panels;
 pub mod params;
 pub mod step;
 pub mod stepscan;
+pub mod tessellated;
 pub mod truck_json;
 pub mod units;
 pub mod welds;

@@ -140,6 +140,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     crate::cad::mend::default_axes(&mut prepared.entities);
     // faces on a RECTANGULAR_TRIMMED_SURFACE, on its basis (truck reads none)
     crate::cad::mend::trimmed_surfaces(&mut prepared.entities);
+    // AP242's faces of triangles, as the faces they stand for
+    let tessellated = crate::cad::tessellated::rewrite(&mut prepared.entities);
     let mut data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
@@ -181,9 +183,14 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     }
 
     if shell_ids.is_empty() {
-        return Err(step_err(
-            "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh".into(),
-        ));
+        // the faces written as triangles say why none of them was read
+        let why = match tessellated.warnings.first() {
+            Some(w) => format!(" ({w})"),
+            None => String::new(),
+        };
+        return Err(step_err(format!(
+            "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh{why}"
+        )));
     }
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
     let table = Arc::new(table);
@@ -191,6 +198,9 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let tolerance = uncertainty(text);
     for f in &mut faces {
         f.tolerance = tolerance.unwrap_or(0.0);
+        if let Some(&hint) = f.step_id.and_then(|id| tessellated.hints.get(&id)) {
+            crate::cad::tessellated::settle(f, hint);
+        }
         // a face made of a CURVE_BOUNDED_SURFACE is named by it
         if let Some(&id) = f.step_id.and_then(|id| bounded.made_from.get(&id)) {
             f.step_id = Some(id);
@@ -209,6 +219,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let mut warnings = prepared.warnings;
     warnings.extend(cycle_warning);
     warnings.extend(bounded.warnings);
+    warnings.extend(tessellated.warnings);
     warnings.extend(conic_warnings);
     let mut parts = vec![];
     if let Some(placed) = placed {
