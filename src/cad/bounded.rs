@@ -87,9 +87,49 @@ fn ends(table: &Table, id: u64, at: Option<(f64, f64)>) -> Option<(DVec3, DVec3)
     (a.is_finite() && b.is_finite()).then_some((a, b))
 }
 
+/// Radians in the file's plane angle unit: a CONVERSION_BASED_UNIT's factor when its global
+/// unit context assigns one (a DEGREE's 0.01745...), else 1.
+fn radians_per_unit(all: &HashMap<u64, &EntityInstance>) -> f64 {
+    let parts = |id: u64| match all.get(&id) {
+        Some(EntityInstance::Complex { subsuper, .. }) => Some(&subsuper.0[..]),
+        _ => None,
+    };
+    let factor = |unit: u64| -> Option<f64> {
+        let p = parts(unit)?;
+        p.iter().find(|r| r.name == "PLANE_ANGLE_UNIT")?;
+        let conv = p.iter().find(|r| r.name == "CONVERSION_BASED_UNIT")?;
+        let measure = reference(args(conv).get(1))?;
+        let Some(EntityInstance::Simple { record, .. }) = all.get(&measure) else {
+            return None;
+        };
+        match args(record).first()? {
+            Parameter::Typed { parameter, .. } => crate::cad::params::real(Some(parameter)),
+            p => crate::cad::params::real(Some(p)),
+        }
+    };
+    all.values()
+        .filter_map(|e| match e {
+            EntityInstance::Complex { subsuper, .. } => subsuper
+                .0
+                .iter()
+                .find(|r| r.name == "GLOBAL_UNIT_ASSIGNED_CONTEXT"),
+            _ => None,
+        })
+        .flat_map(|r| references(args(r).first()))
+        .find_map(factor)
+        .filter(|f| f.is_finite() && *f > 0.0)
+        .unwrap_or(1.0)
+}
+
 /// A TRIMMED_CURVE trimmed by parameters on a LINE or a B-spline (whose parameters truck keeps
-/// as STEP writes them): its basis, the two parameters, and whether it runs with its basis.
-fn trimmed(all: &HashMap<u64, &EntityInstance>, id: u64) -> Option<(u64, (f64, f64), bool)> {
+/// as STEP writes them), or on a CIRCLE or ELLIPSE (whose angles truck takes in radians, the
+/// file's in its plane angle unit, `radians` each): its basis, the two parameters, and whether
+/// it runs with its basis.
+fn trimmed(
+    all: &HashMap<u64, &EntityInstance>,
+    id: u64,
+    radians: f64,
+) -> Option<(u64, (f64, f64), bool)> {
     let Some(EntityInstance::Simple { record, .. }) = all.get(&id) else {
         return None;
     };
@@ -102,9 +142,12 @@ fn trimmed(all: &HashMap<u64, &EntityInstance>, id: u64) -> Option<(u64, (f64, f
         EntityInstance::Simple { record, .. } => record.name.as_str(),
         EntityInstance::Complex { .. } => "B_SPLINE_CURVE",
     };
-    if kind != "LINE" && !kind.starts_with("B_SPLINE") {
-        return None;
-    }
+    let scale = match kind {
+        "LINE" => 1.0,
+        "CIRCLE" | "ELLIPSE" => radians,
+        k if k.starts_with("B_SPLINE") => 1.0,
+        _ => return None,
+    };
     // a trim is a set of a point and/or a PARAMETER_VALUE (or a bare real)
     let param = |p: Option<&Parameter>| -> Option<f64> {
         let Parameter::List(v) = p? else {
@@ -122,7 +165,11 @@ fn trimmed(all: &HashMap<u64, &EntityInstance>, id: u64) -> Option<(u64, (f64, f
         })
     };
     let agree = !matches!(a.get(4), Some(Parameter::Enumeration(v)) if v == "F");
-    Some((basis, (param(a.get(2))?, param(a.get(3))?), agree))
+    Some((
+        basis,
+        (scale * param(a.get(2))?, scale * param(a.get(3))?),
+        agree,
+    ))
 }
 
 /// The curve to read for a segment's parent `id`: a surface curve's 3-D curve (written as a
@@ -173,7 +220,7 @@ fn segments(
 fn edge_loop(
     table: &Table,
     all: &HashMap<u64, &EntityInstance>,
-    segs: &[(u64, bool)],
+    (segs, radians): (&[(u64, bool)], f64),
     m: &mut Maker,
 ) -> Result<u64, String> {
     // each segment's curve (a parameter-trimmed one's basis, which the edge's vertices trim)
@@ -181,7 +228,7 @@ fn edge_loop(
     let mut ends_of = Vec::with_capacity(segs.len());
     let mut curves = Vec::with_capacity(segs.len());
     for &(curve, sense) in segs {
-        let (edge_curve, at, agree) = match trimmed(all, curve) {
+        let (edge_curve, at, agree) = match trimmed(all, curve, radians) {
             Some((basis, t, agree)) => (basis, Some(t), agree),
             None => (curve, None, true),
         };
@@ -257,18 +304,31 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
         .map(|e| (crate::cad::stepscan::id_of(e), e))
         .collect();
     let mut m = Maker::after(entities);
+    let radians = radians_per_unit(&all);
     let mut faces = vec![];
     for (id, rec) in surfaces {
         let a = args(rec);
         let made = (|| -> Result<u64, String> {
             let basis = reference(a.get(1)).ok_or("no basis surface")?;
+            // on a RECTANGULAR_TRIMMED_SURFACE (truck reads none), on its basis: the boundary
+            // trims it anyway, turned over when the trim reverses one direction
+            let (basis, same) = match s.rec(basis) {
+                Some(t) if t.name == "RECTANGULAR_TRIMMED_SURFACE" => {
+                    let ta = args(t);
+                    let sense = |p: Option<&Parameter>| !matches!(p, Some(Parameter::Enumeration(v)) if v == "F");
+                    let basis = reference(ta.get(1)).ok_or("a trimmed surface without basis")?;
+                    (basis, sense(ta.get(6)) == sense(ta.get(7)))
+                }
+                _ => (basis, true),
+            };
             if matches!(a.get(3), Some(Parameter::Enumeration(v)) if v == "T") {
                 return Err("its outer boundary is the surface's own (implicit_outer)".into());
             }
             let mut bounds = vec![];
             for b in references(a.get(2)) {
                 let outer = s.rec(b).is_some_and(|r| r.name == "OUTER_BOUNDARY_CURVE");
-                let lp = edge_loop(table, &all, &segments(&s, &all, b)?, &mut m)?;
+                let segs = segments(&s, &all, b)?;
+                let lp = edge_loop(table, &all, (&segs, radians), &mut m)?;
                 let kind = if outer {
                     "FACE_OUTER_BOUND"
                 } else {
@@ -281,7 +341,7 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
             }
             Ok(m.add(
                 "ADVANCED_FACE",
-                vec![name(), Parameter::List(bounds), r(basis), flag(true)],
+                vec![name(), Parameter::List(bounds), r(basis), flag(same)],
             ))
         })();
         match made {
@@ -406,5 +466,65 @@ mod tests {
             })
             .sum();
         assert!((area - (1200.0 - 100.0)).abs() < 1e-6, "{area}");
+    }
+
+    /// A half disc of radius 10 on a RECTANGULAR_TRIMMED_SURFACE of a plane, its arc a circle
+    /// trimmed by angles in degrees (the file's plane angle unit) and its chord a line: read on
+    /// the plane, its vertices where the degrees put them, and meshed to its area.
+    #[test]
+    fn a_circle_trimmed_in_degrees_on_a_trimmed_plane_bounds_its_face() {
+        let text = "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n\
+            #1=CARTESIAN_POINT('',(0.,0.,5.));\n#2=DIRECTION('',(0.,0.,1.));\n\
+            #3=DIRECTION('',(1.,0.,0.));\n#4=AXIS2_PLACEMENT_3D('',#1,#2,#3);\n#5=PLANE('',#4);\n\
+            #6=RECTANGULAR_TRIMMED_SURFACE('',#5,-20.,20.,-20.,20.,.T.,.T.);\n\
+            #7=CIRCLE('',#4,10.);\n\
+            #8=TRIMMED_CURVE('',#7,(PARAMETER_VALUE(0.)),(PARAMETER_VALUE(180.)),.T.,.PARAMETER.);\n\
+            #9=COMPOSITE_CURVE_SEGMENT(.CONTINUOUS.,.T.,#8);\n\
+            #10=CARTESIAN_POINT('',(-10.,0.,5.));\n#11=VECTOR('',#3,20.);\n#12=LINE('',#10,#11);\n\
+            #13=TRIMMED_CURVE('',#12,(PARAMETER_VALUE(0.)),(PARAMETER_VALUE(1.)),.T.,.PARAMETER.);\n\
+            #14=COMPOSITE_CURVE_SEGMENT(.CONTINUOUS.,.T.,#13);\n\
+            #15=OUTER_BOUNDARY_CURVE('',(#9,#14),.F.);\n\
+            #16=CURVE_BOUNDED_SURFACE('half',#6,(#15),.F.);\n\
+            #20=PLANE_ANGLE_MEASURE_WITH_UNIT(PLANE_ANGLE_MEASURE(0.017453292519943295),#21);\n\
+            #21=(NAMED_UNIT(*)PLANE_ANGLE_UNIT()SI_UNIT($,.RADIAN.));\n\
+            #22=(CONVERSION_BASED_UNIT('DEGREE',#20)NAMED_UNIT(#23)PLANE_ANGLE_UNIT());\n\
+            #23=DIMENSIONAL_EXPONENTS(0.,0.,0.,0.,0.,0.,0.);\n\
+            #24=(GEOMETRIC_REPRESENTATION_CONTEXT(3)GLOBAL_UNIT_ASSIGNED_CONTEXT((#22))REPRESENTATION_CONTEXT('',''));\n\
+            ENDSEC;\nEND-ISO-10303-21;\n";
+        let m = crate::cad::step::parse(text, Path::new("half.step")).unwrap();
+        assert!(
+            m.dropped.is_empty(),
+            "{:?}",
+            m.dropped.iter().map(|d| &d.reason).collect::<Vec<_>>()
+        );
+        assert_eq!(m.faces.len(), 1);
+        let f = &m.faces[0];
+        assert_eq!(f.kind, "PLANE");
+        let at = |x: f64, y: f64| {
+            f.vertices
+                .iter()
+                .any(|v| (*v - glam::DVec3::new(x, y, 5.0)).length() < 1e-9)
+        };
+        assert!(at(10., 0.) && at(-10., 0.), "{:?}", f.vertices);
+        let opts = crate::MeshOptions {
+            size: Some(1.0),
+            ..Default::default()
+        };
+        // two vertices: a shell splits it into blocks
+        let shell = crate::mesh_shell(&[f], &[], &opts).unwrap();
+        assert!(shell.failed.is_empty());
+        let mesh = shell.mesh;
+        assert!(mesh.tris.is_empty());
+
+        let area: f64 = mesh
+            .quads
+            .iter()
+            .map(|q| {
+                let p = q.map(|i| mesh.nodes[i]);
+                0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
+            })
+            .sum();
+        let half = 50.0 * std::f64::consts::PI;
+        assert!((area - half).abs() < 0.01 * half, "{area}");
     }
 }
