@@ -168,7 +168,8 @@ def occ_faces(path):
 
 def occ_part_boxes(path):
     """The box round each placed shell's vertices as OpenCASCADE's STEP reader places them,
-    sorted."""
+    sorted; None when a shell has no vertex (OpenCASCADE reads AP242's faces of triangles as
+    triangulations without vertices: nothing to compare with)."""
     from OCP.BRep import BRep_Tool
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
@@ -187,6 +188,8 @@ def occ_part_boxes(path):
             p = BRep_Tool.Pnt_s(TopoDS.Vertex_s(ex.Current()))
             pts.append((p.X(), p.Y(), p.Z()))
             ex.Next()
+        if not pts:
+            return None
         a = np.array(pts)
         return tuple(a.min(axis=0)) + tuple(a.max(axis=0))
 
@@ -196,6 +199,8 @@ def occ_part_boxes(path):
     while ex.More():
         boxes.append(box(ex.Current()))
         ex.Next()
+    if any(b is None for b in boxes):
+        return None
     return sorted(boxes)
 
 
