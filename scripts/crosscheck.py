@@ -174,8 +174,9 @@ def occ_part_boxes(path):
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
     from OCP.TopAbs import TopAbs_SHELL, TopAbs_VERTEX
-    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopExp import TopExp, TopExp_Explorer
     from OCP.TopoDS import TopoDS
+    from OCP.TopTools import TopTools_IndexedMapOfShape
     r = STEPControl_Reader()
     if r.ReadFile(path) != IFSelect_RetDone:
         return None
@@ -193,12 +194,12 @@ def occ_part_boxes(path):
         a = np.array(pts)
         return tuple(a.min(axis=0)) + tuple(a.max(axis=0))
 
-    # every placed shell (a solid's voids are shells of their own, as weldmap lists them)
-    boxes = []
-    ex = TopExp_Explorer(shape, TopAbs_SHELL)
-    while ex.More():
-        boxes.append(box(ex.Current()))
-        ex.Next()
+    # every placed shell once (a solid's voids are shells of their own, as weldmap lists
+    # them; a shell reached again through a second root, as AP209 files give one solid, is
+    # the same placed shell)
+    shells = TopTools_IndexedMapOfShape()
+    TopExp.MapShapes_s(shape, TopAbs_SHELL, shells)
+    boxes = [box(shells.FindKey(k)) for k in range(1, shells.Extent() + 1)]
     if any(b is None for b in boxes):
         return None
     return sorted(boxes)

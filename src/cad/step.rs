@@ -660,6 +660,18 @@ fn uncertainty(text: &str) -> Option<f64> {
 /// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
 /// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
 /// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
+/// Millimetres in an SI length unit of this prefix.
+fn si_mm(prefix: &str) -> f64 {
+    match prefix {
+        ".MILLI." => 1.0,
+        ".CENTI." => 10.0,
+        ".DECI." => 100.0,
+        ".KILO." => 1.0e6,
+        ".MICRO." => 1.0e-3,
+        _ => 1000.0, // `$`: plain metres
+    }
+}
+
 fn length_unit_mm(names: &Names, text: &str) -> f64 {
     let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
     if !has_length_unit {
@@ -686,6 +698,36 @@ fn length_unit_mm(names: &Names, text: &str) -> f64 {
             .filter_map(|t| t.trim().parse::<u64>().ok())
             .find_map(|id| units.get(&id).copied())
     });
+    let measures: HashMap<u64, &str> = chunks
+        .iter()
+        .filter(|c| c.contains("LENGTH_MEASURE_WITH_UNIT"))
+        .filter_map(|c| Some((id_of(c)?, *c)))
+        .collect();
+    // a conversion-based unit is its LENGTH_MEASURE_WITH_UNIT's value in its own unit (one
+    // step down: an SI unit), whatever its name
+    let converted = |chunk: &str| -> Option<f64> {
+        let at = chunk.find("CONVERSION_BASED_UNIT(")?;
+        let rest = &chunk[at..];
+        let m: u64 = rest[rest.find('#')? + 1..]
+            .chars()
+            .take_while(|d| d.is_ascii_digit())
+            .collect::<String>()
+            .parse()
+            .ok()?;
+        let measure = measures.get(&m)?;
+        let inner = &measure[measure.find("LENGTH_MEASURE(")? + 15..];
+        let x: f64 = inner[..inner.find(')')?].trim().parse().ok()?;
+        let unit: u64 = inner[inner.find('#')? + 1..]
+            .chars()
+            .take_while(|d| d.is_ascii_digit())
+            .collect::<String>()
+            .parse()
+            .ok()?;
+        let base = units.get(&unit)?;
+        let pos = base.find("SI_UNIT(")?;
+        let prefix = base[pos + 8..].split(',').next().unwrap_or("").trim();
+        Some(x * si_mm(prefix))
+    };
     let value = |chunk: &str| -> Option<f64> {
         if chunk.contains("CONVERSION_BASED_UNIT") {
             if chunk.contains("'INCH'") {
@@ -694,18 +736,12 @@ fn length_unit_mm(names: &Names, text: &str) -> f64 {
             if chunk.contains("'FOOT'") {
                 return Some(304.8);
             }
-            return None;
+            return converted(chunk).filter(|f| f.is_finite() && *f > 0.0);
         }
         let pos = chunk.find("SI_UNIT(")?;
-        let prefix = chunk[pos + 8..].split(',').next().unwrap_or("").trim();
-        Some(match prefix {
-            ".MILLI." => 1.0,
-            ".CENTI." => 10.0,
-            ".DECI." => 100.0,
-            ".KILO." => 1.0e6,
-            ".MICRO." => 1.0e-3,
-            _ => 1000.0, // `$`: plain metres
-        })
+        Some(si_mm(
+            chunk[pos + 8..].split(',').next().unwrap_or("").trim(),
+        ))
     };
     if let Some(v) = assigned.and_then(value) {
         return v;
@@ -831,5 +867,28 @@ mod tests {
         assert_eq!(m.faces[0].step_id, Some(17));
         assert_eq!(m.faces[0].loops[0].len(), 4);
         assert_eq!(m.mm_per_unit, 1.0);
+    }
+
+    /// A length unit based on another by a factor whatever its name (the CAx-IF f1 and t2
+    /// files assign a CONVERSION_BASED_UNIT 'UNKNOWN' of ten millimetres): the factor times
+    /// that unit.
+    #[test]
+    fn a_conversion_based_length_unit_is_its_factor_in_its_base_unit() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/models/semi_annulus.step"
+        ))
+        .unwrap();
+        let cm = text.replace(
+            "#96 = ( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.) );",
+            "#96 = ( LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.) );\n\
+             #9001 = LENGTH_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E+01),#96);\n\
+             #9002 = ( CONVERSION_BASED_UNIT('UNKNOWN',#9001) LENGTH_UNIT() NAMED_UNIT(#9003) );\n\
+             #9003 = DIMENSIONAL_EXPONENTS(1.,0.,0.,0.,0.,0.,0.);",
+        );
+        let cm = cm.replacen("(#96,#97,#98))", "(#9002,#97,#98))", 1);
+        assert!(cm.contains("(#9002,#97,#98))"));
+        let m = parse(&cm, Path::new("cm.step")).unwrap();
+        assert_eq!(m.mm_per_unit, 10.0);
     }
 }

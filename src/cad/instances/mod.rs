@@ -7,9 +7,14 @@
 //! the tree, as OpenCASCADE composes them. Here the tree is walked from its roots and every
 //! shell is listed once per path, with its placement and a name from its product.
 
-use crate::cad::params::{args, real, reference, references, text};
-use glam::{DAffine3, DMat3, DVec3};
-use ruststep::ast::{EntityInstance, Parameter, Record};
+mod reader;
+
+pub(crate) use reader::axes;
+
+use crate::cad::params::{args, reference, references, text};
+use glam::DAffine3;
+use reader::{clean, records, records_of, Reader};
+use ruststep::ast::EntityInstance;
 use std::collections::{HashMap, HashSet};
 
 /// One placed shell: the shell entity, where it sits, and who it is.
@@ -36,217 +41,6 @@ pub struct Placed {
 /// or adversarial, and the rest is left out with a warning.
 const MAX_DEPTH: usize = 64;
 const MAX_INSTANCES: usize = 100_000;
-
-/// How OpenCASCADE names a product it made up for an unnamed shape (a compound's member):
-/// such a part keeps the file's own part naming.
-const UNNAMED: &str = "Open CASCADE STEP translator";
-
-type Records<'a> = HashMap<u64, &'a [Record]>;
-
-/// Is an entity of these records one the product tree is read from (its shape representations,
-/// relationships, products, placements and solids)? Points and directions are taken later, only
-/// those the placements use: a B-spline file's million points stay out.
-fn wanted(records: &[Record]) -> bool {
-    records.iter().any(|r| {
-        let n = r.name.as_str();
-        is_shape_rep(n)
-            || n.contains("RELATIONSHIP")
-            || n.starts_with("PRODUCT")
-            || SOLIDS.contains(&n)
-            || matches!(
-                n,
-                "SHAPE_DEFINITION_REPRESENTATION"
-                    | "CONTEXT_DEPENDENT_SHAPE_REPRESENTATION"
-                    | "NEXT_ASSEMBLY_USAGE_OCCURRENCE"
-                    | "MAPPED_ITEM"
-                    | "REPRESENTATION_MAP"
-                    | "REPRESENTATION"
-                    | "ITEM_DEFINED_TRANSFORMATION"
-                    | "AXIS2_PLACEMENT_3D"
-                    | "CARTESIAN_TRANSFORMATION_OPERATOR"
-                    | "CARTESIAN_TRANSFORMATION_OPERATOR_3D"
-            )
-    })
-}
-
-fn records_of(e: &EntityInstance) -> (u64, &[Record]) {
-    match e {
-        EntityInstance::Simple { id, record } => (*id, std::slice::from_ref(record)),
-        EntityInstance::Complex { id, subsuper } => (*id, &subsuper.0),
-    }
-}
-
-/// The entities the tree needs: first the wanted kinds, then the points and directions their
-/// placements refer to.
-fn records<'a>(entities: impl Iterator<Item = &'a EntityInstance> + Clone) -> Records<'a> {
-    let mut out: Records = entities
-        .clone()
-        .map(records_of)
-        .filter(|(_, r)| wanted(r))
-        .collect();
-    let mut refs: HashSet<u64> = HashSet::new();
-    for r in out.values().flat_map(|r| r.iter()) {
-        if r.name == "AXIS2_PLACEMENT_3D" || r.name.starts_with("CARTESIAN_TRANSFORMATION") {
-            for p in args(r) {
-                refs.extend(references(Some(p)));
-            }
-        }
-    }
-    out.extend(entities.map(records_of).filter(|(id, _)| refs.contains(id)));
-    out
-}
-
-struct Reader<'a> {
-    rec: Records<'a>,
-}
-
-impl<'a> Reader<'a> {
-    /// The record `name` of entity `id` (a simple entity's only record, or one of a complex's);
-    /// a subtype that only adds attributes after its supertype's counts as it (I-DEAS writes
-    /// PRODUCT_DEFINITION_WITH_ASSOCIATED_DOCUMENTS for every product definition).
-    fn get(&self, id: u64, name: &str) -> Option<&'a Record> {
-        let is = |r: &&Record| {
-            r.name == name
-                || (name == "PRODUCT_DEFINITION"
-                    && r.name == "PRODUCT_DEFINITION_WITH_ASSOCIATED_DOCUMENTS")
-        };
-        self.rec.get(&id)?.iter().find(is)
-    }
-    fn args_of(&self, id: u64, name: &str) -> Option<&'a [Parameter]> {
-        self.get(id, name).map(args)
-    }
-    fn name_of(&self, id: u64) -> Option<&'a str> {
-        let r = self.rec.get(&id)?;
-        (r.len() == 1).then(|| r[0].name.as_str())
-    }
-    fn triple(&self, id: Option<u64>, name: &str) -> Option<DVec3> {
-        let a = self.args_of(id?, name)?;
-        match a.get(1)? {
-            Parameter::List(v) => {
-                let c: Vec<f64> = v.iter().filter_map(|x| real(Some(x))).collect();
-                (c.len() == 3 && c.iter().all(|x| x.is_finite()))
-                    .then(|| DVec3::new(c[0], c[1], c[2]))
-            }
-            _ => None,
-        }
-    }
-    fn direction(&self, id: Option<u64>) -> Option<DVec3> {
-        self.triple(id, "DIRECTION").and_then(|d| d.try_normalize())
-    }
-
-    /// The local → parent map of a placement: AXIS2_PLACEMENT_3D (or a
-    /// CARTESIAN_TRANSFORMATION_OPERATOR_3D, with its scale).
-    fn frame(&self, id: u64) -> Option<DAffine3> {
-        if let Some(a) = self.args_of(id, "AXIS2_PLACEMENT_3D") {
-            let origin = self.triple(reference(a.get(1)), "CARTESIAN_POINT")?;
-            let z = match reference(a.get(2)) {
-                Some(d) => self.direction(Some(d))?,
-                None => DVec3::Z,
-            };
-            let x = match reference(a.get(3)) {
-                Some(d) => self.direction(Some(d))?,
-                None => DVec3::X,
-            };
-            return Some(DAffine3::from_mat3_translation(axes(z, x)?, origin));
-        }
-        let r = self.rec.get(&id)?.iter().find(|r| {
-            r.name == "CARTESIAN_TRANSFORMATION_OPERATOR_3D"
-                || r.name == "CARTESIAN_TRANSFORMATION_OPERATOR"
-        })?;
-        // name, description (strings), then axis1, axis2, local_origin, scale, axis3
-        let a: Vec<&Parameter> = args(r)
-            .iter()
-            .skip_while(|p| matches!(p, Parameter::String(_)))
-            .collect();
-        let dir = |k: usize, or: DVec3| match reference(a.get(k).copied()) {
-            Some(d) => self.direction(Some(d)),
-            None => Some(or),
-        };
-        let (x, z) = (dir(0, DVec3::X)?, dir(4, DVec3::Z)?);
-        let origin = self.triple(reference(a.get(2).copied()), "CARTESIAN_POINT")?;
-        let scale = real(a.get(3).copied()).unwrap_or(1.0);
-        if !(scale.is_finite() && scale > 0.0) {
-            return None;
-        }
-        Some(DAffine3::from_mat3_translation(axes(z, x)? * scale, origin))
-    }
-
-    /// The map of a transformation operator, from its first representation into its second.
-    fn transformation(&self, id: u64) -> Option<DAffine3> {
-        if let Some(a) = self.args_of(id, "ITEM_DEFINED_TRANSFORMATION") {
-            let from = self.frame(reference(a.get(2))?)?;
-            let to = self.frame(reference(a.get(3))?)?;
-            return Some(to * from.inverse());
-        }
-        self.frame(id)
-    }
-
-    /// What a PRODUCT_DEFINITION_SHAPE is the shape of (a product definition or an occurrence).
-    fn definition(&self, pds: Option<u64>) -> Option<u64> {
-        reference(self.args_of(pds?, "PRODUCT_DEFINITION_SHAPE")?.get(2))
-    }
-
-    /// An ITEM_DEFINED_TRANSFORMATION `op` whose first item is an item of `rep2` and whose
-    /// second is one of `rep1` (the relationship's representations the other way round from
-    /// its items, as some exporters write): its map then takes `rep2` into `rep1`. OpenCASCADE
-    /// goes by which representation holds each item, not by their order.
-    fn items_swapped(&self, op: u64, rep1: u64, rep2: u64) -> bool {
-        let Some(a) = self.args_of(op, "ITEM_DEFINED_TRANSFORMATION") else {
-            return false;
-        };
-        let (Some(i1), Some(i2)) = (reference(a.get(2)), reference(a.get(3))) else {
-            return false;
-        };
-        let (in1, in2) = (self.items(rep1), self.items(rep2));
-        in2.contains(&i1) && in1.contains(&i2) && !(in1.contains(&i1) && in2.contains(&i2))
-    }
-
-    /// A representation's items.
-    fn items(&self, id: u64) -> Vec<u64> {
-        let rec = &self.rec[&id];
-        let rep = rec
-            .iter()
-            .find(|x| x.name == "REPRESENTATION")
-            .or_else(|| rec.iter().find(|x| is_shape_rep(&x.name)));
-        rep.map(|x| references(args(x).get(1))).unwrap_or_default()
-    }
-
-    /// The product's name behind a PRODUCT_DEFINITION (through its formation).
-    fn product_name(&self, pd: u64) -> Option<String> {
-        let pdf = reference(self.args_of(pd, "PRODUCT_DEFINITION")?.get(2))?;
-        let r = self.rec.get(&pdf)?.first()?;
-        let product = reference(args(r).get(2))?;
-        let a = self.args_of(product, "PRODUCT")?;
-        text(a.get(1))
-            .or(text(a.first()))
-            .filter(|n| !n.starts_with(UNNAMED))
-            .map(clean)
-    }
-}
-
-/// Names as decks take them: letters, digits, `_`, `-` and `.`, the rest `_`.
-fn clean(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "_-.".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
-}
-
-/// A right-handed frame from its z axis and a reference direction for x (ISO 10303-42
-/// build_axes: x is the reference made normal to z).
-pub(crate) fn axes(z: DVec3, x_ref: DVec3) -> Option<DMat3> {
-    let mut x = x_ref - z * x_ref.dot(z);
-    if x.length() < 1e-9 {
-        x = z.any_orthonormal_vector();
-    }
-    let x = x.try_normalize()?;
-    Some(DMat3::from_cols(x, z.cross(x), z))
-}
 
 /// An edge of the tree: `child` placed in `parent` by `map`, named by its occurrence.
 struct Link {
@@ -554,16 +348,64 @@ pub fn instances<'a>(
             &mut warnings,
         );
     }
+    once_per_place(&mut out, &mut warnings);
+    // a representation no product reaches holds a feature's or a construction's geometry (a
+    // SHAPE_ASPECT's explicit geometry): left out, as OpenCASCADE leaves it
+    let held: HashSet<u64> = group_shells.values().flatten().copied().collect();
+    let reached: HashSet<u64> = out.iter().map(|f| f.0).collect();
+    let mut unreached: Vec<u64> = held.difference(&reached).copied().collect();
+    if !unreached.is_empty() {
+        unreached.sort_unstable();
+        let shown: Vec<String> = unreached.iter().take(8).map(|s| format!("#{s}")).collect();
+        warnings.push(format!(
+            "shell{} {}{} in a representation no product's shape reaches (a feature's or a construction's geometry): left out",
+            if unreached.len() == 1 { "" } else { "s" },
+            shown.join(", "),
+            if unreached.len() > 8 { ", ..." } else { "" }
+        ));
+    }
+    let loose: Vec<u64> = shells
+        .iter()
+        .copied()
+        .filter(|s| !held.contains(s))
+        .collect();
     Some(Placed {
-        instances: numbered(out, shells),
+        instances: numbered(out, &loose),
         warnings,
     })
 }
 
+/// A shell reached again at the same placement (one shell the item of several products'
+/// representations, all at rest) is one shape, as OpenCASCADE reads it: kept once, the first
+/// time, so that its faces are not meshed on top of each other.
+fn once_per_place(found: &mut Vec<Found>, warnings: &mut Vec<String>) {
+    // the map's entries on a grid of 1e-9 (rotation) and 1e-6 model units (translation)
+    let key = |(shell, m, ..): &Found| {
+        let r = m.matrix3.to_cols_array().map(|x| (x * 1e9).round() as i64);
+        let t = m.translation.to_array().map(|x| (x * 1e6).round() as i64);
+        (*shell, r, t)
+    };
+    let mut seen = std::collections::HashSet::new();
+    let mut again: std::collections::BTreeMap<u64, usize> = Default::default();
+    found.retain(|f| {
+        let first = seen.insert(key(f));
+        if !first {
+            *again.entry(f.0).or_default() += 1;
+        }
+        first
+    });
+    for (shell, n) in again {
+        warnings.push(format!(
+            "shell #{shell} is placed {n} more time{} where it already is (the item of several products' representations): read once",
+            if n == 1 { "" } else { "s" }
+        ));
+    }
+}
+
 /// Each product's instances numbered `product#k` (the shells of one instance, a solid's voids
-/// or a part of several bodies, share its number); shells no representation reaches are kept
-/// where they are, unnamed.
-fn numbered(found: Vec<Found>, shells: &[u64]) -> Vec<Instance> {
+/// or a part of several bodies, share its number); `loose` shells (in no representation) are
+/// kept where they are, unnamed.
+fn numbered(found: Vec<Found>, loose: &[u64]) -> Vec<Instance> {
     let mut count: HashMap<String, usize> = HashMap::new();
     let mut number: HashMap<usize, usize> = HashMap::new();
     let mut instances: Vec<Instance> = found
@@ -586,7 +428,7 @@ fn numbered(found: Vec<Found>, shells: &[u64]) -> Vec<Instance> {
         })
         .collect();
     let reached: HashSet<u64> = instances.iter().map(|i| i.shell).collect();
-    for &s in shells {
+    for &s in loose {
         if !reached.contains(&s) {
             instances.push(Instance {
                 shell: s,
@@ -670,5 +512,50 @@ impl Walk<'_> {
                 return;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Products `a` and `b` whose representations both hold shell #1 at rest (as the CAx-IF
+    /// trj7_c2 and trj6_c1 files write one surface model for several products), a hole
+    /// feature's explicit geometry (shell #34, in a representation of a SHAPE_ASPECT), a shell
+    /// in no representation (#40), and a mapped item that places nothing.
+    const TREE: &str = "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n\
+        #1=OPEN_SHELL('',());\n#2=SHELL_BASED_SURFACE_MODEL('',(#1));\n\
+        #10=PRODUCT('a','a','',());\n#11=PRODUCT_DEFINITION_FORMATION('','',#10);\n\
+        #12=PRODUCT_DEFINITION('','',#11,$);\n#13=PRODUCT_DEFINITION_SHAPE('','',#12);\n\
+        #14=SHAPE_REPRESENTATION('',(#2),$);\n#15=SHAPE_DEFINITION_REPRESENTATION(#13,#14);\n\
+        #20=PRODUCT('b','b','',());\n#21=PRODUCT_DEFINITION_FORMATION('','',#20);\n\
+        #22=PRODUCT_DEFINITION('','',#21,$);\n#23=PRODUCT_DEFINITION_SHAPE('','',#22);\n\
+        #24=SHAPE_REPRESENTATION('',(#2),$);\n#25=SHAPE_DEFINITION_REPRESENTATION(#23,#24);\n\
+        #30=SHAPE_ASPECT('hole','',#13,.T.);\n#31=PRODUCT_DEFINITION_SHAPE('','',#30);\n\
+        #32=SHAPE_REPRESENTATION('explicit geometry',(#33),$);\n\
+        #33=MANIFOLD_SOLID_BREP('',#34);\n#34=CLOSED_SHELL('',());\n\
+        #35=SHAPE_DEFINITION_REPRESENTATION(#31,#32);\n\
+        #40=OPEN_SHELL('',());\n\
+        #50=REPRESENTATION_MAP(#51,#24);\n#51=AXIS2_PLACEMENT_3D('',#52,$,$);\n\
+        #52=CARTESIAN_POINT('',(0.,0.,0.));\n#53=MAPPED_ITEM('',#50,#51);\n\
+        ENDSEC;\nEND-ISO-10303-21;\n";
+
+    #[test]
+    fn a_shell_is_placed_once_where_it_is_and_a_features_geometry_stays_out() {
+        let e = crate::cad::stepscan::prepare(TREE).unwrap().entities;
+        let placed = instances(e.iter(), &[1, 34, 40]).unwrap();
+        let shells: Vec<u64> = placed.instances.iter().map(|i| i.shell).collect();
+        assert_eq!(shells, [1, 40], "{:?}", placed.warnings);
+        assert_eq!(placed.instances[0].name.as_deref(), Some("a#1"));
+        assert!(placed.instances[1].name.is_none());
+        let said = placed.warnings.join("\n");
+        assert!(
+            said.contains("shell #1 is placed 1 more time where it already is"),
+            "{said}"
+        );
+        assert!(
+            said.contains("shell #34 in a representation no product's shape reaches"),
+            "{said}"
+        );
     }
 }
