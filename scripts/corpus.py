@@ -8,8 +8,11 @@ For every *.stp / *.step file in DIR (recursively):
     faces are meshed (the report's "ok" faces), how long, and the exit status;
   * each meshed face's element count against 4 x (its bounding-box diagonal / size)^2 (issue
     #34: counts follow the size; the corpus has no welds, so nothing asks for more);
-  * an assembly's parts: the box round each placed part's vertices against OpenCASCADE's
-    (crosscheck.py's comparison), within 1e-6 x the model size.
+  * an assembly's parts: placed where OpenCASCADE places them when the box round each part's
+    vertices equals one of OpenCASCADE's shells' within 1e-6 x the model size, or else every
+    part's vertices lie that near the vertices of one of its shells, each shell taken once
+    (its ShapeFix adds vertices on closed edges, weldmap a seam's on a band written without
+    one: either test may fail alone where the placements agree; a misplaced part fails both).
 Every weldmap run has a wall-time limit (--timeout, default 120 s): a run past it is a hang.
 
 Run:  .venv/bin/python scripts/corpus.py DIR [--weldmap target/release/weldmap] [--json out.json]
@@ -27,7 +30,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from crosscheck import compare_boxes, occ_faces, occ_part_boxes, weldmap_part_boxes  # noqa: E402
+from crosscheck import (compare_boxes, match_parts, occ_faces, occ_part_boxes,  # noqa: E402
+                        occ_part_vertices, weldmap_part_boxes, weldmap_part_vertices)
 
 
 def timed(cmd, timeout):
@@ -116,8 +120,18 @@ def one(path, weldmap, timeout, tmp):
         if theirs:
             lo = min(min(b[:3]) for b in theirs)
             hi = max(max(b[3:]) for b in theirs)
+            tol = 1e-6 * max(hi - lo, 1.0)
             row["placement_diff"] = compare_boxes([b for _, b in ours or []], theirs)
-            row["placement_ok"] = bool(row["placement_diff"] <= 1e-6 * max(hi - lo, 1.0))
+            # placed: the boxes round each part's vertices equal, or else every part's
+            # vertices on the vertices of one of OpenCASCADE's shells (its ShapeFix adds
+            # vertices on closed edges, and weldmap a seam's on a band written without one, so
+            # either may hold alone where the placements agree; a misplaced part fails both)
+            unmatched = []
+            if row["placement_diff"] > tol:
+                unmatched = match_parts(weldmap_part_vertices(weldmap, path),
+                                        occ_part_vertices(path), tol)
+            row["placement_unmatched"] = unmatched[:5]
+            row["placement_ok"] = not unmatched
     if size is None or row["faces_read"] == 0:
         row["faces_meshed"] = 0
         return row
@@ -183,13 +197,16 @@ def main():
     read_files = [r for r in occ_files if r.get("read") == "ok" and r.get("faces_read", 0) > 0]
     faces_read = sum(r.get("faces_read", 0) for r in occ_files)
     faces_meshed = sum(r.get("faces_meshed", 0) for r in occ_files)
+    # a file where weldmap reads more faces than OpenCASCADE does not make up for another
+    capped = sum(min(r.get("faces_read", 0), r["occ_faces"]) for r in occ_files)
     hangs = sum(1 for r in rows if r.get("read") == "hang" or r.get("mesh") == "hang")
     internal = sum(1 for r in rows if r.get("internal"))
     slow = [r["file"] for r in rows if r["inspect_s"] / max(r["mb"], 0.5) > 2.0]
     placed = [r for r in rows if "placement_ok" in r]
     print(f"\nfiles: {len(rows)}; OpenCASCADE reads faces from {len(occ_files)} ({occ_total} faces)")
     print(f"weldmap reads faces from {len(read_files)} of them ({100 * len(read_files) / max(len(occ_files), 1):.1f} %), "
-          f"{faces_read} faces ({100 * faces_read / max(occ_total, 1):.1f} % of OpenCASCADE's)")
+          f"{faces_read} faces ({100 * faces_read / max(occ_total, 1):.1f} % of OpenCASCADE's); "
+          f"counted file by file up to OpenCASCADE's count {capped} ({100 * capped / max(occ_total, 1):.1f} %)")
     print(f"faces meshed with --fallback tri: {faces_meshed} ({100 * faces_meshed / max(faces_read, 1):.1f} % of those read)")
     print(f"hangs (over {args.timeout:.0f} s): {hangs}; internal errors: {internal}; "
           f"inspect over 2 s per MB: {len(slow)} {slow[:8]}")

@@ -224,6 +224,85 @@ def weldmap_part_boxes(weldmap, path):
     return out
 
 
+VERTEX_LINE = re.compile(r"^  vertex \d+: \(([^)]*)\)", re.M)
+FACE_LINE = re.compile(r"^face (\d+) ", re.M)
+
+
+def weldmap_part_vertices(weldmap, path):
+    """weldmap inspect's parts: (name, their faces' vertices in mm as an n x 3 array) each, or
+    None if it fails."""
+    run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
+    if run.returncode != 0:
+        return None
+    unit = re.search(r"length unit ([0-9.eE+-]+) mm", run.stdout)
+    k = float(unit.group(1)) if unit else 1.0
+    # each face's block of lines, from its "face N" line to the next
+    starts = [(int(m.group(1)), m.start()) for m in FACE_LINE.finditer(run.stdout)]
+    ends = [s for _, s in starts[1:]] + [len(run.stdout)]
+    verts = {}
+    for (face, a), b in zip(starts, ends):
+        verts[face] = [[k * float(x) for x in m.group(1).split(",")]
+                       for m in VERTEX_LINE.finditer(run.stdout, a, b)]
+    out = []
+    for m in PART_LINE.finditer(run.stdout):
+        pts = [p for f in range(int(m.group(2)), int(m.group(3))) for p in verts.get(f, [])]
+        out.append((m.group(1), np.array(pts, dtype=float).reshape(-1, 3)))
+    return out
+
+
+def occ_part_vertices(path):
+    """Each placed shell's vertices as OpenCASCADE's STEP reader places them (n x 3 arrays);
+    None when a shell has none (OpenCASCADE's triangulations of AP242 faces)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.TopAbs import TopAbs_SHELL, TopAbs_VERTEX
+    from OCP.TopExp import TopExp
+    from OCP.TopoDS import TopoDS
+    from OCP.TopTools import TopTools_IndexedMapOfShape
+    r = STEPControl_Reader()
+    if r.ReadFile(path) != IFSelect_RetDone:
+        return None
+    r.TransferRoots()
+    shells = TopTools_IndexedMapOfShape()
+    TopExp.MapShapes_s(r.OneShape(), TopAbs_SHELL, shells)
+    out = []
+    for k in range(1, shells.Extent() + 1):
+        vs = TopTools_IndexedMapOfShape()
+        TopExp.MapShapes_s(shells.FindKey(k), TopAbs_VERTEX, vs)
+        pts = [BRep_Tool.Pnt_s(TopoDS.Vertex_s(vs.FindKey(i))) for i in range(1, vs.Extent() + 1)]
+        if not pts:
+            return None
+        out.append(np.array([[p.X(), p.Y(), p.Z()] for p in pts]))
+    return out
+
+
+def match_parts(ours, theirs, tol):
+    """Is every part of ours placed as one of OpenCASCADE's shells, each shell used once: every
+    vertex of the part within tol of a vertex of that shell? (OpenCASCADE's shells may hold
+    more vertices: its ShapeFix splits closed edges and seams, so boxes round the vertices can
+    differ where the placements agree.) Returns the names of the parts that match none (all
+    of ours when the counts differ)."""
+    if ours is None or theirs is None or len(ours) != len(theirs):
+        return [name for name, _ in ours or []] or ["(no part)"]
+    free = list(range(len(theirs)))
+    unmatched = []
+    for name, pts in ours:
+        # the nearest fit among the shells not yet taken, the smaller shell on a tie
+        fits = []
+        for j in free:
+            d = np.sqrt(((pts[:, None, :] - theirs[j][None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+            worst = float(d.max()) if len(d) else 0.0
+            if worst <= tol:
+                fits.append((worst, len(theirs[j]), j))
+        hit = min(fits)[2] if fits else None
+        if hit is None:
+            unmatched.append(name)
+        else:
+            free.remove(hit)
+    return unmatched
+
+
 def compare_boxes(ours, theirs):
     """Largest difference between two lists of boxes, each of ours matched to the nearest of
     theirs not yet matched (inf when their counts differ). Not by sorting: a coordinate of

@@ -8,6 +8,7 @@ pub mod instances;
 pub mod mend;
 pub mod panels;
 pub mod params;
+pub mod spheres;
 pub mod step;
 pub mod stepscan;
 pub mod tessellated;

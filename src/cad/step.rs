@@ -140,6 +140,8 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     crate::cad::mend::default_axes(&mut prepared.entities);
     // faces on a RECTANGULAR_TRIMMED_SURFACE, on its basis (truck reads none)
     crate::cad::mend::trimmed_surfaces(&mut prepared.entities);
+    // a whole sphere (a ball) as its two hemispheres
+    let halves = crate::cad::spheres::split(&mut prepared.entities);
     // AP242's faces of triangles, as the faces they stand for
     let tessellated = crate::cad::tessellated::rewrite(&mut prepared.entities);
     let mut data: Chunks = vec![std::mem::take(&mut prepared.entities)];
@@ -205,9 +207,16 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         if let Some(&id) = f.step_id.and_then(|id| bounded.made_from.get(&id)) {
             f.step_id = Some(id);
         }
+        // a sphere's second half by the face it halves
+        if let Some(&id) = f.step_id.and_then(|id| halves.get(&id)) {
+            f.step_id = Some(id);
+        }
     }
     for d in &mut dropped {
         if let Some(&id) = d.step_id.and_then(|id| bounded.made_from.get(&id)) {
+            d.step_id = Some(id);
+        }
+        if let Some(&id) = d.step_id.and_then(|id| halves.get(&id)) {
             d.step_id = Some(id);
         }
     }

@@ -185,7 +185,7 @@ fn describe(face: &Face) {
     for (k, &vi) in an.outer.vertex_at.iter().enumerate() {
         let p = an.outer.pts[vi % n.max(1)].p;
         out!(
-            "  vertex {k}: ({:.4}, {:.4}, {:.4}) interior angle {:.1}°",
+            "  vertex {k}: ({:.6}, {:.6}, {:.6}) interior angle {:.1}°",
             p.x,
             p.y,
             p.z,
