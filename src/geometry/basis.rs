@@ -186,15 +186,33 @@ impl Basis {
         }
     }
 
-    /// [`ders_basis`] to `order`, the first order by [`Basis::first`].
+    /// [`ders_basis`] to `order`: the functions and first derivatives by [`Basis::first`], the
+    /// second by Horner on the span's polynomials too (A2.3 where there are none).
     #[inline]
     pub fn ders(&self, span: usize, u: f64, order: usize) -> [[f64; W]; 3] {
-        if order >= 2 {
-            return ders_basis(span, u, self.p, &self.knots, order);
+        let p = self.p;
+        let poly = self.offset.get(span).copied().flatten();
+        if order >= 2 && poly.is_none() {
+            return ders_basis(span, u, p, &self.knots, order);
         }
         let mut out = [[0.0; W]; 3];
-        let [n, d, _] = &mut out;
-        self.first(span, u, order, n, d);
+        let [n, d, dd] = &mut out;
+        self.first(span, u, order.min(1), n, d);
+        if let (Some(c), true) = (poly, order >= 2) {
+            let m = p + 1;
+            let ih = self.inv_h[span];
+            let t = (u - self.knots[span]) * ih;
+            let c = &self.coeffs[c..c + m * m];
+            for r in 0..m {
+                let k = &c[r * m..r * m + m];
+                // the sum of i (i − 1) k_i t^(i − 2)
+                let mut v = 0.0;
+                for i in (2..=p).rev() {
+                    v = v * t + k[i] * (i * (i - 1)) as f64;
+                }
+                dd[r] = v * ih * ih;
+            }
+        }
         out
     }
 }
@@ -244,7 +262,7 @@ mod tests {
     use super::*;
 
     proptest::proptest! {
-        /// The span polynomials are A2.3's functions and first derivatives on any clamped knot
+        /// The span polynomials are A2.3's functions and two derivatives on any clamped knot
         /// vector (repeated knots, uneven spans) and at any parameter, knots and ends included.
         #[test]
         fn the_span_polynomials_are_the_textbook_basis(
@@ -268,13 +286,14 @@ mod tests {
             let basis = Basis::new(p, knots.clone());
             let span = basis.span(u);
             let h = knots[span + 1] - knots[span];
-            let (a, b) = (basis.ders(span, u, 1), ders_basis(span, u, p, &knots, 1));
+            let (a, b) = (basis.ders(span, u, 2), ders_basis(span, u, p, &knots, 2));
             let sum: f64 = a[0][..=p].iter().sum();
             proptest::prop_assert!((sum - 1.0).abs() < 1e-12, "partition of unity: {}", sum);
             for j in 0..=p {
                 proptest::prop_assert!((a[0][j] - b[0][j]).abs() < 1e-12, "N[{}] at {}: {} vs {}", j, u, a[0][j], b[0][j]);
                 let scale = p as f64 / h;
                 proptest::prop_assert!((a[1][j] - b[1][j]).abs() < 1e-11 * scale, "N'[{}] at {}: {} vs {}", j, u, a[1][j], b[1][j]);
+                proptest::prop_assert!((a[2][j] - b[2][j]).abs() < 1e-10 * scale * scale, "N''[{}] at {}: {} vs {}", j, u, a[2][j], b[2][j]);
             }
         }
     }
