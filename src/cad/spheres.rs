@@ -1,8 +1,9 @@
 //! Faces that are a whole sphere (docs/ARCHITECTURE.md, "STEP import"): a ball is written as one
 //! ADVANCED_FACE on a SPHERICAL_SURFACE bounded by a VERTEX_LOOP alone, or by nothing; truck
-//! reads no such face. Each is split at its equator into two hemispheres bounded by the
-//! equator's circle (one edge, run one way by each), which the pole charts then mesh as discs
-//! (docs/method.md, "Poles"). The second half is a new face, named by the first's id.
+//! reads no such face. Each is split into two hemispheres by the great circle through its
+//! vertex (through its pole when it has none), one edge run one way by each half, which the
+//! pole charts then mesh as discs (docs/method.md, "Poles"). The second half is a new face,
+//! named by the first's id.
 
 use crate::cad::bounded::{flag, name, r, Maker};
 use crate::cad::conics::Simple;
@@ -15,27 +16,42 @@ use std::collections::HashMap;
 pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     let mut halves = HashMap::new();
     let s = Simple::new(entities);
-    let whole = |id: u64| -> Option<(u64, u64, f64, bool)> {
+    // (surface, its placement, radius, same sense, the vertex loop's vertex)
+    type Whole = (u64, u64, f64, bool, Option<u64>);
+    let whole = |id: u64| -> Option<Whole> {
         let f = s.rec(id).filter(|f| f.name == "ADVANCED_FACE")?;
         let a = args(f);
         let surface = reference(a.get(2))?;
         let sphere = s.rec(surface).filter(|x| x.name == "SPHERICAL_SURFACE")?;
         // every bound a vertex loop (or none at all)
-        let bounds = references(a.get(1));
-        let vertex_loops = bounds.iter().all(|&b| {
-            s.rec(b)
-                .and_then(|fb| reference(args(fb).get(1)))
-                .and_then(|l| s.rec(l))
-                .is_some_and(|l| l.name == "VERTEX_LOOP")
-        });
-        if !vertex_loops {
+        let loops: Vec<Option<&ruststep::ast::Record>> = references(a.get(1))
+            .iter()
+            .map(|&b| {
+                s.rec(b)
+                    .and_then(|fb| reference(args(fb).get(1)))
+                    .and_then(|l| s.rec(l))
+                    .filter(|l| l.name == "VERTEX_LOOP")
+            })
+            .collect();
+        if loops.iter().any(|l| l.is_none()) {
             return None;
         }
+        let vertex = loops
+            .first()
+            .copied()
+            .flatten()
+            .and_then(|l| reference(args(l).get(1)));
         let sa = args(sphere);
         let same = !matches!(a.get(3), Some(Parameter::Enumeration(v)) if v == "F");
-        Some((surface, reference(sa.get(1))?, real(sa.get(2))?, same))
+        Some((
+            surface,
+            reference(sa.get(1))?,
+            real(sa.get(2))?,
+            same,
+            vertex,
+        ))
     };
-    let faces: Vec<(u64, (u64, u64, f64, bool))> = entities
+    let faces: Vec<(u64, Whole)> = entities
         .iter()
         .filter_map(|e| match e {
             EntityInstance::Simple { id, record } if record.name == "ADVANCED_FACE" => {
@@ -50,25 +66,56 @@ pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     let mut m = Maker::after(entities);
     // each face's new bounds, and its other half
     let mut bounds: HashMap<u64, Parameter> = HashMap::new();
-    for (face, (surface, axis, radius, same)) in faces {
-        let Some(frame) = placement(&s, axis) else {
+    for (face, (surface, axis, radius, same, vertex)) in faces {
+        let Some((origin, x, z)) = placement(&s, axis) else {
             continue;
         };
-        let p = frame.0 + radius * frame.1;
-        let point = m.add(
+        // the great circle through the file's vertex (OpenCASCADE keeps it: so does the
+        // split), else through the pole; the halves lie either side of it
+        let on_sphere = |v: &u64| {
+            let p = s.triple(reference(args(s.rec(*v)?).get(1)))?;
+            ((p.distance(origin) - radius).abs() <= 1e-6 * radius).then_some(p)
+        };
+        let (vertex, at) = match vertex.and_then(|v| Some((v, on_sphere(&v)?))) {
+            Some(v) => v,
+            None => {
+                let p = origin + radius * z;
+                let point = m.add(
+                    "CARTESIAN_POINT",
+                    vec![
+                        name(),
+                        Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
+                    ],
+                );
+                (m.add("VERTEX_POINT", vec![name(), r(point)]), p)
+            }
+        };
+        let radial = (at - origin) / radius;
+        let normal = radial.cross(z).try_normalize().unwrap_or(x);
+        let mut direction = |d: glam::DVec3| {
+            m.add(
+                "DIRECTION",
+                vec![
+                    name(),
+                    Parameter::List(d.to_array().map(Parameter::Real).to_vec()),
+                ],
+            )
+        };
+        let (dn, dr) = (direction(normal), direction(radial));
+        let centre = m.add(
             "CARTESIAN_POINT",
             vec![
                 name(),
-                Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
+                Parameter::List(origin.to_array().map(Parameter::Real).to_vec()),
             ],
         );
-        let vertex = m.add("VERTEX_POINT", vec![name(), r(point)]);
-        let circle = m.add("CIRCLE", vec![name(), r(axis), Parameter::Real(radius)]);
+        let frame = m.add("AXIS2_PLACEMENT_3D", vec![name(), r(centre), r(dn), r(dr)]);
+        let circle = m.add("CIRCLE", vec![name(), r(frame), Parameter::Real(radius)]);
         let edge = m.add(
             "EDGE_CURVE",
             vec![name(), r(vertex), r(vertex), r(circle), flag(true)],
         );
-        // the northern half's boundary runs round the axis as the face's normal does
+        // the first half's boundary runs round the circle's normal as the face's normal does
         let mut bound = |sense: bool| {
             let oriented = m.add(
                 "ORIENTED_EDGE",
@@ -126,8 +173,8 @@ pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     halves
 }
 
-/// A placement's origin and its x direction (its reference direction made normal to its axis).
-fn placement(s: &Simple, id: u64) -> Option<(glam::DVec3, glam::DVec3)> {
+/// A placement's origin, x and z directions (its reference direction made normal to its axis).
+fn placement(s: &Simple, id: u64) -> Option<(glam::DVec3, glam::DVec3, glam::DVec3)> {
     let a = args(s.rec(id).filter(|p| p.name == "AXIS2_PLACEMENT_3D")?);
     let origin = s.triple(reference(a.get(1)))?;
     let z = s
@@ -136,16 +183,16 @@ fn placement(s: &Simple, id: u64) -> Option<(glam::DVec3, glam::DVec3)> {
         .try_normalize()?;
     let x = s.triple(reference(a.get(3))).unwrap_or(glam::DVec3::X);
     let frame = crate::cad::instances::axes(z, x)?;
-    Some((origin, frame.x_axis))
+    Some((origin, frame.x_axis, z))
 }
 
 #[cfg(test)]
 mod tests {
     use std::path::Path;
 
-    /// A ball of radius 10 at (5, 0, 0), as one face bounded by a vertex loop (and again with
-    /// no bound at all): read as two hemispheres, meshed as a closed shell of quads with the
-    /// ball's area.
+    /// A ball of radius 10 at (5, 0, 0), as one face bounded by a vertex loop at its pole (and
+    /// again with no bound at all): read as two hemispheres split through that vertex, meshed
+    /// as a closed shell of quads with the ball's area.
     #[test]
     fn a_whole_sphere_is_read_as_two_hemispheres_and_meshed_closed() {
         for bounds in ["(#9)", "()"] {
@@ -162,6 +209,11 @@ mod tests {
             assert!(m.dropped.is_empty(), "{:?}", m.dropped[0].reason);
             assert_eq!(m.faces.len(), 2);
             assert!(m.faces.iter().all(|f| f.step_id == Some(10)));
+            // split through the file's vertex (the pole, when it has none): the same here
+            for f in &m.faces {
+                assert_eq!(f.vertices.len(), 1);
+                assert!(f.vertices[0].distance(glam::DVec3::new(5.0, 0.0, 10.0)) < 1e-12);
+            }
             let opts = crate::MeshOptions {
                 size: Some(1.5),
                 ..Default::default()
