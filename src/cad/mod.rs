@@ -1,9 +1,11 @@
 //! Reading what users bring: STEP files (scanned by our own bounded parser, converted through
 //! truck-stepio), truck-modeling's JSON, the file's length unit, and weld files (CSV, MCF, xMCF).
 
+pub mod bare;
 pub mod bounded;
 pub mod conics;
 pub mod cycles;
+pub mod file_units;
 pub mod instances;
 pub mod mend;
 pub mod panels;

@@ -1,7 +1,8 @@
 //! Reading the parameters of a ruststep entity record: its argument list, references, text
-//! and reals (the product tree and the conic rewrite read entities truck's table does not).
+//! and reals (the product tree and the conic rewrite read entities truck's table does not);
+//! and writing new entities (the faces made of surface models, triangles and whole spheres).
 
-use ruststep::ast::{Name, Parameter, Record};
+use ruststep::ast::{EntityInstance, Name, Parameter, Record};
 
 /// A record's arguments (none when its parameter is not a list).
 pub fn args(r: &Record) -> &[Parameter] {
@@ -43,4 +44,67 @@ pub fn real(p: Option<&Parameter>) -> Option<f64> {
         Parameter::Integer(i) => Some(*i as f64),
         _ => None,
     }
+}
+
+/// New entities, numbered on from the file's largest id.
+pub(crate) struct Maker {
+    pub(crate) next: u64,
+    pub(crate) made: Vec<EntityInstance>,
+}
+
+impl Maker {
+    /// Numbered on from the largest id of `entities`.
+    pub(crate) fn after(entities: &[EntityInstance]) -> Maker {
+        Maker {
+            next: 1 + entities
+                .iter()
+                .map(crate::cad::stepscan::id_of)
+                .max()
+                .unwrap_or(0),
+            made: vec![],
+        }
+    }
+
+    /// A complex instance of the named partial records.
+    pub(crate) fn add_complex(&mut self, parts: Vec<(&str, Vec<Parameter>)>) -> u64 {
+        let id = self.next;
+        self.next += 1;
+        let records = parts
+            .into_iter()
+            .map(|(name, args)| Record {
+                name: name.into(),
+                parameter: Parameter::List(args),
+            })
+            .collect();
+        self.made.push(EntityInstance::Complex {
+            id,
+            subsuper: ruststep::ast::SubSuperRecord(records),
+        });
+        id
+    }
+
+    pub(crate) fn add(&mut self, name: &str, args: Vec<Parameter>) -> u64 {
+        let id = self.next;
+        self.next += 1;
+        self.made.push(EntityInstance::Simple {
+            id,
+            record: Record {
+                name: name.into(),
+                parameter: Parameter::List(args),
+            },
+        });
+        id
+    }
+}
+
+pub(crate) fn r(id: u64) -> Parameter {
+    Parameter::Ref(Name::Entity(id))
+}
+
+pub(crate) fn flag(b: bool) -> Parameter {
+    Parameter::Enumeration(if b { "T" } else { "F" }.into())
+}
+
+pub(crate) fn name() -> Parameter {
+    Parameter::String(String::new())
 }

@@ -5,9 +5,8 @@
 //! pole charts then mesh as discs (docs/method.md, "Poles"). The second half is a new face,
 //! named by the first's id.
 
-use crate::cad::bounded::{flag, name, r, Maker};
 use crate::cad::conics::Simple;
-use crate::cad::params::{args, real, reference, references};
+use crate::cad::params::{args, flag, name, r, real, reference, references, Maker};
 use ruststep::ast::{EntityInstance, Parameter};
 use std::collections::HashMap;
 
@@ -16,46 +15,11 @@ use std::collections::HashMap;
 pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     let mut halves = HashMap::new();
     let s = Simple::new(entities);
-    // (surface, its placement, radius, same sense, the vertex loop's vertex)
-    type Whole = (u64, u64, f64, bool, Option<u64>);
-    let whole = |id: u64| -> Option<Whole> {
-        let f = s.rec(id).filter(|f| f.name == "ADVANCED_FACE")?;
-        let a = args(f);
-        let surface = reference(a.get(2))?;
-        let sphere = s.rec(surface).filter(|x| x.name == "SPHERICAL_SURFACE")?;
-        // every bound a vertex loop (or none at all)
-        let loops: Vec<Option<&ruststep::ast::Record>> = references(a.get(1))
-            .iter()
-            .map(|&b| {
-                s.rec(b)
-                    .and_then(|fb| reference(args(fb).get(1)))
-                    .and_then(|l| s.rec(l))
-                    .filter(|l| l.name == "VERTEX_LOOP")
-            })
-            .collect();
-        if loops.iter().any(|l| l.is_none()) {
-            return None;
-        }
-        let vertex = loops
-            .first()
-            .copied()
-            .flatten()
-            .and_then(|l| reference(args(l).get(1)));
-        let sa = args(sphere);
-        let same = !matches!(a.get(3), Some(Parameter::Enumeration(v)) if v == "F");
-        Some((
-            surface,
-            reference(sa.get(1))?,
-            real(sa.get(2))?,
-            same,
-            vertex,
-        ))
-    };
     let faces: Vec<(u64, Whole)> = entities
         .iter()
         .filter_map(|e| match e {
             EntityInstance::Simple { id, record } if record.name == "ADVANCED_FACE" => {
-                Some((*id, whole(*id)?))
+                Some((*id, whole(&s, *id)?))
             }
             _ => None,
         })
@@ -66,85 +30,11 @@ pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     let mut m = Maker::after(entities);
     // each face's new bounds, and its other half
     let mut bounds: HashMap<u64, Parameter> = HashMap::new();
-    for (face, (surface, axis, radius, same, vertex)) in faces {
-        let Some((origin, x, z)) = placement(&s, axis) else {
-            continue;
-        };
-        // the great circle through the file's vertex (OpenCASCADE keeps it: so does the
-        // split), else through the pole; the halves lie either side of it
-        let on_sphere = |v: &u64| {
-            let p = s.triple(reference(args(s.rec(*v)?).get(1)))?;
-            ((p.distance(origin) - radius).abs() <= 1e-6 * radius).then_some(p)
-        };
-        let (vertex, at) = match vertex.and_then(|v| Some((v, on_sphere(&v)?))) {
-            Some(v) => v,
-            None => {
-                let p = origin + radius * z;
-                let point = m.add(
-                    "CARTESIAN_POINT",
-                    vec![
-                        name(),
-                        Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
-                    ],
-                );
-                (m.add("VERTEX_POINT", vec![name(), r(point)]), p)
-            }
-        };
-        let radial = (at - origin) / radius;
-        let normal = radial.cross(z).try_normalize().unwrap_or(x);
-        let mut direction = |d: glam::DVec3| {
-            m.add(
-                "DIRECTION",
-                vec![
-                    name(),
-                    Parameter::List(d.to_array().map(Parameter::Real).to_vec()),
-                ],
-            )
-        };
-        let (dn, dr) = (direction(normal), direction(radial));
-        let centre = m.add(
-            "CARTESIAN_POINT",
-            vec![
-                name(),
-                Parameter::List(origin.to_array().map(Parameter::Real).to_vec()),
-            ],
-        );
-        let frame = m.add("AXIS2_PLACEMENT_3D", vec![name(), r(centre), r(dn), r(dr)]);
-        let circle = m.add("CIRCLE", vec![name(), r(frame), Parameter::Real(radius)]);
-        let edge = m.add(
-            "EDGE_CURVE",
-            vec![name(), r(vertex), r(vertex), r(circle), flag(true)],
-        );
-        // the first half's boundary runs round the circle's normal as the face's normal does
-        let mut bound = |sense: bool| {
-            let oriented = m.add(
-                "ORIENTED_EDGE",
-                vec![
-                    name(),
-                    Parameter::NotProvided,
-                    Parameter::NotProvided,
-                    r(edge),
-                    flag(sense),
-                ],
-            );
-            let lp = m.add(
-                "EDGE_LOOP",
-                vec![name(), Parameter::List(vec![r(oriented)])],
-            );
-            m.add("FACE_OUTER_BOUND", vec![name(), r(lp), flag(true)])
-        };
-        let (north, south) = (bound(same), bound(!same));
-        bounds.insert(face, Parameter::List(vec![r(north)]));
-        let other = m.add(
-            "ADVANCED_FACE",
-            vec![
-                name(),
-                Parameter::List(vec![r(south)]),
-                r(surface),
-                flag(same),
-            ],
-        );
-        halves.insert(other, face);
+    for (face, w) in faces {
+        if let Some((first, other)) = halve(&s, &mut m, w) {
+            bounds.insert(face, first);
+            halves.insert(other, face);
+        }
     }
     let second: HashMap<u64, u64> = halves.iter().map(|(&b, &a)| (a, b)).collect();
     for e in entities.iter_mut() {
@@ -171,6 +61,124 @@ pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     }
     entities.append(&mut m.made);
     halves
+}
+
+/// A face's sphere when the face is the whole of it: (surface, its placement, radius, same
+/// sense, the vertex loop's vertex).
+type Whole = (u64, u64, f64, bool, Option<u64>);
+
+fn whole(s: &Simple, id: u64) -> Option<Whole> {
+    let f = s.rec(id).filter(|f| f.name == "ADVANCED_FACE")?;
+    let a = args(f);
+    let surface = reference(a.get(2))?;
+    let sphere = s.rec(surface).filter(|x| x.name == "SPHERICAL_SURFACE")?;
+    // every bound a vertex loop (or none at all)
+    let loops: Vec<Option<&ruststep::ast::Record>> = references(a.get(1))
+        .iter()
+        .map(|&b| {
+            s.rec(b)
+                .and_then(|fb| reference(args(fb).get(1)))
+                .and_then(|l| s.rec(l))
+                .filter(|l| l.name == "VERTEX_LOOP")
+        })
+        .collect();
+    if loops.iter().any(|l| l.is_none()) {
+        return None;
+    }
+    let vertex = loops
+        .first()
+        .copied()
+        .flatten()
+        .and_then(|l| reference(args(l).get(1)));
+    let sa = args(sphere);
+    let same = !matches!(a.get(3), Some(Parameter::Enumeration(v)) if v == "F");
+    Some((
+        surface,
+        reference(sa.get(1))?,
+        real(sa.get(2))?,
+        same,
+        vertex,
+    ))
+}
+
+/// The two halves of a whole sphere: the first's new bounds, and the second face.
+fn halve(s: &Simple, m: &mut Maker, w: Whole) -> Option<(Parameter, u64)> {
+    let (surface, axis, radius, same, vertex) = w;
+    let (origin, x, z) = placement(s, axis)?;
+    // the great circle through the file's vertex (OpenCASCADE keeps it: so does the
+    // split), else through the pole; the halves lie either side of it
+    let on_sphere = |v: &u64| {
+        let p = s.triple(reference(args(s.rec(*v)?).get(1)))?;
+        ((p.distance(origin) - radius).abs() <= 1e-6 * radius).then_some(p)
+    };
+    let (vertex, at) = match vertex.and_then(|v| Some((v, on_sphere(&v)?))) {
+        Some(v) => v,
+        None => {
+            let p = origin + radius * z;
+            let point = m.add(
+                "CARTESIAN_POINT",
+                vec![
+                    name(),
+                    Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
+                ],
+            );
+            (m.add("VERTEX_POINT", vec![name(), r(point)]), p)
+        }
+    };
+    let radial = (at - origin) / radius;
+    let normal = radial.cross(z).try_normalize().unwrap_or(x);
+    let mut direction = |d: glam::DVec3| {
+        m.add(
+            "DIRECTION",
+            vec![
+                name(),
+                Parameter::List(d.to_array().map(Parameter::Real).to_vec()),
+            ],
+        )
+    };
+    let (dn, dr) = (direction(normal), direction(radial));
+    let centre = m.add(
+        "CARTESIAN_POINT",
+        vec![
+            name(),
+            Parameter::List(origin.to_array().map(Parameter::Real).to_vec()),
+        ],
+    );
+    let frame = m.add("AXIS2_PLACEMENT_3D", vec![name(), r(centre), r(dn), r(dr)]);
+    let circle = m.add("CIRCLE", vec![name(), r(frame), Parameter::Real(radius)]);
+    let edge = m.add(
+        "EDGE_CURVE",
+        vec![name(), r(vertex), r(vertex), r(circle), flag(true)],
+    );
+    // the first half's boundary runs round the circle's normal as the face's normal does
+    let mut bound = |sense: bool| {
+        let oriented = m.add(
+            "ORIENTED_EDGE",
+            vec![
+                name(),
+                Parameter::NotProvided,
+                Parameter::NotProvided,
+                r(edge),
+                flag(sense),
+            ],
+        );
+        let lp = m.add(
+            "EDGE_LOOP",
+            vec![name(), Parameter::List(vec![r(oriented)])],
+        );
+        m.add("FACE_OUTER_BOUND", vec![name(), r(lp), flag(true)])
+    };
+    let (north, south) = (bound(same), bound(!same));
+    let other = m.add(
+        "ADVANCED_FACE",
+        vec![
+            name(),
+            Parameter::List(vec![r(south)]),
+            r(surface),
+            flag(same),
+        ],
+    );
+    Some((Parameter::List(vec![r(north)]), other))
 }
 
 /// A placement's origin, x and z directions (its reference direction made normal to its axis).

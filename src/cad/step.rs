@@ -130,20 +130,7 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     let t_start = std::time::Instant::now();
     // the scanner checks every entity and gives them as ruststep's parser would
     let mut prepared = crate::cad::stepscan::prepare(text).map_err(|e| step_err(e.to_string()))?;
-    // hyperbolas and parabolas as B-splines: truck's trimming of them can run without end
-    let conic_warnings = crate::cad::conics::rewrite(&mut prepared.entities);
-    // names written `$` (truck would leave such a shell or face out)
-    crate::cad::mend::unset_names(&mut prepared.entities);
-    // edges on their 3-D curves (truck reads no TRIMMED_CURVE, and every PCURVE's 2-D curve)
-    crate::cad::mend::edge_curves(&mut prepared.entities);
-    // placements on the x axis with no reference direction (truck's default is degenerate)
-    crate::cad::mend::default_axes(&mut prepared.entities);
-    // faces on a RECTANGULAR_TRIMMED_SURFACE, on its basis (truck reads none)
-    crate::cad::mend::trimmed_surfaces(&mut prepared.entities);
-    // a whole sphere (a ball) as its two hemispheres
-    let halves = crate::cad::spheres::split(&mut prepared.entities);
-    // AP242's faces of triangles, as the faces they stand for
-    let tessellated = crate::cad::tessellated::rewrite(&mut prepared.entities);
+    let (conic_warnings, halves, tessellated) = mend(&mut prepared.entities);
     let mut data: Chunks = vec![std::mem::take(&mut prepared.entities)];
     let text: &str = &prepared.text;
     let t_parse = t_start.elapsed().as_secs_f64() * 1e3;
@@ -176,7 +163,10 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
     shell_ids.sort_unstable();
     let placed = crate::cad::instances::instances(data.iter().flatten(), &shell_ids);
     drop(data);
-    let mm_per_unit = length_unit_mm(&names, text);
+    let mm_per_unit = crate::cad::file_units::length_unit_mm(
+        names.values().any(|n| n.contains("LENGTH_UNIT")),
+        text,
+    );
     // OpenCASCADE marks surface curves .PCURVE_S1.; truck-stepio then rebuilds the edge from a
     // pcurve whose ends it finds by a global search, which takes the long way round on periodic
     // surfaces. The 3D curve is always written too: use it.
@@ -186,40 +176,29 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
 
     if shell_ids.is_empty() {
         // the faces written as triangles say why none of them was read
-        let why = match tessellated.warnings.first() {
-            Some(w) => format!(" ({w})"),
-            None => String::new(),
-        };
+        let why = tessellated.warnings.first().map(|w| format!(" ({w})"));
         return Err(step_err(format!(
-            "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh{why}"
+            "no shell (OPEN_SHELL or CLOSED_SHELL) in the file: nothing to mesh{}",
+            why.unwrap_or_default()
         )));
     }
     let t_table = t_start.elapsed().as_secs_f64() * 1e3;
     let table = Arc::new(table);
     let (mut faces, mut dropped) = convert_faces(&table, &shell_ids, &Arc::new(names));
-    let tolerance = uncertainty(text);
+    let tolerance = crate::cad::file_units::uncertainty(text);
+    // a face made of a CURVE_BOUNDED_SURFACE is named by it, a sphere's second half by the
+    // face it halves
+    let mut named_by = bounded.made_from;
+    named_by.extend(halves);
+    let rename = |id: &mut Option<u64>| *id = id.map(|i| *named_by.get(&i).unwrap_or(&i));
     for f in &mut faces {
         f.tolerance = tolerance.unwrap_or(0.0);
         if let Some(&hint) = f.step_id.and_then(|id| tessellated.hints.get(&id)) {
             crate::cad::tessellated::settle(f, hint);
         }
-        // a face made of a CURVE_BOUNDED_SURFACE is named by it
-        if let Some(&id) = f.step_id.and_then(|id| bounded.made_from.get(&id)) {
-            f.step_id = Some(id);
-        }
-        // a sphere's second half by the face it halves
-        if let Some(&id) = f.step_id.and_then(|id| halves.get(&id)) {
-            f.step_id = Some(id);
-        }
+        rename(&mut f.step_id);
     }
-    for d in &mut dropped {
-        if let Some(&id) = d.step_id.and_then(|id| bounded.made_from.get(&id)) {
-            d.step_id = Some(id);
-        }
-        if let Some(&id) = d.step_id.and_then(|id| halves.get(&id)) {
-            d.step_id = Some(id);
-        }
-    }
+    dropped.iter_mut().for_each(|d| rename(&mut d.step_id));
     let mut shells = Vec::with_capacity(shell_ids.len());
     for sid in &shell_ids {
         let start = shells.last().map_or(0, |r: &std::ops::Range<usize>| r.end);
@@ -256,6 +235,32 @@ pub fn parse(text: &str, path: &Path) -> Result<StepModel> {
         parts,
         tolerance,
     })
+}
+
+/// What the file writes that truck would not read, or would read without end, made readable
+/// before its table is built: the conics' warnings, each sphere's second half by the face it
+/// halves, and the faces made of triangles.
+fn mend(
+    e: &mut Vec<EntityInstance>,
+) -> (
+    Vec<String>,
+    HashMap<u64, u64>,
+    crate::cad::tessellated::Tessellated,
+) {
+    // hyperbolas and parabolas as B-splines: truck's trimming of them can run without end
+    let conic_warnings = crate::cad::conics::rewrite(e);
+    // names written `$` (truck would leave such a shell or face out)
+    crate::cad::mend::unset_names(e);
+    // edges on their 3-D curves (truck reads no TRIMMED_CURVE, and every PCURVE's 2-D curve)
+    crate::cad::mend::edge_curves(e);
+    // placements on the x axis with no reference direction (truck's default is degenerate)
+    crate::cad::mend::default_axes(e);
+    // faces on a RECTANGULAR_TRIMMED_SURFACE, on its basis (truck reads none)
+    crate::cad::mend::trimmed_surfaces(e);
+    // a whole sphere (a ball) as its two hemispheres
+    let halves = crate::cad::spheres::split(e);
+    // AP242's faces of triangles, as the faces they stand for
+    (conic_warnings, halves, crate::cad::tessellated::rewrite(e))
 }
 
 type Expanded = (
@@ -633,135 +638,6 @@ fn fast_surface(s: Surface, clamp: bool) -> Arc<dyn FaceSurface> {
     }
 }
 
-/// The largest length uncertainty the file states (`UNCERTAINTY_MEASURE_WITH_UNIT(
-/// LENGTH_MEASURE(x), ...)`), in model units: CAD systems write their modelling tolerance
-/// there, and edges lie within it (or a few times it) of their surfaces.
-fn uncertainty(text: &str) -> Option<f64> {
-    const KEY: &[u8] = b"UNCERTAINTY_MEASURE_WITH_UNIT";
-    let b = text.as_bytes();
-    let mut found: Option<f64> = None;
-    let mut at = 0;
-    while let Some(k) = b[at..].windows(KEY.len()).position(|w| w == KEY) {
-        at += k + KEY.len();
-        // `(LENGTH_MEASURE(x)`, blanks allowed; bytes, so a name in a code page cannot split
-        let rest: Vec<u8> = b[at..b.len().min(at + 200)]
-            .iter()
-            .copied()
-            .filter(|c| !c.is_ascii_whitespace())
-            .collect();
-        let Some(arg) = rest.strip_prefix(b"(LENGTH_MEASURE(".as_slice()) else {
-            continue;
-        };
-        let num: String = arg
-            .iter()
-            .take_while(|c| c.is_ascii_digit() || matches!(c, b'.' | b'e' | b'E' | b'+' | b'-'))
-            .map(|&c| c as char)
-            .collect();
-        if let Ok(x) = num.parse::<f64>() {
-            if x.is_finite() && x > 0.0 {
-                found = Some(found.map_or(x, |f| f.max(x)));
-            }
-        }
-    }
-    found
-}
-
-/// Millimetres per length unit: the LENGTH_UNIT the first GLOBAL_UNIT_ASSIGNED_CONTEXT names
-/// (truck does not apply units). A conversion-based unit (an inch) is defined by an SI one, so
-/// the unit the context assigns decides, not the first LENGTH_UNIT in the file.
-/// Millimetres in an SI length unit of this prefix.
-fn si_mm(prefix: &str) -> f64 {
-    match prefix {
-        ".MILLI." => 1.0,
-        ".CENTI." => 10.0,
-        ".DECI." => 100.0,
-        ".KILO." => 1.0e6,
-        ".MICRO." => 1.0e-3,
-        _ => 1000.0, // `$`: plain metres
-    }
-}
-
-fn length_unit_mm(names: &Names, text: &str) -> f64 {
-    let has_length_unit = names.values().any(|n| n.contains("LENGTH_UNIT"));
-    if !has_length_unit {
-        return 1.0;
-    }
-    let upper = text.to_ascii_uppercase();
-    let chunks: Vec<&str> = upper.split(';').collect();
-    let id_of = |c: &str| -> Option<u64> {
-        let c = c.trim_start();
-        let rest = c.strip_prefix('#')?;
-        let digits: String = rest.chars().take_while(|d| d.is_ascii_digit()).collect();
-        digits.parse().ok()
-    };
-    let units: HashMap<u64, &str> = chunks
-        .iter()
-        .filter(|c| c.contains("LENGTH_UNIT"))
-        .filter_map(|c| Some((id_of(c)?, *c)))
-        .collect();
-    let assigned = chunks.iter().find_map(|c| {
-        let at = c.find("GLOBAL_UNIT_ASSIGNED_CONTEXT(")?;
-        let list = &c[at..];
-        let list = &list[..list.find(')').unwrap_or(list.len())];
-        list.split(['#', ',', '(', ')', ' '])
-            .filter_map(|t| t.trim().parse::<u64>().ok())
-            .find_map(|id| units.get(&id).copied())
-    });
-    let measures: HashMap<u64, &str> = chunks
-        .iter()
-        .filter(|c| c.contains("LENGTH_MEASURE_WITH_UNIT"))
-        .filter_map(|c| Some((id_of(c)?, *c)))
-        .collect();
-    // a conversion-based unit is its LENGTH_MEASURE_WITH_UNIT's value in its own unit (one
-    // step down: an SI unit), whatever its name
-    let converted = |chunk: &str| -> Option<f64> {
-        let at = chunk.find("CONVERSION_BASED_UNIT(")?;
-        let rest = &chunk[at..];
-        let m: u64 = rest[rest.find('#')? + 1..]
-            .chars()
-            .take_while(|d| d.is_ascii_digit())
-            .collect::<String>()
-            .parse()
-            .ok()?;
-        let measure = measures.get(&m)?;
-        let inner = &measure[measure.find("LENGTH_MEASURE(")? + 15..];
-        let x: f64 = inner[..inner.find(')')?].trim().parse().ok()?;
-        let unit: u64 = inner[inner.find('#')? + 1..]
-            .chars()
-            .take_while(|d| d.is_ascii_digit())
-            .collect::<String>()
-            .parse()
-            .ok()?;
-        let base = units.get(&unit)?;
-        let pos = base.find("SI_UNIT(")?;
-        let prefix = base[pos + 8..].split(',').next().unwrap_or("").trim();
-        Some(x * si_mm(prefix))
-    };
-    let value = |chunk: &str| -> Option<f64> {
-        if chunk.contains("CONVERSION_BASED_UNIT") {
-            if chunk.contains("'INCH'") {
-                return Some(25.4);
-            }
-            if chunk.contains("'FOOT'") {
-                return Some(304.8);
-            }
-            return converted(chunk).filter(|f| f.is_finite() && *f > 0.0);
-        }
-        let pos = chunk.find("SI_UNIT(")?;
-        Some(si_mm(
-            chunk[pos + 8..].split(',').next().unwrap_or("").trim(),
-        ))
-    };
-    if let Some(v) = assigned.and_then(value) {
-        return v;
-    }
-    chunks
-        .iter()
-        .filter(|c| c.contains("LENGTH_UNIT"))
-        .find_map(|c| value(c))
-        .unwrap_or(1.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -838,18 +714,6 @@ mod tests {
         assert!(w.contains("1 entity (#104) refers back to itself"), "{w}");
         assert_eq!(m.faces.len(), 0);
         assert_eq!(m.dropped.len(), 1);
-    }
-
-    #[test]
-    fn the_stated_tolerance_is_the_largest_length_uncertainty() {
-        let t = "#1=(LENGTH_UNIT() NAMED_UNIT(*) SI_UNIT(.MILLI.,.METRE.));\n\
-                 #2=UNCERTAINTY_MEASURE_WITH_UNIT(LENGTH_MEASURE(1.E-3),#1,'é','ü');\n\
-                 #3=UNCERTAINTY_MEASURE_WITH_UNIT( LENGTH_MEASURE ( 2.5E-2 ),#1,'','');\n\
-                 #4=UNCERTAINTY_MEASURE_WITH_UNIT(PLANE_ANGLE_MEASURE(0.5),#1,'','ä');";
-        assert_eq!(uncertainty(t), Some(2.5e-2));
-        // a multi-byte character right after the keyword cannot split a slice
-        assert_eq!(uncertainty("UNCERTAINTY_MEASURE_WITH_UNIT€"), None);
-        assert_eq!(uncertainty("no such entity"), None);
     }
 
     #[test]

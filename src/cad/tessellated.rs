@@ -8,8 +8,7 @@
 //! and the shell keep their entity ids, so the product tree, the names and the messages read
 //! them as they read a B-rep.
 
-use crate::cad::bounded::{flag, name, r, Maker};
-use crate::cad::params::{args, reference, references};
+use crate::cad::params::{args, flag, name, r, reference, references, Maker};
 use crate::geometry::model::Face;
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Parameter, Record};
@@ -281,6 +280,56 @@ impl Edges<'_> {
         id
     }
 
+    /// A plane through `c` with normal `n`.
+    fn plane(&mut self, c: DVec3, n: DVec3) -> u64 {
+        let x = n.any_orthonormal_vector();
+        let pc = point3(&mut self.m, c);
+        let (pn, px) = (direction(&mut self.m, n), direction(&mut self.m, x));
+        let axis = self
+            .m
+            .add("AXIS2_PLACEMENT_3D", vec![name(), r(pc), r(pn), r(px)]);
+        self.m.add("PLANE", vec![name(), r(axis)])
+    }
+
+    /// A face's bounds: each loop cut into runs where the face across changes (`other`), the
+    /// longest loop the outer one.
+    fn bounds(
+        &mut self,
+        lps: &[Vec<usize>],
+        other: impl Fn(usize, usize) -> usize,
+    ) -> Vec<Parameter> {
+        // the longest loop is the outer one
+        let length = |lp: &Vec<usize>| -> f64 {
+            (0..lp.len())
+                .map(|i| self.pos[lp[i]].distance(self.pos[lp[(i + 1) % lp.len()]]))
+                .sum()
+        };
+        let outer = (0..lps.len())
+            .max_by(|&a, &b| length(&lps[a]).total_cmp(&length(&lps[b])))
+            .unwrap_or(0);
+        let mut bounds = vec![];
+        for (j, lp) in lps.iter().enumerate() {
+            let at = breaks(lp, self.pos, &other);
+            let mut oriented = vec![];
+            for (q, &s) in at.iter().enumerate() {
+                let e = at[(q + 1) % at.len()];
+                let len = (e + lp.len() - s - 1) % lp.len() + 1;
+                let run: Vec<usize> = (0..=len).map(|i| lp[(s + i) % lp.len()]).collect();
+                oriented.extend(self.run(&run));
+            }
+            let lp_id = self
+                .m
+                .add("EDGE_LOOP", vec![name(), Parameter::List(oriented)]);
+            let kind = if j == outer {
+                "FACE_OUTER_BOUND"
+            } else {
+                "FACE_BOUND"
+            };
+            bounds.push(r(self.m.add(kind, vec![name(), r(lp_id), flag(true)])));
+        }
+        bounds
+    }
+
     /// The oriented edges of one run of points, in the run's direction.
     fn run(&mut self, run: &[usize]) -> Vec<Parameter> {
         let k = run.len();
@@ -333,28 +382,14 @@ fn simple(e: &EntityInstance) -> Option<(u64, &Record)> {
     }
 }
 
-/// Read every tessellated face of `entities` and put the faces and shells they stand for in
-/// their places (the new edges, loops and planes added at the end).
-pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
-    let mut out = Tessellated {
-        hints: HashMap::new(),
-        warnings: vec![],
-    };
+/// Every point of the coordinate lists, and the tessellated faces (a face linked to a B-rep
+/// face is that face's picture: the B-rep is read), a warning for each left out.
+fn read_faces(
+    entities: &[EntityInstance],
+    kind: &HashMap<u64, String>,
+    warnings: &mut Vec<String>,
+) -> (Points, Vec<TriFace>) {
     let is_face = |n: &str| n == "TRIANGULATED_FACE" || n == "COMPLEX_TRIANGULATED_FACE";
-    if !entities
-        .iter()
-        .filter_map(simple)
-        .any(|(_, r)| is_face(&r.name))
-    {
-        return out;
-    }
-    let kind: HashMap<u64, String> = entities
-        .iter()
-        .map(|e| match e {
-            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
-            EntityInstance::Complex { id, .. } => (*id, "(complex)".into()),
-        })
-        .collect();
     // the points of each coordinate list
     let mut points = Points::default();
     let mut lists: HashMap<u64, Vec<usize>> = HashMap::new();
@@ -395,11 +430,22 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
                 link,
                 tris,
             }),
-            Err(why) => out
-                .warnings
-                .push(format!("{} #{id} left out: {why}", rec.name)),
+            Err(why) => warnings.push(format!("{} #{id} left out: {why}", rec.name)),
         }
     }
+    (points, faces)
+}
+
+/// Each face's loops of free edges (None when they cannot be traced, with a warning), and the
+/// faces on each free edge.
+#[allow(clippy::type_complexity)]
+fn free_edges(
+    faces: &[TriFace],
+    warnings: &mut Vec<String>,
+) -> (
+    Vec<Option<Vec<Vec<usize>>>>,
+    HashMap<(usize, usize), Vec<usize>>,
+) {
     // which faces lie across each free edge
     let mut loops_of: Vec<Option<Vec<Vec<usize>>>> = Vec::with_capacity(faces.len());
     let mut across: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
@@ -415,12 +461,52 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
                 loops_of.push(Some(lps));
             }
             Err(why) => {
-                out.warnings
-                    .push(format!("triangulated face #{} left out: {why}", f.id));
+                warnings.push(format!("triangulated face #{} left out: {why}", f.id));
                 loops_of.push(None);
             }
         }
     }
+    (loops_of, across)
+}
+
+/// A point of the face's largest triangle and that triangle's normal.
+fn hint(tris: &[[usize; 3]], pos: &[DVec3]) -> (DVec3, DVec3) {
+    let big = tris
+        .iter()
+        .map(|t| t.map(|i| pos[i]))
+        .max_by(|a, b| {
+            let area = |t: &[DVec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]).length_squared();
+            area(a).total_cmp(&area(b))
+        })
+        .unwrap_or([DVec3::ZERO; 3]);
+    let normal = (big[1] - big[0]).cross(big[2] - big[0]).normalize_or_zero();
+    ((big[0] + big[1] + big[2]) / 3.0, normal)
+}
+
+/// Read every tessellated face of `entities` and put the faces and shells they stand for in
+/// their places (the new edges, loops and planes added at the end).
+pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
+    let mut out = Tessellated {
+        hints: HashMap::new(),
+        warnings: vec![],
+    };
+    let is_face = |n: &str| n == "TRIANGULATED_FACE" || n == "COMPLEX_TRIANGULATED_FACE";
+    if !entities
+        .iter()
+        .filter_map(simple)
+        .any(|(_, r)| is_face(&r.name))
+    {
+        return out;
+    }
+    let kind: HashMap<u64, String> = entities
+        .iter()
+        .map(|e| match e {
+            EntityInstance::Simple { id, record } => (*id, record.name.clone()),
+            EntityInstance::Complex { id, .. } => (*id, "(complex)".into()),
+        })
+        .collect();
+    let (points, faces) = read_faces(entities, &kind, &mut out.warnings);
+    let (loops_of, across) = free_edges(&faces, &mut out.warnings);
     let mut edges = Edges {
         pos: &points.pos,
         m: Maker::after(entities),
@@ -441,15 +527,7 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
         let surface = match f.link {
             Some(s) => s,
             None => match flat_plane(&f.tris, &points.pos) {
-                Some((c, n)) => {
-                    let x = n.any_orthonormal_vector();
-                    let pc = point3(&mut edges.m, c);
-                    let (pn, px) = (direction(&mut edges.m, n), direction(&mut edges.m, x));
-                    let axis = edges
-                        .m
-                        .add("AXIS2_PLACEMENT_3D", vec![name(), r(pc), r(pn), r(px)]);
-                    edges.m.add("PLANE", vec![name(), r(axis)])
-                }
+                Some((c, n)) => edges.plane(c, n),
                 None => {
                     out.warnings.push(format!(
                         "triangulated face #{} left out: it links no surface and is not flat",
@@ -459,47 +537,8 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
                 }
             },
         };
-        // the longest loop is the outer one
-        let length = |lp: &Vec<usize>| -> f64 {
-            (0..lp.len())
-                .map(|i| points.pos[lp[i]].distance(points.pos[lp[(i + 1) % lp.len()]]))
-                .sum()
-        };
-        let outer = (0..lps.len())
-            .max_by(|&a, &b| length(&lps[a]).total_cmp(&length(&lps[b])))
-            .unwrap_or(0);
-        let mut bounds = vec![];
-        for (j, lp) in lps.iter().enumerate() {
-            let at = breaks(lp, &points.pos, other);
-            let mut oriented = vec![];
-            for (q, &s) in at.iter().enumerate() {
-                let e = at[(q + 1) % at.len()];
-                let len = (e + lp.len() - s - 1) % lp.len() + 1;
-                let run: Vec<usize> = (0..=len).map(|i| lp[(s + i) % lp.len()]).collect();
-                oriented.extend(edges.run(&run));
-            }
-            let lp_id = edges
-                .m
-                .add("EDGE_LOOP", vec![name(), Parameter::List(oriented)]);
-            let kind = if j == outer {
-                "FACE_OUTER_BOUND"
-            } else {
-                "FACE_BOUND"
-            };
-            bounds.push(r(edges.m.add(kind, vec![name(), r(lp_id), flag(true)])));
-        }
-        let big = f
-            .tris
-            .iter()
-            .map(|t| t.map(|i| points.pos[i]))
-            .max_by(|a, b| {
-                let area = |t: &[DVec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]).length_squared();
-                area(a).total_cmp(&area(b))
-            })
-            .unwrap_or([DVec3::ZERO; 3]);
-        let normal = (big[1] - big[0]).cross(big[2] - big[0]).normalize_or_zero();
-        out.hints
-            .insert(f.id, ((big[0] + big[1] + big[2]) / 3.0, normal));
+        let bounds = edges.bounds(lps, other);
+        out.hints.insert(f.id, hint(&f.tris, &points.pos));
         made.insert(
             f.id,
             Record {
