@@ -3,7 +3,7 @@
 //! OpenCASCADE makes each a face). Each becomes the ADVANCED_FACE its parameter range bounds.
 
 use crate::cad::conics::Simple;
-use crate::cad::params::{args, flag, name, r, references, Maker};
+use crate::cad::params::{args, flag, ints, name, r, references, Maker};
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Parameter};
 use std::collections::HashMap;
@@ -106,16 +106,7 @@ pub(crate) fn natural_face(
         return Err("its control net is not a grid".into());
     }
     let clamped = |mults: &Parameter, degree: i64| {
-        let m: Vec<i64> = match mults {
-            Parameter::List(v) => v
-                .iter()
-                .filter_map(|x| match x {
-                    Parameter::Integer(i) => Some(*i),
-                    _ => None,
-                })
-                .collect(),
-            _ => vec![],
-        };
+        let m = ints(Some(mults));
         m.first() == Some(&(degree + 1)) && m.last() == Some(&(degree + 1))
     };
     if !clamped(n.knots[0], n.degree.0) || !clamped(n.knots[1], n.degree.1) {
@@ -194,16 +185,7 @@ pub(crate) fn natural_face(
             "EDGE_CURVE",
             vec![name(), r(va), r(vb), r(curve), flag(true)],
         );
-        oriented.push(r(m.add(
-            "ORIENTED_EDGE",
-            vec![
-                name(),
-                Parameter::NotProvided,
-                Parameter::NotProvided,
-                r(edge),
-                flag(forward),
-            ],
-        )));
+        oriented.push(r(m.oriented_edge(edge, forward)));
     }
     let lp = m.add("EDGE_LOOP", vec![name(), Parameter::List(oriented)]);
     let bound = m.add("FACE_OUTER_BOUND", vec![name(), r(lp), flag(true)]);
@@ -326,14 +308,7 @@ mod tests {
             };
             let (mesh, report) = crate::mesh_face(f, &[], &opts).unwrap();
             assert!(report.is_ok());
-            let area: f64 = mesh
-                .quads
-                .iter()
-                .map(|q| {
-                    let p = q.map(|i| mesh.nodes[i]);
-                    0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
-                })
-                .sum();
+            let area = mesh.area();
             assert!(
                 (area - areas[k]).abs() < 2e-3 * areas[k],
                 "face {k}: {area} against {}",

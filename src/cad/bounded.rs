@@ -219,16 +219,7 @@ fn edge_loop(
                 "EDGE_CURVE",
                 vec![name(), r(start), r(end), r(curve), flag(agree)],
             );
-            r(m.add(
-                "ORIENTED_EDGE",
-                vec![
-                    name(),
-                    Parameter::NotProvided,
-                    Parameter::NotProvided,
-                    r(edge),
-                    flag(sense),
-                ],
-            ))
+            r(m.oriented_edge(edge, sense))
         })
         .collect();
     Ok(m.add("EDGE_LOOP", vec![name(), Parameter::List(oriented)]))
@@ -425,14 +416,7 @@ mod tests {
         };
         let (mesh, report) = crate::mesh_face(f, &[], &opts).unwrap();
         assert!(report.is_ok());
-        let area: f64 = mesh
-            .quads
-            .iter()
-            .map(|q| {
-                let p = q.map(|i| mesh.nodes[i]);
-                0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
-            })
-            .sum();
+        let area = mesh.area();
         assert!((area - (1200.0 - 100.0)).abs() < 1e-6, "{area}");
     }
 
@@ -484,14 +468,7 @@ mod tests {
         let mesh = shell.mesh;
         assert!(mesh.tris.is_empty());
 
-        let area: f64 = mesh
-            .quads
-            .iter()
-            .map(|q| {
-                let p = q.map(|i| mesh.nodes[i]);
-                0.5 * (p[2] - p[0]).cross(p[3] - p[1]).length()
-            })
-            .sum();
+        let area = mesh.area();
         let half = 50.0 * std::f64::consts::PI;
         assert!((area - half).abs() < 0.01 * half, "{area}");
     }

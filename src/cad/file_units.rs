@@ -36,6 +36,15 @@ pub fn uncertainty(text: &str) -> Option<f64> {
     found
 }
 
+/// The first entity reference (`#n`) in `text`.
+fn first_ref(text: &str) -> Option<u64> {
+    let digits: String = text[text.find('#')? + 1..]
+        .chars()
+        .take_while(|d| d.is_ascii_digit())
+        .collect();
+    digits.parse().ok()
+}
+
 /// Millimetres in an SI length unit of this prefix.
 fn si_mm(prefix: &str) -> f64 {
     match prefix {
@@ -87,21 +96,11 @@ pub fn length_unit_mm(has_length_unit: bool, text: &str) -> f64 {
     let converted = |chunk: &str| -> Option<f64> {
         let at = chunk.find("CONVERSION_BASED_UNIT(")?;
         let rest = &chunk[at..];
-        let m: u64 = rest[rest.find('#')? + 1..]
-            .chars()
-            .take_while(|d| d.is_ascii_digit())
-            .collect::<String>()
-            .parse()
-            .ok()?;
+        let m = first_ref(rest)?;
         let measure = measures.get(&m)?;
         let inner = &measure[measure.find("LENGTH_MEASURE(")? + 15..];
         let x: f64 = inner[..inner.find(')')?].trim().parse().ok()?;
-        let unit: u64 = inner[inner.find('#')? + 1..]
-            .chars()
-            .take_while(|d| d.is_ascii_digit())
-            .collect::<String>()
-            .parse()
-            .ok()?;
+        let unit = first_ref(inner)?;
         let base = units.get(&unit)?;
         let pos = base.find("SI_UNIT(")?;
         let prefix = base[pos + 8..].split(',').next().unwrap_or("").trim();

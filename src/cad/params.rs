@@ -37,6 +37,20 @@ pub fn text(p: Option<&Parameter>) -> Option<&str> {
     }
 }
 
+/// The integers of a list argument (none when it is not a list).
+pub fn ints(p: Option<&Parameter>) -> Vec<i64> {
+    match p {
+        Some(Parameter::List(v)) => v
+            .iter()
+            .filter_map(|x| match x {
+                Parameter::Integer(i) => Some(*i),
+                _ => None,
+            })
+            .collect(),
+        _ => vec![],
+    }
+}
+
 /// A real (or integer) argument.
 pub fn real(p: Option<&Parameter>) -> Option<f64> {
     match p? {
@@ -81,6 +95,20 @@ impl Maker {
             subsuper: ruststep::ast::SubSuperRecord(records),
         });
         id
+    }
+
+    /// An ORIENTED_EDGE on `edge`, with it or against it.
+    pub(crate) fn oriented_edge(&mut self, edge: u64, sense: bool) -> u64 {
+        self.add(
+            "ORIENTED_EDGE",
+            vec![
+                name(),
+                Parameter::NotProvided,
+                Parameter::NotProvided,
+                r(edge),
+                flag(sense),
+            ],
+        )
     }
 
     pub(crate) fn add(&mut self, name: &str, args: Vec<Parameter>) -> u64 {

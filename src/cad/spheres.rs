@@ -152,16 +152,7 @@ fn halve(s: &Simple, m: &mut Maker, w: Whole) -> Option<(Parameter, u64)> {
     );
     // the first half's boundary runs round the circle's normal as the face's normal does
     let mut bound = |sense: bool| {
-        let oriented = m.add(
-            "ORIENTED_EDGE",
-            vec![
-                name(),
-                Parameter::NotProvided,
-                Parameter::NotProvided,
-                r(edge),
-                flag(sense),
-            ],
-        );
+        let oriented = m.oriented_edge(edge, sense);
         let lp = m.add(
             "EDGE_LOOP",
             vec![name(), Parameter::List(vec![r(oriented)])],

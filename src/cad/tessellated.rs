@@ -8,7 +8,7 @@
 //! and the shell keep their entity ids, so the product tree, the names and the messages read
 //! them as they read a B-rep.
 
-use crate::cad::params::{args, flag, name, r, reference, references, Maker};
+use crate::cad::params::{args, flag, ints, name, r, reference, references, Maker};
 use crate::geometry::model::Face;
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Parameter, Record};
@@ -55,19 +55,6 @@ struct TriFace {
     name: Parameter,
     link: Option<u64>,
     tris: Vec<[usize; 3]>,
-}
-
-fn ints(p: Option<&Parameter>) -> Vec<i64> {
-    match p {
-        Some(Parameter::List(v)) => v
-            .iter()
-            .filter_map(|x| match x {
-                Parameter::Integer(i) => Some(*i),
-                _ => None,
-            })
-            .collect(),
-        _ => vec![],
-    }
 }
 
 fn int_lists(p: Option<&Parameter>) -> Vec<Vec<i64>> {
@@ -359,18 +346,7 @@ impl Edges<'_> {
             list.reverse();
         }
         list.into_iter()
-            .map(|e| {
-                r(self.m.add(
-                    "ORIENTED_EDGE",
-                    vec![
-                        name(),
-                        Parameter::NotProvided,
-                        Parameter::NotProvided,
-                        r(e),
-                        flag(forward),
-                    ],
-                ))
-            })
+            .map(|e| r(self.m.oriented_edge(e, forward)))
             .collect()
     }
 }
