@@ -30,8 +30,8 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from crosscheck import (compare_boxes, match_parts, occ_faces, occ_part_boxes,  # noqa: E402
-                        occ_part_vertices, weldmap_part_boxes, weldmap_part_vertices)
+from crosscheck import (boxes_of, compare_boxes, inspect_parts, match_parts,  # noqa: E402
+                        occ_faces, occ_part_vertices)
 
 
 def timed(cmd, timeout):
@@ -115,21 +115,21 @@ def one(path, weldmap, timeout, tmp):
     size = corpus_size(run.stdout)
     diagonals = face_diagonals(run.stdout)
     if "placed shell(s)" in run.stdout:
-        theirs = occ_part_boxes(path)
-        ours = weldmap_part_boxes(weldmap, path)
+        occ_vertices = occ_part_vertices(path)
+        theirs = boxes_of(occ_vertices)
+        ours = inspect_parts(run.stdout)
         if theirs:
             lo = min(min(b[:3]) for b in theirs)
             hi = max(max(b[3:]) for b in theirs)
             tol = 1e-6 * max(hi - lo, 1.0)
-            row["placement_diff"] = compare_boxes([b for _, b in ours or []], theirs)
+            row["placement_diff"] = compare_boxes([b for _, b, _ in ours], theirs)
             # placed: the boxes round each part's vertices equal, or else every part's
             # vertices on the vertices of one of OpenCASCADE's shells (its ShapeFix adds
             # vertices on closed edges, and weldmap a seam's on a band written without one, so
             # either may hold alone where the placements agree; a misplaced part fails both)
             unmatched = []
             if row["placement_diff"] > tol:
-                unmatched = match_parts(weldmap_part_vertices(weldmap, path),
-                                        occ_part_vertices(path), tol)
+                unmatched = match_parts([(n, p) for n, _, p in ours], occ_vertices, tol)
             row["placement_unmatched"] = unmatched[:5]
             row["placement_ok"] = not unmatched
     if size is None or row["faces_read"] == 0:

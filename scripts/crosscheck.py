@@ -166,93 +166,12 @@ def occ_faces(path):
     return faces.Extent()
 
 
-def occ_part_boxes(path):
-    """The box round each placed shell's vertices as OpenCASCADE's STEP reader places them,
-    sorted; None when a shell has no vertex (OpenCASCADE reads AP242's faces of triangles as
-    triangulations without vertices: nothing to compare with)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.IFSelect import IFSelect_RetDone
-    from OCP.STEPControl import STEPControl_Reader
-    from OCP.TopAbs import TopAbs_SHELL, TopAbs_VERTEX
-    from OCP.TopExp import TopExp, TopExp_Explorer
-    from OCP.TopoDS import TopoDS
-    from OCP.TopTools import TopTools_IndexedMapOfShape
-    r = STEPControl_Reader()
-    if r.ReadFile(path) != IFSelect_RetDone:
-        return None
-    r.TransferRoots()
-    shape = r.OneShape()
-
-    def box(s):
-        ex, pts = TopExp_Explorer(s, TopAbs_VERTEX), []
-        while ex.More():
-            p = BRep_Tool.Pnt_s(TopoDS.Vertex_s(ex.Current()))
-            pts.append((p.X(), p.Y(), p.Z()))
-            ex.Next()
-        if not pts:
-            return None
-        a = np.array(pts)
-        return tuple(a.min(axis=0)) + tuple(a.max(axis=0))
-
-    # every placed shell once (a solid's voids are shells of their own, as weldmap lists
-    # them; a shell reached again through a second root, as AP209 files give one solid, is
-    # the same placed shell)
-    shells = TopTools_IndexedMapOfShape()
-    TopExp.MapShapes_s(shape, TopAbs_SHELL, shells)
-    boxes = [box(shells.FindKey(k)) for k in range(1, shells.Extent() + 1)]
-    if any(b is None for b in boxes):
-        return None
-    return sorted(boxes)
-
-
-PART_LINE = re.compile(r"part (.+?): faces (\d+)\.\.(\d+), origin \(([^)]*)\), vertices within \(([^)]*)\) . \(([^)]*)\)")
-
-
-def weldmap_part_boxes(weldmap, path):
-    """weldmap inspect's parts: (name, box round the vertices) each, or None if it fails."""
-    run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
-    if run.returncode != 0:
-        return None
-    # OpenCASCADE gives millimetres; weldmap the file's unit, which its first line states
-    unit = re.search(r"length unit ([0-9.eE+-]+) mm", run.stdout)
-    k = float(unit.group(1)) if unit else 1.0
-    out = []
-    for m in PART_LINE.finditer(run.stdout):
-        lo = [k * float(x) for x in m.group(5).split(",")]
-        hi = [k * float(x) for x in m.group(6).split(",")]
-        out.append((m.group(1), tuple(lo) + tuple(hi)))
-    return out
-
-
-VERTEX_LINE = re.compile(r"^  vertex \d+: \(([^)]*)\)", re.M)
-FACE_LINE = re.compile(r"^face (\d+) ", re.M)
-
-
-def weldmap_part_vertices(weldmap, path):
-    """weldmap inspect's parts: (name, their faces' vertices in mm as an n x 3 array) each, or
-    None if it fails."""
-    run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
-    if run.returncode != 0:
-        return None
-    unit = re.search(r"length unit ([0-9.eE+-]+) mm", run.stdout)
-    k = float(unit.group(1)) if unit else 1.0
-    # each face's block of lines, from its "face N" line to the next
-    starts = [(int(m.group(1)), m.start()) for m in FACE_LINE.finditer(run.stdout)]
-    ends = [s for _, s in starts[1:]] + [len(run.stdout)]
-    verts = {}
-    for (face, a), b in zip(starts, ends):
-        verts[face] = [[k * float(x) for x in m.group(1).split(",")]
-                       for m in VERTEX_LINE.finditer(run.stdout, a, b)]
-    out = []
-    for m in PART_LINE.finditer(run.stdout):
-        pts = [p for f in range(int(m.group(2)), int(m.group(3))) for p in verts.get(f, [])]
-        out.append((m.group(1), np.array(pts, dtype=float).reshape(-1, 3)))
-    return out
-
-
 def occ_part_vertices(path):
-    """Each placed shell's vertices as OpenCASCADE's STEP reader places them (n x 3 arrays);
-    None when a shell has none (OpenCASCADE's triangulations of AP242 faces)."""
+    """Each placed shell's vertices as OpenCASCADE's STEP reader places them (n x 3 arrays),
+    every placed shell once (a solid's voids are shells of their own, as weldmap lists them; a
+    shell reached again through a second root, as AP209 files give one solid, is the same
+    placed shell); None when a shell has none (OpenCASCADE reads AP242's faces of triangles as
+    triangulations without vertices: nothing to compare with)."""
     from OCP.BRep import BRep_Tool
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPControl import STEPControl_Reader
@@ -275,6 +194,54 @@ def occ_part_vertices(path):
             return None
         out.append(np.array([[p.X(), p.Y(), p.Z()] for p in pts]))
     return out
+
+
+def boxes_of(vertices):
+    """The box round each array of vertices, sorted (None stays None)."""
+    if vertices is None:
+        return None
+    return sorted(tuple(v.min(axis=0)) + tuple(v.max(axis=0)) for v in vertices)
+
+
+def occ_part_boxes(path):
+    """The box round each placed shell's vertices as OpenCASCADE's STEP reader places them,
+    sorted; None when a shell has no vertex (`occ_part_vertices`)."""
+    return boxes_of(occ_part_vertices(path))
+
+
+PART_LINE = re.compile(r"part (.+?): faces (\d+)\.\.(\d+), origin \(([^)]*)\), vertices within \(([^)]*)\) . \(([^)]*)\)")
+VERTEX_LINE = re.compile(r"^  vertex \d+: \(([^)]*)\)", re.M)
+FACE_LINE = re.compile(r"^face (\d+) ", re.M)
+
+
+def inspect_parts(stdout):
+    """The parts `weldmap inspect` lists: (name, box round its vertices, its faces' vertices
+    as an n x 3 array) each, in mm (weldmap gives the file's unit, which its first line
+    states; OpenCASCADE millimetres)."""
+    unit = re.search(r"length unit ([0-9.eE+-]+) mm", stdout)
+    k = float(unit.group(1)) if unit else 1.0
+    # each face's block of lines, from its "face N" line to the next
+    starts = [(int(m.group(1)), m.start()) for m in FACE_LINE.finditer(stdout)]
+    ends = [s for _, s in starts[1:]] + [len(stdout)]
+    verts = {}
+    for (face, a), b in zip(starts, ends):
+        verts[face] = [[k * float(x) for x in m.group(1).split(",")]
+                       for m in VERTEX_LINE.finditer(stdout, a, b)]
+    out = []
+    for m in PART_LINE.finditer(stdout):
+        lo = [k * float(x) for x in m.group(5).split(",")]
+        hi = [k * float(x) for x in m.group(6).split(",")]
+        pts = [p for f in range(int(m.group(2)), int(m.group(3))) for p in verts.get(f, [])]
+        out.append((m.group(1), tuple(lo) + tuple(hi), np.array(pts, dtype=float).reshape(-1, 3)))
+    return out
+
+
+def weldmap_part_boxes(weldmap, path):
+    """weldmap inspect's parts: (name, box round the vertices) each, or None if it fails."""
+    run = subprocess.run([weldmap, "inspect", path], capture_output=True, text=True)
+    if run.returncode != 0:
+        return None
+    return [(name, box) for name, box, _ in inspect_parts(run.stdout)]
 
 
 def match_parts(ours, theirs, tol):

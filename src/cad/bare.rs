@@ -3,7 +3,7 @@
 //! OpenCASCADE makes each a face). Each becomes the ADVANCED_FACE its parameter range bounds.
 
 use crate::cad::conics::Simple;
-use crate::cad::params::{args, flag, ints, name, r, references, Maker};
+use crate::cad::params::{args, flag, ints, name, r, reals, references, Maker};
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Parameter};
 use std::collections::HashMap;
@@ -70,17 +70,7 @@ fn net(e: &EntityInstance) -> Option<Net<'_>> {
     };
     let points: Vec<Vec<u64>> = rows.iter().map(|r| references(Some(r))).collect();
     let weights = match weights {
-        Some(Parameter::List(w)) => Some(
-            w.iter()
-                .map(|row| match row {
-                    Parameter::List(v) => v
-                        .iter()
-                        .filter_map(|x| crate::cad::params::real(Some(x)))
-                        .collect(),
-                    _ => vec![],
-                })
-                .collect(),
-        ),
+        Some(Parameter::List(w)) => Some(w.iter().map(|row| reals(Some(row))).collect()),
         _ => None,
     };
     Some(Net {
@@ -127,14 +117,15 @@ pub(crate) fn natural_face(
         vertices.push((x, v));
         Ok(v)
     };
-    // (points along the row, its degree, multiplicities, knots, weights, used forward)
+    // each direction's degree, multiplicities and knots; a row's points, weights, and whether
+    // the loop runs along it
+    let along_u = (n.degree.0, (n.knots[0], n.knots[2]));
+    let along_v = (n.degree.1, (n.knots[1], n.knots[3]));
     let row_u = |j: usize| -> Vec<u64> { (0..nu).map(|i| n.points[i][j]).collect() };
     let w_u = |j: usize| {
-        n.weights.as_ref().map(|w| {
-            (0..nu)
-                .filter_map(|i| w.get(i)?.get(j).copied())
-                .collect::<Vec<f64>>()
-        })
+        n.weights
+            .as_ref()
+            .map(|w| (0..nu).filter_map(|i| w.get(i)?.get(j).copied()).collect())
     };
     let w_v = |i: usize| {
         n.weights
@@ -142,34 +133,13 @@ pub(crate) fn natural_face(
             .map(|w| w.get(i).cloned().unwrap_or_default())
     };
     let rows = [
-        (row_u(0), n.degree.0, n.knots[0], n.knots[2], w_u(0), true),
-        (
-            n.points[nu - 1].clone(),
-            n.degree.1,
-            n.knots[1],
-            n.knots[3],
-            w_v(nu - 1),
-            true,
-        ),
-        (
-            row_u(nv - 1),
-            n.degree.0,
-            n.knots[0],
-            n.knots[2],
-            w_u(nv - 1),
-            false,
-        ),
-        (
-            n.points[0].clone(),
-            n.degree.1,
-            n.knots[1],
-            n.knots[3],
-            w_v(0),
-            false,
-        ),
+        (row_u(0), along_u, w_u(0), true),
+        (n.points[nu - 1].clone(), along_v, w_v(nu - 1), true),
+        (row_u(nv - 1), along_u, w_u(nv - 1), false),
+        (n.points[0].clone(), along_v, w_v(0), false),
     ];
     let mut oriented = vec![];
-    for (pts, degree, mults, knots, weights, forward) in rows {
+    for (pts, (degree, knots), weights, forward) in rows {
         let a = pos(pts[0])?;
         let near = 1e-9 * (1.0 + a.length());
         let mut collapsed = true;
@@ -179,7 +149,7 @@ pub(crate) fn natural_face(
         if collapsed {
             continue;
         }
-        let curve = row_curve(m, degree, &pts, (mults, knots), weights);
+        let curve = row_curve(m, degree, &pts, knots, weights);
         let (va, vb) = (vertex(pts[0], m)?, vertex(pts[pts.len() - 1], m)?);
         let edge = m.add(
             "EDGE_CURVE",

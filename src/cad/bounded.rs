@@ -197,13 +197,7 @@ fn edge_loop(
     let joints: Vec<u64> = (0..n)
         .map(|k| {
             let p = 0.5 * (ends_of[k].1 + ends_of[(k + 1) % n].0);
-            let point = m.add(
-                "CARTESIAN_POINT",
-                vec![
-                    name(),
-                    Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
-                ],
-            );
+            let point = m.point(p);
             m.add("VERTEX_POINT", vec![name(), r(point)])
         })
         .collect();
@@ -262,10 +256,9 @@ pub fn bounded_surfaces(entities: &[EntityInstance], table: &mut Table) -> Bound
             // trims it anyway, turned over when the trim reverses one direction
             let (basis, same) = match s.rec(basis) {
                 Some(t) if t.name == "RECTANGULAR_TRIMMED_SURFACE" => {
-                    let ta = args(t);
-                    let sense = |p: Option<&Parameter>| !matches!(p, Some(Parameter::Enumeration(v)) if v == "F");
-                    let basis = reference(ta.get(1)).ok_or("a trimmed surface without basis")?;
-                    (basis, sense(ta.get(6)) == sense(ta.get(7)))
+                    let (basis, over) =
+                        crate::cad::mend::trim_basis(t).ok_or("a trimmed surface without basis")?;
+                    (basis, !over)
                 }
                 _ => (basis, true),
             };

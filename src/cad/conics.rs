@@ -7,17 +7,10 @@
 //! entity is replaced by one rational quadratic Bézier over the span of all its edges (exact
 //! for an arc of a conic), which truck reads and trims like any B-spline.
 
-use crate::cad::params::{args, real, reference};
-use glam::DVec3;
+use crate::cad::params::{args, real, reference, simple};
+use glam::{DMat3, DVec3};
 use ruststep::ast::{EntityInstance, Name, Parameter, Record, SubSuperRecord};
 use std::collections::{HashMap, HashSet};
-
-fn simple(e: &EntityInstance) -> Option<(u64, &Record)> {
-    match e {
-        EntityInstance::Simple { id, record } => Some((*id, record)),
-        _ => None,
-    }
-}
 
 /// A conic in its placement: centre, unit axes x and y, and its shape.
 struct Conic {
@@ -134,17 +127,23 @@ impl<'e> Simple<'e> {
         ends
     }
 
-    /// The conic entity `r`: its placement's centre and axes, and its size.
-    fn conic(&self, r: &Record) -> Option<Conic> {
-        let a = args(r);
-        let p = self.rec(reference(a.get(1))?)?;
-        let pa = args(p);
+    /// A placement's origin and axes (z along its axis, x its reference direction made normal
+    /// to it; ISO 10303-42's defaults where one is unset).
+    pub(crate) fn frame(&self, id: u64) -> Option<(DVec3, DMat3)> {
+        let pa = args(self.rec(id)?);
         let c = self.triple(reference(pa.get(1)))?;
         let dir = |k: usize, or: DVec3| match reference(pa.get(k)) {
             Some(d) => self.triple(Some(d)).and_then(|v| v.try_normalize()),
             None => Some(or),
         };
         let m = crate::cad::instances::axes(dir(2, DVec3::Z)?, dir(3, DVec3::X)?)?;
+        Some((c, m))
+    }
+
+    /// The conic entity `r`: its placement's centre and axes, and its size.
+    fn conic(&self, r: &Record) -> Option<Conic> {
+        let a = args(r);
+        let (c, m) = self.frame(reference(a.get(1))?)?;
         let kind = if r.name == "HYPERBOLA" {
             real(a.get(2))
                 .zip(real(a.get(3)))

@@ -155,26 +155,29 @@ fn turn_round(flag: Option<&mut Parameter>) {
     }
 }
 
+/// A RECTANGULAR_TRIMMED_SURFACE's basis, and whether the trim turns its normal over (it
+/// reverses one direction of the basis); None for any other record.
+pub(crate) fn trim_basis(r: &Record) -> Option<(u64, bool)> {
+    use crate::cad::params::{args, reference};
+    if r.name != "RECTANGULAR_TRIMMED_SURFACE" {
+        return None;
+    }
+    let a = args(r);
+    let flag = |p: Option<&Parameter>| !matches!(p, Some(Parameter::Enumeration(v)) if v == "F");
+    Some((reference(a.get(1))?, flag(a.get(6)) != flag(a.get(7))))
+}
+
 /// Every face straight on the surface a RECTANGULAR_TRIMMED_SURFACE trims (truck reads none;
 /// the face's own edges bound it anyway), turned over when the trim reverses one direction of
 /// its basis. Returns how many faces were changed.
 pub fn trimmed_surfaces(entities: &mut [EntityInstance]) -> usize {
-    use crate::cad::params::{args, reference};
+    use crate::cad::params::reference;
     use std::collections::HashMap;
-    let flag = |p: Option<&Parameter>| !matches!(p, Some(Parameter::Enumeration(v)) if v == "F");
     // trimmed surface -> (its basis, whether it turns the normal over)
     let basis: HashMap<u64, (u64, bool)> = entities
         .iter()
         .filter_map(|e| match e {
-            EntityInstance::Simple { id, record }
-                if record.name == "RECTANGULAR_TRIMMED_SURFACE" =>
-            {
-                let a = args(record);
-                Some((
-                    *id,
-                    (reference(a.get(1))?, flag(a.get(6)) != flag(a.get(7))),
-                ))
-            }
+            EntityInstance::Simple { id, record } => Some((*id, trim_basis(record)?)),
             _ => None,
         })
         .collect();

@@ -51,6 +51,22 @@ pub fn ints(p: Option<&Parameter>) -> Vec<i64> {
     }
 }
 
+/// The reals of a list argument (its integers as reals too; none when it is not a list).
+pub fn reals(p: Option<&Parameter>) -> Vec<f64> {
+    match p {
+        Some(Parameter::List(v)) => v.iter().filter_map(|x| real(Some(x))).collect(),
+        _ => vec![],
+    }
+}
+
+/// A simple entity's id and record (None for a complex one).
+pub fn simple(e: &EntityInstance) -> Option<(u64, &Record)> {
+    match e {
+        EntityInstance::Simple { id, record } => Some((*id, record)),
+        _ => None,
+    }
+}
+
 /// A real (or integer) argument.
 pub fn real(p: Option<&Parameter>) -> Option<f64> {
     match p? {
@@ -97,6 +113,16 @@ impl Maker {
         id
     }
 
+    /// A CARTESIAN_POINT at `p`.
+    pub(crate) fn point(&mut self, p: glam::DVec3) -> u64 {
+        self.add("CARTESIAN_POINT", vec![name(), triple(p)])
+    }
+
+    /// A DIRECTION along `d`.
+    pub(crate) fn direction(&mut self, d: glam::DVec3) -> u64 {
+        self.add("DIRECTION", vec![name(), triple(d)])
+    }
+
     /// An ORIENTED_EDGE on `edge`, with it or against it.
     pub(crate) fn oriented_edge(&mut self, edge: u64, sense: bool) -> u64 {
         self.add(
@@ -123,6 +149,10 @@ impl Maker {
         });
         id
     }
+}
+
+fn triple(p: glam::DVec3) -> Parameter {
+    Parameter::List(p.to_array().map(Parameter::Real).to_vec())
 }
 
 pub(crate) fn r(id: u64) -> Parameter {

@@ -14,6 +14,10 @@ use std::collections::HashMap;
 /// face it is the other half of.
 pub fn split(entities: &mut Vec<EntityInstance>) -> HashMap<u64, u64> {
     let mut halves = HashMap::new();
+    let sphere = |e: &EntityInstance| matches!(e, EntityInstance::Simple { record, .. } if record.name == "SPHERICAL_SURFACE");
+    if !entities.iter().any(sphere) {
+        return halves;
+    }
     let s = Simple::new(entities);
     let faces: Vec<(u64, Whole)> = entities
         .iter()
@@ -104,7 +108,9 @@ fn whole(s: &Simple, id: u64) -> Option<Whole> {
 /// The two halves of a whole sphere: the first's new bounds, and the second face.
 fn halve(s: &Simple, m: &mut Maker, w: Whole) -> Option<(Parameter, u64)> {
     let (surface, axis, radius, same, vertex) = w;
-    let (origin, x, z) = placement(s, axis)?;
+    s.rec(axis).filter(|p| p.name == "AXIS2_PLACEMENT_3D")?;
+    let (origin, frame) = s.frame(axis)?;
+    let (x, z) = (frame.x_axis, frame.z_axis);
     // the great circle through the file's vertex (OpenCASCADE keeps it: so does the
     // split), else through the pole; the halves lie either side of it
     let on_sphere = |v: &u64| {
@@ -115,35 +121,14 @@ fn halve(s: &Simple, m: &mut Maker, w: Whole) -> Option<(Parameter, u64)> {
         Some(v) => v,
         None => {
             let p = origin + radius * z;
-            let point = m.add(
-                "CARTESIAN_POINT",
-                vec![
-                    name(),
-                    Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
-                ],
-            );
+            let point = m.point(p);
             (m.add("VERTEX_POINT", vec![name(), r(point)]), p)
         }
     };
     let radial = (at - origin) / radius;
     let normal = radial.cross(z).try_normalize().unwrap_or(x);
-    let mut direction = |d: glam::DVec3| {
-        m.add(
-            "DIRECTION",
-            vec![
-                name(),
-                Parameter::List(d.to_array().map(Parameter::Real).to_vec()),
-            ],
-        )
-    };
-    let (dn, dr) = (direction(normal), direction(radial));
-    let centre = m.add(
-        "CARTESIAN_POINT",
-        vec![
-            name(),
-            Parameter::List(origin.to_array().map(Parameter::Real).to_vec()),
-        ],
-    );
+    let (dn, dr) = (m.direction(normal), m.direction(radial));
+    let centre = m.point(origin);
     let frame = m.add("AXIS2_PLACEMENT_3D", vec![name(), r(centre), r(dn), r(dr)]);
     let circle = m.add("CIRCLE", vec![name(), r(frame), Parameter::Real(radius)]);
     let edge = m.add(
@@ -170,19 +155,6 @@ fn halve(s: &Simple, m: &mut Maker, w: Whole) -> Option<(Parameter, u64)> {
         ],
     );
     Some((Parameter::List(vec![r(north)]), other))
-}
-
-/// A placement's origin, x and z directions (its reference direction made normal to its axis).
-fn placement(s: &Simple, id: u64) -> Option<(glam::DVec3, glam::DVec3, glam::DVec3)> {
-    let a = args(s.rec(id).filter(|p| p.name == "AXIS2_PLACEMENT_3D")?);
-    let origin = s.triple(reference(a.get(1)))?;
-    let z = s
-        .triple(reference(a.get(2)))
-        .unwrap_or(glam::DVec3::Z)
-        .try_normalize()?;
-    let x = s.triple(reference(a.get(3))).unwrap_or(glam::DVec3::X);
-    let frame = crate::cad::instances::axes(z, x)?;
-    Some((origin, frame.x_axis, z))
 }
 
 #[cfg(test)]

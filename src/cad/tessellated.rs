@@ -8,7 +8,7 @@
 //! and the shell keep their entity ids, so the product tree, the names and the messages read
 //! them as they read a B-rep.
 
-use crate::cad::params::{args, flag, ints, name, r, reference, references, Maker};
+use crate::cad::params::{args, flag, ints, name, r, reals, reference, references, simple, Maker};
 use crate::geometry::model::Face;
 use glam::DVec3;
 use ruststep::ast::{EntityInstance, Parameter, Record};
@@ -71,13 +71,7 @@ fn coordinates(rec: &Record) -> Option<Vec<DVec3>> {
     };
     rows.iter()
         .map(|row| {
-            let Parameter::List(v) = row else {
-                return None;
-            };
-            let x: Vec<f64> = v
-                .iter()
-                .filter_map(|c| crate::cad::params::real(Some(c)))
-                .collect();
+            let x = reals(Some(row));
             (x.len() == 3 && x.iter().all(|c| c.is_finite())).then(|| DVec3::new(x[0], x[1], x[2]))
         })
         .collect()
@@ -216,26 +210,6 @@ fn flat_plane(tris: &[[usize; 3]], pos: &[DVec3]) -> Option<(DVec3, DVec3)> {
         .then_some((c, n))
 }
 
-fn point3(m: &mut Maker, p: DVec3) -> u64 {
-    m.add(
-        "CARTESIAN_POINT",
-        vec![
-            name(),
-            Parameter::List(p.to_array().map(Parameter::Real).to_vec()),
-        ],
-    )
-}
-
-fn direction(m: &mut Maker, d: DVec3) -> u64 {
-    m.add(
-        "DIRECTION",
-        vec![
-            name(),
-            Parameter::List(d.to_array().map(Parameter::Real).to_vec()),
-        ],
-    )
-}
-
 /// The new entities: one CARTESIAN_POINT per point and VERTEX_POINT per vertex used, and each
 /// run of free edges between two vertices as POLYLINE edges, made once for both faces on it.
 struct Edges<'p> {
@@ -252,7 +226,7 @@ impl Edges<'_> {
         if let Some(&id) = self.points.get(&i) {
             return id;
         }
-        let id = point3(&mut self.m, self.pos[i]);
+        let id = self.m.point(self.pos[i]);
         self.points.insert(i, id);
         id
     }
@@ -270,8 +244,8 @@ impl Edges<'_> {
     /// A plane through `c` with normal `n`.
     fn plane(&mut self, c: DVec3, n: DVec3) -> u64 {
         let x = n.any_orthonormal_vector();
-        let pc = point3(&mut self.m, c);
-        let (pn, px) = (direction(&mut self.m, n), direction(&mut self.m, x));
+        let pc = self.m.point(c);
+        let (pn, px) = (self.m.direction(n), self.m.direction(x));
         let axis = self
             .m
             .add("AXIS2_PLACEMENT_3D", vec![name(), r(pc), r(pn), r(px)]);
@@ -351,11 +325,9 @@ impl Edges<'_> {
     }
 }
 
-fn simple(e: &EntityInstance) -> Option<(u64, &Record)> {
-    match e {
-        EntityInstance::Simple { id, record } => Some((*id, record)),
-        _ => None,
-    }
+/// A face of triangles (AP242's tessellated faces).
+fn is_tri_face(name: &str) -> bool {
+    name == "TRIANGULATED_FACE" || name == "COMPLEX_TRIANGULATED_FACE"
 }
 
 /// Every point of the coordinate lists, and the tessellated faces (a face linked to a B-rep
@@ -365,7 +337,6 @@ fn read_faces(
     kind: &HashMap<u64, String>,
     warnings: &mut Vec<String>,
 ) -> (Points, Vec<TriFace>) {
-    let is_face = |n: &str| n == "TRIANGULATED_FACE" || n == "COMPLEX_TRIANGULATED_FACE";
     // the points of each coordinate list
     let mut points = Points::default();
     let mut lists: HashMap<u64, Vec<usize>> = HashMap::new();
@@ -387,7 +358,7 @@ fn read_faces(
     };
     let mut faces: Vec<TriFace> = vec![];
     for (id, rec) in entities.iter().filter_map(simple) {
-        if !is_face(&rec.name) {
+        if !is_tri_face(&rec.name) {
             continue;
         }
         let a = args(rec);
@@ -466,11 +437,10 @@ pub fn rewrite(entities: &mut Vec<EntityInstance>) -> Tessellated {
         hints: HashMap::new(),
         warnings: vec![],
     };
-    let is_face = |n: &str| n == "TRIANGULATED_FACE" || n == "COMPLEX_TRIANGULATED_FACE";
     if !entities
         .iter()
         .filter_map(simple)
-        .any(|(_, r)| is_face(&r.name))
+        .any(|(_, r)| is_tri_face(&r.name))
     {
         return out;
     }
