@@ -84,6 +84,36 @@ pub struct MeshOptions {
     /// face's own side) is within 1e-9 × size of the point has that count, or more where its
     /// soft points need more (a hex block's L, M, N; default none).
     pub chain_counts: Vec<(glam::DVec3, usize)>,
+    /// Which surface of a sheet solid is meshed (default [`Skin::Mid`]; docs/method.md,
+    /// "Sheet solids"). A shell that is not a sheet solid is meshed face by face whatever it is.
+    pub skin: Skin,
+}
+
+/// The surface of a sheet solid (two skins at a thickness t joined by narrow strips) that is
+/// meshed: its mid-surface, one of its skins, or every face as it is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Skin {
+    /// The mid-surface: the outer skin's mesh moved t/2 inward, node by node.
+    #[default]
+    Mid,
+    /// The skin of the larger area.
+    Outer,
+    /// The skin of the smaller area.
+    Inner,
+    /// Every face of the solid, skins and strips (no sheet recognised).
+    All,
+}
+
+impl Skin {
+    pub fn name(self) -> &'static str {
+        match self {
+            Skin::Mid => "mid",
+            Skin::Outer => "outer",
+            Skin::Inner => "inner",
+            Skin::All => "all",
+        }
+    }
 }
 
 /// What becomes of a face that no block layout covers (docs/method.md, "The all-quad fill").
@@ -116,6 +146,7 @@ impl Default for MeshOptions {
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),
             chain_counts: vec![],
+            skin: Skin::Mid,
         }
     }
 }

@@ -300,3 +300,30 @@ impl<'a> WeldSkips<'a> {
         Ok(())
     }
 }
+
+/// A sheet solid as it was recognised and meshed (docs/method.md, "Sheet solids").
+#[derive(Clone, Debug, Serialize)]
+pub struct SheetReport {
+    /// The surface meshed: `mid`, `outer` or `inner`.
+    pub skin: &'static str,
+    /// Thickness measured across the skins: smallest, mean and largest (model units).
+    pub thickness: [f64; 3],
+    /// The faces of the larger skin and of the smaller (0-based face indices).
+    pub outer: Vec<usize>,
+    pub inner: Vec<usize>,
+    /// The narrow faces joining them (left out of the mesh).
+    pub strips: Vec<usize>,
+    /// Thickness at the mesh's nodes (mid-surface only): smallest and largest.
+    pub node_thickness: Option<[f64; 2]>,
+    /// Welds moved onto the skin meshed before meshing, and the farthest any of them was.
+    pub welds_moved: usize,
+    pub farthest_weld: f64,
+}
+
+impl SheetReport {
+    /// Does the thickness vary by more than 10 % of its mean?
+    pub fn tapered(&self) -> bool {
+        let [lo, mean, hi] = self.thickness;
+        hi - lo > 0.1 * mean
+    }
+}

@@ -96,11 +96,19 @@ fn the_welds_between_placed_plates_become_connectors() {
     };
     let asm = mesh_assembly(&parts, &w, &opts, 5.0).unwrap();
     assert_eq!(asm.welds.len(), 3);
+    // the plates are 1 mm sheet solids, touching: each is meshed as its mid-surface, so a
+    // connector spans half of each thickness (docs/method.md, "Sheet solids")
     for j in &asm.welds {
-        let on: Vec<usize> = j.joints.iter().map(|x| x.part).collect();
+        let mut on: Vec<usize> = j.joints.iter().map(|x| x.part).collect();
+        on.sort();
         assert_eq!(on, [0, 1], "weld {} joins {on:?}", j.id);
-        assert!(j.gaps.iter().all(|g| *g < 1e-6), "{:?}", j.gaps);
+        assert!(
+            j.gaps.iter().all(|g| (g - 1.0).abs() < 1e-6),
+            "{:?}",
+            j.gaps
+        );
     }
+    assert!(asm.parts.iter().all(|p| p.sheet.is_some()));
     assert_eq!(asm.mesh.connectors.len(), 3);
 }
 

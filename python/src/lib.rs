@@ -17,10 +17,10 @@ use weldmap::export::{ColourBy, Connect, ExportOptions, Material};
 use weldmap::job::assembly::{mesh_files, parts_in};
 use weldmap::job::{dropped_line, metres_per_unit, ShellJob};
 use weldmap::mesh::QuadMesh;
-use weldmap::options::Fallback;
+use weldmap::options::{Fallback, Skin};
 use weldmap::quality::{Limits, METRICS};
 use weldmap::welds::{Weld, WeldFile};
-use weldmap::{mesh_shell, step, welds, Error as WmError, MeshOptions, Method};
+use weldmap::{mesh_sheet, step, welds, Error as WmError, MeshOptions, Method};
 
 create_exception!(
     weldmap,
@@ -86,6 +86,8 @@ struct Opts {
     max_nodes: usize,
     smooth: usize,
     blocks: bool,
+    /// A sheet solid's surface: mid, outer, inner or all.
+    skin: String,
     node_tol: Option<f64>,
     edge_tol: Option<f64>,
     merge_tol: Option<f64>,
@@ -111,9 +113,21 @@ impl Opts {
                 )))
             }
         };
+        let skin = match self.skin.as_str() {
+            "mid" => Skin::Mid,
+            "outer" => Skin::Outer,
+            "inner" => Skin::Inner,
+            "all" => Skin::All,
+            k => {
+                return Err(WmError::Options(format!(
+                    "unknown skin '{k}' (mid, outer, inner, all)"
+                )))
+            }
+        };
         let opts = MeshOptions {
             size: self.size,
             counts: self.counts,
+            skin,
             method: method_of(self.method.as_deref(), has_welds)?,
             skip_bad_welds: self.skip_bad_welds,
             max_nodes: self.max_nodes,
@@ -175,7 +189,7 @@ impl Opts {
             }
         };
         Ok(ExportOptions {
-            thickness: self.thickness[0],
+            thickness: self.thickness.first().copied().unwrap_or(1.0),
             part_thickness: self.thickness.clone(),
             material: material[0].clone(),
             part_material: material,
@@ -280,6 +294,7 @@ fn run_mesh(
         }
         let welds = wf.welds_in(1000.0 * export.metres_per_unit);
         let run = mesh_files(&files, &models, &welds, &opts, &export, o.weld_diameter)?;
+        let export = export.with_measured(&run.measured());
         let report = run.report(
             &files,
             welds_file,
@@ -309,7 +324,8 @@ fn run_mesh(
         welds_file,
         export.metres_per_unit,
     )?;
-    let shell = mesh_shell(&job.faces, &job.welds, &opts).map_err(|e| e.in_file(&files[0]))?;
+    let shell = mesh_sheet(&job.faces, &job.welds, &opts).map_err(|e| e.in_file(&files[0]))?;
+    let export = export.with_measured(&[shell.sheet.as_ref().map(|t| t.thickness[1])]);
     let report = job.report(&opts, &shell, None);
     for r in shell.reports.iter().filter(|r| r.is_ok()) {
         for w in &r.warnings {

@@ -180,12 +180,13 @@ def mesh(
     max_nodes: int = 20_000_000,
     smooth: int = 20,
     blocks: bool = True,
+    skin: str = "mid",
     node_tol: Optional[float] = None,
     edge_tol: Optional[float] = None,
     merge_tol: Optional[float] = None,
     weld_tol: Optional[float] = None,
     limits: Optional[Mapping[str, float]] = None,
-    thickness: Union[float, Sequence[float]] = 1.0,
+    thickness: Union[None, float, Sequence[float]] = None,
     material: Union[str, Sequence[str]] = "steel",
     connect: str = "cweld",
     weld_diameter: float = 5.0,
@@ -215,8 +216,12 @@ def mesh(
         Mesh only these faces (STEP file order); the corner vertices of a single face.
     limits
         Quality limits by key (``min_distortion``, ``max_skew``, ...), as in the report.
+    skin
+        A sheet solid (two skins at a thickness joined by narrow strips): ``mid`` (its
+        mid-surface, the default), ``outer``, ``inner``, or ``all`` (every face as it is).
     thickness, material, connect, weld_diameter, colour_by
-        For the files :meth:`Mesh.write` writes (decks, glTF), as on the command line.
+        For the files :meth:`Mesh.write` writes (decks, glTF), as on the command line; the
+        thickness defaults to a sheet solid's measured one, else 1.0.
 
     Raises :class:`InputError`, :class:`OptionsError`, :class:`WeldError` or
     :class:`MeshError`. Faces that could not be meshed are listed in :attr:`Mesh.failed` and
@@ -234,12 +239,13 @@ def mesh(
         "max_nodes": int(max_nodes),
         "smooth": int(smooth),
         "blocks": bool(blocks),
+        "skin": str(skin),
         "node_tol": node_tol,
         "edge_tol": edge_tol,
         "merge_tol": merge_tol,
         "weld_tol": weld_tol,
         "limits": [(str(k), float(v)) for k, v in (limits or {}).items()],
-        "thickness": [float(t) for t in _listed(thickness)],
+        "thickness": [] if thickness is None else [float(t) for t in _listed(thickness)],
         "material": [str(m) for m in _listed(material)],
         "connect": connect,
         "colour_by": colour_by,

@@ -8,7 +8,8 @@ use crate::error::{Error, Result};
 use crate::geometry::model::Face;
 use crate::mesh::{Connector, QuadMesh, WeldNode};
 use crate::options::{MeshOptions, Method, Tolerances};
-use crate::shell::{mesh_shell, nearest_nodes, weld_offsets, ShellMesh};
+use crate::sheet::mesh_sheet;
+use crate::shell::{nearest_nodes, weld_offsets, ShellMesh};
 use glam::DVec3;
 
 /// One part: its name (for decks and messages) and its faces.
@@ -97,7 +98,7 @@ pub fn mesh_assembly(
             .par_iter()
             .enumerate()
             .map(
-                |(k, part)| match mesh_shell(&part.faces, &mine_of(k), opts) {
+                |(k, part)| match mesh_sheet(&part.faces, &mine_of(k), opts) {
                     // a part none of whose faces meshed is that part's failure: the others are
                     // meshed and written, and the run ends non-zero naming it
                     Err(e @ (Error::Unmappable { .. } | Error::Internal { .. }))

@@ -122,6 +122,62 @@ struct Corner {
 
 /// The panel of `seed` with the outline `outline` (None: drawn by the seed too).
 pub fn panel(seed: u64, outline: Option<Outline>) -> Panel {
+    built(seed, outline).0
+}
+
+/// A random sheet solid: the panel of `seed` swept `thickness` along +z (0.5–3, drawn by
+/// the seed), its faces as the solid has them (bottom, top, a strip per boundary edge), and
+/// the panel's welds each on the bottom, the top or half way, by turns.
+#[derive(Clone)]
+pub struct SheetPanel {
+    pub panel: Panel,
+    pub thickness: f64,
+    pub faces: Vec<Face>,
+    pub welds: Vec<Weld>,
+}
+
+impl std::fmt::Debug for SheetPanel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "sheet of {:?}, thickness {:.3}",
+            self.panel, self.thickness
+        )
+    }
+}
+
+/// The sheet solid of the panel of `seed` (see [`SheetPanel`]).
+pub fn sheet_panel(seed: u64, outline: Option<Outline>) -> SheetPanel {
+    let (panel, face) = built(seed, outline);
+    let mut rng = Rng(seed ^ 0x5bee_7e57);
+    let thickness = rng.range(0.5, 3.0);
+    let solid = builder::tsweep(&face, truck_modeling::Vector3::new(0.0, 0.0, thickness));
+    let faces = solid
+        .boundaries()
+        .iter()
+        .flat_map(|shell| shell.face_iter())
+        .enumerate()
+        .map(|(k, f)| Face::from_truck(f, k))
+        .collect();
+    let welds = panel
+        .welds
+        .iter()
+        .enumerate()
+        .map(|(k, w)| Weld {
+            point: w.point + DVec3::Z * thickness * [0.0, 1.0, 0.5][k % 3],
+            ..w.clone()
+        })
+        .collect();
+    SheetPanel {
+        panel,
+        thickness,
+        faces,
+        welds,
+    }
+}
+
+/// The panel of `seed` and its truck face.
+fn built(seed: u64, outline: Option<Outline>) -> (Panel, truck_modeling::Face) {
     let mut rng = Rng(seed ^ 0x5eed_0f9a_4e15);
     let outline = outline.unwrap_or(Outline::ALL[rng.below(Outline::ALL.len())]);
     let size = [4.0, 5.0, 6.0, 8.0][rng.below(4)];
@@ -133,14 +189,15 @@ pub fn panel(seed: u64, outline: Option<Outline>) -> Panel {
     wires.extend(holes.iter().map(hole_wire));
     let face = builder::try_attach_plane(&wires)
         .unwrap_or_else(|e| panic!("panel seed {seed}: truck cannot attach a plane: {e:?}"));
-    Panel {
+    let panel = Panel {
         seed,
         outline,
         holes,
         face: Face::from_truck(&face, 0),
         welds,
         size,
-    }
+    };
+    (panel, face)
 }
 
 fn outline_corners(outline: Outline, rng: &mut Rng, size: f64) -> Vec<Corner> {

@@ -89,6 +89,27 @@ pub enum Fallback {
     Tri,
 }
 
+/// `--skin`: which surface of a sheet solid is meshed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SkinArg {
+    Mid,
+    Outer,
+    Inner,
+    All,
+}
+
+impl From<SkinArg> for weldmap::options::Skin {
+    fn from(s: SkinArg) -> Self {
+        use weldmap::options::Skin;
+        match s {
+            SkinArg::Mid => Skin::Mid,
+            SkinArg::Outer => Skin::Outer,
+            SkinArg::Inner => Skin::Inner,
+            SkinArg::All => Skin::All,
+        }
+    }
+}
+
 /// `--units`: the model's length unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Units {
@@ -138,6 +159,10 @@ pub struct CommonArgs {
     /// with quads (quad) or with triangles (tri), conforming to its neighbours.
     #[arg(long, value_enum, default_value = "quad")]
     pub fallback: Fallback,
+    /// A sheet solid (two skins at a thickness, joined by narrow strips): mesh its mid-surface
+    /// (mid), its larger skin (outer), its smaller (inner), or every face as it is (all).
+    #[arg(long, value_enum, default_value = "mid")]
+    pub skin: SkinArg,
     /// A weld this near its node is on-node (default 1e-6 × size).
     #[arg(long)]
     pub node_tol: Option<f64>,
@@ -172,13 +197,8 @@ pub struct CommonArgs {
     #[arg(long, value_enum)]
     pub units: Option<Units>,
     /// Shell thickness for the solver decks, in model units: one for all, or one per part
-    /// (comma separated, in part order).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "1.0",
-        allow_hyphen_values = true
-    )]
+    /// (comma separated, in part order). Default: a sheet solid's measured thickness, else 1.0.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub thickness: Vec<f64>,
     /// Shell material for the solver decks: steel, aluminium, or E=…,nu=…,rho=…,system=S with
     /// S one of mm-t-s, m-kg-s, cm-g-s, in-lbf-s (the system E and rho are given in). Decks
@@ -213,7 +233,7 @@ impl CommonArgs {
             )));
         }
         Ok(ExportOptions {
-            thickness: self.thickness[0],
+            thickness: self.thickness.first().copied().unwrap_or(1.0),
             part_thickness: self.thickness.clone(),
             material: self.material[0].clone(),
             part_material: self.material.clone(),
@@ -253,6 +273,7 @@ impl CommonArgs {
             edge_tol: self.edge_tol,
             smooth: self.smooth,
             blocks: !self.no_blocks,
+            skin: self.skin.into(),
             merge_tol: self.merge_tol,
             weld_tol: self.weld_tol,
             limits: self.limit_flags.apply(read_limits(self.limits.as_ref())?)?,

@@ -37,6 +37,12 @@ pub fn run(
         job.weld_diameter,
     )?;
     let (parts, asm, mesh) = (&run.parts, &run.asm, &run.mesh);
+    // sheet solids' decks take their measured thickness unless --thickness gives one
+    let export_opts = export::ExportOptions {
+        metres_per_unit: metres_per_unit(job.units, &models[0]),
+        ..job.export.clone()
+    }
+    .with_measured(&run.measured());
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(r) = &a.report {
         let json = run.report(
@@ -44,22 +50,27 @@ pub fn run(
             a.welds.as_deref(),
             &weld_file.not_used,
             &job.opts,
-            &job.export,
+            &export_opts,
             job.weld_diameter,
         );
         extra.push((r.clone(), json_bytes(&json, r)?));
     }
-    let export_opts = export::ExportOptions {
-        metres_per_unit: metres_per_unit(job.units, &models[0]),
-        ..job.export.clone()
-    };
     export::write_all(mesh, &export_opts, &a.output, &extra)?;
     for w in &asm.warnings {
         eprintln!("weldmap: warning: {w}");
     }
-    for (p, s) in parts.iter().zip(&asm.parts) {
+    for (k, (p, s)) in parts.iter().zip(&asm.parts).enumerate() {
+        let sheet = match &s.sheet {
+            Some(t) => format!(
+                ", a sheet {:.4} thick ({} skin, thickness {:.4} in the decks)",
+                t.thickness[1],
+                t.skin,
+                export_opts.thickness_of(k)
+            ),
+            None => String::new(),
+        };
         out!(
-            "{}: {} faces, {} quads, {} failing the limits, {} welds on nodes",
+            "{}: {} faces, {} quads, {} failing the limits, {} welds on nodes{sheet}",
             p.name,
             p.faces.len(),
             s.mesh.quads.len(),

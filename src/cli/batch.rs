@@ -169,7 +169,13 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             opts.method = Method::Constrained;
             s.method = opts.method;
         }
-        let r = mesh_shell(&faces, &weld_list, &opts).map_err(|e| e.in_file(path))?;
+        // one solid's shell may be a sheet: its mid-surface (or the skin asked for)
+        let r = if weldmap::job::assembly::parts_in(&model) == 1 {
+            weldmap::mesh_sheet(&faces, &weld_list, &opts)
+        } else {
+            mesh_shell(&faces, &weld_list, &opts)
+        }
+        .map_err(|e| e.in_file(path))?;
         let stem = b.output.join(&input.stem);
         if let Some(dir) = stem.parent() {
             std::fs::create_dir_all(dir).map_err(|source| Error::Write {
@@ -188,7 +194,8 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
         let eo = export::ExportOptions {
             metres_per_unit: metres,
             ..b.common.export()?
-        };
+        }
+        .with_measured(&[r.sheet.as_ref().map(|t| t.thickness[1])]);
         export::write_all(&r.mesh, &eo, &outs, &[])?;
         s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
         s.nodes = r.mesh.nodes.len();

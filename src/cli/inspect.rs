@@ -76,6 +76,39 @@ fn tree(model: &step::StepModel) {
     }
 }
 
+/// Each part that is a sheet solid: its thickness, skins and strips (`mesh` meshes its
+/// mid-surface); for a solid that is not, why.
+fn sheets(model: &step::StepModel) {
+    let list = |faces: &[usize]| -> String {
+        faces
+            .iter()
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let groups = part_groups(model);
+    for (k, g) in groups.iter().enumerate() {
+        let part = if groups.len() > 1 {
+            format!("part {}: ", k + 1)
+        } else {
+            String::new()
+        };
+        match weldmap::sheet::recognise(g) {
+            Ok(s) => {
+                let [lo, mean, hi] = s.thickness;
+                let index =
+                    |ks: &[usize]| -> Vec<usize> { ks.iter().map(|&i| g[i].index).collect() };
+                out!("{part}sheet solid, thickness {mean:.4} (from {lo:.4} to {hi:.4})");
+                out!("  outer skin: faces {}", list(&index(&s.sides[0])));
+                out!("  inner skin: faces {}", list(&index(&s.sides[1])));
+                out!("  strips: faces {}", list(&index(&s.strips)));
+            }
+            Err(why) if g.len() >= 3 => out!("{part}not a sheet solid: {why}"),
+            Err(_) => {}
+        }
+    }
+}
+
 pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
     for w in &model.warnings {
@@ -92,6 +125,7 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             .unwrap_or_default()
     );
     tree(&model);
+    sheets(&model);
     for d in &model.dropped {
         out!(
             "face {} (STEP #{}): NOT CONVERTED: {}",

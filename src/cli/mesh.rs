@@ -10,7 +10,7 @@ use weldmap::job::assembly::parts_in;
 use weldmap::job::{json_bytes, ShellJob};
 use weldmap::shell::deferred::defer_shell;
 use weldmap::step::StepModel;
-use weldmap::{export, mesh_shell, step, svg, welds, Error, ShellMesh};
+use weldmap::{export, mesh_sheet, step, svg, welds, Error, ShellMesh};
 
 pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let job = a.resolve()?;
@@ -88,7 +88,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     let runs = job
         .runs
         .iter()
-        .map(|o| mesh_shell(&shell.faces, &shell.welds, o).map_err(|e| e.in_file(a.file())))
+        .map(|o| mesh_sheet(&shell.faces, &shell.welds, o).map_err(|e| e.in_file(a.file())))
         .collect::<weldmap::Result<Vec<ShellMesh>>>()?;
     // the files hold the mesh of the method asked for (constrained by default with --welds)
     let main = runs
@@ -99,6 +99,8 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
     if let Some(p) = &a.svg {
         extra.push((p.clone(), picture(a, &job, &runs, p)?));
     }
+    // a sheet solid's decks take its measured thickness unless --thickness gives one
+    let export_opts = export_opts.with_measured(&[main.sheet.as_ref().map(|s| s.thickness[1])]);
     let t_write = Instant::now();
     export::write_all(&main.mesh, &export_opts, &a.output, &extra)?;
     let written: Vec<PathBuf> = extra.into_iter().map(|e| e.0).collect();
@@ -149,6 +151,9 @@ impl Ran<'_> {
                 d.step_id.unwrap_or(0),
                 d.reason
             );
+        }
+        if let Some(s) = &main.sheet {
+            print_sheet(s, a.file(), &self.job.export);
         }
         print_faces(main, a.file());
         if main.reports.len() > 1 || !a.compare {
@@ -306,6 +311,41 @@ fn print_faces(main: &ShellMesh, file: &Path) {
     }
     if reports.len() > 1 {
         print_placements(main);
+    }
+}
+
+/// What was recognised of a sheet solid and which surface was meshed; a warning when its
+/// thickness varies.
+fn print_sheet(s: &weldmap::report::SheetReport, file: &Path, export: &export::ExportOptions) {
+    let [lo, mean, hi] = s.thickness;
+    let what = match s.skin {
+        "mid" => "its mid-surface, the outer skin moved half the thickness inward",
+        "inner" => "its inner skin",
+        _ => "its outer skin",
+    };
+    let deck = if export.part_thickness.is_empty() {
+        format!("the decks' thickness {mean:.4}")
+    } else {
+        "the decks' thickness as given".to_string()
+    };
+    out!(
+        "sheet solid: thickness {mean:.4} (from {lo:.4} to {hi:.4}); meshed {what} ({} faces); {} inner faces and {} strips left out; {deck}",
+        if s.skin == "inner" { s.inner.len() } else { s.outer.len() },
+        if s.skin == "inner" { s.outer.len() } else { s.inner.len() },
+        s.strips.len(),
+    );
+    if s.welds_moved > 0 {
+        out!(
+            "sheet solid: {} weld(s) moved onto the skin, the farthest {:.4}",
+            s.welds_moved,
+            s.farthest_weld
+        );
+    }
+    if s.tapered() {
+        eprintln!(
+            "weldmap: warning: {}: the sheet's thickness varies from {lo:.4} to {hi:.4}, over 10 % of its mean {mean:.4}",
+            file.display()
+        );
     }
 }
 

@@ -180,6 +180,7 @@ pub struct ExportOptions {
     /// In SI; the decks convert it to their unit system ([`UnitSystem::for_model`]).
     pub material: Material,
     /// Thickness per part of an assembly (model units); parts beyond it take `thickness`.
+    /// Empty when none was given: [`ExportOptions::with_measured`] then fills it.
     pub part_thickness: Vec<f64>,
     /// Material per part of an assembly; with one or none, every part takes `material`.
     pub part_material: Vec<Material>,
@@ -219,6 +220,18 @@ impl ExportOptions {
             .get(k)
             .copied()
             .unwrap_or(self.thickness)
+    }
+
+    /// With the thickness each sheet solid measured (`measured[k]`, part k's) where none was
+    /// given: the other parts take `thickness`.
+    pub fn with_measured(mut self, measured: &[Option<f64>]) -> ExportOptions {
+        if self.part_thickness.is_empty() && measured.iter().any(Option::is_some) {
+            self.part_thickness = measured
+                .iter()
+                .map(|t| t.unwrap_or(self.thickness))
+                .collect();
+        }
+        self
     }
 
     /// The decks' materials, each with its name in the deck (unique, upper case) and its id

@@ -182,11 +182,16 @@ impl<'a> FaceContext<'a> {
 
 /// The block name of a face in every output file: `face{index}_step{id}`.
 pub fn face_name(face: &Face) -> String {
-    let name = match face.step_id {
-        Some(id) => format!("face{}_step{}", face.index, id),
-        None => format!("face{}", face.index),
+    block_name(face.index, face.step_id, face.block)
+}
+
+/// [`face_name`] from a face's index, STEP id and block (as a report gives them).
+pub fn block_name(index: usize, step_id: Option<u64>, block: Option<(usize, usize)>) -> String {
+    let name = match step_id {
+        Some(id) => format!("face{index}_step{id}"),
+        None => format!("face{index}"),
     };
-    match face.block {
+    match block {
         Some((k, _)) => format!("{name}_block{k}"),
         None => name,
     }

@@ -125,6 +125,15 @@ pub fn mesh_files<'m>(
 }
 
 impl AssemblyRun<'_> {
+    /// Each part's measured thickness: a sheet solid's mean, None for other parts.
+    pub fn measured(&self) -> Vec<Option<f64>> {
+        self.asm
+            .parts
+            .iter()
+            .map(|s| s.sheet.as_ref().map(|t| t.thickness[1]))
+            .collect()
+    }
+
     /// The assembly's report: inputs, options, each part (file, shell, thickness, quality, face
     /// reports), each weld's joints and gaps, and the warnings.
     pub fn report(
@@ -145,6 +154,7 @@ impl AssemblyRun<'_> {
                 "thickness": export.thickness_of(k),
                 "material": export.materials()[export.material_of(k)].0,
                 "quads": s.mesh.quads.len(),
+                "sheet": s.sheet,
                 "quality": s.summary,
                 "faces": s.reports,
             })

@@ -137,6 +137,7 @@ impl<'m> ShellJob<'m> {
             "dropped_faces": self.model.dropped,
             "step_warnings": self.model.warnings,
             "faces": main.reports,
+            "sheet": main.sheet,
         });
         if let Some(runs) = compare {
             let one = |run: &ShellMesh| {

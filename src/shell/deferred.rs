@@ -228,6 +228,7 @@ impl DeferredFace {
             weld_to_node: 0.0,
             max_snap: 0.0,
             plan_ms: 0.0,
+            sheet: None,
         }
     }
 }

@@ -45,6 +45,9 @@ pub struct ShellMesh {
     pub max_snap: f64,
     /// Wall time of the shell plans (every face's boundary analysis and the chains), ms.
     pub plan_ms: f64,
+    /// The sheet solid whose mid-surface or skin this is (docs/method.md, "Sheet solids"); None
+    /// for faces meshed as they are.
+    pub sheet: Option<crate::report::SheetReport>,
 }
 
 impl ShellMesh {
@@ -143,6 +146,7 @@ impl ShellMesh {
             weld_to_node: 0.0,
             max_snap: 0.0,
             plan_ms: 0.0,
+            sheet: None,
         }
     }
 
@@ -175,6 +179,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
         weld_to_node: 0.0,
         max_snap: 0.0,
         plan_ms,
+        sheet: None,
     };
     // faces that cannot be mapped are filled afterwards, once the mapped faces' boundary
     // nodes are known; reports stay in face order

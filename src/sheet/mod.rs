@@ -1,0 +1,100 @@
+//! Sheet solids: a thin solid's shell (two skins at a thickness, joined by narrow strips)
+//! meshed as one surface, its mid-surface by default, with the thickness measured for the
+//! decks ([`recognise`], [`offset`]; docs/method.md, "Sheet solids"). Any other shell goes to
+//! [`mesh_shell`] as it is.
+
+pub mod offset;
+pub mod recognise;
+
+pub use recognise::{recognise, Sheet};
+
+use crate::cad::welds::Weld;
+use crate::error::Result;
+use crate::geometry::model::Face;
+use crate::options::{MeshOptions, Skin};
+use crate::report::SheetReport;
+use crate::shell::{mesh_shell, ShellMesh};
+use recognise::Look;
+
+/// Mesh `faces` with `welds` as [`mesh_shell`] does, but a sheet solid as the surface
+/// `opts.skin` asks for: its larger skin, its smaller, or the larger moved onto the
+/// mid-surface. The welds go onto that skin first (a weld on either skin, between two
+/// sheets, or inside the sheet has the same foot there).
+pub fn mesh_sheet(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result<ShellMesh> {
+    if opts.skin == Skin::All {
+        return mesh_shell(faces, welds, opts);
+    }
+    let Ok(sheet) = recognise(faces) else {
+        return mesh_shell(faces, welds, opts);
+    };
+    let side = usize::from(opts.skin == Skin::Inner);
+    let skin: Vec<&Face> = sheet.sides[side].iter().map(|&k| faces[k]).collect();
+    let (welds, moved, farthest) = onto(&skin, welds);
+    let mut shell = mesh_shell(&skin, &welds, opts)?;
+    let node_thickness = (opts.skin == Skin::Mid).then(|| {
+        let range = offset::to_mid(&mut shell.mesh, faces, &sheet);
+        remeasure(&mut shell, opts);
+        range
+    });
+    let index = |ks: &[usize]| -> Vec<usize> { ks.iter().map(|&k| faces[k].index).collect() };
+    shell.sheet = Some(SheetReport {
+        skin: opts.skin.name(),
+        thickness: sheet.thickness,
+        outer: index(&sheet.sides[0]),
+        inner: index(&sheet.sides[1]),
+        strips: index(&sheet.strips),
+        node_thickness,
+        welds_moved: moved,
+        farthest_weld: farthest,
+    });
+    Ok(shell)
+}
+
+/// Each weld moved to its foot on the skin `faces` (the nearest inside a face's trim); a
+/// weld with no foot stays where it is. Also how many moved, and the farthest.
+fn onto(faces: &[&Face], welds: &[Weld]) -> (Vec<Weld>, usize, f64) {
+    let looks: Vec<Look> = faces.iter().filter_map(|f| Look::of(f)).collect();
+    let mut moved = 0;
+    let mut farthest: f64 = 0.0;
+    let out = welds
+        .iter()
+        .map(|w| {
+            let foot = looks
+                .iter()
+                .filter_map(|l| l.foot(w.point))
+                .map(|(_, q)| q)
+                .min_by(|a, b| a.distance(w.point).total_cmp(&b.distance(w.point)));
+            let Some(q) = foot else {
+                return w.clone();
+            };
+            let d = q.distance(w.point);
+            if d > 1e-9 * (1.0 + q.length()) {
+                moved += 1;
+                farthest = farthest.max(d);
+            }
+            Weld {
+                point: q,
+                ..w.clone()
+            }
+        })
+        .collect();
+    (out, moved, farthest)
+}
+
+/// The shell's and each face's quality measured again once the nodes moved.
+fn remeasure(shell: &mut ShellMesh, opts: &MeshOptions) {
+    let mesh = &shell.mesh;
+    let by_name: std::collections::HashMap<&str, usize> = mesh
+        .blocks
+        .iter()
+        .enumerate()
+        .map(|(k, b)| (b.name.as_str(), k))
+        .collect();
+    for r in shell.reports.iter_mut().filter(|r| r.is_ok()) {
+        let name = crate::face::block_name(r.face, r.step_id, r.block);
+        if let Some(&b) = by_name.get(name.as_str()) {
+            r.quality = mesh.quads_summary(mesh.blocks[b].quads.clone(), &opts.limits);
+        }
+    }
+    shell.summary = mesh.quality_summary(&opts.limits).0;
+}
