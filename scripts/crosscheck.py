@@ -16,6 +16,8 @@ For every fixture in models/ (with its welds where it has them) this runs
   * tolerant STEP reading: on files made from a fixture the way parser-robustness corpora are
     (a comment before the header, a malformed entity the geometry does not need, a missing end,
     a BOM, CRLF, ...), weldmap reads at least the faces OpenCASCADE's STEP reader reads;
+  * sheet solids (scripts/make_sheets.py): every node of the mid-surface inside the solid at
+    t/2 from its boundary (OpenCASCADE distance), its area, PSHELL T, the lap's CWELD gaps;
   * the stamped panels (scripts/panels.py) at sizes 5 and 8: quads only, conforming, every
     weld placed, element centres within 0.1 x size of the CAD surface (OpenCASCADE distance)
     and the failing share of PANEL_TARGETS, with gmsh's quad-dominant figures printed beside.
@@ -463,7 +465,9 @@ def check_solids(c, weldmap, tmp, gltf_files):
 ASSEMBLIES = [(["lap_joint.step"], "lap_joint_welds.csv", "cweld"),
               (["hat_floor_hat.step", "hat_floor_floor.step"], "hat_floor_welds.csv", "rbe2"),
               (["stack3.step"], "stack3_welds.csv", "bar"),
-              (["placed_plates.step"], "placed_plates_welds.csv", "cweld")]
+              # its plates are 1 mm sheet solids: here their skins as they are (the sheets'
+              # mid-surfaces are check_sheets')
+              (["placed_plates.step"], "placed_plates_welds.csv", "cweld", "--skin", "all")]
 # STEP assemblies whose instances weldmap must place where OpenCASCADE places them
 PLACED = ["placed_plates.step", "nested_assembly.step"]
 
@@ -485,6 +489,84 @@ def deck_connectors(bdf):
         elif f[0] == "CBAR":
             conns.append(("CBAR", int(f[3]), int(f[4])))
     return grids, conns
+
+
+SHEETS = [("sheet_pan", 5.0), ("sheet_plate", 4.0), ("sheet_hat", 5.0)]
+
+
+def quad_area(points, quads):
+    p = points[quads]
+    return float(0.5 * np.linalg.norm(np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1]), axis=1).sum())
+
+
+def check_sheets(c, weldmap, tmp):
+    """Sheet solids meshed as their mid-surface (models/sheets.json, by OpenCASCADE): every
+    node inside the solid at t/2 +- 5 % of t from its boundary (OCC distance), the area within
+    3 % of the mid-surface's, quads only, every weld on a node, PSHELL T the thickness; the lap
+    of two sheets: a connector per weld, its gap (t1 + t2) / 2."""
+    facts = json.load(open(os.path.join(MODELS, "sheets.json")))
+    for name, size in SHEETS:
+        print(f"{name} (sheet solid, mid-surface, size {size:g}):")
+        f = facts[name]
+        t = f["thickness"]
+        bdf, report = os.path.join(tmp, f"{name}.bdf"), os.path.join(tmp, f"{name}.json")
+        welds_csv = os.path.join(MODELS, f"{name}_welds.csv")
+        run = subprocess.run([weldmap, "mesh", os.path.join(MODELS, f"{name}.step"), "--welds", welds_csv,
+                              "--size", str(size), "-o", bdf, "--report", report], capture_output=True, text=True)
+        c.check("weldmap mesh", run.returncode == 0, run.stderr.strip())
+        if run.returncode != 0:
+            continue
+        rep = json.load(open(report))
+        m = meshio.read(bdf)
+        quads = np.concatenate([cb.data for cb in m.cells if cb.type == "quad"])
+        c.check("meshio bdf: quads only", quads_of(m) == rep["quads"] and tris_of(m) == 0,
+                f"{quads_of(m)} quads, {tris_of(m)} triangles")
+        # the skins by OpenCASCADE's measures alone: every face but the strips, those no wider
+        # (twice the area over the perimeter) than 2.5 t
+        solid = occ_shape(name)
+        skins = cq.Compound.makeCompound([fc for fc in solid.Faces()
+                                          if 2 * fc.Area() / sum(e.Length() for e in fc.Edges()) > 2.5 * t])
+        pick = np.linspace(0, len(m.points) - 1, min(300, len(m.points))).astype(int)
+        worst, outside = 0.0, 0
+        for p in m.points[pick]:
+            v = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex()
+            d = BRepExtrema_DistShapeShape(v, skins.wrapped)
+            worst = max(worst, abs(d.Value() - t / 2))
+            outside += int(not solid.isInside(cq.Vector(*map(float, p)), 1e-6 * size))
+        c.check("OCC: every node inside, at t/2 +- 5 % of t from the skins", worst <= 0.05 * t and outside == 0,
+                f"worst {worst:.2e} off t/2 = {t / 2:g}, {outside} of {len(pick)} outside")
+        area = quad_area(m.points, quads)
+        c.check("area within 3 % of the mid-surface's (OCC)", abs(area / f["mid_area"] - 1) <= 0.03,
+                f"{area:.1f} against {f['mid_area']:.1f}")
+        n_welds = sum(1 for l in open(welds_csv) if l[:1].isalpha() and not l.startswith("id"))
+        on = sum(len(fr["welds"]) for fr in rep["faces"])
+        c.check("every weld on a node", on == n_welds, f"{on} of {n_welds}")
+        shells = {float(l[24:32]) for l in open(bdf) if l.startswith("PSHELL ")}
+        c.check("PSHELL T = the thickness", shells == {float(t)}, f"{shells}")
+    # two stacks of sheet solids: the lap (1.5 on 1.0, models/sheets.json) and the placed plates
+    # (1 mm each, one moved and turned); each sheet's thickness by OpenCASCADE: the distance
+    # between its two largest faces
+    plates = occ_shape("placed_plates").Solids()
+    t_plates = [BRepExtrema_DistShapeShape(*[f.wrapped for f in sorted(s.Faces(), key=lambda f: -f.Area())[:2]]).Value()
+                for s in plates]
+    lap = facts["sheet_lap"]
+    for name, want, ts in [("sheet_lap", lap["gap"], lap["thickness"]),
+                           ("placed_plates", sum(t_plates) / 2, t_plates)]:
+        print(f"{name} (sheet solids, mid-surfaces joined by CWELDs):")
+        bdf = os.path.join(tmp, f"{name}_mid.bdf")
+        run = subprocess.run([weldmap, "mesh", os.path.join(MODELS, f"{name}.step"), "--welds",
+                              os.path.join(MODELS, f"{name}_welds.csv"), "--size", "5", "-o", bdf],
+                             capture_output=True, text=True)
+        c.check("weldmap mesh", run.returncode == 0, run.stderr.strip())
+        if run.returncode != 0:
+            continue
+        grids, conns = deck_connectors(bdf)
+        n_welds = sum(1 for l in open(os.path.join(MODELS, f"{name}_welds.csv")) if l[:1].isalpha() and not l.startswith("id"))
+        gaps = [np.linalg.norm(np.subtract(grids[a], grids[b])) for _, a, b in conns]
+        c.check("a CWELD per weld, gap (t1 + t2) / 2", len(conns) == n_welds and all(abs(g - want) < 1e-6 for g in gaps),
+                f"{len(conns)} connectors for {n_welds} welds, gaps {[float(round(g, 6)) for g in gaps]} against {want:g}")
+        shells = sorted({float(l[24:32]) for l in open(bdf) if l.startswith("PSHELL ")})
+        c.check("PSHELL T per part = its thickness", shells == sorted({round(t, 6) for t in ts}), f"{shells} against {ts}")
 
 
 def inp_without_connectors(inp, out):
@@ -523,13 +605,13 @@ def check_assemblies(c, weldmap, tmp, gltf_files):
     """Sheets joined by connectors: one per weld and sheet pair; the decks read by meshio (the
     shells) and by this script (the connector cards); each connector's nodes on two different
     sheets at the weld's OpenCASCADE projection onto each (1e-6 x size)."""
-    for files, welds_csv, connect in ASSEMBLIES:
+    for files, welds_csv, connect, *extra in ASSEMBLIES:
         name = files[0].replace(".step", "")
         print(f"{name} (assembly, --connect {connect}):")
         out = {e: os.path.join(tmp, f"{name}_asm.{e}") for e in ["bdf", "inp", "vtu", "msh", "glb"]}
         report = os.path.join(tmp, f"{name}_asm.json")
         cmd = [weldmap, "mesh", *[os.path.join(MODELS, f) for f in files], "--welds",
-               os.path.join(MODELS, welds_csv), "--size", "5", "--connect", connect, "--report", report]
+               os.path.join(MODELS, welds_csv), "--size", "5", "--connect", connect, "--report", report, *extra]
         for e in out.values():
             cmd += ["-o", e]
         run = subprocess.run(cmd, capture_output=True, text=True)
@@ -790,6 +872,7 @@ def main():
         check_assemblies(c, args.weldmap, tmp, gltf_files)
         check_placements(c, args.weldmap)
         check_build123d(c, args.weldmap, tmp)
+        check_sheets(c, args.weldmap, tmp)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
                               capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))

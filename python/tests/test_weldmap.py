@@ -189,9 +189,38 @@ def test_build123d_shape():
     assert set(m.weld_nodes) == {"A", "B"}
     assert np.linalg.norm(m.points[m.weld_nodes["A"]] - (-20, 10, 1)) < 1e-5
     assert len(m.quads) > 100
-    # a whole build123d part: each face of the solid
-    whole = weldmap.mesh(part, size=6)
+    # a whole build123d part, every face of the solid as it is
+    whole = weldmap.mesh(part, size=6, skin="all")
     assert len(np.unique(whole.quad_faces)) == len(part.part.faces())
+    assert whole.report["sheet"] is None
+
+
+def test_a_sheet_solid_is_meshed_as_its_mid_surface(tmp_path):
+    import build123d as bd
+
+    # a 2 mm plate with a hole: a sheet solid, its mid-surface z = 0 (build123d centres the box)
+    with bd.BuildPart() as part:
+        bd.Box(80, 50, 2)
+        with bd.Locations((20, 0, 0)):
+            bd.Hole(6)
+    m = weldmap.mesh(part, {"A": (-20, 10, 1), "B": (-20, -10, -1)}, size=4)
+    sheet = m.report["sheet"]
+    assert sheet["skin"] == "mid" and np.allclose(sheet["thickness"], 2.0, atol=1e-9)
+    assert np.abs(m.points[:, 2]).max() < 1e-9
+    hole = np.pi * 6.0**2  # Hole(6) is a radius
+    area = 0.5 * np.linalg.norm(np.cross(m.points[m.quads[:, 2]] - m.points[m.quads[:, 0]],
+                                         m.points[m.quads[:, 3]] - m.points[m.quads[:, 1]]), axis=1).sum()
+    assert abs(area / (80 * 50 - hole) - 1) < 0.01
+    # the welds given on either skin are on the mid-surface's nodes below them
+    assert np.linalg.norm(m.points[m.weld_nodes["A"]] - (-20, 10, 0)) < 1e-6
+    assert np.linalg.norm(m.points[m.weld_nodes["B"]] - (-20, -10, 0)) < 1e-6
+    # the deck's PSHELL T is the measured thickness, as the CLI writes it
+    out = tmp_path / "plate.bdf"
+    m.write(out)
+    assert {float(l[24:32]) for l in open(out) if l.startswith("PSHELL ")} == {2.0}
+    assert weldmap.mesh(part, size=4, skin="outer").report["sheet"]["skin"] == "outer"
+    with pytest.raises(weldmap.OptionsError, match="unknown skin 'middle'"):
+        weldmap.mesh(part, size=4, skin="middle")
 
 
 def test_welds_as_arrays_tuples_and_dicts_agree():
