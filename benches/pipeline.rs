@@ -238,5 +238,55 @@ fn pipeline(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, floor, tfi, inverse, quality, exporters, smooth, pipeline);
+/// Sheet solids (docs/method.md, "Sheet solids"): what finding the mid-surface costs against
+/// meshing it. `mid` is the whole job; `outer skin` is the shell pipeline on the skin alone with
+/// the welds already at their feet there, so mid − outer skin is the recognition, the welds'
+/// feet, the offset and the second quality pass together.
+fn sheet(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sheet");
+    g.sample_size(10);
+    for (name, size) in [("sheet_pan", 5.0), ("sheet_hat", 5.0)] {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models");
+        let model = weldmap::step::read(&dir.join(format!("{name}.step"))).unwrap();
+        let welds = weldmap::welds::read(&dir.join(format!("{name}_welds.csv"))).unwrap();
+        let faces: Vec<&Face> = model.faces.iter().collect();
+        let sheet = weldmap::sheet::recognise(&faces).unwrap();
+        let skin: Vec<&Face> = sheet.sides[0].iter().map(|&k| faces[k]).collect();
+        let o = MeshOptions {
+            size: Some(size),
+            method: Method::Constrained,
+            ..Default::default()
+        };
+        g.bench_function(format!("{name} recognise"), |b| {
+            b.iter(|| black_box(weldmap::sheet::recognise(&faces).unwrap()))
+        });
+        g.bench_function(format!("{name} mid"), |b| {
+            b.iter(|| black_box(weldmap::mesh_sheet(&faces, &welds, &o).unwrap()))
+        });
+        // the welds where mid puts them before it meshes: their feet on the outer skin
+        let outer = MeshOptions {
+            skin: weldmap::options::Skin::Outer,
+            ..o.clone()
+        };
+        let feet: Vec<weldmap::welds::Weld> = weldmap::mesh_sheet(&faces, &welds, &outer)
+            .unwrap()
+            .mesh
+            .welds
+            .iter()
+            .map(|w| weldmap::welds::Weld {
+                id: w.id.clone(),
+                point: w.position,
+                line: 0,
+                diameter: None,
+            })
+            .collect();
+        assert_eq!(feet.len(), welds.len());
+        g.bench_function(format!("{name} outer skin"), |b| {
+            b.iter(|| black_box(weldmap::mesh_shell(&skin, &feet, &o).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, floor, tfi, inverse, quality, exporters, smooth, pipeline, sheet);
 criterion_main!(benches);

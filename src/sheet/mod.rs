@@ -24,15 +24,16 @@ pub fn mesh_sheet(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     if opts.skin == Skin::All {
         return mesh_shell(faces, welds, opts);
     }
-    let Ok(sheet) = recognise(faces) else {
+    let Ok((sheet, looks)) = recognise::looked(faces) else {
         return mesh_shell(faces, welds, opts);
     };
     let side = usize::from(opts.skin == Skin::Inner);
     let skin: Vec<&Face> = sheet.sides[side].iter().map(|&k| faces[k]).collect();
-    let (welds, moved, farthest) = onto(&skin, welds);
+    let skin_looks: Vec<&Look> = sheet.sides[side].iter().map(|&k| &looks[k]).collect();
+    let (welds, moved, farthest) = onto(&skin_looks, welds);
     let mut shell = mesh_shell(&skin, &welds, opts)?;
     let node_thickness = (opts.skin == Skin::Mid).then(|| {
-        let range = offset::to_mid(&mut shell.mesh, faces, &sheet);
+        let range = offset::to_mid(&mut shell.mesh, faces, &looks, &sheet);
         remeasure(&mut shell, opts);
         range
     });
@@ -50,10 +51,9 @@ pub fn mesh_sheet(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     Ok(shell)
 }
 
-/// Each weld moved to its foot on the skin `faces` (the nearest inside a face's trim); a
+/// Each weld moved to its foot on the skin `looks` (the nearest inside a face's trim); a
 /// weld with no foot stays where it is. Also how many moved, and the farthest.
-fn onto(faces: &[&Face], welds: &[Weld]) -> (Vec<Weld>, usize, f64) {
-    let looks: Vec<Look> = faces.iter().filter_map(|f| Look::of(f)).collect();
+fn onto(looks: &[&Look], welds: &[Weld]) -> (Vec<Weld>, usize, f64) {
     let mut moved = 0;
     let mut farthest: f64 = 0.0;
     let out = welds

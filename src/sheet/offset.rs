@@ -12,23 +12,20 @@ use std::collections::HashMap;
 /// Normals this close (cosine) are one: the skin is smooth there.
 const SAME: f64 = 0.9994;
 
-/// Move the nodes of `mesh` (the skin of `side`, meshed from `faces`' faces) half the local
-/// thickness inward, welds with them. Returns the thickness measured at the nodes: smallest
-/// and largest.
-pub fn to_mid(mesh: &mut QuadMesh, faces: &[&Face], sheet: &Sheet) -> [f64; 2] {
+/// Move the nodes of `mesh` (a skin of `sheet`, meshed from `faces`' faces, which `looks`
+/// are) half the local thickness inward, welds with them. Returns the thickness measured at
+/// the nodes: smallest and largest.
+pub(super) fn to_mid(
+    mesh: &mut QuadMesh,
+    faces: &[&Face],
+    looks: &[Look],
+    sheet: &Sheet,
+) -> [f64; 2] {
     let by_index: HashMap<usize, usize> = faces
         .iter()
         .enumerate()
         .map(|(k, f)| (f.index, k))
         .collect();
-    let looks: Vec<Option<Look>> = {
-        use rayon::prelude::*;
-        faces
-            .par_iter()
-            .enumerate()
-            .map(|(k, f)| (!sheet.strips.contains(&k)).then(|| Look::of(f)).flatten())
-            .collect()
-    };
     // the faces each node is on (their index into `faces`)
     let n = mesh.nodes.len();
     let mut on: Vec<Vec<usize>> = vec![vec![]; n];
@@ -57,13 +54,13 @@ pub fn to_mid(mesh: &mut QuadMesh, faces: &[&Face], sheet: &Sheet) -> [f64; 2] {
                 let p = mesh.nodes[i];
                 let normals: Vec<(usize, DVec3)> = on[i]
                     .iter()
-                    .map(|&k| (k, normal_at(faces[k], looks[k].as_ref(), p, mesh, i)))
+                    .map(|&k| (k, normal_at(faces[k], &looks[k], p, mesh, i)))
                     .collect();
                 let t = normals
                     .iter()
                     .filter_map(|&(k, nk)| {
                         let cands = sheet.opposite[k].iter().copied();
-                        opposite_of_some(&looks, cands, p, nk, reach, pad)
+                        opposite_of(looks, cands, p, nk, reach, pad).map(|x| x.0)
                     })
                     .fold(f64::INFINITY, f64::min);
                 let t = if t.is_finite() { t } else { t_mean };
@@ -85,41 +82,16 @@ pub fn to_mid(mesh: &mut QuadMesh, faces: &[&Face], sheet: &Sheet) -> [f64; 2] {
     range
 }
 
-/// [`opposite_of`] over the faces that have a look.
-fn opposite_of_some(
-    looks: &[Option<Look>],
-    cands: impl Iterator<Item = usize>,
-    p: DVec3,
-    n: DVec3,
-    reach: f64,
-    pad: f64,
-) -> Option<f64> {
-    cands
-        .filter_map(|g| {
-            let look = looks[g].as_ref()?;
-            opposite_of(
-                std::slice::from_ref(look),
-                std::iter::once(0),
-                p,
-                n,
-                reach,
-                pad,
-            )
-            .map(|x| x.0)
-        })
-        .reduce(f64::min)
-}
-
 /// The outward normal of `face` at the mesh's node `i` (at `p`): from the node's own (u,v)
 /// when that is the face's, else from the face's lattice.
-fn normal_at(face: &Face, look: Option<&Look>, p: DVec3, mesh: &QuadMesh, i: usize) -> DVec3 {
+fn normal_at(face: &Face, look: &Look, p: DVec3, mesh: &QuadMesh, i: usize) -> DVec3 {
     let surf = face.surface.as_ref();
     let tol = 1e-7 * (1.0 + p.length()) + 2.0 * face.tolerance;
     let pr = project(surf, p, mesh.uv[i]);
     if pr.distance <= tol {
         return outward(face, pr.uv);
     }
-    if let Some((uv, _)) = look.and_then(|l| l.foot(p)) {
+    if let Some((uv, _)) = look.foot(p) {
         return outward(face, uv);
     }
     mesh.normals[i]

@@ -13,6 +13,7 @@ use crate::geometry::model::Face;
 use crate::geometry::param::{inside_polygon, sample_loops, unwrap_near};
 use crate::util::unionfind::UnionFind;
 use glam::{DVec2, DVec3};
+use rustc_hash::FxHashMap;
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -141,14 +142,21 @@ impl<'a> Look<'a> {
         let d = (hi - lo) / LATTICE as f64;
         let surf = self.face.surface.as_ref();
         let mut inside = vec![];
-        for i in 0..LATTICE {
-            for j in 0..LATTICE {
-                let uv = lo + d * DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
-                if self.inside(uv) {
-                    inside.push(uv);
+        // row by row: each loop's crossings of the row once, then each cell by their parity
+        // (as `inside`, which casts a ray towards +u)
+        for j in 0..LATTICE {
+            let v = lo.y + d.y * (j as f64 + 0.5);
+            let outer = crossings(&self.outer, v);
+            let holes: Vec<Vec<f64>> = self.holes.iter().map(|h| crossings(h, v)).collect();
+            let odd = |xs: &[f64], u: f64| (xs.len() - xs.partition_point(|&x| x <= u)) % 2 == 1;
+            for i in 0..LATTICE {
+                let u = lo.x + d.x * (i as f64 + 0.5);
+                if odd(&outer, u) && !holes.iter().any(|h| odd(h, u)) {
+                    inside.push(DVec2::new(u, v));
                 }
             }
         }
+        inside.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
         let step = inside.len().div_ceil(PROBES).max(1);
         for (k, &uv) in inside.iter().enumerate() {
             let sp = surf.derivs(uv);
@@ -161,7 +169,7 @@ impl<'a> Look<'a> {
         }
     }
 
-    fn lattice(&self) -> &Lattice {
+    pub(super) fn lattice(&self) -> &Lattice {
         self.lattice.get_or_init(|| {
             let (lo, hi) = self.uv_box();
             let n = 16;
@@ -246,7 +254,7 @@ pub(super) fn opposite_of(
 struct Boundaries {
     cell: f64,
     /// Per cell: the segments through it, each with its face, loop and place in the loop.
-    grid: HashMap<[i64; 3], Vec<(Seg, DVec3, DVec3)>>,
+    grid: FxHashMap<[i64; 3], Vec<(Seg, DVec3, DVec3)>>,
 }
 
 /// Where a boundary segment is: its face, its loop, its index in the loop.
@@ -259,21 +267,30 @@ struct Seg {
 
 impl Boundaries {
     fn new(looks: &[Look], cell: f64) -> Boundaries {
-        let mut grid: HashMap<[i64; 3], Vec<(Seg, DVec3, DVec3)>> = HashMap::new();
+        let mut grid: FxHashMap<[i64; 3], Vec<(Seg, DVec3, DVec3)>> = FxHashMap::default();
         let key = |p: DVec3| (p / cell).floor().as_i64vec3().to_array();
         for (face, look) in looks.iter().enumerate() {
             for (lp, l) in look.loops.iter().enumerate() {
                 for i in 0..l.len() {
                     let (a, b) = (l[i], l[(i + 1) % l.len()]);
-                    let (ka, kb) = (key(a.min(b)), key(a.max(b)));
-                    for x in ka[0]..=kb[0] {
-                        for y in ka[1]..=kb[1] {
-                            for z in ka[2]..=kb[2] {
-                                grid.entry([x, y, z]).or_default().push((
-                                    Seg { face, lp, i },
-                                    a,
-                                    b,
-                                ));
+                    // in pieces no longer than a cell: each in the (at most 2 × 2 × 2) cells
+                    // of its box
+                    let pieces = (a.distance(b) / cell).ceil().max(1.0) as usize;
+                    for k in 0..pieces {
+                        let (pa, pb) = (
+                            a.lerp(b, k as f64 / pieces as f64),
+                            a.lerp(b, (k + 1) as f64 / pieces as f64),
+                        );
+                        let (ka, kb) = (key(pa.min(pb)), key(pa.max(pb)));
+                        for x in ka[0]..=kb[0] {
+                            for y in ka[1]..=kb[1] {
+                                for z in ka[2]..=kb[2] {
+                                    grid.entry([x, y, z]).or_default().push((
+                                        Seg { face, lp, i },
+                                        pa,
+                                        pb,
+                                    ));
+                                }
                             }
                         }
                     }
@@ -315,6 +332,20 @@ impl Boundaries {
     }
 }
 
+/// Where the closed polygon crosses the line v = `v`, sorted: the edges `inside_polygon`
+/// counts, at the same u.
+fn crossings(poly: &[DVec2], v: f64) -> Vec<f64> {
+    let n = poly.len();
+    let mut xs: Vec<f64> = (0..n)
+        .filter_map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            ((a.y > v) != (b.y > v)).then(|| a.x + (v - a.y) / (b.y - a.y) * (b.x - a.x))
+        })
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs
+}
+
 fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let d = b - a;
     let t = ((p - a).dot(d) / d.length_squared().max(1e-300)).clamp(0.0, 1.0);
@@ -323,6 +354,11 @@ fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
 
 /// The sheet `faces` make, or why they make none.
 pub fn recognise(faces: &[&Face]) -> Result<Sheet, String> {
+    looked(faces).map(|x| x.0)
+}
+
+/// [`recognise`], with each face's [`Look`] (in the order of `faces`).
+pub(super) fn looked<'a>(faces: &[&'a Face]) -> Result<(Sheet, Vec<Look<'a>>), String> {
     if faces.len() < 3 {
         return Err("fewer than three faces".into());
     }
@@ -408,12 +444,13 @@ pub fn recognise(faces: &[&Face]) -> Result<Sheet, String> {
             o
         })
         .collect();
-    Ok(Sheet {
+    let sheet = Sheet {
         sides,
         strips: (0..looks.len()).filter(|&f| !skin[f]).collect(),
         opposite,
         thickness: [t_min, t_mean, t_max],
-    })
+    };
+    Ok((sheet, looks))
 }
 
 /// The opposites through the sheet, not across it: a narrow solid's side faces face each
@@ -457,51 +494,58 @@ fn across(looks: &[Look], found: Vec<Vec<(f64, usize)>>) -> Result<Vec<Vec<(f64,
 /// Which faces each face's boundary touches (within `tol`); an error when some stretch of a
 /// boundary touches no other face (the faces are no closed shell).
 fn touching(looks: &[Look], tol: f64) -> Result<Vec<Vec<usize>>, String> {
-    let spacing = looks
+    use rayon::prelude::*;
+    // cells of about the samples' mean spacing (never below the tolerance)
+    let (length, count) = looks
         .iter()
         .flat_map(|l| &l.loops)
         .flat_map(|l| (0..l.len()).map(move |i| l[i].distance(l[(i + 1) % l.len()])))
-        .fold(0.0, f64::max);
-    let bounds = Boundaries::new(looks, tol.max(spacing));
-    let mut near = vec![vec![]; looks.len()];
-    let mut hits = vec![];
-    for (f, look) in looks.iter().enumerate() {
-        let (mut open, mut crowded, mut seen) = (0, 0, 0);
-        for (lp, l) in look.loops.iter().enumerate() {
-            for i in (0..l.len()).step_by(4) {
-                let p = l[i];
-                seen += 1;
-                bounds.faces_near(looks, p, tol, Seg { face: f, lp, i }, &mut hits);
-                // away from its vertices, an edge of a closed shell has two faces
-                let at_vertex = look
-                    .face
-                    .vertices
-                    .iter()
-                    .any(|v| v.distance(p) <= 2.0 * tol);
-                let others = hits.iter().filter(|&&g| g != f).count();
-                open += usize::from(hits.is_empty());
-                crowded += usize::from(others > 1 && !at_vertex);
-                for &g in hits.iter().filter(|&&g| g != f) {
-                    if !near[f].contains(&g) {
-                        near[f].push(g);
+        .fold((0.0, 0usize), |(s, n), d| (s + d, n + 1));
+    let bounds = Boundaries::new(looks, tol.max(length / count.max(1) as f64));
+    // per face, in order: the faces it touches, or why the faces are no closed shell
+    let per_face: Vec<Result<Vec<usize>, String>> = looks
+        .par_iter()
+        .enumerate()
+        .map(|(f, look)| {
+            let (mut open, mut crowded, mut seen) = (0, 0, 0);
+            let (mut near, mut hits) = (vec![], vec![]);
+            for (lp, l) in look.loops.iter().enumerate() {
+                for i in (0..l.len()).step_by(4) {
+                    let p = l[i];
+                    seen += 1;
+                    bounds.faces_near(looks, p, tol, Seg { face: f, lp, i }, &mut hits);
+                    // away from its vertices, an edge of a closed shell has two faces
+                    let at_vertex = look
+                        .face
+                        .vertices
+                        .iter()
+                        .any(|v| v.distance(p) <= 2.0 * tol);
+                    let others = hits.iter().filter(|&&g| g != f).count();
+                    open += usize::from(hits.is_empty());
+                    crowded += usize::from(others > 1 && !at_vertex);
+                    for &g in hits.iter().filter(|&&g| g != f) {
+                        if !near.contains(&g) {
+                            near.push(g);
+                        }
                     }
                 }
             }
-        }
-        if open as f64 > 0.02 * seen as f64 {
-            return Err(format!(
-                "{}'s boundary is on no other face: not a closed shell",
-                look.face.label()
-            ));
-        }
-        if crowded as f64 > 0.02 * seen as f64 {
-            return Err(format!(
-                "{} meets two faces along one edge: not one solid's shell",
-                look.face.label()
-            ));
-        }
-    }
-    Ok(near)
+            if open as f64 > 0.02 * seen as f64 {
+                return Err(format!(
+                    "{}'s boundary is on no other face: not a closed shell",
+                    look.face.label()
+                ));
+            }
+            if crowded as f64 > 0.02 * seen as f64 {
+                return Err(format!(
+                    "{} meets two faces along one edge: not one solid's shell",
+                    look.face.label()
+                ));
+            }
+            Ok(near)
+        })
+        .collect();
+    per_face.into_iter().collect()
 }
 
 /// The skins in two sides: opposite faces apart, touching skins together; the side of the
