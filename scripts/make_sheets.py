@@ -9,6 +9,8 @@ what OpenCASCADE measures of them in models/sheets.json.
   inside and R5.5 outside), round edges at the flanges' ends.
 - sheet_lap: two plates stacked in a lap, 1.5 and 1.0 thick and touching over 30 mm, as two
   solids of one file; its welds are on the interface.
+- stepped_plate: no sheet: a 100 x 60 plate on a flat bottom whose top steps from 1.0 to
+  1.5 at x = 50 (its two top faces are two mid-surface pieces a step apart).
 
 For each, sheets.json holds the thickness, each skin's area and the mid-surface's area (the
 same solid made at half the thickness: its inner skin is this one's mid-surface), all by
@@ -93,6 +95,13 @@ def write_welds(name, rows):
             w.writerow([f"S{k + 1}"] + [f"{c:.6f}" for c in p])
 
 
+def stepped():
+    """A 100 x 60 plate, 1.0 thick for x < 50 and 1.5 beyond, on a flat bottom at z = 0."""
+    thin = cq.Workplane("XY").box(50, 60, 1.0, centered=(False, False, False))
+    thick = cq.Workplane("XY").box(50, 60, 1.5, centered=(False, False, False)).translate((50, 0, 0))
+    return thin.union(thick).clean().val()
+
+
 def main():
     facts = {}
     # the pan: outer skin is the filleted box's, the rim strip the plane at the top
@@ -132,6 +141,7 @@ def main():
                           "faces": len(both.Faces()), "gap": 1.25}
     cq.exporters.export(both, os.path.join(MODELS, "sheet_lap.step"))
     write_welds("sheet_lap_welds.csv", [(x, 45, 1.5) for x in (15, 45, 75, 105, 135)])
+    stepped().exportStep(os.path.join(MODELS, "stepped_plate.step"))
     for name, f in facts.items():
         print(name, {k: (round(v, 4) if isinstance(v, float) else v) for k, v in f.items()})
     with open(os.path.join(MODELS, "sheets.json"), "w") as f:

@@ -303,3 +303,25 @@ fn the_first_four_sheets_of_each_kind() {
         }
     }
 }
+
+/// Named regression (a stepped plate of the CAx-IF `as1` assembly): a top that steps between
+/// two levels over one flat bottom finds its opposites within the thickness rule, but its two
+/// top faces would be two mid-surface pieces a step apart. It is no sheet: every face is
+/// meshed as it is.
+#[test]
+fn a_stepped_plate_is_no_sheet() {
+    let model = weldmap::step::read(&common::model("stepped_plate.step")).unwrap();
+    let faces: Vec<_> = model.faces.iter().collect();
+    let why = recognise(&faces).unwrap_err();
+    assert!(why.contains("the sheet steps"), "{why}");
+    let s = mesh_sheet(&faces, &[], &opts(5.0, Skin::Mid)).unwrap();
+    assert!(s.sheet.is_none());
+    assert_eq!(
+        s.mesh.nodes,
+        mesh_shell(&faces, &[], &opts(5.0, Skin::Mid))
+            .unwrap()
+            .mesh
+            .nodes
+    );
+    assert_eq!(model.faces.len(), 8);
+}

@@ -436,6 +436,7 @@ pub(super) fn looked<'a>(faces: &[&'a Face]) -> Result<(Sheet, Vec<Look<'a>>), S
     let tol = (0.2 * t_min).max(pad);
     let near = touching(&looks, tol)?;
     let sides = sides_of(&looks, &skin, &found, &near)?;
+    unstepped(&looks, &sides, &near)?;
     let opposite = (0..looks.len())
         .map(|f| {
             let mut o: Vec<usize> = found[f].iter().map(|x| x.1).filter(|&g| skin[g]).collect();
@@ -546,6 +547,40 @@ fn touching(looks: &[Look], tol: f64) -> Result<Vec<Vec<usize>>, String> {
         })
         .collect();
     per_face.into_iter().collect()
+}
+
+/// Each side's skin in as many pieces (faces joined where their boundaries touch) as the
+/// other's: a plate whose top steps between two levels over one flat bottom has two mid-surface
+/// pieces a step apart, not one sheet.
+fn unstepped(looks: &[Look], sides: &[Vec<usize>; 2], near: &[Vec<usize>]) -> Result<(), String> {
+    let pieces = |side: &[usize]| -> Vec<usize> {
+        let mut uf = UnionFind::new(looks.len());
+        for &f in side {
+            for &g in near[f].iter().filter(|g| side.contains(g)) {
+                uf.union(f, g, false);
+            }
+        }
+        let mut roots: Vec<usize> = side.iter().map(|&f| uf.find(f).0).collect();
+        roots.sort_unstable();
+        roots.dedup();
+        roots
+    };
+    let (a, b) = (pieces(&sides[0]), pieces(&sides[1]));
+    if a.len() != b.len() {
+        let (many, side) = if a.len() > b.len() {
+            (&a, "outer")
+        } else {
+            (&b, "inner")
+        };
+        let names: Vec<String> = many.iter().map(|&f| looks[f].face.label()).collect();
+        return Err(format!(
+            "its {side} skin is {} pieces ({}) where the other is {}: the sheet steps",
+            many.len(),
+            names.join(", "),
+            a.len().min(b.len())
+        ));
+    }
+    Ok(())
 }
 
 /// The skins in two sides: opposite faces apart, touching skins together; the side of the
