@@ -112,6 +112,7 @@ def one(path, weldmap, timeout, tmp):
         row["not_read"][why] = row["not_read"].get(why, 0) + 1
     row["read"] = "ok"
     row["faces_read"] = total - dropped
+    row["sheets"] = run.stdout.count("sheet solid, thickness")
     size = corpus_size(run.stdout)
     diagonals = face_diagonals(run.stdout)
     if "placed shell(s)" in run.stdout:
@@ -138,7 +139,9 @@ def one(path, weldmap, timeout, tmp):
     report = os.path.join(tmp, "report.json")
     if os.path.exists(report):
         os.remove(report)
-    run, dt = timed([weldmap, "mesh", path, "--size", f"{size:.6g}", "--fallback", "tri",
+    # --skin all: every face as OpenCASCADE has it (a sheet solid's mid-surface would mesh
+    # one skin of it); inspect has said which parts are sheets
+    run, dt = timed([weldmap, "mesh", path, "--size", f"{size:.6g}", "--fallback", "tri", "--skin", "all",
                      "--report", report, "-o", os.path.join(tmp, "out.vtu")], timeout)
     row["mesh_s"] = dt
     if run is None:
@@ -212,6 +215,8 @@ def main():
           f"inspect over 2 s per MB: {len(slow)} {slow[:8]}")
     print(f"assemblies placed as OpenCASCADE places them: {sum(r['placement_ok'] for r in placed)} of {len(placed)}"
           + (f"; off: {[r['file'] for r in placed if not r['placement_ok']][:8]}" if placed else ""))
+    sheets = [r for r in rows if r.get("sheets")]
+    print(f"sheet solids recognised: {sum(r['sheets'] for r in sheets)} in {len(sheets)} files {[r['file'] for r in sheets][:8]}")
     over = [(r["file"], *o) for r in rows for o in r.get("over_count", [])]
     print(f"faces over {COUNT_FACTOR:g} x (diagonal / size)^2 elements: {len(over)}"
           + (f"; worst {max(over, key=lambda o: o[2] / o[3])}" if over else ""))
