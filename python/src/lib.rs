@@ -436,6 +436,15 @@ impl Mesh {
         unsafe { view(slf.as_any(), n.as_ptr().cast::<f64>(), n.len(), 3) }
     }
 
+    /// A tapered sheet's thickness at the nodes, N × 1 float64 (NaN on other parts' nodes);
+    /// None when no part is one.
+    #[getter]
+    fn thickness<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
+        let t = &slf.get().made.mesh.thickness;
+        // SAFETY: as for points, one column
+        (!t.is_empty()).then(|| unsafe { view(slf.as_any(), t.as_ptr(), t.len(), 1) })
+    }
+
     /// Surface parameters (u, v) of the nodes, N × 2 float64.
     #[getter]
     fn uv<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {

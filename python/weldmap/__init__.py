@@ -432,6 +432,13 @@ class Mesh(_Made):
         return self._raw.normals
 
     @property
+    def thickness(self) -> Optional[np.ndarray]:
+        """A tapered sheet's thickness at each node (N float64, NaN on other parts' nodes),
+        as the decks write it; None when no part is a tapered sheet."""
+        t = self._raw.thickness
+        return None if t is None else t.reshape(-1)
+
+    @property
     def uv(self) -> np.ndarray:
         """Each node's (u, v) on its face's surface, N x 2 float64."""
         return self._raw.uv

@@ -1,6 +1,6 @@
 //! Abaqus input (`.inp`): *NODE, *ELEMENT TYPE=S4R with an ELSET per face (TYPE=S3R for the
-//! triangles of filled faces, numbered after the quads), *NSET WELDS, *SHELL SECTION,
-//! *MATERIAL with *ELASTIC and *DENSITY.
+//! triangles of filled faces, numbered after the quads), *NSET WELDS, *NODAL THICKNESS (a
+//! tapered sheet), *SHELL SECTION, *MATERIAL with *ELASTIC and *DENSITY.
 
 use super::text::{int, ints_sep, par_lines, xyz_line};
 use super::{ExportOptions, UnitSystem};
@@ -59,12 +59,28 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
             )?;
         }
     }
+    // a tapered sheet's thickness node by node: *NODAL THICKNESS, and the sections of the
+    // blocks all of whose nodes have one take it
+    let t = &mesh.thickness;
+    let nodal = opts.nodal_thickness && t.iter().any(|x| x.is_finite());
+    if nodal {
+        writeln!(out, "*NODAL THICKNESS")?;
+        for (i, x) in t.iter().enumerate().filter(|x| x.1.is_finite()) {
+            writeln!(out, "{}, {}", i + 1, x * k)?;
+        }
+    }
     for b in &mesh.blocks {
+        let corners = mesh.quads[b.quads.clone()]
+            .iter()
+            .flatten()
+            .chain(mesh.tris[b.tris.clone()].iter().flatten());
+        let by_node = nodal && corners.into_iter().all(|&i| t[i].is_finite());
         writeln!(
             out,
-            "*SHELL SECTION, ELSET={}, MATERIAL={}",
+            "*SHELL SECTION, ELSET={}, MATERIAL={}{}",
             label(&b.name),
-            materials[opts.material_of(b.part)].0
+            materials[opts.material_of(b.part)].0,
+            if by_node { ", NODAL THICKNESS" } else { "" }
         )?;
         writeln!(out, "{}", opts.thickness_of(b.part) * k)?;
     }

@@ -188,6 +188,9 @@ pub struct ExportOptions {
     pub connect: Connect,
     /// How glTF colours the elements: per node (compact) or per element (flat).
     pub colour_by: ColourBy,
+    /// The decks write a tapered sheet's thickness node by node (`QuadMesh::thickness`):
+    /// set by [`ExportOptions::with_measured`] when the thickness is measured, not given.
+    pub nodal_thickness: bool,
 }
 
 /// glTF colours (`--colour-by`): each node the worst value of the elements round it (one vertex
@@ -230,6 +233,7 @@ impl ExportOptions {
                 .iter()
                 .map(|t| t.unwrap_or(self.thickness))
                 .collect();
+            self.nodal_thickness = true;
         }
         self
     }
@@ -300,6 +304,7 @@ impl Default for ExportOptions {
             part_material: vec![],
             connect: Connect::default(),
             colour_by: ColourBy::default(),
+            nodal_thickness: false,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Nastran bulk data (`.bdf`): GRID* (large field, 16 characters keep the coordinates), CQUAD4
-//! (and CTRIA3 for filled faces, numbered after the quads) with one PSHELL per face, MAT1, and
+//! (and CTRIA3 for filled faces, numbered after the quads; a tapered sheet's T1..T4 on a
+//! continuation) with one PSHELL per face, MAT1, and
 //! the weld nodes in a SET1.
 
 use super::text::{int_field, nastran16, par_lines};
@@ -18,13 +19,25 @@ pub(super) fn f8(x: f64) -> String {
             return s;
         }
     }
-    for p in (0..=3).rev() {
-        let s = format!("{x:.p$E}");
-        if s.len() <= 8 {
-            return s;
+    // none exact: the nearest that fits (a measured thickness 1.2499946 is `1.249995`, not
+    // `1.250E0`)
+    let fixed = (0..=7).map(|p| {
+        let s = format!("{x:.p$}");
+        if s.contains('.') {
+            s
+        } else {
+            format!("{s}.")
         }
-    }
-    format!("{x:.1E}")
+    });
+    let exp = (0..=3).map(|p| format!("{x:.p$E}"));
+    fixed
+        .chain(exp)
+        .filter(|s| s.len() <= 8)
+        .map(|s| ((s.parse::<f64>().unwrap_or(f64::NAN) - x).abs(), s))
+        .filter(|(e, _)| e.is_finite())
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.len().cmp(&b.1.len())))
+        .map(|(_, s)| s)
+        .unwrap_or_else(|| format!("{x:.1E}"))
 }
 
 /// Write `mesh` as Nastran bulk data. Node and element ids are 1-based in mesh order.
@@ -57,18 +70,35 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
         )?;
     }
     grids(out, &mesh.nodes, scale)?;
+    // a tapered sheet's thickness at each corner (T1..T4 on a continuation, which overrides
+    // the PSHELL's), when every corner has one
+    let nodal = |corners: &[usize]| -> Option<Vec<f64>> {
+        let t = &mesh.thickness;
+        (opts.nodal_thickness && !t.is_empty())
+            .then(|| corners.iter().map(|&i| t[i] * scale).collect::<Vec<f64>>())
+            .filter(|ts| ts.iter().all(|x| x.is_finite()))
+    };
     for (k, b) in mesh.blocks.iter().enumerate() {
-        let card = |buf: &mut Vec<u8>, name: &[u8], ids: &[usize]| {
+        let card = |buf: &mut Vec<u8>, name: &[u8], ids: &[usize], corners: &[usize]| {
             buf.extend_from_slice(name);
             for &id in ids {
                 int_field(buf, id, 8);
+            }
+            if let Some(ts) = nodal(corners) {
+                // THETA, ZOFFS (and a CTRIA3's empty ninth field) blank, then the
+                // continuation: field 2 blank, TFLAG blank (the Ti are lengths), T1..Tn
+                buf.resize(buf.len() + 8 * (9 - 1 - ids.len()), b' ');
+                buf.extend_from_slice(b"+\n+                       ");
+                for t in ts {
+                    buf.extend_from_slice(format!("{:<8}", f8(t)).as_bytes());
+                }
             }
             buf.push(b'\n');
         };
         par_lines(out, b.quads.len(), |j, buf| {
             let (e, q) = (b.quads.start + j, mesh.quads[b.quads.start + j]);
             let ids = [e + 1, k + 1, q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1];
-            card(buf, b"CQUAD4  ", &ids);
+            card(buf, b"CQUAD4  ", &ids, &q);
         })?;
         par_lines(out, b.tris.len(), |j, buf| {
             let (e, t) = (b.tris.start + j, mesh.tris[b.tris.start + j]);
@@ -79,7 +109,7 @@ pub fn write(mesh: &QuadMesh, opts: &ExportOptions, out: &mut dyn Write) -> std:
                 t[1] + 1,
                 t[2] + 1,
             ];
-            card(buf, b"CTRIA3  ", &ids);
+            card(buf, b"CTRIA3  ", &ids, &t);
         })?;
     }
     connectors(mesh, opts, scale, out)?;
@@ -234,5 +264,17 @@ mod tests {
         assert_eq!(f8(1.0), "1.");
         assert!(f8(7.85e-9).len() <= 8);
         assert!((f8(7.85e-9).parse::<f64>().unwrap() - 7.85e-9).abs() < 1e-12);
+        // not exact in 8 characters: the nearest that fits, within 1e-6 of a sheet's thickness
+        assert_eq!(f8(1.2499945747233052), "1.249995");
+        assert_eq!(f8(2.0 / 3.0), "0.666667");
+        assert_eq!(f8(123456789.0), "1.235E8");
+        for x in [1.2499945747233052, 0.6180339887, 1.0 / 3.0, 12.345678901] {
+            let back: f64 = f8(x).parse().unwrap();
+            assert!(
+                f8(x).len() <= 8 && (back - x).abs() <= 1e-6 * x,
+                "{x}: {}",
+                f8(x)
+            );
+        }
     }
 }

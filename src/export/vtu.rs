@@ -79,6 +79,14 @@ pub fn write(
         3,
         mesh.normals.iter().flat_map(|n| [n.x, n.y, n.z]),
     )?;
+    if !mesh.thickness.is_empty() {
+        // a tapered sheet's thickness at its nodes (model units), -1 on other parts' nodes
+        let t = mesh
+            .thickness
+            .iter()
+            .map(|&t| if t.is_nan() { -1.0 } else { t });
+        array(out, "Float64", "thickness", 1, t)?;
+    }
     writeln!(out, "      </PointData>")?;
     writeln!(out, r#"      <CellData Scalars="distortion">"#)?;
     let finite = |v: f64| if v.is_finite() { v } else { f64::MAX };

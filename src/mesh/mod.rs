@@ -92,6 +92,10 @@ pub struct QuadMesh {
     pub distortion: Vec<f32>,
     /// Connectors between the sheets of an assembly (empty for one part).
     pub connectors: Vec<Connector>,
+    /// Per node, the thickness a tapered sheet's mid-surface measured there (docs/method.md,
+    /// "Sheet solids"), for the decks' nodal thickness; NaN for the nodes of other parts, empty
+    /// when no part is a tapered sheet.
+    pub thickness: Vec<f64>,
 }
 
 impl QuadMesh {
@@ -104,6 +108,15 @@ impl QuadMesh {
         let n0 = self.nodes.len();
         let q0 = self.quads.len();
         let t0 = self.tris.len();
+        if !self.thickness.is_empty() || !other.thickness.is_empty() {
+            let theirs = other.nodes.len();
+            self.thickness.resize(n0, f64::NAN);
+            if other.thickness.is_empty() {
+                self.thickness.resize(n0 + theirs, f64::NAN);
+            } else {
+                self.thickness.extend(&other.thickness);
+            }
+        }
         self.tris
             .extend(other.tris.into_iter().map(|t| t.map(|k| k + n0)));
         self.nodes.extend(other.nodes);

@@ -32,22 +32,31 @@ pub fn mesh_sheet(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     let skin_looks: Vec<&Look> = sheet.sides[side].iter().map(|&k| &looks[k]).collect();
     let (welds, moved, farthest) = onto(&skin_looks, welds);
     let mut shell = mesh_shell(&skin, &welds, opts)?;
-    let node_thickness = (opts.skin == Skin::Mid).then(|| {
-        let range = offset::to_mid(&mut shell.mesh, faces, &looks, &sheet);
+    let at_nodes = (opts.skin == Skin::Mid).then(|| {
+        let ts = offset::to_mid(&mut shell.mesh, faces, &looks, &sheet);
         remeasure(&mut shell, opts);
-        range
+        ts
     });
     let index = |ks: &[usize]| -> Vec<usize> { ks.iter().map(|&k| faces[k].index).collect() };
-    shell.sheet = Some(SheetReport {
+    let report = SheetReport {
         skin: opts.skin.name(),
         thickness: sheet.thickness,
         outer: index(&sheet.sides[0]),
         inner: index(&sheet.sides[1]),
         strips: index(&sheet.strips),
-        node_thickness,
+        node_thickness: at_nodes.as_ref().map(|ts| {
+            ts.iter().fold([f64::INFINITY, 0.0f64], |[lo, hi], &t| {
+                [lo.min(t), hi.max(t)]
+            })
+        }),
         welds_moved: moved,
         farthest_weld: farthest,
-    });
+    };
+    // a tapered sheet's decks take its thickness node by node
+    if let Some(ts) = at_nodes.filter(|_| report.tapered()) {
+        shell.mesh.thickness = ts;
+    }
+    shell.sheet = Some(report);
     Ok(shell)
 }
 

@@ -14,13 +14,13 @@ const SAME: f64 = 0.9994;
 
 /// Move the nodes of `mesh` (a skin of `sheet`, meshed from `faces`' faces, which `looks`
 /// are) half the local thickness inward, welds with them. Returns the thickness measured at
-/// the nodes: smallest and largest.
+/// each node.
 pub(super) fn to_mid(
     mesh: &mut QuadMesh,
     faces: &[&Face],
     looks: &[Look],
     sheet: &Sheet,
-) -> [f64; 2] {
+) -> Vec<f64> {
     let by_index: HashMap<usize, usize> = faces
         .iter()
         .enumerate()
@@ -46,7 +46,9 @@ pub(super) fn to_mid(
     let [_, t_mean, t_max] = sheet.thickness;
     let reach = 2.0 * t_max;
     let pad = 1e-9 * (1.0 + t_max);
-    let moves: Vec<(DVec3, f64)> = {
+    // each node's normals and the thickness across from it (none where the opposite's foot
+    // falls outside its trim, as it may at the sheet's edge)
+    let measured: Vec<(Vec<DVec3>, f64)> = {
         use rayon::prelude::*;
         (0..n)
             .into_par_iter()
@@ -62,24 +64,96 @@ pub(super) fn to_mid(
                         let cands = sheet.opposite[k].iter().copied();
                         opposite_of(looks, cands, p, nk, reach, pad).map(|x| x.0)
                     })
-                    .fold(f64::INFINITY, f64::min);
-                let t = if t.is_finite() { t } else { t_mean };
-                let dirs: Vec<DVec3> = normals.iter().map(|x| x.1).collect();
-                (inward(&dirs, 0.5 * t), t)
+                    .fold(f64::NAN, f64::min);
+                (normals.into_iter().map(|x| x.1).collect(), t)
             })
             .collect()
     };
-    let mut range = [f64::INFINITY, 0.0f64];
-    for (i, &(o, t)) in moves.iter().enumerate() {
-        mesh.nodes[i] += o;
-        range = [range[0].min(t), range[1].max(t)];
+    let ts = filled(mesh, measured.iter().map(|m| m.1).collect(), t_mean);
+    let mut moves: Vec<DVec3> = measured
+        .iter()
+        .zip(&ts)
+        .map(|((dirs, _), &t)| inward(dirs, 0.5 * t))
+        .collect();
+    along_strips(mesh, looks, sheet, &mut moves);
+    for (node, o) in mesh.nodes.iter_mut().zip(&moves) {
+        *node += *o;
     }
     for w in &mut mesh.welds {
-        w.position += moves[w.node].0;
+        w.position += moves[w.node];
     }
     mesh.quality.clear();
     mesh.distortion.clear();
-    range
+    ts
+}
+
+/// A node on the skin's free boundary, where it meets a strip, moves within that strip: its
+/// move is projected back onto the strip's surface. Where the skins are not parallel (a
+/// tapered sheet's edge) the skin's normal leans out of the strip, and the node would leave
+/// the solid.
+fn along_strips(mesh: &QuadMesh, looks: &[Look], sheet: &Sheet, moves: &mut [DVec3]) {
+    let tol = 1e-3 * sheet.thickness[0];
+    let mut edge: Vec<usize> = mesh.boundary_edges().into_iter().flatten().collect();
+    edge.sort_unstable();
+    edge.dedup();
+    for i in edge {
+        let p = mesh.nodes[i];
+        for &k in &sheet.strips {
+            let surf = looks[k].face.surface.as_ref();
+            let Some(uv) = looks[k].lattice().nearest(surf, p) else {
+                continue;
+            };
+            let q = surf.eval(uv);
+            if q.distance(p) > tol {
+                continue;
+            }
+            // what the move takes it off the strip, less what it was off before
+            let pr = project(surf, p + moves[i], uv);
+            let back = (pr.point - (p + moves[i])) - (q - p);
+            if back.length() <= 0.5 * moves[i].length() {
+                moves[i] += back;
+            }
+            break;
+        }
+    }
+}
+
+/// The thickness at every node: a node that measured none takes the mean of its measured
+/// neighbours' (along the elements' edges, a ring more at each pass), `mean` where no
+/// neighbour within a few rings measured one.
+fn filled(mesh: &QuadMesh, mut ts: Vec<f64>, mean: f64) -> Vec<f64> {
+    if ts.iter().all(|t| !t.is_nan()) {
+        return ts;
+    }
+    let mut next: Vec<Vec<usize>> = vec![vec![]; ts.len()];
+    let rings = mesh
+        .quads
+        .iter()
+        .map(|q| q.as_slice())
+        .chain(mesh.tris.iter().map(|t| t.as_slice()));
+    for ring in rings {
+        for (k, &a) in ring.iter().enumerate() {
+            let b = ring[(k + 1) % ring.len()];
+            next[a].push(b);
+            next[b].push(a);
+        }
+    }
+    for _ in 0..4 {
+        let now = ts.clone();
+        for (i, t) in ts.iter_mut().enumerate().filter(|x| x.1.is_nan()) {
+            let known: Vec<f64> = next[i]
+                .iter()
+                .map(|&j| now[j])
+                .filter(|x| !x.is_nan())
+                .collect();
+            if !known.is_empty() {
+                *t = known.iter().sum::<f64>() / known.len() as f64;
+            }
+        }
+    }
+    ts.into_iter()
+        .map(|t| if t.is_nan() { mean } else { t })
+        .collect()
 }
 
 /// The outward normal of `face` at the mesh's node `i` (at `p`): from the node's own (u,v)
