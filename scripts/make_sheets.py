@@ -9,6 +9,10 @@ what OpenCASCADE measures of them in models/sheets.json.
   inside and R5.5 outside), round edges at the flanges' ends.
 - sheet_lap: two plates stacked in a lap, 1.5 and 1.0 thick and touching over 30 mm, as two
   solids of one file; its welds are on the interface.
+- sheet_stack3: three plates stacked and touching (1.0, 1.2, 0.8 thick), as three solids;
+  its welds go through all three.
+- sheet_wedge: a tapered sheet: a 120 x 60 plate on a flat bottom whose top rises from 1.0
+  at x = 0 to 1.5 at x = 120 (the decks take its thickness node by node).
 - stepped_plate: no sheet: a 100 x 60 plate on a flat bottom whose top steps from 1.0 to
   1.5 at x = 50 (its two top faces are two mid-surface pieces a step apart).
 
@@ -60,6 +64,15 @@ def lap():
     return cq.Compound.makeCompound([a, b]), (a, b)
 
 
+def stack3():
+    """Three plates 120 x 50 stacked and touching, 1.0, 1.2 and 0.8 thick, each shifted 20
+    along x from the one below."""
+    a = cq.Workplane("XY").box(120, 50, 1.0, centered=False).val()
+    b = cq.Workplane("XY").box(120, 50, 1.2, centered=False).translate((20, 0, 1.0)).val()
+    c = cq.Workplane("XY").box(120, 50, 0.8, centered=False).translate((40, 0, 2.2)).val()
+    return cq.Compound.makeCompound([a, b, c])
+
+
 def distance(shape, p):
     d = BRepExtrema_DistShapeShape(cq.Vertex.makeVertex(*p).wrapped, shape.wrapped)
     d.Perform()
@@ -93,6 +106,22 @@ def write_welds(name, rows):
         w.writerow(["id", "x", "y", "z"])
         for k, p in enumerate(rows):
             w.writerow([f"S{k + 1}"] + [f"{c:.6f}" for c in p])
+
+
+def wedge():
+    """A 120 x 60 plate on z = 0 whose top rises from z = 1.0 at x = 0 to 1.5 at x = 120."""
+    profile = cq.Workplane("XZ").polyline([(0, 0), (120, 0), (120, 1.5), (0, 1.0)]).close()
+    return profile.extrude(-60).val()
+
+
+def wedge_facts(s):
+    """The wedge's thickness range and its mid-surface's area, by OpenCASCADE: the bottom
+    and the top are the two largest faces; the mid-surface is the plane half way between."""
+    bottom, top = sorted(sorted(s.Faces(), key=lambda f: -f.Area())[:2], key=lambda f: f.Center().z)
+    corners = [cq.Vector(0, 0, 0.5), cq.Vector(120, 0, 0.75), cq.Vector(120, 60, 0.75), cq.Vector(0, 60, 0.5)]
+    mid = cq.Face.makeFromWires(cq.Wire.makePolygon(corners, close=True))
+    return {"thickness": [1.0, 1.5], "faces": len(s.Faces()), "volume": s.Volume(),
+            "outer_area": top.Area(), "inner_area": bottom.Area(), "mid_area": mid.Area()}
 
 
 def stepped():
@@ -141,6 +170,15 @@ def main():
                           "faces": len(both.Faces()), "gap": 1.25}
     cq.exporters.export(both, os.path.join(MODELS, "sheet_lap.step"))
     write_welds("sheet_lap_welds.csv", [(x, 45, 1.5) for x in (15, 45, 75, 105, 135)])
+    # the three-sheet stack: welds through all three where they overlap (x 40..120)
+    s = stack3()
+    facts["sheet_stack3"] = {"thickness": [1.0, 1.2, 0.8], "gaps": [1.1, 1.0], "faces": len(s.Faces())}
+    cq.exporters.export(s, os.path.join(MODELS, "sheet_stack3.step"))
+    write_welds("sheet_stack3_welds.csv", [(x, 25, 2.2) for x in (55, 80, 105)])
+    s = wedge()
+    facts["sheet_wedge"] = wedge_facts(s)
+    cq.exporters.export(s, os.path.join(MODELS, "sheet_wedge.step"))
+    write_welds("sheet_wedge_welds.csv", [(30, 30, 0), (90, 30, 1.375), (60, 15, 0.6)])
     stepped().exportStep(os.path.join(MODELS, "stepped_plate.step"))
     for name, f in facts.items():
         print(name, {k: (round(v, 4) if isinstance(v, float) else v) for k, v in f.items()})

@@ -325,3 +325,98 @@ fn a_stepped_plate_is_no_sheet() {
     );
     assert_eq!(model.faces.len(), 8);
 }
+
+/// A tapered sheet (the wedge: its top rises from 1.0 at x = 0 to 1.5 at x = 120 over a flat
+/// bottom) is warned of, its mid-surface half way between the skins, and its decks take the
+/// thickness node by node (CQUAD4 T1..T4, Abaqus *NODAL THICKNESS) unless --thickness is given.
+#[test]
+fn a_tapered_sheet_takes_its_thickness_node_by_node() {
+    let s = mesh_file("sheet_wedge", 5.0, Skin::Mid);
+    let sheet = s.sheet.as_ref().unwrap();
+    assert!(sheet.tapered(), "{:?}", sheet.thickness);
+    let m = &s.mesh;
+    assert_eq!(m.thickness.len(), m.nodes.len());
+    // the top's height over the bottom at x: the thickness there (to the tilt's cosine)
+    let h = |x: f64| 1.0 + 0.5 * x / 120.0;
+    for (p, &t) in m.nodes.iter().zip(&m.thickness) {
+        assert!((0.0..=120.0).contains(&p.x), "a node left the solid: {p}");
+        assert!((t - h(p.x)).abs() < 0.02 * h(p.x), "{p}: {t}");
+        assert!(
+            (p.z - 0.5 * h(p.x)).abs() < 0.05 * h(p.x),
+            "{p} is not half way"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let deck = |extra: &[&str]| -> (String, String) {
+        let (bdf, inp) = (dir.path().join("w.bdf"), dir.path().join("w.inp"));
+        let st = std::process::Command::new(env!("CARGO_BIN_EXE_weldmap"))
+            .arg("mesh")
+            .arg(common::model("sheet_wedge.step"))
+            .args(["--size", "5", "-o"])
+            .arg(&bdf)
+            .arg("-o")
+            .arg(&inp)
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&st.stderr).to_string();
+        assert!(st.status.success(), "{err}");
+        assert!(err.contains("thickness varies from"), "{err}");
+        let read = |p| std::fs::read_to_string(p).unwrap();
+        (read(bdf), read(inp))
+    };
+    let (bdf, inp) = deck(&[]);
+    let cquad4 = bdf.lines().filter(|l| l.starts_with("CQUAD4")).count();
+    let ts: Vec<f64> = bdf
+        .lines()
+        .filter(|l| l.starts_with('+'))
+        .flat_map(|l| {
+            (24..56)
+                .step_by(8)
+                .map(move |i| l[i..i + 8].trim().parse().unwrap())
+        })
+        .collect();
+    assert_eq!(ts.len(), 4 * cquad4);
+    assert!(ts.iter().all(|t| (0.99..=1.51).contains(t)), "{ts:?}");
+    assert!(inp.contains("*NODAL THICKNESS\n") && inp.contains(", NODAL THICKNESS\n"));
+    let (bdf, inp) = deck(&["--thickness", "2"]);
+    assert!(!bdf.lines().any(|l| l.starts_with('+')));
+    assert!(!inp.contains("NODAL THICKNESS"));
+}
+
+/// Three sheet solids stacked (1.0, 1.2, 0.8, touching): each weld through all three joins
+/// the mid-surfaces in stack order, its gaps half of each neighbouring pair's thickness.
+#[test]
+fn three_stacked_sheets_are_joined_in_order() {
+    let path = common::model("sheet_stack3.step");
+    let models = vec![weldmap::step::read(&path).unwrap()];
+    let welds = weldmap::welds::read(&common::model("sheet_stack3_welds.csv")).unwrap();
+    let run = mesh_files(
+        std::slice::from_ref(&path),
+        &models,
+        &welds,
+        &opts(5.0, Skin::Mid),
+        &Default::default(),
+        5.0,
+    )
+    .unwrap();
+    let measured: Vec<f64> = run.measured().into_iter().map(Option::unwrap).collect();
+    for (m, w) in measured.iter().zip([1.0, 1.2, 0.8]) {
+        assert!((m - w).abs() < 1e-9, "{measured:?}");
+    }
+    assert_eq!(run.mesh.connectors.len(), 2 * welds.len());
+    for w in &run.asm.welds {
+        let parts: Vec<usize> = w.joints.iter().map(|j| j.part).collect();
+        let gaps: Vec<f64> = w.gaps.clone();
+        // from the bottom up or the top down, each pair's gap (t1 + t2) / 2
+        let (order, want) = if parts[0] == 0 {
+            (vec![0, 1, 2], [1.1, 1.0])
+        } else {
+            (vec![2, 1, 0], [1.0, 1.1])
+        };
+        assert_eq!(parts, order, "{}", w.id);
+        for (g, x) in gaps.iter().zip(want) {
+            assert!((g - x).abs() < 1e-9, "{}: {gaps:?}", w.id);
+        }
+    }
+}

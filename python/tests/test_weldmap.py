@@ -11,6 +11,7 @@ import gc
 import os
 import subprocess
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -219,8 +220,19 @@ def test_a_sheet_solid_is_meshed_as_its_mid_surface(tmp_path):
     m.write(out)
     assert {float(l[24:32]) for l in open(out) if l.startswith("PSHELL ")} == {2.0}
     assert weldmap.mesh(part, size=4, skin="outer").report["sheet"]["skin"] == "outer"
+    assert m.thickness is None  # not tapered: the PSHELL's thickness holds
     with pytest.raises(weldmap.OptionsError, match="unknown skin 'middle'"):
         weldmap.mesh(part, size=4, skin="middle")
+
+
+def test_a_tapered_sheet_has_its_thickness_at_the_nodes():
+    # the wedge: its top rises from 1.0 at x = 0 to 1.5 at x = 120 over a flat bottom
+    m = weldmap.mesh(MODELS / "sheet_wedge.step", size=5)
+    t = m.thickness
+    assert t is not None and t.shape == (len(m.points),)
+    want = 1.0 + 0.5 * m.points[:, 0] / 120
+    assert np.abs(t / want - 1).max() < 0.02
+    assert np.abs(m.points[:, 2] / (0.5 * want) - 1).max() < 0.05
 
 
 def test_welds_as_arrays_tuples_and_dicts_agree():
@@ -297,24 +309,27 @@ def test_arrays_are_read_only_views_that_keep_the_mesh():
 
 
 def test_meshing_releases_the_gil():
-    """Python threads run while a mesh is made: the meshing holds no GIL."""
+    """Python threads run while a mesh is made: the meshing holds no GIL. A thread holding
+    it would let the other run at most once per switch interval (5 ms) at its start, so the
+    ticks counted are those well inside the call."""
     ticks = []
     done = threading.Event()
 
     def tick():
         while not done.is_set():
-            ticks.append(1)
+            ticks.append(time.perf_counter())
             done.wait(0.001)
 
     t = threading.Thread(target=tick)
     t.start()
-    before = len(ticks)
-    m = weldmap.mesh(MODELS / "bspline_panel.step", size=0.5, method="plain")
-    during = len(ticks) - before
+    t0 = time.perf_counter()
+    m = weldmap.mesh(MODELS / "bspline_panel.step", size=0.2, method="plain")
+    t1 = time.perf_counter()
     done.set()
     t.join()
-    assert len(m.quads) > 10_000
-    assert during > 10, f"the other thread ticked {during} times while meshing"
+    assert len(m.quads) == 600_000
+    inside = sum(1 for x in ticks if t0 + 0.02 < x < t1)
+    assert inside >= 3, f"the other thread ticked {inside} times in {t1 - t0:.3f} s of meshing"
 
 
 def test_write_every_format(tmp_path):
