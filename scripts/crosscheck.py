@@ -543,15 +543,16 @@ def check_sheets(c, weldmap, tmp):
         c.check("every weld on a node", on == n_welds, f"{on} of {n_welds}")
         shells = {float(l[24:32]) for l in open(bdf) if l.startswith("PSHELL ")}
         c.check("PSHELL T = the thickness", shells == {float(t)}, f"{shells}")
-    # two stacks of sheet solids: the lap (1.5 on 1.0, models/sheets.json) and the placed plates
-    # (1 mm each, one moved and turned); each sheet's thickness by OpenCASCADE: the distance
-    # between its two largest faces
+    # stacks of sheet solids: the lap (1.5 on 1.0, models/sheets.json), the placed plates
+    # (1 mm each, one moved and turned; each sheet's thickness by OpenCASCADE: the distance
+    # between its two largest faces) and three plates (1.0, 1.2, 0.8)
     plates = occ_shape("placed_plates").Solids()
     t_plates = [BRepExtrema_DistShapeShape(*[f.wrapped for f in sorted(s.Faces(), key=lambda f: -f.Area())[:2]]).Value()
                 for s in plates]
-    lap = facts["sheet_lap"]
-    for name, want, ts in [("sheet_lap", lap["gap"], lap["thickness"]),
-                           ("placed_plates", sum(t_plates) / 2, t_plates)]:
+    lap, stack = facts["sheet_lap"], facts["sheet_stack3"]
+    for name, gaps_each, ts in [("sheet_lap", [lap["gap"]], lap["thickness"]),
+                                ("placed_plates", [sum(t_plates) / 2], t_plates),
+                                ("sheet_stack3", stack["gaps"], stack["thickness"])]:
         print(f"{name} (sheet solids, mid-surfaces joined by CWELDs):")
         bdf = os.path.join(tmp, f"{name}_mid.bdf")
         run = subprocess.run([weldmap, "mesh", os.path.join(MODELS, f"{name}.step"), "--welds",
@@ -562,11 +563,93 @@ def check_sheets(c, weldmap, tmp):
             continue
         grids, conns = deck_connectors(bdf)
         n_welds = sum(1 for l in open(os.path.join(MODELS, f"{name}_welds.csv")) if l[:1].isalpha() and not l.startswith("id"))
-        gaps = [np.linalg.norm(np.subtract(grids[a], grids[b])) for _, a, b in conns]
-        c.check("a CWELD per weld, gap (t1 + t2) / 2", len(conns) == n_welds and all(abs(g - want) < 1e-6 for g in gaps),
-                f"{len(conns)} connectors for {n_welds} welds, gaps {[float(round(g, 6)) for g in gaps]} against {want:g}")
+        gaps = sorted(float(np.linalg.norm(np.subtract(grids[a], grids[b]))) for _, a, b in conns)
+        want = sorted(gaps_each * n_welds)
+        c.check("a CWELD per weld and sheet pair, gap (t1 + t2) / 2",
+                len(gaps) == len(want) and all(abs(g - w) < 1e-6 for g, w in zip(gaps, want)),
+                f"{len(conns)} connectors for {n_welds} welds, gaps {sorted({round(g, 6) for g in gaps})} against {gaps_each}")
         shells = sorted({float(l[24:32]) for l in open(bdf) if l.startswith("PSHELL ")})
         c.check("PSHELL T per part = its thickness", shells == sorted({round(t, 6) for t in ts}), f"{shells} against {ts}")
+
+
+def nastran_read(python, bdf):
+    """The deck as pyNastran reads it, cross-referenced (scripts/nastran_read.py): grids,
+    shells with their nodal thickness, PSHELL thicknesses; None when it cannot."""
+    run = subprocess.run([python, os.path.join(ROOT, "scripts", "nastran_read.py"), bdf], capture_output=True, text=True)
+    if run.returncode != 0:
+        print(run.stderr.strip()[-400:])
+        return None
+    return json.loads(run.stdout)
+
+
+def check_tapered(c, weldmap, nastran_python, tmp):
+    """A tapered sheet (models/sheet_wedge.step: its top rises from 1.0 to 1.5 over a flat
+    bottom): every mid-surface node inside the solid, half way between the skins (OCC
+    distances, within 5 % of the local thickness); the Nastran deck read by pyNastran
+    (cross-referenced), each CQUAD4's T1..T4 within 2 % of the local thickness OCC measures at
+    its grid (the skins' distances summed), and the Abaqus deck read by meshio with its
+    *NODAL THICKNESS the same; the area within 3 % of the mid-surface's."""
+    print("sheet_wedge (tapered sheet solid, nodal thickness):")
+    f = json.load(open(os.path.join(MODELS, "sheets.json")))["sheet_wedge"]
+    bdf, inp, vtu = (os.path.join(tmp, f"wedge.{e}") for e in ("bdf", "inp", "vtu"))
+    run = subprocess.run([weldmap, "mesh", os.path.join(MODELS, "sheet_wedge.step"), "--welds",
+                          os.path.join(MODELS, "sheet_wedge_welds.csv"), "--size", "5", "-o", bdf, "-o", inp,
+                          "-o", vtu], capture_output=True, text=True)
+    c.check("weldmap mesh, warning of the taper", run.returncode == 0 and "thickness varies" in run.stderr,
+            run.stderr.strip()[-200:])
+    if run.returncode != 0:
+        return
+    deck = nastran_read(nastran_python, bdf)
+    c.check("pyNastran reads the bdf (cross-referenced)", deck is not None, nastran_python)
+    if deck is None:
+        return
+    mi = meshio.read(inp)
+    quads = np.concatenate([cb.data for cb in mi.cells if cb.type == "quad"])
+    shells = [e for e in deck["shells"] if e["type"] == "CQUAD4"]
+    c.check("the decks agree: CQUAD4s as the inp's S4R, GRIDs as its nodes",
+            len(shells) == len(quads) > 0 and len(deck["grids"]) == len(mi.points),
+            f"bdf {len(shells)} quads / {len(deck['grids'])} grids, inp {len(quads)} / {len(mi.points)}")
+    solid = occ_shape("sheet_wedge")
+    bottom, top = sorted(sorted(solid.Faces(), key=lambda fc: -fc.Area())[:2], key=lambda fc: fc.Center().z)
+    local, off, outside = {}, 0.0, 0
+    for gid, p in deck["grids"].items():
+        v = BRepBuilderAPI_MakeVertex(gp_Pnt(*p)).Vertex()
+        a = BRepExtrema_DistShapeShape(v, top.wrapped).Value()
+        b = BRepExtrema_DistShapeShape(v, bottom.wrapped).Value()
+        local[int(gid)] = a + b
+        off = max(off, abs(a - b) / (a + b))
+        outside += int(not solid.isInside(cq.Vector(*p), 1e-6 * 5))
+    c.check("OCC: every node inside, half way between the skins (5 % of the local thickness)",
+            off <= 0.05 and outside == 0, f"worst {off:.2e} of t, {outside} of {len(local)} outside")
+    worst = max((abs(t - local[g]) / local[g] for e in shells if e["t"] for g, t in zip(e["nodes"], e["t"])),
+                default=1.0)
+    c.check("bdf T1..T4 (pyNastran) = OCC's local thickness (2 %)",
+            all(e["t"] for e in shells) and worst <= 0.02, f"worst {worst:.2e}")
+    nodal, on = {}, False
+    for l in open(inp):
+        if l.startswith("*"):
+            on = l.upper().startswith("*NODAL THICKNESS")
+        elif on:
+            i, t = l.split(",")
+            nodal[int(i)] = float(t)
+    worst = max((abs(t - local[i]) / local[i] for i, t in nodal.items()), default=1.0)
+    sections = [l for l in open(inp) if l.upper().startswith("*SHELL SECTION")]
+    c.check("inp *NODAL THICKNESS = OCC's local thickness (2 %), the sections by node",
+            len(nodal) == len(mi.points) and worst <= 0.02 and all("NODAL THICKNESS" in l for l in sections),
+            f"{len(nodal)} nodes, worst {worst:.2e}, {len(sections)} sections")
+    mv = meshio.read(vtu)
+    tv = mv.point_data.get("thickness")
+    c.check("meshio vtu: point data 'thickness' as the inp's",
+            tv is not None and len(tv) == len(nodal) and max(abs(tv[i - 1] - t) for i, t in nodal.items()) < 1e-9,
+            "missing" if tv is None else f"{len(tv)} values")
+    c.check("PSHELL T = the mean thickness", all(abs(t - 1.25) < 1e-5 for t in deck["pshell"].values()),
+            f"{deck['pshell']}")
+    area = quad_area(mi.points, quads)
+    c.check("area within 3 % of the mid-surface's (OCC)", abs(area / f["mid_area"] - 1) <= 0.03,
+            f"{area:.1f} against {f['mid_area']:.1f}")
+    lo, hi = min(local.values()), max(local.values())
+    c.check("OCC: the local thickness spans the taper", abs(lo - 1.0) < 0.02 and abs(hi - 1.5) < 0.02,
+            f"{lo:.4f} .. {hi:.4f}")
 
 
 def inp_without_connectors(inp, out):
@@ -720,6 +803,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--weldmap", default=os.path.join(ROOT, "target", "release", "weldmap"))
     ap.add_argument("--size", default="2.5")
+    ap.add_argument("--nastran-python", default=os.path.join(ROOT, ".venv-nastran", "bin", "python"),
+                    help="a Python with pyNastran (scripts/requirements-nastran.txt)")
     args = ap.parse_args()
     c = Checks()
     gmsh.initialize()
@@ -873,6 +958,7 @@ def main():
         check_placements(c, args.weldmap)
         check_build123d(c, args.weldmap, tmp)
         check_sheets(c, args.weldmap, tmp)
+        check_tapered(c, args.weldmap, args.nastran_python, tmp)
         print("glTF validator:")
         node = subprocess.run(["node", os.path.join(ROOT, "scripts", "validate_gltf.mjs"), *gltf_files],
                               capture_output=True, text=True, cwd=os.path.join(ROOT, "scripts"))
