@@ -48,24 +48,32 @@ pub(super) fn to_mid(
     let pad = 1e-9 * (1.0 + t_max);
     // each node's normals and the thickness across from it (none where the opposite's foot
     // falls outside its trim, as it may at the sheet's edge)
+    // in runs of consecutive nodes (a block's rows), each search starting from the foot the
+    // node before found on that face
     let measured: Vec<(Vec<DVec3>, f64)> = {
         use rayon::prelude::*;
-        (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let p = mesh.nodes[i];
-                let normals: Vec<(usize, DVec3)> = on[i]
-                    .iter()
-                    .map(|&k| (k, normal_at(faces[k], &looks[k], p, mesh, i)))
-                    .collect();
-                let t = normals
-                    .iter()
-                    .filter_map(|&(k, nk)| {
-                        let cands = sheet.opposite[k].iter().copied();
-                        opposite_of(looks, cands, p, nk, reach, pad).map(|x| x.0)
+        let idx: Vec<usize> = (0..n).collect();
+        idx.par_chunks(256)
+            .flat_map_iter(|run| {
+                let mut hints = vec![None; looks.len()];
+                run.iter()
+                    .map(|&i| {
+                        let p = mesh.nodes[i];
+                        let normals: Vec<(usize, DVec3)> = on[i]
+                            .iter()
+                            .map(|&k| (k, normal_at(faces[k], &looks[k], p, mesh, i)))
+                            .collect();
+                        let t = normals
+                            .iter()
+                            .filter_map(|&(k, nk)| {
+                                let cands = sheet.opposite[k].iter().copied();
+                                let h = Some(hints.as_mut_slice());
+                                opposite_of(looks, cands, (p, nk), reach, pad, h).map(|x| x.0)
+                            })
+                            .fold(f64::NAN, f64::min);
+                        (normals.into_iter().map(|x| x.1).collect(), t)
                     })
-                    .fold(f64::NAN, f64::min);
-                (normals.into_iter().map(|x| x.1).collect(), t)
+                    .collect::<Vec<_>>()
             })
             .collect()
     };
@@ -98,7 +106,11 @@ fn along_strips(mesh: &QuadMesh, looks: &[Look], sheet: &Sheet, moves: &mut [DVe
     edge.dedup();
     for i in edge {
         let p = mesh.nodes[i];
-        for &k in &sheet.strips {
+        for &k in sheet
+            .strips
+            .iter()
+            .filter(|&&k| looks[k].box_meets(p, p, tol))
+        {
             let surf = looks[k].face.surface.as_ref();
             let Some(uv) = looks[k].lattice().nearest(surf, p) else {
                 continue;

@@ -8,19 +8,19 @@
 //! share an edge on one. Every face's boundary must lie on another's (a closed shell), or two
 //! surface sheets facing each other would read as one solid.
 
-use crate::geometry::geom::{FaceSurface, Lattice};
+use crate::geometry::geom::{project, FaceSurface, Lattice};
 use crate::geometry::model::Face;
 use crate::geometry::param::{inside_polygon, sample_loops, unwrap_near};
 use crate::util::unionfind::UnionFind;
 use glam::{DVec2, DVec3};
 use rustc_hash::FxHashMap;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 /// Interior samples per direction of a face's (u,v) box.
 const LATTICE: usize = 24;
 /// At most this many interior samples of a face look for their opposite.
-const PROBES: usize = 48;
+const PROBES: usize = 24;
 /// A skin: at least this share of its samples has an opposite.
 const SKIN_SHARE: f64 = 0.6;
 /// An opposite lies within this angle (its cosine) of the inward normal, and faces back.
@@ -141,7 +141,7 @@ impl<'a> Look<'a> {
         let (lo, hi) = self.uv_box();
         let d = (hi - lo) / LATTICE as f64;
         let surf = self.face.surface.as_ref();
-        let mut inside = vec![];
+        let mut inside: Vec<(usize, usize)> = vec![];
         // row by row: each loop's crossings of the row once, then each cell by their parity
         // (as `inside`, which casts a ray towards +u)
         for j in 0..LATTICE {
@@ -152,19 +152,29 @@ impl<'a> Look<'a> {
             for i in 0..LATTICE {
                 let u = lo.x + d.x * (i as f64 + 0.5);
                 if odd(&outer, u) && !holes.iter().any(|h| odd(h, u)) {
-                    inside.push(DVec2::new(u, v));
+                    inside.push((i, j));
                 }
             }
         }
-        inside.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+        inside.sort_unstable();
+        // each inside cell's area from its corners' points (one evaluation a corner, shared
+        // by the cells round it)
+        let mut corners: Vec<Option<DVec3>> = vec![None; (LATTICE + 1) * (LATTICE + 1)];
+        let mut at = |i: usize, j: usize| -> DVec3 {
+            *corners[i * (LATTICE + 1) + j]
+                .get_or_insert_with(|| surf.eval(lo + d * DVec2::new(i as f64, j as f64)))
+        };
         let step = inside.len().div_ceil(PROBES).max(1);
-        for (k, &uv) in inside.iter().enumerate() {
-            let sp = surf.derivs(uv);
-            self.area += sp.su.cross(sp.sv).length() * d.x * d.y;
-            self.lo = self.lo.min(sp.p);
-            self.hi = self.hi.max(sp.p);
+        for (k, &(i, j)) in inside.iter().enumerate() {
+            let [a, b, c, e] = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+            self.area += 0.5 * (c - a).cross(e - b).length();
+            for q in [a, b, c, e] {
+                self.lo = self.lo.min(q);
+                self.hi = self.hi.max(q);
+            }
             if k % step == step / 2 {
-                self.probes.push((sp.p, outward(self.face, uv)));
+                let uv = lo + d * DVec2::new(i as f64 + 0.5, j as f64 + 0.5);
+                self.probes.push((surf.eval(uv), outward(self.face, uv)));
             }
         }
     }
@@ -183,15 +193,34 @@ impl<'a> Look<'a> {
     /// The nearest point of the face's surface to `p` (from its lattice), when it lies
     /// inside the trim: its (u,v) and point.
     pub(super) fn foot(&self, p: DVec3) -> Option<(DVec2, DVec3)> {
+        self.foot_near(p, None, 0.0)
+    }
+
+    /// [`Look::foot`], by Newton from `hint` (the foot of a point nearby) when that converges
+    /// inside the trim within `within` of `p` (Newton from far off can end on the far side of
+    /// a curved face), else from the lattice.
+    pub(super) fn foot_near(
+        &self,
+        p: DVec3,
+        hint: Option<DVec2>,
+        within: f64,
+    ) -> Option<(DVec2, DVec3)> {
         let surf: &dyn FaceSurface = self.face.surface.as_ref();
-        let uv = self.lattice().nearest(surf, p)?;
         let (lo, hi) = self.uv_box();
+        if let Some(h) = hint {
+            let pr = project(surf, p, h);
+            let uv = unwrap_near(surf, pr.uv, 0.5 * (lo + hi));
+            if pr.converged && pr.distance <= within && self.inside(uv) {
+                return Some((uv, surf.eval(uv)));
+            }
+        }
+        let uv = self.lattice().nearest(surf, p)?;
         let uv = unwrap_near(surf, uv, 0.5 * (lo + hi));
         self.inside(uv).then(|| (uv, surf.eval(uv)))
     }
 
     /// Does the segment from `a` to `b` pass through the face's box widened by `pad`?
-    fn box_meets(&self, a: DVec3, b: DVec3, pad: f64) -> bool {
+    pub(super) fn box_meets(&self, a: DVec3, b: DVec3, pad: f64) -> bool {
         let (lo, hi) = (self.lo - pad, self.hi + pad);
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
         let d = b - a;
@@ -216,15 +245,16 @@ impl<'a> Look<'a> {
     }
 }
 
-/// The thickness across from `p` (outward normal `n`) on one of `faces` other than `own`:
-/// the nearest opposite within `reach`, and the face it is on.
+/// The thickness across from `p` (outward normal `n`) on one of the `candidates`: the nearest
+/// opposite within `reach`, and the face it is on. With `hints`, `hints[g]` is the last foot
+/// found on face g, for a point near `p` (updated).
 pub(super) fn opposite_of(
     looks: &[Look],
     candidates: impl Iterator<Item = usize>,
-    p: DVec3,
-    n: DVec3,
+    (p, n): (DVec3, DVec3),
     reach: f64,
     pad: f64,
+    mut hints: Option<&mut [Option<DVec2>]>,
 ) -> Option<(f64, usize)> {
     let mut best: Option<(f64, usize)> = None;
     for g in candidates {
@@ -232,9 +262,13 @@ pub(super) fn opposite_of(
         if !look.box_meets(p, p - n * reach, pad) {
             continue;
         }
-        let Some((uv, q)) = look.foot(p) else {
+        let hint = hints.as_ref().and_then(|h| h[g]);
+        let Some((uv, q)) = look.foot_near(p, hint, reach) else {
             continue;
         };
+        if let Some(h) = hints.as_mut() {
+            h[g] = Some(uv);
+        }
         let d = q.distance(p);
         if d <= pad || d > reach || (p - q).dot(n) < ALIGN * d {
             continue;
@@ -376,28 +410,35 @@ pub(super) fn looked<'a>(faces: &[&'a Face]) -> Result<(Sheet, Vec<Look<'a>>), S
     let diag = (hi - lo).length();
     let (reach, pad) = (0.25 * diag, 1e-7 * diag);
     // each face's probes and their opposites
-    let found: Vec<Vec<(f64, usize)>> = {
+    // each face's probes and their opposites: a few per face first, within a quarter of the
+    // diagonal, then all of them within four times the median of those (an opposite farther
+    // than the thickness rule allows is dropped by `across` anyway)
+    let probe = |step: usize, reach: f64| -> Vec<Vec<(f64, usize)>> {
         use rayon::prelude::*;
         (0..looks.len())
             .into_par_iter()
             .map(|f| {
+                // no hints: a face's probes are too far apart for Newton from one another's
+                let others = || (0..looks.len()).filter(move |&g| g != f);
                 looks[f]
                     .probes
                     .iter()
-                    .filter_map(|&(p, n)| {
-                        opposite_of(
-                            &looks,
-                            (0..looks.len()).filter(|&g| g != f),
-                            p,
-                            n,
-                            reach,
-                            pad,
-                        )
-                    })
+                    .step_by(step)
+                    .filter_map(|&pn| opposite_of(&looks, others(), pn, reach, pad, None))
                     .collect()
             })
             .collect()
     };
+    let mut first: Vec<f64> = probe(PROBES / 4, reach)
+        .into_iter()
+        .flatten()
+        .map(|x| x.0)
+        .collect();
+    first.sort_by(f64::total_cmp);
+    let reach = first
+        .get(first.len() / 2)
+        .map_or(reach, |&m| reach.min(4.0 * m));
+    let found = probe(1, reach);
     let found = across(&looks, found)?;
     let skin: Vec<bool> = (0..looks.len())
         .map(|f| {
@@ -605,7 +646,7 @@ fn sides_of(
         }
     }
     // per group: each parity's faces and area
-    let mut groups: HashMap<usize, ([Vec<usize>; 2], [f64; 2])> = HashMap::new();
+    let mut groups: BTreeMap<usize, ([Vec<usize>; 2], [f64; 2])> = BTreeMap::new();
     for f in (0..looks.len()).filter(|&f| skin[f]) {
         let (root, flipped) = uf.find(f);
         if uf.in_conflict(root) {
@@ -623,7 +664,9 @@ fn sides_of(
         if faces[0].is_empty() || faces[1].is_empty() {
             return Err("a skin faces no other skin".into());
         }
-        if area[1] > area[0] {
+        // the larger side first; of two alike (a plate), the one with the first face
+        let alike = (area[1] - area[0]).abs() <= 1e-6 * area[0].max(area[1]);
+        if (alike && faces[1][0] < faces[0][0]) || (!alike && area[1] > area[0]) {
             faces.swap(0, 1);
         }
         let [a, b] = faces;
