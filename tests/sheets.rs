@@ -5,7 +5,7 @@
 mod common;
 
 use proptest::prelude::*;
-use weldmap::job::assembly::mesh_files;
+use weldmap::job::assembly::{mesh_files, AssemblyRun};
 use weldmap::options::Skin;
 use weldmap::panels::{sheet_panel, Outline};
 use weldmap::sheet::recognise;
@@ -30,6 +30,24 @@ fn mesh_file(name: &str, size: f64, skin: Skin) -> ShellMesh {
     let welds = weldmap::welds::read(&common::model(&format!("{name}_welds.csv"))).unwrap();
     let faces: Vec<_> = model.faces.iter().collect();
     mesh_sheet(&faces, &welds, &opts(size, skin)).unwrap()
+}
+
+/// The STEP assembly `name` and its welds meshed (each part a sheet's mid-surface), handed to
+/// `check` with the welds.
+fn stack_of(name: &str, check: impl FnOnce(&AssemblyRun, &[weldmap::welds::Weld])) {
+    let path = common::model(&format!("{name}.step"));
+    let models = vec![weldmap::step::read(&path).unwrap()];
+    let welds = weldmap::welds::read(&common::model(&format!("{name}_welds.csv"))).unwrap();
+    let run = mesh_files(
+        std::slice::from_ref(&path),
+        &models,
+        &welds,
+        &opts(5.0, Skin::Mid),
+        &Default::default(),
+        5.0,
+    )
+    .unwrap();
+    check(&run, &welds);
 }
 
 /// The fixtures' mid-surfaces: thickness and area as OpenCASCADE has them, quads only, none
@@ -155,41 +173,32 @@ fn two_touching_solids_are_two_sheets_not_one() {
     let faces: Vec<_> = model.faces.iter().collect();
     let e = recognise(&faces).unwrap_err();
     assert!(e.contains("meets two faces along one edge"), "{e}");
-    let welds = weldmap::welds::read(&common::model("sheet_lap_welds.csv")).unwrap();
     let f = facts("sheet_lap");
-    let models = vec![model];
-    let run = mesh_files(
-        std::slice::from_ref(&path),
-        &models,
-        &welds,
-        &opts(5.0, Skin::Mid),
-        &Default::default(),
-        5.0,
-    )
-    .unwrap();
-    let measured: Vec<f64> = run.measured().into_iter().map(Option::unwrap).collect();
-    let want: Vec<f64> = f["thickness"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert_eq!(measured.len(), 2);
-    for (m, w) in measured.iter().zip(&want) {
-        assert!((m - w).abs() < 1e-9, "{measured:?} against {want:?}");
-    }
-    // a connector per weld, its gap half of each sheet: the mid-surfaces' distance
-    let gap = f["gap"].as_f64().unwrap();
-    assert_eq!(run.mesh.connectors.len(), welds.len());
-    for w in &run.asm.welds {
-        assert_eq!(w.gaps.len(), 1, "{}", w.id);
-        assert!(
-            (w.gaps[0] - gap).abs() < 1e-9,
-            "{}: gap {}",
-            w.id,
-            w.gaps[0]
-        );
-    }
+    stack_of("sheet_lap", |run, welds| {
+        let measured: Vec<f64> = run.measured().into_iter().map(Option::unwrap).collect();
+        let want: Vec<f64> = f["thickness"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(measured.len(), 2);
+        for (m, w) in measured.iter().zip(&want) {
+            assert!((m - w).abs() < 1e-9, "{measured:?} against {want:?}");
+        }
+        // a connector per weld, its gap half of each sheet: the mid-surfaces' distance
+        let gap = f["gap"].as_f64().unwrap();
+        assert_eq!(run.mesh.connectors.len(), welds.len());
+        for w in &run.asm.welds {
+            assert_eq!(w.gaps.len(), 1, "{}", w.id);
+            assert!(
+                (w.gaps[0] - gap).abs() < 1e-9,
+                "{}: gap {}",
+                w.id,
+                w.gaps[0]
+            );
+        }
+    });
 }
 
 /// The deck's PSHELL takes the measured thickness, and `--thickness` overrides it.
@@ -388,35 +397,25 @@ fn a_tapered_sheet_takes_its_thickness_node_by_node() {
 /// the mid-surfaces in stack order, its gaps half of each neighbouring pair's thickness.
 #[test]
 fn three_stacked_sheets_are_joined_in_order() {
-    let path = common::model("sheet_stack3.step");
-    let models = vec![weldmap::step::read(&path).unwrap()];
-    let welds = weldmap::welds::read(&common::model("sheet_stack3_welds.csv")).unwrap();
-    let run = mesh_files(
-        std::slice::from_ref(&path),
-        &models,
-        &welds,
-        &opts(5.0, Skin::Mid),
-        &Default::default(),
-        5.0,
-    )
-    .unwrap();
-    let measured: Vec<f64> = run.measured().into_iter().map(Option::unwrap).collect();
-    for (m, w) in measured.iter().zip([1.0, 1.2, 0.8]) {
-        assert!((m - w).abs() < 1e-9, "{measured:?}");
-    }
-    assert_eq!(run.mesh.connectors.len(), 2 * welds.len());
-    for w in &run.asm.welds {
-        let parts: Vec<usize> = w.joints.iter().map(|j| j.part).collect();
-        let gaps: Vec<f64> = w.gaps.clone();
-        // from the bottom up or the top down, each pair's gap (t1 + t2) / 2
-        let (order, want) = if parts[0] == 0 {
-            (vec![0, 1, 2], [1.1, 1.0])
-        } else {
-            (vec![2, 1, 0], [1.0, 1.1])
-        };
-        assert_eq!(parts, order, "{}", w.id);
-        for (g, x) in gaps.iter().zip(want) {
-            assert!((g - x).abs() < 1e-9, "{}: {gaps:?}", w.id);
+    stack_of("sheet_stack3", |run, welds| {
+        let measured: Vec<f64> = run.measured().into_iter().map(Option::unwrap).collect();
+        for (m, w) in measured.iter().zip([1.0, 1.2, 0.8]) {
+            assert!((m - w).abs() < 1e-9, "{measured:?}");
         }
-    }
+        assert_eq!(run.mesh.connectors.len(), 2 * welds.len());
+        for w in &run.asm.welds {
+            let parts: Vec<usize> = w.joints.iter().map(|j| j.part).collect();
+            let gaps: Vec<f64> = w.gaps.clone();
+            // from the bottom up or the top down, each pair's gap (t1 + t2) / 2
+            let (order, want) = if parts[0] == 0 {
+                (vec![0, 1, 2], [1.1, 1.0])
+            } else {
+                (vec![2, 1, 0], [1.0, 1.1])
+            };
+            assert_eq!(parts, order, "{}", w.id);
+            for (g, x) in gaps.iter().zip(want) {
+                assert!((g - x).abs() < 1e-9, "{}: {gaps:?}", w.id);
+            }
+        }
+    });
 }
