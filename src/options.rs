@@ -106,6 +106,13 @@ pub enum Skin {
 }
 
 impl Skin {
+    pub const ALL: [Skin; 4] = [Skin::Mid, Skin::Outer, Skin::Inner, Skin::All];
+
+    /// The skin of that [`Skin::name`].
+    pub fn named(name: &str) -> Option<Skin> {
+        Skin::ALL.into_iter().find(|s| s.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Skin::Mid => "mid",

@@ -305,7 +305,7 @@ impl<'a> WeldSkips<'a> {
 #[derive(Clone, Debug, Serialize)]
 pub struct SheetReport {
     /// The surface meshed: `mid`, `outer` or `inner`.
-    pub skin: &'static str,
+    pub skin: crate::options::Skin,
     /// Thickness measured across the skins: smallest, mean and largest (model units).
     pub thickness: [f64; 3],
     /// The faces of the larger skin and of the smaller (0-based face indices).

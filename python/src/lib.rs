@@ -113,17 +113,12 @@ impl Opts {
                 )))
             }
         };
-        let skin = match self.skin.as_str() {
-            "mid" => Skin::Mid,
-            "outer" => Skin::Outer,
-            "inner" => Skin::Inner,
-            "all" => Skin::All,
-            k => {
-                return Err(WmError::Options(format!(
-                    "unknown skin '{k}' (mid, outer, inner, all)"
-                )))
-            }
-        };
+        let skin = Skin::named(&self.skin).ok_or_else(|| {
+            WmError::Options(format!(
+                "unknown skin '{}' (mid, outer, inner, all)",
+                self.skin
+            ))
+        })?;
         let opts = MeshOptions {
             size: self.size,
             counts: self.counts,
@@ -325,7 +320,7 @@ fn run_mesh(
         export.metres_per_unit,
     )?;
     let shell = mesh_sheet(&job.faces, &job.welds, &opts).map_err(|e| e.in_file(&files[0]))?;
-    let export = export.with_measured(&[shell.sheet.as_ref().map(|t| t.thickness[1])]);
+    let export = export.with_measured(&[shell.measured_thickness()]);
     let report = job.report(&opts, &shell, None);
     for r in shell.reports.iter().filter(|r| r.is_ok()) {
         for w in &r.warnings {

@@ -64,7 +64,7 @@ pub fn run(
             Some(t) => format!(
                 ", a sheet {:.4} thick ({} skin, thickness {:.4} in the decks)",
                 t.thickness[1],
-                t.skin,
+                t.skin.name(),
                 export_opts.thickness_of(k)
             ),
             None => String::new(),

@@ -195,7 +195,7 @@ fn mesh_file(input: &Input, b: &BatchArgs, opts: &MeshOptions, formats: &[Format
             metres_per_unit: metres,
             ..b.common.export()?
         }
-        .with_measured(&[r.sheet.as_ref().map(|t| t.thickness[1])]);
+        .with_measured(&[r.measured_thickness()]);
         export::write_all(&r.mesh, &eo, &outs, &[])?;
         s.outputs = outs.iter().map(|p| p.display().to_string()).collect();
         s.nodes = r.mesh.nodes.len();

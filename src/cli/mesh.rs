@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 use weldmap::job::assembly::parts_in;
 use weldmap::job::{json_bytes, ShellJob};
+use weldmap::options::Skin;
 use weldmap::shell::deferred::defer_shell;
 use weldmap::step::StepModel;
 use weldmap::{export, mesh_sheet, step, svg, welds, Error, ShellMesh};
@@ -100,7 +101,7 @@ pub fn run(a: &MeshArgs) -> weldmap::Result<ExitCode> {
         extra.push((p.clone(), picture(a, &job, &runs, p)?));
     }
     // a sheet solid's decks take its measured thickness unless --thickness gives one
-    let export_opts = export_opts.with_measured(&[main.sheet.as_ref().map(|s| s.thickness[1])]);
+    let export_opts = export_opts.with_measured(&[main.measured_thickness()]);
     let t_write = Instant::now();
     export::write_all(&main.mesh, &export_opts, &a.output, &extra)?;
     let written: Vec<PathBuf> = extra.into_iter().map(|e| e.0).collect();
@@ -318,9 +319,10 @@ fn print_faces(main: &ShellMesh, file: &Path) {
 /// thickness varies.
 fn print_sheet(s: &weldmap::report::SheetReport, file: &Path, export: &export::ExportOptions) {
     let [lo, mean, hi] = s.thickness;
+    let inner = s.skin == Skin::Inner;
     let what = match s.skin {
-        "mid" => "its mid-surface, the outer skin moved half the thickness inward",
-        "inner" => "its inner skin",
+        Skin::Mid => "its mid-surface, the outer skin moved half the thickness inward",
+        Skin::Inner => "its inner skin",
         _ => "its outer skin",
     };
     let deck = if export.part_thickness.is_empty() {
@@ -330,8 +332,8 @@ fn print_sheet(s: &weldmap::report::SheetReport, file: &Path, export: &export::E
     };
     out!(
         "sheet solid: thickness {mean:.4} (from {lo:.4} to {hi:.4}); meshed {what} ({} faces); {} inner faces and {} strips left out; {deck}",
-        if s.skin == "inner" { s.inner.len() } else { s.outer.len() },
-        if s.skin == "inner" { s.outer.len() } else { s.inner.len() },
+        if inner { s.inner.len() } else { s.outer.len() },
+        if inner { s.outer.len() } else { s.inner.len() },
         s.strips.len(),
     );
     if s.welds_moved > 0 {

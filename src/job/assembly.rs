@@ -130,7 +130,7 @@ impl AssemblyRun<'_> {
         self.asm
             .parts
             .iter()
-            .map(|s| s.sheet.as_ref().map(|t| t.thickness[1]))
+            .map(|s| s.measured_thickness())
             .collect()
     }
 

@@ -39,7 +39,7 @@ pub fn mesh_sheet(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     });
     let index = |ks: &[usize]| -> Vec<usize> { ks.iter().map(|&k| faces[k].index).collect() };
     let report = SheetReport {
-        skin: opts.skin.name(),
+        skin: opts.skin,
         thickness: sheet.thickness,
         outer: index(&sheet.sides[0]),
         inner: index(&sheet.sides[1]),
@@ -92,18 +92,7 @@ fn onto(looks: &[&Look], welds: &[Weld]) -> (Vec<Weld>, usize, f64) {
 
 /// The shell's and each face's quality measured again once the nodes moved.
 fn remeasure(shell: &mut ShellMesh, opts: &MeshOptions) {
-    let mesh = &shell.mesh;
-    let by_name: std::collections::HashMap<&str, usize> = mesh
-        .blocks
-        .iter()
-        .enumerate()
-        .map(|(k, b)| (b.name.as_str(), k))
-        .collect();
-    for r in shell.reports.iter_mut().filter(|r| r.is_ok()) {
-        let name = crate::face::block_name(r.face, r.step_id, r.block);
-        if let Some(&b) = by_name.get(name.as_str()) {
-            r.quality = mesh.quads_summary(mesh.blocks[b].quads.clone(), &opts.limits);
-        }
-    }
-    shell.summary = mesh.quality_summary(&opts.limits).0;
+    let blocks = 0..shell.mesh.blocks.len();
+    crate::shell::remeasure_blocks(&shell.mesh, &mut shell.reports, blocks, opts);
+    shell.summary = shell.mesh.quality_summary(&opts.limits).0;
 }

@@ -192,14 +192,15 @@ fn inward(normals: &[DVec3], h: f64) -> DVec3 {
             distinct.push(n);
         }
     }
+    let crease = |a: DVec3, b: DVec3| -h * (a + b) / (1.0 + a.dot(b)).max(1e-3);
     match distinct.as_slice() {
         [] => DVec3::ZERO,
         [n] => -h * *n,
-        [a, b] => -h * (*a + *b) / (1.0 + a.dot(*b)).max(1e-3),
+        [a, b] => crease(*a, *b),
         [a, b, c, ..] => {
             let m = DMat3::from_cols(*a, *b, *c).transpose();
             if m.determinant().abs() < 1e-6 {
-                -h * (*a + *b) / (1.0 + a.dot(*b)).max(1e-3)
+                crease(*a, *b)
             } else {
                 m.inverse() * DVec3::splat(-h)
             }

@@ -50,6 +50,8 @@ pub(super) struct Look<'a> {
     pub face: &'a Face,
     outer: Vec<DVec2>,
     holes: Vec<Vec<DVec2>>,
+    /// The outer loop's (u,v) box: least and greatest corner.
+    uv: (DVec2, DVec2),
     /// Each loop's samples in 3D (closed from the last back to the first).
     loops: Vec<Vec<DVec3>>,
     /// Each loop's arc length at each sample, and the whole loop's last.
@@ -106,10 +108,15 @@ impl<'a> Look<'a> {
             lo = lo.min(*p);
             hi = hi.max(*p);
         }
+        let uv_box = outer.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), q| (lo.min(*q), hi.max(*q)),
+        );
         let mut look = Look {
             face,
             outer,
             holes,
+            uv: uv_box,
             loops: loops3,
             arcs,
             lo,
@@ -124,10 +131,7 @@ impl<'a> Look<'a> {
     }
 
     fn uv_box(&self) -> (DVec2, DVec2) {
-        self.outer.iter().fold(
-            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
-            |(lo, hi), q| (lo.min(*q), hi.max(*q)),
-        )
+        self.uv
     }
 
     /// Is `uv` inside the trim (the outer loop, no hole)?

@@ -63,17 +63,7 @@ pub(super) fn relax_block_corners(
     }
     mesh.quality.clear();
     mesh.distortion.clear();
-    let names: HashMap<&str, usize> = touched
-        .iter()
-        .map(|&b| (mesh.blocks[b].name.as_str(), b))
-        .collect();
-    for (r, face) in reports.iter_mut().zip(faces) {
-        if let Some(&b) = names.get(crate::face::face_name(face).as_str()) {
-            if r.is_ok() && r.face == face.index && r.block == face.block {
-                r.quality = mesh.quads_summary(mesh.blocks[b].quads.clone(), &opts.limits);
-            }
-        }
-    }
+    super::remeasure_blocks(mesh, reports, touched, opts);
 }
 
 /// Smooth the nodes of `quads` (one face's blocks) within [`RINGS`] of an inner node that is

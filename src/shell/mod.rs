@@ -50,7 +50,34 @@ pub struct ShellMesh {
     pub sheet: Option<crate::report::SheetReport>,
 }
 
+/// The quality of the face reports whose block is among `which` (indices into
+/// `mesh.blocks`), measured again on `mesh` once its nodes moved; a report finds its block by
+/// name ([`crate::face::block_name`]).
+pub(crate) fn remeasure_blocks(
+    mesh: &QuadMesh,
+    reports: &mut [FaceReport],
+    which: impl IntoIterator<Item = usize>,
+    opts: &MeshOptions,
+) {
+    let names: std::collections::HashMap<&str, usize> = which
+        .into_iter()
+        .map(|b| (mesh.blocks[b].name.as_str(), b))
+        .collect();
+    for r in reports.iter_mut().filter(|r| r.is_ok()) {
+        let name = crate::face::block_name(r.face, r.step_id, r.block);
+        if let Some(&b) = names.get(name.as_str()) {
+            r.quality = mesh.quads_summary(mesh.blocks[b].quads.clone(), &opts.limits);
+        }
+    }
+}
+
 impl ShellMesh {
+    /// A sheet solid's measured mean thickness (None for faces meshed as they are): what
+    /// its decks take unless a thickness is given.
+    pub fn measured_thickness(&self) -> Option<f64> {
+        self.sheet.as_ref().map(|s| s.thickness[1])
+    }
+
     /// Nodes, quads and triangles of the shell: its mesh's, or its reports' when the mesh was
     /// written as it was made and not kept (a deferred grid, [`deferred`]).
     pub fn counts(&self) -> [usize; 3] {
