@@ -17,6 +17,12 @@ fn run(name: &str, size: f64) -> (Vec<Face>, usize, ShellMesh) {
 }
 
 fn check(name: &str, size: f64, max_failing: f64) {
+    check_with(name, size, max_failing, 0.9);
+}
+
+/// [`check`], with at least `on_node` of the welds on nodes of their own (the others on a
+/// block side's node within the edge tolerance, or merged).
+fn check_with(name: &str, size: f64, max_failing: f64, on_node: f64) {
     let (faces, n_welds, shell) = run(name, size);
     let m = &shell.mesh;
     assert!(shell.failed.is_empty(), "{name}: {:?}", shell.failed);
@@ -54,7 +60,7 @@ fn check(name: &str, size: f64, max_failing: f64) {
         );
     }
     assert!(
-        placements.on_node * 10 >= 9 * n_welds,
+        placements.on_node as f64 >= on_node * n_welds as f64,
         "{name}: {placements:?}"
     );
     // element centres on the surface of their face, within 0.1 × size
@@ -133,3 +139,16 @@ fn the_pan_with_a_rim_flange_meshes_well_below_its_blend_depth() {
         check("pan_flange", size, 0.01);
     }
 }
+
+/// Regression (random pan 18 of `scripts/random_pans.py`, a near-square pan): the bottom's
+/// rounded rectangle of lines and arcs has several equally good corner sets for its O-grid,
+/// and the one taken, [2, 4, 6, 7], cut one arc twice, 6e-5 apart. The sliver block between
+/// the two cuts carried its rows round the pan: 17 % of the elements failed, 20 nodes were
+/// doubled and 8 edges were in three quads. The O-grid now takes the first equal set whose
+/// cuts are apart.
+#[test]
+fn a_near_square_pan_cuts_each_corner_once() {
+    // its welds were drawn at random: 2 of 17 lie within the edge tolerance of a block side
+    check_with("random_pan_18", 8.0, 0.01, 0.8);
+}
+

@@ -34,6 +34,10 @@ const RING_SLACK: f64 = 0.05;
 /// block's sides (room for its washer's box).
 const HOLE_CLEAR: f64 = 1.0;
 
+/// An O-grid's cut inside an edge keeps at least this many element sizes from the loop's
+/// vertices (the stamped pan's R5 bottom corners are cut 0.49 sizes from theirs at size 8).
+const CUT_CLEAR: f64 = 0.3;
+
 /// How a face is to be meshed, as `inspect` reports it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Layout {
@@ -177,7 +181,32 @@ fn o_grid(
     size: f64,
     may_cut: &dyn Fn(usize) -> bool,
 ) -> Option<(Layout, Split)> {
-    let (cs, at_v) = smooth_corners(face, &outer)?;
+    let (sets, at_v) = smooth_corner_sets(face, &outer)?;
+    // of the equally good corner sets, the first whose four cuts are apart: two corners whose
+    // turn middles fall on the same fillet would cut it twice, a sliver block between
+    let (cs, at) = sets.iter().find_map(|&cs| {
+        let at: Vec<(usize, f64)> = cs
+            .iter()
+            .map(|&v| turn_middle(face, &outer, &at_v, v))
+            .collect();
+        let n = outer.pts.len();
+        let p = |k: usize| {
+            let (m, f) = at[k];
+            outer.pts[m].p.lerp(outer.pts[(m + 1) % n].p, f)
+        };
+        let apart = (0..4).all(|k| p(k).distance(p((k + 1) % 4)) >= 0.5 * size);
+        // a cut inside a fillet much shorter than a size leaves pieces whose nodes run on as
+        // thin rows through every block of the chain (a bottom with two holes and R1.5
+        // corners: 6 % failing): such a face is better filled
+        let vertices = || outer.vertex_at.iter().map(|&i| outer.pts[i].p);
+        let clear = (0..4).all(|k| {
+            let d = vertices()
+                .map(|v| v.distance(p(k)))
+                .fold(f64::INFINITY, f64::min);
+            d < 1e-9 * size || d >= CUT_CLEAR * size
+        });
+        (apart && clear).then_some((cs, at))
+    })?;
     let side = |k: usize| outer.chain(cs[k], cs[(k + 1) % 4]).length();
     let w = 0.5 * (side(0) + side(2)).min(side(1) + side(3));
     if 0.25 * w < size {
@@ -185,7 +214,7 @@ fn o_grid(
     }
     let depth = size.max(0.5 * min_radius(face, &outer)).min(0.25 * w);
     // a fillet's middle is cut inside its edge, when no other face shares it
-    let (at, cut_edges) = cut_points(face, &outer, &at_v, cs, may_cut)?;
+    let cut_edges = edges_cut(&outer, &at, may_cut)?;
     let inner_uv = inner_corners(face, &outer, &at, depth);
     let layout = Layout::OGrid {
         corners: cs,

@@ -47,13 +47,9 @@ pub(super) fn turning(face: &Face, lp: &SampledLoop, angles: &[f64]) -> (Vec<f64
     (at_vertex, along)
 }
 
-/// The four vertices that split the loop into sides turning as near 90° each as possible (a
-/// corner's own turning counted half to each of its sides), and that sum of squares.
-pub(super) fn four_by_turning(at_vertex: &[f64], along: &[f64]) -> Option<([usize; 4], f64)> {
-    four_sets(at_vertex, along).into_iter().next()
-}
-
-/// Every choice of four vertices with its cost (see [`four_by_turning`]), best first.
+/// Every choice of four vertices that split the loop into sides, with its cost: the sum of
+/// squares of each side's turning (a corner's own turning counted half to each of its sides)
+/// less 90°; best first.
 pub(super) fn four_sets(at_vertex: &[f64], along: &[f64]) -> Vec<([usize; 4], f64)> {
     let nv = at_vertex.len();
     if !(4..=MAX_SEARCH).contains(&nv) {
@@ -272,18 +268,36 @@ pub(super) fn oriented_loops(face: &Face) -> Option<(SampledLoop, Vec<SampledLoo
     Some((outer, holes))
 }
 
-/// Corners by turning, when they are needed: None when the face's own corners serve (at
-/// least four vertices with no smooth one among the best four) or no good four exist.
-pub(super) fn smooth_corners(face: &Face, lp: &SampledLoop) -> Option<([usize; 4], Vec<f64>)> {
+/// Corner sets this close (squared radians) to the best are as good: an O-grid takes the first
+/// of them whose cuts are apart (`smooth_corner_sets`).
+pub(super) const CORNER_SLACK: f64 = 1e-3;
+
+/// Corners by turning, when they are needed: the choices of four vertices as good as the best
+/// (best first), with each vertex's turning; None when the face's own corners serve (at least
+/// four vertices with no smooth one among the best four) or no good four exist. A rounded
+/// rectangle of lines and arcs has several equal choices ([0, 2, 4, 6], [1, 3, 5, 7], but also
+/// [2, 4, 6, 7], whose last two cut the same arc at its middle).
+pub(super) fn smooth_corner_sets(
+    face: &Face,
+    lp: &SampledLoop,
+) -> Option<(Vec<[usize; 4]>, Vec<f64>)> {
     let angles = vertex_angles(face, lp);
-    let (at, cs) = if angles.len() == 4 {
+    let (at, sets) = if angles.len() == 4 {
         // four vertices are the only four: the turning along the edges cannot choose others
-        (at_vertices(&angles), [0, 1, 2, 3])
+        (at_vertices(&angles), vec![[0, 1, 2, 3]])
     } else {
         let (at, along) = turning(face, lp, &angles);
-        let (cs, _) = four_by_turning(&at, &along)?;
-        (at, cs)
+        let all = four_sets(&at, &along);
+        let best = all.first()?.1;
+        let sets = all
+            .into_iter()
+            .take_while(|s| s.1 <= best + CORNER_SLACK)
+            .map(|s| s.0)
+            .collect();
+        (at, sets)
     };
-    let smooth = cs.iter().any(|&v| (angles[v] - 180.0).abs() < SMOOTH_DEG);
-    smooth.then_some((cs, at))
+    let smooth = sets[0]
+        .iter()
+        .any(|&v| (angles[v] - 180.0).abs() < SMOOTH_DEG);
+    smooth.then_some((sets, at))
 }
