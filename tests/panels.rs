@@ -152,3 +152,30 @@ fn a_near_square_pan_cuts_each_corner_once() {
     check_with("random_pan_18", 8.0, 0.01, 0.8);
 }
 
+/// Regression (random pan 21 of `scripts/random_pans.py`): the bottom with its hole is
+/// filled, and every edge of its outer loop is a neighbour's (mapped walls and fillets, filled
+/// corner blends), 253 nodes in all; no all-quad fill closes an odd loop, so the face was not
+/// meshed. The plan now gives one mapped neighbour's chain one more element.
+#[test]
+fn a_filled_face_inside_meshed_neighbours_gets_an_even_loop() {
+    let size = 5.0;
+    let (faces, _, shell) = run("random_pan_21", size);
+    let m = &shell.mesh;
+    assert!(shell.failed.is_empty(), "{:?}", shell.failed);
+    assert!(m.tris.is_empty(), "{} triangles", m.tris.len());
+    let edges = common::edge_uses(&m.quads);
+    assert!(edges.values().all(|&n| n <= 2), "an edge in 3 quads");
+    // (one corner of this pan is not conforming yet, and is not this test's: the bottom's arc
+    // there runs 0.04 mm past the blend's, to a second vertex, so the two fills divide it
+    // apart; issue #29)
+    let bottom = faces
+        .iter()
+        .find(|f| f.loops.len() == 2)
+        .expect("the holed bottom");
+    let rep = shell
+        .reports
+        .iter()
+        .find(|r| r.face == bottom.index)
+        .expect("its report");
+    assert_eq!(rep.layout, Some(weldmap::report::FaceLayout::QuadFill));
+}

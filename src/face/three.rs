@@ -85,7 +85,13 @@ fn patches(
     let split: [(DVec2, DVec3); 3] =
         std::array::from_fn(|k| sides[k].exact_at(frac[k], surf, face));
     let center = (split[0].0 + split[1].0 + split[2].0) / 3.0;
-    let spokes: [Chain; 3] = std::array::from_fn(|k| Chain::uv_line(surf, split[k].0, center, 64));
+    // a spoke starts at its split's point on the edge, not at the surface's point at its
+    // (u,v): an edge 3e-4 off its B-spline blend left the split's node twice, a crack
+    let spokes: [Chain; 3] = std::array::from_fn(|k| {
+        let mut c = Chain::uv_line(surf, split[k].0, center, 64);
+        c.pts[0].p = split[k].1;
+        Chain::new(c.pts)
+    });
     let even = |c: usize| (0..=c).map(|i| i as f64 / c as f64).collect::<Vec<_>>();
     (0..3)
         .map(|k| {

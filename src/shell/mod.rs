@@ -16,7 +16,7 @@ pub use plan::{plan_shell, plan_shell_solo};
 
 use crate::cad::welds::Weld;
 use crate::error::{panic_message, Error, Result};
-use crate::face::fill::{fill_face, fill_quads, FillOptions};
+use crate::face::fill::{self, fill_face, fill_quads, FillOptions};
 use crate::face::{mesh_face_planned, ms_since};
 use crate::geometry::model::Face;
 use crate::mesh::quality::{tri_summary, QualitySummary, TriSummary};
@@ -195,7 +195,23 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     let faces: Vec<&Face> = split.iter().collect();
     let faces = &faces[..];
     let per_face = assign_welds(faces, welds);
-    let (results, plan_ms) = mesh_until_stable(faces, &per_face, opts);
+    let (mut results, mut plan_ms) = mesh_until_stable(faces, &per_face, opts);
+    refill_misfits(faces, &mut results, opts);
+    // a face to fill inside mapped neighbours needs an even count round each loop: one of
+    // their chains takes one more element, and the shell is planned again
+    let mut bumped: Option<MeshOptions> = None;
+    for _ in 0..PARITY_ROUNDS {
+        let o = bumped.as_ref().unwrap_or(opts);
+        let Some(at) = parity_bump(faces, &results, o) else {
+            break;
+        };
+        let mut next = o.clone();
+        next.chain_counts.push(at);
+        let (r, ms) = mesh_until_stable(faces, &per_face, &next);
+        (results, plan_ms) = (r, plan_ms + ms);
+        refill_misfits(faces, &mut results, opts);
+        bumped = Some(next);
+    }
     let mut shell = ShellMesh {
         method: opts.method,
         smooth: opts.smooth,
@@ -236,7 +252,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
         return Err(shell.failed.remove(0));
     }
     if faces.len() > 1 {
-        merge_shared_nodes(&mut shell, opts);
+        merge_shared_nodes(&mut shell, faces, opts);
         if opts.method == Method::Constrained {
             block_corners::relax_block_corners(&mut shell.mesh, faces, &mut shell.reports, opts);
         }
@@ -246,6 +262,147 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     }
     finish_stats(&mut shell, welds, opts);
     Ok(shell)
+}
+
+/// A face the shell plan could not count with its neighbours (3-sided: the tri-primitive
+/// split takes counts of its own; a side shared only in part, [`plan::PARTIAL_SIDE`]) whose
+/// mesh does not have its meshed neighbours' nodes along their shared edges is filled
+/// instead, to their nodes. The larger of such faces are checked first and, where they fit,
+/// kept for the smaller to fit: a corner blend that is a triangle had 2 elements along a side
+/// whose neighbour had 3, a crack.
+fn refill_misfits(faces: &[&Face], results: &mut [FaceResult], opts: &MeshOptions) {
+    use crate::report::FaceLayout;
+    if opts.fallback == Fallback::None || faces.len() < 2 {
+        return;
+    }
+    let unplanned = |r: &FaceResult| {
+        matches!(r, Ok((_, rep)) if rep.layout == Some(FaceLayout::TriSplit)
+            || rep.warnings.iter().any(|w| w.starts_with(plan::PARTIAL_SIDE)))
+    };
+    let mut todo: Vec<usize> = (0..faces.len())
+        .filter(|&k| unplanned(&results[k]))
+        .collect();
+    if todo.is_empty() {
+        return;
+    }
+    let segments = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
+        let b = m.boundary_edges();
+        b.into_iter()
+            .map(|[a, b]| [m.nodes[a], m.nodes[b]])
+            .collect()
+    };
+    let mut fixed: Vec<[DVec3; 2]> = vec![];
+    for (k, r) in results.iter().enumerate() {
+        if let (Ok((m, _)), false) = (r, todo.contains(&k)) {
+            fixed.extend(segments(m));
+        }
+    }
+    let quads = |r: &FaceResult| r.as_ref().map_or(0, |(m, _)| m.quads.len());
+    todo.sort_by_key(|&k| std::cmp::Reverse(quads(&results[k])));
+    for k in todo {
+        let Ok((m, _)) = &results[k] else { continue };
+        let Ok(size) = fill_size(opts, faces[k]) else {
+            continue;
+        };
+        if fill::fits_neighbours(faces[k], m, &fixed, size) {
+            fixed.extend(segments(m));
+        } else {
+            results[k] = Err(Error::Unmappable {
+                face: faces[k].label(),
+                what: "its neighbours' nodes do not fit its own counts (3-sided, or a side shared in part)".into(),
+            });
+        }
+    }
+}
+
+/// Times the shell is planned again for a filled face's odd loop.
+const PARITY_ROUNDS: usize = 6;
+
+/// For the first loop of a face to fill that its mapped neighbours close with an odd count
+/// (no all-quad fill can mesh it), a chain count one more: a neighbour's side along one of
+/// the loop's edges, as `MeshOptions::chain_counts` names it (a side's middle point), and the
+/// count its pair had plus one. None when every such loop is even or has no such side left.
+fn parity_bump(
+    faces: &[&Face],
+    results: &[FaceResult],
+    opts: &MeshOptions,
+) -> Option<(DVec3, usize)> {
+    use crate::tfi::sides::{analyse, Sides};
+    if opts.fallback != Fallback::Quad || faces.len() < 2 {
+        return None;
+    }
+    let to_fill: Vec<usize> = (0..faces.len())
+        .filter(|&k| matches!(results[k], Err(Error::Unmappable { .. })))
+        .collect();
+    if to_fill.is_empty() {
+        return None;
+    }
+    // the mapped faces' boundary segments, with the face each is of
+    let mut segments: Vec<(usize, [DVec3; 2])> = vec![];
+    for (k, r) in results.iter().enumerate() {
+        if let Ok((m, _)) = r {
+            let b = m.boundary_edges();
+            segments.extend(b.into_iter().map(|[a, b]| (k, [m.nodes[a], m.nodes[b]])));
+        }
+    }
+    // and the fills before each face to fill, as they will be made (in face order)
+    let mut fixed: Vec<[DVec3; 2]> = segments.iter().map(|s| s.1).collect();
+    let scale = faces
+        .iter()
+        .flat_map(|f| f.vertices.iter())
+        .fold(0.0f64, |a, p| a.max(p.length()))
+        .max(1.0);
+    let taken = |p: DVec3| {
+        opts.chain_counts
+            .iter()
+            .any(|c| c.0.distance(p) <= 1e-9 * scale)
+    };
+    for k in to_fill {
+        let Ok(size) = fill_size(opts, faces[k]) else {
+            continue;
+        };
+        for lp in fill::odd_loops(faces[k], &fixed, size) {
+            for m in lp {
+                // the mapped face whose boundary passes nearest the edge's middle
+                let near = segments
+                    .iter()
+                    .min_by(|a, b| seg_distance(m, a.1).total_cmp(&seg_distance(m, b.1)));
+                let Some(&(j, _)) = near else { continue };
+                let Ok((_, rep)) = &results[j] else { continue };
+                let an = analyse(faces[j], opts.corners.as_deref());
+                let Ok(Sides::Four { p, q, r, s, .. }) = &an.sides else {
+                    continue;
+                };
+                let sides = [p, q, r, s];
+                let on = (0..4).min_by(|&a, &b| {
+                    let d = |i: usize| {
+                        sides[i]
+                            .point_at(sides[i].nearest_fraction(m))
+                            .p
+                            .distance(m)
+                    };
+                    d(a).total_cmp(&d(b))
+                });
+                let Some(pair) = on.map(|i| i / 2) else {
+                    continue;
+                };
+                let mid = sides[2 * pair].point_at(0.5).p;
+                if taken(mid) || rep.counts.len() != 2 {
+                    continue;
+                }
+                return Some((mid, rep.counts[pair] + 1));
+            }
+        }
+        fixed.extend(fill::boundary_segments(faces[k], &fixed, size).unwrap_or_default());
+    }
+    None
+}
+
+/// Distance from `p` to the segment `s`.
+fn seg_distance(p: DVec3, s: [DVec3; 2]) -> f64 {
+    let d = s[1] - s[0];
+    let t = ((p - s[0]).dot(d) / d.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    p.distance(s[0] + t * d)
 }
 
 /// Run `f` for `face`; a panic inside becomes that face's internal error, so the others go on.
@@ -380,10 +537,15 @@ fn fill_unmappable(
 }
 
 /// Faces that share an edge share its nodes: one node each, the welds' nodes renumbered.
-fn merge_shared_nodes(shell: &mut ShellMesh, opts: &MeshOptions) {
+fn merge_shared_nodes(shell: &mut ShellMesh, faces: &[&Face], opts: &MeshOptions) {
     let all = &mut shell.mesh;
     if all.nodes.is_empty() {
         return;
+    }
+    if let Some(size) = opts.size {
+        let close =
+            crate::tfi::seeding::SLIVER * crate::options::Tolerances::for_size(size, opts).merge;
+        snap_to_vertices(all, faces, close);
     }
     let (lo, hi) = all.nodes.iter().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
@@ -395,6 +557,84 @@ fn merge_shared_nodes(shell: &mut ShellMesh, opts: &MeshOptions) {
     let map = all.merge_coincident_boundary((JOIN_TOL * (hi - lo).length()).max(ends));
     for w in shell.reports.iter_mut().flat_map(|r| r.welds.iter_mut()) {
         w.node = map[w.node];
+    }
+}
+
+/// A face's boundary node within `close` of a CAD vertex that another face has a node on,
+/// where its own face has none, moves onto the vertex. Two pieces' ends of one chain within
+/// the sliver distance are one node ([`crate::tfi::seeding::merge_with_solo`]), at one face's
+/// vertex; the other face's node sat beside its own vertex, 0.03 mm off at size 5 (a crack).
+fn snap_to_vertices(mesh: &mut QuadMesh, faces: &[&Face], close: f64) {
+    use rustc_hash::FxHashMap;
+    let tol = 1e-3 * close;
+    let cell = |p: DVec3| (p / close).floor().as_ivec3();
+    let mut boundary = vec![false; mesh.nodes.len()];
+    for [a, b] in mesh.boundary_edges() {
+        boundary[a] = true;
+        boundary[b] = true;
+    }
+    let mut grid: FxHashMap<glam::IVec3, Vec<usize>> = FxHashMap::default();
+    for (i, &p) in mesh.nodes.iter().enumerate().filter(|&(i, _)| boundary[i]) {
+        grid.entry(cell(p)).or_default().push(i);
+    }
+    let block_of: Vec<usize> = {
+        let mut out = vec![usize::MAX; mesh.nodes.len()];
+        for (b, blk) in mesh.blocks.iter().enumerate() {
+            out[blk.nodes.clone()].fill(b);
+        }
+        out
+    };
+    let mut vertices: Vec<DVec3> = faces
+        .iter()
+        .flat_map(|f| f.vertices.iter().copied())
+        .collect();
+    vertices.sort_by(|a, b| {
+        a.to_array()
+            .partial_cmp(&b.to_array())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    vertices.dedup_by(|a, b| a.distance(*b) <= tol);
+    let at_vertex = |p: DVec3| {
+        let c = cell(p);
+        vertices
+            .iter()
+            .any(|v| (cell(*v) - c).abs().max_element() <= 1 && v.distance(p) <= tol)
+    };
+    let mut moves = vec![];
+    for &v in &vertices {
+        let c = cell(v);
+        let mut near = vec![];
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    if let Some(list) = grid.get(&(c + glam::IVec3::new(dx, dy, dz))) {
+                        near.extend(
+                            list.iter()
+                                .copied()
+                                .filter(|&i| mesh.nodes[i].distance(v) <= close),
+                        );
+                    }
+                }
+            }
+        }
+        let on: Vec<usize> = near
+            .iter()
+            .copied()
+            .filter(|&i| mesh.nodes[i].distance(v) <= tol)
+            .collect();
+        if on.is_empty() {
+            continue;
+        }
+        for &i in &near {
+            let p = mesh.nodes[i];
+            let own = on.iter().any(|&j| block_of[j] == block_of[i]);
+            if p.distance(v) > tol && !own && !at_vertex(p) {
+                moves.push((i, v));
+            }
+        }
+    }
+    for (i, v) in moves {
+        mesh.nodes[i] = v;
     }
 }
 

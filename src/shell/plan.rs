@@ -20,6 +20,11 @@ use crate::tfi::sides::{analyse, Analysis, Sides};
 use std::collections::{BTreeSet, HashMap};
 use std::sync::Arc;
 
+/// How a face's plan warning begins when a neighbour shares only part of one of its sides and
+/// their counts were not planned together (the shell then fills the smaller if they do not
+/// conform).
+pub const PARTIAL_SIDE: &str = "shares only part of a side with";
+
 /// Plan conforming counts for a shell. Faces that are not 4-sided, or whose sizes cannot be
 /// set, get None and are meshed on their own.
 pub fn plan_shell(
@@ -83,10 +88,12 @@ pub fn plan_shell_solo(
     }
 
     for l in &links.links {
-        let tol = seeds.get(&l.long.root).map_or(JOIN_TOL, |s| s.end_tol());
+        let long = seeds.get(&l.long.root);
+        let tol = long.map_or(JOIN_TOL, |s| s.end_tol());
+        let reach = long.map_or(JOIN_TOL, |s| s.sliver_tol());
         if let Some(ys) = params
             .get(&l.long.root)
-            .and_then(|p| piece_params(p, l, tol))
+            .and_then(|p| piece_params(p, l, tol, reach))
         {
             params.insert(l.piece.root, ys);
             // the long chain's welds in the piece's coordinate (only the piece's own are used)
@@ -260,6 +267,13 @@ impl ChainSeeds {
     /// Piece ends this close (a fraction of the chain) are one node ([`END_MERGE`]).
     fn end_tol(&self) -> f64 {
         (END_MERGE * self.size / self.longer.max(f64::MIN_POSITIVE)).max(JOIN_TOL)
+    }
+
+    /// Soft points this close (a fraction of the chain) are one node whatever they are
+    /// ([`crate::tfi::seeding::SLIVER`] × the merge tolerance): two pieces' ends among them.
+    fn sliver_tol(&self) -> f64 {
+        let close = crate::tfi::seeding::SLIVER * self.merge_tol;
+        (close / self.longer.max(f64::MIN_POSITIVE)).max(self.end_tol())
     }
 
     /// The pieces' ends, sorted; ends of different pieces this close are one (the CAD's vertex
@@ -542,12 +556,24 @@ fn absorb_piece(seeds: &mut HashMap<usize, ChainSeeds>, l: &Link) {
 }
 
 /// The long chain's nodes within the piece of `l`, in the piece chain's coordinate.
-fn piece_params(long: &[f64], l: &Link, tol: f64) -> Option<Vec<f64>> {
+fn piece_params(long: &[f64], l: &Link, tol: f64, reach: f64) -> Option<Vec<f64>> {
     let (x0, x1) = (l.x0, l.x1);
-    let (lo, hi) = (x0.min(x1), x0.max(x1));
-    let mut ys: Vec<f64> = long
+    let xs: Vec<f64> = long.iter().map(|&u| l.long.to_chain(u)).collect();
+    // an end with no node of the long chain on it lost it to another member's piece end
+    // within the sliver distance (the seeding keeps one node of the two): the piece ends at
+    // that node, which its face's vertex takes, and keeps every node between
+    let end = |x: f64| {
+        let near = xs
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - x).abs().total_cmp(&(b - x).abs()));
+        near.filter(|n| (n - x).abs() > tol && (n - x).abs() <= reach)
+            .unwrap_or(x)
+    };
+    let (lo, hi) = (end(x0.min(x1)), end(x0.max(x1)));
+    let mut ys: Vec<f64> = xs
         .iter()
-        .map(|&u| l.long.to_chain(u))
+        .copied()
         .filter(|&x| x >= lo - tol && x <= hi + tol)
         .map(|x| l.piece.to_chain(((x - x0) / (x1 - x0)).clamp(0.0, 1.0)))
         .collect();
@@ -590,7 +616,7 @@ fn face_plan(
         .filter(|&&g| !links.tiled.contains(&(f.min(g), f.max(g))))
         .map(|&g| {
             format!(
-                "shares only part of a side with {} (a side of one ends inside a side of the other): their counts cannot be planned together and the meshes do not conform there",
+                "{PARTIAL_SIDE} {} (a side of one ends inside a side of the other): their counts cannot be planned together and the meshes do not conform there",
                 faces[g].label()
             )
         })

@@ -157,6 +157,95 @@ impl FillOptions {
         }
     }
 }
+
+/// The boundary segments the all-quad fill of `face` will have (its loops' nodes, each loop
+/// even where its own edges allow), or None when it has no such boundary.
+pub fn boundary_segments(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Option<Vec<[DVec3; 2]>> {
+    let b = Boundary::of(face, fixed, size, true).ok()?;
+    Some(
+        b.constraints
+            .iter()
+            .map(|&[i, j]| [b.nodes[i].p, b.nodes[j].p])
+            .collect(),
+    )
+}
+
+/// Whether `mesh` (of `face` alone) has its mapped neighbours' nodes (`fixed`) on every edge
+/// they meshed, and no others there: a face meshed on its own counts (the tri-primitive
+/// split) conforms only where they agree.
+pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size: f64) -> bool {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let loops = sample_loops(face);
+    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+    );
+    let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+    // the merge of shared nodes joins nodes this near
+    let join = tol.max(1.25 * crate::options::END_MERGE * size);
+    let mut own: Vec<DVec3> = vec![];
+    for [a, b] in mesh.boundary_edges() {
+        own.push(mesh.nodes[a]);
+        own.push(mesh.nodes[b]);
+    }
+    own.sort_by(|a, b| {
+        a.to_array()
+            .partial_cmp(&b.to_array())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    own.dedup_by(|a, b| a.distance(*b) <= tol);
+    loops.iter().all(|lp| {
+        let ne = lp.vertex_at.len();
+        (0..ne).all(|k| {
+            let chain = lp.chain(k, (k + 1) % ne);
+            let (theirs, mine) = edge_nodes(&chain, surf, face, fixed, size, ne == 1, tol, 0);
+            if mine {
+                return true;
+            }
+            let bx = chain_box(&chain, join);
+            let end = chain.point_at(1.0).p;
+            let on: Vec<DVec3> = own
+                .iter()
+                .copied()
+                .filter(|&p| {
+                    p.distance(end) > join && on_chain(&chain, bx, surf, face, p, join).is_some()
+                })
+                .collect();
+            on.len() == theirs.len()
+                && theirs
+                    .iter()
+                    .all(|t| on.iter().any(|p| p.distance(t.p) <= join))
+        })
+    })
+}
+
+/// The loops of `face` whose every edge its meshed neighbours took (`fixed`) with an odd
+/// count of segments in all: no all-quad fill closes such a loop, and only a neighbour's
+/// chain can give it one more. Each loop as the middle points of its edges.
+pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>> {
+    let surf: &dyn FaceSurface = face.surface.as_ref();
+    let loops = sample_loops(face);
+    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+    );
+    let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+    let mut out = vec![];
+    for lp in loops.iter().filter(|l| l.closes && l.pts.len() >= 2) {
+        let ne = lp.vertex_at.len();
+        let chains: Vec<Chain> = (0..ne).map(|k| lp.chain(k, (k + 1) % ne)).collect();
+        let edges: Vec<(Vec<Node>, bool)> = chains
+            .iter()
+            .map(|c| edge_nodes(c, surf, face, fixed, size, ne == 1, tol, 0))
+            .collect();
+        let total: usize = edges.iter().map(|e| e.0.len()).sum();
+        if total % 2 == 1 && edges.iter().all(|e| !e.1) {
+            out.push(chains.iter().map(|c| c.point_at(0.5).p).collect());
+        }
+    }
+    out
+}
+
 /// The boundary of a face to fill: its sampled loops and the nodes along them.
 pub(super) struct Boundary {
     pub(super) loops: Vec<crate::geometry::param::SampledLoop>,
