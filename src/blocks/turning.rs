@@ -274,7 +274,8 @@ pub(super) const CORNER_SLACK: f64 = 1e-3;
 
 /// Corners by turning, when they are needed: the choices of four vertices as good as the best
 /// (best first), with each vertex's turning; None when the face's own corners serve (at least
-/// four vertices with no smooth one among the best four) or no good four exist. A rounded
+/// four vertices with no smooth one among the best four), no good four exist, or the loop
+/// turns back by more than [`SMOOTH_DEG`] at a vertex or along an edge. A rounded
 /// rectangle of lines and arcs has several equal choices ([0, 2, 4, 6], [1, 3, 5, 7], but also
 /// [2, 4, 6, 7], whose last two cut the same arc at its middle).
 pub(super) fn smooth_corner_sets(
@@ -282,11 +283,16 @@ pub(super) fn smooth_corner_sets(
     lp: &SampledLoop,
 ) -> Option<(Vec<[usize; 4]>, Vec<f64>)> {
     let angles = vertex_angles(face, lp);
+    let (at, along) = turning(face, lp, &angles);
+    // a loop that turns back (an L's inner corner) has no inner block to ring
+    let back = -SMOOTH_DEG.to_radians();
+    if at.iter().chain(&along).any(|&t| t < back) {
+        return None;
+    }
     let (at, sets) = if angles.len() == 4 {
         // four vertices are the only four: the turning along the edges cannot choose others
         (at_vertices(&angles), vec![[0, 1, 2, 3]])
     } else {
-        let (at, along) = turning(face, lp, &angles);
         let all = four_sets(&at, &along);
         let best = all.first()?.1;
         let sets = all
