@@ -55,7 +55,8 @@ def drafted_box(lx, ly, depth, draft, rv, rb):
 
 
 def pan(seed):
-    """The pan of a seed: its shell, weld points and size, and what it is made of."""
+    """The pan of a seed: its shell, weld points, size, what it is made of and its holes
+    (x, y, r)."""
     rng = random.Random(seed)
     while True:
         # OpenCASCADE cannot fillet every draw: draw again from the same stream
@@ -116,11 +117,11 @@ def pan(seed):
     welds = onto_shell(shell, pts)
     what = (f"{lx:.0f}x{ly:.0f}x{depth:.0f} draft {draft:.1f} Rv {rv:.1f} Rb {rb:.1f}"
             f"{f' flange {flange:.0f}' if flange else ''} holes {len(holes)} size {size:g}")
-    return shell, welds, size, what
+    return shell, welds, size, what, holes
 
 
 def run(weldmap, seed, tmp):
-    shell, welds, size, what = pan(seed)
+    shell, welds, size, what, holes = pan(seed)
     step = os.path.join(tmp, f"pan{seed}.step")
     csv = os.path.join(tmp, f"pan{seed}_welds.csv")
     cq.exporters.export(shell, step)
@@ -143,6 +144,10 @@ def run(weldmap, seed, tmp):
     row.update(measure(m.points, m.cells, shell, sample=4000))
     row.update(conformity(m.points, m.cells, shell, size))
     placed = [w.get("placement") for f in report.get("faces", []) for w in f.get("welds", [])]
+    # holes of radius >= size / 2, and washers of two rings or more round them
+    row["holes"] = sum(1 for *_, r in holes if r >= 0.5 * size)
+    row["washers"] = sum(1 for f in report.get("faces", []) for w in (f.get("washers") or [])
+                         if w.get("rings", 0) >= 2)
     row["welds"] = len(welds)
     row["welds_off_rule"] = sum(1 for w in placed if w not in ("on-node", "on-boundary", "merged"))
     row["welds_unplaced"] = len(welds) - len(placed)
@@ -177,7 +182,7 @@ def main():
         models = os.path.join(os.path.dirname(HERE), "models")
         for spec in a.fixture:
             seed, name = spec.split(":")
-            shell, welds, size, what = pan(int(seed))
+            shell, welds, size, what, _ = pan(int(seed))
             cq.exporters.export(shell, os.path.join(models, f"{name}.step"))
             with open(os.path.join(models, f"{name}_welds.csv"), "w") as f:
                 f.write(f"# welds of random pan {seed} ({what}), written by scripts/random_pans.py\n")
@@ -197,7 +202,10 @@ def main():
               f"{100 * row.get('failing_share', 0):5.2f} % {row.get('min_angle', 0):5.1f} deg "
               f"{row['seconds']:6.2f} s  {verdict}", flush=True)
     good = sum(r["good"] for r in rows)
-    print(f"{good} of {len(rows)} good")
+    holes = sum(r.get("holes", 0) for r in rows)
+    washers = sum(min(r.get("washers", 0), r.get("holes", 0)) for r in rows)
+    print(f"{good} of {len(rows)} good; {washers} of {holes} holes of radius >= size / 2 "
+          f"with a washer of two rings or more")
     if a.json:
         json.dump(rows, open(a.json, "w"), indent=1)
 

@@ -272,6 +272,21 @@ pub(super) fn oriented_loops(face: &Face) -> Option<(SampledLoop, Vec<SampledLoo
 /// of them whose cuts are apart (`smooth_corner_sets`).
 pub(super) const CORNER_SLACK: f64 = 1e-3;
 
+/// Of corner sets sorted best first, the best and those within [`CORNER_SLACK`] of it. The
+/// best is kept whatever its cost: a degenerate loop's costs are NaN, and nothing compares
+/// as good as NaN (an empty list had panicked on three CAx-IF files).
+fn as_good(sorted: &[([usize; 4], f64)]) -> Vec<[usize; 4]> {
+    let Some(&(_, best)) = sorted.first() else {
+        return vec![];
+    };
+    sorted
+        .iter()
+        .enumerate()
+        .take_while(|(k, s)| *k == 0 || s.1 <= best + CORNER_SLACK)
+        .map(|(_, s)| s.0)
+        .collect()
+}
+
 /// Corners by turning, when they are needed: the choices of four vertices as good as the best
 /// (best first), with each vertex's turning; None when the face's own corners serve (at least
 /// four vertices with no smooth one among the best four), no good four exist, or the loop
@@ -293,17 +308,32 @@ pub(super) fn smooth_corner_sets(
         // four vertices are the only four: the turning along the edges cannot choose others
         (at_vertices(&angles), vec![[0, 1, 2, 3]])
     } else {
-        let all = four_sets(&at, &along);
-        let best = all.first()?.1;
-        let sets = all
-            .into_iter()
-            .take_while(|s| s.1 <= best + CORNER_SLACK)
-            .map(|s| s.0)
-            .collect();
+        let sets = as_good(&four_sets(&at, &along));
+        if sets.is_empty() {
+            return None;
+        }
         (at, sets)
     };
     let smooth = sets[0]
         .iter()
         .any(|&v| (angles[v] - 180.0).abs() < SMOOTH_DEG);
     smooth.then_some((sets, at))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn as_good_keeps_the_best_and_its_ties_even_when_costs_are_nan() {
+        let sets = [
+            ([0, 2, 4, 6], 0.0),
+            ([1, 3, 5, 7], 5e-4),
+            ([2, 4, 6, 7], 0.2),
+        ];
+        assert_eq!(as_good(&sets), vec![[0, 2, 4, 6], [1, 3, 5, 7]]);
+        let nan = [([0, 1, 2, 3], f64::NAN), ([0, 1, 2, 4], f64::NAN)];
+        assert_eq!(as_good(&nan), vec![[0, 1, 2, 3]]);
+        assert!(as_good(&[]).is_empty());
+    }
 }

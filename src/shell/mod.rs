@@ -196,7 +196,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
     let faces = &faces[..];
     let per_face = assign_welds(faces, welds);
     let (mut results, mut plan_ms) = mesh_until_stable(faces, &per_face, opts);
-    refill_misfits(faces, &mut results, opts);
+    let mut misfits = refill_misfits(faces, &mut results, opts);
     // a face to fill inside mapped neighbours needs an even count round each loop: one of
     // their chains takes one more element, and the shell is planned again
     let mut bumped: Option<MeshOptions> = None;
@@ -209,7 +209,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
         next.chain_counts.push(at);
         let (r, ms) = mesh_until_stable(faces, &per_face, &next);
         (results, plan_ms) = (r, plan_ms + ms);
-        refill_misfits(faces, &mut results, opts);
+        misfits = refill_misfits(faces, &mut results, opts);
         bumped = Some(next);
     }
     let mut shell = ShellMesh {
@@ -246,7 +246,9 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
             }
         }
     }
-    fill_unmappable(&mut shell, &mut slots, faces, &per_face, opts, to_fill)?;
+    fill_unmappable(
+        &mut shell, &mut slots, faces, &per_face, opts, to_fill, misfits,
+    )?;
     shell.reports = slots.into_iter().flatten().collect();
     if !shell.failed.is_empty() && shell.reports.iter().all(|r| !r.is_ok()) {
         return Err(shell.failed.remove(0));
@@ -270,10 +272,11 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
 /// instead, to their nodes. The larger of such faces are checked first and, where they fit,
 /// kept for the smaller to fit: a corner blend that is a triangle had 2 elements along a side
 /// whose neighbour had 3, a crack.
-fn refill_misfits(faces: &[&Face], results: &mut [FaceResult], opts: &MeshOptions) {
+fn refill_misfits(faces: &[&Face], results: &mut [FaceResult], opts: &MeshOptions) -> Misfits {
     use crate::report::FaceLayout;
+    let mut kept = Misfits::default();
     if opts.fallback == Fallback::None || faces.len() < 2 {
-        return;
+        return kept;
     }
     let unplanned = |r: &FaceResult| {
         matches!(r, Ok((_, rep)) if rep.layout == Some(FaceLayout::TriSplit)
@@ -283,7 +286,7 @@ fn refill_misfits(faces: &[&Face], results: &mut [FaceResult], opts: &MeshOption
         .filter(|&k| unplanned(&results[k]))
         .collect();
     if todo.is_empty() {
-        return;
+        return kept;
     }
     let segments = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
         let b = m.boundary_edges();
@@ -304,16 +307,31 @@ fn refill_misfits(faces: &[&Face], results: &mut [FaceResult], opts: &MeshOption
         let Ok(size) = fill_size(opts, faces[k]) else {
             continue;
         };
-        if fill::fits_neighbours(faces[k], m, &fixed, size) {
+        // a face that cannot be checked (a panic inside is that face's) is kept as it is
+        let fits = guarded(faces[k], || {
+            Ok(fill::fits_neighbours(faces[k], m, &fixed, size))
+        });
+        if fits.unwrap_or(true) {
             fixed.extend(segments(m));
         } else {
-            results[k] = Err(Error::Unmappable {
-                face: faces[k].label(),
-                what: "its neighbours' nodes do not fit its own counts (3-sided, or a side shared in part)".into(),
-            });
+            let own = std::mem::replace(
+                &mut results[k],
+                Err(Error::Unmappable {
+                    face: faces[k].label(),
+                    what: "its neighbours' nodes do not fit its own counts (3-sided, or a side shared in part)".into(),
+                }),
+            );
+            if let Ok(own) = own {
+                kept.insert(k, own);
+            }
         }
     }
+    kept
 }
+
+/// The meshes of the faces [`refill_misfits`] sent to the fill, by face: a face the fill
+/// cannot mesh keeps its own (not conforming there, as its warning says).
+type Misfits = std::collections::HashMap<usize, (QuadMesh, FaceReport)>;
 
 /// Times the shell is planned again for a filled face's odd loop.
 const PARITY_ROUNDS: usize = 6;
@@ -361,7 +379,8 @@ fn parity_bump(
         let Ok(size) = fill_size(opts, faces[k]) else {
             continue;
         };
-        for lp in fill::odd_loops(faces[k], &fixed, size) {
+        let odd = guarded(faces[k], || Ok(fill::odd_loops(faces[k], &fixed, size)));
+        for lp in odd.unwrap_or_default() {
             for m in lp {
                 // the mapped face whose boundary passes nearest the edge's middle
                 let near = segments
@@ -393,7 +412,10 @@ fn parity_bump(
                 return Some((mid, rep.counts[pair] + 1));
             }
         }
-        fixed.extend(fill::boundary_segments(faces[k], &fixed, size).unwrap_or_default());
+        let made = guarded(faces[k], || {
+            Ok(fill::boundary_segments(faces[k], &fixed, size))
+        });
+        fixed.extend(made.ok().flatten().unwrap_or_default());
     }
     None
 }
@@ -492,6 +514,7 @@ fn fill_unmappable(
     per_face: &[Vec<Weld>],
     opts: &MeshOptions,
     to_fill: Vec<(usize, String)>,
+    mut misfits: Misfits,
 ) -> Result<()> {
     let edges_of = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
         let b = m.boundary_edges();
@@ -527,10 +550,21 @@ fn fill_unmappable(
                 slots[k] = Some(rep);
             }
             Err(e) if faces.len() == 1 => return Err(e),
-            Err(e) => {
-                slots[k] = Some(FaceReport::failed(face, &e));
-                shell.failed.push(e);
-            }
+            Err(e) => match misfits.remove(&k) {
+                Some((m, mut rep)) => {
+                    rep.warnings.push(format!(
+                        "its neighbours' nodes do not fit its own counts and the fill failed ({e}): meshed on its own counts, not conforming there"
+                    ));
+                    rep.shift_nodes(shell.mesh.nodes.len());
+                    fixed.extend(edges_of(&m));
+                    shell.mesh.append(m);
+                    slots[k] = Some(rep);
+                }
+                None => {
+                    slots[k] = Some(FaceReport::failed(face, &e));
+                    shell.failed.push(e);
+                }
+            },
         }
     }
     Ok(())
@@ -594,29 +628,28 @@ fn snap_to_vertices(mesh: &mut QuadMesh, faces: &[&Face], close: f64) {
             .unwrap_or(std::cmp::Ordering::Equal)
     });
     vertices.dedup_by(|a, b| a.distance(*b) <= tol);
+    let mut by_cell: FxHashMap<glam::IVec3, Vec<DVec3>> = FxHashMap::default();
+    for &v in &vertices {
+        by_cell.entry(cell(v)).or_default().push(v);
+    }
+    let around = |c: glam::IVec3| {
+        (-1..=1).flat_map(move |dx| {
+            (-1..=1).flat_map(move |dy| (-1..=1).map(move |dz| c + glam::IVec3::new(dx, dy, dz)))
+        })
+    };
     let at_vertex = |p: DVec3| {
-        let c = cell(p);
-        vertices
-            .iter()
-            .any(|v| (cell(*v) - c).abs().max_element() <= 1 && v.distance(p) <= tol)
+        around(cell(p))
+            .filter_map(|c| by_cell.get(&c))
+            .any(|vs| vs.iter().any(|v| v.distance(p) <= tol))
     };
     let mut moves = vec![];
     for &v in &vertices {
-        let c = cell(v);
-        let mut near = vec![];
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(list) = grid.get(&(c + glam::IVec3::new(dx, dy, dz))) {
-                        near.extend(
-                            list.iter()
-                                .copied()
-                                .filter(|&i| mesh.nodes[i].distance(v) <= close),
-                        );
-                    }
-                }
-            }
-        }
+        let near: Vec<usize> = around(cell(v))
+            .filter_map(|c| grid.get(&c))
+            .flatten()
+            .copied()
+            .filter(|&i| mesh.nodes[i].distance(v) <= close)
+            .collect();
         let on: Vec<usize> = near
             .iter()
             .copied()
@@ -625,10 +658,17 @@ fn snap_to_vertices(mesh: &mut QuadMesh, faces: &[&Face], close: f64) {
         if on.is_empty() {
             continue;
         }
+        // a face's nearest node only: two of one face moved onto the vertex would collapse
+        // the element edge between them
+        let nearest = |i: usize| {
+            near.iter()
+                .filter(|&&j| block_of[j] == block_of[i])
+                .all(|&j| mesh.nodes[j].distance(v) >= mesh.nodes[i].distance(v))
+        };
         for &i in &near {
             let p = mesh.nodes[i];
             let own = on.iter().any(|&j| block_of[j] == block_of[i]);
-            if p.distance(v) > tol && !own && !at_vertex(p) {
+            if p.distance(v) > tol && !own && !at_vertex(p) && nearest(i) {
                 moves.push((i, v));
             }
         }

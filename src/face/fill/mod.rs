@@ -176,6 +176,10 @@ pub fn boundary_segments(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Option
 pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size: f64) -> bool {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let loops = sample_loops(face);
+    if loops.iter().any(|l| l.pts.len() < 2 || !l.closes) {
+        // no boundary a fill could take either
+        return true;
+    }
     let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
         |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
@@ -198,6 +202,9 @@ pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size:
         let ne = lp.vertex_at.len();
         (0..ne).all(|k| {
             let chain = lp.chain(k, (k + 1) % ne);
+            if chain.pts.len() < 2 {
+                return true;
+            }
             let (theirs, mine) = edge_nodes(&chain, surf, face, fixed, size, ne == 1, tol, 0);
             if mine {
                 return true;
@@ -234,6 +241,9 @@ pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>
     for lp in loops.iter().filter(|l| l.closes && l.pts.len() >= 2) {
         let ne = lp.vertex_at.len();
         let chains: Vec<Chain> = (0..ne).map(|k| lp.chain(k, (k + 1) % ne)).collect();
+        if chains.iter().any(|c| c.pts.len() < 2) {
+            continue;
+        }
         let edges: Vec<(Vec<Node>, bool)> = chains
             .iter()
             .map(|c| edge_nodes(c, surf, face, fixed, size, ne == 1, tol, 0))
