@@ -40,7 +40,13 @@ fn a_boundary_within_the_files_tolerance_is_meshed_on_the_surface_with_a_warning
     assert_eq!(m.tolerance, Some(0.2));
     let face = &m.faces[0];
     assert_eq!(face.tolerance, 0.2);
-    let (mesh, report) = mesh_face(face, &[], &options()).unwrap();
+    // the plate has no four real corners: a map of it alone takes them as given (a shell
+    // would ring it with an O-grid)
+    let opts = MeshOptions {
+        corners: Some(vec![1, 3, 5, 7]),
+        ..options()
+    };
+    let (mesh, report) = mesh_face(face, &[], &opts).unwrap();
     assert!(
         report
             .warnings

@@ -179,3 +179,13 @@ fn a_filled_face_inside_meshed_neighbours_gets_an_even_loop() {
         .expect("its report");
     assert_eq!(rep.layout, Some(weldmap::report::FaceLayout::QuadFill));
 }
+
+/// Regression (random pan 35 of `scripts/random_pans.py`): the bottom's corner arcs are 3.9
+/// long at size 8, too short for an O-grid's cut (its pieces would run as thin rows through
+/// the inner block), and the map took four of its eight smooth vertices as corners: 8 % of the
+/// elements failed, 13° corners. A map no longer takes a corner over 150° where the loop has
+/// other vertices; the bottom is filled.
+#[test]
+fn a_pan_with_short_corner_arcs_fills_its_bottom() {
+    check_with("random_pan_35", 8.0, 0.01, 0.8);
+}

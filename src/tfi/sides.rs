@@ -13,6 +13,9 @@ pub const CORNER_MAX_DEG: f64 = 150.0;
 pub const CLEAR_DEG: f64 = 135.0;
 /// A vertex whose interior angle is above this turns inward: a concave corner.
 pub const CONCAVE_DEG: f64 = 200.0;
+/// A map's corner whose interior angle is above this is no corner (its sides run on in line),
+/// when the loop had other vertices to choose.
+pub const SMOOTH_CORNER_DEG: f64 = 150.0;
 /// A side that turns inward by more than this within a quarter of its length has a concave
 /// corner in it (a fillet); an arc side turning evenly (an annulus's inner arc: 45°) has not.
 pub const CONCAVE_TURN_DEG: f64 = 60.0;
@@ -265,6 +268,17 @@ fn folds(face: &Face, an: &Analysis, corners: Option<&[usize]>) -> Option<String
     };
     let angles = &an.angles;
     let nv = angles.len();
+    // of five vertices or more, four real corners would have been found: a map on a smooth
+    // one puts two of its sides in line at a corner quad (the bottom of a pan whose corner
+    // arcs are too short for an O-grid: 8 % failing, where the fill has 0.8 %)
+    if nv >= 5 && cs.len() == 4 {
+        if let Some(&v) = cs.iter().find(|&&v| angles[v] > SMOOTH_CORNER_DEG) {
+            return Some(format!(
+                "no four real corners (vertex {v} at {:.0}°), cannot be mapped",
+                angles[v]
+            ));
+        }
+    }
     let inside: Vec<usize> = (0..nv).filter(|v| !cs.contains(v)).collect();
     if let Some(&v) = inside.iter().find(|&&v| angles[v] < CLEAR_DEG) {
         return Some(format!(

@@ -23,6 +23,11 @@ mod tri;
 pub use quad::fill_quads;
 pub use tri::fill_face;
 
+/// A neighbour's node nearer an edge's end than this × the size is at the end's vertex: the
+/// sliver distance of the default merge tolerance (0.05 × half the size), within which the
+/// shell plan keeps one node of two pieces' ends.
+const AT_VERTEX: f64 = 0.025;
+
 /// The fewest nodes a loop of the all-quad fill has (a coarse loop of four).
 const MIN_QUAD_LOOP: usize = 8;
 /// The fewest nodes a hole's loop has in the all-quad fill (a coarse hexagon).
@@ -103,8 +108,11 @@ pub(super) fn edge_nodes(
     taken.sort_by(|a, b| a.0.total_cmp(&b.0));
     taken.dedup_by(|a, b| a.1.distance(b.1) <= tol);
     let mut out = vec![at(0.0)];
+    // a neighbour's node this near an end is the end's vertex: the shell moves it there
+    // (`snap_to_vertices`); kept, it made a quad of the fill with one node twice
+    let end = tol.max(AT_VERTEX * size);
     for (f, p) in taken {
-        if p.distance(out[0].p) <= tol || p.distance(at(1.0).p) <= tol {
+        if p.distance(out[0].p) <= end || p.distance(at(1.0).p) <= end {
             continue;
         }
         let hint = chain.uv_at(f);
