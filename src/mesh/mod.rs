@@ -383,11 +383,7 @@ impl QuadMesh {
     pub fn merge_coincident_boundary(&mut self, tol: f64) -> Vec<usize> {
         let n = self.nodes.len();
         // boundary nodes: on an edge used by one element only
-        let mut on_boundary = vec![false; n];
-        for [a, b] in self.boundary_edges() {
-            on_boundary[a] = true;
-            on_boundary[b] = true;
-        }
+        let on_boundary = self.on_boundary();
         let cands: Vec<usize> = (0..n).filter(|&i| on_boundary[i]).collect();
         let pts: Vec<DVec3> = cands.iter().map(|&i| self.nodes[i]).collect();
         let mut rep: Vec<usize> = (0..n).collect();
@@ -446,12 +442,27 @@ impl QuadMesh {
 impl QuadMesh {
     /// Nodes not on the mesh's free boundary (an edge used by one element only).
     pub fn free_interior_nodes(&self) -> Vec<usize> {
-        let mut on_boundary = vec![false; self.nodes.len()];
-        for [a, b] in self.boundary_edges() {
-            on_boundary[a] = true;
-            on_boundary[b] = true;
-        }
+        let on_boundary = self.on_boundary();
         (0..self.nodes.len()).filter(|&i| !on_boundary[i]).collect()
+    }
+
+    /// Per node, whether it is on the mesh's free boundary.
+    pub fn on_boundary(&self) -> Vec<bool> {
+        let mut on = vec![false; self.nodes.len()];
+        for [a, b] in self.boundary_edges() {
+            on[a] = true;
+            on[b] = true;
+        }
+        on
+    }
+
+    /// The free boundary's edges as their end points (what a neighbour meshed later conforms
+    /// to).
+    pub fn boundary_segments(&self) -> Vec<[DVec3; 2]> {
+        let b = self.boundary_edges();
+        b.into_iter()
+            .map(|[a, b]| [self.nodes[a], self.nodes[b]])
+            .collect()
     }
 
     /// Quality of every quad, oriented by the outward normals (in parallel).

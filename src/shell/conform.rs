@@ -39,16 +39,10 @@ pub(super) fn refill_misfits(
     if todo.is_empty() {
         return kept;
     }
-    let segments = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
-        let b = m.boundary_edges();
-        b.into_iter()
-            .map(|[a, b]| [m.nodes[a], m.nodes[b]])
-            .collect()
-    };
     let mut fixed: Vec<[DVec3; 2]> = vec![];
     for (k, r) in results.iter().enumerate() {
         if let (Ok((m, _)), false) = (r, todo.contains(&k)) {
-            fixed.extend(segments(m));
+            fixed.extend(m.boundary_segments());
         }
     }
     let quads = |r: &FaceResult| r.as_ref().map_or(0, |(m, _)| m.quads.len());
@@ -63,7 +57,7 @@ pub(super) fn refill_misfits(
             Ok(fill::fits_neighbours(faces[k], m, &fixed, size))
         });
         if fits.unwrap_or(true) {
-            fixed.extend(segments(m));
+            fixed.extend(m.boundary_segments());
         } else {
             let own = std::mem::replace(
                 &mut results[k],
@@ -110,8 +104,7 @@ pub(super) fn parity_bump(
     let mut segments: Vec<(usize, [DVec3; 2])> = vec![];
     for (k, r) in results.iter().enumerate() {
         if let Ok((m, _)) = r {
-            let b = m.boundary_edges();
-            segments.extend(b.into_iter().map(|[a, b]| (k, [m.nodes[a], m.nodes[b]])));
+            segments.extend(m.boundary_segments().into_iter().map(|s| (k, s)));
         }
     }
     // and the fills before each face to fill, as they will be made (in face order)
@@ -185,11 +178,7 @@ pub(super) fn snap_to_vertices(mesh: &mut QuadMesh, faces: &[&Face], close: f64)
     use rustc_hash::FxHashMap;
     let tol = 1e-3 * close;
     let cell = |p: DVec3| (p / close).floor().as_ivec3();
-    let mut boundary = vec![false; mesh.nodes.len()];
-    for [a, b] in mesh.boundary_edges() {
-        boundary[a] = true;
-        boundary[b] = true;
-    }
+    let boundary = mesh.on_boundary();
     let mut grid: FxHashMap<glam::IVec3, Vec<usize>> = FxHashMap::default();
     for (i, &p) in mesh.nodes.iter().enumerate().filter(|&(i, _)| boundary[i]) {
         grid.entry(cell(p)).or_default().push(i);

@@ -357,16 +357,10 @@ fn fill_unmappable(
     to_fill: Vec<(usize, String)>,
     mut misfits: Misfits,
 ) -> Result<()> {
-    let edges_of = |m: &QuadMesh| -> Vec<[DVec3; 2]> {
-        let b = m.boundary_edges();
-        b.into_iter()
-            .map(|[a, b]| [m.nodes[a], m.nodes[b]])
-            .collect()
-    };
     if to_fill.is_empty() {
         return Ok(());
     }
-    let mut fixed = edges_of(&shell.mesh);
+    let mut fixed = shell.mesh.boundary_segments();
     for (k, why) in to_fill {
         let face = faces[k];
         let t_fill = std::time::Instant::now();
@@ -386,7 +380,7 @@ fn fill_unmappable(
                 let mut rep = f.report;
                 rep.timings_ms.insert("fill".into(), ms_since(t_fill));
                 rep.shift_nodes(shell.mesh.nodes.len());
-                fixed.extend(edges_of(&f.mesh));
+                fixed.extend(f.mesh.boundary_segments());
                 shell.mesh.append(f.mesh);
                 slots[k] = Some(rep);
             }
@@ -397,7 +391,7 @@ fn fill_unmappable(
                         "its neighbours' nodes do not fit its own counts and the fill failed ({e}): meshed on its own counts, not conforming there"
                     ));
                     rep.shift_nodes(shell.mesh.nodes.len());
-                    fixed.extend(edges_of(&m));
+                    fixed.extend(m.boundary_segments());
                     shell.mesh.append(m);
                     slots[k] = Some(rep);
                 }

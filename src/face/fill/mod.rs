@@ -108,11 +108,12 @@ pub(super) fn edge_nodes(
     taken.sort_by(|a, b| a.0.total_cmp(&b.0));
     taken.dedup_by(|a, b| a.1.distance(b.1) <= tol);
     let mut out = vec![at(0.0)];
+    let last = at(1.0).p;
     // a neighbour's node this near an end is the end's vertex: the shell moves it there
     // (`snap_to_vertices`); kept, it made a quad of the fill with one node twice
     let end = tol.max(AT_VERTEX * size);
     for (f, p) in taken {
-        if p.distance(out[0].p) <= end || p.distance(at(1.0).p) <= end {
+        if p.distance(out[0].p) <= end || p.distance(last) <= end {
             continue;
         }
         let hint = chain.uv_at(f);
@@ -188,24 +189,14 @@ pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size:
         // no boundary a fill could take either
         return true;
     }
-    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
-    );
-    let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+    let tol = points_tol(&loops);
     // the merge of shared nodes joins nodes this near
     let join = tol.max(1.25 * crate::options::END_MERGE * size);
-    let mut own: Vec<DVec3> = vec![];
-    for [a, b] in mesh.boundary_edges() {
-        own.push(mesh.nodes[a]);
-        own.push(mesh.nodes[b]);
-    }
-    own.sort_by(|a, b| {
-        a.to_array()
-            .partial_cmp(&b.to_array())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    own.dedup_by(|a, b| a.distance(*b) <= tol);
+    let on_boundary = mesh.on_boundary();
+    let own: Vec<DVec3> = (0..mesh.nodes.len())
+        .filter(|&i| on_boundary[i])
+        .map(|i| mesh.nodes[i])
+        .collect();
     loops.iter().all(|lp| {
         let ne = lp.vertex_at.len();
         (0..ne).all(|k| {
@@ -240,11 +231,7 @@ pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size:
 pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let loops = sample_loops(face);
-    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
-    );
-    let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+    let tol = points_tol(&loops);
     let mut out = vec![];
     for lp in loops.iter().filter(|l| l.closes && l.pts.len() >= 2) {
         let ne = lp.vertex_at.len();
@@ -262,6 +249,15 @@ pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>
         }
     }
     out
+}
+
+/// Points of a face's loops closer than this are one: 1e-6 of their box's diagonal.
+fn points_tol(loops: &[crate::geometry::param::SampledLoop]) -> f64 {
+    let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
+    );
+    1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE)
 }
 
 /// The boundary of a face to fill: its sampled loops and the nodes along them.
@@ -295,11 +291,7 @@ impl Boundary {
         if loops.iter().any(|l| !l.closes) {
             return Err("a boundary loop does not close in (u,v) (it winds round a periodic surface): cannot triangulate".into());
         }
-        let (lo, hi) = loops.iter().flat_map(|l| l.pts.iter()).fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), b| (lo.min(b.p), hi.max(b.p)),
-        );
-        let tol = 1e-6 * (hi - lo).length().max(f64::MIN_POSITIVE);
+        let tol = points_tol(&loops);
         let mut nodes: Vec<Node> = Vec::new();
         let mut constraints: Vec<[usize; 2]> = Vec::new();
         let mut ranges = Vec::with_capacity(loops.len());
