@@ -348,8 +348,8 @@ fn bad_step_files_are_refused() {
     assert!(!out.exists());
 }
 
-/// `--no-blocks` meshes a face without four real corners as one map; by default it is an
-/// O-grid of five blocks, each in the report, and fails far fewer elements.
+/// `--no-blocks` meshes a face without four real corners whole; by default it is an O-grid
+/// of five blocks, each in the report, failing no more elements.
 #[test]
 fn no_blocks_keeps_one_map_and_blocks_are_reported() {
     let d = tmp();
@@ -380,11 +380,17 @@ fn no_blocks_keeps_one_map_and_blocks_are_reported() {
         if faces > 1 {
             assert!(reports.iter().all(|f| f["block"][1] == 5), "{reports:?}");
         }
-        failing.push(r["quality"]["failing_any"].as_u64().unwrap());
+        let bad = r["quality"]["failing_any"].as_u64().unwrap();
+        let all = r["quality"]["elements"].as_u64().unwrap();
+        assert!(bad * 100 <= all, "{flag:?}: {bad} of {all} failing");
+        failing.push(bad);
     }
+    // the face whole is filled (a map's corner over 150 deg is no corner: docs/method.md,
+    // "Sides and corners"), its blocks mapped: neither fails more than 1 % of its elements, the blocks
+    // no more
     assert!(
-        failing[0] * 10 < failing[1],
-        "blocks {} vs one map {}",
+        failing[0] <= failing[1],
+        "blocks {} vs the face whole {}",
         failing[0],
         failing[1]
     );

@@ -81,10 +81,11 @@ pub(super) type Misfits = std::collections::HashMap<usize, (QuadMesh, FaceReport
 /// Times the shell is planned again for a filled face's odd loop.
 pub(super) const PARITY_ROUNDS: usize = 6;
 
-/// For the first loop of a face to fill that its mapped neighbours close with an odd count
-/// (no all-quad fill can mesh it), a chain count one more: a neighbour's side along one of
-/// the loop's edges, as `MeshOptions::chain_counts` names it (a side's middle point), and the
-/// count its pair had plus one. None when every such loop is even or has no such side left.
+/// For the first loop of a face to fill that its mapped neighbours close with an odd count, or
+/// with fewer segments than a fill needs (no all-quad fill can mesh it), a chain count that
+/// much more: a neighbour's side along one of the loop's edges, as
+/// `MeshOptions::chain_counts` names it (a side's middle point), and the count its pair had
+/// plus what the loop lacks. None when every such loop is fine or has no such side left.
 pub(super) fn parity_bump(
     faces: &[&Face],
     results: &[FaceResult],
@@ -123,8 +124,8 @@ pub(super) fn parity_bump(
         let Ok(size) = fill_size(opts, faces[k]) else {
             continue;
         };
-        let odd = guarded(faces[k], || Ok(fill::odd_loops(faces[k], &fixed, size)));
-        for lp in odd.unwrap_or_default() {
+        let odd = guarded(faces[k], || Ok(fill::short_loops(faces[k], &fixed, size)));
+        for (lp, more) in odd.unwrap_or_default() {
             for m in lp {
                 // the mapped face whose boundary passes nearest the edge's middle
                 let near = segments
@@ -153,7 +154,7 @@ pub(super) fn parity_bump(
                 if taken(mid) || rep.counts.len() != 2 {
                     continue;
                 }
-                return Some((mid, rep.counts[pair] + 1));
+                return Some((mid, rep.counts[pair] + more));
             }
         }
         let made = guarded(faces[k], || {

@@ -226,14 +226,21 @@ pub fn fits_neighbours(face: &Face, mesh: &QuadMesh, fixed: &[[DVec3; 2]], size:
 }
 
 /// The loops of `face` whose every edge its meshed neighbours took (`fixed`) with an odd
-/// count of segments in all: no all-quad fill closes such a loop, and only a neighbour's
-/// chain can give it one more. Each loop as the middle points of its edges.
-pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>> {
+/// count of segments in all, or fewer than a quad fill needs ([`MIN_QUAD_LOOP`] round the
+/// outside, [`MIN_HOLE_LOOP`] round a hole): no all-quad fill closes such a loop, and only a
+/// neighbour's chain can give it more. Each loop as the middle points of its edges, and how
+/// many more segments it needs.
+pub fn short_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<(Vec<DVec3>, usize)> {
     let surf: &dyn FaceSurface = face.surface.as_ref();
     let loops = sample_loops(face);
     let tol = points_tol(&loops);
+    let outer =
+        (0..loops.len()).max_by(|&a, &b| loops[a].area.abs().total_cmp(&loops[b].area.abs()));
     let mut out = vec![];
-    for lp in loops.iter().filter(|l| l.closes && l.pts.len() >= 2) {
+    for (li, lp) in loops.iter().enumerate() {
+        if !(lp.closes && lp.pts.len() >= 2) {
+            continue;
+        }
         let ne = lp.vertex_at.len();
         let chains: Vec<Chain> = (0..ne).map(|k| lp.chain(k, (k + 1) % ne)).collect();
         if chains.iter().any(|c| c.pts.len() < 2) {
@@ -243,9 +250,22 @@ pub fn odd_loops(face: &Face, fixed: &[[DVec3; 2]], size: f64) -> Vec<Vec<DVec3>
             .iter()
             .map(|c| edge_nodes(c, surf, face, fixed, size, ne == 1, tol, 0))
             .collect();
+        if edges.iter().any(|e| e.1) {
+            continue;
+        }
         let total: usize = edges.iter().map(|e| e.0.len()).sum();
-        if total % 2 == 1 && edges.iter().all(|e| !e.1) {
-            out.push(chains.iter().map(|c| c.point_at(0.5).p).collect());
+        let least = if Some(li) == outer {
+            MIN_QUAD_LOOP
+        } else {
+            MIN_HOLE_LOOP
+        };
+        let more = if total < least {
+            least - total
+        } else {
+            total % 2
+        };
+        if more > 0 {
+            out.push((chains.iter().map(|c| c.point_at(0.5).p).collect(), more));
         }
     }
     out

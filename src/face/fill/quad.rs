@@ -93,9 +93,12 @@ fn rings_and_fill(
     let lp = Loops::of(face, b, &rings, welds_at, nodes.len());
     // Step 5: every other node of the loops inside the rings and the welds, triangulated at
     // twice the size
-    let (mut verts, tris) = coarse_mesh(&lp, flat, &nodes, fo).map_err(unmappable(face, fo))?;
+    let (mut verts, mut tris) = coarse_mesh(&lp, flat, &nodes, fo).map_err(unmappable(face, fo))?;
+    // a triangle with two boundary edges where the boundary runs nearly straight is flipped
+    // with its neighbour: its quad at that node would have two boundary segments in line
+    flip_flat_ears(&lp, flat, &verts, &nodes, &mut tris);
     // Step 6: pairs of triangles into quads, where the quad is good
-    let cells = join_pairs(surf, &verts, &tris, &lp);
+    let cells = join_pairs(surf, &verts, &tris, &lp, &nodes);
     // Step 7: every cell split at its edges' middles and its centre
     let mut mesh = split_cells(face, flat, &mut verts, &cells, &lp, nodes, &rings.quads);
     // Step 8: the inner nodes smoothed (the rings' too), boundary and weld nodes fixed
@@ -250,6 +253,92 @@ fn coarse_mesh(
     Ok((Coarse { uv, fine: which }, tris))
 }
 
+/// A coarse node this close to straight (degrees) where the boundary passes it is no corner a
+/// quad may take whole.
+const FLAT_EAR_DEG: f64 = 150.0;
+
+/// Whether coarse node `b`, between coarse nodes `p` and `n` along a loop, is where the loop
+/// runs nearly straight: the angle at its fine node between the fine middles of its two
+/// boundary edges over [`FLAT_EAR_DEG`] (a cell holding both edges gives its quad there two
+/// boundary segments in line). False unless both edges are boundary edges.
+fn flat_at(lp: &Loops, c: &Coarse, nodes: &[Node], p: usize, b: usize, n: usize) -> bool {
+    let (Some(m1), Some(m2)) = (boundary_middle(lp, c, p, b), boundary_middle(lp, c, b, n)) else {
+        return false;
+    };
+    let here = nodes[c.fine[b]].p;
+    (nodes[m1].p - here)
+        .angle_between(nodes[m2].p - here)
+        .to_degrees()
+        > FLAT_EAR_DEG
+}
+
+/// Each coarse triangle with two boundary edges meeting at a node where the boundary turns
+/// less than [`FLAT_EAR_DEG`] from straight is flipped with the triangle across its third
+/// edge, when the two make a convex quadrilateral: the node then has an inner edge.
+fn flip_flat_ears(lp: &Loops, flat: &FlatMap, c: &Coarse, nodes: &[Node], tris: &mut [[usize; 3]]) {
+    let at = |k: usize| {
+        let p = flat.to_2d(c.uv[k]);
+        DVec2::new(p.x, p.y)
+    };
+    let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+    let key = |a: usize, b: usize| (a.min(b), a.max(b));
+    let mut of_edge: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (t, tri) in tris.iter().enumerate() {
+        for k in 0..3 {
+            of_edge
+                .entry(key(tri[k], tri[(k + 1) % 3]))
+                .or_default()
+                .push(t);
+        }
+    }
+    for t in 0..tris.len() {
+        let tri = tris[t];
+        // the ear's node: both its edges on the boundary, in line
+        let Some(k) =
+            (0..3).find(|&k| flat_at(lp, c, nodes, tri[(k + 2) % 3], tri[k], tri[(k + 1) % 3]))
+        else {
+            continue;
+        };
+        let (a, b, z) = (tri[(k + 2) % 3], tri[k], tri[(k + 1) % 3]);
+        let Some(&u) = of_edge
+            .get(&key(a, z))
+            .and_then(|l| l.iter().find(|&&x| x != t))
+        else {
+            continue;
+        };
+        let Some(&d) = tris[u].iter().find(|&&x| x != a && x != z) else {
+            continue;
+        };
+        // convex: a and z on either side of b–d
+        if cross(at(b), at(d), at(a)) * cross(at(b), at(d), at(z)) >= 0.0 {
+            continue;
+        }
+        let ccw = |x: [usize; 3]| {
+            if cross(at(x[0]), at(x[1]), at(x[2])) > 0.0 {
+                x
+            } else {
+                [x[0], x[2], x[1]]
+            }
+        };
+        let (one, two) = (ccw([a, b, d]), ccw([b, z, d]));
+        for (i, new) in [(t, one), (u, two)] {
+            let old = tris[i];
+            for k in 0..3 {
+                if let Some(l) = of_edge.get_mut(&key(old[k], old[(k + 1) % 3])) {
+                    l.retain(|&x| x != i);
+                }
+            }
+            for k in 0..3 {
+                of_edge
+                    .entry(key(new[k], new[(k + 1) % 3]))
+                    .or_default()
+                    .push(i);
+            }
+            tris[i] = new;
+        }
+    }
+}
+
 /// Whether the coarse edge a–b is a boundary edge (two coarse nodes of one loop, one node
 /// apart): its middle is that fine node.
 fn boundary_middle(lp: &Loops, c: &Coarse, a: usize, z: usize) -> Option<usize> {
@@ -272,7 +361,13 @@ fn boundary_middle(lp: &Loops, c: &Coarse, a: usize, z: usize) -> Option<usize> 
 
 /// Join triangle pairs across inner edges into quads, best first, where the quad scores at
 /// least [`JOIN_SCORE`].
-fn join_pairs(surf: &dyn FaceSurface, c: &Coarse, tris: &[[usize; 3]], lp: &Loops) -> Vec<Cell> {
+fn join_pairs(
+    surf: &dyn FaceSurface,
+    c: &Coarse,
+    tris: &[[usize; 3]],
+    lp: &Loops,
+    nodes: &[Node],
+) -> Vec<Cell> {
     let mut by_edge: HashMap<(usize, usize), Vec<(usize, usize)>> = HashMap::new();
     for (t, tri) in tris.iter().enumerate() {
         for k in 0..3 {
@@ -296,6 +391,12 @@ fn join_pairs(surf: &dyn FaceSurface, c: &Coarse, tris: &[[usize; 3]], lp: &Loop
         let w2 = tris[t2][(k2 + 2) % 3];
         let quad = [x, w2, y, w1];
         let pts = quad.map(p3);
+        // no cell may hold a flat boundary node whole (its two boundary edges in line)
+        let flat_corner =
+            (0..4).any(|k| flat_at(lp, c, nodes, quad[(k + 3) % 4], quad[k], quad[(k + 1) % 4]));
+        if flat_corner {
+            continue;
+        }
         let up = surf.normal(c.uv[x]) + surf.normal(c.uv[y]);
         let up = if (pts[2] - pts[0]).cross(pts[3] - pts[1]).dot(up) < 0.0 {
             -up
