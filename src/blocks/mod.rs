@@ -9,6 +9,7 @@
 mod build;
 mod cap;
 mod chords;
+mod concave;
 mod curves;
 mod disc;
 pub mod pole;
@@ -64,6 +65,9 @@ pub enum Layout {
         depth: f64,
         cut_edges: usize,
     },
+    /// Pieces of four corners each, cut from the loop's sharp concave corners straight on to
+    /// the loop (an L, a T): each cut's corner (a loop vertex) and end.
+    Concave { cuts: Vec<(usize, concave::CutEnd)> },
     /// Blocks between the outer loop and the hole, one per cut: the cuts' vertices on each
     /// loop (every vertex when the loops' vertices pair up, else four by turning).
     Ring {
@@ -74,12 +78,35 @@ pub enum Layout {
 
 /// How `face` is to be meshed at element size `size`.
 /// `shared(e)` says whether the face's edge `e` is shared with another face (it cannot be cut).
-/// A narrow face is a strip first: an O-grid of it would squeeze its inner block.
+/// A face with sharp concave corners is cut there first; a narrow face is a strip next: an
+/// O-grid of it would squeeze its inner block.
 pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout {
+    if let Some((l, _)) = concave_of(face, may_cut) {
+        return l;
+    }
     match strip::blocks(face, size, &|e| !may_cut(e)) {
         None => layout_of(face, size, may_cut).map_or(Layout::Single, |(l, _)| l),
         Some((blocks, caps)) => Layout::Strip { blocks, caps },
     }
+}
+
+/// The concave cuts of a face without holes ([`concave`]), when its outer loop has sharp
+/// concave corners, every one may be cut and every piece has four corners.
+fn concave_of(face: &Face, may_cut: &dyn Fn(usize) -> bool) -> Option<(Layout, Split)> {
+    let (outer, holes) = oriented_loops(face)?;
+    if !holes.is_empty() {
+        return None;
+    }
+    let cuts = concave::plan(face, &outer, may_cut)?;
+    concave::split(face, &outer, &cuts)?;
+    let sp = Split {
+        outer,
+        hole: None,
+        inner_holes: vec![],
+        inner_uv: vec![],
+        at: vec![],
+    };
+    Some((Layout::Concave { cuts }, sp))
 }
 
 struct Split {
@@ -351,6 +378,9 @@ fn split_marked(
     may_cut: &dyn Fn(usize) -> bool,
     shared: &dyn Fn(usize) -> bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
+    if let Some((Layout::Concave { cuts }, sp)) = concave_of(face, may_cut) {
+        return concave::split(face, &sp.outer, &cuts);
+    }
     if let Some(s) = strip::split(face, size, shared, may_cut) {
         return Some(s);
     }
@@ -361,6 +391,8 @@ fn split_marked(
     let vuv = |lp: &SampledLoop, v: usize| lp.pts[lp.vertex_at[v]].uv;
     match layout {
         Layout::Single | Layout::Strip { .. } => None,
+        // split above, or not at all
+        Layout::Concave { .. } => None,
         Layout::OGrid { .. } | Layout::Polygon { .. } | Layout::Disc { .. } => {
             // each corner: a loop vertex, or a mark cutting its edge
             let n = sp.at.len();

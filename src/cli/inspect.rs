@@ -182,6 +182,11 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
             Layout::Strip { blocks, caps } => out!(
                 "  layout at size {size}: strip of {blocks} blocks (cut across at its long sides' vertices; {caps} round end(s) capped with three blocks)"
             ),
+            Layout::Concave { cuts } => out!(
+                "  layout at size {size}: concave cuts ({} cut(s) from the sharp concave corners at vertices {:?}, straight on to the loop; each piece four corners)",
+                cuts.len(),
+                cuts.iter().map(|c| c.0).collect::<Vec<_>>()
+            ),
             Layout::Ring { outer, inner } => out!(
                 "  layout at size {size}: ring of {} blocks (cuts from outer vertices {outer:?} to hole vertices {inner:?})",
                 outer.len()
