@@ -357,7 +357,7 @@ def check_panels(c, weldmap, tmp):
               f"min angle {ours['min_angle']:.1f}, centre deviation {ours['centre_deviation'] / size:.3f} x size")
 
 
-SOLIDS = ["bearing_sector", "lofted_block", "bspline_top_block"]
+SOLIDS = ["bearing_sector", "lofted_block", "bspline_top_block", "holed_block", "l_ring", "holed_bracket", "t_arc"]
 HEX_SIGN = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
                      [-1, -1, 1], [1, -1, 1], [1, 1, 1], [-1, 1, 1]], float)
 HEX_CORNERS = [[0, 1, 3, 4], [1, 2, 0, 5], [2, 3, 1, 6], [3, 0, 2, 7],
@@ -392,7 +392,7 @@ def check_solids(c, weldmap, tmp, gltf_files):
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
     for name in SOLIDS:
-        print(f"{name} (hex block):")
+        print(f"{name} ({'hex block' if name in SOLIDS[:3] else 'sweep'}):")
         out = {e: os.path.join(tmp, f"{name}_hex.{e}") for e in ["vtu", "inp", "bdf", "msh", "glb"]}
         report = os.path.join(tmp, f"{name}_hex.json")
         cmd = [weldmap, "sweep", os.path.join(MODELS, f"{name}.step"), "--welds",
@@ -433,6 +433,10 @@ def check_solids(c, weldmap, tmp, gltf_files):
                 >= runs["snap"]["quality"]["scaled_jacobian"]["min"])
         if name == "bearing_sector":
             c.check("bearing: constrained min SJ >= 0.9", rep["quality"]["scaled_jacobian"]["min"] >= 0.9,
+                    f"{rep['quality']['scaled_jacobian']['min']:.4f}")
+        if name not in SOLIDS[:3]:
+            # a sweep (issue #32's floor): every hex, constrained min SJ at least 0.5
+            c.check("sweep: constrained min SJ >= 0.5", rep["quality"]["scaled_jacobian"]["min"] >= 0.5,
                     f"{rep['quality']['scaled_jacobian']['min']:.4f}")
         shape = occ_shape(name)
         solid = shape.Solids()[0].wrapped

@@ -380,6 +380,41 @@ def lofted_block():
     return cq.Solid.makeLoft([bottom, top], True)
 
 
+def holed_block():
+    """A 100 x 80 x 40 block with a 30 mm bore through it along z (7 faces: a sweep from
+    the top to the bottom, the bore a linking face)."""
+    return cq.Workplane("XY").box(100, 80, 40).faces(">Z").workplane().hole(30).val()
+
+
+def l_ring():
+    """A bearing ring of L section (bore R40, hub to R55 and 40 high, flange out to R75 and
+    12 thick) revolved through 90 deg about z (8 faces: two L caps, six revolved walls)."""
+    section = (cq.Workplane("XZ").polyline([(40, 0), (75, 0), (75, 12), (55, 12), (55, 40), (40, 40)])
+               .close())
+    return section.revolve(90, (0, 0, 0), (0, 1, 0)).val()
+
+
+def holed_bracket():
+    """A lug: a plate 85 x 50 with a round end (R25) and two holes (R10 at the end's centre,
+    R5 near the other end), extruded 12 along z (a sweep whose source has two holes)."""
+    prof = (cq.Workplane("XY").moveTo(0, -25).lineTo(60, -25).threePointArc((85, 0), (60, 25))
+            .lineTo(0, 25).close().extrude(12))
+    return prof.faces(">Z").workplane().pushPoints([(60, 0)]).hole(20).faces(">Z").workplane() \
+        .pushPoints([(15, 0)]).hole(10).val()
+
+
+def t_arc():
+    """A T section (flange 40 x 8, web 8 x 24) swept along a 90 deg arc of radius 120 in
+    the xy plane."""
+    path = cq.Wire.assembleEdges([cq.Edge.makeCircle(120, cq.Vector(120, 0, 0), cq.Vector(0, 0, 1), 90, 180)])
+    start = path.startPoint()
+    tangent = path.tangentAt(0)
+    plane = cq.Plane(origin=start, xDir=cq.Vector(0, 0, 1).cross(tangent).normalized(), normal=tangent)
+    section = (cq.Workplane(plane).polyline([(-20, 0), (20, 0), (20, 8), (4, 8), (4, 32), (-4, 32),
+                                             (-4, 8), (-20, 8)]).close())
+    return section.sweep(cq.Workplane(obj=path)).val()
+
+
 def bspline_top_block():
     """An 80 x 60 block whose top is a B-spline surface (a bump and a slope, 30-46 mm high):
     a box split by the surface, its lower part."""
@@ -549,6 +584,21 @@ def loads_for(name, solid):
                for a, z in [(27, 7.0), (61, 15.5), (97, 10.5)]]
     elif name == "lofted_block":
         pts = [(-12, -19, 9), (4, -18, 17), (14, -17, 26)]
+    elif name == "holed_block":
+        # three loads on the bore at different depths and angles
+        pts = [(15 * math.cos(math.radians(a)), 15 * math.sin(math.radians(a)), z)
+               for a, z in [(20, -11.0), (140, 3.5), (250, 12.0)]]
+    elif name == "l_ring":
+        # three radial loads on the bore
+        pts = [(40 * math.cos(math.radians(a)), 40 * math.sin(math.radians(a)), z)
+               for a, z in [(17, 9.0), (46, 23.5), (71, 31.0)]]
+    elif name == "holed_bracket":
+        # on the bottom, on the big hole's wall and on a flat side
+        pts = [(33, -12, -1), (60 + 10 * math.cos(1.0), 10 * math.sin(1.0), 5.0), (30, 26, 7.5)]
+    elif name == "t_arc":
+        # on the web's sides and on the flange's underside, along the arc
+        pts = [(120 - r * math.cos(math.radians(a)), r * math.sin(math.radians(a)), z)
+               for r, a, z in [(124, 23, 20), (116, 51, 14), (110, 74, 0)]]
     else:
         pts = [(23, 17, 40), (47, 33, 40), (61, 44, 40)]
     pts = onto_shell(solid, pts)
@@ -725,6 +775,10 @@ FIXTURES = {
     "hat_end_flanges": hat_end_flanges,
     "bearing_sector": bearing_sector,
     "lofted_block": lofted_block,
+    "holed_block": holed_block,
+    "l_ring": l_ring,
+    "holed_bracket": holed_bracket,
+    "t_arc": t_arc,
     "bspline_top_block": bspline_top_block,
     "domed_can": domed_can,
     "dome_quarter": dome_quarter,
@@ -732,7 +786,7 @@ FIXTURES = {
 }
 
 # solids (hex blocks): their volumes in areas.json, their points in NAME_loads.csv
-SOLIDS = ("bearing_sector", "lofted_block", "bspline_top_block")
+SOLIDS = ("bearing_sector", "lofted_block", "bspline_top_block", "holed_block", "l_ring", "holed_bracket", "t_arc")
 
 # fixtures of several faces (written as shells; their areas record the face count)
 SHELLS = ("mixed_shell", "bent_flange", "hat_channel", "patch_panel", "holed_flange", "twin_hole_flange", "t_flange",

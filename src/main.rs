@@ -14,7 +14,7 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|_| {}));
     let args = Cli::parse();
     let res = std::panic::catch_unwind(move || match args.command {
-        Command::Inspect { file, size } => cli::inspect::run(&file, size),
+        Command::Inspect { file, size, solid } => cli::inspect::run(&file, size, solid),
         Command::Mesh(a) => cli::mesh::run(&a),
         Command::Batch(a) => cli::batch::run(&a),
         Command::Sweep(a) => cli::sweep::run(&a),

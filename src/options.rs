@@ -84,6 +84,13 @@ pub struct MeshOptions {
     /// face's own side) is within 1e-9 × size of the point has that count, or more where its
     /// soft points need more (a hex block's L, M, N; default none).
     pub chain_counts: Vec<(glam::DVec3, usize)>,
+    /// Faces (file indices) meshed by the all-quad fill whatever they are, fitted to their
+    /// meshed neighbours' nodes: a sweep's source (docs/method.md, "Sweeps"; default none).
+    pub fill: Vec<usize>,
+    /// Sides, each by its middle and the end it runs from, joined into one chain per group
+    /// though they share no edge: a sweep's sides along it, so that every linking wall has the
+    /// same layers (docs/method.md, "Sweeps").
+    pub join_chains: Vec<Vec<[glam::DVec3; 2]>>,
     /// Which surface of a sheet solid is meshed (default [`Skin::Mid`]; docs/method.md,
     /// "Sheet solids"). A shell that is not a sheet solid is meshed face by face whatever it is.
     pub skin: Skin,
@@ -153,6 +160,8 @@ impl Default for MeshOptions {
             smooth: MeshOptions::DEFAULT_SMOOTH,
             limits: Limits::default(),
             chain_counts: vec![],
+            fill: vec![],
+            join_chains: vec![],
             skin: Skin::Mid,
         }
     }

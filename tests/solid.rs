@@ -1,6 +1,8 @@
-//! Hex blocks (the paper's Fig. 7–8; docs/method.md, "Solids") on the solid fixtures of
-//! scripts/make_models.py: the bearing sector with three radial loads, a twisted lofted block
-//! and a block with a B-spline top. Volumes are OpenCASCADE's (models/areas.json).
+//! Hex blocks and sweeps (the paper's Fig. 7–8; docs/method.md, "Solids", "Sweeps") on the
+//! solid fixtures of scripts/make_models.py: the bearing sector with three radial loads, a
+//! twisted lofted block and a block with a B-spline top; and, swept, a block with a bore, a
+//! bearing ring of L section revolved 90°, a lug with two holes and a T section swept along an
+//! arc. Volumes are OpenCASCADE's (models/areas.json).
 
 mod common;
 
@@ -11,6 +13,8 @@ use weldmap::solid::{mesh_solid, SolidMesh};
 use weldmap::{step, welds, MeshOptions, Method};
 
 const SOLIDS: [&str; 3] = ["bearing_sector", "lofted_block", "bspline_top_block"];
+/// Solids that are no hex block: one source, one target, 4-sided walls between.
+const SWEPT: [&str; 4] = ["holed_block", "l_ring", "holed_bracket", "t_arc"];
 
 fn run(name: &str, size: f64, method: Method, counts: Option<[usize; 3]>) -> SolidMesh {
     let model = step::read(&common::model(&format!("{name}.step"))).unwrap();
@@ -164,6 +168,55 @@ fn counts_fix_the_three_directions() {
     let [l, m, n] = c.hex.counts;
     assert!(l >= 20 && m >= 4 && n >= 4, "{:?}", c.hex.counts);
     check("bearing_sector", &c, 5.0);
+}
+
+/// Every swept solid: all hexes, none inverted, the volume OpenCASCADE's, the boundary the
+/// walls node for node, the loads on nodes; the constrained walls keep the hexes at least as
+/// good as snapping does, and no worse than the floor of 0.5.
+#[test]
+fn every_swept_solid_meshes_with_its_loads_on_nodes() {
+    for name in SWEPT {
+        let snap = run(name, 5.0, Method::Snap, None);
+        let ours = run(name, 5.0, Method::Constrained, None);
+        check(name, &snap, 5.0);
+        check(name, &ours, 5.0);
+        let sweep = ours.hex.sweep.as_ref().expect("swept, not a block");
+        assert!(sweep.layers >= 2, "{name}: {sweep:?}");
+        let (a, b) = (
+            ours.summary.get("scaled_jacobian").min,
+            snap.summary.get("scaled_jacobian").min,
+        );
+        assert!(
+            a >= b && a >= 0.5,
+            "{name}: constrained min SJ {a:.3}, snap's {b:.3}"
+        );
+    }
+}
+
+/// The loads on the linking walls put a layer through each: a load's node is at the load,
+/// with the source's mesh carried there, so every hex round it keeps its shape (the bore's
+/// three loads of the L ring: min SJ 0.999 where snapping gives 0.04).
+#[test]
+fn a_load_on_a_wall_puts_a_layer_through_it() {
+    let ours = run("l_ring", 5.0, Method::Constrained, None);
+    let snap = run("l_ring", 5.0, Method::Snap, None);
+    assert_eq!(ours.point_to_node, 0.0);
+    let sj = |s: &SolidMesh| s.summary.get("scaled_jacobian").min;
+    assert!(sj(&ours) > 0.99, "constrained {}", sj(&ours));
+    assert!(sj(&snap) < 0.5, "snap {}", sj(&snap));
+}
+
+/// `--counts` fixes a block's three directions; a sweep has no three, and says so.
+#[test]
+fn counts_are_refused_for_a_sweep() {
+    let model = step::read(&common::model("holed_block.step")).unwrap();
+    let faces: Vec<&Face> = model.faces.iter().collect();
+    let opts = MeshOptions {
+        size: Some(5.0),
+        ..Default::default()
+    };
+    let e = mesh_solid("solid 0", &faces, &[], &opts, Some([4, 4, 4])).unwrap_err();
+    assert!(e.to_string().contains("swept"), "{e}");
 }
 
 #[test]

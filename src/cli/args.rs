@@ -27,13 +27,18 @@ pub enum Command {
         /// Also show how each face would be split into blocks at this element size.
         #[arg(long)]
         size: Option<f64>,
+        /// Also say how `sweep` would mesh each solid: a hex block, a sweep (its source,
+        /// target and rows of linking faces), or why neither, naming the faces.
+        #[arg(long)]
+        solid: bool,
     },
     /// Mesh faces of a STEP file with structured quads.
     Mesh(Box<MeshArgs>),
     /// Mesh many STEP files (or directories of them) in parallel into one output directory.
     Batch(Box<BatchArgs>),
-    /// Mesh a solid (a logical hex block: six 4-sided faces meeting as a cube) with
-    /// hexahedra whose wall grid lines pass through the points on its faces.
+    /// Mesh a solid with hexahedra whose wall grid lines pass through the points on its
+    /// faces: a logical hex block (six 4-sided faces meeting as a cube), or a sweep from a
+    /// source face to a target through 4-sided linking faces.
     Sweep(Box<SweepArgs>),
 }
 
@@ -372,6 +377,10 @@ pub struct SweepArgs {
     /// Which solid (closed shell) of the file, 0-based.
     #[arg(long, default_value_t = 0)]
     pub solid: usize,
+    /// A sweep's source face (its index as `inspect` prints it); by default the caps are
+    /// found (`inspect --solid` says which).
+    #[arg(long)]
+    pub source: Option<usize>,
     /// Target element size, in model units.
     #[arg(long, conflicts_with = "counts", allow_hyphen_values = true)]
     pub size: Option<f64>,

@@ -109,7 +109,34 @@ fn sheets(model: &step::StepModel) {
     }
 }
 
-pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
+/// How `sweep` would mesh each closed shell: a hex block, a sweep, or why neither.
+fn solids(model: &step::StepModel) {
+    for (s, range) in model.shells.iter().enumerate() {
+        let faces: Vec<&Face> = model
+            .faces
+            .iter()
+            .filter(|f| range.contains(&f.index))
+            .collect();
+        let label = format!("solid {s}");
+        match weldmap::solid::plan_solid(&label, &faces, &[], None) {
+            Ok(None) => out!("{label} ({} faces): a hex block", faces.len()),
+            Ok(Some(c)) => {
+                let rows = weldmap::solid::sweep::caps::rows(&faces, c).unwrap_or_default();
+                out!(
+                    "{label} ({} faces): a sweep from {} to {}, {} linking face(s) in {} row(s)",
+                    faces.len(),
+                    faces[c.source].label(),
+                    faces[c.target].label(),
+                    faces.len() - 2,
+                    rows.len()
+                )
+            }
+            Err(e) => out!("{e}"),
+        }
+    }
+}
+
+pub fn run(file: &Path, size: Option<f64>, solid: bool) -> weldmap::Result<ExitCode> {
     let model = step::read(file)?;
     for w in &model.warnings {
         eprintln!("weldmap: warning: {}: {w}", file.display());
@@ -126,6 +153,9 @@ pub fn run(file: &Path, size: Option<f64>) -> weldmap::Result<ExitCode> {
     );
     tree(&model);
     sheets(&model);
+    if solid {
+        solids(&model);
+    }
     for d in &model.dropped {
         out!(
             "face {} (STEP #{}): NOT CONVERTED: {}",

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use weldmap::job::json_bytes;
 use weldmap::job::solid::{report, solid_faces};
-use weldmap::solid::{mesh_solid, SolidMesh};
+use weldmap::solid::{mesh_solid_from, SolidMesh};
 use weldmap::{export, step, svg, welds, Error};
 
 pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
@@ -28,7 +28,10 @@ pub fn run(a: &SweepArgs) -> weldmap::Result<ExitCode> {
     })?;
     let meshes = runs
         .iter()
-        .map(|o| mesh_solid(&label, &faces, &points, o, counts).map_err(|e| e.in_file(&a.file)))
+        .map(|o| {
+            mesh_solid_from(&label, &faces, &points, o, counts, a.source)
+                .map_err(|e| e.in_file(&a.file))
+        })
         .collect::<weldmap::Result<Vec<SolidMesh>>>()?;
     let main = meshes.last().expect("one run at least");
     let mut extra: Vec<(PathBuf, Vec<u8>)> = Vec::new();

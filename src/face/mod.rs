@@ -54,6 +54,12 @@ pub fn mesh_face_planned(
     opts: &MeshOptions,
     plan: Option<&FacePlan>,
 ) -> Result<(QuadMesh, FaceReport)> {
+    if opts.fill.contains(&face.index) {
+        return Err(Error::Unmappable {
+            face: face.label(),
+            what: "filled to fit its meshed neighbours".into(),
+        });
+    }
     let t0 = std::time::Instant::now();
     let an = match plan {
         Some(p) => (*p.analysis).clone(),

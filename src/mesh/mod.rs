@@ -495,7 +495,7 @@ impl QuadMesh {
     }
 
     /// Quality of quad `k`, oriented by its nodes' outward normals.
-    fn quality_of(&self, k: usize) -> QuadQuality {
+    pub(crate) fn quality_of(&self, k: usize) -> QuadQuality {
         quad_quality(&self.quad_points(k), self.quad_reference(k))
     }
 

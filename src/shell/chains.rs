@@ -67,6 +67,29 @@ impl Chains {
         Chains { set }
     }
 
+    /// Join, in each of `groups`, the pairs of the sides given by their middle and the end
+    /// they run from: one chain, running from those ends (a sweep's sides along it, which
+    /// share no edge: `MeshOptions::join_chains`).
+    pub fn join_groups(&mut self, sides: &[SideKey], groups: &[Vec<[DVec3; 2]>], tol: f64) {
+        for g in groups {
+            let found: Vec<(usize, bool)> = g
+                .iter()
+                .filter_map(|&[m, from]| {
+                    let s = sides.iter().find(|s| s.middle.distance(m) <= tol)?;
+                    Some((
+                        2 * s.face + s.pair,
+                        s.start.distance(from) > s.end.distance(from),
+                    ))
+                })
+                .collect();
+            if let Some(&(a, fa)) = found.first() {
+                for &(b, fb) in &found[1..] {
+                    self.set.union(a, b, fa != fb);
+                }
+            }
+        }
+    }
+
     /// The chain of pair `pair` of face `face`.
     pub fn of(&mut self, face: usize, pair: usize) -> ChainRef {
         let (root, flipped) = self.set.find(2 * face + pair);

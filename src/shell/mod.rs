@@ -191,7 +191,14 @@ impl ShellMesh {
 /// only face failed.
 pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result<ShellMesh> {
     let split = match opts.corners {
-        None if opts.blocks => crate::blocks::split_faces(faces, opts.size),
+        // a face to fill is filled whole
+        None if opts.blocks => {
+            let (fill, rest): (Vec<&Face>, Vec<&Face>) =
+                faces.iter().partition(|f| opts.fill.contains(&f.index));
+            let mut split = crate::blocks::split_faces(&rest, opts.size);
+            split.extend(fill.into_iter().cloned());
+            split
+        }
         _ => faces.iter().map(|&f| f.clone()).collect(),
     };
     let faces: Vec<&Face> = split.iter().collect();

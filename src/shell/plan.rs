@@ -61,6 +61,7 @@ pub fn plan_shell_solo(
         .fold(0.0, f64::max);
     let tol = JOIN_TOL * scale.max(1e-300);
     let mut chains = Chains::join(faces.len(), &keys, tol);
+    chains.join_groups(&keys, &opts.join_chains, tol);
     // Step 3: sides shared only in part, and the long sides that can dictate their pieces
     let side_chains: Vec<Vec<&Chain>> = infos
         .iter()

@@ -6,6 +6,7 @@
 
 pub mod quality;
 pub mod skin;
+pub mod sweep;
 pub mod tfi;
 
 use crate::blocks::shared_edge_pairs;
@@ -29,19 +30,34 @@ pub struct HexMesh {
     pub nodes: Vec<DVec3>,
     /// Hexahedra in VTK order, positive volume.
     pub hexes: Vec<[usize; 8]>,
-    /// (L, M, N): hexes along the block's three directions.
+    /// (L, M, N): hexes along the block's three directions; a sweep's are (the source's
+    /// quads, 1, layers).
     pub counts: [usize; 3],
     /// The wall meshes: the shell of the six faces, node for node the first of `nodes`.
     pub skin: QuadMesh,
     /// The points (loads, welds) on nodes.
     pub loads: Vec<WeldNode>,
     pub quality: Vec<HexQuality>,
+    /// A sweep's caps and layers (None for a hex block).
+    pub sweep: Option<sweep::SweepLayout>,
 }
 
 impl HexMesh {
-    /// `L x M x N = H hexes, K nodes, P points on nodes`.
+    /// `L x M x N = H hexes, K nodes, P points on nodes` (a sweep: `Q quads x N layers`).
     pub fn counts_text(&self) -> String {
         let c = self.counts;
+        if let Some(s) = &self.sweep {
+            return format!(
+                "swept from {} to {}: {} quads x {} layers = {} hexes, {} nodes, {} points on nodes",
+                s.source,
+                s.target,
+                s.source_quads,
+                s.layers,
+                self.hexes.len(),
+                self.nodes.len(),
+                self.loads.len()
+            );
+        }
         format!(
             "{} x {} x {} = {} hexes, {} nodes, {} points on nodes",
             c[0],
@@ -267,11 +283,11 @@ fn longest_first(g: &BoxGrid, nodes: &[DVec3], id: &[usize]) -> [usize; 3] {
     order.map(|d| c[d])
 }
 
-/// Mesh `faces`, one solid's, as a hex block with `points` on its walls. `Constrained`
-/// meshes the walls with the points on nodes, then the interior; `Plain` ignores them; `Snap`
-/// is plain, then the nearest wall node moves onto each point (Fig. 7). `counts` fixes the
-/// hexes along the three directions, longest first (soft points may add to them); else
-/// `opts.size` decides.
+/// Mesh `faces`, one solid's, as a hex block with `points` on its walls, or, when it is no
+/// block, as a sweep ([`sweep`]). `Constrained` meshes the walls with the points on nodes,
+/// then the interior; `Plain` ignores them; `Snap` is plain, then the nearest wall node moves
+/// onto each point (Fig. 7). `counts` fixes a block's hexes along the three directions,
+/// longest first (soft points may add to them); else `opts.size` decides.
 pub fn mesh_solid(
     solid: &str,
     faces: &[&Face],
@@ -279,7 +295,59 @@ pub fn mesh_solid(
     opts: &MeshOptions,
     counts: Option<[usize; 3]>,
 ) -> Result<SolidMesh> {
-    check_block(solid, faces)?;
+    mesh_solid_from(solid, faces, points, opts, counts, None)
+}
+
+/// What [`mesh_solid`] would do with `faces`: a hex block, a sweep between two caps, or
+/// neither and why (one line naming the faces).
+pub fn plan_solid(
+    solid: &str,
+    faces: &[&Face],
+    points: &[Weld],
+    source: Option<usize>,
+) -> Result<Option<sweep::Caps>> {
+    if source.is_none() && check_block(solid, faces).is_ok() {
+        return Ok(None);
+    }
+    match sweep::choose_caps(faces, points, source) {
+        Ok(c) => Ok(Some(c)),
+        Err(why) => {
+            let block = match check_block(solid, faces) {
+                Err(Error::Unmappable { what, .. }) => what,
+                _ => "is a hex block".into(),
+            };
+            Err(refuse(solid, format!("{block}, and {why}")))
+        }
+    }
+}
+
+/// [`mesh_solid`], the sweep's source fixed by `source` (a face index of the file) when given.
+pub fn mesh_solid_from(
+    solid: &str,
+    faces: &[&Face],
+    points: &[Weld],
+    opts: &MeshOptions,
+    counts: Option<[usize; 3]>,
+    source: Option<usize>,
+) -> Result<SolidMesh> {
+    if let Some(caps) = plan_solid(solid, faces, points, source)? {
+        if counts.is_some() {
+            return Err(Error::Options(format!(
+                "{solid} is swept, not a hex block: give --size, not --counts"
+            )));
+        }
+        // a sweep that fails says why the solid was no block too
+        return sweep::mesh_sweep(solid, faces, points, opts, caps).map_err(|e| match e {
+            Error::Unmappable { face, what } => match check_block(solid, faces) {
+                Err(Error::Unmappable { what: block, .. }) => Error::Unmappable {
+                    face,
+                    what: format!("{block}, and {what}"),
+                },
+                _ => Error::Unmappable { face, what },
+            },
+            e => e,
+        });
+    }
     let (size, chain_counts) = match counts {
         Some(c) => {
             let (slots, lens) = directions(solid, faces)?;
@@ -357,6 +425,7 @@ pub fn mesh_solid(
             skin,
             loads,
             quality,
+            sweep: None,
         },
         shell,
         method: opts.method,
