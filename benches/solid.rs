@@ -1,5 +1,6 @@
 //! Criterion benches of hex blocks: 3-D TFI of the interior (nodes/s) at 1M nodes, and the
-//! whole `mesh_solid` of the bearing sector.
+//! whole `mesh_solid` of the bearing sector; and a sweep: the block with a bore at 132k
+//! hexes (issue #32's bound: under 1 s on 2 cores), constrained, its three loads on the bore.
 //!
 //! cargo bench --bench solid
 
@@ -67,5 +68,33 @@ fn bearing(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, tfi_1m, bearing);
+fn holed_block(c: &mut Criterion) {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/holed_block.step");
+    let model = weldmap::step::read(&p).unwrap();
+    let faces: Vec<&Face> = model.faces.iter().collect();
+    let l = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/holed_block_loads.csv");
+    let pts = weldmap::welds::read(&l).unwrap();
+    let opts = MeshOptions {
+        size: Some(SWEEP_SIZE),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let hexes = mesh_solid("solid 0", &faces, &pts, &opts, None)
+        .unwrap()
+        .hex
+        .hexes
+        .len();
+    let mut grp = c.benchmark_group("sweep");
+    grp.sample_size(10);
+    grp.throughput(Throughput::Elements(hexes as u64));
+    grp.bench_function(format!("holed block {hexes} hexes constrained"), |b| {
+        b.iter(|| black_box(mesh_solid("solid 0", &faces, &pts, &opts, None).unwrap()))
+    });
+    grp.finish();
+}
+
+/// The block with a bore at this size is 132k hexes.
+const SWEEP_SIZE: f64 = 1.55;
+
+criterion_group!(benches, tfi_1m, bearing, holed_block);
 criterion_main!(benches);

@@ -10,7 +10,7 @@ use weldmap::export::{ExportOptions, Material};
 use weldmap::job::metres_per_unit;
 use weldmap::job::solid::solid_faces;
 use weldmap::solid::quality::HEX_METRICS;
-use weldmap::solid::{mesh_solid, SolidMesh};
+use weldmap::solid::{mesh_solid_from, SolidMesh};
 use weldmap::{step, Error as WmError, MeshOptions};
 
 /// The options of `weldmap.sweep`, every key given by the package.
@@ -20,6 +20,7 @@ pub(crate) struct SweepOpts {
     solid: usize,
     size: Option<f64>,
     counts: Option<[usize; 3]>,
+    source: Option<usize>,
     method: Option<String>,
     units: Option<f64>,
     skip_bad_welds: bool,
@@ -75,8 +76,8 @@ fn run_sweep(
         .map(|w| format!("{}: {w}", file.display()))
         .collect();
     let (label, faces) = solid_faces(&file, &model, o.solid)?;
-    let solid =
-        mesh_solid(&label, &faces, &points, &opts, o.counts).map_err(|e| e.in_file(&file))?;
+    let solid = mesh_solid_from(&label, &faces, &points, &opts, o.counts, o.source)
+        .map_err(|e| e.in_file(&file))?;
     let report =
         weldmap::job::solid::report(&file, o.solid, point_file.as_deref(), &opts, &solid, None);
     Ok(MadeHex {

@@ -129,7 +129,9 @@ class _nothing:
         return False
 
 
-@pytest.mark.parametrize("stem", ["bearing_sector", "bspline_top_block", "lofted_block"])
+@pytest.mark.parametrize(
+    "stem", ["bearing_sector", "bspline_top_block", "lofted_block", "holed_block", "l_ring", "t_arc"]
+)
 def test_sweep_same_as_cli(tmp_path, stem):
     step, loads = MODELS / f"{stem}.step", MODELS / f"{stem}_loads.csv"
     vtu, py_vtu = tmp_path / "cli.vtu", tmp_path / "py.vtu"
@@ -145,6 +147,28 @@ def test_sweep_same_as_cli(tmp_path, stem):
     assert np.array_equal(back.cells_dict["hexahedron"], h.hexes)
     assert sorted(h.load_nodes) == sorted(r["id"] for r in csv_rows(loads))
     assert h.quality["scaled_jacobian"].min() > 0
+
+
+def test_sweep_of_a_cadquery_solid_and_its_source():
+    """A cadquery block with a bore, passed as the shape: swept top to bottom, every hex the
+    right way round, its volume OpenCASCADE's; a source that is none of its faces is refused."""
+    import cadquery as cq
+
+    block = cq.Workplane("XY").box(60, 40, 30).faces(">Z").workplane().hole(16).val()
+    h = weldmap.sweep(block, size=5)
+    assert h.quality["scaled_jacobian"].min() > 0.5
+    p = h.points[h.hexes]
+    # hex volumes by the divergence theorem over the 12 triangles of each hex's faces
+    faces = [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]]
+    vol = 0.0
+    for f in faces:
+        c = p[:, f].mean(axis=1)
+        for k in range(4):
+            a, b = p[:, f[k]], p[:, f[(k + 1) % 4]]
+            vol += np.einsum("ij,ij->i", c, np.cross(a, b)).sum() / 6.0
+    assert abs(vol - block.Volume()) <= 0.01 * block.Volume()
+    with pytest.raises(weldmap.Error, match="--source 99 is not one of its faces"):
+        weldmap.sweep(block, size=5, source=99)
 
 
 def test_meshio_round_trip(tmp_path):

@@ -295,6 +295,7 @@ def sweep(
     solid: int = 0,
     size: Optional[float] = None,
     counts: Optional[Sequence[int]] = None,
+    source: Optional[int] = None,
     method: Optional[str] = None,
     units: Optional[str] = None,
     skip_bad_welds: bool = False,
@@ -312,7 +313,10 @@ def sweep(
     points
         As ``welds`` of :func:`mesh`: a file, an N x 3 array, tuples or a dict.
     size, counts
-        The element size, or the hexes (L, M, N) along the block's three directions.
+        The element size, or the hexes (L, M, N) along a hex block's three directions.
+    source
+        A sweep's source face (its index in the file); by default the caps are found. A solid
+        that is no hex block but runs from one face to another through 4-sided walls is swept.
 
     The other options are :func:`mesh`'s. Raises :class:`Error` subclasses.
     """
@@ -322,6 +326,7 @@ def sweep(
         "solid": int(solid),
         "size": None if size is None else float(size),
         "counts": None if counts is None else [int(c) for c in counts],
+        "source": None if source is None else int(source),
         "method": method,
         "units": _metres(units),
         "skip_bad_welds": bool(skip_bad_welds),
