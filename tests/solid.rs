@@ -6,7 +6,6 @@
 
 mod common;
 
-use glam::DVec3;
 use std::collections::HashMap;
 use weldmap::model::Face;
 use weldmap::solid::{mesh_solid, SolidMesh};
@@ -32,27 +31,6 @@ fn occ_volume(name: &str) -> f64 {
     let text = std::fs::read_to_string(common::model("areas.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v[name]["volume"].as_f64().unwrap()
-}
-
-/// A hexahedron's volume from its 12 faces' triangles (divergence theorem), VTK order.
-fn hex_volume(p: &[DVec3; 8]) -> f64 {
-    const FACES: [[usize; 4]; 6] = [
-        [0, 3, 2, 1],
-        [4, 5, 6, 7],
-        [0, 1, 5, 4],
-        [1, 2, 6, 5],
-        [2, 3, 7, 6],
-        [3, 0, 4, 7],
-    ];
-    FACES
-        .iter()
-        .map(|f| {
-            let c = (p[f[0]] + p[f[1]] + p[f[2]] + p[f[3]]) * 0.25;
-            (0..4)
-                .map(|k| c.dot(p[f[k]].cross(p[f[(k + 1) % 4]])) / 6.0)
-                .sum::<f64>()
-        })
-        .sum()
 }
 
 /// The hex faces that belong to one hex only, as sorted node sets.
@@ -86,7 +64,7 @@ fn check(name: &str, s: &SolidMesh, size: f64) {
     let vol: f64 = h
         .hexes
         .iter()
-        .map(|x| hex_volume(&x.map(|v| h.nodes[v])))
+        .map(|x| common::hex_volume(&x.map(|v| h.nodes[v])))
         .sum();
     let occ = occ_volume(name);
     assert!(

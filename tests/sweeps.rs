@@ -184,26 +184,6 @@ fn build(c: &Case, dir: &std::path::Path) -> (std::path::PathBuf, f64, Vec<Weld>
     (path, volume, loads)
 }
 
-fn hex_volume(p: &[DVec3; 8]) -> f64 {
-    const FACES: [[usize; 4]; 6] = [
-        [0, 3, 2, 1],
-        [4, 5, 6, 7],
-        [0, 1, 5, 4],
-        [1, 2, 6, 5],
-        [2, 3, 7, 6],
-        [3, 0, 4, 7],
-    ];
-    FACES
-        .iter()
-        .map(|f| {
-            let c = (p[f[0]] + p[f[1]] + p[f[2]] + p[f[3]]) * 0.25;
-            (0..4)
-                .map(|k| c.dot(p[f[k]].cross(p[f[(k + 1) % 4]])) / 6.0)
-                .sum::<f64>()
-        })
-        .sum()
-}
-
 fn check(c: &Case) -> Result<(), TestCaseError> {
     let d = tempfile::tempdir().unwrap();
     let (path, exact, loads) = build(c, d.path());
@@ -226,7 +206,7 @@ fn check(c: &Case) -> Result<(), TestCaseError> {
     let vol: f64 = h
         .hexes
         .iter()
-        .map(|x| hex_volume(&x.map(|v| h.nodes[v])))
+        .map(|x| common::hex_volume(&x.map(|v| h.nodes[v])))
         .sum();
     // the hexes' flat faces cut the bore's and a revolved wall's arcs: chords at the size
     prop_assert!(

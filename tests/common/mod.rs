@@ -228,3 +228,24 @@ pub fn assert_sound<'a>(
     let d = weldmap::mesh::invariants::check(m, size, &rule);
     assert!(d.is_empty(), "{what} at size {size}: {d}");
 }
+
+/// A hexahedron's volume from its 12 faces' triangles (divergence theorem), VTK order.
+pub fn hex_volume(p: &[glam::DVec3; 8]) -> f64 {
+    const FACES: [[usize; 4]; 6] = [
+        [0, 3, 2, 1],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+    ];
+    FACES
+        .iter()
+        .map(|f| {
+            let c = (p[f[0]] + p[f[1]] + p[f[2]] + p[f[3]]) * 0.25;
+            (0..4)
+                .map(|k| c.dot(p[f[k]].cross(p[f[(k + 1) % 4]])) / 6.0)
+                .sum::<f64>()
+        })
+        .sum()
+}
