@@ -601,3 +601,22 @@ proptest::proptest! {
         assert_conforming("bent_flange", &t);
     }
 }
+
+/// Regression (the CAx-IF motor, `as1_motor.step`: 39 faces lost, and 22 of
+/// `bug32314_corrupted.stp`): a fill took every neighbour's node within 0.025 × size of an
+/// edge's end as the end's vertex; on a hole far smaller than the size (the block's R15 bore
+/// at size 1500) that was all of them, and the hole kept one node. Only the nearest node to
+/// each end is the vertex's now, and both holed faces are filled.
+#[test]
+fn a_hole_far_below_the_size_keeps_its_neighbours_nodes() {
+    let opts = weldmap::MeshOptions {
+        size: Some(1500.0),
+        fallback: weldmap::options::Fallback::Tri,
+        ..Default::default()
+    };
+    let m = weldmap::step::read(&model("holed_block.step")).unwrap();
+    let faces: Vec<&weldmap::model::Face> = m.faces.iter().collect();
+    let shell = weldmap::mesh_shell(&faces, &[], &opts).unwrap();
+    assert!(shell.failed.is_empty(), "{:?}", shell.failed);
+    assert_eq!(shell.reports.iter().filter(|r| r.is_ok()).count(), 7);
+}

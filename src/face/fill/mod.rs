@@ -110,10 +110,20 @@ pub(super) fn edge_nodes(
     let mut out = vec![at(0.0)];
     let last = at(1.0).p;
     // a neighbour's node this near an end is the end's vertex: the shell moves it there
-    // (`snap_to_vertices`); kept, it made a quad of the fill with one node twice
+    // (`snap_to_vertices`, the nearest one a face); kept, it made a quad of the fill with one
+    // node twice. Only the nearest to each end: a hole far smaller than the size had all its
+    // nodes within the distance and kept none but the vertex
+    let start = out[0].p;
     let end = tol.max(AT_VERTEX * size);
-    for (f, p) in taken {
-        if p.distance(out[0].p) <= end || p.distance(last) <= end {
+    let nearest = |q: DVec3| {
+        (0..taken.len())
+            .min_by(|&a, &b| taken[a].1.distance(q).total_cmp(&taken[b].1.distance(q)))
+            .filter(|&k| taken[k].1.distance(q) <= end)
+    };
+    let beside = [nearest(start), nearest(last)];
+    for (k, (f, p)) in taken.into_iter().enumerate() {
+        let at_end = p.distance(start) <= tol || p.distance(last) <= tol;
+        if at_end || beside.contains(&Some(k)) {
             continue;
         }
         let hint = chain.uv_at(f);
