@@ -91,6 +91,10 @@ pub struct MeshOptions {
     /// though they share no edge: a sweep's sides along it, so that every linking wall has the
     /// same layers (docs/method.md, "Sweeps").
     pub join_chains: Vec<Vec<[glam::DVec3; 2]>>,
+    /// Concave cuts may end on a shared edge and run on through the neighbours as chords
+    /// (docs/method.md, "Concave cuts"): a sweep's walls, whose chords end where the target
+    /// is left out. Off by default: round a closed body the chords come back (default false).
+    pub concave_chords: bool,
     /// Which surface of a sheet solid is meshed (default [`Skin::Mid`]; docs/method.md,
     /// "Sheet solids"). A shell that is not a sheet solid is meshed face by face whatever it is.
     pub skin: Skin,
@@ -162,6 +166,7 @@ impl Default for MeshOptions {
             chain_counts: vec![],
             fill: vec![],
             join_chains: vec![],
+            concave_chords: false,
             skin: Skin::Mid,
         }
     }

@@ -365,7 +365,7 @@ fn ring(face: &Face, outer: SampledLoop, hole: SampledLoop) -> Option<(Layout, S
 /// the face's layout. Blocks are numbered from 1: an O-grid's inner block is 1, then the ring
 /// blocks in loop order; a ring's blocks in loop order.
 pub fn split(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<Vec<Face>> {
-    split_marked(face, size, may_cut, &|_| false).map(|(blocks, _)| blocks)
+    split_marked(face, size, may_cut, &|_| false, false).map(|(blocks, _)| blocks)
 }
 
 /// Where a face's edge was cut: the face's edge index and the point.
@@ -377,8 +377,14 @@ fn split_marked(
     size: f64,
     may_cut: &dyn Fn(usize) -> bool,
     shared: &dyn Fn(usize) -> bool,
+    concave_chords: bool,
 ) -> Option<(Vec<Face>, Vec<EdgeCut>)> {
-    if let Some((Layout::Concave { cuts }, sp)) = concave_of(face, may_cut) {
+    // a concave cut ends on a free edge or at a vertex: one ending on a shared edge runs on
+    // through the neighbours as a chord, and on a body of revolution round to the face again
+    // a little off, and again (13519 blocks of a 412-face CAx-IF solid); unless the caller
+    // says the chords end (a sweep's walls: the target is not among them)
+    let own = |e: usize| may_cut(e) && (concave_chords || !shared(e));
+    if let Some((Layout::Concave { cuts }, sp)) = concave_of(face, &own) {
         return concave::split(face, &sp.outer, &cuts);
     }
     if let Some(s) = strip::split(face, size, shared, may_cut) {
@@ -529,6 +535,12 @@ fn inner_blocks(
 /// and the faces their cuts run into split along the chords ([`chords`]). A face whose cut
 /// cannot be carried into its neighbour (not a 4-sided face) does not cut its shared edges.
 pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
+    split_faces_with(faces, size, false)
+}
+
+/// [`split_faces`]; `concave_chords` lets a concave cut end on a shared edge and run on
+/// through the neighbours as a chord (`MeshOptions::concave_chords`).
+pub fn split_faces_with(faces: &[&Face], size: Option<f64>, concave_chords: bool) -> Vec<Face> {
     use rayon::prelude::*;
     let Some(size) = size else {
         return faces.iter().map(|&f| f.clone()).collect();
@@ -554,7 +566,15 @@ pub fn split_faces(faces: &[&Face], size: Option<f64>) -> Vec<Face> {
                 let f = faces[k];
                 let may_cut = |e: usize| !(strict.contains(&k) && shared[k].contains(&e));
                 let found = (!whole.contains(&k))
-                    .then(|| split_marked(f, size, &may_cut, &|e| shared[k].contains(&e)))
+                    .then(|| {
+                        split_marked(
+                            f,
+                            size,
+                            &may_cut,
+                            &|e| shared[k].contains(&e),
+                            concave_chords,
+                        )
+                    })
                     .flatten();
                 let (blocks, on_shared) = match found {
                     Some((blocks, cut)) => {

@@ -195,7 +195,7 @@ pub fn mesh_shell(faces: &[&Face], welds: &[Weld], opts: &MeshOptions) -> Result
         None if opts.blocks => {
             let (fill, rest): (Vec<&Face>, Vec<&Face>) =
                 faces.iter().partition(|f| opts.fill.contains(&f.index));
-            let mut split = crate::blocks::split_faces(&rest, opts.size);
+            let mut split = crate::blocks::split_faces_with(&rest, opts.size, opts.concave_chords);
             split.extend(fill.into_iter().cloned());
             split
         }

@@ -91,6 +91,7 @@ fn walls_of(
         fallback: Fallback::Quad,
         fill: if fill { vec![source.index] } else { vec![] },
         join_chains: caps::rows(faces, caps).unwrap_or_default(),
+        concave_chords: true,
         method: match opts.method {
             Method::Constrained => Method::Constrained,
             _ => Method::Plain,
