@@ -147,6 +147,24 @@ fn cast(
     Some((CutEnd::Sample(m, f), q))
 }
 
+/// A face's blocks and where its edges were cut.
+type Blocks = (Vec<Face>, Vec<EdgeCut>);
+
+/// The cuts of a face without holes ([`plan`]) and its blocks ([`split`]), when its outer
+/// loop has sharp concave corners, every one may be cut and every piece has four corners.
+pub(super) fn cut(
+    face: &Face,
+    may_cut: &dyn Fn(usize) -> bool,
+) -> Option<(Vec<(usize, CutEnd)>, Blocks)> {
+    let (outer, holes) = super::turning::oriented_loops(face)?;
+    if !holes.is_empty() {
+        return None;
+    }
+    let cuts = plan(face, &outer, may_cut)?;
+    let blocks = split(face, &outer, &cuts)?;
+    Some((cuts, blocks))
+}
+
 /// A piece of the boundary of a region: a piece of the cut loop, or a cut (its edge, and
 /// whether it is run from its first end).
 #[derive(Clone, Copy)]

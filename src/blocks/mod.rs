@@ -81,32 +81,13 @@ pub enum Layout {
 /// A face with sharp concave corners is cut there first; a narrow face is a strip next: an
 /// O-grid of it would squeeze its inner block.
 pub fn layout(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Layout {
-    if let Some((l, _)) = concave_of(face, may_cut) {
-        return l;
+    if let Some((cuts, _)) = concave::cut(face, may_cut) {
+        return Layout::Concave { cuts };
     }
     match strip::blocks(face, size, &|e| !may_cut(e)) {
         None => layout_of(face, size, may_cut).map_or(Layout::Single, |(l, _)| l),
         Some((blocks, caps)) => Layout::Strip { blocks, caps },
     }
-}
-
-/// The concave cuts of a face without holes ([`concave`]), when its outer loop has sharp
-/// concave corners, every one may be cut and every piece has four corners.
-fn concave_of(face: &Face, may_cut: &dyn Fn(usize) -> bool) -> Option<(Layout, Split)> {
-    let (outer, holes) = oriented_loops(face)?;
-    if !holes.is_empty() {
-        return None;
-    }
-    let cuts = concave::plan(face, &outer, may_cut)?;
-    concave::split(face, &outer, &cuts)?;
-    let sp = Split {
-        outer,
-        hole: None,
-        inner_holes: vec![],
-        inner_uv: vec![],
-        at: vec![],
-    };
-    Some((Layout::Concave { cuts }, sp))
 }
 
 struct Split {
@@ -384,8 +365,8 @@ fn split_marked(
     // a little off, and again (13519 blocks of a 412-face CAx-IF solid); unless the caller
     // says the chords end (a sweep's walls: the target is not among them)
     let own = |e: usize| may_cut(e) && (concave_chords || !shared(e));
-    if let Some((Layout::Concave { cuts }, sp)) = concave_of(face, &own) {
-        return concave::split(face, &sp.outer, &cuts);
+    if let Some((_, blocks)) = concave::cut(face, &own) {
+        return Some(blocks);
     }
     if let Some(s) = strip::split(face, size, shared, may_cut) {
         return Some(s);
