@@ -22,6 +22,9 @@ fn main() {
         let mut meshed = 0;
         // holes, those of radius ≥ size / 2, and washers of two rings or more
         let (mut holes, mut big, mut washed) = (0, 0, 0);
+        // failing elements by the layout of the block they are in, and by metric
+        let mut by_layout: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+        let mut by_metric: BTreeMap<&'static str, usize> = BTreeMap::new();
         for seed in first..first + n {
             let p = panel(seed, Some(outline));
             holes += p.holes.len();
@@ -44,6 +47,14 @@ fn main() {
                         .map_or(0.0, |(_, m)| m.min);
                     meshed += 1;
                     failing_sum += failing;
+                    for r in &s.reports {
+                        let e = by_layout.entry(format!("{:?}", r.layout)).or_default();
+                        e.0 += r.quality.failing_any;
+                        e.1 += r.quads + r.triangles;
+                    }
+                    for (k, m) in &s.summary.metrics {
+                        *by_metric.entry(k).or_default() += m.failing;
+                    }
                     washed += s
                         .reports
                         .iter()
@@ -95,6 +106,20 @@ fn main() {
             "{outline:?}: {good}/{n} good, mean failing {:.2} % over the {meshed} meshed; \
              {washed} washers of 2+ rings for {holes} holes ({big} of radius >= size/2)",
             100.0 * failing_sum / meshed.max(1) as f64
+        );
+        let layouts: Vec<String> = by_layout
+            .iter()
+            .map(|(l, (f, e))| format!("{l} {f}/{e}"))
+            .collect();
+        let metrics: Vec<String> = by_metric
+            .iter()
+            .filter(|(_, f)| **f > 0)
+            .map(|(k, f)| format!("{k} {f}"))
+            .collect();
+        println!(
+            "    failing by layout: {}; by metric: {}",
+            layouts.join(", "),
+            metrics.join(", ")
         );
         for (w, seeds) in &why {
             let list: Vec<String> = seeds.iter().take(6).map(|s| s.to_string()).collect();

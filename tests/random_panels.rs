@@ -106,3 +106,26 @@ fn washers_turn_round_sharp_corners_on_coarse_nodes() {
         assert!(washers >= 2, "{p:?}: {washers} washers");
     }
 }
+
+/// Named regression (issue #29): the door-like outlines whose blocks failed one element in
+/// twenty. Door panel 4 (five corners, three holes) took an O-grid, whose four ring blocks
+/// left one corner inside a ring block (its elements stretched across the corner): 4.8 %
+/// failing. Door panel 17 (seven corners) took the polygon O-grid, whose inner quads meet at
+/// the centre at under 45° where the heptagon is uneven: 4.7 %. An O-grid now needs four
+/// corners and the polygon's inner quads every corner within 50–130°, else the face is filled.
+#[test]
+fn door_outlines_keep_their_corners_out_of_ring_blocks() {
+    for seed in [4, 17] {
+        let p = panel(seed, Some(Outline::Door));
+        let opts = MeshOptions {
+            size: Some(p.size),
+            method: Method::Constrained,
+            ..Default::default()
+        };
+        let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+        let elems = s.mesh.quads.len() + s.mesh.tris.len();
+        let failing = s.summary.failing_any as f64 / elems as f64;
+        assert!(failing <= 0.01, "{p:?}: {:.2} % failing", 100.0 * failing);
+        assert!(s.mesh.tris.is_empty(), "{p:?}: triangles");
+    }
+}

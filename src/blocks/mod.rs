@@ -120,8 +120,8 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
             // blocks would cut every neighbour across (352 blocks on the flanged pan at size 4)
             o_grid(face, outer, size, may_cut)
         } else {
-            polygon::plan(face, outer.clone(), size, may_cut)
-                .or_else(|| o_grid(face, outer, size, may_cut))
+            // five corners or more: an O-grid would put one inside a ring block
+            polygon::plan(face, outer, size, may_cut)
         };
     }
     // a flange round an opening: blocks between its loops, which run side by side
@@ -133,6 +133,10 @@ fn layout_of(face: &Face, size: f64, may_cut: &dyn Fn(usize) -> bool) -> Option<
     }
     if washers_fit(face, size) {
         // one map with a washer round each hole
+        return None;
+    }
+    // an O-grid needs four corners: with five or more, one would lie inside a ring block
+    if polygon::corners(face, &outer).map(|c| c.len()) != Some(4) {
         return None;
     }
     o_grid(face, outer, size, may_cut).and_then(|found| with_inner_holes(face, found, holes, size))

@@ -9,6 +9,7 @@ use super::{Layout, Split};
 use crate::geometry::model::Face;
 use crate::geometry::param::SampledLoop;
 use crate::tfi::sides::vertex_angles;
+use glam::DVec2;
 
 /// Loop vertices or edges turning by more than this (degrees) belong to a corner.
 const TURNING_DEG: f64 = 8.0;
@@ -17,6 +18,10 @@ const TURNING_DEG: f64 = 8.0;
 const CORNER_DEG: f64 = 25.0;
 /// The most corners split round one centre (its quads' angles there are 360° / n).
 const MOST: usize = 7;
+/// Every corner of the inner polygon's quads (at the centre, the sides' middles and the
+/// polygon's corners) within these (degrees): a quad's elements take its corners' angles,
+/// and the default limits fail them under 45° and over 135°.
+const KITE_DEG: (f64, f64) = (50.0, 130.0);
 
 /// The loop's corners by turning: each a run of consecutive vertices and edges that turn,
 /// given as the loop vertex whose turn middle is the run's (the vertex itself, or the start
@@ -104,7 +109,7 @@ pub(super) fn plan(
         (b - a).perp_dot(c - b) > 0.0
     });
     let inside = cuts_inside(&outer, &at, &inner_uv);
-    (convex && inside).then_some((
+    (convex && inside && kites_fair(face, &inner_uv)).then_some((
         Layout::Polygon {
             corners: cs.iter().map(|c| c.0).collect(),
             depth,
@@ -118,4 +123,27 @@ pub(super) fn plan(
             at,
         },
     ))
+}
+
+/// Whether the quads the inner polygon `inner` is split into (at its sides' middles and its
+/// centre, as `blocks::inner_blocks` splits it) have every corner within [`KITE_DEG`], the
+/// angles measured on the surface.
+fn kites_fair(face: &Face, inner: &[DVec2]) -> bool {
+    let n = inner.len();
+    let surf = face.surface.as_ref();
+    let centre = inner.iter().sum::<DVec2>() / n as f64;
+    let mid = |k: usize| inner[k].lerp(inner[(k + 1) % n], 0.5);
+    let angle = |at: DVec2, a: DVec2, b: DVec2| {
+        let d = surf.derivs(at);
+        let t = |w: DVec2| d.su * w.x + d.sv * w.y;
+        t(a - at).angle_between(t(b - at)).to_degrees()
+    };
+    (0..n).all(|k| {
+        let prev = mid((k + n - 1) % n);
+        let quad = [inner[k], mid(k), centre, prev];
+        (0..4).all(|c| {
+            let a = angle(quad[c], quad[(c + 3) % 4], quad[(c + 1) % 4]);
+            (KITE_DEG.0..=KITE_DEG.1).contains(&a)
+        })
+    })
 }
