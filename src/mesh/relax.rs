@@ -9,6 +9,13 @@ use super::QuadMesh;
 use crate::geometry::geom::FaceSurface;
 use glam::{DVec2, DVec3};
 
+/// A node's first search step, as a fraction of its mean edge in (u,v).
+const START_REACH: f64 = 0.25;
+/// The step of a resting node looked at again because a neighbour moved.
+const REOPEN_REACH: f64 = 0.0625;
+/// A node whose step falls under this rests.
+const MIN_REACH: f64 = 0.02;
+
 /// One element's score for smoothing: its worst metric measured against the metric's default
 /// limit, 1 at the limit (value / limit where a small value is bad, 2 − value / limit where a
 /// big one is), so that no move trades one metric below its limit for another; ≤ 0 inverted.
@@ -55,30 +62,31 @@ pub fn relax(
         worst_above(mesh, qs, v, p, f64::NEG_INFINITY).unwrap_or(f64::NEG_INFINITY)
     };
     let mut moved = vec![false; movable.len()];
-    // a node is looked at again only when something it sees has changed since it last stayed
-    // put: a node of its quads moved (`stamp`, the move's number), or the reach shrank. Its
-    // search would find what it found then, so the result is the same, for far less work on
-    // a big tangle (a face of 10^5 nodes spent seconds re-scoring nodes that stayed)
+    // each node searches with its own step, a fraction of its mean edge in (u,v): halved when
+    // no try improves, until under MIN_REACH, when the node rests. A resting node is looked
+    // at again only when a node of its quads has moved since (`stamp`, the move's number),
+    // with a step of REOPEN_REACH: its search would find what it found then otherwise
     let mut stamp = vec![0u64; mesh.nodes.len()];
     let mut moves = 0u64;
-    let mut stayed: Vec<Option<(u64, f64)>> = vec![None; movable.len()];
-    // a step of the local search, as a fraction of the node's mean edge in (u,v)
-    let mut reach = 0.25;
+    let mut rest: Vec<Option<u64>> = vec![None; movable.len()];
+    let mut reach = vec![START_REACH; movable.len()];
     for _ in 0..sweeps {
-        let mut any = false;
+        let mut active = false;
         for (s, &v) in movable.iter().enumerate() {
             if near[s].is_empty() {
                 continue;
             }
-            let unchanged = |(at, r): (u64, f64)| {
-                r == reach
-                    && quads[s]
-                        .iter()
-                        .all(|&qi| mesh.quads[qi].iter().all(|&i| stamp[i] <= at))
-            };
-            if stayed[s].is_some_and(unchanged) {
-                continue;
+            if let Some(at) = rest[s] {
+                let unchanged = quads[s]
+                    .iter()
+                    .all(|&qi| mesh.quads[qi].iter().all(|&i| stamp[i] <= at));
+                if unchanged {
+                    continue;
+                }
+                rest[s] = None;
+                reach[s] = REOPEN_REACH;
             }
+            active = true;
             let now = worst(mesh, &quads[s], v, mesh.nodes[v]);
             let from = mesh.uv[v];
             let mean = near[s].iter().map(|&k| mesh.uv[k]).sum::<DVec2>() / near[s].len() as f64;
@@ -88,7 +96,7 @@ pub fn relax(
                 .sum::<f64>()
                 / near[s].len() as f64;
             // toward the mean of the neighbours, or a step in one of eight directions
-            let h = reach * edge;
+            let h = reach[s] * edge;
             let tries = [1.0, 0.5, 0.25]
                 .into_iter()
                 .map(|f| from + (mean - from) * f)
@@ -107,19 +115,17 @@ pub fn relax(
             if let Some((_, uv, p)) = best {
                 put(mesh, surf, v, uv, p);
                 moved[s] = true;
-                any = true;
                 moves += 1;
                 stamp[v] = moves;
-                stayed[s] = None;
             } else {
-                stayed[s] = Some((moves, reach));
+                reach[s] *= 0.5;
+                if reach[s] < MIN_REACH {
+                    rest[s] = Some(moves);
+                }
             }
         }
-        if !any {
-            if reach < 0.02 {
-                break;
-            }
-            reach *= 0.5;
+        if !active {
+            break;
         }
     }
     moved.iter().filter(|&&m| m).count()
