@@ -129,3 +129,37 @@ fn door_outlines_keep_their_corners_out_of_ring_blocks() {
         assert!(s.mesh.tris.is_empty(), "{p:?}: triangles");
     }
 }
+
+/// Named regression (issue #29): a weld 1.3 mm (0.22 × size) from a sharp corner of a
+/// rounded-rectangle hole, inside its washer (quadrilateral panel 4). It took the ring node
+/// nearest it, which moved onto it and squeezed the quads between it and the hole: two were
+/// turned over. A weld within a quarter of the size of a hole node now takes that node where
+/// it lies, reported on-boundary, as the fills and the 3-sided faces place such welds.
+#[test]
+fn a_weld_beside_a_hole_takes_the_holes_node() {
+    let p = panel(4, Some(Outline::Quad));
+    let opts = MeshOptions {
+        size: Some(p.size),
+        method: Method::Constrained,
+        ..Default::default()
+    };
+    let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+    let rule = short_cad_edges([&p.face], p.size);
+    let d = check(&s.mesh, p.size, &rule);
+    assert_eq!(d.inverted, 0, "{p:?}: {d}");
+    let on_edge: Vec<_> = s
+        .reports
+        .iter()
+        .flat_map(|r| &r.welds)
+        .filter(|w| w.placement == weldmap::report::Placement::OnBoundary)
+        .collect();
+    assert!(!on_edge.is_empty(), "{p:?}: no weld on the hole's edge");
+    for w in on_edge {
+        assert!(
+            w.node_distance <= 0.25 * p.size,
+            "{p:?}: {} at {}",
+            w.id,
+            w.node_distance
+        );
+    }
+}

@@ -448,7 +448,7 @@ impl Four<'_, '_> {
     ) -> Result<(
         Vec<washer::OnGrid>,
         Vec<washer::Ring>,
-        Vec<Option<(usize, usize, usize, f64)>>,
+        Vec<Option<(usize, usize, usize, f64, bool)>>,
     )> {
         let ctx = self.ctx;
         let refuse = |why: String| crate::error::Error::Unmappable {
@@ -473,16 +473,16 @@ impl Four<'_, '_> {
                 continue;
             };
             let pl = &placed[a.placed];
-            let (row, col, moved) = washer::take_node(
+            let (row, col, moved, on_hole) = washer::take_node(
                 &mut rings[b],
                 grid,
                 &mut taken[b],
-                pl.uv,
-                pl.point,
+                (pl.uv, pl.point),
                 self.surf,
+                self.tol.size,
             )
             .ok_or_else(|| refuse("too many welds in one washer".into()))?;
-            in_washer.push(Some((b, row, col, moved)));
+            in_washer.push(Some((b, row, col, moved, on_hole)));
         }
         Ok((on, rings, in_washer))
     }
@@ -490,7 +490,7 @@ impl Four<'_, '_> {
     /// The mesh and report from the last attempt.
     fn assemble(
         &self,
-        placed: Vec<Placed>,
+        mut placed: Vec<Placed>,
         at: Attempt,
         skips: WeldSkips,
         solo: &BTreeSet<usize>,
@@ -551,9 +551,13 @@ impl Four<'_, '_> {
                 let (new, starts) = washer::insert(&mut mesh, m, &map, &on, &rings, ctx.outward);
                 for (a, w) in assigned.iter_mut().zip(in_washer) {
                     match w {
-                        Some((b, row, col, moved)) => {
+                        Some((b, row, col, moved, on_hole)) => {
                             a.node = new[starts[b] + rings[b].at(row, col)];
                             a.moved = moved;
+                            if on_hole {
+                                // reported on-boundary
+                                placed[a.placed].on_side = [true; 2];
+                            }
                         }
                         None => a.node = new[map[a.node]],
                     }

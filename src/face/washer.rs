@@ -11,6 +11,7 @@ use crate::geometry::model::Face;
 use crate::geometry::param::SampledLoop;
 use crate::mesh::quality::quad_quality;
 use crate::mesh::{Grid, QuadMesh};
+use crate::options::ON_BOUNDARY;
 use crate::tfi::coons::Coons;
 use glam::{DVec2, DVec3};
 
@@ -464,17 +465,30 @@ fn faces_outward(w: &Ring, grid: &Grid, outward: f64) -> bool {
 
 /// A weld inside a washer takes the washer's node nearest it (between the box and the hole),
 /// which moves onto it; the other nodes of its line between the box and the hole keep their
-/// share of the line on either side of it. Returns the node's (row, column) and how far it
-/// moved, None when every line already holds a weld.
+/// share of the line on either side of it. A weld within [`ON_BOUNDARY`] × `size` of a hole
+/// node takes that node where it lies (on the boundary): a ring node pulled that near the
+/// hole squeezed the quads between them, and turned them over beside a sharp corner of the
+/// hole. Returns the node's (row, column), how far it moved and whether it is the hole's,
+/// None when every line already holds a weld.
 pub(crate) fn take_node(
     w: &mut Ring,
     grid: &Grid,
     taken: &mut Vec<usize>,
-    uv: DVec2,
-    p: DVec3,
+    (uv, p): (DVec2, DVec3),
     surf: &dyn FaceSurface,
-) -> Option<(usize, usize, f64)> {
+    size: f64,
+) -> Option<(usize, usize, f64, bool)> {
     let cols = w.columns();
+    let hole = (0..cols)
+        .filter(|c| !taken.contains(c))
+        .map(|c| (c, w.xyz[w.at(w.rings, c)].distance(p)))
+        .min_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((col, d)) = hole {
+        if d <= ON_BOUNDARY * size {
+            taken.push(col);
+            return Some((w.rings, col, 0.0, true));
+        }
+    }
     let (row, col) = (1..w.rings)
         .flat_map(|r| (0..cols).map(move |c| (r, c)))
         .filter(|(_, c)| !taken.contains(c))
@@ -508,7 +522,7 @@ pub(crate) fn take_node(
         w.xyz[k] = if r == row { p } else { surf.eval(moved) };
         w.nrm[k] = surf.normal(moved);
     }
-    Some((row, col, moved_by))
+    Some((row, col, moved_by, false))
 }
 
 /// Put the washers into `mesh`, the grid's mesh (grid node `k` is mesh node `map[k]`): the
