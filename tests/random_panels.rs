@@ -15,14 +15,23 @@ use weldmap::mesh::invariants::{check, short_cad_edges};
 use weldmap::panels::{panel, Outline, Panel};
 use weldmap::{mesh_shell, MeshOptions, Method};
 
-fn assert_panel(p: &Panel) {
-    let opts = MeshOptions {
+/// The defaults at the panel's size, constrained.
+fn options(p: &Panel) -> MeshOptions {
+    MeshOptions {
         size: Some(p.size),
         method: Method::Constrained,
         ..Default::default()
-    };
+    }
+}
+
+/// The panel meshed with its welds and the defaults.
+fn meshed(p: &Panel) -> weldmap::ShellMesh {
+    mesh_shell(&[&p.face], &p.welds, &options(p)).expect("the panel meshes")
+}
+
+fn assert_panel(p: &Panel) {
     // a face the fill cannot take, or a weld it cannot place, is a named error, never a panic
-    let s = match mesh_shell(&[&p.face], &p.welds, &opts) {
+    let s = match mesh_shell(&[&p.face], &p.welds, &options(p)) {
         Ok(s) => s,
         Err(e @ (weldmap::Error::Unmappable { .. } | weldmap::Error::Weld { .. })) => {
             assert!(e.to_string().starts_with("face 0"), "{p:?}: {e}");
@@ -93,12 +102,7 @@ fn the_first_forty_of_each_holding_kind_mesh_soundly() {
 fn washers_turn_round_sharp_corners_on_coarse_nodes() {
     for seed in [6, 16, 26, 38] {
         let p = panel(seed, Some(Outline::Rounded));
-        let opts = MeshOptions {
-            size: Some(p.size),
-            method: Method::Constrained,
-            ..Default::default()
-        };
-        let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+        let s = meshed(&p);
         let rule = short_cad_edges([&p.face], p.size);
         let d = check(&s.mesh, p.size, &rule);
         assert_eq!(d.inverted, 0, "{p:?}: {d}");
@@ -117,12 +121,7 @@ fn washers_turn_round_sharp_corners_on_coarse_nodes() {
 fn door_outlines_keep_their_corners_out_of_ring_blocks() {
     for seed in [4, 17] {
         let p = panel(seed, Some(Outline::Door));
-        let opts = MeshOptions {
-            size: Some(p.size),
-            method: Method::Constrained,
-            ..Default::default()
-        };
-        let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+        let s = meshed(&p);
         let elems = s.mesh.quads.len() + s.mesh.tris.len();
         let failing = s.summary.failing_any as f64 / elems as f64;
         assert!(failing <= 0.01, "{p:?}: {:.2} % failing", 100.0 * failing);
@@ -138,12 +137,7 @@ fn door_outlines_keep_their_corners_out_of_ring_blocks() {
 #[test]
 fn a_weld_beside_a_hole_takes_the_holes_node() {
     let p = panel(4, Some(Outline::Quad));
-    let opts = MeshOptions {
-        size: Some(p.size),
-        method: Method::Constrained,
-        ..Default::default()
-    };
-    let s = mesh_shell(&[&p.face], &p.welds, &opts).unwrap();
+    let s = meshed(&p);
     let rule = short_cad_edges([&p.face], p.size);
     let d = check(&s.mesh, p.size, &rule);
     assert_eq!(d.inverted, 0, "{p:?}: {d}");
