@@ -157,3 +157,30 @@ fn a_weld_beside_a_hole_takes_the_holes_node() {
         );
     }
 }
+
+/// Named regression (issue #29): a weld 0.86 mm (0.14 × size) from the straight edge of a
+/// filled face (rounded panel 29), halfway between two of the edge's nodes (3 mm from
+/// either). Nearer than a quarter of the size to no node, it got a node of its own beside the
+/// boundary, and the quads between were slivers with corners of 16°. The nearer node of the
+/// edge under it now slides onto its foot (the edge is the face's own), and the weld takes it.
+#[test]
+fn a_weld_beside_a_filled_faces_edge_takes_a_node_at_its_foot() {
+    let p = panel(29, Some(Outline::Rounded));
+    let s = meshed(&p);
+    let min_angle = s
+        .summary
+        .metrics
+        .iter()
+        .find(|(k, _)| *k == "min_angle_deg")
+        .map(|(_, m)| m.min)
+        .unwrap();
+    assert!(min_angle >= 30.0, "{p:?}: a corner of {min_angle:.1}°");
+    let w = s
+        .reports
+        .iter()
+        .flat_map(|r| &r.welds)
+        .find(|w| w.id == "W1")
+        .expect("W1 placed");
+    assert_eq!(w.placement, weldmap::report::Placement::OnBoundary, "{p:?}");
+    assert!(w.node_distance <= 0.25 * p.size, "{p:?}: {}", w.node_distance);
+}

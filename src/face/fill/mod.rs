@@ -300,6 +300,9 @@ pub(super) struct Boundary {
     pub(super) ranges: Vec<std::ops::Range<usize>>,
     /// The nodes that are the loops' vertices (each edge's first).
     pub(super) vertices: Vec<usize>,
+    /// Per node: its loop and edge there, and whether the edge is the face's own (no
+    /// neighbour meshed it).
+    pub(super) edge_of: Vec<(usize, usize, bool)>,
     /// Points closer than this are one (1e-6 of the face's size).
     pub(super) tol: f64,
 }
@@ -326,6 +329,7 @@ impl Boundary {
         let mut constraints: Vec<[usize; 2]> = Vec::new();
         let mut ranges = Vec::with_capacity(loops.len());
         let mut vertices = Vec::new();
+        let mut edge_of = Vec::new();
         for (li, lp) in loops.iter().enumerate() {
             let start = nodes.len();
             let ne = lp.vertex_at.len();
@@ -373,8 +377,9 @@ impl Boundary {
                 extra[k] += 1;
                 edges[k] = edge(k, extra[k]);
             }
-            for (e, _) in edges {
+            for (k, (e, own)) in edges.into_iter().enumerate() {
                 vertices.push(nodes.len());
+                edge_of.extend(std::iter::repeat_n((li, k, own), e.len()));
                 nodes.extend(e);
             }
             let n = nodes.len() - start;
@@ -390,8 +395,67 @@ impl Boundary {
             constraints,
             ranges,
             vertices,
+            edge_of,
             tol,
         })
+    }
+
+    /// A weld within `reach` of the boundary but farther than that from its nodes: the node of
+    /// the segment beside it nearer its foot slides along its edge onto the foot, when the edge
+    /// is the face's own and the node no loop vertex, and the foot lies between the node's
+    /// neighbours (a quarter of the way from either at least). The weld then takes a boundary
+    /// node at its foot, as a map's side gives it one, not a node of its own so near the
+    /// boundary that the elements between were slivers (corners of 16°).
+    fn slide_to_welds(&mut self, face: &Face, welds: &[Weld], reach: f64) {
+        let surf: &dyn FaceSurface = face.surface.as_ref();
+        let mut slid = vec![false; self.nodes.len()];
+        for w in welds {
+            let near = self
+                .nodes
+                .iter()
+                .map(|n| n.p.distance(w.point))
+                .fold(f64::INFINITY, f64::min);
+            if near <= reach {
+                continue;
+            }
+            // the nearest boundary segment: (distance, its nodes, the fraction along it)
+            let mut best: Option<(f64, usize, usize, f64)> = None;
+            for r in &self.ranges {
+                for i in r.clone() {
+                    let j = if i + 1 == r.end { r.start } else { i + 1 };
+                    let (a, b) = (self.nodes[i].p, self.nodes[j].p);
+                    let d = b - a;
+                    let t = ((w.point - a).dot(d) / d.length_squared().max(f64::MIN_POSITIVE))
+                        .clamp(0.0, 1.0);
+                    let dist = w.point.distance(a + d * t);
+                    if best.is_none_or(|b| dist < b.0) {
+                        best = Some((dist, i, j, t));
+                    }
+                }
+            }
+            let Some((dist, i, j, t)) = best else {
+                continue;
+            };
+            let k = if t < 0.5 { i } else { j };
+            let (li, e, own) = self.edge_of[k];
+            if dist > reach || !own || slid[k] || self.vertices.contains(&k) {
+                continue;
+            }
+            let r = &self.ranges[li];
+            let prev = if k == r.start { r.end - 1 } else { k - 1 };
+            let next = if k + 1 == r.end { r.start } else { k + 1 };
+            let lp = &self.loops[li];
+            let ne = lp.vertex_at.len();
+            let chain = lp.chain(e, (e + 1) % ne);
+            let (uv, p) = chain.exact_at(chain.nearest_fraction(w.point), surf, Some(face));
+            let (a, b) = (self.nodes[prev].p, self.nodes[next].p);
+            let along = (p - a).dot(b - a) / (b - a).length_squared().max(f64::MIN_POSITIVE);
+            if !(0.25..=0.75).contains(&along) || p.distance(w.point) > reach {
+                continue;
+            }
+            self.nodes[k] = Node { uv, p };
+            slid[k] = true;
+        }
     }
 }
 
@@ -457,11 +521,12 @@ impl<'a> Start<'a> {
         even: bool,
     ) -> Result<Start<'a>> {
         let surf: &dyn FaceSurface = face.surface.as_ref();
-        let b = Boundary::of(face, fixed, fo.size, even).map_err(unmappable(face, fo))?;
+        let mut b = Boundary::of(face, fixed, fo.size, even).map_err(unmappable(face, fo))?;
+        let snap = ON_BOUNDARY * fo.size;
+        b.slide_to_welds(face, welds, snap);
         let flat = FlatMap::at_middle(surf, &b.nodes).map_err(unmappable(face, fo))?;
         let mut skips = WeldSkips::new(face, fo.skip_bad_welds);
         let mut nodes = b.nodes.clone();
-        let snap = ON_BOUNDARY * fo.size;
         let placed = place_welds(
             surf,
             welds,
