@@ -182,5 +182,9 @@ fn a_weld_beside_a_filled_faces_edge_takes_a_node_at_its_foot() {
         .find(|w| w.id == "W1")
         .expect("W1 placed");
     assert_eq!(w.placement, weldmap::report::Placement::OnBoundary, "{p:?}");
-    assert!(w.node_distance <= 0.25 * p.size, "{p:?}: {}", w.node_distance);
+    assert!(
+        w.node_distance <= 0.25 * p.size,
+        "{p:?}: {}",
+        w.node_distance
+    );
 }
